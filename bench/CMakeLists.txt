@@ -1,0 +1,2 @@
+add_executable(bench_parse bench_parse.cpp)
+target_link_libraries(bench_parse PRIVATE mocapz_mocap)

@@ -1,0 +1,1 @@
+# The oneTBB flow graph that wires the stages (database job): added with the archive.

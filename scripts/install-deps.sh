@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Installs every package mocapz needs to build, test and benchmark (Debian/Ubuntu, as root).
+set -euo pipefail
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends \
+  build-essential cmake ninja-build pkg-config \
+  libeigen3-dev libtbb-dev libhdf5-dev \
+  libopenblas-dev liblapacke-dev \
+  libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev \
+  clang libclang-rt-14-dev \
+  xz-utils zstd gzip python3 >/dev/null
+echo "install-deps: done"

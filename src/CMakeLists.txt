@@ -1,0 +1,22 @@
+# mocap: skeleton + motion model, readers/writers, forward kinematics. Depends on nothing above.
+add_library(mocapz_mocap
+  mocap/error.cpp
+  mocap/text_reader.cpp
+  mocap/skeleton.cpp
+  mocap/rotation.cpp
+  mocap/asf.cpp
+  mocap/amc.cpp
+  mocap/bvh.cpp
+  mocap/fk.cpp
+  mocap/motion_io.cpp
+  mocap/convert.cpp
+)
+target_include_directories(mocapz_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mocapz_mocap PUBLIC Eigen3::Eigen)
+
+add_executable(mocapz
+  cli/main.cpp
+  cli/cmd_info.cpp
+  cli/cmd_convert.cpp
+)
+target_link_libraries(mocapz PRIVATE mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

@@ -1,0 +1,2 @@
+// placeholder: being written
+#include "mocap/skeleton.hpp"

@@ -1,0 +1,117 @@
+#include "mocap/text_reader.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "mocap/error.hpp"
+
+namespace mocapz {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, 0, 0, "cannot open file for reading");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path, 0, 0, "read error");
+  return std::move(buffer).str();
+}
+
+std::string describe_token(std::string_view token) {
+  if (token.empty()) return "end of line";
+  constexpr std::size_t kMaxShown = 40;
+  std::string shown(token.substr(0, kMaxShown));
+  for (char& c : shown)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  if (token.size() > kMaxShown) shown += "...";
+  return "'" + shown + "'";
+}
+
+bool parse_double(std::string_view token, double& value) {
+  const char* first = token.data();
+  const char* last = token.data() + token.size();
+  if (first != last && *first == '+') ++first;  // from_chars rejects a leading '+'
+  auto [ptr, ec] = std::from_chars(first, last, value);
+  return ec == std::errc() && ptr == last && first != last;
+}
+
+TextReader::TextReader(std::string path, std::string_view text)
+    : path_(std::move(path)), text_(text) {}
+
+bool TextReader::next_line() {
+  if (pos_ >= text_.size()) {
+    line_ = {};
+    cursor_ = 0;
+    return false;
+  }
+  std::size_t end = text_.find('\n', pos_);
+  if (end == std::string_view::npos) end = text_.size();
+  line_ = text_.substr(pos_, end - pos_);
+  if (!line_.empty() && line_.back() == '\r') line_.remove_suffix(1);
+  pos_ = end + 1;
+  cursor_ = 0;
+  ++line_number_;
+  token_column_ = 1;
+  return true;
+}
+
+static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+bool TextReader::next_token(std::string_view& token) {
+  while (cursor_ < line_.size() && is_space(line_[cursor_])) ++cursor_;
+  token_column_ = static_cast<int>(cursor_) + 1;
+  std::size_t start = cursor_;
+  while (cursor_ < line_.size() && !is_space(line_[cursor_])) ++cursor_;
+  token = line_.substr(start, cursor_ - start);
+  return !token.empty();
+}
+
+std::string_view TextReader::require_token(const std::string& what) {
+  std::string_view token;
+  if (!next_token(token)) fail(what, token);
+  return token;
+}
+
+bool TextReader::at_line_end() {
+  while (cursor_ < line_.size() && is_space(line_[cursor_])) ++cursor_;
+  return cursor_ >= line_.size();
+}
+
+std::string_view TextReader::rest_of_line() {
+  at_line_end();
+  token_column_ = static_cast<int>(cursor_) + 1;
+  std::string_view rest = line_.substr(cursor_);
+  while (!rest.empty() && is_space(rest.back())) rest.remove_suffix(1);
+  cursor_ = line_.size();
+  return rest;
+}
+
+double TextReader::read_double(const std::string& what) {
+  std::string_view token = require_token(what);
+  double value = 0;
+  if (!parse_double(token, value)) {
+    // from_chars accepts "inf"/"nan"; reject them by name so the message says why.
+    fail(what + " (a finite number)", token);
+  }
+  if (!std::isfinite(value)) fail(what + " (a finite number)", token);
+  return value;
+}
+
+long long TextReader::read_integer(const std::string& what) {
+  std::string_view token = require_token(what);
+  long long value = 0;
+  auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (ec != std::errc() || ptr != token.data() + token.size()) fail(what, token);
+  return value;
+}
+
+void TextReader::fail(const std::string& expected, std::string_view found) const {
+  throw_expected(path_, line_number_, token_column_, expected, describe_token(found));
+}
+
+void TextReader::fail_message(const std::string& message) const {
+  throw InputError(path_, line_number_, token_column_, message);
+}
+
+}  // namespace mocapz

@@ -1,0 +1,62 @@
+// A line/token cursor over a whole text file, shared by the ASF, AMC and BVH readers.
+// It accepts LF and CRLF, tracks line and column for error messages, and parses numbers
+// with std::from_chars (locale-free, no allocation: the AMC reader's hot path).
+#pragma once
+#include <string>
+#include <string_view>
+
+namespace mocapz {
+
+// Reads a whole file into memory; throws InputError naming the path on failure.
+std::string read_file(const std::string& path);
+
+// How a token appears in a message: 'abc', or "end of line" when empty.
+std::string describe_token(std::string_view token);
+
+class TextReader {
+ public:
+  TextReader(std::string path, std::string_view text);
+
+  const std::string& path() const { return path_; }
+
+  // Moves to the next line; false at end of text. The line excludes "\n" and "\r".
+  bool next_line();
+  std::string_view line() const { return line_; }
+  int line_number() const { return line_number_; }
+  bool at_end_of_text() const { return pos_ >= text_.size(); }
+
+  // Next whitespace-separated token of the current line; false (and empty) at line end.
+  bool next_token(std::string_view& token);
+  // Like next_token, but a missing token is an error ("expected <what>, found end of line").
+  std::string_view require_token(const std::string& what);
+  // True when only whitespace remains on the current line.
+  bool at_line_end();
+  // The rest of the current line, trimmed.
+  std::string_view rest_of_line();
+  // Next token as a finite double; throws naming `what` when it is missing, not a number
+  // or not finite.
+  double read_double(const std::string& what);
+  // Next token as an integer.
+  long long read_integer(const std::string& what);
+
+  // 1-based column of the token returned last (or of the cursor when none yet).
+  int token_column() const { return token_column_; }
+
+  // Throws InputError at the current line and the last token's column.
+  [[noreturn]] void fail(const std::string& expected, std::string_view found) const;
+  [[noreturn]] void fail_message(const std::string& message) const;
+
+ private:
+  std::string path_;
+  std::string_view text_;
+  std::size_t pos_ = 0;        // start of the next line in text_
+  std::string_view line_;      // current line
+  std::size_t cursor_ = 0;     // position inside line_
+  int line_number_ = 0;
+  int token_column_ = 1;
+};
+
+// Parses a whole token as a finite double; false when it is not one (no partial parses).
+bool parse_double(std::string_view token, double& value);
+
+}  // namespace mocapz
