@@ -8,6 +8,7 @@ add_library(mocapz_mocap
   mocap/amc.cpp
   mocap/bvh.cpp
   mocap/fk.cpp
+  mocap/channel_solver.cpp
   mocap/motion_io.cpp
   mocap/convert.cpp
 )
@@ -19,4 +20,5 @@ add_executable(mocapz
   cli/cmd_info.cpp
   cli/cmd_convert.cpp
 )
+target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

@@ -1,0 +1,91 @@
+// `mocapz convert IN -o OUT`: AMC ↔ BVH, or joint positions as CSV (`frame,joint,x,y,z`, cm).
+#include <filesystem>
+#include <fstream>
+
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "mocap/amc.hpp"
+#include "mocap/asf.hpp"
+#include "mocap/bvh.hpp"
+#include "mocap/convert.hpp"
+#include "mocap/error.hpp"
+#include "mocap/motion_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mocapz::cli {
+namespace {
+
+struct ConvertOptions {
+  std::string input, output, asf;
+  LoadSettings load;
+};
+
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw std::ios_base::failure("cannot write " + path);
+}
+
+int run_convert(const ConvertOptions& options) {
+  const std::string out_ext = lower_extension(options.output);
+  if (out_ext != ".amc" && out_ext != ".bvh" && out_ext != ".csv") {
+    std::fprintf(stderr, "mocapz: error: output %s: expected a .amc, .bvh or .csv name\n", options.output.c_str());
+    return exit_code::kUsage;
+  }
+  const Discovery found = discover_motions({options.input}, options.asf);
+  if (!found.problems.empty()) {
+    std::fprintf(stderr, "mocapz: error: %s: %s\n", found.problems[0].path.c_str(), found.problems[0].message.c_str());
+    return exit_code::kInput;
+  }
+  if (found.sources.size() != 1) {
+    std::fprintf(stderr, "mocapz: error: %s: expected one motion file\n", options.input.c_str());
+    return exit_code::kUsage;
+  }
+  SkeletonCache cache;
+  const MotionSource& source = found.sources[0];
+  const Motion motion = load_motion(source, options.load, cache);
+  const bool is_amc = source.format == MotionFormat::Amc;
+  try {
+    if (out_ext == ".csv") {
+      std::ofstream out(options.output, std::ios::binary);
+      write_positions_csv(motion, out);
+      out.close();
+      if (!out) throw std::ios_base::failure("cannot write " + options.output);
+    } else if (out_ext == ".bvh") {
+      write_text(options.output, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
+    } else {
+      const Motion amc = is_amc ? motion : bvh_to_amc(motion).motion;
+      // The AMC's skeleton goes beside it, named after it.
+      const std::string asf_path = (fs::path(options.output).replace_extension(".asf")).string();
+      write_text(asf_path, write_asf(*amc.skeleton));
+      write_text(options.output, write_amc(amc));
+    }
+  } catch (const std::ios_base::failure& e) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return exit_code::kOutput;
+  }
+  return exit_code::kOk;
+}
+
+}  // namespace
+
+Action add_convert(CLI::App& app) {
+  auto options = std::make_shared<ConvertOptions>();
+  app.add_option("input", options->input, "A .amc (its ASF found beside it) or .bvh file")->required();
+  app.add_option("-o,--output", options->output, "Output: .amc (+ .asf beside it), .bvh or .csv")->required();
+  app.add_option("--asf", options->asf, "Skeleton of the AMC input (default: <subject>.asf beside it)");
+  app.add_option("--fps", options->load.amc_fps, "Frame rate of an AMC input")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--bvh-cm-per-unit", options->load.bvh_cm_per_unit, "Centimetres per BVH length unit")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  return [options] { return run_convert(*options); };
+}
+
+}  // namespace mocapz::cli

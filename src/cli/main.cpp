@@ -1,2 +1,37 @@
 #include <cstdio>
-int main() { std::puts("mocapz"); return 0; }
+#include <exception>
+#include <map>
+
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "mocap/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"mocapz: compress whole motion-capture databases (ASF/AMC, BVH)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "mocapz 0.1.0");
+  std::map<CLI::App*, mocapz::cli::Action> actions;
+  auto add = [&](const char* name, const char* help, mocapz::cli::Action (*make)(CLI::App&)) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    actions[sub] = make(*sub);
+  };
+  add("info", "Describe motion files or folders of them", mocapz::cli::add_info);
+  add("convert", "Convert a motion between AMC, BVH and joint-position CSV", mocapz::cli::add_convert);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? mocapz::exit_code::kOk : mocapz::exit_code::kUsage;
+  }
+  try {
+    for (auto& [sub, action] : actions)
+      if (sub->parsed()) return action();
+  } catch (const mocapz::InputError& e) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return mocapz::exit_code::kInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mocapz: internal error: %s\n", e.what());
+    return mocapz::exit_code::kInternal;
+  }
+  return mocapz::exit_code::kUsage;
+}

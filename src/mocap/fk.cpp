@@ -1,2 +1,99 @@
-// placeholder: being written
-#include "mocap/skeleton.hpp"
+#include "mocap/fk.hpp"
+
+#include "mocap/rotation.hpp"
+
+namespace mocapz {
+
+namespace {
+// Rotation and translation (cm) from one bone's channel values. ASF applies rotations in
+// the listed order about fixed axes (R = R_last·…·R_first); BVH about current axes.
+void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const double* values,
+                    double cm_per_unit, Eigen::Matrix3d& rotation, Eigen::Vector3d& translation) {
+  rotation.setIdentity();
+  translation.setZero();
+  for (std::size_t i = 0; i < dofs.size(); ++i) {
+    const Channel c = dofs[i];
+    if (is_rotation(c)) {
+      const Eigen::Matrix3d r = axis_rotation(channel_axis(c), values[i]);
+      rotation = fixed_axes ? Eigen::Matrix3d(r * rotation) : Eigen::Matrix3d(rotation * r);
+    } else {
+      translation[channel_axis(c)] += values[i] * cm_per_unit;
+    }
+  }
+}
+}  // namespace
+
+Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* bone_values) {
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  apply_channels(skeleton.format == SkeletonFormat::Asf, skeleton.bones[bone].dofs, bone_values,
+                 skeleton.cm_per_unit, rotation, translation);
+  return rotation;
+}
+
+ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
+    : format_(skeleton.format),
+      cm_per_unit_(skeleton.cm_per_unit),
+      root_position_cm_(skeleton.root_position * skeleton.cm_per_unit) {
+  const std::vector<int> offsets = skeleton.channel_offsets();
+  bones_.reserve(skeleton.bones.size());
+  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
+    const Bone& b = skeleton.bones[k];
+    BoneFk fk;
+    fk.parent = b.parent;
+    fk.first_value = offsets[k];
+    fk.dofs = b.dofs;
+    if (format_ == SkeletonFormat::Asf) {
+      const std::vector<int> axes = asf_axis_order_to_matrix_axes(b.axis_order);
+      // axis_deg is (ax, ay, az); the order string says which is applied first.
+      double angles[3];
+      for (int q = 0; q < 3; ++q) angles[q] = b.axis_deg[axes[q]];
+      fk.pre = euler_to_matrix(axes, angles);
+      fk.post = fk.pre.transpose();
+      fk.vector_cm = b.direction * (b.length * cm_per_unit_);
+    } else {
+      fk.pre = fk.post = Eigen::Matrix3d::Identity();
+      fk.vector_cm = b.offset * cm_per_unit_;
+    }
+    bones_.push_back(std::move(fk));
+  }
+}
+
+void ForwardKinematics::compute(const double* frame, Pose& pose) const {
+  const std::size_t n = bones_.size();
+  pose.rotation.resize(n);
+  pose.position.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const BoneFk& b = bones_[k];
+    Eigen::Matrix3d local;
+    Eigen::Vector3d translation;
+    apply_channels(format_ == SkeletonFormat::Asf, b.dofs, frame + b.first_value, cm_per_unit_,
+                   local, translation);
+    const Eigen::Matrix3d parent_rotation =
+        b.parent < 0 ? Eigen::Matrix3d::Identity() : pose.rotation[b.parent];
+    const Eigen::Vector3d parent_position =
+        b.parent < 0 ? Eigen::Vector3d::Zero() : pose.position[b.parent];
+    if (format_ == SkeletonFormat::Asf) {
+      pose.rotation[k] = parent_rotation * b.pre * local * b.post;
+      pose.position[k] = b.parent < 0 ? Eigen::Vector3d(root_position_cm_ + translation)
+                                      : Eigen::Vector3d(parent_position + pose.rotation[k] * b.vector_cm);
+    } else {
+      pose.rotation[k] = parent_rotation * local;
+      pose.position[k] = parent_position + parent_rotation * (b.vector_cm + translation);
+    }
+  }
+}
+
+std::vector<Eigen::Vector3d> joint_positions(const Motion& motion) {
+  ForwardKinematics fk(*motion.skeleton);
+  const int n = fk.bone_count();
+  std::vector<Eigen::Vector3d> out(std::size_t(motion.frame_count) * n);
+  Pose pose;
+  for (int f = 0; f < motion.frame_count; ++f) {
+    fk.compute(motion.frame(f), pose);
+    for (int k = 0; k < n; ++k) out[std::size_t(f) * n + k] = pose.position[k];
+  }
+  return out;
+}
+
+}  // namespace mocapz

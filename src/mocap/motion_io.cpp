@@ -1,2 +1,130 @@
-// placeholder: being written
-#include "mocap/skeleton.hpp"
+#include "mocap/motion_io.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "mocap/amc.hpp"
+#include "mocap/asf.hpp"
+#include "mocap/bvh.hpp"
+#include "mocap/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mocapz {
+namespace {
+
+std::string lower_extension(const fs::path& p) {
+  std::string e = p.extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+// The ASF for an AMC: <subject>.asf beside it, else the only .asf in its folder.
+std::string find_asf_for(const fs::path& amc, std::string& why_not) {
+  const fs::path dir = amc.parent_path();
+  const std::string stem = amc.stem().string();
+  const std::string subject = stem.substr(0, stem.find('_'));
+  std::vector<fs::path> asfs;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir.empty() ? fs::path(".") : dir, ec)) {
+    if (!entry.is_regular_file(ec) || lower_extension(entry.path()) != ".asf") continue;
+    if (entry.path().stem().string() == subject) return entry.path().string();
+    asfs.push_back(entry.path());
+  }
+  if (asfs.size() == 1) return asfs.front().string();
+  why_not = "no skeleton for this AMC: expected " + (dir / (subject + ".asf")).string() +
+            (asfs.empty() ? " (the folder has no .asf)"
+                          : " (the folder has " + std::to_string(asfs.size()) + " other .asf files; pass --asf)");
+  return {};
+}
+
+std::string strip_extension(const fs::path& p) { return (p.parent_path() / p.stem()).generic_string(); }
+
+}  // namespace
+
+const char* format_name(MotionFormat f) { return f == MotionFormat::Amc ? "amc" : "bvh"; }
+
+Discovery discover_motions(const std::vector<std::string>& inputs, const std::string& asf_override) {
+  Discovery result;
+  std::set<std::string> seen_paths;
+  auto add_file = [&](const fs::path& file, const fs::path& root) {
+    const std::string ext = lower_extension(file);
+    if (ext != ".amc" && ext != ".bvh") return;
+    const std::string canonical = fs::weakly_canonical(file).string();
+    if (!seen_paths.insert(canonical).second) return;  // the same file named twice
+    MotionSource source;
+    source.motion_path = file.string();
+    const fs::path relative = root.empty() ? file.filename() : file.lexically_relative(root);
+    source.name = strip_extension(relative);
+    if (ext == ".bvh") {
+      source.format = MotionFormat::Bvh;
+    } else {
+      source.format = MotionFormat::Amc;
+      std::string why_not;
+      source.skeleton_path = asf_override.empty() ? find_asf_for(file, why_not) : asf_override;
+      if (source.skeleton_path.empty()) {
+        result.problems.push_back({file.string(), why_not});
+        return;
+      }
+    }
+    result.sources.push_back(std::move(source));
+  };
+
+  for (const std::string& input : inputs) {
+    std::error_code ec;
+    const fs::path path(input);
+    if (fs::is_directory(path, ec)) {
+      std::vector<fs::path> files;
+      for (auto it = fs::recursive_directory_iterator(path, fs::directory_options::skip_permission_denied, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (it->is_regular_file(ec)) files.push_back(it->path());
+      }
+      if (ec) result.problems.push_back({input, "cannot list folder: " + ec.message()});
+      std::sort(files.begin(), files.end());
+      for (const fs::path& f : files) add_file(f, path);
+    } else if (fs::is_regular_file(path, ec)) {
+      const std::string ext = lower_extension(path);
+      if (ext != ".amc" && ext != ".bvh")
+        result.problems.push_back({input, "not a motion file: expected a .amc or .bvh file or a folder"});
+      else
+        add_file(path, {});
+    } else {
+      result.problems.push_back({input, "no such file or folder"});
+    }
+  }
+  std::sort(result.sources.begin(), result.sources.end(),
+            [](const MotionSource& a, const MotionSource& b) { return a.name < b.name; });
+  // Names must be unique (they address motions in an archive): qualify clashes by folder.
+  for (std::size_t i = 1; i < result.sources.size(); ++i) {
+    if (result.sources[i].name == result.sources[i - 1].name) {
+      for (std::size_t j : {i - 1, i}) {
+        MotionSource& s = result.sources[j];
+        s.name = strip_extension(fs::path(s.motion_path).lexically_normal());
+      }
+    }
+  }
+  return result;
+}
+
+std::shared_ptr<const Skeleton> SkeletonCache::get(const std::string& asf_path) {
+  {
+    std::lock_guard lock(mutex_);
+    auto it = skeletons_.find(asf_path);
+    if (it != skeletons_.end()) return it->second;
+  }
+  auto skeleton = std::make_shared<const Skeleton>(read_asf(asf_path));
+  std::lock_guard lock(mutex_);
+  return skeletons_.emplace(asf_path, std::move(skeleton)).first->second;
+}
+
+Motion load_motion(const MotionSource& source, const LoadSettings& settings, SkeletonCache& cache) {
+  if (source.format == MotionFormat::Bvh) {
+    BvhOptions options;
+    options.cm_per_unit = settings.bvh_cm_per_unit;
+    return read_bvh(source.motion_path, options);
+  }
+  return read_amc(source.motion_path, cache.get(source.skeleton_path), settings.amc_fps);
+}
+
+}  // namespace mocapz

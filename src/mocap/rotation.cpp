@@ -1,2 +1,124 @@
-// placeholder: being written
-#include "mocap/skeleton.hpp"
+#include "mocap/rotation.hpp"
+
+#include <Eigen/Geometry>
+#include <cassert>
+#include <cmath>
+#include <numbers>
+
+namespace mocapz {
+namespace {
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+// Brings `angle` within 180° of `reference` by whole turns.
+double nearest_turn(double angle, double reference) {
+  return angle + 360.0 * std::round((reference - angle) / 360.0);
+}
+}  // namespace
+
+Eigen::Matrix3d axis_rotation(int axis, double degrees) {
+  const double r = degrees * kRadPerDeg;
+  const double c = std::cos(r), s = std::sin(r);
+  Eigen::Matrix3d m;
+  switch (axis) {
+    case 0: m << 1, 0, 0, 0, c, -s, 0, s, c; break;
+    case 1: m << c, 0, s, 0, 1, 0, -s, 0, c; break;
+    default: m << c, -s, 0, s, c, 0, 0, 0, 1; break;
+  }
+  return m;
+}
+
+Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const double> degrees) {
+  assert(axes.size() == degrees.size());
+  Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
+  for (std::size_t i = 0; i < axes.size(); ++i) m = m * axis_rotation(axes[i], degrees[i]);
+  return m;
+}
+
+double project_to_axis(const Eigen::Matrix3d& M, int axis) {
+  const int j = (axis + 1) % 3, k = (axis + 2) % 3;
+  return std::atan2(M(k, j) - M(j, k), M(j, j) + M(k, k)) * kDegPerRad;
+}
+
+namespace {
+// R = R_i(a)·R_j(b)·R_k(c) with i,j,k distinct.
+void decompose_three(const Eigen::Matrix3d& R, int i, int j, int k, double out[3]) {
+  const bool cyclic = (j == (i + 1) % 3);
+  const double s = cyclic ? 1.0 : -1.0;
+  const double sb = std::clamp(s * R(i, k), -1.0, 1.0);
+  const double b = std::asin(sb);
+  double a, c;
+  if (std::abs(sb) < 1.0 - 1e-12) {
+    a = std::atan2(-s * R(j, k), R(k, k));
+    c = std::atan2(-s * R(i, j), R(i, i));
+  } else {
+    // Gimbal lock: only a±c is determined; put it all in a.
+    c = 0.0;
+    a = std::atan2(s * R(k, j), R(j, j));
+  }
+  out[0] = a * kDegPerRad;
+  out[1] = b * kDegPerRad;
+  out[2] = c * kDegPerRad;
+}
+}  // namespace
+
+void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
+                     std::span<const double> hint) {
+  assert(axes.size() == degrees.size());
+  const std::size_t n = axes.size();
+  if (n == 0) return;
+  if (n == 1) {
+    degrees[0] = project_to_axis(R, axes[0]);
+  } else if (n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) {
+    double a[3];
+    decompose_three(R, axes[0], axes[1], axes[2], a);
+    if (!hint.empty()) {
+      // The other branch (a+180, 180-b, c+180) may sit nearer the hint.
+      const double alt[3] = {a[0] + 180.0, 180.0 - a[1], a[2] + 180.0};
+      double d0 = 0, d1 = 0;
+      for (int q = 0; q < 3; ++q) {
+        d0 += std::abs(nearest_turn(a[q], hint[q]) - hint[q]);
+        d1 += std::abs(nearest_turn(alt[q], hint[q]) - hint[q]);
+      }
+      const double* best = d1 < d0 ? alt : a;
+      for (int q = 0; q < 3; ++q) a[q] = nearest_turn(best[q], hint[q]);
+    }
+    for (int q = 0; q < 3; ++q) degrees[q] = a[q];
+    return;
+  } else {
+    // Two axes (or a repeated axis): alternate closed-form one-axis projections, each the
+    // exact minimiser given the others (block coordinate descent; converges in a few steps).
+    std::vector<double> angle(n, 0.0);
+    if (n == 2 && axes[0] != axes[1]) {
+      // Start from the exact three-axis decomposition with the missing axis last.
+      double a[3];
+      decompose_three(R, axes[0], axes[1], 3 - axes[0] - axes[1], a);
+      angle[0] = a[0];
+      angle[1] = a[1];
+    } else if (!hint.empty()) {
+      for (std::size_t q = 0; q < n; ++q) angle[q] = hint[q];
+    }
+    for (int iteration = 0; iteration < 8; ++iteration) {
+      for (std::size_t q = 0; q < n; ++q) {
+        Eigen::Matrix3d left = Eigen::Matrix3d::Identity(), right = Eigen::Matrix3d::Identity();
+        for (std::size_t p = 0; p < q; ++p) left = left * axis_rotation(axes[p], angle[p]);
+        for (std::size_t p = q + 1; p < n; ++p) right = right * axis_rotation(axes[p], angle[p]);
+        angle[q] = project_to_axis(left.transpose() * R * right.transpose(), axes[q]);
+      }
+    }
+    for (std::size_t q = 0; q < n; ++q) degrees[q] = angle[q];
+  }
+  if (!hint.empty())
+    for (std::size_t q = 0; q < n; ++q) degrees[q] = nearest_turn(degrees[q], hint[q]);
+}
+
+std::vector<int> asf_axis_order_to_matrix_axes(const std::string& order) {
+  std::vector<int> axes;
+  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+    const char c = static_cast<char>(*it | 0x20);
+    axes.push_back(c == 'x' ? 0 : c == 'y' ? 1 : 2);
+  }
+  return axes;
+}
+
+}  // namespace mocapz

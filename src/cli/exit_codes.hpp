@@ -1,0 +1,13 @@
+// Process exit codes: stable, documented in README.md ("Exit codes"). Never renumber.
+#pragma once
+
+namespace mocapz::exit_code {
+constexpr int kOk = 0;
+constexpr int kInternal = 1;     // a bug: an unexpected exception
+constexpr int kUsage = 2;        // bad arguments or configuration
+constexpr int kInput = 3;        // the input could not be read (nothing was produced)
+constexpr int kPartial = 4;      // some inputs failed; the rest was processed
+constexpr int kOutput = 5;       // the output could not be written
+constexpr int kCorrupt = 6;      // an archive failed its checks
+constexpr int kInterrupted = 130;
+}  // namespace mocapz::exit_code

@@ -1,0 +1,83 @@
+#include "mocap/channel_solver.hpp"
+
+#include <algorithm>
+
+#include "mocap/rotation.hpp"
+
+namespace mocapz {
+
+ChannelSolver::ChannelSolver(const Skeleton& skeleton)
+    : format_(skeleton.format),
+      cm_per_unit_(skeleton.cm_per_unit),
+      root_position_cm_(skeleton.root_position * skeleton.cm_per_unit) {
+  const std::vector<int> offsets = skeleton.channel_offsets();
+  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
+    const Bone& b = skeleton.bones[k];
+    BoneSolve s;
+    s.parent = b.parent;
+    s.first_value = offsets[k];
+    s.dofs = b.dofs;
+    for (std::size_t i = 0; i < b.dofs.size(); ++i)
+      if (is_rotation(b.dofs[i])) s.rotation_slots.push_back(static_cast<int>(i));
+    // ASF applies listed rotations about fixed axes: matrix order is the reverse.
+    if (format_ == SkeletonFormat::Asf) std::reverse(s.rotation_slots.begin(), s.rotation_slots.end());
+    for (int slot : s.rotation_slots) s.matrix_axes.push_back(channel_axis(b.dofs[slot]));
+    if (format_ == SkeletonFormat::Asf) {
+      const std::vector<int> axes = asf_axis_order_to_matrix_axes(b.axis_order);
+      double angles[3];
+      for (int q = 0; q < 3; ++q) angles[q] = b.axis_deg[axes[q]];
+      s.pre = euler_to_matrix(axes, angles);
+      s.post = s.pre.transpose();
+      s.vector_cm = b.direction * (b.length * cm_per_unit_);
+    } else {
+      s.pre = s.post = Eigen::Matrix3d::Identity();
+      s.vector_cm = b.offset * cm_per_unit_;
+    }
+    bones_.push_back(std::move(s));
+  }
+}
+
+void ChannelSolver::solve(const Pose& target, double* frame, const double* hint) const {
+  std::vector<Eigen::Matrix3d> realised(bones_.size());
+  std::vector<Eigen::Vector3d> realised_position(bones_.size());
+  double angles[3], hints[3];
+  for (std::size_t k = 0; k < bones_.size(); ++k) {
+    const BoneSolve& b = bones_[k];
+    const Eigen::Matrix3d parent = b.parent < 0 ? Eigen::Matrix3d::Identity() : realised[b.parent];
+    // Local rotation wanted: ASF G = P·C·M·C⁻¹ → M = C⁻¹·Pᵀ·G·C; BVH W = P·R → R = Pᵀ·W.
+    const Eigen::Matrix3d wanted = b.post * parent.transpose() * target.rotation[k] * b.pre;
+    const std::size_t n = b.matrix_axes.size();
+    for (std::size_t q = 0; q < n; ++q)
+      hints[q] = hint ? hint[b.first_value + b.rotation_slots[q]] : 0.0;
+    matrix_to_euler(wanted, std::span<const int>(b.matrix_axes.data(), n), std::span<double>(angles, n),
+                    hint ? std::span<const double>(hints, n) : std::span<const double>());
+    for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
+    const Eigen::Matrix3d local = euler_to_matrix(std::span<const int>(b.matrix_axes.data(), n),
+                                                  std::span<const double>(angles, n));
+    realised[k] = parent * b.pre * local * b.post;
+
+    // Translation channels: what is left of the wanted point after the rest offset.
+    Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();
+    if (b.parent < 0) {
+      translation_cm = target.position[k] - (format_ == SkeletonFormat::Asf ? root_position_cm_ : b.vector_cm);
+    } else if (format_ == SkeletonFormat::Bvh) {
+      translation_cm = parent.transpose() * (target.position[k] - realised_position[b.parent]) - b.vector_cm;
+    }
+    Eigen::Vector3d applied_cm = Eigen::Vector3d::Zero();  // only the axes that have a channel
+    for (std::size_t i = 0; i < b.dofs.size(); ++i) {
+      if (is_rotation(b.dofs[i])) continue;
+      const int axis = channel_axis(b.dofs[i]);
+      frame[b.first_value + i] = translation_cm[axis] / cm_per_unit_;
+      applied_cm[axis] += translation_cm[axis];
+    }
+    // The realised point, exactly as ForwardKinematics computes it, for the children.
+    const Eigen::Vector3d parent_position = b.parent < 0 ? Eigen::Vector3d::Zero() : realised_position[b.parent];
+    if (format_ == SkeletonFormat::Asf)
+      realised_position[k] = b.parent < 0 ? Eigen::Vector3d(root_position_cm_ + applied_cm)
+                                          : Eigen::Vector3d(parent_position + realised[k] * b.vector_cm);
+    else
+      realised_position[k] = parent_position + parent * (b.vector_cm + applied_cm);
+  }
+}
+
+}  // namespace mocapz

@@ -1,0 +1,40 @@
+// World pose → channel values: the inverse of forward kinematics for one skeleton. Each
+// bone's local rotation is taken against its parent's *realised* rotation (after the
+// parent's own dof projection), so a projection error is not passed down the chain.
+// Used by format conversion and by the codec's decoder (markers → bone rotations → AMC/BVH).
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "mocap/fk.hpp"
+#include "mocap/skeleton.hpp"
+
+namespace mocapz {
+
+class ChannelSolver {
+ public:
+  explicit ChannelSolver(const Skeleton& skeleton);
+
+  // target.rotation: the wanted world rotation of every bone (ASF G_k, BVH W_j).
+  // target.position: the wanted world point of every bone (cm); used for the root's and any
+  // other bone's translation channels. `hint` (the previous frame's values, or null) keeps
+  // Euler angles continuous. Writes skeleton.channel_count() values to `frame`.
+  void solve(const Pose& target, double* frame, const double* hint = nullptr) const;
+
+ private:
+  struct BoneSolve {
+    int parent;
+    int first_value;
+    std::vector<Channel> dofs;
+    std::vector<int> rotation_slots;  // dof indices of rotations, in matrix order
+    std::vector<int> matrix_axes;     // their axes, in matrix order
+    Eigen::Matrix3d pre, post;        // ASF C and C⁻¹, BVH identity
+    Eigen::Vector3d vector_cm;        // as in ForwardKinematics
+  };
+  SkeletonFormat format_;
+  double cm_per_unit_;
+  Eigen::Vector3d root_position_cm_;
+  std::vector<BoneSolve> bones_;
+};
+
+}  // namespace mocapz

@@ -1,0 +1,51 @@
+// Forward kinematics: joint positions in centimetres and world rotations per bone.
+//  ASF (CMU convention, DESIGN.md §3): G_k = G_parent · C_k · M_k · C_k⁻¹ with C_k the
+//    bone's `axis` and M_k its dof values (missing dof = 0); the bone's end is
+//    parent end + length_k · G_k · direction_k. Root: G = C·M·C⁻¹, position = `position`
+//    + translation. A bone's point is its end.
+//  BVH: W_j = W_parent · R_j (channels in the listed order about current axes),
+//    p_j = p_parent + W_parent · (offset_j + translation channels). A joint's point is its
+//    position; End Sites are points too.
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "mocap/skeleton.hpp"
+
+namespace mocapz {
+
+struct Pose {
+  std::vector<Eigen::Matrix3d> rotation;  // per bone: world rotation (ASF G_k, BVH W_j)
+  std::vector<Eigen::Vector3d> position;  // per bone: world point in cm (see above)
+};
+
+class ForwardKinematics {
+ public:
+  explicit ForwardKinematics(const Skeleton& skeleton);
+
+  // `frame` holds skeleton.channel_count() values in model order.
+  void compute(const double* frame, Pose& pose) const;
+  int bone_count() const { return static_cast<int>(bones_.size()); }
+
+ private:
+  struct BoneFk {
+    int parent;
+    int first_value;                       // into the frame
+    std::vector<Channel> dofs;
+    Eigen::Matrix3d pre, post;             // ASF: C and C⁻¹; BVH: identity
+    Eigen::Vector3d vector_cm;             // ASF: length·direction; BVH: offset (cm)
+  };
+  SkeletonFormat format_;
+  double cm_per_unit_;
+  Eigen::Vector3d root_position_cm_;
+  std::vector<BoneFk> bones_;
+};
+
+// Every bone's point for every frame: frame_count × bone_count positions, cm.
+std::vector<Eigen::Vector3d> joint_positions(const Motion& motion);
+
+// Local rotation of a bone from its channel values: ASF M_k (dofs applied in listed order
+// about fixed axes), BVH R_j. Translation dofs are skipped.
+Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* bone_values);
+
+}  // namespace mocapz

@@ -1,0 +1,59 @@
+// Finding motions in folders and loading them, whatever their format. A database job and
+// `mocapz info` both start here, so every file found is either a MotionSource or a
+// DiscoveryProblem: nothing is dropped silently.
+#pragma once
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "mocap/skeleton.hpp"
+
+namespace mocapz {
+
+enum class MotionFormat : std::uint8_t { Amc = 0, Bvh = 1 };
+const char* format_name(MotionFormat f);
+
+struct MotionSource {
+  std::string name;           // unique: path relative to the input root, no extension
+  std::string motion_path;    // the .amc or .bvh file
+  std::string skeleton_path;  // the .asf for AMC, empty for BVH
+  MotionFormat format = MotionFormat::Amc;
+};
+
+struct DiscoveryProblem {
+  std::string path;
+  std::string message;
+};
+
+struct Discovery {
+  std::vector<MotionSource> sources;  // sorted by name: the same order on every machine
+  std::vector<DiscoveryProblem> problems;
+};
+
+// Folders are searched recursively for .amc and .bvh (case-insensitive extensions).
+// An AMC `<dir>/<subject>_<trial>.amc` uses `<dir>/<subject>.asf`, else the only ASF in
+// `<dir>`; `asf_override` (if not empty) is used for every AMC instead. A file given
+// explicitly must be .amc or .bvh.
+Discovery discover_motions(const std::vector<std::string>& inputs, const std::string& asf_override = {});
+
+struct LoadSettings {
+  double amc_fps = 120.0;        // AMC stores no frame rate; CMU captures at 120 Hz
+  double bvh_cm_per_unit = 1.0;  // BVH states no unit; the shared CMU BVH files are in cm
+};
+
+// Parses each ASF once and hands out shared skeletons (thread-safe).
+class SkeletonCache {
+ public:
+  std::shared_ptr<const Skeleton> get(const std::string& asf_path);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::shared_ptr<const Skeleton>> skeletons_;
+};
+
+// Loads one motion; throws InputError on bad data.
+Motion load_motion(const MotionSource& source, const LoadSettings& settings, SkeletonCache& cache);
+
+}  // namespace mocapz

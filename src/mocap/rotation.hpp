@@ -1,0 +1,33 @@
+// Rotations from Euler channels and back. Two conventions meet here:
+//  - ASF/AMC: the listed order is the order rotations are applied about fixed axes, so
+//    `rx ry rz` (or axis `XYZ`) is the matrix Rz·Ry·Rx.
+//  - BVH: each rotation is about the joint's current axes, R = R_first·R_second·R_third.
+// Both reduce to a product of axis rotations in "matrix order" (left to right), which is
+// what these functions take. Angles are in degrees.
+#pragma once
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+namespace mocapz {
+
+Eigen::Matrix3d axis_rotation(int axis, double degrees);  // axis 0=x 1=y 2=z
+
+// R = R_{axes[0]}(deg[0]) · R_{axes[1]}(deg[1]) · ... (matrix order).
+Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const double> degrees);
+
+// Angles (degrees) with euler_to_matrix(axes, angles) closest to R. Three distinct axes:
+// exact inverse (angles in (-180,180], middle in [-90,90]). One or two axes: the
+// least-squares projection of R onto rotations of that form (for a bone with fewer dof).
+// `hint` (optional, same size as axes) picks the solution branch nearest to it, so a
+// decoded track does not jump by 360°.
+void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
+                     std::span<const double> hint = {});
+
+// The angle θ (degrees) minimising ||M - R_axis(θ)||_F: the projection onto one axis.
+double project_to_axis(const Eigen::Matrix3d& M, int axis);
+
+// Axis order string ("XYZ") → axes in matrix order for the ASF convention (reversed).
+std::vector<int> asf_axis_order_to_matrix_axes(const std::string& order);
+
+}  // namespace mocapz
