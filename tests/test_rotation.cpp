@@ -1,1 +1,83 @@
 #include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "mocap/rotation.hpp"
+
+using namespace mocapz;
+
+TEST(Rotation, AxisRotationsAreRightHanded) {
+  const Eigen::Vector3d x(1, 0, 0), y(0, 1, 0), z(0, 0, 1);
+  EXPECT_TRUE((axis_rotation(2, 90) * x).isApprox(y, 1e-12));
+  EXPECT_TRUE((axis_rotation(0, 90) * y).isApprox(z, 1e-12));
+  EXPECT_TRUE((axis_rotation(1, 90) * z).isApprox(x, 1e-12));
+}
+
+TEST(Rotation, ThreeAxisRoundTripForEveryOrder) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-179, 179), middle(-89, 89);
+  const int orders[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (const auto& order : orders) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const double in[3] = {angle(rng), middle(rng), angle(rng)};
+      const Eigen::Matrix3d R = euler_to_matrix(order, in);
+      double out[3];
+      matrix_to_euler(R, order, out);
+      for (int q = 0; q < 3; ++q) EXPECT_NEAR(out[q], in[q], 1e-8) << "order " << order[0] << order[1] << order[2];
+    }
+  }
+}
+
+TEST(Rotation, HintKeepsTracksContinuous) {
+  const int order[3] = {2, 1, 0};
+  const double in[3] = {170, 10, -175};
+  const double hint[3] = {-185, 12, 180};  // the same rotation, one turn away on two axes
+  double out[3];
+  matrix_to_euler(euler_to_matrix(order, in), order, out, hint);
+  EXPECT_NEAR(out[0], 170 - 360, 1e-8);
+  EXPECT_NEAR(out[1], 10, 1e-8);
+  EXPECT_NEAR(out[2], -175 + 360, 1e-8);
+}
+
+TEST(Rotation, GimbalLockStillReproducesTheMatrix) {
+  const int order[3] = {0, 1, 2};
+  const double in[3] = {30, 90, 40};
+  const Eigen::Matrix3d R = euler_to_matrix(order, in);
+  double out[3];
+  matrix_to_euler(R, order, out);
+  EXPECT_TRUE(euler_to_matrix(order, out).isApprox(R, 1e-9));
+}
+
+TEST(Rotation, OneAndTwoAxisProjectionsAreExactOnTheirOwnForm) {
+  const int one[1] = {0};
+  const double a[1] = {-63.5};
+  double out1[1];
+  matrix_to_euler(euler_to_matrix(one, a), one, out1);
+  EXPECT_NEAR(out1[0], a[0], 1e-9);
+
+  const int two[2] = {2, 0};  // ASF `rx rz` in matrix order
+  const double b[2] = {41.0, -77.0};
+  double out2[2];
+  matrix_to_euler(euler_to_matrix(two, b), two, out2);
+  EXPECT_NEAR(out2[0], b[0], 1e-7);
+  EXPECT_NEAR(out2[1], b[1], 1e-7);
+}
+
+TEST(Rotation, TwoAxisProjectionIsTheClosest) {
+  // A rotation with a small component on the missing axis: the projection must be at least
+  // as close (Frobenius) as the naive "drop the third angle" answer.
+  const int three[3] = {2, 0, 1};
+  const double in[3] = {25, -40, 8};
+  const Eigen::Matrix3d R = euler_to_matrix(three, in);
+  const int two[2] = {2, 0};
+  double out[2];
+  matrix_to_euler(R, two, out);
+  const double naive[2] = {in[0], in[1]};
+  EXPECT_LE((euler_to_matrix(two, out) - R).norm(), (euler_to_matrix(two, naive) - R).norm() + 1e-12);
+}
+
+TEST(Rotation, AsfOrderIsReversedIntoMatrixOrder) {
+  EXPECT_EQ(asf_axis_order_to_matrix_axes("XYZ"), (std::vector<int>{2, 1, 0}));
+  EXPECT_EQ(asf_axis_order_to_matrix_axes("zyx"), (std::vector<int>{0, 1, 2}));
+}
