@@ -12,8 +12,9 @@ add_executable(mocapz_tests
   test_malformed_bvh.cpp
   test_shared_data.cpp
   test_convert.cpp
+  test_markers.cpp
 )
-target_link_libraries(mocapz_tests PRIVATE mocapz_mocap GTest::gtest)
+target_link_libraries(mocapz_tests PRIVATE mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE
   MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}"
   MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
