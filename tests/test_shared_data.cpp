@@ -50,7 +50,8 @@ TEST(SharedData, BoneLengthsArePreservedInEveryFrame) {
     std::vector<double> rest(n, 0.0);
     for (int k = 1; k < n; ++k) {
       const Bone& b = sk.bones[k];
-      rest[k] = sk.format == SkeletonFormat::Asf ? b.length * sk.cm_per_unit : b.offset.norm() * sk.cm_per_unit;
+      // ASF directions are printed to 6 digits, so not exactly unit: the vector is what counts.
+      rest[k] = (sk.format == SkeletonFormat::Asf ? Eigen::Vector3d(b.direction * b.length) : b.offset).norm() * sk.cm_per_unit;
     }
     for (int f = 0; f < m.frame_count; ++f) {
       for (int k = 1; k < n; ++k) {
@@ -71,16 +72,19 @@ TEST(SharedData, CmuSkeletonUnitsAndHeights) {
     const Motion m = load_motion(s, {}, cache);
     const int n = static_cast<int>(m.skeleton->bones.size());
     const std::vector<Eigen::Vector3d> p = joint_positions(m);
-    // A standing adult: the highest point of the middle frame is 120–200 cm above the lowest.
-    const int f = m.frame_count / 2;
-    double lo = 1e9, hi = -1e9;
-    for (int k = 0; k < n; ++k) {
-      lo = std::min(lo, p[std::size_t(f) * n + k].y());
-      hi = std::max(hi, p[std::size_t(f) * n + k].y());
+    // An adult (joint centres span ~115–175 cm on CMU subjects; a unit slip is a factor 2.5 or more): the tallest span over the motion, with
+    // the skeleton's own unit conversion, must be a human height.
+    double tallest = 0;
+    for (int f = 0; f < m.frame_count; ++f) {
+      double lo = 1e9, hi = -1e9;
+      for (int k = 0; k < n; ++k) {
+        lo = std::min(lo, p[std::size_t(f) * n + k].y());
+        hi = std::max(hi, p[std::size_t(f) * n + k].y());
+      }
+      tallest = std::max(tallest, hi - lo);
     }
-    if (s.name.find("49_08") != std::string::npos) continue;  // cartwheels: upside down
-    EXPECT_GT(hi - lo, 80.0) << s.name;
-    EXPECT_LT(hi - lo, 220.0) << s.name;
+    EXPECT_GT(tallest, 110.0) << s.name;
+    EXPECT_LT(tallest, 230.0) << s.name;
   }
 }
 
