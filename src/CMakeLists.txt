@@ -26,6 +26,8 @@ target_link_libraries(mocapz PRIVATE mocapz_mocap CLI11::CLI11 nlohmann_json::nl
 # codec: markers, clips, Bezier, K-means, PCA, quantisation, decoding. Depends on mocap only.
 add_library(mocapz_codec
   codec/markers.cpp
+  codec/clips.cpp
+  codec/bezier.cpp
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap)

@@ -13,6 +13,7 @@ add_executable(mocapz_tests
   test_shared_data.cpp
   test_convert.cpp
   test_markers.cpp
+  test_clips_bezier.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE

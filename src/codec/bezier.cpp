@@ -1,0 +1,23 @@
+#include "codec/bezier.hpp"
+
+#include <Eigen/Cholesky>
+#include <stdexcept>
+
+namespace mocapz::codec {
+
+BezierFit::BezierFit(int frames) {
+  if (frames < 4) throw std::invalid_argument("a cubic Bezier fit needs at least 4 frames");
+  basis_.resize(frames, 4);
+  for (int i = 0; i < frames; ++i) {
+    const double t = static_cast<double>(i) / (frames - 1), u = 1.0 - t;
+    basis_(i, 0) = u * u * u;
+    basis_(i, 1) = 3 * u * u * t;
+    basis_(i, 2) = 3 * u * t * t;
+    basis_(i, 3) = t * t * t;
+  }
+  // (BᵀB)⁻¹Bᵀ through a Cholesky solve: BᵀB is 4×4 and well conditioned for frames >= 4.
+  const Eigen::Matrix4d gram = basis_.transpose() * basis_;
+  pseudo_inverse_ = gram.llt().solve(basis_.transpose());
+}
+
+}  // namespace mocapz::codec
