@@ -1,5 +1,6 @@
 #include "codec/markers.hpp"
 
+#include <Eigen/LU>
 #include <Eigen/SVD>
 #include <map>
 

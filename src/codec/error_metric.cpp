@@ -1,0 +1,71 @@
+#include "codec/error_metric.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "mocap/fk.hpp"
+
+namespace mocapz::codec {
+
+void ErrorAccumulator::add_error(double error_cm, int frame, int bone) {
+  if (histogram_.empty()) histogram_.assign(kBins, 0);
+  const double e = std::isfinite(error_cm) ? error_cm : 1e300;  // a NaN decode is the worst error
+  sum_squared_ += e * e;
+  ++samples_;
+  if (e > max_ || samples_ == 1) {
+    max_ = e;
+    worst_frame_ = frame;
+    worst_bone_ = bone;
+  }
+  const double bin = e / kBinCm;
+  ++histogram_[bin >= kBins - 1 ? kBins - 1 : static_cast<std::size_t>(bin)];
+}
+
+void ErrorAccumulator::add_points(const std::vector<Eigen::Vector3d>& original,
+                                  const std::vector<Eigen::Vector3d>& decoded, int bones) {
+  if (original.size() != decoded.size()) throw std::invalid_argument("error metric: point counts differ");
+  for (std::size_t i = 0; i < original.size(); ++i)
+    add_error((original[i] - decoded[i]).norm(), static_cast<int>(i / bones), static_cast<int>(i % bones));
+}
+
+void ErrorAccumulator::add_motion(const Motion& original, const Motion& decoded) {
+  if (original.frame_count != decoded.frame_count)
+    throw std::invalid_argument("error metric: frame counts differ");
+  add_points(joint_positions(original), joint_positions(decoded), static_cast<int>(original.skeleton->bones.size()));
+}
+
+void ErrorAccumulator::merge(const ErrorAccumulator& other) {
+  if (other.samples_ == 0) return;
+  if (histogram_.empty()) histogram_.assign(kBins, 0);
+  for (int i = 0; i < kBins; ++i) histogram_[i] += other.histogram_[i];
+  sum_squared_ += other.sum_squared_;
+  if (other.max_ > max_ || samples_ == 0) {
+    max_ = other.max_;
+    worst_frame_ = other.worst_frame_;
+    worst_bone_ = other.worst_bone_;
+  }
+  samples_ += other.samples_;
+}
+
+ErrorStats ErrorAccumulator::stats() const {
+  ErrorStats s;
+  s.samples = samples_;
+  if (samples_ == 0) return s;
+  s.rms_cm = std::sqrt(sum_squared_ / samples_);
+  s.max_cm = max_;
+  s.worst_frame = worst_frame_;
+  s.worst_bone = worst_bone_;
+  const std::int64_t rank = static_cast<std::int64_t>(std::ceil(0.99 * samples_));
+  std::int64_t seen = 0;
+  for (int i = 0; i < kBins; ++i) {
+    seen += histogram_[i];
+    if (seen >= rank) {
+      // The bin's upper edge, never above the max (the open last bin reports the max).
+      s.p99_cm = i == kBins - 1 ? max_ : std::min((i + 1) * kBinCm, max_);
+      break;
+    }
+  }
+  return s;
+}
+
+}  // namespace mocapz::codec
