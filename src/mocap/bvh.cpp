@@ -1,2 +1,703 @@
-// placeholder: being written
-#include "mocap/skeleton.hpp"
+#include "mocap/bvh.hpp"
+
+#include <charconv>
+#include <climits>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "mocap/error.hpp"
+#include "mocap/text_reader.hpp"
+
+namespace mocapz {
+namespace {
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    char x = a[i], y = b[i];
+    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
+    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
+    if (x != y) return false;
+  }
+  return true;
+}
+
+bool parse_channel(std::string_view token, Channel& channel) {
+  static constexpr Channel kAll[] = {Channel::Tx, Channel::Ty, Channel::Tz,
+                                     Channel::Rx, Channel::Ry, Channel::Rz};
+  for (Channel c : kAll) {
+    if (iequals(token, channel_name_bvh(c))) {
+      channel = c;
+      return true;
+    }
+  }
+  return false;
+}
+
+// 1 / Frame Time, snapped to the nearest integer when within 1e-4 relative of it
+// (0.00833333 s -> 120 exactly), so the usual rates compare equal.
+double clean_fps(double frame_time) {
+  double fps = 1.0 / frame_time;
+  double rounded = std::round(fps);
+  if (rounded > 0 && std::fabs(fps - rounded) <= 1e-4 * rounded) return rounded;
+  return fps;
+}
+
+bool is_blank(std::string_view s) {
+  for (char c : s)
+    if (c != ' ' && c != '\t' && c != '\r' && c != '\v' && c != '\f') return false;
+  return true;
+}
+
+std::string show(std::string_view s) { return describe_token(s); }
+
+// A token with where it was found. Empty text = end of the line, or of the file when `eof`.
+struct Token {
+  std::string_view text;
+  int line = 1;
+  int column = 1;
+  bool eof = false;
+};
+
+std::string found(const Token& t) {
+  if (t.text.empty()) return t.eof ? "end of file" : "end of line";
+  return show(t.text);
+}
+
+// Statement tokens across lines on top of TextReader, with one token of push-back taken from
+// the current line only (so arguments of OFFSET / CHANNELS are checked without crossing
+// lines). Every error names path:line:column.
+class Lexer {
+ public:
+  explicit Lexer(TextReader& reader) : r_(reader) {}
+
+  // Next token, moving over line ends. Empty text (eof) at the end of the file.
+  Token next() {
+    if (has_pending_) {
+      has_pending_ = false;
+      return pending_;
+    }
+    std::string_view t;
+    for (;;) {
+      if (have_line_ && r_.next_token(t)) return {t, r_.line_number(), r_.token_column(), false};
+      if (!r_.next_line()) {
+        have_line_ = false;
+        return {{}, std::max(1, last_line_), last_length_ + 1, true};
+      }
+      have_line_ = true;
+      last_line_ = r_.line_number();
+      last_length_ = static_cast<int>(r_.line().size());
+    }
+  }
+
+  // Next token on the current line; empty text (column = end of line) when the line is done.
+  Token next_on_line() {
+    if (has_pending_) {
+      has_pending_ = false;
+      return pending_;
+    }
+    std::string_view t;
+    if (have_line_ && r_.next_token(t)) return {t, r_.line_number(), r_.token_column(), false};
+    return {{}, std::max(1, last_line_), last_length_ + 1, false};
+  }
+
+  // Gives a token of the current line back (ignored when empty).
+  void push_back(const Token& token) {
+    pending_ = token;
+    has_pending_ = !token.text.empty();
+  }
+
+  [[noreturn]] void fail(const Token& at, const std::string& expected,
+                         const std::string& what_was_found) const {
+    throw_expected(r_.path(), at.line, at.column, expected, what_was_found);
+  }
+  [[noreturn]] void expected(const Token& at, const std::string& what) const {
+    fail(at, what, found(at));
+  }
+  [[noreturn]] void fail_message(const Token& at, const std::string& message) const {
+    throw InputError(r_.path(), at.line, at.column, message);
+  }
+
+ private:
+  TextReader& r_;
+  bool have_line_ = false;
+  int last_line_ = 0;
+  int last_length_ = 0;
+  Token pending_;
+  bool has_pending_ = false;
+};
+
+struct Block {
+  int bone;
+  bool end_site;
+  int open_line;
+  enum Phase { NeedOffset, NeedChannels, Children } phase;
+};
+
+class BvhParser {
+ public:
+  BvhParser(std::string_view text, const std::string& path)
+      : text_(text), reader_(path, text), lex_(reader_) {}
+
+  Motion parse(const BvhOptions& options);
+
+ private:
+  Token statement() { return lex_.next(); }
+  [[noreturn]] void expected(const Token& t, const std::string& what) { lex_.expected(t, what); }
+
+  void parse_hierarchy();
+  // Reads the name after ROOT / JOINT and the opening brace; returns the new bone index.
+  int open_joint(const Token& keyword, int parent);
+  void open_end_site(const Token& keyword, int parent);
+  void read_open_brace(const std::string& what);
+  void read_offset(Bone& bone);
+  void read_channels(Bone& bone);
+  void name_end_sites();
+  void parse_motion(Motion& motion);
+  [[noreturn]] void fail_value(int line, int column, std::size_t index, std::string_view token);
+
+  std::string_view text_;
+  TextReader reader_;
+  Lexer lex_;
+  Skeleton skeleton_;
+  std::unordered_map<std::string, int> joint_lines_;  // name -> line of its ROOT/JOINT
+  std::vector<Block> stack_;
+};
+
+void BvhParser::read_open_brace(const std::string& what) {
+  Token t = statement();
+  if (t.text != "{") expected(t, "'{' opening " + what);
+}
+
+int BvhParser::open_joint(const Token& keyword, int parent) {
+  // The name is the rest of the line up to an optional '{' (names with spaces are kept).
+  // Names may not contain braces or control characters (the writer could not keep them).
+  auto check = [&](const Token& t) {
+    for (char c : t.text)
+      if (c == '{' || c == '}' || static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        lex_.fail(t, "a joint name after " + std::string(keyword.text) +
+                         " (no braces or control characters)",
+                  found(t));
+  };
+  std::string name;
+  Token first = lex_.next_on_line();
+  if (first.text.empty() || first.text == "{")
+    lex_.fail(first, "a joint name after " + std::string(keyword.text), found(first));
+  check(first);
+  name = first.text;
+  bool brace = false;
+  for (;;) {
+    Token t = lex_.next_on_line();
+    if (t.text.empty()) break;
+    if (t.text == "{") {
+      brace = true;
+      break;
+    }
+    check(t);
+    name += ' ';
+    name += t.text;
+  }
+  std::string what = std::string(keyword.text) + " " + show(name);
+  auto [it, inserted] = joint_lines_.emplace(name, keyword.line);
+  if (!inserted)
+    lex_.fail_message(first, "duplicate joint name " + show(name) + " (first at line " +
+                                 std::to_string(it->second) + "): joint names must be unique");
+  if (!brace) read_open_brace(what);
+  Bone bone;
+  bone.name = std::move(name);
+  bone.parent = parent;
+  skeleton_.bones.push_back(std::move(bone));
+  int index = static_cast<int>(skeleton_.bones.size()) - 1;
+  stack_.push_back({index, false, keyword.line, Block::NeedOffset});
+  return index;
+}
+
+void BvhParser::open_end_site(const Token& keyword, int parent) {
+  Token site = lex_.next_on_line();
+  if (!iequals(site.text, "Site")) lex_.fail(site, "'Site' after 'End'", found(site));
+  Token t = lex_.next_on_line();
+  if (t.text.empty()) {
+    read_open_brace("End Site");
+  } else if (t.text != "{") {
+    lex_.fail(t, "'{' opening End Site", found(t));
+  }
+  Bone bone;
+  bone.parent = parent;
+  bone.end_site = true;
+  skeleton_.bones.push_back(std::move(bone));
+  stack_.push_back({static_cast<int>(skeleton_.bones.size()) - 1, true, keyword.line,
+                    Block::NeedOffset});
+}
+
+void BvhParser::read_offset(Bone& bone) {
+  static const char* const kAxis[] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    Token t = lex_.next_on_line();
+    double v = 0;
+    if (t.text.empty())
+      lex_.fail(t, "OFFSET x y z (3 numbers)",
+                "only " + std::to_string(i) + (i == 1 ? " number" : " numbers") + ", then end of line");
+    if (!parse_double(t.text, v) || !std::isfinite(v)) {
+      // A brace or keyword right after fewer than 3 numbers, or a bad number.
+      lex_.fail(t, std::string("OFFSET ") + kAxis[i] + " (a finite number; OFFSET takes 3 numbers)",
+                show(t.text));
+    }
+    bone.offset[i] = v;
+  }
+  Token t = lex_.next_on_line();
+  double v = 0;
+  if (!t.text.empty() && parse_double(t.text, v))
+    lex_.fail(t, "end of OFFSET after 3 numbers", show(t.text) + " (a 4th number)");
+  lex_.push_back(t);
+}
+
+void BvhParser::read_channels(Bone& bone) {
+  Token count_token = lex_.next_on_line();
+  long long count = -1;
+  {
+    std::string_view s = count_token.text;
+    auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), count);
+    if (s.empty() || ec != std::errc() || ptr != s.data() + s.size() || count < 0 || count > 6)
+      lex_.fail(count_token, "a channel count from 0 to 6 after CHANNELS", found(count_token));
+  }
+  for (long long i = 0; i < count; ++i) {
+    Token t = lex_.next_on_line();
+    if (t.text.empty())
+      lex_.fail(t, "CHANNELS " + std::to_string(count) + " to list " + std::to_string(count) +
+                       " channel names",
+                "only " + std::to_string(i) + ", then end of line");
+    Channel c = Channel::Tx;
+    if (!parse_channel(t.text, c))
+      lex_.fail(t,
+                "a channel name (Xposition, Yposition, Zposition, Xrotation, Yrotation or "
+                "Zrotation)",
+                "unknown channel " + show(t.text));
+    for (Channel d : bone.dofs)
+      if (d == c) lex_.fail_message(t, "channel " + show(t.text) + " listed twice in CHANNELS");
+    bone.dofs.push_back(c);
+  }
+  Token t = lex_.next_on_line();
+  Channel extra = Channel::Tx;
+  if (!t.text.empty() && parse_channel(t.text, extra))
+    lex_.fail(t, "CHANNELS " + std::to_string(count) + " to list " + std::to_string(count) +
+                     " channel names",
+              "more: " + show(t.text));
+  lex_.push_back(t);
+}
+
+void BvhParser::parse_hierarchy() {
+  Token t = statement();
+  if (!iequals(t.text, "HIERARCHY")) expected(t, "HIERARCHY");
+  t = statement();
+  if (!iequals(t.text, "ROOT")) expected(t, "ROOT");
+  open_joint(t, -1);
+
+  while (!stack_.empty()) {
+    Block& top = stack_.back();
+    Bone& bone = skeleton_.bones[top.bone];
+    std::string what = top.end_site ? std::string("End Site (line ") + std::to_string(top.open_line) + ")"
+                                    : show(bone.name);
+    t = statement();
+    if (top.phase == Block::NeedOffset) {
+      if (!iequals(t.text, "OFFSET")) expected(t, "OFFSET of " + what);
+      read_offset(bone);
+      top.phase = top.end_site ? Block::Children : Block::NeedChannels;
+      continue;
+    }
+    if (top.phase == Block::NeedChannels) {
+      if (!iequals(t.text, "CHANNELS")) expected(t, "CHANNELS of " + what);
+      read_channels(bone);
+      top.phase = Block::Children;
+      continue;
+    }
+    if (t.text == "}") {
+      stack_.pop_back();
+      continue;
+    }
+    if (top.end_site) {
+      if (iequals(t.text, "CHANNELS"))
+        lex_.fail(t, "'}' closing " + what, "'CHANNELS' (an End Site has no channels)");
+      if (iequals(t.text, "JOINT") || iequals(t.text, "End"))
+        lex_.fail(t, "'}' closing " + what, found(t) + " (an End Site has no children)");
+      if (t.text.empty() || iequals(t.text, "MOTION"))
+        lex_.fail(t, "'}' closing " + what, found(t) + " (unbalanced braces)");
+      expected(t, "'}' closing " + what);
+    }
+    if (iequals(t.text, "JOINT")) {
+      open_joint(t, top.bone);
+    } else if (iequals(t.text, "End")) {
+      open_end_site(t, top.bone);
+    } else if (t.text.empty() || iequals(t.text, "MOTION")) {
+      lex_.fail(t, "'}' closing " + what + " opened at line " + std::to_string(top.open_line),
+                found(t) + " (unbalanced braces)");
+    } else if (iequals(t.text, "OFFSET") || iequals(t.text, "CHANNELS")) {
+      lex_.fail(t, "JOINT, End Site or '}' in " + what, found(t) + " (a second " +
+                                                           std::string(t.text) + ")");
+    } else {
+      expected(t, "JOINT, End Site or '}' in " + what);
+    }
+  }
+
+  t = statement();
+  if (iequals(t.text, "ROOT"))
+    lex_.fail(t, "MOTION", "a second ROOT (more than one ROOT is not supported)");
+  if (t.text == "}") lex_.fail(t, "MOTION", "'}' (unbalanced braces: nothing left to close)");
+  if (!iequals(t.text, "MOTION")) expected(t, "MOTION");
+  name_end_sites();
+}
+
+// End Sites are named "<parent>_End", then "_End2", ... so that no name repeats (also not a
+// joint name that happens to end in "_End"). Named after the whole hierarchy is known.
+void BvhParser::name_end_sites() {
+  std::unordered_set<std::string> used;
+  for (const Bone& b : skeleton_.bones)
+    if (!b.end_site) used.insert(b.name);
+  for (Bone& b : skeleton_.bones) {
+    if (!b.end_site) continue;
+    std::string base = skeleton_.bones[b.parent].name + "_End";
+    std::string name = base;
+    for (int k = 2; used.count(name); ++k) name = base + std::to_string(k);
+    used.insert(name);
+    b.name = std::move(name);
+  }
+}
+
+void BvhParser::fail_value(int line, int column, std::size_t index, std::string_view token) {
+  // Which joint channel the bad value belongs to, for the message.
+  std::size_t n = 0;
+  std::string channel;
+  for (const Bone& b : skeleton_.bones) {
+    if (index < n + b.dofs.size()) {
+      channel = b.name + " " + channel_name_bvh(b.dofs[index - n]);
+      break;
+    }
+    n += b.dofs.size();
+  }
+  throw_expected(reader_.path(), line, column,
+                 "a finite number for value " + std::to_string(index + 1) + " of " +
+                     std::to_string(skeleton_.channel_count()) + " (" + channel + ")",
+                 show(token));
+}
+
+void BvhParser::parse_motion(Motion& motion) {
+  // Frames: N
+  Token t = statement();
+  if (!iequals(t.text, "Frames:")) {
+    if (iequals(t.text, "Frames"))
+      lex_.fail(t, "'Frames:' (with the colon)", found(t));
+    expected(t, "'Frames:' (the frame count)");
+  }
+  Token frames_token = lex_.next_on_line();
+  long long frames = -1;
+  {
+    std::string_view s = frames_token.text;
+    auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), frames);
+    bool ok = !s.empty() && ec == std::errc() && ptr == s.data() + s.size();
+    if (!ok && ec == std::errc::result_out_of_range) frames = LLONG_MAX, ok = true;
+    if (!ok || frames < 0)
+      lex_.fail(frames_token, "Frames (a non-negative integer)", found(frames_token));
+    if (frames > INT_MAX)
+      lex_.fail(frames_token, "Frames (at most " + std::to_string(INT_MAX) + ")",
+                show(frames_token.text));
+  }
+  const int frames_line = t.line;
+  Token tail = lex_.next_on_line();
+  if (!tail.text.empty()) lex_.fail(tail, "end of line after the frame count", show(tail.text));
+
+  // Frame Time: T
+  t = statement();
+  if (!iequals(t.text, "Frame")) expected(t, "'Frame Time:' (seconds per frame)");
+  Token time_word = lex_.next_on_line();
+  if (!iequals(time_word.text, "Time:")) lex_.fail(time_word, "'Time:' after 'Frame'", found(time_word));
+  Token time_token = lex_.next_on_line();
+  double frame_time = 0;
+  if (time_token.text.empty() || !parse_double(time_token.text, frame_time) ||
+      !std::isfinite(frame_time) || frame_time <= 0 || !std::isfinite(1.0 / frame_time))
+    lex_.fail(time_token, "Frame Time (a positive finite number of seconds)", found(time_token));
+  tail = lex_.next_on_line();
+  if (!tail.text.empty()) lex_.fail(tail, "end of line after Frame Time", show(tail.text));
+
+  motion.fps = clean_fps(frame_time);
+  motion.header_lines.assign(1, std::string(time_token.text));
+  motion.frame_count = static_cast<int>(frames);
+
+  const std::size_t channels = static_cast<std::size_t>(skeleton_.channel_count());
+  if (channels == 0)
+    lex_.fail_message(t, "the hierarchy declares no channels, so the motion has no values");
+
+  // Reserve what the claim needs, but never more than the remaining text could hold
+  // (each value takes at least 2 bytes), so a corrupt Frames cannot exhaust memory.
+  const std::size_t claimed = static_cast<std::size_t>(frames) * channels;
+  motion.values.clear();
+  motion.values.reserve(std::min(claimed, text_.size() / 2 + channels));
+
+  const int first_motion_line = time_token.line + 1;
+  const std::string expected_count = "expected " + std::to_string(channels) + " values";
+  std::string_view token;
+  for (long long f = 0; f < frames; ++f) {
+    if (!reader_.next_line() || (is_blank(reader_.line()) && [&] {
+          // A blank line: fine only when nothing but blank lines follows (then truncated).
+          TextReader probe = reader_;
+          while (probe.next_line())
+            if (!is_blank(probe.line())) return false;
+          return true;
+        }())) {
+      // Reported at the line where the missing frame should be.
+      throw InputError(reader_.path(), first_motion_line + static_cast<int>(f), 1,
+                       "truncated: expected " + std::to_string(frames) + " frames (Frames: at line " +
+                           std::to_string(frames_line) + "), found " + std::to_string(f));
+    }
+    std::size_t n = 0;
+    while (reader_.next_token(token)) {
+      if (n == channels) {
+        int column = reader_.token_column();
+        std::size_t total = n + 1;
+        while (reader_.next_token(token)) ++total;
+        throw InputError(reader_.path(), reader_.line_number(), column,
+                         expected_count + ", found " + std::to_string(total) + " (frame " +
+                             std::to_string(f + 1) + "; one line per frame)");
+      }
+      double v;
+      if (!parse_double(token, v) || !std::isfinite(v))
+        fail_value(reader_.line_number(), reader_.token_column(), n, token);
+      motion.values.push_back(v);
+      ++n;
+    }
+    if (n != channels)
+      throw InputError(reader_.path(), reader_.line_number(),
+                       static_cast<int>(reader_.line().size()) + 1,
+                       expected_count + ", found " + std::to_string(n) + " (frame " +
+                           std::to_string(f + 1) + "; one line per frame)");
+  }
+  while (reader_.next_line()) {
+    if (is_blank(reader_.line())) continue;
+    reader_.next_token(token);
+    throw InputError(reader_.path(), reader_.line_number(), reader_.token_column(),
+                     "more motion lines than Frames: expected " + std::to_string(frames) +
+                         " frames (Frames: at line " + std::to_string(frames_line) +
+                         "), found another motion line");
+  }
+}
+
+Motion BvhParser::parse(const BvhOptions& options) {
+  if (!(options.cm_per_unit > 0) || !std::isfinite(options.cm_per_unit))
+    throw std::invalid_argument("BvhOptions::cm_per_unit must be a positive finite number");
+  skeleton_.format = SkeletonFormat::Bvh;
+  skeleton_.name = std::filesystem::path(reader_.path()).stem().string();
+  skeleton_.cm_per_unit = options.cm_per_unit;
+  parse_hierarchy();
+  Motion motion;
+  parse_motion(motion);
+  motion.skeleton = std::make_shared<const Skeleton>(std::move(skeleton_));
+  return motion;
+}
+
+// ---- writer ----------------------------------------------------------------------------
+
+void append_number(std::string& out, double v) {
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  (void)ec;
+  out.append(buf, ptr);
+}
+
+std::string shortest(double v) {
+  std::string s;
+  append_number(s, v);
+  return s;
+}
+
+// The Frame Time text: the one read from the file when it still gives this fps, otherwise
+// the shortest decimal whose clean_fps is exactly `fps` (1/fps, nudged by an ulp if needed).
+std::string frame_time_text(const Motion& motion) {
+  const double fps = motion.fps;
+  if (motion.skeleton->format == SkeletonFormat::Bvh && !motion.header_lines.empty()) {
+    double t = 0;
+    const std::string& kept = motion.header_lines[0];
+    if (parse_double(kept, t) && t > 0 && std::isfinite(1.0 / t) && clean_fps(t) == fps)
+      return kept;
+  }
+  // Not every double is 1/t of a double t (e.g. 29.97): then the nearest one.
+  const double t0 = 1.0 / fps;
+  double best = t0, best_error = std::fabs(clean_fps(t0) - fps);
+  double down = t0, up = t0;
+  for (int i = 0; i < 8 && best_error > 0; ++i) {
+    down = std::nextafter(down, 0.0);
+    up = std::nextafter(up, HUGE_VAL);
+    for (double t : {down, up}) {
+      double error = std::fabs(clean_fps(t) - fps);
+      if (t > 0 && error < best_error) best = t, best_error = error;
+    }
+  }
+  return shortest(best);
+}
+
+void check_name(const Bone& b) {
+  if (b.name.empty() || is_blank(b.name) || b.name.front() == ' ' || b.name.back() == ' ' ||
+      b.name.find("  ") != std::string::npos)
+    throw std::invalid_argument("write_bvh: joint name " + show(b.name) +
+                                " cannot be written to BVH (empty or with leading, trailing or "
+                                "repeated spaces)");
+  for (char c : b.name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == '{' || c == '}')
+      throw std::invalid_argument("write_bvh: joint name " + show(b.name) +
+                                  " contains a control character or a brace");
+}
+
+}  // namespace
+
+Motion parse_bvh(std::string_view text, const std::string& path, const BvhOptions& options) {
+  if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF)
+    text.remove_prefix(3);  // UTF-8 byte order mark
+  BvhParser parser(text, path);
+  return parser.parse(options);
+}
+
+Motion read_bvh(const std::string& path, const BvhOptions& options) {
+  std::string text = read_file(path);
+  return parse_bvh(text, path, options);
+}
+
+std::string write_bvh(const Motion& motion) {
+  if (!motion.skeleton || motion.skeleton->bones.empty())
+    throw std::invalid_argument("write_bvh: the motion has no skeleton");
+  const Skeleton& sk = *motion.skeleton;
+  const int n = static_cast<int>(sk.bones.size());
+  const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
+  if (channels == 0) throw std::invalid_argument("write_bvh: the skeleton has no channels");
+  if (motion.frame_count < 0 ||
+      motion.values.size() != static_cast<std::size_t>(motion.frame_count) * channels)
+    throw std::invalid_argument("write_bvh: values size is not frame_count x channel_count");
+  if (!(motion.fps > 0) || !std::isfinite(motion.fps) || !std::isfinite(1.0 / motion.fps))
+    throw std::invalid_argument("write_bvh: fps must be positive and finite");
+
+  std::vector<std::vector<int>> children(n);
+  std::unordered_set<std::string> names;
+  for (int i = 0; i < n; ++i) {
+    const Bone& b = sk.bones[i];
+    if ((i == 0) != (b.parent < 0))
+      throw std::invalid_argument("write_bvh: bones[0] must be the only root");
+    if (i > 0) {
+      if (b.parent >= n) throw std::invalid_argument("write_bvh: bad parent index");
+      if (sk.bones[b.parent].end_site)
+        throw std::invalid_argument("write_bvh: an End Site cannot have children");
+      children[b.parent].push_back(i);
+    }
+    if (b.end_site) {
+      if (i == 0) throw std::invalid_argument("write_bvh: the root cannot be an End Site");
+      if (!b.dofs.empty()) throw std::invalid_argument("write_bvh: an End Site has no channels");
+      continue;
+    }
+    check_name(b);
+    if (!names.insert(b.name).second)
+      throw std::invalid_argument("write_bvh: duplicate joint name " + show(b.name));
+    if (b.dofs.size() > 6) throw std::invalid_argument("write_bvh: more than 6 channels");
+  }
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(sk.bones[i].offset[k]))
+        throw std::invalid_argument("write_bvh: non-finite offset");
+
+  std::string out;
+  out.reserve(4096 + motion.values.size() * 12);
+  out += "HIERARCHY\n";
+
+  // Depth-first, children in index order (iterative: any depth). The values are written in
+  // this order, which is the order a reader sees them, whatever the model's bone order.
+  std::vector<int> order;
+  order.reserve(n);
+  struct Item {
+    int bone;
+    std::size_t next_child;
+  };
+  std::vector<Item> stack{{0, 0}};
+  auto indent = [&](std::size_t depth) { out.append(depth, '\t'); };
+  auto open = [&](int i, std::size_t depth) {
+    const Bone& b = sk.bones[i];
+    indent(depth);
+    if (b.end_site) {
+      out += "End Site\n";
+    } else {
+      out += i == 0 ? "ROOT " : "JOINT ";
+      out += b.name;
+      out += '\n';
+    }
+    indent(depth);
+    out += "{\n";
+    indent(depth + 1);
+    out += "OFFSET";
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      append_number(out, b.offset[k]);
+    }
+    out += '\n';
+    if (!b.end_site) {
+      indent(depth + 1);
+      out += "CHANNELS ";
+      out += std::to_string(b.dofs.size());
+      for (Channel c : b.dofs) {
+        out += ' ';
+        out += channel_name_bvh(c);
+      }
+      out += '\n';
+      order.push_back(i);
+    }
+  };
+  open(0, 0);
+  while (!stack.empty()) {
+    Item& top = stack.back();
+    if (top.next_child < children[top.bone].size()) {
+      int child = children[top.bone][top.next_child++];
+      open(child, stack.size());
+      stack.push_back({child, 0});
+    } else {
+      stack.pop_back();
+      indent(stack.size());
+      out += "}\n";
+    }
+  }
+  if (static_cast<int>(order.size()) != static_cast<int>(names.size()))
+    throw std::invalid_argument("write_bvh: bones are not one tree");
+
+  out += "MOTION\nFrames: ";
+  out += std::to_string(motion.frame_count);
+  out += "\nFrame Time: ";
+  out += frame_time_text(motion);
+  out += '\n';
+
+  const std::vector<int> offsets = sk.channel_offsets();
+  bool identity = true;  // model order == write order: copy rows straight
+  {
+    int next = 0;
+    for (int i : order) {
+      if (offsets[i] != next) identity = false;
+      next += static_cast<int>(sk.bones[i].dofs.size());
+    }
+  }
+  char buf[32];
+  for (int f = 0; f < motion.frame_count; ++f) {
+    const double* row = motion.frame(f);
+    bool first = true;
+    auto put = [&](double v) {
+      if (!first) out += ' ';
+      first = false;
+      auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+      (void)ec;
+      out.append(buf, ptr);
+    };
+    if (identity) {
+      for (std::size_t c = 0; c < channels; ++c) put(row[c]);
+    } else {
+      for (int i : order)
+        for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) put(row[offsets[i] + d]);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace mocapz

@@ -16,10 +16,30 @@ struct BvhOptions {
 // then MOTION with Frames and Frame Time). Strict: channel counts, braces, frame count
 // against the lines, finite numbers; errors name path:line:column and the expectation.
 // The skeleton's name is the file stem of `path`.
+//
+// Model mapping: bones[0] is the ROOT, then every JOINT and End Site in file (depth-first)
+// order; Bone::offset is the OFFSET (file units), Bone::dofs the CHANNELS in listed order
+// (names matched case-insensitively). An End Site is a Bone with end_site = true, no dofs,
+// named "<parent>_End" ("_End2", ... when that name is taken). Motion::values are the motion
+// lines as they are (one line = one frame, channel_count values). Motion::fps = 1 / Frame
+// Time, snapped to the integer when within 1e-4 relative (0.00833333 -> 120 exactly).
+// Motion::header_lines[0] keeps the original Frame Time text (e.g. "0.00833333"); write_bvh
+// writes it back when it still gives motion.fps, so a rewrite is lossless.
+// Accepts LF, CRLF and mixed line ends, tabs, a UTF-8 BOM, '{' on the keyword's line,
+// joints with `CHANNELS 0`, translation channels on any joint and any channel order.
+// Throws InputError for any malformed input (never guesses); std::invalid_argument for a
+// bad `options.cm_per_unit`.
 Motion parse_bvh(std::string_view text, const std::string& path, const BvhOptions& options = {});
 Motion read_bvh(const std::string& path, const BvhOptions& options = {});
 
-// Writes BVH text that parse_bvh reads back to the same channels.
+// Writes BVH text that parse_bvh reads back to the same channels: tab-indented HIERARCHY,
+// LF line ends, numbers in shortest round-trip form (std::to_chars), so that
+// read -> write -> read is bit-exact. Joints are written depth-first (children in index
+// order) and each frame's values in that order. Frame Time: header_lines[0] when it matches
+// fps (see above), else the shortest decimal that reads back to exactly `fps` (integer
+// rates always do; a rate like 29.97 may come back 1 ulp off, as not every double is 1/t).
+// Throws std::invalid_argument for a model BVH cannot express (no channels, several roots,
+// duplicate or unwritable names, children or channels on an End Site, values size mismatch).
 std::string write_bvh(const Motion& motion);
 
 }  // namespace mocapz
