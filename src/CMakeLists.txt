@@ -29,6 +29,7 @@ add_library(mocapz_codec
   codec/clips.cpp
   codec/bezier.cpp
   codec/error_metric.cpp
+  codec/entropy.cpp
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap)

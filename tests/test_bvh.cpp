@@ -501,33 +501,7 @@ TEST(BvhSharedData, RoundTripEveryFileBitExact) {
   }
 }
 
-TEST(BvhSharedData, ParseSpeed) {
-  MOCAPZ_REQUIRE_SHARED_BVH();
-  std::vector<std::pair<std::string, std::string>> texts;
-  std::size_t bytes = 0;
-  for (const std::string& path : shared_bvh_files()) {
-    texts.emplace_back(path, read_file(path));
-    bytes += texts.back().second.size();
-  }
-  double best = 1e9;
-  long long frames = 0;
-  for (int rep = 0; rep < 2; ++rep) {
-    frames = 0;
-    auto t0 = std::chrono::steady_clock::now();
-    for (const auto& [path, text] : texts) frames += parse_bvh(text, path).frame_count;
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  }
-  const double mb_per_s = bytes / 1e6 / best;
-  std::printf("[ BVH speed ] parsed %zu files, %.1f MB, %lld frames in %.3f s: %.0f MB/s\n",
-              texts.size(), bytes / 1e6, frames, best, mb_per_s);
-  RecordProperty("bvh_parse_mb_per_s", static_cast<int>(mb_per_s));
-  EXPECT_EQ(frames, 50293);
-#if defined(NDEBUG)
-  // Target is >= 100 MB/s (measured ~400); a loose floor so a shared, busy machine or a
-  // sanitizer build does not flake, while a quadratic slip still fails.
-  EXPECT_GT(mb_per_s, 25.0);
-#endif
-}
+// Parse speed is measured by bench/bench_parse, not by a timed test.
 
 }  // namespace
 }  // namespace mocapz

@@ -4,8 +4,8 @@ namespace mocapz {
 namespace {
 std::string format_location(const std::string& path, int line, int column) {
   std::string s = path;
-  if (line > 0) s += ":" + std::to_string(line);
-  if (line > 0 && column > 0) s += ":" + std::to_string(column);
+  if (line > 0) s.append(":").append(std::to_string(line));
+  if (line > 0 && column > 0) s.append(":").append(std::to_string(column));
   return s;
 }
 }  // namespace

@@ -1,0 +1,154 @@
+#include "codec/entropy.hpp"
+
+#include <stdexcept>
+
+namespace mocapz::codec {
+namespace {
+constexpr int kProbabilityBits = 11;
+constexpr std::uint32_t kOne = 1u << kProbabilityBits;
+constexpr int kAdaptShift = 5;
+constexpr std::uint32_t kTop = 1u << 24;
+}  // namespace
+
+IntegerContext::IntegerContext() {
+  for (auto& p : prefix) p = kOne / 2;
+  for (auto& s : suffix) s = kOne / 2;
+}
+
+void RangeEncoder::shift_low() {
+  if (static_cast<std::uint32_t>(low_) < 0xFF000000u || (low_ >> 32) != 0) {
+    const std::uint8_t carry = static_cast<std::uint8_t>(low_ >> 32);
+    std::uint8_t byte = cache_;
+    do {
+      out_.push_back(static_cast<std::uint8_t>(byte + carry));
+      byte = 0xFF;
+    } while (--cache_size_ != 0);
+    cache_ = static_cast<std::uint8_t>(low_ >> 24);
+  }
+  ++cache_size_;
+  low_ = (low_ & 0x00FFFFFFu) << 8;
+}
+
+void RangeEncoder::encode_bit(std::uint16_t& probability, int bit) {
+  const std::uint32_t bound = (range_ >> kProbabilityBits) * probability;
+  if (bit == 0) {
+    range_ = bound;
+    probability = static_cast<std::uint16_t>(probability + ((kOne - probability) >> kAdaptShift));
+  } else {
+    low_ += bound;
+    range_ -= bound;
+    probability = static_cast<std::uint16_t>(probability - (probability >> kAdaptShift));
+  }
+  while (range_ < kTop) {
+    range_ <<= 8;
+    shift_low();
+  }
+}
+
+void RangeEncoder::encode_direct(std::uint32_t value, int bits) {
+  for (int i = bits - 1; i >= 0; --i) {
+    range_ >>= 1;
+    if ((value >> i) & 1u) low_ += range_;
+    while (range_ < kTop) {
+      range_ <<= 8;
+      shift_low();
+    }
+  }
+}
+
+// Elias-gamma style: a zero flag, a sign, then m = |v| >= 1 as n = floor(log2 m) in unary
+// (adaptive, one context per position), the top suffix bit (adaptive, by n) and the
+// remaining n−1 bits direct.
+void RangeEncoder::encode_integer(IntegerContext& c, std::int64_t value) {
+  constexpr std::int64_t kLimit = std::int64_t(1) << (IntegerContext::kPrefixBits - 1);
+  if (value <= -kLimit || value >= kLimit) throw std::out_of_range("entropy coder: integer out of range");
+  encode_bit(c.zero, value == 0 ? 0 : 1);
+  if (value == 0) return;
+  encode_bit(c.sign, value < 0 ? 1 : 0);
+  const std::uint64_t m = static_cast<std::uint64_t>(value < 0 ? -value : value);
+  int n = 0;
+  while ((m >> (n + 1)) != 0) ++n;
+  for (int i = 0; i < n; ++i) encode_bit(c.prefix[i], 1);
+  encode_bit(c.prefix[n], 0);
+  if (n == 0) return;
+  encode_bit(c.suffix[n], static_cast<int>((m >> (n - 1)) & 1u));
+  if (n > 1) encode_direct(static_cast<std::uint32_t>(m & ((std::uint64_t(1) << (n - 1)) - 1)), n - 1);
+}
+
+std::vector<std::uint8_t> RangeEncoder::finish() {
+  for (int i = 0; i < 5; ++i) shift_low();
+  std::vector<std::uint8_t> out = std::move(out_);
+  *this = RangeEncoder();
+  return out;
+}
+
+RangeDecoder::RangeDecoder(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {
+  for (int i = 0; i < 5; ++i) code_ = (code_ << 8) | next_byte();
+}
+
+std::uint8_t RangeDecoder::next_byte() {
+  if (pos_ >= size_) {
+    overrun_ = true;
+    return 0;
+  }
+  return data_[pos_++];
+}
+
+int RangeDecoder::decode_bit(std::uint16_t& probability) {
+  const std::uint32_t bound = (range_ >> kProbabilityBits) * probability;
+  int bit;
+  if (code_ < bound) {
+    range_ = bound;
+    probability = static_cast<std::uint16_t>(probability + ((kOne - probability) >> kAdaptShift));
+    bit = 0;
+  } else {
+    code_ -= bound;
+    range_ -= bound;
+    probability = static_cast<std::uint16_t>(probability - (probability >> kAdaptShift));
+    bit = 1;
+  }
+  while (range_ < kTop) {
+    range_ <<= 8;
+    code_ = (code_ << 8) | next_byte();
+  }
+  return bit;
+}
+
+std::uint32_t RangeDecoder::decode_direct(int bits) {
+  std::uint32_t value = 0;
+  for (int i = 0; i < bits; ++i) {
+    range_ >>= 1;
+    std::uint32_t bit = 0;
+    if (code_ >= range_) {
+      code_ -= range_;
+      bit = 1;
+    }
+    value = (value << 1) | bit;
+    while (range_ < kTop) {
+      range_ <<= 8;
+      code_ = (code_ << 8) | next_byte();
+    }
+  }
+  return value;
+}
+
+std::int64_t RangeDecoder::decode_integer(IntegerContext& c) {
+  if (decode_bit(c.zero) == 0) return 0;
+  const bool negative = decode_bit(c.sign) == 1;
+  int n = 0;
+  while (n < IntegerContext::kPrefixBits && decode_bit(c.prefix[n]) == 1) ++n;
+  if (n >= IntegerContext::kPrefixBits) {
+    // Longer than any value the encoder writes (|v| < 2^24 per prefix slot): corrupt.
+    overrun_ = true;
+    return 0;
+  }
+  std::uint64_t magnitude = 1;
+  if (n > 0) {
+    magnitude = (magnitude << 1) | static_cast<std::uint64_t>(decode_bit(c.suffix[n]));
+    if (n > 1) magnitude = (magnitude << (n - 1)) | decode_direct(n - 1);
+  }
+  const std::int64_t v = static_cast<std::int64_t>(magnitude);
+  return negative ? -v : v;
+}
+
+}  // namespace mocapz::codec
