@@ -1,2 +1,827 @@
-// placeholder: being written
-#include "mocap/skeleton.hpp"
+// Acclaim ASF reader and writer. Line oriented: a section starts with a `:keyword` at the
+// start of a line; keywords are case-insensitive, bone names are not.
+#include "mocap/asf.hpp"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <numbers>
+#include <unordered_map>
+
+#include "mocap/error.hpp"
+#include "mocap/text_reader.hpp"
+
+namespace mocapz {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    char x = a[i], y = b[i];
+    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
+    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
+    if (x != y) return false;
+  }
+  return true;
+}
+
+std::string_view trim(std::string_view s) {
+  auto sp = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; };
+  while (!s.empty() && sp(s.front())) s.remove_prefix(1);
+  while (!s.empty() && sp(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
+
+std::string number_text(double v) {
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, ptr);
+}
+
+// Parses "rx" / "TX" ...; rejects the ASF length dof `l` with a clear message.
+Channel parse_channel(TextReader& in, std::string_view token, const std::string& owner) {
+  static const std::array<const char*, 6> names = {"tx", "ty", "tz", "rx", "ry", "rz"};
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (iequals(token, names[i])) return static_cast<Channel>(i);
+  if (iequals(token, "l"))
+    in.fail_message("the 'l' (length) dof of " + owner +
+                    " is unsupported: only tx ty tz rx ry rz are");
+  in.fail("a dof name (tx ty tz rx ry rz) for " + owner, token);
+}
+
+// Reads the remaining tokens of the line as dof names (at least one, no repeats).
+std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
+  std::vector<Channel> dofs;
+  std::string_view token;
+  while (in.next_token(token)) {
+    Channel c = parse_channel(in, token, owner);
+    if (std::find(dofs.begin(), dofs.end(), c) != dofs.end())
+      in.fail_message("dof " + quoted(token) + " listed twice for " + owner);
+    dofs.push_back(c);
+  }
+  if (dofs.empty()) in.fail("at least one dof name (tx ty tz rx ry rz) for " + owner, token);
+  return dofs;
+}
+
+// An axis order such as XYZ: a permutation of X, Y and Z (stored upper case).
+std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner) {
+  std::string order(token);
+  for (char& c : order)
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  std::string sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  if (sorted != "XYZ")
+    in.fail("an axis order (a permutation of XYZ) for " + owner, token);
+  return order;
+}
+
+// Exactly `n` finite numbers filling the rest of the line.
+template <std::size_t N>
+std::array<double, N> read_values(TextReader& in, const std::string& what) {
+  std::array<double, N> v{};
+  std::string_view token;
+  std::size_t count = 0;
+  std::array<std::string_view, N> tokens{};
+  std::array<int, N> columns{};
+  while (in.next_token(token)) {
+    if (count < N) {
+      tokens[count] = token;
+      columns[count] = in.token_column();
+    }
+    ++count;
+  }
+  if (count != N)
+    throw InputError(in.path(), in.line_number(), in.token_column(),
+                     "expected " + std::to_string(N) + (N == 1 ? " value for " : " values for ") + what + ", found " +
+                         std::to_string(count));
+  for (std::size_t i = 0; i < N; ++i) {
+    if (!parse_double(tokens[i], v[i]) || !std::isfinite(v[i]))
+      throw_expected(in.path(), in.line_number(), columns[i],
+                     (N == 1 ? what : "value " + std::to_string(i + 1) + " of " + what) +
+                         " (a finite number)",
+                     describe_token(tokens[i]));
+  }
+  return v;
+}
+
+double read_one_value(TextReader& in, const std::string& what) {
+  return read_values<1>(in, what)[0];
+}
+
+struct BoneSource {
+  int begin_line = 0;
+  int name_line = 0;
+};
+
+struct AsfParser {
+  TextReader in;
+  Skeleton sk;
+  std::vector<BoneSource> sources;  // parallel to sk.bones (in :bonedata order)
+  std::unordered_map<std::string, int> index;
+  bool pending = false;  // the current line has not been consumed yet
+  bool seen_version = false, seen_name = false, seen_units = false, seen_doc = false,
+       seen_root = false, seen_bonedata = false, seen_hierarchy = false;
+
+  AsfParser(std::string_view text, const std::string& path) : in(path, text) {}
+
+  [[noreturn]] void fail_at(int line, int column, const std::string& message) const {
+    throw InputError(in.path(), std::max(1, line), std::max(1, column), message);
+  }
+  [[noreturn]] void fail_eof(const std::string& expected) const {
+    throw_expected(in.path(), std::max(1, in.line_number()), 1, expected, "end of file");
+  }
+
+  // Next line that is neither blank nor a comment; false at end of text.
+  bool next_content_line() {
+    if (pending) {
+      pending = false;
+      return true;
+    }
+    while (in.next_line()) {
+      std::string_view t = trim(in.line());
+      if (t.empty() || t.front() == '#') continue;
+      return true;
+    }
+    return false;
+  }
+  bool current_is_section() const {
+    std::string_view t = trim(in.line());
+    return !t.empty() && t.front() == ':';
+  }
+
+  double to_deg(double v) const { return sk.asf_angle_radians ? v * kRadToDeg : v; }
+
+  void parse() {
+    sk.format = SkeletonFormat::Asf;
+    sk.asf_version = "1.10";
+    Bone root;
+    root.name = "root";
+    root.parent = -1;
+    root.asf_id = 0;
+    sk.bones.push_back(root);
+    sources.push_back({});
+    index.emplace("root", 0);
+
+    // Leading comment lines.
+    bool have_line = false;
+    while (in.next_line()) {
+      std::string_view t = trim(in.line());
+      if (t.empty()) continue;
+      if (t.front() == '#') {
+        sk.header_comments.emplace_back(in.line());
+        continue;
+      }
+      have_line = true;
+      break;
+    }
+    if (!have_line) fail_eof("an ASF file (:version, :units, :root, :bonedata, :hierarchy)");
+    pending = true;
+
+    bool units_before_angles = true;  // :units must precede anything holding angles
+    while (next_content_line()) {
+      std::string_view keyword;
+      in.next_token(keyword);
+      if (keyword.empty() || keyword.front() != ':')
+        in.fail("a section keyword (:version :name :units :documentation :root :bonedata "
+                ":hierarchy)",
+                keyword);
+      std::string k = lower(keyword);
+      auto once = [&](bool& seen) {
+        if (seen) in.fail_message("section " + std::string(keyword) + " appears twice");
+        seen = true;
+      };
+      if (k == ":version") {
+        once(seen_version);
+        std::string_view v = in.rest_of_line();
+        if (v.empty()) in.fail("a version after :version", v);
+        sk.asf_version = std::string(v);
+      } else if (k == ":name") {
+        once(seen_name);
+        std::string_view v = in.rest_of_line();
+        if (v.empty()) in.fail("a skeleton name after :name", v);
+        sk.name = std::string(v);
+      } else if (k == ":units") {
+        once(seen_units);
+        if (!units_before_angles)
+          in.fail_message(":units must come before :root and :bonedata (angles depend on it)");
+        parse_units();
+      } else if (k == ":documentation") {
+        once(seen_doc);
+        parse_documentation();
+      } else if (k == ":root") {
+        once(seen_root);
+        units_before_angles = false;
+        parse_root();
+      } else if (k == ":bonedata") {
+        once(seen_bonedata);
+        units_before_angles = false;
+        parse_bonedata();
+      } else if (k == ":hierarchy") {
+        once(seen_hierarchy);
+        if (!seen_bonedata) in.fail(":bonedata before :hierarchy", keyword);
+        parse_hierarchy();
+      } else {
+        in.fail("a section keyword (:version :name :units :documentation :root :bonedata "
+                ":hierarchy)",
+                keyword);
+      }
+    }
+    if (!seen_units) fail_eof("a :units section (length and angle)");
+    if (!seen_root) fail_eof("a :root section");
+    if (!seen_bonedata) fail_eof("a :bonedata section");
+    if (!seen_hierarchy) fail_eof("a :hierarchy section");
+    order_bones();
+  }
+
+  void parse_units() {
+    bool have_length = false, have_angle = false, have_mass = false;
+    auto handle_pairs = [&]() {
+      std::string_view key;
+      while (in.next_token(key)) {
+        std::string k = lower(key);
+        auto dup = [&](bool& seen) {
+          if (seen) in.fail_message("unit " + quoted(key) + " given twice in :units");
+          seen = true;
+        };
+        if (k == "mass") {
+          dup(have_mass);
+          sk.asf_mass = read_single(in, "the mass unit");
+        } else if (k == "length") {
+          dup(have_length);
+          double v = read_single(in, "the length unit");
+          if (!(v > 0)) in.fail("a positive length unit", number_text(v));
+          sk.asf_length = v;
+          sk.cm_per_unit = 2.54 / v;
+        } else if (k == "angle") {
+          dup(have_angle);
+          std::string_view a = in.require_token("an angle unit (deg or rad)");
+          if (iequals(a, "deg")) {
+            sk.asf_angle_radians = false;
+          } else if (iequals(a, "rad")) {
+            sk.asf_angle_radians = true;
+          } else {
+            in.fail("an angle unit (deg or rad)", a);
+          }
+        } else {
+          in.fail("a unit (mass, length or angle) in :units", key);
+        }
+      }
+    };
+    int units_line = in.line_number();
+    handle_pairs();
+    while (next_content_line()) {
+      if (current_is_section()) {
+        pending = true;
+        break;
+      }
+      handle_pairs();
+    }
+    if (!have_length) fail_at(units_line, 1, "expected 'length' in :units, found none");
+    if (!have_angle) fail_at(units_line, 1, "expected 'angle deg' or 'angle rad' in :units, found none");
+  }
+
+  // One finite number token (not necessarily ending the line).
+  static double read_single(TextReader& r, const std::string& what) {
+    std::string_view t = r.require_token(what);
+    double v = 0;
+    if (!parse_double(t, v) || !std::isfinite(v)) r.fail(what + " (a finite number)", t);
+    return v;
+  }
+
+  void parse_documentation() {
+    std::string_view rest = in.rest_of_line();
+    if (!rest.empty()) sk.asf_documentation.emplace_back(rest);
+    // Verbatim, including blank and '#' lines, up to the next section keyword.
+    while (in.next_line()) {
+      if (current_is_section()) {
+        pending = true;
+        return;
+      }
+      sk.asf_documentation.emplace_back(in.line());
+    }
+    // Trailing blank lines at end of file are not documentation.
+    while (!sk.asf_documentation.empty() && trim(sk.asf_documentation.back()).empty())
+      sk.asf_documentation.pop_back();
+  }
+
+  void parse_root() {
+    Bone& root = sk.bones[0];
+    int root_line = in.line_number();
+    if (!in.at_line_end()) in.fail("end of line after :root", in.rest_of_line());
+    bool have_order = false, have_axis = false, have_position = false, have_orientation = false;
+    while (next_content_line()) {
+      if (current_is_section()) {
+        pending = true;
+        break;
+      }
+      std::string_view key;
+      in.next_token(key);
+      std::string k = lower(key);
+      auto dup = [&](bool& seen) {
+        if (seen) in.fail_message(quoted(key) + " given twice in :root");
+        seen = true;
+      };
+      if (k == "order") {
+        dup(have_order);
+        root.dofs = read_dofs(in, "the root");
+      } else if (k == "axis") {
+        dup(have_axis);
+        std::string_view t = in.require_token("the root axis order (e.g. XYZ)");
+        root.axis_order = parse_axis_order(in, t, "the root");
+        if (!in.at_line_end()) in.fail("end of line after the root axis order", in.rest_of_line());
+      } else if (k == "position") {
+        dup(have_position);
+        auto v = read_values<3>(in, "the root position");
+        sk.root_position = Eigen::Vector3d(v[0], v[1], v[2]);
+      } else if (k == "orientation") {
+        dup(have_orientation);
+        auto v = read_values<3>(in, "the root orientation");
+        root.axis_deg = Eigen::Vector3d(to_deg(v[0]), to_deg(v[1]), to_deg(v[2]));
+      } else {
+        in.fail("a :root entry (order, axis, position or orientation)", key);
+      }
+    }
+    if (!have_order) fail_at(root_line, 1, "expected 'order' in :root, found none");
+    if (!have_axis) fail_at(root_line, 1, "expected 'axis' in :root, found none");
+    if (!have_position) fail_at(root_line, 1, "expected 'position' in :root, found none");
+    if (!have_orientation) fail_at(root_line, 1, "expected 'orientation' in :root, found none");
+  }
+
+  void parse_bonedata() {
+    if (!in.at_line_end()) in.fail("end of line after :bonedata", in.rest_of_line());
+    while (next_content_line()) {
+      if (current_is_section()) {
+        pending = true;
+        return;
+      }
+      std::string_view t;
+      in.next_token(t);
+      if (!iequals(t, "begin")) in.fail("'begin' of a bone or the next section in :bonedata", t);
+      if (!in.at_line_end()) in.fail("end of line after 'begin'", in.rest_of_line());
+      parse_bone();
+    }
+  }
+
+  // Parses limits pairs from `first` (an already consumed token, may be empty) and the rest
+  // of the current line into b.limits; at most `want` pairs in total.
+  void read_limit_pairs(Bone& b, std::size_t want, const std::string& owner,
+                        std::string_view first) {
+    // state 0: expect '(', 1: min, 2: max, 3: ')'
+    int state = 0;
+    double lo = 0, hi = 0;
+    std::string_view token = first;
+    bool have = !first.empty() || in.next_token(token);
+    while (have) {
+      while (!token.empty()) {
+        if (state == 0) {
+          if (token.front() != '(') in.fail("'(' opening a limits pair of " + owner, token);
+          if (b.limits.size() >= want)
+            throw_expected(in.path(), in.line_number(), in.token_column(),
+                           std::to_string(want) + (want == 1 ? " limit" : " limits") +
+                               " (one per dof of " + owner + ")",
+                           "more: " + describe_token(token));
+          token.remove_prefix(1);
+          state = 1;
+        } else if (state == 1 || state == 2) {
+          std::string_view num = token.substr(0, token.find(')'));
+          if (num.empty()) in.fail("a limit value of " + owner, token);
+          double v = 0;
+          if (!parse_double(num, v) || std::isnan(v))
+            in.fail("a limit value of " + owner + " (a number, inf or -inf)", num);
+          token.remove_prefix(num.size());
+          if (state == 1) {
+            lo = v;
+            state = 2;
+            if (!token.empty()) in.fail("two values (min max) in a limits pair of " + owner, token);
+          } else {
+            hi = v;
+            state = 3;
+          }
+        } else {
+          if (token.front() != ')') in.fail("')' closing a limits pair of " + owner, token);
+          token.remove_prefix(1);
+          std::size_t i = b.limits.size();
+          if (is_rotation(b.dofs[i])) {
+            lo = to_deg(lo);
+            hi = to_deg(hi);
+          }
+          b.limits.push_back({lo, hi});
+          state = 0;
+        }
+      }
+      have = in.next_token(token);
+    }
+    if (state != 0)
+      in.fail("the rest of the limits pair of " + owner + " (min max) on the same line", token);
+  }
+
+  void parse_bone() {
+    Bone b;
+    BoneSource src;
+    src.begin_line = in.line_number();
+    b.asf_id = static_cast<int>(sk.bones.size());
+    bool have_id = false, have_name = false, have_direction = false, have_length = false,
+         have_axis = false, have_dof = false, have_limits = false;
+    int limits_line = 0;
+    std::size_t want_limits = 0;
+    auto owner = [&]() {
+      return have_name ? "bone " + b.name : "the bone begun at line " + std::to_string(src.begin_line);
+    };
+    auto check_limits_complete = [&]() {
+      if (have_limits && b.limits.size() != want_limits)
+        fail_at(limits_line, 1,
+                "expected " + std::to_string(want_limits) +
+                    (want_limits == 1 ? " limit" : " limits") + " (one per dof of " + owner() +
+                    "), found " + std::to_string(b.limits.size()));
+    };
+    for (;;) {
+      if (!next_content_line())
+        fail_eof("'end' of " + owner() + " (begun at line " + std::to_string(src.begin_line) + ")");
+      if (current_is_section()) {
+        std::string_view t;
+        in.next_token(t);
+        in.fail("'end' of " + owner() + " (begun at line " + std::to_string(src.begin_line) + ")", t);
+      }
+      std::string_view key;
+      in.next_token(key);
+      if (key.front() == '(') {
+        if (!have_limits) in.fail("a bone keyword in " + owner(), key);
+        read_limit_pairs(b, want_limits, owner(), key);
+        continue;
+      }
+      check_limits_complete();
+      std::string k = lower(key);
+      auto dup = [&](bool& seen) {
+        if (seen) in.fail_message(quoted(key) + " given twice in " + owner());
+        seen = true;
+      };
+      if (k == "end") {
+        if (!in.at_line_end()) in.fail("end of line after 'end'", in.rest_of_line());
+        break;
+      } else if (k == "begin") {
+        in.fail("'end' of " + owner() + " (begun at line " + std::to_string(src.begin_line) + ")", key);
+      } else if (k == "id") {
+        dup(have_id);
+        long long id = in.read_integer("a bone id (an integer)");
+        if (id < 0 || id > 1000000000) in.fail("a bone id between 0 and 1e9", std::to_string(id));
+        b.asf_id = static_cast<int>(id);
+        if (!in.at_line_end()) in.fail("end of line after the bone id", in.rest_of_line());
+      } else if (k == "name") {
+        dup(have_name);
+        std::string_view name = in.require_token("a bone name");
+        int col = in.token_column();
+        if (!in.at_line_end()) in.fail("end of line after the bone name", in.rest_of_line());
+        if (name == "root")
+          fail_at(in.line_number(), col, "bone name 'root' is reserved for the :root section");
+        auto it = index.find(std::string(name));
+        if (it != index.end())
+          fail_at(in.line_number(), col,
+                  "duplicate bone name " + quoted(name) + " (first defined at line " +
+                      std::to_string(sources[it->second].name_line) + ")");
+        b.name = std::string(name);
+        src.name_line = in.line_number();
+      } else if (k == "direction") {
+        dup(have_direction);
+        auto v = read_values<3>(in, "direction of " + owner());
+        b.direction = Eigen::Vector3d(v[0], v[1], v[2]);
+      } else if (k == "length") {
+        dup(have_length);
+        b.length = read_one_value(in, "length of " + owner());
+        if (b.length < 0) in.fail("a length >= 0 for " + owner(), number_text(b.length));
+      } else if (k == "axis") {
+        dup(have_axis);
+        std::vector<std::string_view> toks;
+        std::vector<int> cols;
+        std::string_view t;
+        while (in.next_token(t)) {
+          toks.push_back(t);
+          cols.push_back(in.token_column());
+        }
+        if (toks.size() != 4)
+          fail_at(in.line_number(), in.token_column(),
+                  "expected 3 axis angles and an axis order (e.g. 0 0 20 XYZ) for " + owner() +
+                      ", found " + std::to_string(toks.size()) + " values");
+        for (int i = 0; i < 3; ++i) {
+          double v = 0;
+          if (!parse_double(toks[i], v) || !std::isfinite(v))
+            throw_expected(in.path(), in.line_number(), cols[i],
+                           "axis angle " + std::to_string(i + 1) + " of " + owner() +
+                               " (a finite number)",
+                           describe_token(toks[i]));
+          b.axis_deg[i] = to_deg(v);
+        }
+        std::string order(toks[3]);
+        for (char& c : order)
+          if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+        std::string sorted = order;
+        std::sort(sorted.begin(), sorted.end());
+        if (sorted != "XYZ")
+          throw_expected(in.path(), in.line_number(), cols[3],
+                         "an axis order (a permutation of XYZ) for " + owner(),
+                         describe_token(toks[3]));
+        b.axis_order = order;
+      } else if (k == "dof") {
+        dup(have_dof);
+        b.dofs = read_dofs(in, owner());
+      } else if (k == "limits") {
+        dup(have_limits);
+        if (!have_dof) in.fail("'dof' before 'limits' in " + owner(), key);
+        want_limits = b.dofs.size();
+        limits_line = in.line_number();
+        read_limit_pairs(b, want_limits, owner(), {});
+      } else {
+        // Unknown per-bone keyword (bodymass, cofmass, ...): kept verbatim.
+        std::string line(key);
+        std::string_view rest = in.rest_of_line();
+        if (!rest.empty()) line += " " + std::string(rest);
+        b.extra_lines.push_back(line);
+      }
+    }
+    if (!have_name)
+      in.fail("a 'name' in the bone begun at line " + std::to_string(src.begin_line), "end");
+    auto missing = [&](bool have, const char* what) {
+      if (!have)
+        in.fail("'" + std::string(what) + "' in " + owner() + " (begun at line " +
+                    std::to_string(src.begin_line) + ")",
+                "end");
+    };
+    missing(have_direction, "direction");
+    missing(have_length, "length");
+    missing(have_axis, "axis");
+    if (b.length != 0 && b.direction.isZero(0))
+      fail_at(src.name_line, 1,
+              "bone " + b.name + " has a zero direction but a nonzero length " +
+                  number_text(b.length));
+    index.emplace(b.name, static_cast<int>(sk.bones.size()));
+    sk.bones.push_back(std::move(b));
+    sources.push_back(src);
+  }
+
+  void parse_hierarchy() {
+    if (!in.at_line_end()) in.fail("end of line after :hierarchy", in.rest_of_line());
+    int hierarchy_line = in.line_number();
+    const std::size_t n = sk.bones.size();
+    std::vector<int> attach_line(n, 0);
+    for (std::size_t i = 1; i < n; ++i) sk.bones[i].parent = -2;  // not attached yet
+    if (!next_content_line()) fail_eof("'begin' of :hierarchy");
+    {
+      std::string_view t;
+      in.next_token(t);
+      if (!iequals(t, "begin")) in.fail("'begin' after :hierarchy", t);
+      if (!in.at_line_end()) in.fail("end of line after 'begin'", in.rest_of_line());
+    }
+    auto lookup = [&](std::string_view name) {
+      auto it = index.find(std::string(name));
+      if (it == index.end())
+        in.fail_message("unknown bone " + quoted(name) +
+                        " in :hierarchy (not defined in :bonedata)");
+      return it->second;
+    };
+    for (;;) {
+      if (!next_content_line())
+        fail_eof("'end' of :hierarchy (begun at line " + std::to_string(hierarchy_line) + ")");
+      std::string_view first;
+      in.next_token(first);
+      if (first.front() == ':')
+        in.fail("'end' of :hierarchy (begun at line " + std::to_string(hierarchy_line) + ")",
+                first);
+      if (iequals(first, "end")) {
+        if (!in.at_line_end()) in.fail("end of line after 'end'", in.rest_of_line());
+        break;
+      }
+      int parent = lookup(first);
+      std::string_view child_name;
+      int children = 0;
+      while (in.next_token(child_name)) {
+        int child = lookup(child_name);
+        ++children;
+        if (child == 0) in.fail_message("bone 'root' cannot be a child (of " + quoted(first) + ")");
+        Bone& c = sk.bones[static_cast<std::size_t>(child)];
+        if (c.parent != -2)
+          in.fail_message("bone " + quoted(child_name) + " has two parents: " +
+                          quoted(sk.bones[static_cast<std::size_t>(c.parent)].name) +
+                          " (line " + std::to_string(attach_line[static_cast<std::size_t>(child)]) +
+                          ") and " + quoted(first));
+        // A cycle: the child is the parent itself or one of its ancestors.
+        std::string chain = std::string(child_name);
+        for (int a = parent; a >= 0; a = sk.bones[static_cast<std::size_t>(a)].parent) {
+          chain = sk.bones[static_cast<std::size_t>(a)].name + " -> " + chain;
+          if (a == child)
+            in.fail_message("hierarchy cycle: " + chain);
+          if (sk.bones[static_cast<std::size_t>(a)].parent == -2) break;
+        }
+        c.parent = parent;
+        attach_line[static_cast<std::size_t>(child)] = in.line_number();
+      }
+      if (children == 0) in.fail("at least one child of " + quoted(first), child_name);
+    }
+    // Every bone must hang from the root (cycles are caught above, so following parents ends
+    // either at the root or at a bone that was never attached).
+    for (std::size_t i = 1; i < n; ++i) {
+      if (sk.bones[i].parent == -2)
+        fail_at(in.line_number(), 1,
+                "bone " + quoted(sk.bones[i].name) + " (defined at line " +
+                    std::to_string(sources[i].name_line) + ") is never attached to the hierarchy");
+    }
+  }
+
+  // Parents before children: keep the :bonedata order when it already is one, otherwise
+  // the stable topological order (always the smallest-index ready bone next).
+  void order_bones() {
+    const std::size_t n = sk.bones.size();
+    bool ok = true;
+    for (std::size_t i = 1; i < n; ++i)
+      if (sk.bones[i].parent >= static_cast<int>(i)) ok = false;
+    if (ok) return;
+    std::vector<int> new_index(n, -1);
+    std::vector<int> order;
+    order.reserve(n);
+    std::vector<bool> placed(n, false);
+    while (order.size() < n) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (placed[i]) continue;
+        int p = sk.bones[i].parent;
+        if (p < 0 || placed[static_cast<std::size_t>(p)]) {
+          placed[i] = true;
+          new_index[i] = static_cast<int>(order.size());
+          order.push_back(static_cast<int>(i));
+          break;
+        }
+      }
+    }
+    std::vector<Bone> bones;
+    bones.reserve(n);
+    for (int old : order) {
+      Bone b = std::move(sk.bones[static_cast<std::size_t>(old)]);
+      if (b.parent >= 0) b.parent = new_index[static_cast<std::size_t>(b.parent)];
+      bones.push_back(std::move(b));
+    }
+    sk.bones = std::move(bones);
+  }
+};
+
+// Shortest round-trip form ("inf", "-inf" for infinities).
+void append_number(std::string& out, double v) {
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, ptr);
+}
+
+// Degrees to the radians value that reads back (× kRadToDeg) to exactly `deg` when one
+// exists within a few ulps; otherwise the nearest.
+double deg_to_rad_exact(double deg) {
+  if (!std::isfinite(deg)) return deg;
+  double r = deg * kDegToRad;
+  if (r * kRadToDeg == deg) return r;
+  double up = r, down = r;
+  for (int i = 0; i < 8; ++i) {
+    up = std::nextafter(up, INFINITY);
+    if (up * kRadToDeg == deg) return up;
+    down = std::nextafter(down, -INFINITY);
+    if (down * kRadToDeg == deg) return down;
+  }
+  return r;
+}
+
+}  // namespace
+
+Skeleton parse_asf(std::string_view text, const std::string& path) {
+  AsfParser parser(text, path);
+  parser.parse();
+  return std::move(parser.sk);
+}
+
+Skeleton read_asf(const std::string& path) { return parse_asf(read_file(path), path); }
+
+std::string write_asf(const Skeleton& sk) {
+  const bool rad = sk.asf_angle_radians;
+  auto angle = [&](std::string& out, double deg) { append_number(out, rad ? deg_to_rad_exact(deg) : deg); };
+  std::string out;
+  out.reserve(8192);
+  for (const std::string& c : sk.header_comments) {
+    out += c;
+    out += '\n';
+  }
+  out += ":version ";
+  out += sk.asf_version.empty() ? std::string("1.10") : sk.asf_version;
+  out += '\n';
+  if (!sk.name.empty()) {
+    out += ":name ";
+    out += sk.name;
+    out += '\n';
+  }
+  out += ":units\n  mass ";
+  append_number(out, sk.asf_mass);
+  out += "\n  length ";
+  append_number(out, sk.asf_length);
+  out += rad ? "\n  angle rad\n" : "\n  angle deg\n";
+  if (!sk.asf_documentation.empty()) {
+    out += ":documentation\n";
+    for (const std::string& d : sk.asf_documentation) {
+      out += d;
+      out += '\n';
+    }
+  }
+  const Bone& root = sk.bones.at(0);
+  out += ":root\n   order";
+  for (Channel c : root.dofs) {
+    out += ' ';
+    std::string n = channel_name_asf(c);
+    for (char& ch : n) ch = static_cast<char>(ch - 'a' + 'A');
+    out += n;
+  }
+  out += "\n   axis ";
+  out += root.axis_order;
+  out += "\n   position";
+  for (int i = 0; i < 3; ++i) {
+    out += ' ';
+    append_number(out, sk.root_position[i]);
+  }
+  out += "\n   orientation";
+  for (int i = 0; i < 3; ++i) {
+    out += ' ';
+    angle(out, root.axis_deg[i]);
+  }
+  out += "\n:bonedata\n";
+  for (std::size_t i = 1; i < sk.bones.size(); ++i) {
+    const Bone& b = sk.bones[i];
+    out += "  begin\n     id ";
+    out += std::to_string(b.asf_id);
+    out += "\n     name ";
+    out += b.name;
+    out += "\n     direction";
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      append_number(out, b.direction[k]);
+    }
+    out += "\n     length ";
+    append_number(out, b.length);
+    out += "\n     axis";
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      angle(out, b.axis_deg[k]);
+    }
+    out += ' ';
+    out += b.axis_order;
+    out += '\n';
+    if (!b.dofs.empty()) {
+      out += "     dof";
+      for (Channel c : b.dofs) {
+        out += ' ';
+        out += channel_name_asf(c);
+      }
+      out += '\n';
+    }
+    for (std::size_t k = 0; k < b.limits.size(); ++k) {
+      out += k == 0 ? "     limits (" : "            (";
+      bool r = k < b.dofs.size() && is_rotation(b.dofs[k]);
+      auto lim = [&](double v) {
+        if (r)
+          angle(out, v);
+        else
+          append_number(out, v);
+      };
+      lim(b.limits[k].min);
+      out += ' ';
+      lim(b.limits[k].max);
+      out += ")\n";
+    }
+    for (const std::string& e : b.extra_lines) {
+      out += "     ";
+      out += e;
+      out += '\n';
+    }
+    out += "  end\n";
+  }
+  out += ":hierarchy\n  begin\n";
+  for (std::size_t p = 0; p < sk.bones.size(); ++p) {
+    std::string line;
+    for (std::size_t c = 0; c < sk.bones.size(); ++c)
+      if (sk.bones[c].parent == static_cast<int>(p)) {
+        line += ' ';
+        line += sk.bones[c].name;
+      }
+    if (line.empty()) continue;
+    out += "    ";
+    out += p == 0 ? std::string("root") : sk.bones[p].name;  // bones[0] is the :root section
+    out += line;
+    out += '\n';
+  }
+  out += "  end\n";
+  return out;
+}
+
+}  // namespace mocapz
