@@ -30,6 +30,7 @@ add_library(mocapz_codec
   codec/bezier.cpp
   codec/error_metric.cpp
   codec/entropy.cpp
+  codec/settings.cpp
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap)

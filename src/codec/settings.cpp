@@ -1,0 +1,60 @@
+#include "codec/settings.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace mocapz::codec {
+namespace {
+std::string number(double v) {
+  char buffer[32];
+  auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
+  return std::string(buffer, r.ptr);
+}
+
+template <typename T>
+std::string check(const char* key, T value, T lo, T hi, bool lo_open = false) {
+  const bool ok = std::isfinite(static_cast<double>(value)) && (lo_open ? value > lo : value >= lo) && value <= hi;
+  if (ok) return {};
+  return std::string(key) + " = " + number(static_cast<double>(value)) + ": expected a value in " +
+         (lo_open ? "(" : "[") + number(static_cast<double>(lo)) + ", " + number(static_cast<double>(hi)) + "]";
+}
+}  // namespace
+
+std::string CodecSettings::validate() const {
+  for (const std::string& e : {
+           check("clip_frames", clip_frames, 4, 64),
+           check("marker_offset_cm", marker_offset_cm, 0.0, 100.0, true),
+           check("tolerance_cm", tolerance_cm, 0.01, 100.0),
+           check("clusters", clusters, 1, 65535),
+           check("pca_rms_fraction", pca_rms_fraction, 0.0, 10.0, true),
+           check("coefficient_step_fraction", coefficient_step_fraction, 0.0, 10.0, true),
+           check("basis_bits", basis_bits, 6, 16),
+           check("mean_step_cm", mean_step_cm, 0.0, 1.0, true),
+           check("anchor_step_cm", anchor_step_cm, 0.0, 1.0, true),
+           check("anchor_yaw_step_deg", anchor_yaw_step_deg, 0.0, 1.0, true),
+           check("fixup_trigger_fraction", fixup_trigger_fraction, 0.0, 1.0, true),
+       })
+    if (!e.empty()) return e;
+  return {};
+}
+
+std::string CodecSettings::canonical_text() const {
+  return "clip_frames=" + std::to_string(clip_frames) + "\nmarker_offset_cm=" + number(marker_offset_cm) +
+         "\ntolerance_cm=" + number(tolerance_cm) + "\nclusters=" + std::to_string(clusters) +
+         "\npca_rms_fraction=" + number(pca_rms_fraction) +
+         "\ncoefficient_step_fraction=" + number(coefficient_step_fraction) +
+         "\nbasis_bits=" + std::to_string(basis_bits) + "\nmean_step_cm=" + number(mean_step_cm) +
+         "\nanchor_step_cm=" + number(anchor_step_cm) + "\nanchor_yaw_step_deg=" + number(anchor_yaw_step_deg) +
+         "\nfixup_trigger_fraction=" + number(fixup_trigger_fraction) + "\nseed=" + std::to_string(seed) + "\n";
+}
+
+std::uint64_t CodecSettings::hash() const {
+  std::uint64_t h = 14695981039346656037ull;
+  for (unsigned char c : canonical_text()) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+}  // namespace mocapz::codec

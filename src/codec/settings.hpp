@@ -1,0 +1,55 @@
+// Every setting of the codec in one typed struct: defaults, units and valid ranges here,
+// checked by validate(), and a stable hash stored in archives to record what built them.
+#pragma once
+#include <cstdint>
+#include <string>
+
+namespace mocapz::codec {
+
+struct CodecSettings {
+  // Frames per clip, counting the boundary frame shared with the next clip. Defaults to 8
+  // (at 120 fps, 7 new frames = 58 ms per clip; a prototype found 8 beat 16 and 32).
+  // Range [4, 64].
+  int clip_frames = 8;
+  // Distance of each bone's two axis markers from its origin, cm. Defaults to 8 (the
+  // prototype found 5–10 best: long enough that a rotation error shows as centimetres,
+  // short enough that a bone's markers do not outweigh its joint). Range (0, 100].
+  double marker_offset_cm = 8.0;
+  // Maximum joint-position error guaranteed for every joint of every frame, cm (measured
+  // as DESIGN.md §4: decode to angles, FK on the subject's own skeleton). Defaults to 1.
+  // Range [0.01, 100].
+  double tolerance_cm = 1.0;
+  // Clusters of the global K-means (per skeleton topology). Defaults to 1: on small sets one
+  // PCA beats many clusters once codebook bytes are counted. Range [1, 65535].
+  int clusters = 1;
+  // Per cluster, keep the fewest principal components whose reconstruction RMS over the
+  // cluster's clip vectors is at most this fraction of the tolerance. Defaults to 0.15.
+  // Range (0, 10].
+  double pca_rms_fraction = 0.15;
+  // Quantisation step of PCA coefficients as a fraction of the tolerance, cm. Defaults
+  // to 0.25. Range (0, 10].
+  double coefficient_step_fraction = 0.25;
+  // Bits per basis entry (entries are in [−1, 1]). Defaults to 12 (8 bits tripled the RMS
+  // error in the prototype). Range [6, 16].
+  int basis_bits = 12;
+  // Quantisation of the cluster means, cm. Defaults to 0.01. Range (0, 1].
+  double mean_step_cm = 0.01;
+  // Clip anchors: ground position step (cm) and heading step (degrees). Defaults to
+  // 0.01 cm and 0.001° (their error is then far below any tolerance). Range (0, 1].
+  double anchor_step_cm = 0.01;
+  double anchor_yaw_step_deg = 0.001;
+  // A joint off by more than this fraction of the tolerance gets a fix-up. Defaults to
+  // 0.75. Range (0, 1].
+  double fixup_trigger_fraction = 0.75;
+  // Seed of every random choice (K-means sampling and seeding). Defaults to 1.
+  std::uint64_t seed = 1;
+
+  // Empty when valid, else a message naming the first bad key, its value and the range.
+  std::string validate() const;
+  // FNV-1a 64 over the canonical text of every field: equal settings, equal hash.
+  std::uint64_t hash() const;
+  // The canonical text: `key=value` lines in declaration order.
+  std::string canonical_text() const;
+};
+
+}  // namespace mocapz::codec
