@@ -1,0 +1,11 @@
+# codec core: global K-means and per-cluster PCA over clip vectors (DESIGN.md §2).
+# Needs (found by the parent): Eigen3, TBB, BLAS, LAPACK, LAPACKE_INCLUDE_DIR, LAPACKE_LIBRARY.
+add_library(mocapz_codec_core STATIC
+  kmeans.cpp
+  pca.cpp
+)
+# Includes are "codec/kmeans.hpp", "codec/pca.hpp".
+target_include_directories(mocapz_codec_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_include_directories(mocapz_codec_core PRIVATE ${LAPACKE_INCLUDE_DIR})
+target_link_libraries(mocapz_codec_core PUBLIC
+  Eigen3::Eigen TBB::tbb ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})

@@ -1,0 +1,468 @@
+// K-means: greedy k-means++ seeding on a sample, Sculley mini-batch steps, full passes.
+// See kmeans.hpp for the contract; the comments here explain how determinism is kept.
+#include "codec/kmeans.hpp"
+
+#include <cblas.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+// Declared by OpenBLAS's cblas.h, but weak so the library still links against another BLAS
+// (then the call is skipped).
+extern "C" void openblas_set_num_threads(int num_threads);
+#pragma weak openblas_set_num_threads
+
+namespace mocapz::codec {
+namespace {
+
+// Rows per parallel block. Fixed: block boundaries (and so every GEMM's shape and every
+// partial result) never depend on the thread count.
+constexpr std::size_t kBlockRows = 256;
+
+void use_single_threaded_blas() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (openblas_set_num_threads != nullptr) openblas_set_num_threads(1);
+  });
+}
+
+std::size_t block_count(std::size_t n) { return (n + kBlockRows - 1) / kBlockRows; }
+
+// Runs body(block_index) for every block, in parallel; the simple_partitioner with grain 1
+// over block indices keeps the work units fixed.
+template <class Body>
+void for_each_block(std::size_t blocks, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t b = r.begin(); b != r.end(); ++b) body(b);
+                    },
+                    tbb::simple_partitioner());
+}
+
+// Platform-independent random numbers: std::mt19937_64's raw sequence is fixed by the
+// standard; the mapping to ranges is ours.
+class Random {
+ public:
+  explicit Random(std::uint64_t seed) : engine_(seed) {}
+  // Uniform in [0, 1) with 53 random bits.
+  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
+  // Uniform in [0, bound), bound >= 1: modulo with rejection of the biased top range.
+  std::uint64_t below(std::uint64_t bound) {
+    const std::uint64_t threshold = (0 - bound) % bound;  // 2^64 mod bound
+    for (;;) {
+      const std::uint64_t r = engine_();
+      if (r >= threshold) return r % bound;
+    }
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// Centres prepared for the GEMM: shifted by `shift` (to limit cancellation in
+// |x|² − 2x·c + |c|²), rounded to float, with their squared norms.
+struct GemmCentres {
+  std::vector<float> shifted;  // k × d
+  std::vector<float> norm2;    // k
+  int k = 0;
+};
+
+GemmCentres prepare_centres(const double* centres, int k, int d, const std::vector<float>& shift) {
+  GemmCentres g;
+  g.k = k;
+  g.shifted.resize(static_cast<std::size_t>(k) * d);
+  g.norm2.resize(k);
+  for (int c = 0; c < k; ++c) {
+    double s = 0.0;
+    for (int j = 0; j < d; ++j) {
+      const std::size_t at = static_cast<std::size_t>(c) * d + j;
+      const float v = static_cast<float>(centres[at] - shift[j]);
+      g.shifted[at] = v;
+      s += static_cast<double>(v) * v;
+    }
+    g.norm2[c] = static_cast<float>(s);
+  }
+  return g;
+}
+
+// Copies `rows` rows (row r is source(r)) into `out` shifted by `shift`; row norms to norm2.
+template <class Source>
+void gather_shifted(const Source& source, std::size_t rows, int d, const std::vector<float>& shift,
+                    float* out, float* norm2) {
+  for (std::size_t r = 0; r < rows; ++r) {
+    const float* x = source(r);
+    float* o = out + r * d;
+    double s = 0.0;
+    for (int j = 0; j < d; ++j) {
+      const float v = x[j] - shift[j];
+      o[j] = v;
+      s += static_cast<double>(v) * v;
+    }
+    norm2[r] = static_cast<float>(s);
+  }
+}
+
+// Squared distances (rows × k, row-major, clamped >= 0) from `rows` shifted rows to the
+// centres: |x|² + |c|² − 2·x·c with the products from one sgemm.
+void block_distances(const float* x, const float* x_norm2, std::size_t rows, int d,
+                     const GemmCentres& centres, float* out) {
+  const int k = centres.k;
+  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(rows), k, d, 1.0f, x, d,
+              centres.shifted.data(), d, 0.0f, out, k);
+  for (std::size_t r = 0; r < rows; ++r) {
+    float* o = out + r * k;
+    for (int c = 0; c < k; ++c) {
+      const float v = x_norm2[r] + centres.norm2[c] - 2.0f * o[c];
+      o[c] = v > 0.0f ? v : 0.0f;
+    }
+  }
+}
+
+// Nearest centre (lowest index on ties) of `count` rows, row r = source(r); parallel over
+// fixed blocks, each row's answer independent of the others.
+template <class Source>
+void assign_rows(const Source& source, std::size_t count, int d, const std::vector<float>& shift,
+                 const GemmCentres& centres, int* assignment, float* distance) {
+  const int k = centres.k;
+  // Per-thread scratch, reused across blocks (its contents never carry over).
+  tbb::enumerable_thread_specific<std::vector<float>> scratch;
+  for_each_block(block_count(count), [&](std::size_t b) {
+    const std::size_t first = b * kBlockRows;
+    const std::size_t rows = std::min(kBlockRows, count - first);
+    std::vector<float>& buffer = scratch.local();
+    buffer.resize(kBlockRows * (d + 1 + static_cast<std::size_t>(k)));
+    float* x = buffer.data();
+    float* norm2 = x + kBlockRows * d;
+    float* dist = norm2 + kBlockRows;
+    gather_shifted([&](std::size_t r) { return source(first + r); }, rows, d, shift, x, norm2);
+    block_distances(x, norm2, rows, d, centres, dist);
+    for (std::size_t r = 0; r < rows; ++r) {
+      const float* o = dist + r * k;
+      int best = 0;
+      for (int c = 1; c < k; ++c)
+        if (o[c] < o[best]) best = c;
+      assignment[first + r] = best;
+      if (distance != nullptr) distance[first + r] = o[best];
+    }
+  });
+}
+
+void check_finite(const float* data, std::size_t n, int d) {
+  const std::size_t blocks = block_count(n);
+  std::vector<std::size_t> first_bad(blocks, std::numeric_limits<std::size_t>::max());
+  for_each_block(blocks, [&](std::size_t b) {
+    const std::size_t end = std::min(n, (b + 1) * kBlockRows) * d;
+    for (std::size_t i = b * kBlockRows * d; i < end; ++i)
+      if (!std::isfinite(data[i])) {
+        first_bad[b] = i;
+        return;
+      }
+  });
+  for (const std::size_t i : first_bad)
+    if (i != std::numeric_limits<std::size_t>::max())
+      throw std::invalid_argument("kmeans: value " + std::to_string(i % d) + " of row " +
+                                  std::to_string(i / d) + " is not finite");
+}
+
+// A deterministic random sample of m distinct row indices out of n, increasing (Floyd).
+std::vector<std::size_t> sample_rows(std::size_t n, std::size_t m, Random& random) {
+  std::vector<std::size_t> rows;
+  rows.reserve(m);
+  if (m >= n) {
+    for (std::size_t i = 0; i < n; ++i) rows.push_back(i);
+    return rows;
+  }
+  std::vector<char> taken(n, 0);
+  for (std::size_t j = n - m; j < n; ++j) {
+    const std::size_t t = static_cast<std::size_t>(random.below(j + 1));
+    taken[taken[t] ? j : t] = 1;
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (taken[i]) rows.push_back(i);
+  return rows;
+}
+
+// Greedy k-means++ on the shifted sample (m × d floats). Returns k sample indices.
+std::vector<std::size_t> seed_centres(const std::vector<float>& sample, const std::vector<float>& norm2,
+                                      std::size_t m, int d, int k, int trials, Random& random) {
+  std::vector<std::size_t> chosen;
+  chosen.reserve(k);
+  chosen.push_back(static_cast<std::size_t>(random.below(m)));
+
+  const std::size_t blocks = block_count(m);
+  // Squared distances of every sample row to the given sample rows (as centres).
+  auto distances_to = [&](const std::vector<std::size_t>& centres, std::vector<float>& out) {
+    GemmCentres g;
+    g.k = static_cast<int>(centres.size());
+    g.shifted.resize(centres.size() * d);
+    g.norm2.resize(centres.size());
+    for (std::size_t c = 0; c < centres.size(); ++c) {
+      std::copy_n(sample.data() + centres[c] * d, d, g.shifted.data() + c * d);
+      g.norm2[c] = norm2[centres[c]];
+    }
+    out.resize(m * centres.size());
+    for_each_block(blocks, [&](std::size_t b) {
+      const std::size_t first = b * kBlockRows;
+      const std::size_t rows = std::min(kBlockRows, m - first);
+      block_distances(sample.data() + first * d, norm2.data() + first, rows, d, g,
+                      out.data() + first * centres.size());
+    });
+  };
+
+  std::vector<float> closest;  // per sample row: squared distance to the nearest seed
+  distances_to(chosen, closest);
+  for (std::size_t i = 0; i < m; ++i)
+    if (i == chosen[0]) closest[i] = 0.0f;  // exact, whatever the GEMM rounding
+  std::vector<double> cumulative(m);
+  std::vector<std::size_t> candidates(trials);
+  std::vector<float> cand_dist;
+  std::vector<double> block_potential(blocks * trials);
+
+  while (static_cast<int>(chosen.size()) < k) {
+    double potential = 0.0;
+    for (std::size_t i = 0; i < m; ++i) cumulative[i] = potential += closest[i];
+    for (int t = 0; t < trials; ++t) {
+      if (potential > 0.0) {
+        // D² sampling: the first row whose cumulative weight exceeds u·potential.
+        const double target = random.uniform() * potential;
+        const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
+        std::size_t i = it == cumulative.end() ? m - 1 : static_cast<std::size_t>(it - cumulative.begin());
+        while (closest[i] == 0.0f && i > 0) --i;  // never land on a zero-weight row
+        candidates[t] = i;
+      } else {
+        candidates[t] = static_cast<std::size_t>(random.below(m));  // every row is a seed already
+      }
+    }
+    distances_to(candidates, cand_dist);
+    // Potential after adding each candidate: per-block partial sums, combined in block order.
+    for_each_block(blocks, [&](std::size_t b) {
+      const std::size_t end = std::min(m, (b + 1) * kBlockRows);
+      for (int t = 0; t < trials; ++t) {
+        double s = 0.0;
+        for (std::size_t i = b * kBlockRows; i < end; ++i)
+          s += std::min(closest[i], cand_dist[i * trials + t]);
+        block_potential[b * trials + t] = s;
+      }
+    });
+    int best = 0;
+    double best_potential = std::numeric_limits<double>::infinity();
+    for (int t = 0; t < trials; ++t) {
+      double s = 0.0;
+      for (std::size_t b = 0; b < blocks; ++b) s += block_potential[b * trials + t];
+      if (s < best_potential) {
+        best_potential = s;
+        best = t;
+      }
+    }
+    const std::size_t pick = candidates[best];
+    chosen.push_back(pick);
+    for (std::size_t i = 0; i < m; ++i)
+      closest[i] = i == pick ? 0.0f : std::min(closest[i], cand_dist[i * trials + best]);
+  }
+  return chosen;
+}
+
+// Every empty cluster (in index order) takes the row farthest from its centre (lowest
+// index on ties) among rows whose cluster keeps at least one other member.
+void reseed_empty(std::vector<int>& assignment, std::vector<float>& distance, std::vector<int>& size) {
+  const int k = static_cast<int>(size.size());
+  if (std::find(size.begin(), size.end(), 0) == size.end()) return;
+  std::vector<std::size_t> order(assignment.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return distance[a] > distance[b]; });
+  std::size_t next = 0;
+  for (int c = 0; c < k; ++c) {
+    if (size[c] != 0) continue;
+    while (next < order.size() && size[assignment[order[next]]] <= 1) ++next;
+    if (next == order.size()) break;  // cannot happen with k <= n
+    const std::size_t row = order[next++];
+    --size[assignment[row]];
+    assignment[row] = c;
+    distance[row] = 0.0f;
+    size[c] = 1;
+  }
+}
+
+}  // namespace
+
+bool KMeansSettings::is_valid() const {
+  return k >= 1 && batch_size >= 1 && max_iterations >= 0 && tolerance >= 0.0 &&
+         std::isfinite(tolerance) && seeding_sample >= 1 && seeding_trials >= 0 && full_passes >= 1;
+}
+
+void assign_nearest(const float* data, std::size_t n, int d, const float* centroids, int k,
+                    int* assignment, float* distance) {
+  if (d < 1 || k < 1) throw std::invalid_argument("assign_nearest: need d >= 1 and k >= 1");
+  if (n == 0) return;
+  use_single_threaded_blas();
+  // Shift by the centroids' mean: distances are translation invariant, cancellation is not.
+  std::vector<double> centres(static_cast<std::size_t>(k) * d);
+  std::vector<double> mean(d, 0.0);
+  for (std::size_t i = 0; i < centres.size(); ++i) {
+    centres[i] = centroids[i];
+    mean[i % d] += centroids[i];
+  }
+  std::vector<float> shift(d);
+  for (int j = 0; j < d; ++j) shift[j] = static_cast<float>(mean[j] / k);
+  const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
+  assign_rows([&](std::size_t r) { return data + r * d; }, n, d, shift, g, assignment, distance);
+}
+
+KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSettings& settings) {
+  if (d < 1) throw std::invalid_argument("kmeans: dimension must be >= 1, got " + std::to_string(d));
+  if (!settings.is_valid()) throw std::invalid_argument("kmeans: invalid settings (k >= 1, batch_size >= 1, ...)");
+  KMeansResult result;
+  if (n == 0) return result;
+  if (data == nullptr) throw std::invalid_argument("kmeans: data is null");
+  check_finite(data, n, d);
+  use_single_threaded_blas();
+
+  const std::size_t dd = static_cast<std::size_t>(d);
+  const int k = static_cast<int>(std::min<std::size_t>(n, static_cast<std::size_t>(settings.k)));
+  result.k = k;
+  Random random(settings.seed);
+  auto row = [&](std::size_t i) { return data + i * dd; };
+
+  // --- Sample, its mean (the GEMM shift) and spread (the tolerance's unit).
+  const std::size_t m = std::min(n, static_cast<std::size_t>(std::max(settings.seeding_sample, k)));
+  const std::vector<std::size_t> sample_index = sample_rows(n, m, random);
+  std::vector<double> mean(dd, 0.0);
+  for (const std::size_t i : sample_index)
+    for (std::size_t j = 0; j < dd; ++j) mean[j] += row(i)[j];
+  for (double& v : mean) v /= static_cast<double>(m);
+  std::vector<float> shift(dd);
+  for (std::size_t j = 0; j < dd; ++j) shift[j] = static_cast<float>(mean[j]);
+  std::vector<float> sample(m * dd), sample_norm2(m);
+  gather_shifted([&](std::size_t r) { return row(sample_index[r]); }, m, d, shift, sample.data(),
+                 sample_norm2.data());
+  double spread2 = 0.0;  // mean |x − mean|² over the sample (double)
+  for (const std::size_t i : sample_index) {
+    const float* x = row(i);
+    for (std::size_t j = 0; j < dd; ++j) {
+      const double v = x[j] - mean[j];
+      spread2 += v * v;
+    }
+  }
+  spread2 /= static_cast<double>(m);
+
+  // --- Seeding.
+  const int trials =
+      settings.seeding_trials > 0 ? settings.seeding_trials : 2 + static_cast<int>(std::log(k));
+  const std::vector<std::size_t> seeds = seed_centres(sample, sample_norm2, m, d, k, trials, random);
+  std::vector<double> centres(static_cast<std::size_t>(k) * dd);
+  for (int c = 0; c < k; ++c)
+    for (std::size_t j = 0; j < dd; ++j) centres[c * dd + j] = row(sample_index[seeds[c]])[j];
+  sample = {};
+
+  // --- Mini-batch steps (Sculley 2010): assign the batch to the step's centres in parallel,
+  // then move each centre toward its rows in batch order at rate 1/count. Centres are
+  // independent, so updating them in parallel (each one serially, over its rows in batch
+  // order) gives exactly the serial algorithm's result.
+  const bool whole = n <= static_cast<std::size_t>(settings.batch_size);
+  const std::size_t batch = whole ? n : static_cast<std::size_t>(settings.batch_size);
+  std::vector<std::size_t> batch_rows(batch), by_centre(batch), start(k + 1);
+  std::vector<int> batch_assignment(batch);
+  std::vector<std::int64_t> counts(k, 0);
+  std::vector<double> moved(k);
+  for (int step = 0; step < settings.max_iterations; ++step) {
+    for (std::size_t r = 0; r < batch; ++r)
+      batch_rows[r] = whole ? r : static_cast<std::size_t>(random.below(n));
+    const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
+    assign_rows([&](std::size_t r) { return row(batch_rows[r]); }, batch, d, shift, g,
+                batch_assignment.data(), nullptr);
+    std::fill(start.begin(), start.end(), 0);
+    for (const int c : batch_assignment) ++start[c + 1];
+    for (int c = 0; c < k; ++c) start[c + 1] += start[c];
+    {
+      std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t r = 0; r < batch; ++r) by_centre[fill[batch_assignment[r]]++] = batch_rows[r];
+    }
+    tbb::parallel_for(tbb::blocked_range<int>(0, k, 1), [&](const tbb::blocked_range<int>& range) {
+      std::vector<double> before(dd);
+      for (int c = range.begin(); c != range.end(); ++c) {
+        double* centre = centres.data() + c * dd;
+        std::copy_n(centre, dd, before.data());
+        for (std::size_t at = start[c]; at < start[c + 1]; ++at) {
+          const double eta = 1.0 / static_cast<double>(++counts[c]);
+          const float* x = row(by_centre[at]);
+          for (std::size_t j = 0; j < dd; ++j) centre[j] += eta * (x[j] - centre[j]);
+        }
+        double s = 0.0;
+        for (std::size_t j = 0; j < dd; ++j) s += (centre[j] - before[j]) * (centre[j] - before[j]);
+        moved[c] = s;
+      }
+    }, tbb::simple_partitioner());
+    result.iterations = step + 1;
+    double moved2 = 0.0;
+    for (const double v : moved) moved2 += v;
+    const double relative = spread2 > 0.0 ? std::sqrt(moved2 / k / spread2) : 0.0;
+    if (relative < settings.tolerance) break;
+  }
+  batch_rows = {};
+  by_centre = {};
+
+  // --- Full passes: assign every row, re-seed empty clusters, exact means.
+  result.assignment.assign(n, 0);
+  std::vector<float> distance(n);
+  std::vector<std::size_t> offset(k + 1), members(n);
+  for (int pass = 0; pass < settings.full_passes; ++pass) {
+    const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
+    assign_rows(row, n, d, shift, g, result.assignment.data(), distance.data());
+    result.cluster_size.assign(k, 0);
+    for (const int c : result.assignment) ++result.cluster_size[c];
+    reseed_empty(result.assignment, distance, result.cluster_size);
+    // Members of each cluster in increasing row order (counting sort), then each mean summed
+    // in that order: deterministic, and parallel over clusters.
+    offset[0] = 0;
+    for (int c = 0; c < k; ++c) offset[c + 1] = offset[c] + result.cluster_size[c];
+    std::vector<std::size_t> fill(offset.begin(), offset.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) members[fill[result.assignment[i]]++] = i;
+    tbb::parallel_for(tbb::blocked_range<int>(0, k, 1), [&](const tbb::blocked_range<int>& r) {
+      for (int c = r.begin(); c != r.end(); ++c) {
+        if (offset[c + 1] == offset[c]) continue;  // only if k > n, which cannot happen
+        double* centre = centres.data() + c * dd;
+        std::fill_n(centre, dd, 0.0);
+        for (std::size_t at = offset[c]; at < offset[c + 1]; ++at) {
+          const float* x = row(members[at]);
+          for (std::size_t j = 0; j < dd; ++j) centre[j] += x[j];
+        }
+        const double count = static_cast<double>(offset[c + 1] - offset[c]);
+        for (std::size_t j = 0; j < dd; ++j) centre[j] /= count;
+      }
+    }, tbb::simple_partitioner());
+  }
+
+  // --- Result: float centroids and the exact inertia against them (per cluster, summed in
+  // cluster order).
+  result.centroids.resize(centres.size());
+  for (std::size_t i = 0; i < centres.size(); ++i) result.centroids[i] = static_cast<float>(centres[i]);
+  std::vector<double> cluster_inertia(k, 0.0);
+  tbb::parallel_for(tbb::blocked_range<int>(0, k, 1), [&](const tbb::blocked_range<int>& r) {
+    for (int c = r.begin(); c != r.end(); ++c) {
+      const float* centre = result.centroids.data() + c * dd;
+      double s = 0.0;
+      for (std::size_t at = offset[c]; at < offset[c + 1]; ++at) {
+        const float* x = row(members[at]);
+        for (std::size_t j = 0; j < dd; ++j) {
+          const double v = static_cast<double>(x[j]) - centre[j];
+          s += v * v;
+        }
+      }
+      cluster_inertia[c] = s;
+    }
+  }, tbb::simple_partitioner());
+  for (const double s : cluster_inertia) result.inertia += s;
+  return result;
+}
+
+}  // namespace mocapz::codec

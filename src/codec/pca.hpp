@@ -1,0 +1,66 @@
+// PCA of one cluster's clip vectors (DESIGN.md §2): mean m and an orthonormal basis P of
+// principal components; a clip is stored as x̃ = Pᵀ(x − m) keeping p components and
+// rebuilt as x ≈ P x̃ + m.
+//
+// Data: the rows of an N×D row-major float matrix (row i at data + i·D) listed in `rows`.
+// Everything is computed in double through LAPACK(E):
+//  - n >= D: covariance C = (X − m)ᵀ(X − m)/n accumulated with dsyrk over blocks of rows,
+//    then dsyevr for the top eigenpairs only;
+//  - n <  D: dgesdd (divide-and-conquer SVD) of the centred n×D data, whose right
+//    singular vectors are the components and σ²/n their variances.
+// The work is serial inside one call, with no global state besides switching OpenBLAS to
+// one thread (once, process-wide), so fit_pca may run concurrently from many TBB tasks
+// (one cluster each) and gives the same bytes whatever the thread count.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+namespace mocapz::codec {
+
+enum class PcaMethod {
+  automatic,   // covariance when n >= D, SVD otherwise (the cheaper of the two)
+  covariance,  // force dsyrk + dsyevr
+  svd,         // force dgesdd on the centred data
+};
+
+struct PcaModel {
+  // D: the mean of the fitted rows.
+  std::vector<double> mean;
+  // D × rank, component after component (column-major): entry i of component j is
+  // basis[j·D + i]. Components by decreasing variance, unit norm, mutually orthogonal;
+  // sign fixed so each component's largest-|value| entry (lowest index on ties) is
+  // positive. The first p components are a prefix: basis[0 .. p·D).
+  std::vector<double> basis;
+  // rank: eigenvalues of the covariance (population: divided by n), decreasing, >= 0, in
+  // the data's squared units. variance[j] is the mean squared coefficient of component j.
+  std::vector<double> variance;
+  // Trace of the covariance: the mean of |x − m|² over the fitted rows (>= Σ variance;
+  // equal when rank is the full min(n, D)).
+  double total_variance = 0.0;
+  int dimension = 0;  // D
+  int rank = 0;       // components kept: min(n, D, max_components)
+  std::size_t count = 0;  // n: rows fitted
+};
+
+// Fits rows `rows` (indices into the N×D matrix; duplicates allowed, order irrelevant to the
+// result up to rounding) of `data`. max_components < 0 keeps all min(n, D) components.
+// Throws std::invalid_argument when d < 1, rows is empty, data is null, max_components == 0,
+// or a value of a listed row is not finite; std::runtime_error if LAPACK reports a failure.
+PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
+                 int max_components = -1, PcaMethod method = PcaMethod::automatic);
+
+// coeffs[j] = component_j · (x − mean) for j < p. x has D values. Throws
+// std::invalid_argument unless 0 <= p <= model.rank.
+void project(const PcaModel& model, const float* x, int p, double* coeffs);
+
+// x = mean + Σ_{j<p} coeffs[j] · component_j (D values). Throws std::invalid_argument unless
+// 0 <= p <= model.rank.
+void reconstruct(const PcaModel& model, const double* coeffs, int p, double* x);
+
+// rank + 1 values: entry p is the total squared reconstruction error over the fitted rows
+// when keeping p components, n · (total_variance − Σ_{j<p} variance[j]) — equal to
+// n · Σ_{j>=p} variance[j] when the full spectrum was kept. Entry 0 is the energy about the
+// mean; entries never increase; each is clamped >= 0.
+std::vector<double> residual_energy(const PcaModel& model);
+
+}  // namespace mocapz::codec
