@@ -37,24 +37,29 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
   }
 }
 
+Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix3d& parent,
+                                                   const Eigen::Matrix3d& wanted_world, double* frame,
+                                                   const double* hint) const {
+  const BoneSolve& b = bones_[bone];
+  // Local rotation wanted: ASF G = P·C·M·C⁻¹ → M = C⁻¹·Pᵀ·G·C; BVH W = P·R → R = Pᵀ·W.
+  const Eigen::Matrix3d wanted = b.post * parent.transpose() * wanted_world * b.pre;
+  const std::size_t n = b.matrix_axes.size();
+  double angles[3], hints[3];
+  for (std::size_t q = 0; q < n; ++q) hints[q] = hint ? hint[b.first_value + b.rotation_slots[q]] : 0.0;
+  const std::span<const int> axes(b.matrix_axes.data(), n);
+  matrix_to_euler(wanted, axes, std::span<double>(angles, n),
+                  hint ? std::span<const double>(hints, n) : std::span<const double>());
+  for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
+  return parent * b.pre * euler_to_matrix(axes, std::span<const double>(angles, n)) * b.post;
+}
+
 void ChannelSolver::solve(const Pose& target, double* frame, const double* hint) const {
   std::vector<Eigen::Matrix3d> realised(bones_.size());
   std::vector<Eigen::Vector3d> realised_position(bones_.size());
-  double angles[3], hints[3];
   for (std::size_t k = 0; k < bones_.size(); ++k) {
     const BoneSolve& b = bones_[k];
     const Eigen::Matrix3d parent = b.parent < 0 ? Eigen::Matrix3d::Identity() : realised[b.parent];
-    // Local rotation wanted: ASF G = P·C·M·C⁻¹ → M = C⁻¹·Pᵀ·G·C; BVH W = P·R → R = Pᵀ·W.
-    const Eigen::Matrix3d wanted = b.post * parent.transpose() * target.rotation[k] * b.pre;
-    const std::size_t n = b.matrix_axes.size();
-    for (std::size_t q = 0; q < n; ++q)
-      hints[q] = hint ? hint[b.first_value + b.rotation_slots[q]] : 0.0;
-    matrix_to_euler(wanted, std::span<const int>(b.matrix_axes.data(), n), std::span<double>(angles, n),
-                    hint ? std::span<const double>(hints, n) : std::span<const double>());
-    for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
-    const Eigen::Matrix3d local = euler_to_matrix(std::span<const int>(b.matrix_axes.data(), n),
-                                                  std::span<const double>(angles, n));
-    realised[k] = parent * b.pre * local * b.post;
+    realised[k] = solve_bone_rotation(static_cast<int>(k), parent, target.rotation[k], frame, hint);
 
     // Translation channels: what is left of the wanted point after the rest offset.
     Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();

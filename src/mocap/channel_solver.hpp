@@ -21,6 +21,12 @@ class ChannelSolver {
   // Euler angles continuous. Writes skeleton.channel_count() values to `frame`.
   void solve(const Pose& target, double* frame, const double* hint = nullptr) const;
 
+  // One bone only: the rotation channels of `bone` whose world rotation, under a parent at
+  // `parent_world`, comes closest to `wanted_world`. Returns the realised world rotation.
+  Eigen::Matrix3d solve_bone_rotation(int bone, const Eigen::Matrix3d& parent_world,
+                                      const Eigen::Matrix3d& wanted_world, double* frame,
+                                      const double* hint = nullptr) const;
+
  private:
   struct BoneSolve {
     int parent;
