@@ -31,6 +31,9 @@ add_library(mocapz_codec
   codec/error_metric.cpp
   codec/entropy.cpp
   codec/settings.cpp
+  codec/model.cpp
+  codec/fixups.cpp
+  codec/decoder.cpp
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap)

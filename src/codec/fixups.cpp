@@ -1,0 +1,144 @@
+#include "codec/fixups.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace mocapz::codec {
+namespace {
+
+bool has_dofs(const Bone& b) { return !b.dofs.empty(); }
+
+// The bone whose channels move bone b's point: ASF the nearest ancestor-or-self with dofs
+// (a bone's point is its end, turned by its own rotation), BVH the nearest strict ancestor
+// with dofs (a joint sits where its parent's rotation puts it); the root moves itself.
+std::vector<int> responsible_bones(const Skeleton& s) {
+  std::vector<int> r(s.bones.size(), 0);
+  for (std::size_t b = 1; b < s.bones.size(); ++b) {
+    const int p = s.bones[b].parent;
+    if (s.format == SkeletonFormat::Asf)
+      r[b] = has_dofs(s.bones[b]) ? static_cast<int>(b) : r[p];
+    else
+      r[b] = has_dofs(s.bones[p]) ? p : r[p];
+  }
+  return r;
+}
+
+}  // namespace
+
+std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings) {
+  const double slack_cm = (1.0 - settings.fixup_trigger_fraction) * settings.tolerance_cm;
+  const std::vector<int> responsible = responsible_bones(s);
+  // Rest pose points, and each bone's pivot (ASF: its start, BVH: the joint).
+  std::vector<double> zeros(s.channel_count(), 0.0);
+  Pose rest;
+  ForwardKinematics(s).compute(zeros.data(), rest);
+  std::vector<double> lever(s.bones.size(), 1.0);  // cm; at least 1 cm
+  for (std::size_t b = 0; b < s.bones.size(); ++b) {
+    const int k = responsible[b];
+    const int pivot = (s.format == SkeletonFormat::Asf && k != 0) ? s.bones[k].parent : k;
+    lever[k] = std::max(lever[k], (rest.position[b] - rest.position[pivot]).norm());
+  }
+  std::vector<double> steps;
+  for (std::size_t k = 0; k < s.bones.size(); ++k) {
+    for (Channel c : s.bones[k].dofs) {
+      if (is_rotation(c)) {
+        const double deg = (slack_cm / 4.0) / (lever[k] * std::numbers::pi / 180.0);
+        steps.push_back(std::clamp(deg, 1e-4, 5.0));
+      } else {
+        steps.push_back((slack_cm / 4.0) / s.cm_per_unit);
+      }
+    }
+  }
+  return steps;
+}
+
+void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& steps, int channel_count,
+                  double* values, const std::vector<int>& offsets) {
+  for (const FixUp& f : fixups) {
+    double* v = values + std::size_t(f.frame) * channel_count + offsets[f.bone];
+    for (std::size_t i = 0; i < f.delta.size(); ++i) v[i] = v[i] + f.delta[i] * steps[offsets[f.bone] + i];
+  }
+}
+
+FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings)
+    : skeleton_(skeleton),
+      fk_(skeleton),
+      solver_(skeleton),
+      steps_(fixup_steps(skeleton, settings)),
+      offsets_(skeleton.channel_offsets()),
+      responsible_(responsible_bones(skeleton)),
+      tolerance_cm_(settings.tolerance_cm),
+      trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {}
+
+double FixupFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
+  fk_.compute(values, pose_);
+  double worst = 0;
+  if (per_bone) per_bone->resize(pose_.position.size());
+  for (std::size_t b = 0; b < pose_.position.size(); ++b) {
+    const double e = (pose_.position[b] - original.position[b]).norm();
+    if (per_bone) (*per_bone)[b] = e;
+    worst = std::max(worst, e);
+  }
+  return worst;
+}
+
+void FixupFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
+                               std::vector<std::int32_t>& delta) {
+  const Bone& bone = skeleton_.bones[k];
+  fk_.compute(values, pose_);
+  std::vector<double> trial(values, values + skeleton_.channel_count());
+  const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
+  solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values);
+  if (bone.parent < 0) {
+    // The root's translation: move its point onto the original's.
+    const Eigen::Vector3d miss_cm = original.position[0] - pose_.position[0];
+    for (std::size_t i = 0; i < bone.dofs.size(); ++i)
+      if (!is_rotation(bone.dofs[i])) trial[offsets_[k] + i] += miss_cm[channel_axis(bone.dofs[i])] / skeleton_.cm_per_unit;
+  }
+  delta.resize(bone.dofs.size(), 0);
+  for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
+    const int c = offsets_[k] + static_cast<int>(i);
+    delta[i] = static_cast<std::int32_t>(std::lround((trial[c] - base[c]) / steps_[c]));
+    values[c] = base[c] + delta[i] * steps_[c];  // exactly what apply_fixups computes
+  }
+}
+
+bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out) {
+  std::vector<double> errors;
+  if (worst_error(decoded, original, &errors) <= trigger_cm_) return true;
+  const int n = static_cast<int>(skeleton_.bones.size());
+  const std::vector<double> base(decoded, decoded + skeleton_.channel_count());
+  std::vector<std::vector<std::int32_t>> delta(n);
+  // Passes widen the net: first the bones that move a bad point, then also their ancestors.
+  for (int pass = 0; pass < 4; ++pass) {
+    std::vector<char> marked(n, 0);
+    bool any = false;
+    for (int b = 0; b < n; ++b) {
+      if (errors[b] <= trigger_cm_) continue;
+      int k = responsible_[b];
+      marked[k] = any = true;
+      for (int up = 0; up < pass && k != 0; ++up) {
+        k = responsible_[skeleton_.bones[k].parent];
+        marked[k] = 1;
+      }
+    }
+    if (!any) break;
+    for (int k = 0; k < n; ++k)
+      if (marked[k] && has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
+    worst_error(decoded, original, &errors);
+  }
+  // Last resort: every bone, root to leaves.
+  if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
+    for (int k = 0; k < n; ++k)
+      if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
+    worst_error(decoded, original, &errors);
+  }
+  for (int k = 0; k < n; ++k) {
+    if (std::any_of(delta[k].begin(), delta[k].end(), [](std::int32_t d) { return d != 0; }))
+      out.push_back({frame, k, delta[k]});
+  }
+  return *std::max_element(errors.begin(), errors.end()) <= tolerance_cm_;
+}
+
+}  // namespace mocapz::codec

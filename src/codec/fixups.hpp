@@ -1,0 +1,50 @@
+// Fix-ups (DESIGN.md §2): PCA and the Bezier fit smooth away toes, fingers and capture
+// glitches, so a sparse stream of exact corrections is what makes a guaranteed max error
+// affordable. A fix-up adds whole quantisation steps to one bone's channels in one frame.
+// Steps come from the skeleton and the settings alone (the decoder recomputes them):
+// a rotation step moves the bone's farthest direct point by at most a quarter of the
+// slack (1 − trigger)·tolerance, a translation step likewise.
+#pragma once
+#include <vector>
+
+#include "codec/model.hpp"
+#include "codec/settings.hpp"
+#include "mocap/channel_solver.hpp"
+#include "mocap/fk.hpp"
+
+namespace mocapz::codec {
+
+// Per channel of `skeleton` (model order): the fix-up step, degrees or file length units.
+std::vector<double> fixup_steps(const Skeleton& skeleton, const CodecSettings& settings);
+
+// Adds every fix-up of `fixups` to `values` (frame_count × channels); `offsets` is
+// Skeleton::channel_offsets().
+void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& steps, int channel_count,
+                  double* values, const std::vector<int>& offsets);
+
+// Encoder side: finds fix-ups for one frame so that every joint point of `decoded` is within
+// the tolerance of `original` (the original pose's FK), adding them to `decoded` in place
+// exactly as apply_fixups will. Returns false if even correcting every bone left a joint
+// over the tolerance (then the caller must report it: never silently over budget).
+class FixupFinder {
+ public:
+  FixupFinder(const Skeleton& skeleton, const CodecSettings& settings);
+  bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out);
+  const std::vector<double>& steps() const { return steps_; }
+
+ private:
+  double worst_error(const double* values, const Pose& original, std::vector<double>* per_bone);
+  void correct_bone(int bone, const Pose& original, const double* base, double* values,
+                    std::vector<std::int32_t>& delta);
+
+  const Skeleton& skeleton_;
+  ForwardKinematics fk_;
+  ChannelSolver solver_;
+  std::vector<double> steps_;
+  std::vector<int> offsets_;
+  std::vector<int> responsible_;  // per bone: the bone with dofs whose channels move its point
+  double tolerance_cm_, trigger_cm_;
+  Pose pose_;
+};
+
+}  // namespace mocapz::codec

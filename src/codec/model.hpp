@@ -1,0 +1,71 @@
+// What the codec produces: per skeleton topology a codebook (canonical skeleton, clusters
+// with quantised means and bases), per motion its clips (cluster id, quantised anchor and
+// coefficients) and its fix-ups. Everything here is integers plus the few settings needed to
+// turn them back into numbers, so the archive stores it losslessly.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "codec/markers.hpp"
+#include "codec/settings.hpp"
+#include "mocap/skeleton.hpp"
+
+namespace mocapz::codec {
+
+struct ClusterModel {
+  int components = 0;                 // p: coefficients per clip of this cluster
+  std::vector<std::int32_t> mean_q;   // D, in units of Codebook::mean_step_cm
+  std::vector<std::int32_t> basis_q;  // D × p, component after component, in 2^-(basis_bits-1)
+  // Dequantised (derived from the above on load; what the decoder multiplies with).
+  std::vector<float> mean;
+  std::vector<float> basis;
+  void dequantize(double mean_step_cm, int basis_bits);
+};
+
+struct Codebook {
+  std::shared_ptr<const Skeleton> canonical;  // places the markers (DESIGN.md §3)
+  std::string topology;                       // topology_key(*canonical)
+  int clip_frames = 8;
+  double marker_offset_cm = 8.0;
+  double mean_step_cm = 0.01;
+  int basis_bits = 12;
+  double coefficient_step = 0.25;  // cm
+  std::vector<ClusterModel> clusters;
+
+  int marker_count() const;
+  int dimension() const { return 4 * 3 * marker_count(); }  // control points × coords
+};
+
+// An exact correction of one bone's channels in one frame, in fix-up steps (see fixups.hpp).
+struct FixUp {
+  int frame = 0;
+  int bone = 0;
+  std::vector<std::int32_t> delta;  // one per dof of the bone
+};
+
+struct EncodedMotion {
+  std::string name;
+  std::shared_ptr<const Skeleton> skeleton;  // the subject's own skeleton
+  int codebook = 0;
+  double fps = 120;
+  int frame_count = 0;
+  std::vector<std::int32_t> cluster;       // per clip
+  std::vector<std::int32_t> anchor_q;      // per clip: x, z (anchor steps), yaw (yaw steps, unwrapped)
+  std::vector<std::int32_t> coefficients;  // per clip, its cluster's p values, in coefficient steps
+  std::vector<FixUp> fixups;               // by frame, then bone
+  // What an AMC rewrite needs besides the values (lines before frame 1, bone line order).
+  std::vector<std::string> header_lines;
+  std::vector<int> amc_line_order;
+  int first_frame_number = 1;
+  int clip_count() const { return static_cast<int>(cluster.size()); }
+};
+
+struct EncodedDatabase {
+  CodecSettings settings;
+  std::vector<Codebook> codebooks;
+  std::vector<EncodedMotion> motions;
+};
+
+}  // namespace mocapz::codec
