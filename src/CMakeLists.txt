@@ -23,6 +23,8 @@ add_executable(mocapz
 target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 
+add_subdirectory(codec)  # mocapz_codec_core: K-means and PCA (BLAS/LAPACK)
+
 # codec: markers, clips, Bezier, K-means, PCA, quantisation, decoding. Depends on mocap only.
 add_library(mocapz_codec
   codec/markers.cpp
@@ -34,6 +36,8 @@ add_library(mocapz_codec
   codec/model.cpp
   codec/fixups.cpp
   codec/decoder.cpp
+  codec/encoder.cpp
+  codec/streams.cpp
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mocapz_codec PUBLIC mocapz_mocap)
+target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tbb)

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <type_traits>
 
 namespace mocapz::codec {
 namespace {
@@ -46,6 +47,32 @@ std::string CodecSettings::canonical_text() const {
          "\nbasis_bits=" + std::to_string(basis_bits) + "\nmean_step_cm=" + number(mean_step_cm) +
          "\nanchor_step_cm=" + number(anchor_step_cm) + "\nanchor_yaw_step_deg=" + number(anchor_yaw_step_deg) +
          "\nfixup_trigger_fraction=" + number(fixup_trigger_fraction) + "\nseed=" + std::to_string(seed) + "\n";
+}
+
+std::string CodecSettings::set(const std::string& key, const std::string& value) {
+  auto parse = [&](auto& field) -> std::string {
+    using T = std::decay_t<decltype(field)>;
+    T parsed{};
+    const char* end = value.data() + value.size();
+    auto r = std::from_chars(value.data(), end, parsed);
+    if (r.ec != std::errc() || r.ptr != end || value.empty())
+      return key + " = '" + value + "': expected " + (std::is_integral_v<T> ? "an integer" : "a number");
+    field = parsed;
+    return {};
+  };
+  if (key == "clip_frames") return parse(clip_frames);
+  if (key == "marker_offset_cm") return parse(marker_offset_cm);
+  if (key == "tolerance_cm") return parse(tolerance_cm);
+  if (key == "clusters") return parse(clusters);
+  if (key == "pca_rms_fraction") return parse(pca_rms_fraction);
+  if (key == "coefficient_step_fraction") return parse(coefficient_step_fraction);
+  if (key == "basis_bits") return parse(basis_bits);
+  if (key == "mean_step_cm") return parse(mean_step_cm);
+  if (key == "anchor_step_cm") return parse(anchor_step_cm);
+  if (key == "anchor_yaw_step_deg") return parse(anchor_yaw_step_deg);
+  if (key == "fixup_trigger_fraction") return parse(fixup_trigger_fraction);
+  if (key == "seed") return parse(seed);
+  return "unknown setting '" + key + "'";
 }
 
 std::uint64_t CodecSettings::hash() const {

@@ -50,6 +50,9 @@ struct CodecSettings {
   std::uint64_t hash() const;
   // The canonical text: `key=value` lines in declaration order.
   std::string canonical_text() const;
+  // Sets one field from text (`--set key=value`); returns an error naming the key when the
+  // key is unknown or the value is not a number of the right kind.
+  std::string set(const std::string& key, const std::string& value);
 };
 
 }  // namespace mocapz::codec

@@ -1,0 +1,206 @@
+#include "codec/encoder.hpp"
+
+#include <tbb/parallel_for.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "codec/bezier.hpp"
+#include "codec/clips.hpp"
+#include "codec/decoder.hpp"
+#include "codec/fixups.hpp"
+#include "codec/kmeans.hpp"
+#include "codec/pca.hpp"
+#include "mocap/fk.hpp"
+
+namespace mocapz::codec {
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::int32_t quantize(double value, double step) { return static_cast<std::int32_t>(std::lround(value / step)); }
+
+}  // namespace
+
+void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
+                 EncodedMotion& encoded, float* rows) {
+  const int L = codebook.clip_frames;
+  const MarkerLayout layout(codebook.canonical, codebook.marker_offset_cm);
+  const int markers = layout.marker_count();
+  const std::vector<Eigen::Vector3d> world = motion_markers(motion, layout);
+  const int clips = clip_count(motion.frame_count, L);
+  const BezierFit bezier(L);
+  ForwardKinematics fk(*motion.skeleton);
+  Pose pose;
+  encoded.anchor_q.assign(3 * std::size_t(clips), 0);
+  double previous_yaw = 0;
+  for (int c = 0; c < clips; ++c) {
+    fk.compute(motion.frame(clip_first_frame(c, L)), pose);
+    ClipAnchor a = anchor_of(pose.position[0], pose.rotation[0]);
+    // Unwrap the heading so consecutive anchors differ by small steps (cheap to code).
+    a.yaw_deg += 360.0 * std::round((previous_yaw - a.yaw_deg) / 360.0);
+    previous_yaw = a.yaw_deg;
+    std::int32_t* q = encoded.anchor_q.data() + 3 * c;
+    q[0] = quantize(a.x_cm, settings.anchor_step_cm);
+    q[1] = quantize(a.z_cm, settings.anchor_step_cm);
+    q[2] = quantize(a.yaw_deg, settings.anchor_yaw_step_deg);
+    // Closed loop: the clip is expressed against the anchor the decoder will see.
+    const ClipAnchor decoded{q[0] * settings.anchor_step_cm, q[1] * settings.anchor_step_cm,
+                             q[2] * settings.anchor_yaw_step_deg};
+    const Eigen::MatrixXd control = bezier.fit(clip_samples(world, markers, motion.frame_count, c, L, decoded));
+    float* row = rows + std::size_t(c) * codebook.dimension();
+    for (int j = 0; j < 4; ++j)
+      for (int i = 0; i < 3 * markers; ++i) row[j * 3 * markers + i] = static_cast<float>(control(j, i));
+  }
+}
+
+std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
+                              EncodeReport& report) {
+  const int D = clips.dimension;
+  const std::size_t n = clips.row_count();
+  auto start = std::chrono::steady_clock::now();
+  KMeansSettings km;
+  km.k = settings.clusters;
+  km.seed = settings.seed;
+  const KMeansResult clustering = kmeans(clips.rows.data(), n, D, km);
+  report.seconds_kmeans += seconds_since(start);
+
+  start = std::chrono::steady_clock::now();
+  std::vector<std::vector<std::size_t>> members(clustering.k);
+  for (std::size_t i = 0; i < n; ++i) members[clustering.assignment[i]].push_back(i);
+  codebook.clusters.assign(clustering.k, {});
+  codebook.coefficient_step = settings.coefficient_step_fraction * settings.tolerance_cm;
+  const double target_rms = settings.pca_rms_fraction * settings.tolerance_cm;
+  const double basis_scale = std::ldexp(1.0, settings.basis_bits - 1);
+  const std::int32_t basis_limit = static_cast<std::int32_t>(basis_scale) - 1;
+  tbb::parallel_for(0, clustering.k, [&](int c) {
+    const PcaModel pca = fit_pca(clips.rows.data(), D, members[c]);
+    // The fewest components whose RMS reconstruction error per coordinate meets the target.
+    const std::vector<double> residual = residual_energy(pca);
+    const double rows_times_dims = static_cast<double>(members[c].size()) * D;
+    int p = 0;
+    while (p < pca.rank && std::sqrt(residual[p] / rows_times_dims) > target_rms) ++p;
+    ClusterModel& model = codebook.clusters[c];
+    model.components = p;
+    model.mean_q.resize(D);
+    for (int i = 0; i < D; ++i) model.mean_q[i] = quantize(pca.mean[i], settings.mean_step_cm);
+    model.basis_q.resize(std::size_t(p) * D);
+    for (std::size_t i = 0; i < model.basis_q.size(); ++i)
+      model.basis_q[i] = std::clamp(static_cast<std::int32_t>(std::lround(pca.basis[i] * basis_scale)), -basis_limit,
+                                    basis_limit);
+    model.dequantize(settings.mean_step_cm, settings.basis_bits);
+  });
+  for (const ClusterModel& m : codebook.clusters) report.components.push_back(m.components);
+  report.seconds_pca += seconds_since(start);
+  return clustering.assignment;
+}
+
+void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
+                   const float* rows, const int* assignment, EncodedMotion& encoded, EncodeReport& report) {
+  const int D = codebook.dimension();
+  const int clips = encoded.clip_count();
+  encoded.coefficients.clear();
+  for (int c = 0; c < clips; ++c) {
+    const ClusterModel& cl = codebook.clusters[assignment[c]];
+    const float* x = rows + std::size_t(c) * D;
+    for (int j = 0; j < cl.components; ++j) {
+      // Against the dequantised mean and basis: the decoder's numbers (closed loop).
+      const float* column = cl.basis.data() + std::size_t(j) * D;
+      double dot = 0;
+      for (int i = 0; i < D; ++i) dot += double(column[i]) * (double(x[i]) - double(cl.mean[i]));
+      encoded.coefficients.push_back(quantize(dot, codebook.coefficient_step));
+    }
+  }
+  std::vector<double> values = decode_channels(settings, codebook, encoded);
+  FixupFinder finder(*motion.skeleton, settings);
+  ForwardKinematics fk(*motion.skeleton);
+  Pose original;
+  const int channels = motion.channel_count();
+  encoded.fixups.clear();
+  for (int f = 0; f < motion.frame_count; ++f) {
+    fk.compute(motion.frame(f), original);
+    if (!finder.fix_frame(f, original, values.data() + std::size_t(f) * channels, encoded.fixups))
+      ++report.frames_over_tolerance;
+  }
+  report.fixup_count += static_cast<long long>(encoded.fixups.size());
+}
+
+EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
+                                EncodeReport* report_out) {
+  EncodeReport report;
+  EncodedDatabase db;
+  db.settings = settings;
+  auto start = std::chrono::steady_clock::now();
+  // One codebook per topology; the first motion of a topology lends its skeleton.
+  std::map<std::string, int> codebook_of;
+  std::vector<ClipMatrix> matrices;
+  db.motions.resize(motions.size());
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    const Motion& m = motions[i].motion;
+    const std::string key = topology_key(*m.skeleton);
+    auto [it, fresh] = codebook_of.emplace(key, static_cast<int>(db.codebooks.size()));
+    if (fresh) {
+      Codebook cb;
+      cb.canonical = m.skeleton;
+      cb.topology = key;
+      cb.clip_frames = settings.clip_frames;
+      cb.marker_offset_cm = settings.marker_offset_cm;
+      cb.mean_step_cm = settings.mean_step_cm;
+      cb.basis_bits = settings.basis_bits;
+      db.codebooks.push_back(std::move(cb));
+      matrices.push_back({db.codebooks.back().dimension(), {}, {}});
+    }
+    EncodedMotion& e = db.motions[i];
+    e.name = motions[i].name;
+    e.skeleton = m.skeleton;
+    e.codebook = it->second;
+    e.fps = m.fps;
+    e.frame_count = m.frame_count;
+    e.header_lines = m.header_lines;
+    e.amc_line_order = m.amc_line_order;
+    e.first_frame_number = m.first_frame_number;
+    e.cluster.assign(clip_count(m.frame_count, settings.clip_frames), 0);
+    ClipMatrix& matrix = matrices[e.codebook];
+    matrix.first_row.push_back(matrix.row_count());
+    matrix.rows.resize(matrix.rows.size() + e.cluster.size() * std::size_t(matrix.dimension));
+  }
+  // Row offsets of each motion inside its topology's matrix.
+  std::vector<std::size_t> first_row(motions.size());
+  {
+    std::vector<std::size_t> next(matrices.size(), 0);
+    for (std::size_t i = 0; i < motions.size(); ++i) first_row[i] = matrices[db.motions[i].codebook].first_row[next[db.motions[i].codebook]++];
+  }
+  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+    ClipMatrix& matrix = matrices[db.motions[i].codebook];
+    build_clips(motions[i].motion, db.codebooks[db.motions[i].codebook], settings, db.motions[i],
+                matrix.rows.data() + first_row[i] * matrix.dimension);
+  });
+  report.seconds_prepare = seconds_since(start);
+
+  std::vector<std::vector<int>> assignment(matrices.size());
+  for (std::size_t t = 0; t < matrices.size(); ++t) assignment[t] = fit_codebook(matrices[t], settings, db.codebooks[t], report);
+
+  start = std::chrono::steady_clock::now();
+  std::vector<EncodeReport> local(motions.size());
+  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+    EncodedMotion& e = db.motions[i];
+    const ClipMatrix& matrix = matrices[e.codebook];
+    const int* a = assignment[e.codebook].data() + first_row[i];
+    e.cluster.assign(a, a + e.cluster.size());
+    encode_motion(motions[i].motion, db.codebooks[e.codebook], settings,
+                  matrix.rows.data() + first_row[i] * matrix.dimension, a, e, local[i]);
+  });
+  for (const EncodeReport& r : local) {
+    report.frames_over_tolerance += r.frames_over_tolerance;
+    report.motions_over_tolerance += r.frames_over_tolerance > 0 ? 1 : 0;
+    report.fixup_count += r.fixup_count;
+  }
+  report.seconds_encode = seconds_since(start);
+  if (report_out) *report_out = report;
+  return db;
+}
+
+}  // namespace mocapz::codec

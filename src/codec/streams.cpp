@@ -1,0 +1,168 @@
+#include "codec/streams.hpp"
+
+#include <stdexcept>
+
+#include "codec/clips.hpp"
+#include "codec/entropy.hpp"
+
+namespace mocapz::codec {
+namespace {
+
+constexpr int kComponentContexts = 64;  // coefficient j uses context min(j, 63)
+constexpr int kBasisContexts = 16;
+
+// Contexts of a motion stream; the same object drives writing and reading.
+struct MotionContexts {
+  IntegerContext cluster, anchor[3], fixup_count, fixup_frame, fixup_bone;
+  std::vector<IntegerContext> coefficient = std::vector<IntegerContext>(kComponentContexts);
+  std::vector<IntegerContext> fixup_value;
+  explicit MotionContexts(int channels) : fixup_value(std::max(1, channels)) {}
+};
+
+template <typename Coder>
+void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, std::vector<FixUp>& fixups) {
+  const std::vector<int> offsets = skeleton.channel_offsets();
+  std::int64_t count = static_cast<std::int64_t>(fixups.size());
+  code(ctx.fixup_count, count);
+  if (count < 0 || count > (std::int64_t(1) << 22)) throw std::runtime_error("corrupt motion stream: fix-up count");
+  fixups.resize(static_cast<std::size_t>(count));
+  int previous_frame = 0, previous_bone = 0;
+  for (FixUp& f : fixups) {
+    std::int64_t frame_delta = f.frame - previous_frame;
+    code(ctx.fixup_frame, frame_delta);
+    f.frame = previous_frame + static_cast<int>(frame_delta);
+    if (frame_delta != 0) previous_bone = 0;
+    std::int64_t bone_delta = f.bone - previous_bone;
+    code(ctx.fixup_bone, bone_delta);
+    f.bone = previous_bone + static_cast<int>(bone_delta);
+    if (f.bone < 0 || f.bone >= static_cast<int>(skeleton.bones.size()))
+      throw std::runtime_error("corrupt motion stream: fix-up bone");
+    f.delta.resize(skeleton.bones[f.bone].dofs.size());
+    for (std::size_t i = 0; i < f.delta.size(); ++i) {
+      std::int64_t v = f.delta[i];
+      code(ctx.fixup_value[offsets[f.bone] + i], v);
+      f.delta[i] = static_cast<std::int32_t>(v);
+    }
+    previous_frame = f.frame;
+    previous_bone = f.bone;
+  }
+}
+
+// Writes or reads (the same walk) a motion's clip records and fix-ups.
+template <typename Coder>
+void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m) {
+  MotionContexts ctx(m.skeleton->channel_count());
+  const int clips = clip_count(m.frame_count, codebook.clip_frames);
+  m.cluster.resize(clips);
+  m.anchor_q.resize(3 * std::size_t(clips));
+  std::int32_t previous[3] = {0, 0, 0};
+  std::size_t cursor = 0;
+  for (int c = 0; c < clips; ++c) {
+    std::int64_t id = m.cluster[c];
+    code(ctx.cluster, id);
+    if (id < 0 || id >= static_cast<std::int64_t>(codebook.clusters.size()))
+      throw std::runtime_error("corrupt motion stream: cluster id");
+    m.cluster[c] = static_cast<std::int32_t>(id);
+    for (int q = 0; q < 3; ++q) {
+      std::int64_t delta = m.anchor_q[3 * c + q] - previous[q];
+      code(ctx.anchor[q], delta);
+      m.anchor_q[3 * c + q] = previous[q] + static_cast<std::int32_t>(delta);
+      previous[q] = m.anchor_q[3 * c + q];
+    }
+    const int p = codebook.clusters[m.cluster[c]].components;
+    if (m.coefficients.size() < cursor + p) m.coefficients.resize(cursor + p);
+    for (int j = 0; j < p; ++j) {
+      std::int64_t v = m.coefficients[cursor + j];
+      code(ctx.coefficient[std::min(j, kComponentContexts - 1)], v);
+      m.coefficients[cursor + j] = static_cast<std::int32_t>(v);
+    }
+    cursor += p;
+  }
+  m.coefficients.resize(cursor);
+  code_fixups(code, ctx, *m.skeleton, m.fixups);
+}
+
+struct Writer {
+  RangeEncoder enc;
+  void operator()(IntegerContext& c, std::int64_t& v) { enc.encode_integer(c, v); }
+};
+struct Reader {
+  RangeDecoder dec;
+  void operator()(IntegerContext& c, std::int64_t& v) {
+    v = dec.decode_integer(c);
+    if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
+  }
+};
+
+}  // namespace
+
+std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook) {
+  Writer w;
+  EncodedMotion copy = motion;  // the shared walk assigns what it codes
+  code_motion(w, codebook, copy);
+  return w.enc.finish();
+}
+
+void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion) {
+  Reader r{RangeDecoder(bytes.data(), bytes.size())};
+  motion.cluster.clear();
+  motion.anchor_q.clear();
+  motion.coefficients.clear();
+  motion.fixups.clear();
+  code_motion(r, codebook, motion);
+}
+
+std::size_t fixup_stream_bytes(const EncodedMotion& motion) {
+  Writer w;
+  MotionContexts ctx(motion.skeleton->channel_count());
+  std::vector<FixUp> copy = motion.fixups;
+  code_fixups(w, ctx, *motion.skeleton, copy);
+  return w.enc.finish().size();
+}
+
+namespace {
+template <typename Coder>
+void code_codebook(Coder& code, Codebook& cb) {
+  const int D = cb.dimension();
+  const int row = D / 4;  // one control point: 3 × markers
+  IntegerContext components, mean_first, mean_delta;
+  std::vector<IntegerContext> basis(kBasisContexts);
+  for (ClusterModel& cl : cb.clusters) {
+    std::int64_t p = cl.components;
+    code(components, p);
+    if (p < 0 || p > D) throw std::runtime_error("corrupt codebook: component count");
+    cl.components = static_cast<int>(p);
+    cl.mean_q.resize(D);
+    cl.basis_q.resize(std::size_t(p) * D);
+    // A control point is predicted by the previous one of the same marker coordinate.
+    for (int i = 0; i < D; ++i) {
+      const std::int32_t prediction = i >= row ? cl.mean_q[i - row] : 0;
+      std::int64_t v = cl.mean_q[i] - prediction;
+      code(i >= row ? mean_delta : mean_first, v);
+      cl.mean_q[i] = prediction + static_cast<std::int32_t>(v);
+    }
+    for (int j = 0; j < cl.components; ++j)
+      for (int i = 0; i < D; ++i) {
+        std::int64_t v = cl.basis_q[std::size_t(j) * D + i];
+        code(basis[std::min(j, kBasisContexts - 1)], v);
+        cl.basis_q[std::size_t(j) * D + i] = static_cast<std::int32_t>(v);
+      }
+    cl.dequantize(cb.mean_step_cm, cb.basis_bits);
+  }
+}
+}  // namespace
+
+std::vector<std::uint8_t> write_codebook_stream(const Codebook& codebook) {
+  Writer w;
+  Codebook copy = codebook;
+  code_codebook(w, copy);
+  return w.enc.finish();
+}
+
+void read_codebook_stream(const std::vector<std::uint8_t>& bytes, int cluster_count, Codebook& codebook) {
+  Reader r{RangeDecoder(bytes.data(), bytes.size())};
+  codebook.clusters.assign(cluster_count, {});
+  code_codebook(r, codebook);
+}
+
+}  // namespace mocapz::codec
