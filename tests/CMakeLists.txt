@@ -26,3 +26,4 @@ gtest_discover_tests(mocapz_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME cli.end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mocapz> ${MOCAPZ_SHARED_DATA}
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+add_subdirectory(codec)

@@ -5,7 +5,6 @@
 #include "codec/bezier.hpp"
 #include "codec/clips.hpp"
 #include "codec/fixups.hpp"
-#include "mocap/channel_solver.hpp"
 
 namespace mocapz::codec {
 
@@ -17,7 +16,7 @@ ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motio
 std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook,
                                     const EncodedMotion& motion) {
   const int L = codebook.clip_frames;
-  const MarkerLayout layout(codebook.canonical, codebook.marker_offset_cm);
+  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm);
   const int markers = layout.marker_count();
   const int D = codebook.dimension();
   const int frames = motion.frame_count;
@@ -54,18 +53,14 @@ std::vector<double> decode_channels(const CodecSettings& settings, const Codeboo
     }
   }
 
-  const Skeleton& skeleton = *motion.skeleton;
-  const int channels = skeleton.channel_count();
+  const int channels = motion.skeleton->channel_count();
   std::vector<double> values(std::size_t(frames) * channels, 0.0);
-  ChannelSolver solver(skeleton);
   std::vector<Eigen::Vector3d> frame_markers(markers);
-  Pose pose;
   for (int f = 0; f < frames; ++f) {
     const double weight = 1.0 / count[f];
     for (int m = 0; m < markers; ++m) frame_markers[m] = sum[std::size_t(f) * markers + m] * weight;
-    layout.pose_from_markers(frame_markers.data(), pose);
-    solver.solve(pose, values.data() + std::size_t(f) * channels,
-                 f > 0 ? values.data() + std::size_t(f - 1) * channels : nullptr);
+    layout.channels_from_markers(frame_markers.data(), values.data() + std::size_t(f) * channels,
+                                 f > 0 ? values.data() + std::size_t(f - 1) * channels : nullptr);
   }
   return values;
 }

@@ -28,7 +28,7 @@ std::int32_t quantize(double value, double step) { return static_cast<std::int32
 void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                  EncodedMotion& encoded, float* rows) {
   const int L = codebook.clip_frames;
-  const MarkerLayout layout(codebook.canonical, codebook.marker_offset_cm);
+  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm);
   const int markers = layout.marker_count();
   const std::vector<Eigen::Vector3d> world = motion_markers(motion, layout);
   const int clips = clip_count(motion.frame_count, L);
@@ -144,7 +144,7 @@ EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const C
     auto [it, fresh] = codebook_of.emplace(key, static_cast<int>(db.codebooks.size()));
     if (fresh) {
       Codebook cb;
-      cb.canonical = m.skeleton;
+      cb.reference = m.skeleton;
       cb.topology = key;
       cb.clip_frames = settings.clip_frames;
       cb.marker_offset_cm = settings.marker_offset_cm;

@@ -1,5 +1,5 @@
-// Encoding a whole database (DESIGN.md §2): motions → markers on a canonical skeleton per
-// topology → clips + Bezier control points → global K-means per topology → PCA per
+// Encoding a whole database (DESIGN.md §2): motions → markers on each subject's skeleton,
+// one codebook per topology → clips + Bezier control points → global K-means per topology → PCA per
 // cluster with the component count from the tolerance → quantised coefficients → decode
 // (the decoder's own code) → fix-ups until every joint of every frame is within the
 // tolerance. The stages are the functions below; encode_database only calls them in order.

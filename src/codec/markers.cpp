@@ -2,7 +2,6 @@
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
-#include <map>
 
 namespace mocapz::codec {
 
@@ -23,85 +22,92 @@ bool has_rotation(const Bone& b) {
 }
 }  // namespace
 
-MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> canonical, double offset_cm)
-    : canonical_(std::move(canonical)), offset_cm_(offset_cm) {
-  const Skeleton& s = *canonical_;
+int MarkerLayout::pivot_point(int bone) const {
+  const bool asf = skeleton_->format == SkeletonFormat::Asf;
+  return asf && bone != 0 ? skeleton_->bones[bone].parent : bone;
+}
+
+MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm)
+    : skeleton_(std::move(skeleton)), offset_cm_(offset_cm), solver_(*skeleton_) {
+  const Skeleton& s = *skeleton_;
   const int n = static_cast<int>(s.bones.size());
   const bool asf = s.format == SkeletonFormat::Asf;
-  bone_vector_cm_.resize(n);
-  frame_bone_.resize(n);
+  vector_cm_.resize(n);
+  responsible_.resize(n);
+  axis_marker_.assign(n, -1);
+  int next_marker = n;
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
-    bone_vector_cm_[k] = (asf ? Eigen::Vector3d(b.direction * b.length) : b.offset) * s.cm_per_unit;
-    const bool rotates = k == 0 || has_rotation(b);  // the root always carries the position
-    frame_bone_[k] = rotates ? k : frame_bone_[b.parent];
-    if (rotates) rotating_.push_back(k);
+    vector_cm_[k] = (asf ? Eigen::Vector3d(b.direction * b.length) : b.offset) * s.cm_per_unit;
+    const bool turns = k == 0 || has_rotation(b);
+    // ASF: a bone has its own rotation (copied from the parent without dofs);
+    // BVH: a joint's rotation is its own when it has rotation channels, else its parent's.
+    responsible_[k] = turns ? k : responsible_[b.parent];
+    if (turns) {
+      rotating_.push_back(k);
+      axis_marker_[k] = next_marker;
+      next_marker += 2;
+    }
   }
-  // A bone's origin is the point it turns about: ASF the parent's end (the root: its
-  // position), BVH the joint itself. Siblings share an origin: store it once.
-  std::map<int, int> marker_of_point;
-  origin_marker_.assign(n, -1);
+  // Rest pose (all channels 0): every rotation is the identity, so rest vectors are local.
+  std::vector<double> zeros(s.channel_count(), 0.0);
+  Pose rest;
+  ForwardKinematics(s).compute(zeros.data(), rest);
+  targets_.resize(n);
   for (int r : rotating_) {
-    const int point = asf && r != 0 ? s.bones[r].parent : r;
-    auto [it, fresh] = marker_of_point.emplace(point, marker_count());
-    if (fresh) marker_source_.push_back({r, -1});
-    origin_marker_[r] = it->second;
-    marker_source_.push_back({r, 0});
-    marker_source_.push_back({r, 1});
+    const Eigen::Vector3d pivot = rest.position[pivot_point(r)];
+    std::vector<Target>& t = targets_[r];
+    t.push_back({axis_marker_[r], Eigen::Vector3d(offset_cm_, 0, 0)});
+    t.push_back({axis_marker_[r] + 1, Eigen::Vector3d(0, offset_cm_, 0)});
+    // The points this rotation moves: ASF bones whose rotation is r's (r itself and its
+    // children without dofs); BVH joints whose parent's rotation is r's.
+    for (int b = 1; b < n; ++b) {
+      const int mover = asf ? responsible_[b] : responsible_[s.bones[b].parent];
+      const Eigen::Vector3d local = rest.position[b] - pivot;
+      if (mover == r && local.squaredNorm() > 1e-12) t.push_back({b, local});
+    }
   }
 }
 
 void MarkerLayout::markers_from_pose(const Pose& pose, Eigen::Vector3d* markers) const {
-  const Skeleton& s = *canonical_;
   const int n = bone_count();
-  const bool asf = s.format == SkeletonFormat::Asf;
-  // Points of the canonical skeleton in this pose.
-  Eigen::Vector3d points[256];
-  std::vector<Eigen::Vector3d> heap;
-  Eigen::Vector3d* point = points;
-  if (n > 256) {
-    heap.resize(n);
-    point = heap.data();
-  }
-  for (int k = 0; k < n; ++k) {
-    const int p = s.bones[k].parent;
-    if (p < 0) {
-      point[k] = pose.position[0];
-    } else {
-      const Eigen::Matrix3d& turn = asf ? pose.rotation[frame_bone_[k]] : pose.rotation[frame_bone_[p]];
-      point[k] = point[p] + turn * bone_vector_cm_[k];
-    }
-  }
-  for (std::size_t m = 0; m < marker_source_.size(); ++m) {
-    const MarkerSource& src = marker_source_[m];
-    const int b = src.bone;
-    const Eigen::Vector3d origin = asf && b != 0 ? point[s.bones[b].parent] : point[b];
-    markers[m] = src.axis < 0 ? origin : Eigen::Vector3d(origin + offset_cm_ * pose.rotation[b].col(src.axis));
+  for (int b = 0; b < n; ++b) markers[b] = pose.position[b];
+  for (int r : rotating_) {
+    const Eigen::Vector3d& pivot = pose.position[pivot_point(r)];
+    markers[axis_marker_[r]] = pivot + offset_cm_ * pose.rotation[r].col(0);
+    markers[axis_marker_[r] + 1] = pivot + offset_cm_ * pose.rotation[r].col(1);
   }
 }
 
-void MarkerLayout::pose_from_markers(const Eigen::Vector3d* markers, Pose& pose) const {
+void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint) const {
+  const Skeleton& s = *skeleton_;
   const int n = bone_count();
-  pose.rotation.resize(n);
-  pose.position.assign(n, Eigen::Vector3d::Zero());
-  // Kabsch: the rotation taking the bone's local points {0, s·x, s·y} onto the markers.
-  const Eigen::Vector3d local_centroid = Eigen::Vector3d(offset_cm_, offset_cm_, 0) / 3.0;
-  const Eigen::Vector3d local[3] = {-local_centroid, Eigen::Vector3d(offset_cm_, 0, 0) - local_centroid,
-                                    Eigen::Vector3d(0, offset_cm_, 0) - local_centroid};
-  std::size_t m = 0;
-  for (int r : rotating_) {
-    while (marker_source_[m].bone != r || marker_source_[m].axis != 0) ++m;
-    const Eigen::Vector3d q[3] = {markers[origin_marker_[r]], markers[m], markers[m + 1]};
-    const Eigen::Vector3d centroid = (q[0] + q[1] + q[2]) / 3.0;
-    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-    for (int i = 0; i < 3; ++i) h += local[i] * (q[i] - centroid).transpose();
-    Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d correction = Eigen::Matrix3d::Identity();
-    correction(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-    pose.rotation[r] = svd.matrixV() * correction * svd.matrixU().transpose();
+  const bool asf = s.format == SkeletonFormat::Asf;
+  std::vector<Eigen::Matrix3d> rotation(n);
+  std::vector<Eigen::Vector3d> point(n);
+  for (int k = 0; k < n; ++k) {
+    const Bone& b = s.bones[k];
+    const Eigen::Matrix3d parent = b.parent < 0 ? Eigen::Matrix3d::Identity() : rotation[b.parent];
+    if (k == 0) {
+      point[0] = solver_.solve_root_translation(markers[0], frame);
+    } else if (!asf) {
+      point[k] = point[b.parent] + parent * vector_cm_[k];  // a BVH joint sits before it turns
+    }
+    if (axis_marker_[k] >= 0) {
+      // Kabsch about the realised pivot: R maximising Σ (R·local)·(target − pivot).
+      const Eigen::Vector3d& pivot = point[pivot_point(k)];
+      Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+      for (const Target& t : targets_[k]) h += t.local * (markers[t.marker] - pivot).transpose();
+      Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+      fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+      const Eigen::Matrix3d wanted = svd.matrixV() * fix * svd.matrixU().transpose();
+      rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint);
+    } else {
+      rotation[k] = parent;
+    }
+    if (asf && k != 0) point[k] = point[b.parent] + rotation[k] * vector_cm_[k];
   }
-  for (int k = 0; k < n; ++k) pose.rotation[k] = pose.rotation[frame_bone_[k]];
-  pose.position[0] = markers[origin_marker_[0]];
 }
 
 }  // namespace mocapz::codec

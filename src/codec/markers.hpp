@@ -1,19 +1,21 @@
-// Virtual markers (Arikan's "flags", DESIGN.md §2): every bone that has rotation dofs gets
-// three points rigidly attached to its frame — its origin and two points `offset_cm` along
-// its local x and y axes — placed on a *canonical* skeleton of the topology, so the same
-// pose of two subjects gives the same markers. Positions are linear, so PCA on them is
-// meaningful and errors are in centimetres.
+// Virtual markers (Arikan's "flags", DESIGN.md §2): the point of every bone (ASF: its end,
+// the root: its position; BVH: the joint, End Sites too) plus, for every bone that turns,
+// two points `offset_cm` along its local x and y axes from its pivot. Positions are linear,
+// so PCA on them is meaningful and their errors are centimetres.
 //
-// What is kept: the world rotation of each bone with rotation dofs (bones without dofs copy
-// their parent's, so their markers would only repeat it) and the root position. Bone
-// origins shared by siblings are stored once. Decoding (markers → rotations by Kabsch →
-// channels on the subject's own skeleton) inverts this exactly at full precision.
+// Markers are placed on the subject's own skeleton (measured choice, docs/CODEC.md): the
+// decoder can then fit each bone's rotation to the decoded joint positions themselves,
+// bone by bone from the root about its *realised* pivot, so a position error does not add
+// up along a chain (a hand is as accurate as the hand marker, not the sum of the arm's
+// rotation errors). Clips of different subjects still share clusters: one topology, one
+// codebook; bone-length differences are a few principal components.
 #pragma once
 #include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "mocap/channel_solver.hpp"
 #include "mocap/fk.hpp"
 #include "mocap/skeleton.hpp"
 
@@ -25,35 +27,38 @@ std::string topology_key(const Skeleton& skeleton);
 
 class MarkerLayout {
  public:
-  // `canonical` fixes the bone vectors (lengths, directions, offsets) used to place markers.
-  MarkerLayout(std::shared_ptr<const Skeleton> canonical, double offset_cm);
+  MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm);
 
-  int marker_count() const { return static_cast<int>(marker_source_.size()); }
-  int bone_count() const { return static_cast<int>(canonical_->bones.size()); }
+  int marker_count() const { return bone_count() + 2 * static_cast<int>(rotating_.size()); }
+  int bone_count() const { return static_cast<int>(skeleton_->bones.size()); }
   double offset_cm() const { return offset_cm_; }
-  const Skeleton& canonical() const { return *canonical_; }
 
-  // World pose (rotations of every bone, root position in cm) → markers (marker_count × 3).
+  // FK pose of this skeleton → markers (marker_count points, cm): bone points first (in
+  // bone order), then each turning bone's x and y markers.
   void markers_from_pose(const Pose& pose, Eigen::Vector3d* markers) const;
 
-  // Markers → world rotations of the bones with rotation dofs (Kabsch, det-corrected) and
-  // the root position; bones without dofs get their parent's rotation. Positions other than
-  // the root's are left as the canonical FK of those rotations.
-  void pose_from_markers(const Eigen::Vector3d* markers, Pose& pose) const;
+  // Markers → channel values of this skeleton (skeleton.channel_count() values). Each
+  // turning bone's world rotation is the weighted Kabsch fit, about its realised pivot, of
+  // the rest-pose vectors to the points it moves and of its two axis markers; it is then
+  // projected onto the bone's dofs. `hint` (the previous frame, or null) keeps Euler angles
+  // continuous. Exact when the markers are exact.
+  void channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint = nullptr) const;
 
  private:
-  // A marker is a point of one bone's frame: origin (axis -1) or origin + offset·axis.
-  struct MarkerSource {
-    int bone;
-    int axis;  // -1 origin, 0 x, 1 y
+  struct Target {
+    int marker;             // index into the markers
+    Eigen::Vector3d local;  // the same point in the bone's frame at rest, from its pivot, cm
   };
-  std::shared_ptr<const Skeleton> canonical_;
+  int pivot_point(int bone) const;  // the bone whose point this bone turns about
+
+  std::shared_ptr<const Skeleton> skeleton_;
   double offset_cm_;
-  std::vector<Eigen::Vector3d> bone_vector_cm_;  // canonical: from the bone's origin to its point
-  std::vector<int> rotating_;                    // bones with rotation dofs (they own markers)
-  std::vector<int> frame_bone_;                  // per bone: the bone whose rotation it has
-  std::vector<MarkerSource> marker_source_;
-  std::vector<int> origin_marker_;               // per rotating bone: its origin's marker
+  ChannelSolver solver_;
+  std::vector<int> rotating_;                  // bones that turn (the root and bones with rotation dofs)
+  std::vector<int> axis_marker_;               // per bone: its x marker (y is next), or -1
+  std::vector<std::vector<Target>> targets_;   // per turning bone: points and axis markers
+  std::vector<Eigen::Vector3d> vector_cm_;     // per bone: ASF length·direction, BVH offset (cm)
+  std::vector<int> responsible_;               // per bone: the bone whose rotation it has
 };
 
 }  // namespace mocapz::codec

@@ -12,6 +12,6 @@ void ClusterModel::dequantize(double mean_step_cm, int basis_bits) {
   for (std::size_t i = 0; i < basis_q.size(); ++i) basis[i] = static_cast<float>(basis_q[i] * basis_step);
 }
 
-int Codebook::marker_count() const { return MarkerLayout(canonical, marker_offset_cm).marker_count(); }
+int Codebook::marker_count() const { return MarkerLayout(reference, marker_offset_cm).marker_count(); }
 
 }  // namespace mocapz::codec

@@ -1,4 +1,4 @@
-// What the codec produces: per skeleton topology a codebook (canonical skeleton, clusters
+// What the codec produces: per skeleton topology a codebook (reference skeleton, clusters
 // with quantised means and bases), per motion its clips (cluster id, quantised anchor and
 // coefficients) and its fix-ups. Everything here is integers plus the few settings needed to
 // turn them back into numbers, so the archive stores it losslessly.
@@ -25,8 +25,10 @@ struct ClusterModel {
 };
 
 struct Codebook {
-  std::shared_ptr<const Skeleton> canonical;  // places the markers (DESIGN.md §3)
-  std::string topology;                       // topology_key(*canonical)
+  // The first skeleton of this topology: fixes the marker count (every skeleton of the
+  // topology has the same). Markers themselves sit on each subject's own skeleton.
+  std::shared_ptr<const Skeleton> reference;
+  std::string topology;  // topology_key(*reference)
   int clip_frames = 8;
   double marker_offset_cm = 8.0;
   double mean_step_cm = 0.01;

@@ -53,6 +53,19 @@ Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix
   return parent * b.pre * euler_to_matrix(axes, std::span<const double>(angles, n)) * b.post;
 }
 
+Eigen::Vector3d ChannelSolver::solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const {
+  const BoneSolve& b = bones_[0];
+  const Eigen::Vector3d rest_cm = format_ == SkeletonFormat::Asf ? root_position_cm_ : b.vector_cm;
+  Eigen::Vector3d realised = rest_cm;
+  for (std::size_t i = 0; i < b.dofs.size(); ++i) {
+    if (is_rotation(b.dofs[i])) continue;
+    const int axis = channel_axis(b.dofs[i]);
+    frame[b.first_value + i] = (wanted_cm[axis] - rest_cm[axis]) / cm_per_unit_;
+    realised[axis] += frame[b.first_value + i] * cm_per_unit_;
+  }
+  return realised;
+}
+
 void ChannelSolver::solve(const Pose& target, double* frame, const double* hint) const {
   std::vector<Eigen::Matrix3d> realised(bones_.size());
   std::vector<Eigen::Vector3d> realised_position(bones_.size());

@@ -27,6 +27,10 @@ class ChannelSolver {
                                       const Eigen::Matrix3d& wanted_world, double* frame,
                                       const double* hint = nullptr) const;
 
+  // The root's translation channels that put the root's point at `wanted_cm` (axes without
+  // a channel keep the rest value). Returns the realised root point, cm.
+  Eigen::Vector3d solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const;
+
  private:
   struct BoneSolve {
     int parent;
