@@ -2,4 +2,5 @@ add_executable(bench_parse bench_parse.cpp)
 target_link_libraries(bench_parse PRIVATE mocapz_mocap)
 
 add_executable(bench_codec bench_codec.cpp)
-target_link_libraries(bench_codec PRIVATE mocapz_codec mocapz_mocap TBB::tbb)
+find_package(ZLIB REQUIRED)
+target_link_libraries(bench_codec PRIVATE mocapz_codec mocapz_mocap TBB::tbb ZLIB::ZLIB)

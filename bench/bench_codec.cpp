@@ -5,11 +5,14 @@
 #include <tbb/parallel_for.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <map>
 #include <cstdio>
 #include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
+#include <zlib.h>
 
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
@@ -56,14 +59,20 @@ Row run_folder(const std::string& folder, const CodecSettings& settings) {
     const Skeleton* s = motions[i].motion.skeleton.get();
     if (skeletons.insert(s).second) {
       // The archive keeps each subject's skeleton text (ASF; for BVH its hierarchy).
+      // The archive keeps it deflated (HDF5's filter, zlib level 9): count those bytes.
+      std::string text;
       if (s->format == SkeletonFormat::Asf) {
-        row.skeletons += write_asf(*s).size();
+        text = write_asf(*s);
       } else {
         Motion header = motions[i].motion;
         header.frame_count = 0;
         header.values.clear();
-        row.skeletons += write_bvh(header).size();
+        text = write_bvh(header);
       }
+      uLongf size = compressBound(text.size());
+      std::vector<Bytef> packed(size);
+      compress2(packed.data(), &size, reinterpret_cast<const Bytef*>(text.data()), text.size(), 9);
+      row.skeletons += size;
     }
   }
   row.motions = static_cast<int>(motions.size());
@@ -110,6 +119,12 @@ Row run_folder(const std::string& folder, const CodecSettings& settings) {
     total.merge(one);
   }
   row.error = total.stats();
+  if (std::getenv("MOCAPZ_FIXUP_STATS")) {
+    std::map<std::string, long> by_bone;
+    for (const EncodedMotion& m : db.motions)
+      for (const FixUp& f : m.fixups) by_bone[m.skeleton->bones[f.bone].name]++;
+    for (const auto& [name, n] : by_bone) std::fprintf(stderr, "  fix-ups %-12s %ld\n", name.c_str(), n);
+  }
   return row;
 }
 }  // namespace
@@ -139,7 +154,7 @@ int main(int argc, char** argv) {
   std::printf("settings: clip_frames=%d clusters=%d tolerance_cm=%g pca_rms_fraction=%g coefficient_step_fraction=%g\n\n",
               settings.clip_frames, settings.clusters, settings.tolerance_cm, settings.pca_rms_fraction,
               settings.coefficient_step_fraction);
-  std::printf("| input | motions | seconds | input MB | coded bytes | codebook | clips | fix-ups | skeletons (raw text) | ratio vs text | bytes/s of motion | RMS cm | p99 cm | max cm | encode s | decode s |\n");
+  std::printf("| input | motions | seconds | input MB | coded bytes | codebook | clips | fix-ups | skeletons (deflated) | ratio vs text | bytes/s of motion | RMS cm | p99 cm | max cm | encode s | decode s |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& folder : folders) {
     const Row r = run_folder(folder, settings);

@@ -7,7 +7,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
-  libeigen3-dev libtbb-dev libhdf5-dev \
+  libeigen3-dev libtbb-dev libhdf5-dev zlib1g-dev \
   libopenblas-dev liblapacke-dev \
   libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev \
   clang libclang-rt-14-dev \

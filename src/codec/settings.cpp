@@ -33,7 +33,7 @@ std::string CodecSettings::validate() const {
            check("mean_step_cm", mean_step_cm, 0.0, 1.0, true),
            check("anchor_step_cm", anchor_step_cm, 0.0, 1.0, true),
            check("anchor_yaw_step_deg", anchor_yaw_step_deg, 0.0, 1.0, true),
-           check("fixup_trigger_fraction", fixup_trigger_fraction, 0.0, 1.0, true),
+           check("fixup_trigger_fraction", fixup_trigger_fraction, 0.0, 0.99, true),
        })
     if (!e.empty()) return e;
   return {};

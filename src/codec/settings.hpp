@@ -7,14 +7,14 @@
 namespace mocapz::codec {
 
 struct CodecSettings {
-  // Frames per clip, counting the boundary frame shared with the next clip. Defaults to 8
-  // (at 120 fps, 7 new frames = 58 ms per clip; a prototype found 8 beat 16 and 32).
-  // Range [4, 64].
-  int clip_frames = 8;
-  // Distance of each bone's two axis markers from its origin, cm. Defaults to 8 (the
-  // prototype found 5–10 best: long enough that a rotation error shows as centimetres,
-  // short enough that a bone's markers do not outweigh its joint). Range (0, 100].
-  double marker_offset_cm = 8.0;
+  // Frames per clip, counting the boundary frame shared with the next clip. Defaults to 12
+  // (at 120 fps, 11 new frames = 92 ms per clip; measured on ../shared/data/cmu with fix-ups
+  // and position-fitting decode: 12 beat 6, 8 and 10, and tied 16). Range [4, 64].
+  int clip_frames = 12;
+  // Distance of each bone's two axis markers from its pivot, cm. Defaults to 12 (measured:
+  // 12 beat 5 and 8: longer arms pin each bone's twist better, so fewer fix-ups; 15 costs
+  // more components than it saves). Range (0, 100].
+  double marker_offset_cm = 12.0;
   // Maximum joint-position error guaranteed for every joint of every frame, cm (measured
   // as DESIGN.md §4: decode to angles, FK on the subject's own skeleton). Defaults to 1.
   // Range [0.01, 100].
@@ -23,14 +23,15 @@ struct CodecSettings {
   // PCA beats many clusters once codebook bytes are counted. Range [1, 65535].
   int clusters = 1;
   // Per cluster, keep the fewest principal components whose reconstruction RMS over the
-  // cluster's clip vectors is at most this fraction of the tolerance. Defaults to 0.15.
+  // cluster's clip vectors is at most this fraction of the tolerance. Defaults to 0.3
+  // (measured: 0.15 spends more on components than fix-ups save; 0.5 the reverse).
   // Range (0, 10].
-  double pca_rms_fraction = 0.15;
+  double pca_rms_fraction = 0.3;
   // Quantisation step of PCA coefficients as a fraction of the tolerance, cm. Defaults
-  // to 0.25. Range (0, 10].
-  double coefficient_step_fraction = 0.25;
-  // Bits per basis entry (entries are in [−1, 1]). Defaults to 12 (8 bits tripled the RMS
-  // error in the prototype). Range [6, 16].
+  // to 0.7 (measured best of 0.25, 0.5, 0.7). Range (0, 10].
+  double coefficient_step_fraction = 0.7;
+  // Bits per basis entry (entries are in [−1, 1]). Defaults to 12 (measured: 10 doubles
+  // the fix-ups, 14 costs more codebook than it saves). Range [6, 16].
   int basis_bits = 12;
   // Quantisation of the cluster means, cm. Defaults to 0.01. Range (0, 1].
   double mean_step_cm = 0.01;
@@ -39,8 +40,9 @@ struct CodecSettings {
   double anchor_step_cm = 0.01;
   double anchor_yaw_step_deg = 0.001;
   // A joint off by more than this fraction of the tolerance gets a fix-up. Defaults to
-  // 0.75. Range (0, 1].
-  double fixup_trigger_fraction = 0.75;
+  // 0.85 (measured: fewer fix-ups than 0.75; the rest of the slack absorbs their
+  // quantisation). Range (0, 1).
+  double fixup_trigger_fraction = 0.85;
   // Seed of every random choice (K-means sampling and seeding). Defaults to 1.
   std::uint64_t seed = 1;
 
