@@ -1,5 +1,7 @@
 #include "codec/streams.hpp"
 
+#include <algorithm>
+#include <array>
 #include <stdexcept>
 
 #include "codec/clips.hpp"
@@ -13,45 +15,67 @@ constexpr int kBasisContexts = 16;
 
 // Contexts of a motion stream; the same object drives writing and reading.
 struct MotionContexts {
-  IntegerContext cluster, anchor[3], fixup_count, fixup_frame, fixup_bone;
+  IntegerContext cluster, anchor[3];
   std::vector<IntegerContext> coefficient = std::vector<IntegerContext>(kComponentContexts);
-  std::vector<IntegerContext> fixup_value;
-  explicit MotionContexts(int channels) : fixup_value(std::max(1, channels)) {}
+  // Fix-ups are coded frame by frame and condition on the previous frame: errors last
+  // several frames, so "this bone was fixed a frame ago" predicts both the flag and the
+  // values (coded as the change from the previous frame's).
+  std::uint16_t frame_has_fixups[2] = {1024, 1024};
+  std::vector<std::array<std::uint16_t, 2>> bone_fixed;
+  std::vector<std::array<IntegerContext, 2>> fixup_value;
+  MotionContexts(int bones, int channels)
+      : bone_fixed(std::max(1, bones), {1024, 1024}), fixup_value(std::max(1, channels)) {}
 };
 
 template <typename Coder>
-void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, std::vector<FixUp>& fixups) {
+void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int frame_count,
+                 std::vector<FixUp>& fixups) {
   const std::vector<int> offsets = skeleton.channel_offsets();
-  std::int64_t count = static_cast<std::int64_t>(fixups.size());
-  code(ctx.fixup_count, count);
-  if (count < 0 || count > (std::int64_t(1) << 22)) throw std::runtime_error("corrupt motion stream: fix-up count");
-  fixups.resize(static_cast<std::size_t>(count));
-  int previous_frame = 0, previous_bone = 0;
-  for (FixUp& f : fixups) {
-    std::int64_t frame_delta = f.frame - previous_frame;
-    code(ctx.fixup_frame, frame_delta);
-    f.frame = previous_frame + static_cast<int>(frame_delta);
-    if (frame_delta != 0) previous_bone = 0;
-    std::int64_t bone_delta = f.bone - previous_bone;
-    code(ctx.fixup_bone, bone_delta);
-    f.bone = previous_bone + static_cast<int>(bone_delta);
-    if (f.bone < 0 || f.bone >= static_cast<int>(skeleton.bones.size()))
-      throw std::runtime_error("corrupt motion stream: fix-up bone");
-    f.delta.resize(skeleton.bones[f.bone].dofs.size());
-    for (std::size_t i = 0; i < f.delta.size(); ++i) {
-      std::int64_t v = f.delta[i];
-      code(ctx.fixup_value[offsets[f.bone] + i], v);
-      f.delta[i] = static_cast<std::int32_t>(v);
+  const int n = static_cast<int>(skeleton.bones.size());
+  std::vector<FixUp> coded;
+  std::vector<std::vector<std::int32_t>> previous(n), current(n);
+  std::vector<const FixUp*> here(n, nullptr);
+  std::size_t next = 0;
+  int previous_any = 0;
+  for (int f = 0; f < frame_count; ++f) {
+    std::fill(here.begin(), here.end(), nullptr);
+    while (Coder::kWriting && next < fixups.size() && fixups[next].frame == f) {
+      here[fixups[next].bone] = &fixups[next];
+      ++next;
     }
-    previous_frame = f.frame;
-    previous_bone = f.bone;
+    int any = std::any_of(here.begin(), here.end(), [](const FixUp* p) { return p != nullptr; }) ? 1 : 0;
+    code.bit(ctx.frame_has_fixups[previous_any], any);
+    for (auto& c : current) c.clear();
+    if (any) {
+      for (int k = 0; k < n; ++k) {
+        const std::size_t dofs = skeleton.bones[k].dofs.size();
+        if (dofs == 0) continue;
+        const int had = previous[k].empty() ? 0 : 1;
+        int has = here[k] ? 1 : 0;
+        code.bit(ctx.bone_fixed[k][had], has);
+        if (!has) continue;
+        std::vector<std::int32_t>& d = current[k];
+        d.assign(dofs, 0);
+        for (std::size_t i = 0; i < dofs; ++i) {
+          const std::int32_t prediction = had ? previous[k][i] : 0;
+          std::int64_t v = here[k] ? here[k]->delta[i] - prediction : 0;
+          code(ctx.fixup_value[offsets[k] + i][had], v);
+          d[i] = prediction + static_cast<std::int32_t>(v);
+        }
+        coded.push_back({f, k, d});
+      }
+    }
+    std::swap(previous, current);
+    previous_any = any;
   }
+  if (Coder::kWriting && next != fixups.size()) throw std::logic_error("fix-ups not sorted by frame and bone");
+  fixups = std::move(coded);
 }
 
 // Writes or reads (the same walk) a motion's clip records and fix-ups.
 template <typename Coder>
 void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m) {
-  MotionContexts ctx(m.skeleton->channel_count());
+  MotionContexts ctx(static_cast<int>(m.skeleton->bones.size()), m.skeleton->channel_count());
   const int clips = clip_count(m.frame_count, codebook.clip_frames);
   m.cluster.resize(clips);
   m.anchor_q.resize(3 * std::size_t(clips));
@@ -79,17 +103,24 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m) {
     cursor += p;
   }
   m.coefficients.resize(cursor);
-  code_fixups(code, ctx, *m.skeleton, m.fixups);
+  code_fixups(code, ctx, *m.skeleton, m.frame_count, m.fixups);
 }
 
 struct Writer {
+  static constexpr bool kWriting = true;
   RangeEncoder enc;
   void operator()(IntegerContext& c, std::int64_t& v) { enc.encode_integer(c, v); }
+  void bit(std::uint16_t& p, int& b) { enc.encode_bit(p, b); }
 };
 struct Reader {
+  static constexpr bool kWriting = false;
   RangeDecoder dec;
   void operator()(IntegerContext& c, std::int64_t& v) {
     v = dec.decode_integer(c);
+    if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
+  }
+  void bit(std::uint16_t& p, int& b) {
+    b = dec.decode_bit(p);
     if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
   }
 };
@@ -114,9 +145,9 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
 
 std::size_t fixup_stream_bytes(const EncodedMotion& motion) {
   Writer w;
-  MotionContexts ctx(motion.skeleton->channel_count());
+  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
   std::vector<FixUp> copy = motion.fixups;
-  code_fixups(w, ctx, *motion.skeleton, copy);
+  code_fixups(w, ctx, *motion.skeleton, motion.frame_count, copy);
   return w.enc.finish().size();
 }
 
