@@ -52,14 +52,14 @@ Row run_folder(const std::string& folder, const CodecSettings& settings) {
     motions[i] = {found.sources[i].name, load_motion(found.sources[i], {}, cache)};
   });
   row.load_s = since(t);
-  std::set<const Skeleton*> skeletons;
+  std::set<std::string> skeletons;  // by text: 64 BVH files with one hierarchy store it once
   for (std::size_t i = 0; i < motions.size(); ++i) {
     row.input_bytes += static_cast<double>(std::filesystem::file_size(found.sources[i].motion_path));
     row.seconds_of_motion += motions[i].motion.seconds();
     const Skeleton* s = motions[i].motion.skeleton.get();
-    if (skeletons.insert(s).second) {
-      // The archive keeps each subject's skeleton text (ASF; for BVH its hierarchy).
-      // The archive keeps it deflated (HDF5's filter, zlib level 9): count those bytes.
+    {
+      // The archive keeps each distinct skeleton text (ASF; for BVH its hierarchy) deflated
+      // (zlib level 9): count those bytes.
       std::string text;
       if (s->format == SkeletonFormat::Asf) {
         text = write_asf(*s);
@@ -69,6 +69,7 @@ Row run_folder(const std::string& folder, const CodecSettings& settings) {
         header.values.clear();
         text = write_bvh(header);
       }
+      if (!skeletons.insert(text).second) continue;
       uLongf size = compressBound(text.size());
       std::vector<Bytef> packed(size);
       compress2(packed.data(), &size, reinterpret_cast<const Bytef*>(text.data()), text.size(), 9);
