@@ -69,7 +69,16 @@ FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings
       offsets_(skeleton.channel_offsets()),
       responsible_(responsible_bones(skeleton)),
       tolerance_cm_(settings.tolerance_cm),
-      trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {}
+      trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {
+  // A bone's channels move its descendants' points, and its own (ASF: its end; the root:
+  // its translation).
+  const int n = static_cast<int>(skeleton.bones.size());
+  moved_points_.resize(n);
+  for (int b = 0; b < n; ++b) {
+    const bool own = skeleton.format == SkeletonFormat::Asf || b == 0;
+    for (int a = own ? b : skeleton.bones[b].parent; a >= 0; a = skeleton.bones[a].parent) moved_points_[a].push_back(b);
+  }
+}
 
 double FixupFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
   fk_.compute(values, pose_);
@@ -124,8 +133,14 @@ bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, st
       }
     }
     if (!any) break;
-    for (int k = 0; k < n; ++k)
-      if (marked[k] && has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
+    for (int k = 0; k < n; ++k) {
+      if (!marked[k] || !has_dofs(skeleton_.bones[k])) continue;
+      // An ancestor's correction may already have brought this bone's points in.
+      worst_error(decoded, original, &errors);
+      const bool still_bad = std::any_of(moved_points_[k].begin(), moved_points_[k].end(),
+                                         [&](int b) { return errors[b] > trigger_cm_; });
+      if (still_bad) correct_bone(k, original, base.data(), decoded, delta[k]);
+    }
     worst_error(decoded, original, &errors);
   }
   // Last resort: every bone, root to leaves.

@@ -43,6 +43,7 @@ class FixupFinder {
   std::vector<double> steps_;
   std::vector<int> offsets_;
   std::vector<int> responsible_;  // per bone: the bone with dofs whose channels move its point
+  std::vector<std::vector<int>> moved_points_;  // per bone: every point its channels move
   double tolerance_cm_, trigger_cm_;
   Pose pose_;
 };
