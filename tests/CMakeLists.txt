@@ -15,6 +15,7 @@ add_executable(mocapz_tests
   test_markers.cpp
   test_clips_bezier.cpp
   test_entropy.cpp
+  test_codec.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE

@@ -1,0 +1,138 @@
+// The whole codec on real CMU motions: every motion decodes within the tolerance (DESIGN.md
+// §4 metric), through the entropy-coded bytes, identically at 1 and 2 threads.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "codec/decoder.hpp"
+#include "codec/encoder.hpp"
+#include "codec/error_metric.hpp"
+#include "codec/streams.hpp"
+#include "mocap/motion_io.hpp"
+#include "test_support.hpp"
+
+using namespace mocapz;
+using namespace mocapz::codec;
+
+namespace {
+std::vector<NamedMotion> load_folder(const std::string& folder, const std::string& only = "") {
+  const Discovery d = discover_motions({folder});
+  std::vector<NamedMotion> out;
+  SkeletonCache cache;
+  for (const MotionSource& s : d.sources)
+    if (only.empty() || s.name.find(only) != std::string::npos) out.push_back({s.name, load_motion(s, {}, cache)});
+  return out;
+}
+
+std::vector<std::vector<std::uint8_t>> all_streams(const EncodedDatabase& db) {
+  std::vector<std::vector<std::uint8_t>> out;
+  for (const Codebook& c : db.codebooks) out.push_back(write_codebook_stream(c));
+  for (const EncodedMotion& m : db.motions) out.push_back(write_motion_stream(m, db.codebooks[m.codebook]));
+  return out;
+}
+}  // namespace
+
+TEST(Codec, EveryCmuMotionDecodesWithinTheToleranceThroughItsBytes) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu");
+  ASSERT_EQ(motions.size(), 36u);
+  const CodecSettings settings;  // defaults: max joint error <= 1 cm
+  EncodeReport report;
+  const EncodedDatabase db = encode_database(motions, settings, &report);
+  EXPECT_EQ(report.frames_over_tolerance, 0);
+  ASSERT_EQ(db.codebooks.size(), 1u);  // one topology
+
+  Codebook codebook = db.codebooks[0];
+  read_codebook_stream(write_codebook_stream(db.codebooks[0]), static_cast<int>(codebook.clusters.size()), codebook);
+  std::vector<ErrorStats> stats(motions.size());
+  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+    EncodedMotion m = db.motions[i];
+    read_motion_stream(write_motion_stream(db.motions[i], db.codebooks[0]), codebook, m);
+    EXPECT_EQ(m.coefficients, db.motions[i].coefficients);
+    EXPECT_EQ(m.anchor_q, db.motions[i].anchor_q);
+    EXPECT_EQ(m.fixups.size(), db.motions[i].fixups.size());
+    const Motion decoded = decode_motion(settings, codebook, m);
+    ErrorAccumulator error;
+    error.add_motion(motions[i].motion, decoded);
+    stats[i] = error.stats();
+  });
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    EXPECT_LE(stats[i].max_cm, settings.tolerance_cm) << motions[i].name;
+    EXPECT_GT(stats[i].rms_cm, 0.0) << motions[i].name;  // it is lossy: a zero means nothing was measured
+    EXPECT_LE(stats[i].p99_cm, stats[i].max_cm);
+  }
+}
+
+TEST(Codec, ArchiveBytesAreIdenticalAtOneAndTwoThreads) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu", "/07_0");
+  ASSERT_GE(motions.size(), 5u);
+  CodecSettings settings;
+  settings.clusters = 3;  // exercise K-means with more than one cluster
+  std::vector<std::vector<std::uint8_t>> one, two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = all_streams(encode_database(motions, settings));
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = all_streams(encode_database(motions, settings));
+  }
+  EXPECT_EQ(one, two);
+}
+
+TEST(Codec, ToleranceIsHonouredAtOtherSettings) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu", "/49_0");
+  ASSERT_EQ(motions.size(), 1u);  // 49_08: cartwheels
+  for (double tolerance : {0.5, 2.0}) {
+    CodecSettings settings;
+    settings.tolerance_cm = tolerance;
+    settings.clip_frames = 8;
+    const EncodedDatabase db = encode_database(motions, settings);
+    ErrorAccumulator error;
+    error.add_motion(motions[0].motion, decode_motion(settings, db.codebooks[0], db.motions[0]));
+    EXPECT_LE(error.stats().max_cm, tolerance) << tolerance;
+  }
+}
+
+TEST(Codec, CorruptStreamsAreRejectedNotMisread) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu", "/09_06");
+  const CodecSettings settings;
+  const EncodedDatabase db = encode_database(motions, settings);
+  std::vector<std::uint8_t> bytes = write_motion_stream(db.motions[0], db.codebooks[0]);
+  bytes.resize(bytes.size() / 2);
+  EncodedMotion m = db.motions[0];
+  EXPECT_THROW(read_motion_stream(bytes, db.codebooks[0], m), std::runtime_error);
+}
+
+TEST(CodecSettings, ValidateNamesTheKeyAndHashIsStable) {
+  CodecSettings s;
+  EXPECT_EQ(s.validate(), "");
+  EXPECT_EQ(s.hash(), CodecSettings().hash());
+  s.clip_frames = 3;
+  EXPECT_NE(s.validate().find("clip_frames = 3: expected a value in [4, 64]"), std::string::npos) << s.validate();
+  CodecSettings t;
+  EXPECT_EQ(t.set("tolerance_cm", "0.5"), "");
+  EXPECT_NE(t.hash(), CodecSettings().hash());
+  EXPECT_NE(t.set("tolerance", "1").find("unknown setting 'tolerance'"), std::string::npos);
+  EXPECT_NE(t.set("clusters", "2.5").find("expected an integer"), std::string::npos);
+}
+
+TEST(ErrorMetric, RmsP99AndMaxOfKnownErrors) {
+  ErrorAccumulator a, b;
+  for (int i = 1; i <= 100; ++i) (i <= 50 ? a : b).add_error(i * 0.01, i, 0);  // 0.01 … 1.00 cm
+  a.merge(b);
+  const ErrorStats s = a.stats();
+  EXPECT_EQ(s.samples, 100);
+  EXPECT_NEAR(s.max_cm, 1.0, 1e-12);
+  EXPECT_EQ(s.worst_frame, 100);
+  EXPECT_NEAR(s.p99_cm, 0.99, 0.0011);
+  double squares = 0;
+  for (int i = 1; i <= 100; ++i) squares += (i * 0.01) * (i * 0.01);
+  EXPECT_NEAR(s.rms_cm, std::sqrt(squares / 100), 1e-12);
+  ErrorAccumulator nan;
+  nan.add_error(std::nan(""));
+  EXPECT_GT(nan.stats().max_cm, 1e100);  // a NaN decode is never hidden
+}
