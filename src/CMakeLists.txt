@@ -1,3 +1,5 @@
+# Data flows one way: mocap → codec → archive, with pipeline/ and cli/ on top.
+
 # mocap: skeleton + motion model, readers/writers, forward kinematics. Depends on nothing above.
 add_library(mocapz_mocap
   mocap/error.cpp
@@ -15,17 +17,9 @@ add_library(mocapz_mocap
 target_include_directories(mocapz_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_mocap PUBLIC Eigen3::Eigen)
 
-add_executable(mocapz
-  cli/main.cpp
-  cli/cmd_info.cpp
-  cli/cmd_convert.cpp
-)
-target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mocapz PRIVATE mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
-
 add_subdirectory(codec)  # mocapz_codec_core: K-means and PCA (BLAS/LAPACK)
 
-# codec: markers, clips, Bezier, K-means, PCA, quantisation, decoding. Depends on mocap only.
+# codec: markers, clips, Bezier, settings, entropy coding, fix-ups, encoder, decoder. Depends on mocap.
 add_library(mocapz_codec
   codec/markers.cpp
   codec/clips.cpp
@@ -41,3 +35,19 @@ add_library(mocapz_codec
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tbb)
+
+# archive: the HDF5 file (thin RAII over the C API), writer, random-access reader.
+add_library(mocapz_archive
+  archive/hdf5.cpp
+  archive/archive.cpp
+)
+target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+
+add_executable(mocapz
+  cli/main.cpp
+  cli/cmd_info.cpp
+  cli/cmd_convert.cpp
+)
+target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mocapz PRIVATE mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

@@ -1,0 +1,99 @@
+// The mocapz archive (docs/FORMAT.md is the contract): one HDF5 file with the settings, each
+// distinct skeleton's original text, one codebook per topology, every motion's entropy-coded
+// stream and index row, and a JSON manifest. Random access: a motion is one slice of
+// /motions/stream plus its codebook and skeleton, read by hyperslab and cached.
+#pragma once
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "codec/error_metric.hpp"
+#include "codec/model.hpp"
+#include "mocap/motion_io.hpp"
+
+namespace mocapz::archive {
+
+// Never reused: a reader refuses versions it does not know.
+constexpr std::int64_t kFormatVersion = 1;
+constexpr const char* kFormatName = "mocapz";
+
+struct SkeletonRecord {
+  std::string name;
+  SkeletonFormat format = SkeletonFormat::Asf;
+  double cm_per_unit = 1.0;  // BVH's unit setting (ASF carries its own)
+  std::string text;          // the original text: the ASF file, or the BVH hierarchy
+};
+
+struct MotionRecord {
+  std::string source_path;
+  MotionFormat format = MotionFormat::Amc;
+  int skeleton = 0;  // index into ArchiveContents::skeletons
+  codec::ErrorStats error;
+};
+
+struct ArchiveContents {
+  codec::EncodedDatabase database;
+  std::vector<SkeletonRecord> skeletons;
+  std::vector<MotionRecord> motions;  // parallel to database.motions
+  nlohmann::json manifest;
+};
+
+// Sizes of the parts of an archive, bytes stored (as HDF5 reports them).
+struct PartSizes {
+  std::uint64_t codebooks = 0, motion_streams = 0, index = 0, skeletons = 0, manifest = 0, file = 0;
+};
+
+// Writes `path` through a temporary file in the same folder, renamed into place only when
+// complete: a crash or an error never leaves a half archive under the name.
+void write_archive(const std::string& path, const ArchiveContents& contents);
+
+// The text of a BVH file up to its MOTION keyword (what the archive keeps as its skeleton).
+std::string bvh_hierarchy_text(const std::string& bvh_text);
+
+class ArchiveReader {
+ public:
+  // Opens and checks the format name and version; reads the small index datasets.
+  explicit ArchiveReader(const std::string& path);
+  ~ArchiveReader();
+  ArchiveReader(const ArchiveReader&) = delete;
+  ArchiveReader& operator=(const ArchiveReader&) = delete;
+
+  const std::string& path() const { return path_; }
+  int motion_count() const { return static_cast<int>(names_.size()); }
+  const std::vector<std::string>& names() const { return names_; }
+  // Exact name, else the one motion whose name ends with "/" + `name`; -1 if none or several.
+  int find(const std::string& name) const;
+  const codec::CodecSettings& settings() const { return settings_; }
+  int frames(int motion) const { return frames_.at(motion); }
+  double fps(int motion) const { return fps_.at(motion); }
+  MotionFormat format(int motion) const { return static_cast<MotionFormat>(format_.at(motion)); }
+  const std::string& source_path(int motion) const { return sources_.at(motion); }
+  codec::ErrorStats stored_error(int motion) const;
+
+  // Only this motion's bytes, its codebook and its skeleton are read (then cached).
+  codec::EncodedMotion read_motion(int motion);
+  Motion decode_motion(int motion);
+
+  nlohmann::json manifest();
+  PartSizes part_sizes();
+  // Reads every dataset in full (Fletcher-32 checks every chunk); throws on the first failure.
+  void check_all_datasets();
+
+ private:
+  struct File;
+  std::unique_ptr<File> file_;
+  std::string path_;
+  codec::CodecSettings settings_;
+  std::vector<std::string> names_, sources_;
+  std::vector<std::int32_t> skeleton_, codebook_, frames_, format_, first_frame_;
+  std::vector<double> fps_;
+  std::vector<std::uint64_t> stream_offset_;
+  std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
+  std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
+  std::shared_ptr<const Skeleton> skeleton(int index);
+  const codec::Codebook& codebook(int index);
+};
+
+}  // namespace mocapz::archive

@@ -1,0 +1,322 @@
+#include "archive/hdf5.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace mocapz::archive {
+namespace {
+
+herr_t collect_error(unsigned depth, const H5E_error2_t* e, void* data) {
+  auto* out = static_cast<std::string*>(data);
+  if (depth < 3 && e->desc && *e->desc) {
+    if (!out->empty()) *out += "; ";
+    *out += e->desc;
+  }
+  return 0;
+}
+
+// HDF5's own error stack as one line.
+std::string hdf5_message() {
+  std::string message;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &message);
+  H5Eclear2(H5E_DEFAULT);
+  return message.empty() ? "HDF5 error" : message;
+}
+
+[[noreturn]] void fail(const std::string& what) { throw ArchiveError(what + ": " + hdf5_message()); }
+
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) fail(what);
+  return id;
+}
+void check_status(herr_t status, const std::string& what) {
+  if (status < 0) fail(what);
+}
+
+template <typename T>
+hid_t native_type();
+template <>
+hid_t native_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
+template <>
+hid_t native_type<std::int32_t>() { return H5T_NATIVE_INT32; }
+template <>
+hid_t native_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
+template <>
+hid_t native_type<double>() { return H5T_NATIVE_DOUBLE; }
+
+// No timestamps in object headers: the same input gives the same bytes.
+Handle creation_properties(hid_t cls) {
+  Handle p(check(H5Pcreate(cls), "property list"));
+  check_status(H5Pset_obj_track_times(p.get(), false), "object times");
+  return p;
+}
+
+Handle string_type() {
+  Handle t(check(H5Tcopy(H5T_C_S1), "string type"));
+  check_status(H5Tset_size(t.get(), H5T_VARIABLE), "string type");
+  check_status(H5Tset_cset(t.get(), H5T_CSET_UTF8), "string type");
+  return t;
+}
+
+Handle open_dataset(hid_t parent, const std::string& name) {
+  return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset '" + name + "'"));
+}
+
+}  // namespace
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    close();
+    id_ = o.id_;
+    o.id_ = H5I_INVALID_HID;
+  }
+  return *this;
+}
+
+void Handle::close() {
+  if (id_ >= 0) {
+    H5Idec_ref(id_);
+    id_ = H5I_INVALID_HID;
+  }
+}
+
+void quiet_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+Handle create_file(const std::string& path) {
+  quiet_hdf5_errors();
+  Handle fcpl = creation_properties(H5P_FILE_CREATE);
+  return Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), "cannot create " + path));
+}
+
+Handle open_file(const std::string& path) {
+  quiet_hdf5_errors();
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw ArchiveError(path + ": not an HDF5 file (or unreadable)");
+  }
+  return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open " + path));
+}
+
+Handle create_group(hid_t parent, const std::string& name) {
+  Handle gcpl = creation_properties(H5P_GROUP_CREATE);
+  return Handle(check(H5Gcreate2(parent, name.c_str(), H5P_DEFAULT, gcpl.get(), H5P_DEFAULT), "cannot create group " + name));
+}
+
+Handle open_group(hid_t parent, const std::string& name) {
+  return Handle(check(H5Gopen2(parent, name.c_str(), H5P_DEFAULT), "missing group '" + name + "'"));
+}
+
+bool exists(hid_t parent, const std::string& path) {
+  // Link by link, as H5Lexists needs every parent to exist.
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t slash = path.find('/', pos);
+    const std::string prefix = path.substr(0, slash);
+    const htri_t r = H5Lexists(parent, prefix.c_str(), H5P_DEFAULT);
+    if (r <= 0) {
+      H5Eclear2(H5E_DEFAULT);
+      return false;
+    }
+    if (slash == std::string::npos) return true;
+    pos = slash + 1;
+  }
+}
+
+template <typename T>
+void write_vector(hid_t parent, const std::string& name, const std::vector<T>& values, const Storage& storage) {
+  const hsize_t n = values.size();
+  Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"));
+  Handle dcpl = creation_properties(H5P_DATASET_CREATE);
+  if (n > 0) {
+    const hsize_t chunk = std::max<hsize_t>(1, std::min<hsize_t>(n, storage.chunk));
+    check_status(H5Pset_chunk(dcpl.get(), 1, &chunk), "chunking");
+    if (storage.compress) {
+      check_status(H5Pset_shuffle(dcpl.get()), "shuffle filter");
+      check_status(H5Pset_deflate(dcpl.get(), 6), "deflate filter");
+    }
+    check_status(H5Pset_fletcher32(dcpl.get()), "checksum filter");
+  }
+  Handle ds(check(H5Dcreate2(parent, name.c_str(), native_type<T>(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                  "cannot create dataset " + name));
+  if (n > 0) check_status(H5Dwrite(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
+}
+
+std::uint64_t dataset_length(hid_t parent, const std::string& name) {
+  Handle ds = open_dataset(parent, name);
+  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  return n;
+}
+
+std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name) {
+  Handle ds = open_dataset(parent, name);
+  return H5Dget_storage_size(ds.get());
+}
+
+template <typename T>
+std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
+  Handle ds = open_dataset(parent, name);
+  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  hsize_t n = 0;
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  if (first > n || count > n - first)
+    throw ArchiveError("dataset '" + name + "': range [" + std::to_string(first) + ", " + std::to_string(first + count) +
+                       ") is outside its " + std::to_string(n) + " elements");
+  Handle type(check(H5Dget_type(ds.get()), "type of " + name));
+  if (H5Tget_class(type.get()) != H5Tget_class(native_type<T>()))
+    throw ArchiveError("dataset '" + name + "': unexpected element type");
+  std::vector<T> out(count);
+  if (count == 0) return out;
+  const hsize_t start = first, size = count;
+  check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &size, nullptr), "selection");
+  Handle memory(check(H5Screate_simple(1, &size, nullptr), "dataspace"));
+  // A checksum mismatch (Fletcher-32) makes this read fail: corruption is never silent.
+  check_status(H5Dread(ds.get(), native_type<T>(), memory.get(), space.get(), H5P_DEFAULT, out.data()),
+               "cannot read dataset '" + name + "' (corrupt?)");
+  return out;
+}
+
+template <typename T>
+std::vector<T> read_vector(hid_t parent, const std::string& name) {
+  return read_range<T>(parent, name, 0, dataset_length(parent, name));
+}
+
+#define MOCAPZ_INSTANTIATE(T)                                                                          \
+  template void write_vector<T>(hid_t, const std::string&, const std::vector<T>&, const Storage&);    \
+  template std::vector<T> read_vector<T>(hid_t, const std::string&);                                  \
+  template std::vector<T> read_range<T>(hid_t, const std::string&, std::uint64_t, std::uint64_t);
+MOCAPZ_INSTANTIATE(std::uint8_t)
+MOCAPZ_INSTANTIATE(std::int32_t)
+MOCAPZ_INSTANTIATE(std::uint64_t)
+MOCAPZ_INSTANTIATE(double)
+#undef MOCAPZ_INSTANTIATE
+
+void write_string(hid_t parent, const std::string& name, const std::string& text) {
+  write_strings(parent, name, {text});
+}
+
+std::string read_string(hid_t parent, const std::string& name) { return read_string_at(parent, name, 0); }
+
+void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts) {
+  Handle type = string_type();
+  const hsize_t n = texts.size();
+  Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"));
+  Handle dcpl = creation_properties(H5P_DATASET_CREATE);
+  Handle ds(check(H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                  "cannot create dataset " + name));
+  std::vector<const char*> pointers;
+  for (const std::string& t : texts) pointers.push_back(t.c_str());
+  if (n > 0) check_status(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()), "cannot write " + name);
+}
+
+std::vector<std::string> read_strings(hid_t parent, const std::string& name) {
+  Handle ds = open_dataset(parent, name);
+  Handle type = string_type();
+  Handle file_type(check(H5Dget_type(ds.get()), "type of " + name));
+  if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) <= 0)
+    throw ArchiveError("dataset '" + name + "': expected variable-length strings");
+  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  std::vector<char*> texts(n, nullptr);
+  if (n > 0) check_status(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, texts.data()), "cannot read " + name);
+  std::vector<std::string> out;
+  out.reserve(n);
+  for (char* t : texts) out.emplace_back(t ? t : "");
+  if (n > 0) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, texts.data());
+  return out;
+}
+
+std::string read_string_at(hid_t parent, const std::string& name, std::uint64_t index) {
+  Handle ds = open_dataset(parent, name);
+  Handle type = string_type();
+  Handle file_type(check(H5Dget_type(ds.get()), "type of " + name));
+  if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) <= 0)
+    throw ArchiveError("dataset '" + name + "': expected variable-length strings");
+  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  hsize_t n = 0;
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  if (index >= n) throw ArchiveError("dataset '" + name + "': no element " + std::to_string(index));
+  const hsize_t start = index, one = 1;
+  check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &one, nullptr), "selection");
+  Handle memory(check(H5Screate_simple(1, &one, nullptr), "dataspace"));
+  char* text = nullptr;
+  check_status(H5Dread(ds.get(), type.get(), memory.get(), space.get(), H5P_DEFAULT, &text), "cannot read " + name);
+  std::string out = text ? text : "";
+  H5Dvlen_reclaim(type.get(), memory.get(), H5P_DEFAULT, &text);
+  return out;
+}
+
+void set_attribute(hid_t object, const std::string& name, const std::string& value) {
+  Handle type(check(H5Tcopy(H5T_C_S1), "string type"));
+  check_status(H5Tset_size(type.get(), std::max<std::size_t>(1, value.size())), "string type");
+  check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "string type");
+  Handle space(check(H5Screate(H5S_SCALAR), "dataspace"));
+  Handle attr(check(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), "attribute " + name));
+  std::string padded = value.empty() ? std::string(1, '\0') : value;
+  check_status(H5Awrite(attr.get(), type.get(), padded.data()), "attribute " + name);
+}
+
+void set_attribute(hid_t object, const std::string& name, std::int64_t value) {
+  Handle space(check(H5Screate(H5S_SCALAR), "dataspace"));
+  Handle attr(check(H5Acreate2(object, name.c_str(), H5T_NATIVE_INT64, space.get(), H5P_DEFAULT, H5P_DEFAULT), "attribute " + name));
+  check_status(H5Awrite(attr.get(), H5T_NATIVE_INT64, &value), "attribute " + name);
+}
+
+void set_attribute(hid_t object, const std::string& name, double value) {
+  Handle space(check(H5Screate(H5S_SCALAR), "dataspace"));
+  Handle attr(check(H5Acreate2(object, name.c_str(), H5T_NATIVE_DOUBLE, space.get(), H5P_DEFAULT, H5P_DEFAULT), "attribute " + name));
+  check_status(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), "attribute " + name);
+}
+
+namespace {
+Handle open_attribute(hid_t object, const std::string& name) {
+  if (H5Aexists(object, name.c_str()) <= 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw ArchiveError("missing attribute '" + name + "'");
+  }
+  return Handle(check(H5Aopen(object, name.c_str(), H5P_DEFAULT), "attribute " + name));
+}
+}  // namespace
+
+std::string get_string_attribute(hid_t object, const std::string& name) {
+  Handle attr = open_attribute(object, name);
+  Handle type(check(H5Aget_type(attr.get()), "attribute type"));
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) > 0)
+    throw ArchiveError("attribute '" + name + "': expected a fixed-length string");
+  const std::size_t size = H5Tget_size(type.get());
+  std::string value(size, '\0');
+  check_status(H5Aread(attr.get(), type.get(), value.data()), "attribute " + name);
+  value.resize(std::strlen(value.c_str()));
+  return value;
+}
+
+std::int64_t get_integer_attribute(hid_t object, const std::string& name) {
+  Handle attr = open_attribute(object, name);
+  Handle type(check(H5Aget_type(attr.get()), "attribute type"));
+  if (H5Tget_class(type.get()) != H5T_INTEGER) throw ArchiveError("attribute '" + name + "': expected an integer");
+  std::int64_t value = 0;
+  check_status(H5Aread(attr.get(), H5T_NATIVE_INT64, &value), "attribute " + name);
+  return value;
+}
+
+double get_double_attribute(hid_t object, const std::string& name) {
+  Handle attr = open_attribute(object, name);
+  Handle type(check(H5Aget_type(attr.get()), "attribute type"));
+  if (H5Tget_class(type.get()) != H5T_FLOAT) throw ArchiveError("attribute '" + name + "': expected a number");
+  double value = 0;
+  check_status(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &value), "attribute " + name);
+  return value;
+}
+
+void describe(hid_t parent, const std::string& dataset, const std::string& description) {
+  Handle ds = open_dataset(parent, dataset);
+  set_attribute(ds.get(), "description", description);
+}
+
+}  // namespace mocapz::archive

@@ -1,0 +1,81 @@
+// A thin RAII layer over the HDF5 C API: handles that close themselves, errors that throw
+// ArchiveError with HDF5's own message, and the few typed reads and writes the archive
+// needs (1-D datasets with chunking, shuffle/deflate and Fletcher-32 checksums; scalar and
+// string attributes; hyperslab reads of a range). HDF5 holds a global lock: callers keep
+// every HDF5 call on one thread at a time.
+#pragma once
+#include <hdf5.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mocapz::archive {
+
+class ArchiveError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(hid_t id) : id_(id) {}
+  Handle(Handle&& o) noexcept : id_(o.id_) { o.id_ = H5I_INVALID_HID; }
+  Handle& operator=(Handle&& o) noexcept;
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  ~Handle() { close(); }
+  hid_t get() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void close();
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+};
+
+// Silences HDF5's automatic error printing for the process (we report errors ourselves).
+void quiet_hdf5_errors();
+
+// How a dataset is stored.
+struct Storage {
+  bool compress = true;      // shuffle + deflate (level 6); off for already entropy-coded bytes
+  std::size_t chunk = 65536;  // elements per chunk (capped by the size)
+};
+
+Handle create_file(const std::string& path);  // truncates
+Handle open_file(const std::string& path);     // read-only
+Handle create_group(hid_t parent, const std::string& name);
+Handle open_group(hid_t parent, const std::string& name);
+bool exists(hid_t parent, const std::string& path);
+
+// 1-D datasets of a native type: uint8, int32, uint64, double.
+template <typename T>
+void write_vector(hid_t parent, const std::string& name, const std::vector<T>& values, const Storage& storage = {});
+template <typename T>
+std::vector<T> read_vector(hid_t parent, const std::string& name);
+// Elements [first, first + count) only (a hyperslab: only the chunks it touches are read).
+template <typename T>
+std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count);
+std::uint64_t dataset_length(hid_t parent, const std::string& name);
+std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
+
+// Variable-length UTF-8 strings: as one scalar dataset, or a 1-D dataset of them.
+void write_string(hid_t parent, const std::string& name, const std::string& text);
+std::string read_string(hid_t parent, const std::string& name);
+void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts);
+std::vector<std::string> read_strings(hid_t parent, const std::string& name);
+std::string read_string_at(hid_t parent, const std::string& name, std::uint64_t index);
+
+// Attributes on a group or dataset (`object` "." for the parent itself).
+void set_attribute(hid_t object, const std::string& name, const std::string& value);
+void set_attribute(hid_t object, const std::string& name, std::int64_t value);
+void set_attribute(hid_t object, const std::string& name, double value);
+std::string get_string_attribute(hid_t object, const std::string& name);
+std::int64_t get_integer_attribute(hid_t object, const std::string& name);
+double get_double_attribute(hid_t object, const std::string& name);
+// Sets a string attribute on a dataset (what it is, for h5py readers).
+void describe(hid_t parent, const std::string& dataset, const std::string& description);
+
+}  // namespace mocapz::archive
