@@ -1,1 +1,4 @@
-# The oneTBB flow graph that wires the stages (database job): added with the archive.
+# The database job: a oneTBB flow graph over the codec's stages, then the archive writer.
+add_library(mocapz_pipeline database_job.cpp)
+target_include_directories(mocapz_pipeline PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(mocapz_pipeline PUBLIC mocapz_archive mocapz_codec TBB::tbb)

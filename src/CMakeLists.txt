@@ -40,6 +40,7 @@ target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tb
 add_library(mocapz_archive
   archive/hdf5.cpp
   archive/archive.cpp
+  archive/sha256.cpp
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})

@@ -1,0 +1,266 @@
+#include "pipeline/database_job.hpp"
+
+#include <H5public.h>
+#include <tbb/flow_graph.h>
+#include <tbb/version.h>
+
+#include <Eigen/Core>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "archive/sha256.hpp"
+#include "codec/decoder.hpp"
+#include "codec/encoder.hpp"
+#include "codec/error_metric.hpp"
+#include "mocap/amc.hpp"
+#include "mocap/asf.hpp"
+#include "mocap/bvh.hpp"
+#include "mocap/error.hpp"
+#include "mocap/text_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mocapz::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct Parsed {
+  std::optional<Motion> motion;
+  std::string error;
+  std::uint64_t bytes = 0;
+  std::string sha256;
+  std::string skeleton_text;  // ASF file text, or the BVH hierarchy
+  std::string skeleton_name;
+};
+
+// ASF files are shared by a subject's motions: read, hash and parse each once.
+class SkeletonTexts {
+ public:
+  struct Entry {
+    std::shared_ptr<const Skeleton> skeleton;
+    std::string text, sha256, error;
+  };
+  const Entry& get(const std::string& path) {
+    std::lock_guard lock(mutex_);
+    auto [it, fresh] = entries_.try_emplace(path);
+    if (fresh) {
+      try {
+        it->second.text = read_file(path);
+        it->second.sha256 = archive::sha256_hex(it->second.text);
+        it->second.skeleton = std::make_shared<const Skeleton>(parse_asf(it->second.text, path));
+      } catch (const InputError& e) {
+        it->second.error = e.what();
+      }
+    }
+    return it->second;
+  }
+  const std::map<std::string, Entry>& all() const { return entries_; }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, Entry> entries_;
+};
+
+// Stage: one input file → its motion (or the reason it cannot be used).
+Parsed parse_source(const MotionSource& source, const LoadSettings& load, SkeletonTexts& asfs) {
+  Parsed p;
+  try {
+    const std::string text = read_file(source.motion_path);
+    p.bytes = text.size();
+    p.sha256 = archive::sha256_hex(text);
+    if (source.format == MotionFormat::Bvh) {
+      BvhOptions o;
+      o.cm_per_unit = load.bvh_cm_per_unit;
+      p.motion = parse_bvh(text, source.motion_path, o);
+      p.skeleton_text = archive::bvh_hierarchy_text(text);
+      p.skeleton_name = fs::path(source.motion_path).stem().string();
+    } else {
+      const SkeletonTexts::Entry& asf = asfs.get(source.skeleton_path);
+      if (!asf.error.empty()) throw InputError(source.motion_path, 0, 0, "its skeleton cannot be read: " + asf.error);
+      p.motion = parse_amc(text, source.motion_path, asf.skeleton, load.amc_fps);
+      p.skeleton_text = asf.text;
+      p.skeleton_name = fs::path(source.skeleton_path).stem().string();
+    }
+  } catch (const InputError& e) {
+    p.motion.reset();
+    p.error = e.what();
+  }
+  return p;
+}
+
+nlohmann::json settings_json(const codec::CodecSettings& s) {
+  return {{"clip_frames", s.clip_frames},
+          {"marker_offset_cm", s.marker_offset_cm},
+          {"tolerance_cm", s.tolerance_cm},
+          {"clusters", s.clusters},
+          {"pca_rms_fraction", s.pca_rms_fraction},
+          {"coefficient_step_fraction", s.coefficient_step_fraction},
+          {"basis_bits", s.basis_bits},
+          {"mean_step_cm", s.mean_step_cm},
+          {"anchor_step_cm", s.anchor_step_cm},
+          {"anchor_yaw_step_deg", s.anchor_yaw_step_deg},
+          {"fixup_trigger_fraction", s.fixup_trigger_fraction},
+          {"seed", s.seed}};
+}
+
+nlohmann::json error_json(const codec::ErrorStats& e) {
+  return {{"rms_cm", e.rms_cm}, {"p99_cm", e.p99_cm}, {"max_cm", e.max_cm}};
+}
+
+}  // namespace
+
+JobResult run_database_job(const JobOptions& options) {
+  JobResult result;
+  auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
+    if (options.progress) options.progress(stage, done, total);
+  };
+  auto t = Clock::now();
+  const Discovery found = discover_motions(options.inputs, options.asf_override);
+  for (const DiscoveryProblem& p : found.problems) result.failures.push_back({p.path, p.path + ": " + p.message});
+  result.times.discover = since(t);
+
+  // Graph 1: parse every input in parallel; a serial node counts them in.
+  t = Clock::now();
+  const std::size_t n = found.sources.size();
+  std::vector<Parsed> parsed(n);
+  SkeletonTexts asfs;
+  {
+    tbb::flow::graph g;
+    std::size_t done = 0;
+    tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
+      parsed[i] = parse_source(found.sources[i], options.load, asfs);
+      return i;
+    });
+    tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial, [&](std::size_t) { progress("parse", ++done, n); });
+    tbb::flow::make_edge(parse, gather);
+    for (std::size_t i = 0; i < n; ++i) parse.try_put(i);
+    g.wait_for_all();
+  }
+  result.times.parse = since(t);
+
+  // Gather, in input order: the motions to encode, the skeletons (each distinct text once).
+  archive::ArchiveContents& contents = result.contents;
+  std::vector<codec::NamedMotion> motions;
+  std::map<std::string, int> skeleton_of_text;
+  nlohmann::json inputs = nlohmann::json::array();
+  for (std::size_t i = 0; i < n; ++i) {
+    const MotionSource& s = found.sources[i];
+    Parsed& p = parsed[i];
+    nlohmann::json input = {{"name", s.name}, {"path", s.motion_path}, {"format", format_name(s.format)}, {"bytes", p.bytes}};
+    if (!p.sha256.empty()) input["sha256"] = p.sha256;
+    if (!p.motion) {
+      result.failures.push_back({s.motion_path, p.error});
+      input["status"] = "failed";
+      input["error"] = p.error;
+      inputs.push_back(input);
+      continue;
+    }
+    auto [it, fresh] = skeleton_of_text.try_emplace(p.skeleton_text, static_cast<int>(contents.skeletons.size()));
+    if (fresh)
+      contents.skeletons.push_back({p.skeleton_name, p.motion->skeleton->format,
+                                    p.motion->skeleton->cm_per_unit, p.skeleton_text});
+    archive::MotionRecord record;
+    record.source_path = s.motion_path;
+    record.format = s.format;
+    record.skeleton = it->second;
+    contents.motions.push_back(record);
+    input["status"] = "compressed";
+    input["frames"] = p.motion->frame_count;
+    input["fps"] = p.motion->fps;
+    input["skeleton"] = it->second;
+    if (s.format == MotionFormat::Amc) input["skeleton_path"] = s.skeleton_path;
+    inputs.push_back(input);
+    result.input_bytes += p.bytes;
+    result.frames += p.motion->frame_count;
+    result.seconds_of_motion += p.motion->seconds();
+    motions.push_back({s.name, std::move(*p.motion)});
+    p.motion.reset();
+  }
+  for (const DiscoveryProblem& p : found.problems)
+    inputs.push_back({{"path", p.path}, {"status", "failed"}, {"error", p.path + ": " + p.message}});
+
+  // The database-wide stages.
+  codec::EncodeReport report;
+  progress("encode", 0, motions.size());
+  contents.database = codec::encode_database(motions, options.codec, &report);
+  result.times.clips = report.seconds_prepare;
+  result.times.kmeans = report.seconds_kmeans;
+  result.times.pca = report.seconds_pca;
+  result.times.encode = report.seconds_encode;
+  progress("encode", motions.size(), motions.size());
+
+  // Graph 2: decode every motion and measure its error (DESIGN.md §4), in parallel.
+  t = Clock::now();
+  std::vector<codec::ErrorAccumulator> errors(motions.size());
+  {
+    tbb::flow::graph g;
+    std::size_t done = 0;
+    tbb::flow::function_node<std::size_t, std::size_t> measure(g, tbb::flow::unlimited, [&](std::size_t i) {
+      const codec::EncodedMotion& m = contents.database.motions[i];
+      errors[i].add_motion(motions[i].motion,
+                           codec::decode_motion(options.codec, contents.database.codebooks[m.codebook], m));
+      return i;
+    });
+    tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial,
+                                                 [&](std::size_t) { progress("verify", ++done, motions.size()); });
+    tbb::flow::make_edge(measure, gather);
+    for (std::size_t i = 0; i < motions.size(); ++i) measure.try_put(i);
+    g.wait_for_all();
+  }
+  codec::ErrorAccumulator total;
+  nlohmann::json motion_index = nlohmann::json::array();
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    contents.motions[i].error = errors[i].stats();
+    total.merge(errors[i]);
+    const codec::EncodedMotion& m = contents.database.motions[i];
+    motion_index.push_back({{"name", m.name}, {"row", i}, {"frames", m.frame_count}, {"fps", m.fps},
+                            {"clips", m.clip_count()}, {"fixups", m.fixups.size()},
+                            {"error", error_json(contents.motions[i].error)}});
+  }
+  result.error = total.stats();
+  result.times.verify = since(t);
+
+  nlohmann::json skeletons = nlohmann::json::array();
+  for (const archive::SkeletonRecord& s : contents.skeletons)
+    skeletons.push_back({{"name", s.name}, {"format", s.format == SkeletonFormat::Asf ? "asf" : "bvh"},
+                         {"cm_per_unit", s.cm_per_unit}, {"bytes", s.text.size()}});
+  nlohmann::json codebooks = nlohmann::json::array();
+  for (const codec::Codebook& c : contents.database.codebooks) {
+    std::vector<int> components;
+    for (const codec::ClusterModel& m : c.clusters) components.push_back(m.components);
+    codebooks.push_back({{"clusters", c.clusters.size()}, {"components", components}, {"dimension", c.dimension()}});
+  }
+  contents.manifest = {
+      {"format", archive::kFormatName},
+      {"format_version", archive::kFormatVersion},
+      {"settings", settings_json(options.codec)},
+      {"settings_hash", options.codec.hash()},
+      {"input_settings", {{"amc_fps", options.load.amc_fps}, {"bvh_cm_per_unit", options.load.bvh_cm_per_unit}}},
+      {"inputs", inputs},
+      {"motions", motion_index},
+      {"skeletons", skeletons},
+      {"codebooks", codebooks},
+      {"totals",
+       {{"motions", motions.size()}, {"failed_inputs", result.failures.size()}, {"frames", result.frames},
+        {"seconds_of_motion", result.seconds_of_motion}, {"input_bytes", result.input_bytes},
+        {"fixups", report.fixup_count}, {"frames_over_tolerance", report.frames_over_tolerance},
+        {"error", error_json(result.error)}}},
+      {"timings_s",
+       {{"discover", result.times.discover}, {"parse", result.times.parse}, {"clips", result.times.clips},
+        {"kmeans", result.times.kmeans}, {"pca", result.times.pca}, {"encode", result.times.encode},
+        {"verify", result.times.verify}}},
+      {"libraries",
+       {{"hdf5", std::to_string(H5_VERS_MAJOR) + "." + std::to_string(H5_VERS_MINOR) + "." + std::to_string(H5_VERS_RELEASE)},
+        {"onetbb", TBB_VERSION_STRING},
+        {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                      std::to_string(EIGEN_MINOR_VERSION)}}},
+  };
+  return result;
+}
+
+}  // namespace mocapz::pipeline

@@ -1,0 +1,49 @@
+// The database job (DESIGN.md §1, §7): every motion under the inputs → one archive. A oneTBB
+// flow graph wires the per-motion stages (read + parse + checksum, in parallel; a serial
+// gatherer keeps input order); the database-wide stages (clips, K-means, PCA, encoding,
+// fix-ups) run as the codec's stage functions with parallel loops inside; a second graph
+// decodes every motion and measures its error in parallel; one serial writer makes the
+// HDF5 file. Output depends only on the inputs and settings, never on the thread count.
+#pragma once
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "archive/archive.hpp"
+#include "codec/settings.hpp"
+#include "mocap/motion_io.hpp"
+
+namespace mocapz::pipeline {
+
+struct JobOptions {
+  std::vector<std::string> inputs;  // files and folders
+  std::string asf_override;         // skeleton for every AMC (else found beside it)
+  LoadSettings load;
+  codec::CodecSettings codec;
+  // Called from the job's thread with a stage name and progress (done of total).
+  std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
+};
+
+struct InputFailure {
+  std::string path;
+  std::string message;  // path:line:column: expected …, found …
+};
+
+struct StageTimes {
+  double discover = 0, parse = 0, clips = 0, kmeans = 0, pca = 0, encode = 0, verify = 0;
+};
+
+struct JobResult {
+  archive::ArchiveContents contents;
+  std::vector<InputFailure> failures;  // every input that could not be used, with its reason
+  std::uint64_t input_bytes = 0;       // of the motions that were compressed
+  long long frames = 0;
+  double seconds_of_motion = 0;
+  codec::ErrorStats error;             // over every joint of every frame of every motion
+  StageTimes times;
+};
+
+// Runs the whole job; throws only for programmer errors. Bad inputs become failures.
+JobResult run_database_job(const JobOptions& options);
+
+}  // namespace mocapz::pipeline
