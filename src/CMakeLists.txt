@@ -49,6 +49,13 @@ add_executable(mocapz
   cli/main.cpp
   cli/cmd_info.cpp
   cli/cmd_convert.cpp
+  cli/cmd_compress.cpp
+  cli/cmd_extract.cpp
+  cli/cmd_verify.cpp
+  cli/cmd_info_archive.cpp
+  cli/config.cpp
+  cli/interrupt.cpp
+  cli/motion_output.cpp
 )
 target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mocapz PRIVATE mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

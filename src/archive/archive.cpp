@@ -133,6 +133,14 @@ std::string bvh_hierarchy_text(const std::string& text) {
   return text;
 }
 
+std::string temporary_path_for(const std::string& path) {
+  // A hidden name in the same folder, so the final rename stays on one file system.
+  const fs::path target(path);
+  std::string hidden = ".";
+  hidden.append(target.filename().string()).append(".tmp-").append(std::to_string(::getpid()));
+  return (target.parent_path() / hidden).string();
+}
+
 void write_archive(const std::string& path, const ArchiveContents& contents) {
   const codec::EncodedDatabase& db = contents.database;
   if (contents.motions.size() != db.motions.size()) throw std::logic_error("archive: motion records do not match");
@@ -141,10 +149,7 @@ void write_archive(const std::string& path, const ArchiveContents& contents) {
   for (std::size_t i = 0; i < db.motions.size(); ++i)
     if (reference[db.motions[i].codebook] < 0) reference[db.motions[i].codebook] = contents.motions[i].skeleton;
   const fs::path target(path);
-  // A hidden name in the same folder, so the final rename stays on one file system.
-  std::string hidden = ".";
-  hidden.append(target.filename().string()).append(".tmp-").append(std::to_string(::getpid()));
-  const fs::path temporary = target.parent_path() / hidden;
+  const fs::path temporary = temporary_path_for(path);
   try {
     {
       Handle file = create_file(temporary.string());
@@ -246,6 +251,11 @@ codec::ErrorStats ArchiveReader::stored_error(int motion) const {
   s.p99_cm = read_range<double>(g.get(), "error_p99_cm", motion, 1)[0];
   s.max_cm = read_range<double>(g.get(), "error_max_cm", motion, 1)[0];
   return s;
+}
+
+std::string ArchiveReader::skeleton_text(int motion) const {
+  Handle g = open_group(file_->file.get(), "skeletons");
+  return read_string_at(g.get(), "text", skeleton_.at(motion));
 }
 
 std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {

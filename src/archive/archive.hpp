@@ -45,6 +45,9 @@ struct PartSizes {
   std::uint64_t codebooks = 0, motion_streams = 0, index = 0, skeletons = 0, manifest = 0, file = 0;
 };
 
+// The temporary file write_archive uses for `path` (a hidden name in the same folder).
+std::string temporary_path_for(const std::string& path);
+
 // Writes `path` through a temporary file in the same folder, renamed into place only when
 // complete: a crash or an error never leaves a half archive under the name.
 void write_archive(const std::string& path, const ArchiveContents& contents);
@@ -71,6 +74,8 @@ class ArchiveReader {
   MotionFormat format(int motion) const { return static_cast<MotionFormat>(format_.at(motion)); }
   const std::string& source_path(int motion) const { return sources_.at(motion); }
   codec::ErrorStats stored_error(int motion) const;
+  // The original text of the motion's skeleton (the ASF file, or the BVH hierarchy).
+  std::string skeleton_text(int motion) const;
 
   // Only this motion's bytes, its codebook and its skeleton are read (then cached).
   codec::EncodedMotion read_motion(int motion);

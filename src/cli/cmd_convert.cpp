@@ -1,14 +1,9 @@
 // `mocapz convert IN -o OUT`: AMC ↔ BVH, or joint positions as CSV (`frame,joint,x,y,z`, cm).
 #include <filesystem>
-#include <fstream>
 
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
-#include "mocap/amc.hpp"
-#include "mocap/asf.hpp"
-#include "mocap/bvh.hpp"
-#include "mocap/convert.hpp"
-#include "mocap/error.hpp"
+#include "cli/motion_output.hpp"
 #include "mocap/motion_io.hpp"
 
 namespace fs = std::filesystem;
@@ -25,13 +20,6 @@ std::string lower_extension(const std::string& path) {
   std::string e = fs::path(path).extension().string();
   for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return e;
-}
-
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::ios_base::failure("cannot write " + path);
 }
 
 int run_convert(const ConvertOptions& options) {
@@ -52,22 +40,8 @@ int run_convert(const ConvertOptions& options) {
   SkeletonCache cache;
   const MotionSource& source = found.sources[0];
   const Motion motion = load_motion(source, options.load, cache);
-  const bool is_amc = source.format == MotionFormat::Amc;
   try {
-    if (out_ext == ".csv") {
-      std::ofstream out(options.output, std::ios::binary);
-      write_positions_csv(motion, out);
-      out.close();
-      if (!out) throw std::ios_base::failure("cannot write " + options.output);
-    } else if (out_ext == ".bvh") {
-      write_text(options.output, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
-    } else {
-      const Motion amc = is_amc ? motion : bvh_to_amc(motion).motion;
-      // The AMC's skeleton goes beside it, named after it.
-      const std::string asf_path = (fs::path(options.output).replace_extension(".asf")).string();
-      write_text(asf_path, write_asf(*amc.skeleton));
-      write_text(options.output, write_amc(amc));
-    }
+    write_motion_file(motion, options.output, "");
   } catch (const std::ios_base::failure& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return exit_code::kOutput;

@@ -52,6 +52,7 @@ MotionInfo describe(const MotionSource& source, const LoadSettings& load, Skelet
 }
 
 int run_info(const InfoOptions& options) {
+  if (options.inputs.size() == 1 && is_archive_file(options.inputs[0])) return run_archive_info(options.inputs[0], options.json);
   const Discovery found = discover_motions(options.inputs, options.asf);
   std::vector<MotionInfo> infos(found.sources.size());
   SkeletonCache cache;

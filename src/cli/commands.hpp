@@ -10,5 +10,12 @@ using Action = std::function<int()>;
 
 Action add_info(CLI::App& app);
 Action add_convert(CLI::App& app);
+Action add_compress(CLI::App& app);
+Action add_extract(CLI::App& app);
+Action add_verify(CLI::App& app);
+
+// `info` on an archive (cmd_info_archive.cpp).
+bool is_archive_file(const std::string& path);
+int run_archive_info(const std::string& path, bool json);
 
 }  // namespace mocapz::cli

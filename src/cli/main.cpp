@@ -15,8 +15,11 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand(name, help);
     actions[sub] = make(*sub);
   };
-  add("info", "Describe motion files or folders of them", mocapz::cli::add_info);
+  add("info", "Describe motion files, folders of them, or an archive", mocapz::cli::add_info);
   add("convert", "Convert a motion between AMC, BVH and joint-position CSV", mocapz::cli::add_convert);
+  add("compress", "Compress every motion under folders/files into one archive", mocapz::cli::add_compress);
+  add("extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract);
+  add("verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,135 @@
+// `mocapz compress <folder|files>... -o db.mcz.h5`: the database job, then a summary.
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "archive/archive.hpp"
+#include "archive/hdf5.hpp"
+#include "cli/commands.hpp"
+#include "cli/config.hpp"
+#include "cli/exit_codes.hpp"
+#include "cli/interrupt.hpp"
+#include "pipeline/database_job.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mocapz::cli {
+namespace {
+
+struct CompressOptions {
+  std::vector<std::string> inputs, sets;
+  std::string output, config, asf;
+  int threads = 0;
+  bool strict = false;
+};
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+// Progress on stderr: a rewritten line on a terminal, plain lines (one per stage) otherwise.
+void report_progress(const std::string& stage, std::size_t done, std::size_t total) {
+  static std::string last_stage;
+  const bool tty = ::isatty(2) != 0;
+  if (tty) {
+    std::fprintf(stderr, "\r%-8s %zu/%zu%s", stage.c_str(), done, total, done == total ? "\n" : "");
+  } else if (stage != last_stage || done == total) {
+    if (done == total || stage != last_stage) std::fprintf(stderr, "mocapz: %s %zu/%zu\n", stage.c_str(), done, total);
+  }
+  last_stage = stage;
+}
+
+int run_compress(const CompressOptions& o) {
+  JobConfig config;
+  if (!o.config.empty())
+    if (const std::string e = apply_config_file(o.config, config); !e.empty()) {
+      std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
+      return exit_code::kUsage;
+    }
+  for (const std::string& s : o.sets)
+    if (const std::string e = apply_setting(s, config); !e.empty()) {
+      std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
+      return exit_code::kUsage;
+    }
+  if (const std::string e = validate(config); !e.empty()) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
+    return exit_code::kUsage;
+  }
+  // Fail before the work, not after it, when the output cannot be written.
+  const fs::path out_dir = fs::path(o.output).parent_path().empty() ? fs::path(".") : fs::path(o.output).parent_path();
+  if (!fs::is_directory(out_dir) || ::access(out_dir.c_str(), W_OK) != 0) {
+    std::fprintf(stderr, "mocapz: error: %s: cannot write here (folder %s missing or read-only)\n", o.output.c_str(),
+                 out_dir.c_str());
+    return exit_code::kOutput;
+  }
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  install_interrupt_handlers();
+
+  const auto start = std::chrono::steady_clock::now();
+  pipeline::JobOptions job;
+  job.inputs = o.inputs;
+  job.asf_override = o.asf;
+  job.load = config.load;
+  job.codec = config.codec;
+  job.progress = report_progress;
+  pipeline::JobResult result = pipeline::run_database_job(job);
+
+  for (const pipeline::InputFailure& f : result.failures) std::fprintf(stderr, "mocapz: failed: %s\n", f.message.c_str());
+  const std::size_t motions = result.contents.database.motions.size();
+  if (motions == 0) {
+    std::fprintf(stderr, "mocapz: error: no motion could be read; no archive written\n");
+    return exit_code::kInput;
+  }
+  if (o.strict && !result.failures.empty()) {
+    std::fprintf(stderr, "mocapz: error: %zu input(s) failed and --strict was given; no archive written\n",
+                 result.failures.size());
+    return exit_code::kInput;
+  }
+  const auto write_start = std::chrono::steady_clock::now();
+  try {
+    set_interrupt_cleanup(archive::temporary_path_for(o.output));
+    archive::write_archive(o.output, result.contents);
+    set_interrupt_cleanup("");
+  } catch (const std::exception& e) {
+    set_interrupt_cleanup("");
+    std::fprintf(stderr, "mocapz: error: cannot write %s: %s\n", o.output.c_str(), e.what());
+    return exit_code::kOutput;
+  }
+  const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double archive_bytes = static_cast<double>(fs::file_size(o.output));
+  const pipeline::StageTimes& t = result.times;
+  std::printf("| motions | failed | hours | input MB | archive bytes | ratio | KB per s of motion | RMS cm | p99 cm | max cm | time s | peak MB |\n");
+  std::printf("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %zu | %zu | %.3f | %.2f | %.0f | %.1f:1 | %.2f | %.3f | %.3f | %.3f | %.2f | %.0f |\n", motions,
+              result.failures.size(), result.seconds_of_motion / 3600.0, result.input_bytes / 1e6, archive_bytes,
+              result.input_bytes / archive_bytes, archive_bytes / 1e3 / result.seconds_of_motion, result.error.rms_cm,
+              result.error.p99_cm, result.error.max_cm, total_s, peak_rss_mb());
+  std::printf("stages (s): discover %.2f, parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups %.2f, verify %.2f, write %.2f\n",
+              t.discover, t.parse, t.clips, t.kmeans, t.pca, t.encode, t.verify, write_s);
+  std::printf("wrote %s\n", o.output.c_str());
+  return result.failures.empty() ? exit_code::kOk : exit_code::kPartial;
+}
+
+}  // namespace
+
+Action add_compress(CLI::App& app) {
+  auto o = std::make_shared<CompressOptions>();
+  app.add_option("inputs", o->inputs, "Motion files (.amc, .bvh) or folders of them")->required();
+  app.add_option("-o,--output", o->output, "Archive to write (e.g. db.mcz.h5)")->required();
+  app.add_option("--config", o->config, "JSON settings file (see configs/default.json)");
+  app.add_option("--set", o->sets, "Override one setting: key=value (repeatable)");
+  app.add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--asf", o->asf, "Skeleton for every AMC (default: <subject>.asf beside it)");
+  app.add_flag("--strict", o->strict, "Fail without writing an archive if any input fails");
+  return [o] { return run_compress(*o); };
+}
+
+}  // namespace mocapz::cli

@@ -1,0 +1,103 @@
+// `mocapz verify db.mcz.h5 [--against FOLDER]`: checks structure and every checksum, decodes
+// every motion, and with --against measures each against its original (DESIGN.md §4).
+#include <tbb/parallel_for.h>
+
+#include <cstdio>
+#include <map>
+#include <mutex>
+
+#include "archive/archive.hpp"
+#include "archive/hdf5.hpp"
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "codec/error_metric.hpp"
+#include "mocap/error.hpp"
+#include "mocap/motion_io.hpp"
+
+namespace mocapz::cli {
+namespace {
+
+struct VerifyOptions {
+  std::string archive, against;
+  double fps = 120.0, bvh_cm_per_unit = 1.0;
+};
+
+int run_verify(const VerifyOptions& o) {
+  int problems = 0;
+  try {
+    archive::ArchiveReader reader(o.archive);
+    reader.check_all_datasets();
+    reader.manifest();
+    const double tolerance = reader.settings().tolerance_cm;
+    std::map<std::string, MotionSource> originals;
+    if (!o.against.empty()) {
+      const Discovery d = discover_motions({o.against});
+      for (const MotionSource& s : d.sources) originals[s.name] = s;
+    }
+    const int n = reader.motion_count();
+    std::vector<Motion> decoded(n);
+    std::vector<std::string> failure(n);
+    for (int i = 0; i < n; ++i) {  // HDF5 reads are serial; decoding is the cheap part
+      try {
+        decoded[i] = reader.decode_motion(i);
+      } catch (const archive::ArchiveError& e) {
+        failure[i] = e.what();
+      }
+    }
+    std::vector<codec::ErrorStats> measured(n);
+    SkeletonCache cache;
+    LoadSettings load{o.fps, o.bvh_cm_per_unit};
+    tbb::parallel_for(0, n, [&](int i) {
+      if (!failure[i].empty() || o.against.empty()) return;
+      auto it = originals.find(reader.names()[i]);
+      if (it == originals.end()) {
+        failure[i] = "no original named " + reader.names()[i] + " under " + o.against;
+        return;
+      }
+      try {
+        const Motion original = load_motion(it->second, load, cache);
+        codec::ErrorAccumulator e;
+        e.add_motion(original, decoded[i]);
+        measured[i] = e.stats();
+      } catch (const std::exception& e) {
+        failure[i] = e.what();
+      }
+    });
+    codec::ErrorAccumulator total;
+    std::printf("%-28s %7s %12s %12s  %s\n", "motion", "frames", "stored max", "measured max", "status");
+    for (int i = 0; i < n; ++i) {
+      const codec::ErrorStats stored = reader.stored_error(i);
+      std::string status = "ok";
+      if (!failure[i].empty()) {
+        status = "FAILED: " + failure[i];
+      } else if (!o.against.empty() && measured[i].max_cm > tolerance) {
+        status = "OVER TOLERANCE";
+      }
+      if (status != "ok") ++problems;
+      if (o.against.empty())
+        std::printf("%-28s %7d %12.4f %12s  %s\n", reader.names()[i].c_str(), reader.frames(i), stored.max_cm, "-", status.c_str());
+      else
+        std::printf("%-28s %7d %12.4f %12.4f  %s\n", reader.names()[i].c_str(), reader.frames(i), stored.max_cm,
+                    measured[i].max_cm, status.c_str());
+    }
+    std::printf("verify: %d motions, %d problem(s); checksums and structure %s; tolerance %.3g cm\n", n, problems,
+                "ok", tolerance);
+  } catch (const archive::ArchiveError& e) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return exit_code::kCorrupt;
+  }
+  return problems == 0 ? exit_code::kOk : exit_code::kCorrupt;
+}
+
+}  // namespace
+
+Action add_verify(CLI::App& app) {
+  auto o = std::make_shared<VerifyOptions>();
+  app.add_option("archive", o->archive, "A mocapz archive")->required()->check(CLI::ExistingFile);
+  app.add_option("--against", o->against, "Folder of the original motions: measure each decoded motion against it");
+  app.add_option("--fps", o->fps, "Frame rate of the original AMC files")->capture_default_str();
+  app.add_option("--bvh-cm-per-unit", o->bvh_cm_per_unit, "Centimetres per BVH unit of the originals")->capture_default_str();
+  return [o] { return run_verify(*o); };
+}
+
+}  // namespace mocapz::cli

@@ -1,0 +1,25 @@
+// Settings of a database job from a JSON config file and `--set key=value`: every key is
+// a codec setting (codec/settings.hpp) or an input setting (amc_fps, bvh_cm_per_unit).
+// Unknown keys, wrong types and out-of-range values are errors naming the key.
+#pragma once
+#include <string>
+
+#include "codec/settings.hpp"
+#include "mocap/motion_io.hpp"
+
+namespace mocapz::cli {
+
+struct JobConfig {
+  codec::CodecSettings codec;
+  LoadSettings load;
+};
+
+// Applies a config file on top of `config`. Keys "description" and "_..." are comments.
+// Returns an error message (naming the file and key) or "" on success.
+std::string apply_config_file(const std::string& path, JobConfig& config);
+// Applies one "key=value".
+std::string apply_setting(const std::string& key_value, JobConfig& config);
+// Checks every value is in range; returns the first problem or "".
+std::string validate(const JobConfig& config);
+
+}  // namespace mocapz::cli

@@ -1,0 +1,13 @@
+// SIGINT/SIGTERM during a job: remove the archive's temporary file (if one is being
+// written) and exit with code 130, so no half archive is ever left behind.
+#pragma once
+#include <string>
+
+namespace mocapz::cli {
+
+void install_interrupt_handlers();
+// The temporary file to remove on interrupt ("" for none). Not thread-safe: the main
+// thread sets it around the write.
+void set_interrupt_cleanup(const std::string& path);
+
+}  // namespace mocapz::cli

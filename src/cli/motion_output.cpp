@@ -1,0 +1,58 @@
+#include "cli/motion_output.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "mocap/amc.hpp"
+#include "mocap/asf.hpp"
+#include "mocap/bvh.hpp"
+#include "mocap/convert.hpp"
+
+namespace fs = std::filesystem;
+
+namespace mocapz::cli {
+namespace {
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw std::ios_base::failure("cannot write " + path);
+}
+std::string lower_extension(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+}  // namespace
+
+Motion slice_frames(const Motion& m, int first, int last) {
+  Motion out = m;
+  const int channels = m.channel_count();
+  out.frame_count = last - first;
+  out.values.assign(m.values.begin() + std::size_t(first) * channels, m.values.begin() + std::size_t(last) * channels);
+  out.first_frame_number = m.first_frame_number + first;
+  return out;
+}
+
+void write_motion_file(const Motion& motion, const std::string& path, const std::string& original_asf_text) {
+  const std::string ext = lower_extension(path);
+  const bool is_amc = motion.skeleton->format == SkeletonFormat::Asf;
+  if (ext == ".csv") {
+    std::ofstream out(path, std::ios::binary);
+    write_positions_csv(motion, out);
+    out.close();
+    if (!out) throw std::ios_base::failure("cannot write " + path);
+  } else if (ext == ".bvh") {
+    write_text(path, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
+  } else if (ext == ".amc") {
+    const Motion amc = is_amc ? motion : bvh_to_amc(motion).motion;
+    const std::string asf_path = fs::path(path).replace_extension(".asf").string();
+    write_text(asf_path, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
+    write_text(path, write_amc(amc));
+  } else {
+    throw std::invalid_argument(path + ": expected a .amc, .bvh or .csv name");
+  }
+}
+
+}  // namespace mocapz::cli
