@@ -39,7 +39,16 @@ void write_skeletons(hid_t file, const std::vector<SkeletonRecord>& skeletons) {
     units.push_back(s.cm_per_unit);
   }
   write_strings(g.get(), "name", names);
-  write_strings(g.get(), "text", texts);
+  std::string all;
+  std::vector<std::uint64_t> offset{0};
+  for (const std::string& t : texts) {
+    all += t;
+    offset.push_back(all.size());
+  }
+  write_string(g.get(), "text", all);
+  write_vector(g.get(), "text_offset", offset);
+  describe(g.get(), "text", "every skeleton's original text, concatenated (UTF-8 bytes)");
+  describe(g.get(), "text_offset", "skeleton i is text[text_offset[i]:text_offset[i+1]]");
   write_vector(g.get(), "format", formats);
   write_vector(g.get(), "cm_per_unit", units);
   describe(g.get(), "format", "0 = ASF (Acclaim skeleton), 1 = BVH hierarchy");
@@ -253,19 +262,24 @@ codec::ErrorStats ArchiveReader::stored_error(int motion) const {
   return s;
 }
 
-std::string ArchiveReader::skeleton_text(int motion) const {
+std::string ArchiveReader::skeleton_text(int motion) const { return skeleton_text_of(skeleton_.at(motion)); }
+
+std::string ArchiveReader::skeleton_text_of(int index) const {
   Handle g = open_group(file_->file.get(), "skeletons");
-  return read_string_at(g.get(), "text", skeleton_.at(motion));
+  const std::uint64_t count = dataset_length(g.get(), "text_offset");
+  if (index < 0 || static_cast<std::uint64_t>(index) + 1 >= count)
+    throw ArchiveError(path_ + ": skeleton " + std::to_string(index) + " is not in /skeletons");
+  const std::vector<std::uint64_t> range = read_range<std::uint64_t>(g.get(), "text_offset", index, 2);
+  if (range[1] < range[0]) throw ArchiveError(path_ + ": /skeletons/text_offset is not increasing");
+  const std::vector<std::uint8_t> bytes = read_range<std::uint8_t>(g.get(), "text", range[0], range[1] - range[0]);
+  return std::string(bytes.begin(), bytes.end());
 }
 
 std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {
   auto it = skeletons_.find(index);
   if (it != skeletons_.end()) return it->second;
+  const std::string text = skeleton_text_of(index);
   Handle g = open_group(file_->file.get(), "skeletons");
-  const std::uint64_t count = dataset_length(g.get(), "text");
-  if (index < 0 || static_cast<std::uint64_t>(index) >= count)
-    throw ArchiveError(path_ + ": skeleton " + std::to_string(index) + " is not in /skeletons");
-  const std::string text = read_string_at(g.get(), "text", index);
   const std::string name = read_string_at(g.get(), "name", index);
   const auto format = read_range<std::int32_t>(g.get(), "format", index, 1)[0];
   const double cm = read_range<double>(g.get(), "cm_per_unit", index, 1)[0];
@@ -379,7 +393,7 @@ PartSizes ArchiveReader::part_sizes() {
                         "first_frame_number", "fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})
     s.index += dataset_storage_bytes(motions.get(), d);
   Handle skeletons = open_group(f, "skeletons");
-  for (const char* d : {"name", "text", "format", "cm_per_unit"}) s.skeletons += dataset_storage_bytes(skeletons.get(), d);
+  for (const char* d : {"name", "text", "text_offset", "format", "cm_per_unit"}) s.skeletons += dataset_storage_bytes(skeletons.get(), d);
   s.manifest = dataset_storage_bytes(f, "manifest");
   s.file = fs::file_size(path_);
   return s;
@@ -393,7 +407,10 @@ void ArchiveReader::check_all_datasets() {
   for (const char* d : {"error_rms_cm", "error_p99_cm", "error_max_cm"}) read_vector<double>(motions.get(), d);
   read_strings(motions.get(), "layout");
   Handle skeletons = open_group(f, "skeletons");
-  read_strings(skeletons.get(), "text");
+  read_vector<std::uint8_t>(skeletons.get(), "text");
+  read_strings(skeletons.get(), "name");
+  read_strings(motions.get(), "name");
+  read_strings(motions.get(), "source");
   for (int i = 0; exists(f, "codebooks/" + std::to_string(i)); ++i) codebook(i);
 }
 

@@ -98,6 +98,7 @@ class ArchiveReader {
   std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
   std::shared_ptr<const Skeleton> skeleton(int index);
+  std::string skeleton_text_of(int index) const;
   const codec::Codebook& codebook(int index);
 };
 

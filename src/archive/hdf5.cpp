@@ -51,13 +51,6 @@ Handle creation_properties(hid_t cls) {
   return p;
 }
 
-Handle string_type() {
-  Handle t(check(H5Tcopy(H5T_C_S1), "string type"));
-  check_status(H5Tset_size(t.get(), H5T_VARIABLE), "string type");
-  check_status(H5Tset_cset(t.get(), H5T_CSET_UTF8), "string type");
-  return t;
-}
-
 Handle open_dataset(hid_t parent, const std::string& name) {
   return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset '" + name + "'"));
 }
@@ -194,62 +187,95 @@ MOCAPZ_INSTANTIATE(std::uint64_t)
 MOCAPZ_INSTANTIATE(double)
 #undef MOCAPZ_INSTANTIATE
 
+// Long texts (the manifest, skeletons) are bytes: chunked, deflated and checksummed like
+// every other dataset (HDF5 cannot filter variable-length strings).
 void write_string(hid_t parent, const std::string& name, const std::string& text) {
-  write_strings(parent, name, {text});
+  write_vector(parent, name, std::vector<std::uint8_t>(text.begin(), text.end()));
+  Handle ds = open_dataset(parent, name);
+  set_attribute(ds.get(), "encoding", std::string("utf-8 text stored as bytes"));
 }
 
-std::string read_string(hid_t parent, const std::string& name) { return read_string_at(parent, name, 0); }
+std::string read_string(hid_t parent, const std::string& name) {
+  const std::vector<std::uint8_t> bytes = read_vector<std::uint8_t>(parent, name);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+namespace {
+// Short strings as fixed-length (NUL-padded) elements: chunked and checksummed too.
+Handle fixed_string_type(std::size_t size) {
+  Handle t(check(H5Tcopy(H5T_C_S1), "string type"));
+  check_status(H5Tset_size(t.get(), std::max<std::size_t>(1, size)), "string type");
+  check_status(H5Tset_strpad(t.get(), H5T_STR_NULLPAD), "string type");
+  check_status(H5Tset_cset(t.get(), H5T_CSET_UTF8), "string type");
+  return t;
+}
+
+// Opens a 1-D fixed-length string dataset; returns its element size.
+std::size_t open_strings(hid_t parent, const std::string& name, Handle& ds, Handle& space, hsize_t& n) {
+  ds = open_dataset(parent, name);
+  Handle file_type(check(H5Dget_type(ds.get()), "type of " + name));
+  if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) != 0)
+    throw ArchiveError("dataset '" + name + "': expected fixed-length strings");
+  space = Handle(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const std::size_t size = H5Tget_size(file_type.get());
+  if (size == 0 || size > (1u << 20)) throw ArchiveError("dataset '" + name + "': implausible string size");
+  return size;
+}
+}  // namespace
 
 void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts) {
-  Handle type = string_type();
+  std::size_t size = 1;
+  for (const std::string& t : texts) size = std::max(size, t.size());
+  Handle type = fixed_string_type(size);
   const hsize_t n = texts.size();
   Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"));
   Handle dcpl = creation_properties(H5P_DATASET_CREATE);
+  if (n > 0) {
+    const hsize_t chunk = std::max<hsize_t>(1, std::min<hsize_t>(n, std::max<std::size_t>(1, 65536 / size)));
+    check_status(H5Pset_chunk(dcpl.get(), 1, &chunk), "chunking");
+    check_status(H5Pset_deflate(dcpl.get(), 6), "deflate filter");
+    check_status(H5Pset_fletcher32(dcpl.get()), "checksum filter");
+  }
   Handle ds(check(H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                   "cannot create dataset " + name));
-  std::vector<const char*> pointers;
-  for (const std::string& t : texts) pointers.push_back(t.c_str());
-  if (n > 0) check_status(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()), "cannot write " + name);
+  std::string buffer(size * texts.size(), '\0');
+  for (std::size_t i = 0; i < texts.size(); ++i) std::copy(texts[i].begin(), texts[i].end(), buffer.begin() + i * size);
+  if (n > 0) check_status(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "cannot write " + name);
 }
 
 std::vector<std::string> read_strings(hid_t parent, const std::string& name) {
-  Handle ds = open_dataset(parent, name);
-  Handle type = string_type();
-  Handle file_type(check(H5Dget_type(ds.get()), "type of " + name));
-  if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) <= 0)
-    throw ArchiveError("dataset '" + name + "': expected variable-length strings");
-  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  Handle ds, space;
   hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
-  std::vector<char*> texts(n, nullptr);
-  if (n > 0) check_status(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, texts.data()), "cannot read " + name);
+  const std::size_t size = open_strings(parent, name, ds, space, n);
+  Handle type = fixed_string_type(size);
+  std::string buffer(size * n, '\0');
+  if (n > 0)
+    check_status(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()),
+                 "cannot read dataset '" + name + "' (corrupt?)");
   std::vector<std::string> out;
   out.reserve(n);
-  for (char* t : texts) out.emplace_back(t ? t : "");
-  if (n > 0) H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, texts.data());
+  for (hsize_t i = 0; i < n; ++i) {
+    const char* p = buffer.data() + i * size;
+    out.emplace_back(p, strnlen(p, size));
+  }
   return out;
 }
 
 std::string read_string_at(hid_t parent, const std::string& name, std::uint64_t index) {
-  Handle ds = open_dataset(parent, name);
-  Handle type = string_type();
-  Handle file_type(check(H5Dget_type(ds.get()), "type of " + name));
-  if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) <= 0)
-    throw ArchiveError("dataset '" + name + "': expected variable-length strings");
-  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  Handle ds, space;
   hsize_t n = 0;
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const std::size_t size = open_strings(parent, name, ds, space, n);
   if (index >= n) throw ArchiveError("dataset '" + name + "': no element " + std::to_string(index));
+  Handle type = fixed_string_type(size);
   const hsize_t start = index, one = 1;
   check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &one, nullptr), "selection");
   Handle memory(check(H5Screate_simple(1, &one, nullptr), "dataspace"));
-  char* text = nullptr;
-  check_status(H5Dread(ds.get(), type.get(), memory.get(), space.get(), H5P_DEFAULT, &text), "cannot read " + name);
-  std::string out = text ? text : "";
-  H5Dvlen_reclaim(type.get(), memory.get(), H5P_DEFAULT, &text);
-  return out;
+  std::string buffer(size, '\0');
+  check_status(H5Dread(ds.get(), type.get(), memory.get(), space.get(), H5P_DEFAULT, buffer.data()),
+               "cannot read dataset '" + name + "' (corrupt?)");
+  return std::string(buffer.data(), strnlen(buffer.data(), size));
 }
 
 void set_attribute(hid_t object, const std::string& name, const std::string& value) {

@@ -61,7 +61,8 @@ std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t f
 std::uint64_t dataset_length(hid_t parent, const std::string& name);
 std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
 
-// Variable-length UTF-8 strings: as one scalar dataset, or a 1-D dataset of them.
+// Text: a long one as a (deflated, checksummed) byte dataset; short ones as a 1-D dataset of
+// fixed-length NUL-padded UTF-8 strings (chunked and checksummed too).
 void write_string(hid_t parent, const std::string& name, const std::string& text);
 std::string read_string(hid_t parent, const std::string& name);
 void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts);
