@@ -2,5 +2,4 @@ add_executable(bench_parse bench_parse.cpp)
 target_link_libraries(bench_parse PRIVATE mocapz_mocap)
 
 add_executable(bench_codec bench_codec.cpp)
-find_package(ZLIB REQUIRED)
-target_link_libraries(bench_codec PRIVATE mocapz_codec mocapz_mocap TBB::tbb ZLIB::ZLIB)
+target_link_libraries(bench_codec PRIVATE mocapz_pipeline mocapz_archive TBB::tbb)

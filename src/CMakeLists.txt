@@ -53,7 +53,6 @@ add_executable(mocapz
   cli/cmd_extract.cpp
   cli/cmd_verify.cpp
   cli/cmd_info_archive.cpp
-  cli/config.cpp
   cli/interrupt.cpp
   cli/motion_output.cpp
 )

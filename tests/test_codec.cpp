@@ -1,5 +1,5 @@
 // The whole codec on real CMU motions: every motion decodes within the tolerance (DESIGN.md
-// §4 metric), through the entropy-coded bytes, identically at 1 and 2 threads.
+// §4 metric), through the entropy-coded motion bytes, identically at 1 and 2 threads.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
@@ -26,7 +26,12 @@ std::vector<NamedMotion> load_folder(const std::string& folder, const std::strin
 
 std::vector<std::vector<std::uint8_t>> all_streams(const EncodedDatabase& db) {
   std::vector<std::vector<std::uint8_t>> out;
-  for (const Codebook& c : db.codebooks) out.push_back(write_codebook_stream(c));
+  for (const Codebook& c : db.codebooks)
+    for (const ClusterModel& m : c.clusters) {
+      for (const auto* q : {&m.mean_q, &m.basis_q})
+        out.emplace_back(reinterpret_cast<const std::uint8_t*>(q->data()),
+                         reinterpret_cast<const std::uint8_t*>(q->data() + q->size()));
+    }
   for (const EncodedMotion& m : db.motions) out.push_back(write_motion_stream(m, db.codebooks[m.codebook]));
   return out;
 }
@@ -42,8 +47,7 @@ TEST(Codec, EveryCmuMotionDecodesWithinTheToleranceThroughItsBytes) {
   EXPECT_EQ(report.frames_over_tolerance, 0);
   ASSERT_EQ(db.codebooks.size(), 1u);  // one topology
 
-  Codebook codebook = db.codebooks[0];
-  read_codebook_stream(write_codebook_stream(db.codebooks[0]), static_cast<int>(codebook.clusters.size()), codebook);
+  const Codebook& codebook = db.codebooks[0];
   std::vector<ErrorStats> stats(motions.size());
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     EncodedMotion m = db.motions[i];

@@ -57,7 +57,7 @@ void write_skeletons(hid_t file, const std::vector<SkeletonRecord>& skeletons) {
 
 void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::vector<int>& reference_skeleton) {
   Handle g = create_group(file, "codebooks");
-  set_attribute(g.get(), "description", std::string("one per skeleton topology: PCA means and bases of its clusters, entropy coded"));
+  set_attribute(g.get(), "description", std::string("one per skeleton topology: quantised PCA means and bases of its clusters"));
   for (std::size_t i = 0; i < db.codebooks.size(); ++i) {
     const codec::Codebook& cb = db.codebooks[i];
     Handle c = create_group(g.get(), std::to_string(i));
@@ -69,12 +69,20 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     set_attribute(c.get(), "basis_bits", static_cast<std::int64_t>(cb.basis_bits));
     set_attribute(c.get(), "coefficient_step_cm", cb.coefficient_step);
     set_attribute(c.get(), "dimension", static_cast<std::int64_t>(cb.dimension()));
-    std::vector<std::int32_t> components;
-    for (const codec::ClusterModel& m : cb.clusters) components.push_back(m.components);
+    std::vector<std::int32_t> components, mean;
+    std::vector<std::int16_t> basis;
+    for (const codec::ClusterModel& m : cb.clusters) {
+      components.push_back(m.components);
+      mean.insert(mean.end(), m.mean_q.begin(), m.mean_q.end());
+      for (std::int32_t q : m.basis_q) basis.push_back(static_cast<std::int16_t>(q));  // |q| < 2^15 (basis_bits <= 16)
+    }
     write_vector(c.get(), "components", components);
-    describe(c.get(), "components", "principal components kept, per cluster");
-    write_vector(c.get(), "stream", codec::write_codebook_stream(cb), Storage{false, 65536});
-    describe(c.get(), "stream", "range-coded cluster means and bases (docs/FORMAT.md)");
+    write_vector(c.get(), "mean_q", mean);
+    write_vector(c.get(), "basis_q", basis);
+    describe(c.get(), "components", "p_c: principal components kept, per cluster");
+    describe(c.get(), "mean_q", "cluster means, clusters × dimension, in units of the mean_step_cm attribute");
+    describe(c.get(), "basis_q",
+             "bases: for each cluster its p_c components × dimension, in units of 2^-(basis_bits-1)");
   }
 }
 
@@ -318,14 +326,30 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
       !(cb->coefficient_step > 0) || !(cb->marker_offset_cm > 0))
     throw ArchiveError(path_ + ": /" + group + ": attributes out of range");
   const std::vector<std::int32_t> components = read_vector<std::int32_t>(g.get(), "components");
-  try {
-    codec::read_codebook_stream(read_vector<std::uint8_t>(g.get(), "stream"), static_cast<int>(components.size()), *cb);
-  } catch (const std::runtime_error& e) {
-    throw ArchiveError(path_ + ": /" + group + "/stream: " + e.what());
+  const std::vector<std::int32_t> mean = read_vector<std::int32_t>(g.get(), "mean_q");
+  const std::vector<std::int16_t> basis = read_vector<std::int16_t>(g.get(), "basis_q");
+  const std::int64_t D = get_integer_attribute(g.get(), "dimension");
+  if (D != cb->dimension()) throw ArchiveError(path_ + ": /" + group + ": dimension does not match its skeleton's markers");
+  std::uint64_t basis_values = 0;
+  for (std::int32_t p : components) {
+    if (p < 0 || p > D) throw ArchiveError(path_ + ": /" + group + "/components: out of range");
+    basis_values += static_cast<std::uint64_t>(p) * D;
   }
-  for (std::size_t c = 0; c < components.size(); ++c)
-    if (cb->clusters[c].components != components[c])
-      throw ArchiveError(path_ + ": /" + group + ": components disagree with the stream");
+  if (mean.size() != components.size() * D || basis.size() != basis_values)
+    throw ArchiveError(path_ + ": /" + group + ": mean_q or basis_q has the wrong length");
+  const std::int32_t basis_limit = 1 << (cb->basis_bits - 1);
+  cb->clusters.resize(components.size());
+  std::size_t at = 0;
+  for (std::size_t c = 0; c < components.size(); ++c) {
+    codec::ClusterModel& m = cb->clusters[c];
+    m.components = components[c];
+    m.mean_q.assign(mean.begin() + c * D, mean.begin() + (c + 1) * D);
+    m.basis_q.assign(basis.begin() + at, basis.begin() + at + std::size_t(m.components) * D);
+    at += std::size_t(m.components) * D;
+    for (std::int32_t q : m.basis_q)
+      if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+    m.dequantize(cb->mean_step_cm, cb->basis_bits);
+  }
   codebooks_[index] = cb;
   return *cb;
 }
@@ -385,7 +409,7 @@ PartSizes ArchiveReader::part_sizes() {
   Handle codebooks = open_group(f, "codebooks");
   for (int i = 0; exists(f, "codebooks/" + std::to_string(i)); ++i) {
     Handle c = open_group(codebooks.get(), std::to_string(i));
-    s.codebooks += dataset_storage_bytes(c.get(), "stream") + dataset_storage_bytes(c.get(), "components");
+    for (const char* d : {"components", "mean_q", "basis_q"}) s.codebooks += dataset_storage_bytes(c.get(), d);
   }
   Handle motions = open_group(f, "motions");
   s.motion_streams = dataset_storage_bytes(motions.get(), "stream");

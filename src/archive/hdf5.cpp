@@ -38,6 +38,8 @@ hid_t native_type();
 template <>
 hid_t native_type<std::uint8_t>() { return H5T_NATIVE_UINT8; }
 template <>
+hid_t native_type<std::int16_t>() { return H5T_NATIVE_INT16; }
+template <>
 hid_t native_type<std::int32_t>() { return H5T_NATIVE_INT32; }
 template <>
 hid_t native_type<std::uint64_t>() { return H5T_NATIVE_UINT64; }
@@ -78,7 +80,11 @@ void quiet_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 Handle create_file(const std::string& path) {
   quiet_hdf5_errors();
   Handle fcpl = creation_properties(H5P_FILE_CREATE);
-  return Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), "cannot create " + path));
+  // The HDF5 1.10 object format: its chunk indexes (single chunk, fixed array) take a few
+  // bytes where 1.8's B-trees took 48 KB per archive. Readable by HDF5 >= 1.10 (h5py too).
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "file access properties"));
+  check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V110, H5F_LIBVER_V110), "file format version");
+  return Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), "cannot create " + path));
 }
 
 Handle open_file(const std::string& path) {
@@ -182,6 +188,7 @@ std::vector<T> read_vector(hid_t parent, const std::string& name) {
   template std::vector<T> read_vector<T>(hid_t, const std::string&);                                  \
   template std::vector<T> read_range<T>(hid_t, const std::string&, std::uint64_t, std::uint64_t);
 MOCAPZ_INSTANTIATE(std::uint8_t)
+MOCAPZ_INSTANTIATE(std::int16_t)
 MOCAPZ_INSTANTIATE(std::int32_t)
 MOCAPZ_INSTANTIATE(std::uint64_t)
 MOCAPZ_INSTANTIATE(double)

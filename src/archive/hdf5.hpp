@@ -50,7 +50,7 @@ Handle create_group(hid_t parent, const std::string& name);
 Handle open_group(hid_t parent, const std::string& name);
 bool exists(hid_t parent, const std::string& path);
 
-// 1-D datasets of a native type: uint8, int32, uint64, double.
+// 1-D datasets of a native type: uint8, int16, int32, uint64, double.
 template <typename T>
 void write_vector(hid_t parent, const std::string& name, const std::vector<T>& values, const Storage& storage = {});
 template <typename T>

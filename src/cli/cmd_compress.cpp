@@ -10,7 +10,7 @@
 #include "archive/archive.hpp"
 #include "archive/hdf5.hpp"
 #include "cli/commands.hpp"
-#include "cli/config.hpp"
+#include "pipeline/job_config.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/interrupt.hpp"
 #include "pipeline/database_job.hpp"
@@ -46,18 +46,18 @@ void report_progress(const std::string& stage, std::size_t done, std::size_t tot
 }
 
 int run_compress(const CompressOptions& o) {
-  JobConfig config;
+  pipeline::JobConfig config;
   if (!o.config.empty())
-    if (const std::string e = apply_config_file(o.config, config); !e.empty()) {
+    if (const std::string e = pipeline::apply_config_file(o.config, config); !e.empty()) {
       std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
       return exit_code::kUsage;
     }
   for (const std::string& s : o.sets)
-    if (const std::string e = apply_setting(s, config); !e.empty()) {
+    if (const std::string e = pipeline::apply_setting(s, config); !e.empty()) {
       std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
       return exit_code::kUsage;
     }
-  if (const std::string e = validate(config); !e.empty()) {
+  if (const std::string e = pipeline::validate(config); !e.empty()) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
     return exit_code::kUsage;
   }

@@ -11,7 +11,6 @@ namespace mocapz::codec {
 namespace {
 
 constexpr int kComponentContexts = 64;  // coefficient j uses context min(j, 63)
-constexpr int kBasisContexts = 16;
 
 // Contexts of a motion stream; the same object drives writing and reading.
 struct MotionContexts {
@@ -149,51 +148,6 @@ std::size_t fixup_stream_bytes(const EncodedMotion& motion) {
   std::vector<FixUp> copy = motion.fixups;
   code_fixups(w, ctx, *motion.skeleton, motion.frame_count, copy);
   return w.enc.finish().size();
-}
-
-namespace {
-template <typename Coder>
-void code_codebook(Coder& code, Codebook& cb) {
-  const int D = cb.dimension();
-  const int row = D / 4;  // one control point: 3 × markers
-  IntegerContext components, mean_first, mean_delta;
-  std::vector<IntegerContext> basis(kBasisContexts);
-  for (ClusterModel& cl : cb.clusters) {
-    std::int64_t p = cl.components;
-    code(components, p);
-    if (p < 0 || p > D) throw std::runtime_error("corrupt codebook: component count");
-    cl.components = static_cast<int>(p);
-    cl.mean_q.resize(D);
-    cl.basis_q.resize(std::size_t(p) * D);
-    // A control point is predicted by the previous one of the same marker coordinate.
-    for (int i = 0; i < D; ++i) {
-      const std::int32_t prediction = i >= row ? cl.mean_q[i - row] : 0;
-      std::int64_t v = cl.mean_q[i] - prediction;
-      code(i >= row ? mean_delta : mean_first, v);
-      cl.mean_q[i] = prediction + static_cast<std::int32_t>(v);
-    }
-    for (int j = 0; j < cl.components; ++j)
-      for (int i = 0; i < D; ++i) {
-        std::int64_t v = cl.basis_q[std::size_t(j) * D + i];
-        code(basis[std::min(j, kBasisContexts - 1)], v);
-        cl.basis_q[std::size_t(j) * D + i] = static_cast<std::int32_t>(v);
-      }
-    cl.dequantize(cb.mean_step_cm, cb.basis_bits);
-  }
-}
-}  // namespace
-
-std::vector<std::uint8_t> write_codebook_stream(const Codebook& codebook) {
-  Writer w;
-  Codebook copy = codebook;
-  code_codebook(w, copy);
-  return w.enc.finish();
-}
-
-void read_codebook_stream(const std::vector<std::uint8_t>& bytes, int cluster_count, Codebook& codebook) {
-  Reader r{RangeDecoder(bytes.data(), bytes.size())};
-  codebook.clusters.assign(cluster_count, {});
-  code_codebook(r, codebook);
 }
 
 }  // namespace mocapz::codec

@@ -1,11 +1,11 @@
-#include "cli/config.hpp"
+#include "pipeline/job_config.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-namespace mocapz::cli {
+namespace mocapz::pipeline {
 namespace {
 
 std::string set_load(const std::string& key, const std::string& value, JobConfig& config, bool& known) {
@@ -63,4 +63,4 @@ std::string validate(const JobConfig& config) {
   return config.codec.validate();
 }
 
-}  // namespace mocapz::cli
+}  // namespace mocapz::pipeline

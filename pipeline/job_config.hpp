@@ -7,7 +7,7 @@
 #include "codec/settings.hpp"
 #include "mocap/motion_io.hpp"
 
-namespace mocapz::cli {
+namespace mocapz::pipeline {
 
 struct JobConfig {
   codec::CodecSettings codec;
@@ -22,4 +22,4 @@ std::string apply_setting(const std::string& key_value, JobConfig& config);
 // Checks every value is in range; returns the first problem or "".
 std::string validate(const JobConfig& config);
 
-}  // namespace mocapz::cli
+}  // namespace mocapz::pipeline
