@@ -235,6 +235,8 @@ JobResult run_database_job(const JobOptions& options) {
     for (const codec::ClusterModel& m : c.clusters) components.push_back(m.components);
     codebooks.push_back({{"clusters", c.clusters.size()}, {"components", components}, {"dimension", c.dimension()}});
   }
+  // No timings or dates: the same inputs and settings must give the same archive bytes
+  // (compress prints the timings instead).
   contents.manifest = {
       {"format", archive::kFormatName},
       {"format_version", archive::kFormatVersion},
@@ -250,10 +252,6 @@ JobResult run_database_job(const JobOptions& options) {
         {"seconds_of_motion", result.seconds_of_motion}, {"input_bytes", result.input_bytes},
         {"fixups", report.fixup_count}, {"frames_over_tolerance", report.frames_over_tolerance},
         {"error", error_json(result.error)}}},
-      {"timings_s",
-       {{"discover", result.times.discover}, {"parse", result.times.parse}, {"clips", result.times.clips},
-        {"kmeans", result.times.kmeans}, {"pca", result.times.pca}, {"encode", result.times.encode},
-        {"verify", result.times.verify}}},
       {"libraries",
        {{"hdf5", std::to_string(H5_VERS_MAJOR) + "." + std::to_string(H5_VERS_MINOR) + "." + std::to_string(H5_VERS_RELEASE)},
         {"onetbb", TBB_VERSION_STRING},

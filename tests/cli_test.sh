@@ -47,6 +47,75 @@ if [ -d "$data/cmu" ]; then
   check "info on converted amc" 0 "$mocapz" info "$work/back/09_06.amc"
   check "convert to csv" 0 "$mocapz" convert "$data/cmu/09/09_06.amc" -o "$work/09_06.csv"
   if [ "$(head -1 "$work/09_06.csv")" = "frame,joint,x,y,z" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL csv header"; fi
+
+  # --- The database job: compress, verify, extract, determinism, failures, interruption.
+  sub=$work/sub; mkdir -p "$sub/cmu/07" "$sub/bvh/02"
+  cp "$data/cmu/07/07.asf" "$data/cmu/07/07_01.amc" "$data/cmu/07/07_02.amc" "$data/cmu/07/07_09.amc" "$sub/cmu/07/"
+  cp "$data/cmu-bvh/02/02_01.bvh" "$data/cmu-bvh/02/02_03.bvh" "$sub/bvh/02/"
+  check "compress 1 thread" 0 "$mocapz" compress "$sub" -o "$work/a1.mcz.h5" --threads 1
+  contains "summary table" "| 5 | 0 |"
+  check "compress 2 threads" 0 "$mocapz" compress "$sub" -o "$work/a2.mcz.h5" --threads 2
+  check "archives identical at 1 and 2 threads" 0 cmp "$work/a1.mcz.h5" "$work/a2.mcz.h5"
+  check "verify against originals" 0 "$mocapz" verify "$work/a1.mcz.h5" --against "$sub"
+  contains "verify clean" "verify: 5 motions, 0 problem(s)"
+  check "info on archive" 0 "$mocapz" info "$work/a1.mcz.h5"
+  contains "info archive motions" "motions 5, frames"
+  check "info on archive json" 0 "$mocapz" info --json "$work/a1.mcz.h5"
+  contains "info json sizes" '"motion_streams"'
+  mkdir -p "$work/ex"
+  check "extract amc" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_01 -o "$work/ex/07_01.amc"
+  check "extracted amc re-reads" 0 "$mocapz" info "$work/ex/07_01.amc"
+  contains "extracted frames" " 316 "
+  if cmp -s "$work/ex/07_01.asf" "$sub/cmu/07/07.asf"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL extracted ASF is not the original"; fi
+  check "extract bvh of a bvh motion" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion bvh/02/02_01 -o "$work/ex/02_01.bvh"
+  check "extracted bvh re-reads" 0 "$mocapz" info "$work/ex/02_01.bvh"
+  contains "extracted bvh frames" " 344 "
+  check "extract frame range" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_02 --frames 10:30 -o "$work/ex/07_02.csv"
+  if [ "$(wc -l < "$work/ex/07_02.csv")" = "$((20 * 31 + 1))" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL --frames 10:30 rows"; fi
+  check "extract all" 0 "$mocapz" extract "$work/a1.mcz.h5" --all -o "$work/ex"
+  check "extract unknown motion" 2 "$mocapz" extract "$work/a1.mcz.h5" --motion nope -o "$work/ex/x.amc"
+  contains "unknown motion named" "no motion named 'nope'"
+  check "extract bad frames" 2 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_01 --frames 300:900 -o "$work/ex/x.amc"
+
+  # Broken files beside good ones: compressed anyway, each failure listed, exit "partial".
+  cp "$db/09/09_99.amc" "$sub/cmu/07/07_99.amc"
+  : > "$sub/bvh/02/empty.bvh"
+  check "compress with broken files" 4 "$mocapz" compress "$sub" -o "$work/p.mcz.h5"
+  contains "truncated listed" "07_99.amc:"
+  contains "empty listed" "empty.bvh"
+  check "partial archive verifies" 0 "$mocapz" verify "$work/p.mcz.h5"
+  check "strict refuses" 3 "$mocapz" compress "$sub" -o "$work/strict.mcz.h5" --strict
+  if [ ! -e "$work/strict.mcz.h5" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL --strict wrote an archive"; fi
+  rm -f "$sub/cmu/07/07_99.amc" "$sub/bvh/02/empty.bvh"
+
+  # Settings errors name the key; a read-only place is an output error.
+  check "unknown setting" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set bogus=1
+  contains "unknown setting named" "unknown setting 'bogus'"
+  check "out of range setting" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set clip_frames=2
+  contains "range named" "clip_frames = 2: expected a value in [4, 64]"
+  echo '{"tolerance_cm": "one"}' > "$work/bad.json"
+  check "config wrong type" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --config "$work/bad.json"
+  contains "config key named" "key 'tolerance_cm': expected a number"
+  check "config file quick" 0 "$mocapz" compress "$sub" -o "$work/q.mcz.h5" --config "$(dirname "$0")/../configs/quick.json"
+  check "missing output folder" 5 "$mocapz" compress "$sub" -o "$work/no/such/dir/x.mcz.h5"
+
+  # Corruption is reported, never decoded silently.
+  cp "$work/a1.mcz.h5" "$work/c.mcz.h5"
+  size=$(stat -c %s "$work/c.mcz.h5")
+  printf '\xff\xfe\xfd\xfc' | dd of="$work/c.mcz.h5" bs=1 seek=$((size / 2)) conv=notrunc status=none
+  check "flipped bytes fail verify" 6 "$mocapz" verify "$work/c.mcz.h5"
+  head -c $((size / 2)) "$work/a1.mcz.h5" > "$work/t.mcz.h5"
+  check "truncated archive" 6 "$mocapz" info "$work/t.mcz.h5"
+  check "not an archive" 6 "$mocapz" verify "$sub/cmu/07/07.asf"
+
+  # Interrupted: no archive under the name, no temporary file left.
+  "$mocapz" compress "$data" -o "$work/k.mcz.h5" --threads 2 >/dev/null 2>&1 &
+  pid=$!
+  sleep 2
+  kill -INT $pid
+  wait $pid; code=$?
+  if [ "$code" = 130 ] && [ ! -e "$work/k.mcz.h5" ] && [ -z "$(ls -A "$work" | grep -F '.k.mcz.h5.tmp')" ]; then
+    passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL interrupt: exit $code, files: $(ls -a "$work" | grep k.mcz)"; fi
 else
   echo "*** WARNING: $data missing: CLI tests on real data SKIPPED ***"
 fi
