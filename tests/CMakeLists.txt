@@ -16,8 +16,9 @@ add_executable(mocapz_tests
   test_clips_bezier.cpp
   test_entropy.cpp
   test_codec.cpp
+  test_archive.cpp
 )
-target_link_libraries(mocapz_tests PRIVATE mocapz_codec mocapz_mocap GTest::gtest)
+target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE
   MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}"
   MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")

@@ -1,0 +1,176 @@
+// The archive on real CMU motions: what is decoded from the file is what the job encoded,
+// the manifest accounts for every input (with checksums matching the data's SHA256SUMS),
+// random access needs only the motion asked for, and damage is reported, not decoded.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "archive/archive.hpp"
+#include "archive/hdf5.hpp"
+#include "archive/sha256.hpp"
+#include "codec/decoder.hpp"
+#include "mocap/text_reader.hpp"
+#include "pipeline/database_job.hpp"
+#include "test_support.hpp"
+
+using namespace mocapz;
+namespace fs = std::filesystem;
+
+namespace {
+struct Built {
+  pipeline::JobResult result;
+  std::string path;
+};
+
+// One archive of subject 07 (10 walks) and a BVH, built once for every test here.
+const Built& built() {
+  static const Built b = [] {
+    Built out;
+    pipeline::JobOptions job;
+    job.inputs = {test::shared_data_dir() + "/cmu/07", test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"};
+    out.result = pipeline::run_database_job(job);
+    out.path = (fs::temp_directory_path() / ("test_archive_" + std::to_string(::getpid()) + ".mcz.h5")).string();
+    archive::write_archive(out.path, out.result.contents);
+    static std::string to_remove = out.path;
+    std::atexit([] { std::remove(to_remove.c_str()); });
+    return out;
+  }();
+  return b;
+}
+}  // namespace
+
+TEST(Sha256, KnownVectorsAndTheSharedDataChecksums) {
+  EXPECT_EQ(archive::sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(archive::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(archive::sha256_hex(std::string(1000, 'a')), "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3");
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  std::ifstream sums(test::shared_data_dir() + "/cmu/SHA256SUMS");
+  int checked = 0;
+  for (std::string line; std::getline(sums, line) && checked < 5;) {
+    std::istringstream in(line);
+    std::string hash, file;
+    in >> hash >> file;
+    if (file.rfind("./", 0) == 0) file = file.substr(2);
+    if (!fs::exists(test::shared_data_dir() + "/cmu/" + file)) continue;
+    EXPECT_EQ(archive::sha256_hex(read_file(test::shared_data_dir() + "/cmu/" + file)), hash) << file;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 5);
+}
+
+TEST(Archive, DecodesWhatTheJobEncodedAndAccountsForEveryInput) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const Built& b = built();
+  ASSERT_TRUE(b.result.failures.empty());
+  archive::ArchiveReader reader(b.path);
+  const codec::EncodedDatabase& db = b.result.contents.database;
+  ASSERT_EQ(reader.motion_count(), static_cast<int>(db.motions.size()));
+  ASSERT_EQ(reader.motion_count(), 11);
+  for (int i = 0; i < reader.motion_count(); ++i) {
+    const codec::EncodedMotion m = reader.read_motion(i);
+    EXPECT_EQ(m.name, db.motions[i].name);
+    EXPECT_EQ(m.coefficients, db.motions[i].coefficients);
+    EXPECT_EQ(m.anchor_q, db.motions[i].anchor_q);
+    const Motion from_file = reader.decode_motion(i);
+    const Motion in_memory = codec::decode_motion(db.settings, db.codebooks[db.motions[i].codebook], db.motions[i]);
+    EXPECT_EQ(from_file.values, in_memory.values) << m.name;  // bit for bit
+    EXPECT_LE(reader.stored_error(i).max_cm, reader.settings().tolerance_cm);
+  }
+  const nlohmann::json manifest = reader.manifest();
+  EXPECT_EQ(manifest["inputs"].size(), 11u);
+  for (const auto& input : manifest["inputs"]) {
+    EXPECT_EQ(input["status"], "compressed");
+    EXPECT_EQ(input["sha256"].get<std::string>(), archive::sha256_hex(read_file(input["path"].get<std::string>())));
+  }
+  ASSERT_GE(reader.find("07_01"), 0);
+  EXPECT_EQ(reader.names()[reader.find("07_01")], "07_01");
+  ASSERT_GE(reader.find("02_01"), 0);
+  EXPECT_EQ(reader.names()[reader.find("02_01")], "02_01");
+  EXPECT_EQ(reader.find("nope"), -1);
+}
+
+TEST(Archive, RejectsWhatIsNotAnArchiveOrIsNewer) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const Built& b = built();
+  EXPECT_THROW(archive::ArchiveReader(test::shared_data_dir() + "/cmu/07/07.asf"), archive::ArchiveError);
+  // A copy whose format_version is from the future.
+  const std::string newer = b.path + ".newer.h5";
+  fs::copy_file(b.path, newer, fs::copy_options::overwrite_existing);
+  {
+    archive::Handle f(H5Fopen(newer.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+    ASSERT_TRUE(f);
+    H5Adelete(f.get(), "format_version");
+    archive::set_attribute(f.get(), "format_version", std::int64_t(99));
+  }
+  try {
+    archive::ArchiveReader r(newer);
+    FAIL() << "a newer format was accepted";
+  } catch (const archive::ArchiveError& e) {
+    EXPECT_NE(std::string(e.what()).find("format_version 99"), std::string::npos) << e.what();
+  }
+  fs::remove(newer);
+}
+
+TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const Built& b = built();
+  const std::string damaged = b.path + ".damaged.h5";
+  for (const char* what : {"delete-offsets", "short-offsets", "delete-basis"}) {
+    fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
+    {
+      archive::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+      ASSERT_TRUE(f);
+      const std::string w = what;
+      if (w == "delete-offsets") H5Ldelete(f.get(), "motions/stream_offset", H5P_DEFAULT);
+      if (w == "short-offsets") {
+        H5Ldelete(f.get(), "motions/stream_offset", H5P_DEFAULT);
+        archive::Handle g(H5Gopen2(f.get(), "motions", H5P_DEFAULT));
+        archive::write_vector<std::uint64_t>(g.get(), "stream_offset", {0, 10});
+      }
+      if (w == "delete-basis") H5Ldelete(f.get(), "codebooks/0/basis_q", H5P_DEFAULT);
+    }
+    EXPECT_THROW(
+        {
+          archive::ArchiveReader r(damaged);
+          for (int i = 0; i < r.motion_count(); ++i) r.decode_motion(i);
+        },
+        archive::ArchiveError)
+        << what;
+  }
+  fs::remove(damaged);
+}
+
+TEST(Archive, FlippedBitsInTheStreamsAreCaughtByChecksums) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const Built& b = built();
+  const std::string damaged = b.path + ".flipped.h5";
+  const std::uintmax_t size = fs::file_size(b.path);
+  int caught = 0, tried = 0;
+  for (std::uintmax_t at = size / 10; at < size * 9 / 10; at += size / 16) {
+    fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
+    {
+      std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+      f.seekg(static_cast<std::streamoff>(at));
+      char c = 0;
+      f.read(&c, 1);
+      c = static_cast<char>(c ^ 0x5a);
+      f.seekp(static_cast<std::streamoff>(at));
+      f.write(&c, 1);
+    }
+    ++tried;
+    try {
+      archive::ArchiveReader r(damaged);
+      r.check_all_datasets();
+      for (int i = 0; i < r.motion_count(); ++i) r.decode_motion(i);
+    } catch (const archive::ArchiveError&) {
+      ++caught;
+    }
+  }
+  fs::remove(damaged);
+  // Every flipped byte lands in checksummed raw data or HDF5 metadata: all are reported.
+  EXPECT_EQ(caught, tried);
+}
