@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <Eigen/SVD>
 #include <random>
 
 #include "mocap/rotation.hpp"
@@ -80,4 +81,22 @@ TEST(Rotation, TwoAxisProjectionIsTheClosest) {
 TEST(Rotation, AsfOrderIsReversedIntoMatrixOrder) {
   EXPECT_EQ(asf_axis_order_to_matrix_axes("XYZ"), (std::vector<int>{2, 1, 0}));
   EXPECT_EQ(asf_axis_order_to_matrix_axes("zyx"), (std::vector<int>{0, 1, 2}));
+}
+
+TEST(Rotation, NearestRotationMatchesTheSvdAnswer) {
+  std::mt19937 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 500; ++trial) {
+    Eigen::Matrix3d m;
+    for (int i = 0; i < 9; ++i) m(i / 3, i % 3) = g(rng);
+    if (trial % 2) m = euler_to_matrix(std::vector<int>{2, 1, 0}, std::vector<double>{10.0 * trial, 20, -30}) * 5.0 + 0.3 * m;
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+    fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    const Eigen::Matrix3d expected = svd.matrixU() * fix * svd.matrixV().transpose();
+    const Eigen::Matrix3d r = nearest_rotation(m);
+    EXPECT_LT((r - expected).norm(), 1e-9) << trial;
+    EXPECT_LT((r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+  }
 }

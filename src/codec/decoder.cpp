@@ -28,17 +28,19 @@ std::vector<double> decode_channels(const CodecSettings& settings, const Codeboo
   std::vector<Eigen::Vector3d> sum(std::size_t(frames) * markers, Eigen::Vector3d::Zero());
   std::vector<int> count(frames, 0);
   Eigen::VectorXd x(D);
+  Eigen::VectorXf coefficients(D);
   std::size_t cursor = 0;
   for (int c = 0; c < motion.clip_count(); ++c) {
     const ClusterModel& cl = codebook.clusters.at(motion.cluster[c]);
     if (cursor + cl.components > motion.coefficients.size())
       throw std::invalid_argument("decode: fewer coefficients than the clips need");
-    for (int i = 0; i < D; ++i) x[i] = cl.mean[i];
-    for (int j = 0; j < cl.components; ++j) {
-      const double coefficient = motion.coefficients[cursor + j] * codebook.coefficient_step;
-      const float* column = cl.basis.data() + std::size_t(j) * D;
-      for (int i = 0; i < D; ++i) x[i] += coefficient * column[i];
-    }
+    // x = mean + basis · coefficients, one vectorised matrix-vector product in float (the
+    // encoder runs this same code, so its fix-ups see exactly these numbers).
+    const Eigen::Map<const Eigen::MatrixXf> basis(cl.basis.data(), D, cl.components);
+    for (int j = 0; j < cl.components; ++j)
+      coefficients[j] = static_cast<float>(motion.coefficients[cursor + j] * codebook.coefficient_step);
+    const Eigen::VectorXf xf = Eigen::Map<const Eigen::VectorXf>(cl.mean.data(), D) + basis * coefficients.head(cl.components);
+    x = xf.cast<double>();
     cursor += cl.components;
     // x holds control point after control point, each marker after marker (x, y, z).
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> control(

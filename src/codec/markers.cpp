@@ -1,7 +1,8 @@
 #include "codec/markers.hpp"
 
-#include <Eigen/LU>
-#include <Eigen/SVD>
+#include <Eigen/Geometry>
+
+#include "mocap/rotation.hpp"
 
 namespace mocapz::codec {
 
@@ -98,10 +99,11 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
       const Eigen::Vector3d& pivot = point[pivot_point(k)];
       Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
       for (const Target& t : targets_[k]) h += t.local * (markers[t.marker] - pivot).transpose();
-      Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
-      fix(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-      const Eigen::Matrix3d wanted = svd.matrixV() * fix * svd.matrixU().transpose();
+      // The implied z marker (x × y, rotations keep cross products): keeps h full rank when
+      // a bone's points all lie in its xy plane, so the fast polar iteration applies.
+      const Eigen::Vector3d z = (markers[axis_marker_[k]] - pivot).cross(markers[axis_marker_[k] + 1] - pivot) / offset_cm_;
+      h += Eigen::Vector3d(0, 0, 0.05 * offset_cm_) * z.transpose();  // light: the points lead
+      const Eigen::Matrix3d wanted = nearest_rotation(h.transpose());
       rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint);
     } else {
       rotation[k] = parent;

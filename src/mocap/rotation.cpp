@@ -1,6 +1,8 @@
 #include "mocap/rotation.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <Eigen/SVD>
 #include <cassert>
 #include <cmath>
 #include <numbers>
@@ -99,17 +101,41 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
       for (std::size_t q = 0; q < n; ++q) angle[q] = hint[q];
     }
     for (int iteration = 0; iteration < 8; ++iteration) {
+      double moved = 0;
       for (std::size_t q = 0; q < n; ++q) {
         Eigen::Matrix3d left = Eigen::Matrix3d::Identity(), right = Eigen::Matrix3d::Identity();
         for (std::size_t p = 0; p < q; ++p) left = left * axis_rotation(axes[p], angle[p]);
         for (std::size_t p = q + 1; p < n; ++p) right = right * axis_rotation(axes[p], angle[p]);
-        angle[q] = project_to_axis(left.transpose() * R * right.transpose(), axes[q]);
+        const double updated = project_to_axis(left.transpose() * R * right.transpose(), axes[q]);
+        moved = std::max(moved, std::abs(updated - angle[q]));
+        angle[q] = updated;
       }
+      if (moved < 1e-10) break;  // degrees: converged
     }
     for (std::size_t q = 0; q < n; ++q) degrees[q] = angle[q];
   }
   if (!hint.empty())
     for (std::size_t q = 0; q < n; ++q) degrees[q] = nearest_turn(degrees[q], hint[q]);
+}
+
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
+  const double scale = m.norm();
+  if (scale > 0 && m.determinant() > 1e-9 * scale * scale * scale) {
+    Eigen::Matrix3d x = m / scale;
+    for (int iteration = 0; iteration < 30; ++iteration) {
+      // Determinant scaling speeds the first steps; near convergence it is 1 anyway.
+      const double gamma = iteration < 4 ? std::cbrt(1.0 / std::abs(x.determinant())) : 1.0;
+      const Eigen::Matrix3d next = 0.5 * (gamma * x + x.inverse().transpose() / gamma);
+      const double change = (next - x).squaredNorm();
+      x = next;
+      if (change < 1e-20) break;  // quadratic convergence: x is now exact to ~1e-20
+    }
+    return x;
+  }
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d fix = Eigen::Matrix3d::Identity();
+  fix(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * fix * svd.matrixV().transpose();
 }
 
 std::vector<int> asf_axis_order_to_matrix_axes(const std::string& order) {

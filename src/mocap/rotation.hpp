@@ -27,6 +27,11 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
 // The angle θ (degrees) minimising ||M - R_axis(θ)||_F: the projection onto one axis.
 double project_to_axis(const Eigen::Matrix3d& M, int axis);
 
+// The rotation R maximising trace(Rᵀ·M) (the orthogonal polar factor of M, det-corrected):
+// what Kabsch needs. Newton iteration with determinant scaling when det(M) > 0 (a few 3×3
+// inverses), the SVD otherwise.
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m);
+
 // Axis order string ("XYZ") → axes in matrix order for the ASF convention (reversed).
 std::vector<int> asf_axis_order_to_matrix_axes(const std::string& order);
 
