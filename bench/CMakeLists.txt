@@ -3,3 +3,6 @@ target_link_libraries(bench_parse PRIVATE mocapz_mocap)
 
 add_executable(bench_codec bench_codec.cpp)
 target_link_libraries(bench_codec PRIVATE mocapz_pipeline mocapz_archive TBB::tbb)
+
+add_executable(bench_speed bench_speed.cpp)
+target_link_libraries(bench_speed PRIVATE mocapz_pipeline mocapz_archive TBB::tbb)

@@ -1,0 +1,121 @@
+// Speed of the database job and of random access (issue 4's targets), on one folder:
+// compress end to end (parse → archive) at N threads, peak resident memory, decode frames/s
+// on one core, and the latency and bytes read to extract one motion (warm page cache, and
+// cold when this process may drop the cache, i.e. runs as root).
+//   bench_speed [folder=../shared/data] [threads=2]
+#include <sys/resource.h>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "archive/archive.hpp"
+#include "codec/decoder.hpp"
+#include "pipeline/database_job.hpp"
+
+using namespace mocapz;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Bytes this process has read through read() so far (page cache or disk).
+long long bytes_read() {
+  std::ifstream io("/proc/self/io");
+  std::string key;
+  long long value = 0;
+  while (io >> key >> value)
+    if (key == "rchar:") return value;
+  return -1;
+}
+
+bool drop_page_cache() {
+  ::sync();
+  std::ofstream drop("/proc/sys/vm/drop_caches");
+  if (!drop) return false;
+  drop << "3\n";
+  return static_cast<bool>(drop);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::string folder = argc > 1 ? argv[1] : "../shared/data";
+  const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  const std::string path = (std::filesystem::temp_directory_path() / "bench_speed.mcz.h5").string();
+
+  pipeline::JobResult result;
+  double compress_s = 0;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    auto t = Clock::now();
+    pipeline::JobOptions job;
+    job.inputs = {folder};
+    result = pipeline::run_database_job(job);
+    archive::write_archive(path, result.contents);
+    compress_s = since(t);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const double peak_mb = usage.ru_maxrss / 1024.0;
+  const pipeline::StageTimes& st = result.times;
+
+  // Decode on one core, from the encoded records in memory (no I/O).
+  double decode_s = 0;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    const codec::EncodedDatabase& db = result.contents.database;
+    auto t = Clock::now();
+    for (const codec::EncodedMotion& m : db.motions) codec::decode_motion(db.settings, db.codebooks[m.codebook], m);
+    decode_s = since(t);
+  }
+
+  // Extract: open the archive, decode one motion (what `mocapz extract` does, minus writing).
+  const int motions = static_cast<int>(result.contents.database.motions.size());
+  std::vector<double> warm_ms, bytes;
+  std::vector<int> sample;
+  for (int i = 0; i < motions; i += std::max(1, motions / 10)) sample.push_back(i);
+  for (int repeat = 0; repeat < 3; ++repeat)
+    for (int i : sample) {
+      const long long before = bytes_read();
+      auto t = Clock::now();
+      archive::ArchiveReader reader(path);
+      const Motion m = reader.decode_motion(i);
+      warm_ms.push_back(since(t) * 1e3);
+      bytes.push_back(static_cast<double>(bytes_read() - before));
+    }
+  std::vector<double> cold_ms;
+  bool cold = true;
+  for (int i : sample) {
+    if (!drop_page_cache()) {
+      cold = false;
+      break;
+    }
+    auto t = Clock::now();
+    archive::ArchiveReader reader(path);
+    reader.decode_motion(i);
+    cold_ms.push_back(since(t) * 1e3);
+  }
+  const double file = static_cast<double>(std::filesystem::file_size(path));
+  std::printf("| input | motions | frames | input MB | threads | compress s | MB/s | frames/s | peak MB | decode frames/s (1 core) | extract warm ms (median) | extract cold ms (median) | bytes read per extract | of archive |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s | %d | %lld | %.1f | %d | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f | %s | %.0f | %.1f%% |\n", folder.c_str(), motions,
+              result.frames, result.input_bytes / 1e6, threads, compress_s, result.input_bytes / 1e6 / compress_s,
+              result.frames / compress_s, peak_mb, result.frames / decode_s, median(warm_ms),
+              cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)", median(bytes),
+              100.0 * median(bytes) / file);
+  std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups %.2f, verify %.2f\n",
+              st.parse, st.clips, st.kmeans, st.pca, st.encode, st.verify);
+  std::remove(path.c_str());
+  return 0;
+}
