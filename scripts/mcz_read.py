@@ -1,0 +1,331 @@
+#!/usr/bin/python3
+"""Read a mocapz archive (format_version 1, docs/FORMAT.md) with h5py and numpy alone.
+
+The raw arrays need no mocapz code at all:
+
+    import json, h5py
+    f = h5py.File("db.mcz.h5", "r")
+    print(f.attrs["format"], f.attrs["format_version"], json.loads(f["manifest"][:].tobytes())["totals"])
+    m = f["motions"]
+    for name, frames, fps in zip(m["name"][:], m["frames"][:], m["fps"][:]):
+        print(name.decode(), frames, fps)
+    i = 0                                              # the first motion
+    off = m["stream_offset"][:].astype(int)
+    stream = m["stream"][off[i]:off[i + 1]]            # its range-coded clips and fix-ups
+    cb = f["codebooks"][str(m["codebook"][i])]          # its codebook (one per skeleton topology)
+    mean = cb["mean_q"][:].reshape(len(cb["components"]), -1) * cb.attrs["mean_step_cm"]  # C × D, cm
+    basis = cb["basis_q"][:] * 2.0 ** -(cb.attrs["basis_bits"] - 1)  # each cluster's p_c × D, concatenated
+
+Decoding the stream (the range coder of src/codec/entropy.cpp and the walk of
+src/codec/streams.cpp) is what the rest of this file does:
+
+    python3 scripts/mcz_read.py ARCHIVE [MOTION]
+
+lists the motions and, for MOTION, its clips and fix-ups. As a module: open_archive,
+list_motions, read_manifest, read_settings, read_codebook, read_motion, clip_markers,
+motion_markers, root_trajectory.
+Marker positions are those the codec fits joint angles to (FORMAT.md "Decoding a motion");
+turning them into joint angles (Kabsch per bone) and adding fix-ups is left to mocapz.
+"""
+import json
+import re
+import sys
+
+import h5py
+import numpy as np
+
+KNOWN_VERSIONS = (1,)
+MASK32 = 0xFFFFFFFF
+PREFIX_BITS = 24  # IntegerContext::kPrefixBits
+COEFFICIENT_CONTEXTS = 64
+
+
+def _text(value):
+    """An HDF5 string (bytes, numpy.bytes_ or str) as str."""
+    return value.decode() if isinstance(value, (bytes, np.bytes_)) else str(value)
+
+
+def open_archive(path):
+    """Opens `path` read-only; refuses files that are not mocapz archives of a known version."""
+    f = h5py.File(path, "r")
+    fmt = _text(f.attrs.get("format", b""))
+    version = int(f.attrs.get("format_version", -1))
+    if fmt != "mocapz":
+        f.close()
+        raise ValueError(f"{path}: not a mocapz archive (format attribute is {fmt!r})")
+    if version not in KNOWN_VERSIONS:
+        f.close()
+        raise ValueError(f"{path}: format_version {version} is not one this reader knows "
+                         f"({', '.join(map(str, KNOWN_VERSIONS))}); use a newer mcz_read.py")
+    return f
+
+
+def read_settings(f):
+    """The root `settings` attribute (key=value lines) as a dict of numbers."""
+    out = {}
+    for line in _text(f.attrs["settings"]).splitlines():
+        if "=" in line:
+            key, value = line.split("=", 1)
+            out[key] = float(value) if any(c in value for c in ".eE") else int(value)
+    return out
+
+
+def read_manifest(f):
+    """The /manifest dataset (UTF-8 JSON bytes) as a dict."""
+    return json.loads(f["manifest"][:].tobytes().decode())
+
+
+def list_motions(f):
+    """One dict per motion row: index, name, frames, fps, format, codebook, stored max error."""
+    m = f["motions"]
+    cols = {k: m[k][:] for k in ("name", "frames", "fps", "format", "codebook", "error_max_cm")}
+    return [{"index": i, "name": _text(cols["name"][i]), "frames": int(cols["frames"][i]),
+             "fps": float(cols["fps"][i]), "format": ("AMC", "BVH")[int(cols["format"][i])],
+             "codebook": int(cols["codebook"][i]), "max_error_cm": float(cols["error_max_cm"][i])}
+            for i in range(len(cols["name"]))]
+
+
+def parse_topology(key):
+    """A codebook's `topology` attribute ("asf;root<-1:txtytz...;bone<parent:dofs...") as
+    (format, [(bone name, parent, [dof names])])."""
+    fmt, _, rest = key.partition(";")
+    bones = [(name, int(parent), re.findall(r"[tr][xyz]", dofs))
+             for name, parent, dofs in re.findall(r"([^;]*)<(-?\d+):((?:[tr][xyz])*)(?:;|$)", rest)]
+    return fmt, bones
+
+
+def read_codebook(f, t):
+    """Codebook t: its attributes, bones, marker count M, and per cluster c the mean (D floats,
+    cm) and basis (p_c × D floats), dequantised in float32 as the C++ does (model.cpp)."""
+    g = f["codebooks"][str(t)]
+    cb = {k: (_text(v) if isinstance(v, (bytes, np.bytes_, str)) else v.item()) for k, v in g.attrs.items()}
+    cb["format"], cb["bones"] = parse_topology(cb["topology"])
+    turning = sum(1 for k, (_, _, dofs) in enumerate(cb["bones"]) if k == 0 or any(d[0] == "r" for d in dofs))
+    cb["markers"] = M = len(cb["bones"]) + 2 * turning
+    D = cb["dimension"]
+    if D != 12 * M:
+        raise ValueError(f"codebook {t}: dimension {D} is not 12 × {M} markers")
+    comps = g["components"][:].astype(int)
+    cb["components"] = comps
+    cb["means"] = (g["mean_q"][:].reshape(len(comps), D) * cb["mean_step_cm"]).astype(np.float32)
+    basis = (g["basis_q"][:] * 2.0 ** -(cb["basis_bits"] - 1)).astype(np.float32)
+    ends = np.concatenate([[0], np.cumsum(comps * D)])
+    cb["bases"] = [basis[ends[c]:ends[c + 1]].reshape(comps[c], D) for c in range(len(comps))]
+    return cb
+
+
+def _context():
+    """An IntegerContext: [zero, sign, prefix[24], suffix[24]], probabilities of a 0 out of 2^11."""
+    return [1024] * (2 + 2 * PREFIX_BITS)
+
+
+class RangeDecoder:
+    """src/codec/entropy.cpp RangeDecoder: LZMA's binary range decoder, 11-bit adaptive
+    probabilities (shift 5), 32-bit range and code. Reading past the end is an error."""
+
+    def __init__(self, data):
+        self.data, self.pos, self.range, self.code = bytes(data), 0, MASK32, 0
+        for _ in range(5):
+            self.code = ((self.code << 8) | self._next()) & MASK32
+
+    def _next(self):
+        if self.pos >= len(self.data):
+            raise ValueError("corrupt stream: truncated")
+        self.pos += 1
+        return self.data[self.pos - 1]
+
+    def _normalise(self):
+        while self.range < (1 << 24):
+            self.range = (self.range << 8) & MASK32
+            self.code = ((self.code << 8) | self._next()) & MASK32
+
+    def bit(self, probs, i):
+        """Decodes one bit with probability probs[i] (of a 0) and adapts it in place."""
+        p = probs[i]
+        bound = (self.range >> 11) * p
+        if self.code < bound:
+            self.range, probs[i], b = bound, p + ((2048 - p) >> 5), 0
+        else:
+            self.code, self.range, probs[i], b = self.code - bound, self.range - bound, p - (p >> 5), 1
+        self._normalise()
+        return b
+
+    def direct(self, bits):
+        """decode_direct: `bits` equiprobable bits, most significant first."""
+        value = 0
+        for _ in range(bits):
+            self.range >>= 1
+            b = 1 if self.code >= self.range else 0
+            self.code -= self.range * b
+            value = (value << 1) | b
+            self._normalise()
+        return value
+
+    def integer(self, ctx):
+        """decode_integer: zero flag, sign, n = floor(log2 |v|) in unary, the bit below the
+        leading one (context by n), then n−1 direct bits."""
+        if self.bit(ctx, 0) == 0:
+            return 0
+        negative = self.bit(ctx, 1) == 1
+        n = 0
+        while n < PREFIX_BITS and self.bit(ctx, 2 + n) == 1:
+            n += 1
+        if n >= PREFIX_BITS:
+            raise ValueError("corrupt stream: integer prefix too long")
+        magnitude = 1
+        if n > 0:
+            magnitude = (magnitude << 1) | self.bit(ctx, 2 + PREFIX_BITS + n)
+            if n > 1:
+                magnitude = (magnitude << (n - 1)) | self.direct(n - 1)
+        return -magnitude if negative else magnitude
+
+
+def clip_count(frames, clip_frames):
+    """src/codec/clips.cpp clip_count: ceil((frames − 1)/(L − 1)), at least 1."""
+    return 1 if frames <= 1 else (frames - 1 + clip_frames - 2) // (clip_frames - 1)
+
+
+def _find(f, name):
+    """A motion row by name or by the part after its last '/' (like mocapz extract --motion)."""
+    rows = list_motions(f)
+    exact = [r for r in rows if r["name"] == name]
+    tail = [r for r in rows if r["name"].endswith("/" + name)]
+    if exact or len(tail) == 1:
+        return (exact or tail)[0]
+    raise KeyError(f"no motion {name!r}" if not tail else f"motion {name!r} is ambiguous")
+
+
+def read_motion(f, name, codebook=None):
+    """Decodes a motion's stream (streams.cpp code_motion then code_fixups). Returns a dict:
+    clusters [clips], anchors [clips × 3] (x_cm, z_cm, yaw_deg), coefficients (per clip a
+    float array, cm), fixups [(frame, bone, [integer deltas per dof])], the row's fields, and
+    stream_bytes / stream_read (equal for a well-formed stream)."""
+    row = _find(f, name)
+    settings = read_settings(f)
+    cb = codebook or read_codebook(f, row["codebook"])
+    off = f["motions"]["stream_offset"][row["index"]:row["index"] + 2].astype(int)
+    dec = RangeDecoder(f["motions"]["stream"][off[0]:off[1]].tobytes())
+    clips = clip_count(row["frames"], cb["clip_frames"])
+    cluster_ctx, anchor_ctx = _context(), [_context() for _ in range(3)]
+    coefficient_ctx = [_context() for _ in range(COEFFICIENT_CONTEXTS)]
+    clusters, anchor_q, coefficients, previous = [], [], [], [0, 0, 0]
+    for _ in range(clips):
+        cid = dec.integer(cluster_ctx)
+        if not 0 <= cid < len(cb["components"]):
+            raise ValueError(f"corrupt motion stream: cluster id {cid}")
+        previous = [previous[q] + dec.integer(anchor_ctx[q]) for q in range(3)]
+        q = [dec.integer(coefficient_ctx[min(j, COEFFICIENT_CONTEXTS - 1)]) for j in range(cb["components"][cid])]
+        clusters.append(cid)
+        anchor_q.append(previous)
+        coefficients.append(np.array(q, dtype=np.float64) * cb["coefficient_step_cm"])
+    # Fix-ups, frame by frame, each probability chosen by what the previous frame had.
+    bones = cb["bones"]
+    offsets = np.concatenate([[0], np.cumsum([len(d) for _, _, d in bones])]).astype(int)
+    frame_ctx = [1024, 1024]
+    bone_ctx = [[1024, 1024] for _ in range(max(1, len(bones)))]
+    value_ctx = [[_context(), _context()] for _ in range(max(1, int(offsets[-1])))]
+    fixups, last, last_any = [], [None] * len(bones), 0
+    for frame in range(row["frames"]):
+        here = [None] * len(bones)
+        any_fixed = dec.bit(frame_ctx, last_any)
+        if any_fixed:
+            for k, (_, _, dofs) in enumerate(bones):
+                if not dofs:
+                    continue
+                had = 0 if last[k] is None else 1
+                if not dec.bit(bone_ctx[k], had):
+                    continue
+                here[k] = [(last[k][i] if had else 0) + dec.integer(value_ctx[offsets[k] + i][had])
+                           for i in range(len(dofs))]
+                fixups.append((frame, k, here[k]))
+        last, last_any = here, any_fixed
+    anchors = np.array(anchor_q, dtype=np.float64).reshape(-1, 3)
+    anchors *= [settings["anchor_step_cm"], settings["anchor_step_cm"], settings["anchor_yaw_step_deg"]]
+    return dict(row, clip_frames=cb["clip_frames"], clusters=np.array(clusters), anchors=anchors,
+                coefficients=coefficients, fixups=fixups, stream_bytes=int(off[1] - off[0]),
+                stream_read=dec.pos)
+
+
+def yaw_rotation(yaw_deg):
+    """src/codec/clips.cpp yaw_rotation: turn about +y."""
+    r = np.radians(yaw_deg)
+    return np.array([[np.cos(r), 0, np.sin(r)], [0, 1, 0], [-np.sin(r), 0, np.cos(r)]])
+
+
+def bernstein(L):
+    """L × 4 cubic Bernstein matrix at t = i/(L−1) (bezier.cpp)."""
+    t = np.arange(L) / (L - 1)
+    u = 1 - t
+    return np.stack([u ** 3, 3 * u * u * t, 3 * u * t * t, t ** 3], axis=1)
+
+
+def clip_markers(codebook, motion, c):
+    """Clip c's L × M × 3 marker positions in world cm (frames c(L−1) … c(L−1)+L−1; those at
+    or past the motion's end are padding). x = mean + basis·coefficients (float32, as the
+    C++), 4 control points of M markers, Bernstein samples, then Ry(yaw)·p + (x, 0, z)."""
+    k = motion["clusters"][c]
+    coef = motion["coefficients"][c].astype(np.float32)
+    x = (codebook["means"][k] + coef @ codebook["bases"][k]).astype(np.float64)
+    control = x.reshape(4, codebook["markers"], 3)
+    samples = np.einsum("ij,jmk->imk", bernstein(codebook["clip_frames"]), control)
+    ax, az, yaw = motion["anchors"][c]
+    return samples @ yaw_rotation(yaw).T + np.array([ax, 0.0, az])
+
+
+def motion_markers(codebook, motion):
+    """frames × M × 3 markers of the whole motion: clips placed end to end, a boundary frame
+    shared by two clips the average of both, padding dropped (decoder.cpp)."""
+    frames, L = motion["frames"], codebook["clip_frames"]
+    total = np.zeros((frames, codebook["markers"], 3))
+    count = np.zeros(frames)
+    for c in range(len(motion["clusters"])):
+        first = c * (L - 1)
+        n = min(L, frames - first)
+        total[first:first + n] += clip_markers(codebook, motion, c)[:n]
+        count[first:first + n] += 1
+    return total / count[:, None, None]
+
+
+def root_trajectory(f, codebook, motion):
+    """frames × 3 root position, cm: marker 0 (the root's point) plus the root's translation
+    fix-ups. A translation step is (1 − fixup_trigger_fraction) · tolerance_cm / 4 in cm
+    (fixups.cpp fixup_steps), so this is the decoded root exactly, without any skeleton."""
+    s = read_settings(f)
+    step_cm = (1 - s["fixup_trigger_fraction"]) * s["tolerance_cm"] / 4
+    root = motion_markers(codebook, motion)[:, 0].copy()
+    for frame, bone, deltas in motion["fixups"]:
+        if bone == 0:
+            for dof, d in zip(codebook["bones"][0][2], deltas):
+                if dof[0] == "t":
+                    root[frame, "xyz".index(dof[1])] += d * step_cm
+    return root
+
+
+def main(argv):
+    if len(argv) not in (2, 3):
+        print(__doc__.split("\n\n")[0] + "\nusage: mcz_read.py ARCHIVE [MOTION]", file=sys.stderr)
+        return 2
+    try:
+        return _show(argv)
+    except (OSError, ValueError, KeyError) as e:
+        print(f"mcz_read: error: {e}", file=sys.stderr)
+        return 1
+
+
+def _show(argv):
+    with open_archive(argv[1]) as f:
+        print(f"{'motion':<24} {'frames':>7} {'fps':>7} {'format':>6} {'max cm':>7}")
+        for r in list_motions(f):
+            print(f"{r['name']:<24} {r['frames']:>7} {r['fps']:>7.2f} {r['format']:>6} {r['max_error_cm']:>7.3f}")
+        if len(argv) == 3:
+            m = read_motion(f, argv[2])
+            a = m["anchors"][0]
+            print(f"\n{m['name']}: {len(m['clusters'])} clips of {m['clip_frames']} frames, {m['stream_bytes']} bytes")
+            print(f"clip 0: cluster {m['clusters'][0]}, anchor x {a[0]:.2f} cm, z {a[1]:.2f} cm, yaw {a[2]:.3f} deg")
+            print("  first coefficients (cm):", " ".join(f"{v:.2f}" for v in m["coefficients"][0][:5]))
+            print(f"fix-ups: {len(m['fixups'])}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
