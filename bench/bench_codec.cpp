@@ -33,7 +33,7 @@ void print_row(const std::string& folder, const pipeline::JobConfig& config) {
   job.codec = config.codec;
   auto t = Clock::now();
   const pipeline::JobResult result = pipeline::run_database_job(job);
-  const double encode_s = since(t) - result.times.verify;  // the job also measures; not counted here
+  const double encode_s = since(t);
   for (const pipeline::InputFailure& f : result.failures) std::fprintf(stderr, "skipped %s\n", f.message.c_str());
   const std::string path = (std::filesystem::temp_directory_path() / "bench_codec.mcz.h5").string();
   archive::write_archive(path, result.contents);

@@ -114,8 +114,8 @@ int main(int argc, char** argv) {
               result.frames / compress_s, peak_mb, result.frames / decode_s, median(warm_ms),
               cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)", median(bytes),
               100.0 * median(bytes) / file);
-  std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups %.2f, verify %.2f\n",
-              st.parse, st.clips, st.kmeans, st.pca, st.encode, st.verify);
+  std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups+errors %.2f\n",
+              st.parse, st.clips, st.kmeans, st.pca, st.encode);
   std::remove(path.c_str());
   return 0;
 }

@@ -194,36 +194,17 @@ JobResult run_database_job(const JobOptions& options) {
   result.times.encode = report.seconds_encode;
   progress("encode", motions.size(), motions.size());
 
-  // Graph 2: decode every motion and measure its error (DESIGN.md §4), in parallel.
-  t = Clock::now();
-  std::vector<codec::ErrorAccumulator> errors(motions.size());
-  {
-    tbb::flow::graph g;
-    std::size_t done = 0;
-    tbb::flow::function_node<std::size_t, std::size_t> measure(g, tbb::flow::unlimited, [&](std::size_t i) {
-      const codec::EncodedMotion& m = contents.database.motions[i];
-      errors[i].add_motion(motions[i].motion,
-                           codec::decode_motion(options.codec, contents.database.codebooks[m.codebook], m));
-      return i;
-    });
-    tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial,
-                                                 [&](std::size_t) { progress("verify", ++done, motions.size()); });
-    tbb::flow::make_edge(measure, gather);
-    for (std::size_t i = 0; i < motions.size(); ++i) measure.try_put(i);
-    g.wait_for_all();
-  }
-  codec::ErrorAccumulator total;
+  // Errors (DESIGN.md §4) come from the fix-up stage, which ends on exactly the values the
+  // decoder returns (tests/test_archive.cpp checks the archive decodes to them bit for bit).
   nlohmann::json motion_index = nlohmann::json::array();
   for (std::size_t i = 0; i < motions.size(); ++i) {
-    contents.motions[i].error = errors[i].stats();
-    total.merge(errors[i]);
+    contents.motions[i].error = report.motion_error[i];
     const codec::EncodedMotion& m = contents.database.motions[i];
     motion_index.push_back({{"name", m.name}, {"row", i}, {"frames", m.frame_count}, {"fps", m.fps},
                             {"clips", m.clip_count()}, {"fixups", m.fixups.size()},
                             {"error", error_json(contents.motions[i].error)}});
   }
-  result.error = total.stats();
-  result.times.verify = since(t);
+  result.error = report.total_error.stats();
 
   nlohmann::json skeletons = nlohmann::json::array();
   for (const archive::SkeletonRecord& s : contents.skeletons)

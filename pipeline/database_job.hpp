@@ -1,9 +1,9 @@
 // The database job (DESIGN.md §1, §7): every motion under the inputs → one archive. A oneTBB
-// flow graph wires the per-motion stages (read + parse + checksum, in parallel; a serial
-// gatherer keeps input order); the database-wide stages (clips, K-means, PCA, encoding,
-// fix-ups) run as the codec's stage functions with parallel loops inside; a second graph
-// decodes every motion and measures its error in parallel; one serial writer makes the
-// HDF5 file. Output depends only on the inputs and settings, never on the thread count.
+// flow graph wires the per-motion input stage (read + checksum + parse, in parallel; a serial
+// node counts them in, input order kept by index); the database-wide stages (clips, K-means,
+// PCA, encoding, fix-ups, error measurement) run as the codec's stage functions with
+// parallel loops inside; the caller's one serial writer makes the HDF5 file. Output depends
+// only on the inputs and settings, never on the thread count.
 #pragma once
 #include <functional>
 #include <string>
@@ -30,7 +30,7 @@ struct InputFailure {
 };
 
 struct StageTimes {
-  double discover = 0, parse = 0, clips = 0, kmeans = 0, pca = 0, encode = 0, verify = 0;
+  double discover = 0, parse = 0, clips = 0, kmeans = 0, pca = 0, encode = 0;
 };
 
 struct JobResult {

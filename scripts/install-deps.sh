@@ -11,5 +11,5 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libopenblas-dev liblapacke-dev \
   libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev \
   clang libclang-rt-14-dev \
-  xz-utils zstd gzip python3 >/dev/null
+  xz-utils zstd gzip python3 python3-h5py python3-numpy >/dev/null
 echo "install-deps: done"

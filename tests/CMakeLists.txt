@@ -29,3 +29,14 @@ add_test(NAME cli.end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mocapz> ${MOCAPZ_SHARED_DATA}
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 add_subdirectory(codec)
+
+# The h5py reader (scripts/mcz_read.py) against mocapz extract; skips without python3-h5py.
+add_test(NAME python_reader.archive
+  COMMAND $<TARGET_FILE:mocapz> compress ${MOCAPZ_SHARED_DATA}/cmu/07 ${MOCAPZ_SHARED_DATA}/cmu-bvh/02/02_01.bvh
+          -o ${CMAKE_CURRENT_BINARY_DIR}/python_reader.mcz.h5)
+set_tests_properties(python_reader.archive PROPERTIES FIXTURES_SETUP python_reader_archive)
+add_test(NAME python_reader.decode
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_reader_test.sh ${CMAKE_CURRENT_BINARY_DIR}/python_reader.mcz.h5
+          $<TARGET_FILE:mocapz>)
+set_tests_properties(python_reader.decode PROPERTIES FIXTURES_REQUIRED python_reader_archive
+                     SKIP_REGULAR_EXPRESSION "SKIPPED: no h5py" TIMEOUT 60)

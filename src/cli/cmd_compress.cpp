@@ -112,8 +112,8 @@ int run_compress(const CompressOptions& o) {
               result.failures.size(), result.seconds_of_motion / 3600.0, result.input_bytes / 1e6, archive_bytes,
               result.input_bytes / archive_bytes, archive_bytes / 1e3 / result.seconds_of_motion, result.error.rms_cm,
               result.error.p99_cm, result.error.max_cm, total_s, peak_rss_mb());
-  std::printf("stages (s): discover %.2f, parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups %.2f, verify %.2f, write %.2f\n",
-              t.discover, t.parse, t.clips, t.kmeans, t.pca, t.encode, t.verify, write_s);
+  std::printf("stages (s): discover %.2f, parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups+errors %.2f, write %.2f\n",
+              t.discover, t.parse, t.clips, t.kmeans, t.pca, t.encode, write_s);
   std::printf("wrote %s\n", o.output.c_str());
   return result.failures.empty() ? exit_code::kOk : exit_code::kPartial;
 }

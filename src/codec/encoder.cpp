@@ -120,12 +120,19 @@ void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSe
   Pose original;
   const int channels = motion.channel_count();
   encoded.fixups.clear();
+  ErrorAccumulator error;
+  Pose decoded;
   for (int f = 0; f < motion.frame_count; ++f) {
     fk.compute(motion.frame(f), original);
-    if (!finder.fix_frame(f, original, values.data() + std::size_t(f) * channels, encoded.fixups))
-      ++report.frames_over_tolerance;
+    double* frame = values.data() + std::size_t(f) * channels;
+    if (!finder.fix_frame(f, original, frame, encoded.fixups)) ++report.frames_over_tolerance;
+    fk.compute(frame, decoded);
+    for (std::size_t b = 0; b < decoded.position.size(); ++b)
+      error.add_error((decoded.position[b] - original.position[b]).norm(), f, static_cast<int>(b));
   }
   report.fixup_count += static_cast<long long>(encoded.fixups.size());
+  report.motion_error.assign(1, error.stats());
+  report.total_error = std::move(error);
 }
 
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
@@ -194,6 +201,8 @@ EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const C
                   matrix.rows.data() + first_row[i] * matrix.dimension, a, e, local[i]);
   });
   for (const EncodeReport& r : local) {
+    report.motion_error.push_back(r.motion_error.at(0));
+    report.total_error.merge(r.total_error);  // in input order: the same sums at any thread count
     report.frames_over_tolerance += r.frames_over_tolerance;
     report.motions_over_tolerance += r.frames_over_tolerance > 0 ? 1 : 0;
     report.fixup_count += r.fixup_count;

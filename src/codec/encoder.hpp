@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/error_metric.hpp"
 #include "codec/model.hpp"
 #include "codec/settings.hpp"
 
@@ -26,8 +27,12 @@ struct ClipMatrix {
 };
 
 struct EncodeReport {
-  int motions_over_tolerance = 0;  // frames that even full fix-ups could not bring in (expected 0)
-  long long frames_over_tolerance = 0;
+  int motions_over_tolerance = 0;  // motions with frames even full fix-ups could not bring in
+  long long frames_over_tolerance = 0;  // expected 0: a guarantee checked, not assumed
+  // Per motion (input order): the error of the decoded motion, measured as DESIGN.md §4 on
+  // the fix-up stage's final values (exactly what decode_motion returns).
+  std::vector<ErrorStats> motion_error;
+  ErrorAccumulator total_error;  // over every joint of every frame of every motion
   long long fixup_count = 0;
   std::vector<int> components;  // per cluster of every codebook, in order
   double seconds_prepare = 0, seconds_kmeans = 0, seconds_pca = 0, seconds_encode = 0;

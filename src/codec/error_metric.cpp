@@ -8,7 +8,6 @@
 namespace mocapz::codec {
 
 void ErrorAccumulator::add_error(double error_cm, int frame, int bone) {
-  if (histogram_.empty()) histogram_.assign(kBins, 0);
   const double e = std::isfinite(error_cm) ? error_cm : 1e300;  // a NaN decode is the worst error
   sum_squared_ += e * e;
   ++samples_;
@@ -18,7 +17,9 @@ void ErrorAccumulator::add_error(double error_cm, int frame, int bone) {
     worst_bone_ = bone;
   }
   const double bin = e / kBinCm;
-  ++histogram_[bin >= kBins - 1 ? kBins - 1 : static_cast<std::size_t>(bin)];
+  const std::size_t index = bin >= kBins - 1 ? kBins - 1 : static_cast<std::size_t>(bin);
+  if (index >= histogram_.size()) histogram_.resize(index + 1, 0);  // grows to the largest error seen
+  ++histogram_[index];
 }
 
 void ErrorAccumulator::add_points(const std::vector<Eigen::Vector3d>& original,
@@ -36,8 +37,8 @@ void ErrorAccumulator::add_motion(const Motion& original, const Motion& decoded)
 
 void ErrorAccumulator::merge(const ErrorAccumulator& other) {
   if (other.samples_ == 0) return;
-  if (histogram_.empty()) histogram_.assign(kBins, 0);
-  for (int i = 0; i < kBins; ++i) histogram_[i] += other.histogram_[i];
+  if (histogram_.size() < other.histogram_.size()) histogram_.resize(other.histogram_.size(), 0);
+  for (std::size_t i = 0; i < other.histogram_.size(); ++i) histogram_[i] += other.histogram_[i];
   sum_squared_ += other.sum_squared_;
   if (other.max_ > max_ || samples_ == 0) {
     max_ = other.max_;
@@ -57,7 +58,7 @@ ErrorStats ErrorAccumulator::stats() const {
   s.worst_bone = worst_bone_;
   const std::int64_t rank = static_cast<std::int64_t>(std::ceil(0.99 * samples_));
   std::int64_t seen = 0;
-  for (int i = 0; i < kBins; ++i) {
+  for (int i = 0; i < static_cast<int>(histogram_.size()); ++i) {
     seen += histogram_[i];
     if (seen >= rank) {
       // The bin's upper edge, never above the max (the open last bin reports the max).

@@ -30,9 +30,10 @@ class ErrorAccumulator {
   ErrorStats stats() const;
 
  private:
-  // p99 from a histogram of 0.001 cm bins (exact to that width, mergeable, deterministic).
+  // p99 from a histogram of 0.001 cm bins (exact to that width, mergeable, deterministic),
+  // grown only up to the largest error seen (a few KB at a 1 cm tolerance).
   static constexpr double kBinCm = 0.001;
-  static constexpr int kBins = 20000;  // up to 20 cm (80 KB); larger errors land in the last bin
+  static constexpr int kBins = 20000;  // up to 20 cm; larger errors land in the last bin
   std::vector<std::uint32_t> histogram_;
   double sum_squared_ = 0;
   std::int64_t samples_ = 0;

@@ -22,7 +22,8 @@ set(CMAKE_BUILD_TYPE "" CACHE STRING "" FORCE)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-set(MOCAPZ_SRC "${CMAKE_CURRENT_SOURCE_DIR}/../../src")
+# The reader sources (a cache variable so a patched copy can be fuzzed: -DMOCAPZ_SRC=...).
+set(MOCAPZ_SRC "${CMAKE_CURRENT_SOURCE_DIR}/../../src" CACHE PATH "The mocapz src/ folder to fuzz")
 set(MOCAPZ_FUZZ_FLAGS
     -g -O1 -fno-omit-frame-pointer
     -fsanitize=fuzzer,address,undefined

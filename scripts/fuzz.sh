@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (tests/fuzz, clang + ASan + UBSan) and fuzzes each reader.
+#   bash scripts/fuzz.sh [SECONDS] [TARGET...]   fuzz each target SECONDS (default 30)
+#   bash scripts/fuzz.sh --runs N [TARGET...]    N executions per target instead
+# TARGET is asf, amc or bvh (default: all three, one after the other). First every file in
+# tests/fuzz/regressions/<target>/ is run once through its target; then the target fuzzes a
+# temporary copy of tests/fuzz/corpus/<target>/ (plus the passing regressions) with its dictionary,
+# so the repository is never touched. Each target runs as one process on one core.
+# Prints every target's execution count (libFuzzer's stat::number_of_executed_units) and
+# exits non-zero when a target crashes, leaks, hangs, breaks a property or fails to build.
+# Environment: CC/CXX (default clang/clang++), MOCAPZ_FUZZ_BUILD (default build-fuzz),
+# MOCAPZ_FUZZ_BUILD_JOBS (default 2), MOCAPZ_FUZZ_FLAGS (extra libFuzzer flags),
+# MOCAPZ_FUZZ_SKIP_KNOWN=id,... (skip the inputs that hit a known, reported reader bug: see
+# tests/fuzz/fuzz_support.hpp and docs/RELIABILITY.md; unset = check everything).
+# Crash inputs are kept in $MOCAPZ_FUZZ_BUILD/artifacts/, full logs in $MOCAPZ_FUZZ_BUILD/logs/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+usage() { sed -n '2,4p' "$0" >&2; exit 2; }
+mode=time budget=30
+if [ "${1:-}" = "--runs" ]; then
+  [ $# -ge 2 ] || usage
+  mode=runs budget=$2
+  shift 2
+elif [ $# -ge 1 ] && [[ "$1" =~ ^[0-9]+$ ]]; then
+  budget=$1
+  shift
+fi
+[[ "$budget" =~ ^[0-9]+$ ]] || usage
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(asf amc bvh)
+for t in "${targets[@]}"; do
+  case "$t" in asf|amc|bvh) ;; *) echo "fuzz.sh: unknown target '$t' (asf, amc or bvh)" >&2; exit 2 ;; esac
+done
+
+build="${MOCAPZ_FUZZ_BUILD:-build-fuzz}"
+generator=()
+command -v ninja >/dev/null && generator=(-G Ninja)
+if [ ! -f "$build/CMakeCache.txt" ]; then
+  CC="${CC:-clang}" CXX="${CXX:-clang++}" cmake -S tests/fuzz -B "$build" "${generator[@]}" >/dev/null
+fi
+cmake --build "$build" -j"${MOCAPZ_FUZZ_BUILD_JOBS:-2}" >/dev/null
+
+mkdir -p "$build/artifacts" "$build/logs"
+work="$(mktemp -d "${TMPDIR:-/tmp}/mocapz-fuzz.XXXXXX")"
+trap 'rm -rf "$work"' EXIT
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+
+# One line of libFuzzer's final stats, e.g. stat "$log" number_of_executed_units.
+stat() { sed -n "s/^stat::$2: *//p" "$1" | tail -n 1; }
+
+status=0
+summary=()
+for t in "${targets[@]}"; do
+  bin="$build/fuzz_$t"
+  log="$build/logs/fuzz_$t.log"
+  result=ok
+
+  # Regressions: every committed reproducer, run once.
+  regressions=()
+  for f in "tests/fuzz/regressions/$t"/*; do [ -f "$f" ] && regressions+=("$f"); done
+  failed=0 passing=()
+  for f in "${regressions[@]}"; do
+    rlog="$build/logs/fuzz_${t}_regression_$(basename "$f").log"
+    # -timeout=3: the slow_* inputs (100-160 KB) take seconds under ASan while a reader is
+    # superlinear, milliseconds once it is linear; every other input takes milliseconds.
+    if ! "$bin" -timeout=3 -rss_limit_mb=2048 "$f" >"$rlog" 2>&1; then
+      echo "fuzz_$t: regression $f FAILS (log: $rlog):"
+      grep -E "ERROR|SUMMARY|property violated|runtime error" "$rlog" | head -n 3 | sed 's/^/    /'
+      failed=$((failed + 1))
+    else
+      passing+=("$f")
+    fi
+  done
+  if [ ${#regressions[@]} -gt 0 ]; then
+    echo "fuzz_$t: $(( ${#regressions[@]} - failed )) of ${#regressions[@]} regression input(s) pass"
+    if [ "$failed" -gt 0 ]; then result="$failed REGRESSION(S) FAIL"; status=1; fi
+  fi
+
+  corpus="$work/$t"
+  mkdir -p "$corpus"
+  cp tests/fuzz/corpus/"$t"/* "$corpus"/
+  # The passing regressions seed the run too (a failing one is reported above already),
+  # except the big slow_* ones: libFuzzer's input size limit follows the largest seed.
+  for f in "${passing[@]}"; do
+    [ "$(wc -c <"$f")" -gt 16384 ] || cp "$f" "$corpus"/
+  done
+  if [ "$mode" = runs ]; then limit=(-runs="$budget"); else limit=(-max_total_time="$budget"); fi
+  echo "fuzz_$t: fuzzing ($mode $budget) ..."
+  # shellcheck disable=SC2086  # MOCAPZ_FUZZ_FLAGS is a list of flags
+  if ! "$bin" "${limit[@]}" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
+      -dict="tests/fuzz/$t.dict" -artifact_prefix="$build/artifacts/fuzz_$t-" \
+      ${MOCAPZ_FUZZ_FLAGS:-} "$corpus" >"$log" 2>&1; then
+    echo "fuzz_$t: FAILED (log: $log):"
+    grep -E "ERROR|SUMMARY|property violated|artifact|Test unit written" "$log" | tail -n 8
+    result=FAILED
+    status=1
+  fi
+  execs="$(stat "$log" number_of_executed_units)"
+  rate="$(stat "$log" average_exec_per_sec)"
+  echo "fuzz_$t: stat::number_of_executed_units: ${execs:-?} (${rate:-?} exec/s)"
+  summary+=("$(printf '%-9s %14s executions %8s exec/s  %s' "fuzz_$t" "${execs:-?}" "${rate:-?}" "$result")")
+done
+
+echo "---- fuzz summary ($mode $budget per target, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores)"
+printf '%s\n' "${summary[@]}"
+exit "$status"
