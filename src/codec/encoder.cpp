@@ -121,14 +121,12 @@ void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSe
   const int channels = motion.channel_count();
   encoded.fixups.clear();
   ErrorAccumulator error;
-  Pose decoded;
+  std::vector<double> point_error;
   for (int f = 0; f < motion.frame_count; ++f) {
     fk.compute(motion.frame(f), original);
     double* frame = values.data() + std::size_t(f) * channels;
-    if (!finder.fix_frame(f, original, frame, encoded.fixups)) ++report.frames_over_tolerance;
-    fk.compute(frame, decoded);
-    for (std::size_t b = 0; b < decoded.position.size(); ++b)
-      error.add_error((decoded.position[b] - original.position[b]).norm(), f, static_cast<int>(b));
+    if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error)) ++report.frames_over_tolerance;
+    for (std::size_t b = 0; b < point_error.size(); ++b) error.add_error(point_error[b], f, static_cast<int>(b));
   }
   report.fixup_count += static_cast<long long>(encoded.fixups.size());
   report.motion_error.assign(1, error.stats());

@@ -113,8 +113,10 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
   }
 }
 
-bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out) {
-  std::vector<double> errors;
+bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
+                            std::vector<double>* final_errors) {
+  std::vector<double> local;
+  std::vector<double>& errors = final_errors ? *final_errors : local;
   if (worst_error(decoded, original, &errors) <= trigger_cm_) return true;
   const int n = static_cast<int>(skeleton_.bones.size());
   const std::vector<double> base(decoded, decoded + skeleton_.channel_count());

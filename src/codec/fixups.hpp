@@ -29,7 +29,9 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
 class FixupFinder {
  public:
   FixupFinder(const Skeleton& skeleton, const CodecSettings& settings);
-  bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out);
+  // `final_errors` (optional) receives each bone point's final error, cm.
+  bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
+                 std::vector<double>* final_errors = nullptr);
   const std::vector<double>& steps() const { return steps_; }
 
  private:

@@ -1,5 +1,7 @@
 #include "mocap/fk.hpp"
 
+#include <cmath>
+
 #include "mocap/rotation.hpp"
 
 namespace mocapz {
@@ -11,13 +13,25 @@ void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const dou
                     double cm_per_unit, Eigen::Matrix3d& rotation, Eigen::Vector3d& translation) {
   rotation.setIdentity();
   translation.setZero();
+  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     const Channel c = dofs[i];
-    if (is_rotation(c)) {
-      const Eigen::Matrix3d r = axis_rotation(channel_axis(c), values[i]);
-      rotation = fixed_axes ? Eigen::Matrix3d(r * rotation) : Eigen::Matrix3d(rotation * r);
-    } else {
+    if (!is_rotation(c)) {
       translation[channel_axis(c)] += values[i] * cm_per_unit;
+      continue;
+    }
+    // One axis rotation touches two rows (fixed axes: R·M) or two columns (current axes:
+    // M·R): 12 multiplications instead of a full 3×3 product.
+    const int a = channel_axis(c), j = (a + 1) % 3, k = (a + 2) % 3;
+    const double r = values[i] * kRadPerDeg, cs = std::cos(r), sn = std::sin(r);
+    if (fixed_axes) {
+      const Eigen::RowVector3d rj = rotation.row(j), rk = rotation.row(k);
+      rotation.row(j) = cs * rj - sn * rk;
+      rotation.row(k) = sn * rj + cs * rk;
+    } else {
+      const Eigen::Vector3d cj = rotation.col(j), ck = rotation.col(k);
+      rotation.col(j) = cs * cj + sn * ck;
+      rotation.col(k) = -sn * cj + cs * ck;
     }
   }
 }
