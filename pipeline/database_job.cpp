@@ -114,8 +114,8 @@ nlohmann::json error_json(const codec::ErrorStats& e) {
 
 }  // namespace
 
-JobResult run_database_job(const JobOptions& options) {
-  JobResult result;
+ParsedInputs read_inputs(const JobOptions& options) {
+  ParsedInputs result;
   auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
     if (options.progress) options.progress(stage, done, total);
   };
@@ -144,10 +144,11 @@ JobResult run_database_job(const JobOptions& options) {
   result.times.parse = since(t);
 
   // Gather, in input order: the motions to encode, the skeletons (each distinct text once).
-  archive::ArchiveContents& contents = result.contents;
-  std::vector<codec::NamedMotion> motions;
+  ParsedInputs& contents = result;
+  std::vector<codec::NamedMotion>& motions = result.motions;
   std::map<std::string, int> skeleton_of_text;
-  nlohmann::json inputs = nlohmann::json::array();
+  nlohmann::json& inputs = result.inputs;
+  inputs = nlohmann::json::array();
   for (std::size_t i = 0; i < n; ++i) {
     const MotionSource& s = found.sources[i];
     Parsed& p = parsed[i];
@@ -168,7 +169,7 @@ JobResult run_database_job(const JobOptions& options) {
     record.source_path = s.motion_path;
     record.format = s.format;
     record.skeleton = it->second;
-    contents.motions.push_back(record);
+    contents.records.push_back(record);
     input["status"] = "compressed";
     input["frames"] = p.motion->frame_count;
     input["fps"] = p.motion->fps;
@@ -183,6 +184,25 @@ JobResult run_database_job(const JobOptions& options) {
   }
   for (const DiscoveryProblem& p : found.problems)
     inputs.push_back({{"path", p.path}, {"status", "failed"}, {"error", p.path + ": " + p.message}});
+
+  return result;
+}
+
+JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options) {
+  JobResult result;
+  auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
+    if (options.progress) options.progress(stage, done, total);
+  };
+  result.failures = in.failures;
+  result.input_bytes = in.input_bytes;
+  result.frames = in.frames;
+  result.seconds_of_motion = in.seconds_of_motion;
+  result.times = in.times;
+  archive::ArchiveContents& contents = result.contents;
+  contents.skeletons = in.skeletons;
+  contents.motions = in.records;
+  const std::vector<codec::NamedMotion>& motions = in.motions;
+  const nlohmann::json& inputs = in.inputs;
 
   // The database-wide stages.
   codec::EncodeReport report;
@@ -241,5 +261,7 @@ JobResult run_database_job(const JobOptions& options) {
   };
   return result;
 }
+
+JobResult run_database_job(const JobOptions& options) { return encode_inputs(read_inputs(options), options); }
 
 }  // namespace mocapz::pipeline

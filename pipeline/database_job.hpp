@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "archive/archive.hpp"
+#include "codec/encoder.hpp"
 #include "codec/settings.hpp"
 #include "mocap/motion_io.hpp"
 
@@ -43,7 +44,25 @@ struct JobResult {
   StageTimes times;
 };
 
-// Runs the whole job; throws only for programmer errors. Bad inputs become failures.
+// Stage 1: discover, read, checksum and parse every input (in parallel).
+struct ParsedInputs {
+  std::vector<codec::NamedMotion> motions;       // the good ones, in name order
+  std::vector<archive::SkeletonRecord> skeletons;  // each distinct skeleton text once
+  std::vector<archive::MotionRecord> records;    // parallel to motions
+  nlohmann::json inputs;                         // the manifest's account of every input
+  std::vector<InputFailure> failures;
+  std::uint64_t input_bytes = 0;
+  long long frames = 0;
+  double seconds_of_motion = 0;
+  StageTimes times;                              // discover and parse
+};
+ParsedInputs read_inputs(const JobOptions& options);
+
+// Stage 2: the database-wide codec stages and the manifest (options.codec; inputs reusable,
+// e.g. by a sweep over settings).
+JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options);
+
+// Both; throws only for programmer errors. Bad inputs become failures.
 JobResult run_database_job(const JobOptions& options);
 
 }  // namespace mocapz::pipeline
