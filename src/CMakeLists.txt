@@ -53,6 +53,7 @@ add_executable(mocapz
   cli/cmd_extract.cpp
   cli/cmd_verify.cpp
   cli/cmd_info_archive.cpp
+  cli/cmd_sweep.cpp
   cli/interrupt.cpp
   cli/motion_output.cpp
 )

@@ -108,6 +108,18 @@ if [ -d "$data/cmu" ]; then
   check "truncated archive" 6 "$mocapz" info "$work/t.mcz.h5"
   check "not an archive" 6 "$mocapz" verify "$sub/cmu/07/07.asf"
 
+  # A sweep: parsed once, one row per point, CSV + JSON + SVG; identical sizes when rerun.
+  here=$(cd "$(dirname "$0")/.." && pwd)
+  check "sweep quick" 0 bash -c "cd '$here' && '$mocapz' sweep configs/sweep-quick.json -o '$work/sweep1'"
+  contains "sweep reused parsing" "reused: the parsed inputs (3 motions"
+  check "sweep rerun" 0 bash -c "cd '$here' && '$mocapz' sweep configs/sweep-quick.json -o '$work/sweep2'"
+  if [ "$(cut -d, -f1-5 "$work/sweep1/results.csv")" = "$(cut -d, -f1-5 "$work/sweep2/results.csv")" ] &&
+     [ "$(wc -l < "$work/sweep1/results.csv")" = 3 ] && grep -q "<polyline" "$work/sweep1/rd.svg"; then
+    passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL sweep results differ or are incomplete"; fi
+  echo '{"inputs": ["x"], "grid": {"tolerance": [1]}}' > "$work/badsweep.json"
+  check "sweep unknown key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
+  contains "sweep key named" "unknown setting 'tolerance'"
+
   # Interrupted: no archive under the name, no temporary file left.
   "$mocapz" compress "$data" -o "$work/k.mcz.h5" --threads 2 >/dev/null 2>&1 &
   pid=$!

@@ -13,6 +13,7 @@ Action add_convert(CLI::App& app);
 Action add_compress(CLI::App& app);
 Action add_extract(CLI::App& app);
 Action add_verify(CLI::App& app);
+Action add_sweep(CLI::App& app);
 
 // `info` on an archive (cmd_info_archive.cpp).
 bool is_archive_file(const std::string& path);

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   add("compress", "Compress every motion under folders/files into one archive", mocapz::cli::add_compress);
   add("extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract);
   add("verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify);
+  add("sweep", "Run a grid of settings and write a results table and a rate-distortion plot", mocapz::cli::add_sweep);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,74 @@
+// `mocapz sweep CONFIG -o DIR`: a grid of settings over one input set (pipeline/sweep.hpp).
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "archive/archive.hpp"
+#include "cli/commands.hpp"
+#include "cli/exit_codes.hpp"
+#include "pipeline/sweep.hpp"
+
+namespace mocapz::cli {
+namespace {
+
+struct SweepOptions {
+  std::string config, output;
+  int threads = 0;
+};
+
+int run_sweep_command(const SweepOptions& o) {
+  pipeline::SweepPlan plan;
+  if (const std::string e = pipeline::load_sweep_plan(o.config, plan); !e.empty()) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
+    return exit_code::kUsage;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(o.output, ec);
+  if (ec || ::access(o.output.c_str(), W_OK) != 0) {
+    std::fprintf(stderr, "mocapz: error: %s: cannot write results here\n", o.output.c_str());
+    return exit_code::kOutput;
+  }
+  std::unique_ptr<tbb::global_control> limit;
+  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  const bool tty = ::isatty(2) != 0;
+  const std::string scratch = (std::filesystem::path(o.output) / ".sweep-point.mcz.h5").string();
+  const pipeline::SweepRun run = pipeline::run_sweep(plan, scratch, [&](std::size_t done, std::size_t total) {
+    std::fprintf(stderr, tty ? "\rsweep %zu/%zu points" : "sweep %zu/%zu points\n", done, total);
+    if (tty && done == total) std::fprintf(stderr, "\n");
+  });
+  if (run.motions == 0) {
+    std::fprintf(stderr, "mocapz: error: no motion could be read from the sweep's inputs\n");
+    return exit_code::kInput;
+  }
+  pipeline::write_sweep_results(o.output, plan, run);
+  std::printf("reused: the parsed inputs (%d motions, %.1f MB, parsed once in %.2f s) for all %zu points\n", run.motions,
+              run.input_bytes / 1e6, run.parse_s, run.results.size());
+  std::printf("|");
+  for (const std::string& k : plan.keys) std::printf(" %s |", k.c_str());
+  std::printf(" archive bytes | ratio | KB/s of motion | RMS cm | p99 cm | max cm | fix-ups | compress s | decode frames/s |\n|");
+  for (std::size_t k = 0; k < plan.keys.size() + 9; ++k) std::printf("---:|");
+  std::printf("\n");
+  for (const pipeline::SweepResult& r : run.results) {
+    std::printf("|");
+    for (const std::string& v : r.values) std::printf(" %s |", v.c_str());
+    std::printf(" %llu | %.1f:1 | %.2f | %.3f | %.3f | %.3f | %lld | %.2f | %.0f |\n",
+                static_cast<unsigned long long>(r.archive_bytes), r.ratio, r.bytes_per_second / 1000, r.rms_cm, r.p99_cm,
+                r.max_cm, r.fixups, r.compress_s, r.decode_frames_per_s);
+  }
+  std::printf("wrote %s/results.csv, results.json, rd.svg\n", o.output.c_str());
+  return exit_code::kOk;
+}
+
+}  // namespace
+
+Action add_sweep(CLI::App& app) {
+  auto o = std::make_shared<SweepOptions>();
+  app.add_option("config", o->config, "Sweep config (see configs/sweep-default.json)")->required();
+  app.add_option("-o,--output", o->output, "Folder for results.csv, results.json and rd.svg")->required();
+  app.add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  return [o] { return run_sweep_command(*o); };
+}
+
+}  // namespace mocapz::cli
