@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# Baselines measured in the same run on the same files (DESIGN.md §4, issue 5): gzip -9,
+# xz -9 and zstd -19 of the motion text, float32 of every channel, and mocapz at several
+# tolerances. Prints one Markdown table and writes it, with machine and command, to
+# bench/results/baselines-<folder>.md.
+#   bash bench/run_baselines.sh [folder=../shared/data/cmu] [tolerances="0.5 1 2"]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+folder=${1:-../shared/data/cmu}
+tolerances=${2:-"0.5 1 2"}
+mocapz=build/src/mocapz
+[ -x "$mocapz" ] || { echo "build first: cmake --build build" >&2; exit 2; }
+work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
+
+# The motion text, concatenated in name order (what the general-purpose tools compress).
+find "$folder" -type f \( -iname '*.amc' -o -iname '*.bvh' \) | LC_ALL=C sort > "$work/files"
+xargs cat < "$work/files" > "$work/all.txt"
+text=$(stat -c %s "$work/all.txt")
+"$mocapz" info --json "$folder" > "$work/info.json"
+read -r seconds values < <(python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+print(j["total"]["seconds"], sum(m["frames"] * m["dofs"] for m in j["motions"]))' "$work/info.json")
+
+row() {  # row METHOD BYTES SECONDS [RMS MAX]
+  python3 - "$@" "$text" "$values" "$seconds" <<'PY'
+import sys
+method, size, secs = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+rms, mx = (sys.argv[4], sys.argv[5]) if len(sys.argv) > 7 else ("0 (lossless)", "0 (lossless)")
+text, values, seconds = int(sys.argv[-3]), int(sys.argv[-2]), float(sys.argv[-1])
+print(f"| {method} | {size} | {text/size:.1f}:1 | {values*4/size:.1f}:1 | {size/seconds/1000:.2f} | {rms} | {mx} | {secs} |")
+PY
+}
+# timed CMD...: runs CMD, leaves its wall time (s) in $work/elapsed
+timed() { local s; s=$(date +%s.%N); "$@"; python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$s" "$(date +%s.%N)" > "$work/elapsed"; }
+
+{
+  echo "| method | bytes | ratio vs text | ratio vs float32 | KB per s of motion | RMS cm | max cm | compress s |"
+  echo "|---|---:|---:|---:|---:|---:|---:|---:|"
+  row "text ($(wc -l < "$work/files") files)" "$text" "-"
+  row "float32 of every channel" "$((values * 4))" "-"
+  for tool in "gzip -9" "xz -9" "zstd -19"; do
+    timed sh -c "$tool -c < '$work/all.txt' > '$work/out.bin'"
+    row "$tool" "$(stat -c %s "$work/out.bin")" "$(cat "$work/elapsed")"
+  done
+  for tol in $tolerances; do
+    timed "$mocapz" compress "$folder" -o "$work/a.mcz.h5" --set tolerance_cm="$tol" > "$work/summary" 2>/dev/null
+    read -r rms mx < <(awk -F'|' '/^\| [0-9]/ {gsub(/ /, "", $9); gsub(/ /, "", $11); print $9, $11}' "$work/summary")
+    row "mocapz, tolerance $tol cm" "$(stat -c %s "$work/a.mcz.h5")" "$(cat "$work/elapsed")" "$rms" "$mx"
+  done
+} > "$work/table.md"
+cat "$work/table.md"
+name=$(basename "$folder")
+{
+  echo "# Baselines on $folder"
+  echo
+  echo "Command: \`bash bench/run_baselines.sh $folder \"$tolerances\"\`; $(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), release build."
+  echo
+  cat "$work/table.md"
+} > "bench/results/baselines-$name.md"
