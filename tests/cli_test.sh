@@ -120,6 +120,12 @@ if [ -d "$data/cmu" ]; then
   check "sweep unknown key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
   contains "sweep key named" "unknown setting 'tolerance'"
 
+  # A full disk (a file-size limit): a clear output error, no archive, no temporary file.
+  check "file size limit" 5 bash -c "ulimit -f 40; '$mocapz' compress '$sub' -o '$work/full.mcz.h5'"
+  contains "write error named" "cannot write"
+  if [ ! -e "$work/full.mcz.h5" ] && [ -z "$(ls -A "$work" | grep -F '.full.mcz.h5.tmp')" ]; then
+    passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL file size limit left files: $(ls -a "$work" | grep full)"; fi
+
   # Interrupted: no archive under the name, no temporary file left.
   "$mocapz" compress "$data" -o "$work/k.mcz.h5" --threads 2 >/dev/null 2>&1 &
   pid=$!

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "archive/archive.hpp"
@@ -100,7 +101,11 @@ int run_compress(const CompressOptions& o) {
   } catch (const std::exception& e) {
     set_interrupt_cleanup("");
     std::fprintf(stderr, "mocapz: error: cannot write %s: %s\n", o.output.c_str(), e.what());
-    return exit_code::kOutput;
+    // After a failed write HDF5 keeps a half-closed dataset that its exit handler crashes on
+    // (seen with HDF5 1.10.8 and a full disk): the temporary file is already removed, so
+    // leave without running library exit handlers.
+    std::fflush(nullptr);
+    std::_Exit(exit_code::kOutput);
   }
   const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

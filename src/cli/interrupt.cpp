@@ -28,6 +28,8 @@ void install_interrupt_handlers() {
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);
+  // A file-size limit (ulimit -f) must fail the write with an error we report, not kill us.
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 void set_interrupt_cleanup(const std::string& path) {

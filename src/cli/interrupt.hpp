@@ -1,5 +1,6 @@
 // SIGINT/SIGTERM during a job: remove the archive's temporary file (if one is being
-// written) and exit with code 130, so no half archive is ever left behind.
+// written) and exit with code 130, so no half archive is ever left behind. SIGXFSZ is
+// ignored so that a file-size limit shows up as a write error (exit 5), like a full disk.
 #pragma once
 #include <string>
 
