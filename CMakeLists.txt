@@ -18,7 +18,9 @@ if(MOCAPZ_WERROR)
   add_compile_options(-Werror)
 endif()
 if(MOCAPZ_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # vptr is off: oneTBB's flow graph destroys a task before its deallocation downcast, which
+  # UBSan's vptr check reports in TBB's own header (_flow_graph_impl.h:368), not in our code.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
