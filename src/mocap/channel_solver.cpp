@@ -50,6 +50,8 @@ Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix
   matrix_to_euler(wanted, axes, std::span<double>(angles, n),
                   hint ? std::span<const double>(hints, n) : std::span<const double>());
   for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
+  // Three distinct axes represent any rotation exactly: what is realised is what was wanted.
+  if (n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) return wanted_world;
   return parent * b.pre * euler_to_matrix(axes, std::span<const double>(angles, n)) * b.post;
 }
 
