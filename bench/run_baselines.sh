@@ -52,9 +52,7 @@ timed() { local s; s=$(date +%s.%N); "$@"; python3 -c "import sys; print(f'{floa
 cat "$work/table.md"
 name=$(basename "$folder")
 {
-  echo "# Baselines on $folder"
-  echo
-  echo "Command: \`bash bench/run_baselines.sh $folder \"$tolerances\"\`; $(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), release build."
+  echo "Command: \`bash bench/run_baselines.sh $folder \"$tolerances\"\` — release build, $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(date -u +%Y-%m-%d)."
   echo
   cat "$work/table.md"
 } > "bench/results/baselines-$name.md"
