@@ -43,6 +43,14 @@ timed() { local s; s=$(date +%s.%N); "$@"; python3 -c "import sys; print(f'{floa
     timed sh -c "$tool -c < '$work/all.txt' > '$work/out.bin'"
     row "$tool" "$(stat -c %s "$work/out.bin")" "$(cat "$work/elapsed")"
   done
+  # The reference paper's plain method: K-means + PCA on raw clip frames, a fixed number of
+  # components, no corrections (its error is whatever PCA leaves).
+  for p in 16 64; do
+    timed "$mocapz" compress "$folder" -o "$work/a.mcz.h5" --set bezier=0 --set fixups=0 --set clip_frames=8 \
+      --set fixed_components=$p > "$work/summary" 2>/dev/null
+    read -r rms mx < <(awk -F'|' '/^\| [0-9]/ {gsub(/ /, "", $9); gsub(/ /, "", $11); print $9, $11}' "$work/summary")
+    row "paper's plain method, $p components" "$(stat -c %s "$work/a.mcz.h5")" "$(cat "$work/elapsed")" "$rms" "$mx"
+  done
   for tol in $tolerances; do
     timed "$mocapz" compress "$folder" -o "$work/a.mcz.h5" --set tolerance_cm="$tol" > "$work/summary" 2>/dev/null
     read -r rms mx < <(awk -F'|' '/^\| [0-9]/ {gsub(/ /, "", $9); gsub(/ /, "", $11); print $9, $11}' "$work/summary")

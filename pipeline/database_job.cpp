@@ -105,7 +105,10 @@ nlohmann::json settings_json(const codec::CodecSettings& s) {
           {"anchor_step_cm", s.anchor_step_cm},
           {"anchor_yaw_step_deg", s.anchor_yaw_step_deg},
           {"fixup_trigger_fraction", s.fixup_trigger_fraction},
-          {"seed", s.seed}};
+          {"seed", s.seed},
+          {"bezier", s.bezier},
+          {"fixed_components", s.fixed_components},
+          {"fixups", s.fixups}};
 }
 
 nlohmann::json error_json(const codec::ErrorStats& e) {

@@ -64,6 +64,7 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     set_attribute(c.get(), "topology", cb.topology);
     set_attribute(c.get(), "reference_skeleton", static_cast<std::int64_t>(reference_skeleton[i]));
     set_attribute(c.get(), "clip_frames", static_cast<std::int64_t>(cb.clip_frames));
+    set_attribute(c.get(), "bezier", static_cast<std::int64_t>(cb.bezier ? 1 : 0));
     set_attribute(c.get(), "marker_offset_cm", cb.marker_offset_cm);
     set_attribute(c.get(), "mean_step_cm", cb.mean_step_cm);
     set_attribute(c.get(), "basis_bits", static_cast<std::int64_t>(cb.basis_bits));
@@ -318,6 +319,7 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   cb->topology = get_string_attribute(g.get(), "topology");
   cb->reference = skeleton(static_cast<int>(get_integer_attribute(g.get(), "reference_skeleton")));
   cb->clip_frames = static_cast<int>(get_integer_attribute(g.get(), "clip_frames"));
+  cb->bezier = get_integer_attribute(g.get(), "bezier") != 0;
   cb->marker_offset_cm = get_double_attribute(g.get(), "marker_offset_cm");
   cb->mean_step_cm = get_double_attribute(g.get(), "mean_step_cm");
   cb->basis_bits = static_cast<int>(get_integer_attribute(g.get(), "basis_bits"));

@@ -44,8 +44,8 @@ std::vector<double> decode_channels(const CodecSettings& settings, const Codeboo
     cursor += cl.components;
     // x holds control point after control point, each marker after marker (x, y, z).
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> control(
-        x.data(), 4, 3 * markers);
-    const Eigen::MatrixXd samples = bezier.basis() * control;
+        x.data(), codebook.rows_per_clip(), 3 * markers);
+    const Eigen::MatrixXd samples = codebook.bezier ? Eigen::MatrixXd(bezier.basis() * control) : Eigen::MatrixXd(control);
     const ClipAnchor anchor = clip_anchor(settings, motion, c);
     const int first = clip_first_frame(c, L);
     for (int i = 0; i < L && first + i < frames; ++i) {

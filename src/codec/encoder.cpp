@@ -50,9 +50,10 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
     // Closed loop: the clip is expressed against the anchor the decoder will see.
     const ClipAnchor decoded{q[0] * settings.anchor_step_cm, q[1] * settings.anchor_step_cm,
                              q[2] * settings.anchor_yaw_step_deg};
-    const Eigen::MatrixXd control = bezier.fit(clip_samples(world, markers, motion.frame_count, c, L, decoded));
+    const Eigen::MatrixXd samples = clip_samples(world, markers, motion.frame_count, c, L, decoded);
+    const Eigen::MatrixXd control = codebook.bezier ? bezier.fit(samples) : samples;
     float* row = rows + std::size_t(c) * codebook.dimension();
-    for (int j = 0; j < 4; ++j)
+    for (int j = 0; j < codebook.rows_per_clip(); ++j)
       for (int i = 0; i < 3 * markers; ++i) row[j * 3 * markers + i] = static_cast<float>(control(j, i));
   }
 }
@@ -83,6 +84,7 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
     const double rows_times_dims = static_cast<double>(members[c].size()) * D;
     int p = 0;
     while (p < pca.rank && std::sqrt(residual[p] / rows_times_dims) > target_rms) ++p;
+    if (settings.fixed_components > 0) p = std::min(settings.fixed_components, pca.rank);
     ClusterModel& model = codebook.clusters[c];
     model.components = p;
     model.mean_q.resize(D);
@@ -125,7 +127,14 @@ void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSe
   for (int f = 0; f < motion.frame_count; ++f) {
     fk.compute(motion.frame(f), original);
     double* frame = values.data() + std::size_t(f) * channels;
-    if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error)) ++report.frames_over_tolerance;
+    if (settings.fixups == 0) {
+      Pose decoded;  // no corrections: only measure
+      fk.compute(frame, decoded);
+      point_error.resize(decoded.position.size());
+      for (std::size_t b = 0; b < point_error.size(); ++b) point_error[b] = (decoded.position[b] - original.position[b]).norm();
+    } else if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error)) {
+      ++report.frames_over_tolerance;
+    }
     for (std::size_t b = 0; b < point_error.size(); ++b) error.add_error(point_error[b], f, static_cast<int>(b));
   }
   report.fixup_count += static_cast<long long>(encoded.fixups.size());
@@ -152,6 +161,7 @@ EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const C
       cb.reference = m.skeleton;
       cb.topology = key;
       cb.clip_frames = settings.clip_frames;
+      cb.bezier = settings.bezier != 0;
       cb.marker_offset_cm = settings.marker_offset_cm;
       cb.mean_step_cm = settings.mean_step_cm;
       cb.basis_bits = settings.basis_bits;

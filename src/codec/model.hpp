@@ -30,6 +30,7 @@ struct Codebook {
   std::shared_ptr<const Skeleton> reference;
   std::string topology;  // topology_key(*reference)
   int clip_frames = 8;
+  bool bezier = true;  // clip vectors are 4 Bezier control points (else clip_frames raw frames)
   double marker_offset_cm = 8.0;
   double mean_step_cm = 0.01;
   int basis_bits = 12;
@@ -37,7 +38,8 @@ struct Codebook {
   std::vector<ClusterModel> clusters;
 
   int marker_count() const;
-  int dimension() const { return 4 * 3 * marker_count(); }  // control points × coords
+  int rows_per_clip() const { return bezier ? 4 : clip_frames; }  // control points or frames
+  int dimension() const { return rows_per_clip() * 3 * marker_count(); }
 };
 
 // An exact correction of one bone's channels in one frame, in fix-up steps (see fixups.hpp).

@@ -34,6 +34,9 @@ std::string CodecSettings::validate() const {
            check("anchor_step_cm", anchor_step_cm, 0.0, 1.0, true),
            check("anchor_yaw_step_deg", anchor_yaw_step_deg, 0.0, 1.0, true),
            check("fixup_trigger_fraction", fixup_trigger_fraction, 0.0, 0.99, true),
+           check("bezier", bezier, 0, 1),
+           check("fixed_components", fixed_components, 0, 100000),
+           check("fixups", fixups, 0, 1),
        })
     if (!e.empty()) return e;
   return {};
@@ -46,7 +49,9 @@ std::string CodecSettings::canonical_text() const {
          "\ncoefficient_step_fraction=" + number(coefficient_step_fraction) +
          "\nbasis_bits=" + std::to_string(basis_bits) + "\nmean_step_cm=" + number(mean_step_cm) +
          "\nanchor_step_cm=" + number(anchor_step_cm) + "\nanchor_yaw_step_deg=" + number(anchor_yaw_step_deg) +
-         "\nfixup_trigger_fraction=" + number(fixup_trigger_fraction) + "\nseed=" + std::to_string(seed) + "\n";
+         "\nfixup_trigger_fraction=" + number(fixup_trigger_fraction) + "\nseed=" + std::to_string(seed) +
+         "\nbezier=" + std::to_string(bezier) + "\nfixed_components=" + std::to_string(fixed_components) +
+         "\nfixups=" + std::to_string(fixups) + "\n";
 }
 
 std::string CodecSettings::set(const std::string& key, const std::string& value) {
@@ -72,6 +77,9 @@ std::string CodecSettings::set(const std::string& key, const std::string& value)
   if (key == "anchor_yaw_step_deg") return parse(anchor_yaw_step_deg);
   if (key == "fixup_trigger_fraction") return parse(fixup_trigger_fraction);
   if (key == "seed") return parse(seed);
+  if (key == "bezier") return parse(bezier);
+  if (key == "fixed_components") return parse(fixed_components);
+  if (key == "fixups") return parse(fixups);
   return "unknown setting '" + key + "'";
 }
 

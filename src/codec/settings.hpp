@@ -45,6 +45,14 @@ struct CodecSettings {
   double fixup_trigger_fraction = 0.85;
   // Seed of every random choice (K-means sampling and seeding). Defaults to 1.
   std::uint64_t seed = 1;
+  // The reference paper's plain method, for comparison (bench/run_baselines.sh):
+  // bezier = 0 clusters raw clip frames instead of Bezier control points; fixed_components
+  // > 0 keeps that many components in every cluster instead of choosing from the tolerance;
+  // fixups = 0 stores no corrections (the error is then whatever PCA leaves, unbounded).
+  // Defaults 1, 0, 1 (mocapz's method).
+  int bezier = 1;
+  int fixed_components = 0;
+  int fixups = 1;
 
   // Empty when valid, else a message naming the first bad key, its value and the range.
   std::string validate() const;
