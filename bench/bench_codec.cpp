@@ -5,6 +5,7 @@
 //   bench_codec [--set key=value]... [FOLDER...]   (default: ../shared/data/cmu and cmu-bvh)
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -98,7 +99,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (folders.empty()) folders = {"../shared/data/cmu", "../shared/data/cmu-bvh"};
-  std::printf("settings: %s\n\n", config.codec.canonical_text().c_str());
+  std::string settings = config.codec.canonical_text();
+  std::replace(settings.begin(), settings.end(), '\n', ' ');
+  std::printf("Settings: `%s`\n\n", settings.c_str());
   std::printf("| input | motions | seconds | input MB | archive bytes | codebook | clips | fix-ups (count) | skeletons | index, manifest, HDF5 | ratio vs text | bytes/s of motion | RMS cm | p99 cm | max cm | encode s | decode s |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& folder : folders) print_row(folder, config);

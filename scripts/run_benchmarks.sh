@@ -5,14 +5,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=bench/results
+work_txt=$(mktemp)
 mkdir -p "$out"
 machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(free -g | awk '/Mem:/ {print $2}') GiB, $(date -u +%Y-%m-%d)"
 stamp() { echo "Command: \`$1\` — release build, $machine."; echo; }
 { stamp "build/bench/bench_parse ../shared/data 3"; build/bench/bench_parse ../shared/data 3; } > "$out/parse.md"
-{ stamp "build/bench/bench_codec ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec ../shared/data/cmu ../shared/data/cmu-bvh | tail -n +3; } > "$out/codec.md"
-{ stamp "build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh | tail -n +3; } > "$out/codec-2cm.md"
+{ stamp "build/bench/bench_codec ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec ../shared/data/cmu ../shared/data/cmu-bvh; } > "$out/codec.md"
+{ stamp "build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh; } > "$out/codec-2cm.md"
 { stamp "build/bench/bench_speed ../shared/data 2"; build/bench/bench_speed ../shared/data 2; } > "$out/speed.md"
 bash bench/run_baselines.sh ../shared/data/cmu "0.5 1 2" > /dev/null
-build/src/mocapz sweep configs/sweep-default.json -o "$out/sweep-default" > "$out/sweep-default.txt"
-{ stamp "build/src/mocapz sweep configs/sweep-default.json -o bench/results/sweep-default"; grep '^|' "$out/sweep-default.txt"; } > "$out/sweep.md"
+build/src/mocapz sweep configs/sweep-default.json -o "$out/sweep-default" > "$work_txt"
+{ stamp "build/src/mocapz sweep configs/sweep-default.json -o bench/results/sweep-default"; grep '^|' "$work_txt"; } > "$out/sweep.md"
+rm -f "$work_txt"
 python3 scripts/readme_tables.py
