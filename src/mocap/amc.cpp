@@ -277,7 +277,12 @@ Motion parse_amc(std::string_view text, const std::string& path,
                      std::to_string(count));
     }
     if (radians)
-      for (std::size_t i = 0; i < n; ++i) dst[i] *= scale[static_cast<std::size_t>(offsets[b]) + i];
+      for (std::size_t i = 0; i < n; ++i) {
+        dst[i] *= scale[static_cast<std::size_t>(offsets[b]) + i];
+        if (!std::isfinite(dst[i]))  // a huge radian value overflows in degrees
+          in.fail_message("value " + std::to_string(i + 1) + " of " + bd.name +
+                          " is out of range (a finite angle in degrees)");
+      }
   }
 
   if (lines_in_frame != dof_bones) {

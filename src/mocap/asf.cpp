@@ -162,7 +162,12 @@ struct AsfParser {
     return !t.empty() && t.front() == ':';
   }
 
-  double to_deg(double v) const { return sk.asf_angle_radians ? v * kRadToDeg : v; }
+  // Radians to degrees; a value too large to be finite in degrees is an error here.
+  double to_deg(double v) const {
+    const double d = sk.asf_angle_radians ? v * kRadToDeg : v;
+    if (std::isfinite(v) && !std::isfinite(d)) in.fail_message("angle out of range (a finite angle in degrees)");
+    return d;
+  }
 
   void parse() {
     sk.format = SkeletonFormat::Asf;
@@ -616,11 +621,14 @@ struct AsfParser {
                           " (line " + std::to_string(attach_line[static_cast<std::size_t>(child)]) +
                           ") and " + quoted(first));
         // A cycle: the child is the parent itself or one of its ancestors.
-        std::string chain = std::string(child_name);
+        // (the message is built only for a real cycle: building it on every walk was cubic)
         for (int a = parent; a >= 0; a = sk.bones[static_cast<std::size_t>(a)].parent) {
-          chain = sk.bones[static_cast<std::size_t>(a)].name + " -> " + chain;
-          if (a == child)
-            in.fail_message("hierarchy cycle: " + chain);
+          if (a == child) {
+            std::string chain = std::string(child_name);
+            for (int b = parent; b != child; b = sk.bones[static_cast<std::size_t>(b)].parent)
+              chain = sk.bones[static_cast<std::size_t>(b)].name + " -> " + chain;
+            in.fail_message("hierarchy cycle: " + sk.bones[static_cast<std::size_t>(child)].name + " -> " + chain);
+          }
           if (sk.bones[static_cast<std::size_t>(a)].parent == -2) break;
         }
         c.parent = parent;

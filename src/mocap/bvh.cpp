@@ -355,11 +355,13 @@ void BvhParser::name_end_sites() {
   std::unordered_set<std::string> used;
   for (const Bone& b : skeleton_.bones)
     if (!b.end_site) used.insert(b.name);
+  std::unordered_map<std::string, int> next_suffix;  // per base: where the search resumes (linear, not quadratic)
   for (Bone& b : skeleton_.bones) {
     if (!b.end_site) continue;
     std::string base = skeleton_.bones[b.parent].name + "_End";
     std::string name = base;
-    for (int k = 2; used.count(name); ++k) name = base + std::to_string(k);
+    int& k = next_suffix.try_emplace(base, 2).first->second;
+    while (used.count(name)) name = base + std::to_string(k++);
     used.insert(name);
     b.name = std::move(name);
   }

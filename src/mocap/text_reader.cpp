@@ -48,7 +48,8 @@ bool TextReader::next_line() {
   std::size_t end = text_.find('\n', pos_);
   if (end == std::string_view::npos) end = text_.size();
   line_ = text_.substr(pos_, end - pos_);
-  if (!line_.empty() && line_.back() == '\r') line_.remove_suffix(1);
+  // Every trailing CR goes: a line kept verbatim then rewrites and reads back the same.
+  while (!line_.empty() && line_.back() == '\r') line_.remove_suffix(1);
   pos_ = end + 1;
   cursor_ = 0;
   ++line_number_;
