@@ -14,17 +14,6 @@
 namespace mocapz {
 namespace {
 
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    char x = a[i], y = b[i];
-    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
-    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
-    if (x != y) return false;
-  }
-  return true;
-}
-
 bool parse_channel(std::string_view token, Channel& channel) {
   static constexpr Channel kAll[] = {Channel::Tx, Channel::Ty, Channel::Tz,
                                      Channel::Rx, Channel::Ry, Channel::Rz};

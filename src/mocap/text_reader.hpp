@@ -56,6 +56,11 @@ class TextReader {
   int token_column_ = 1;
 };
 
+// ASCII case-insensitive equality (keywords of every format are case-insensitive).
+bool iequals(std::string_view a, std::string_view b);
+// Without leading and trailing blanks (space, tab, CR, VT, FF).
+std::string_view trim(std::string_view s);
+
 // Parses a whole token as a finite double; false when it is not one (no partial parses).
 bool parse_double(std::string_view token, double& value);
 
