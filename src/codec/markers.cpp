@@ -39,7 +39,7 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   int next_marker = n;
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
-    vector_cm_[k] = (asf ? Eigen::Vector3d(b.direction * b.length) : b.offset) * s.cm_per_unit;
+    vector_cm_[k] = bone_rest(s, k).vector_cm;
     const bool turns = k == 0 || has_rotation(b);
     // ASF: a bone has its own rotation (copied from the parent without dofs);
     // BVH: a joint's rotation is its own when it has rotation channels, else its parent's.

@@ -22,17 +22,10 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     // ASF applies listed rotations about fixed axes: matrix order is the reverse.
     if (format_ == SkeletonFormat::Asf) std::reverse(s.rotation_slots.begin(), s.rotation_slots.end());
     for (int slot : s.rotation_slots) s.matrix_axes.push_back(channel_axis(b.dofs[slot]));
-    if (format_ == SkeletonFormat::Asf) {
-      const std::vector<int> axes = asf_axis_order_to_matrix_axes(b.axis_order);
-      double angles[3];
-      for (int q = 0; q < 3; ++q) angles[q] = b.axis_deg[axes[q]];
-      s.pre = euler_to_matrix(axes, angles);
-      s.post = s.pre.transpose();
-      s.vector_cm = b.direction * (b.length * cm_per_unit_);
-    } else {
-      s.pre = s.post = Eigen::Matrix3d::Identity();
-      s.vector_cm = b.offset * cm_per_unit_;
-    }
+    const BoneRest rest = bone_rest(skeleton, static_cast<int>(k));
+    s.pre = rest.pre;
+    s.post = rest.post;
+    s.vector_cm = rest.vector_cm;
     bones_.push_back(std::move(s));
   }
 }

@@ -45,6 +45,24 @@ Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* b
   return rotation;
 }
 
+BoneRest bone_rest(const Skeleton& skeleton, int k) {
+  const Bone& b = skeleton.bones[k];
+  BoneRest r;
+  if (skeleton.format == SkeletonFormat::Asf) {
+    const std::vector<int> axes = asf_axis_order_to_matrix_axes(b.axis_order);
+    // axis_deg is (ax, ay, az); the order string says which is applied first.
+    double angles[3];
+    for (int q = 0; q < 3; ++q) angles[q] = b.axis_deg[axes[q]];
+    r.pre = euler_to_matrix(axes, angles);
+    r.post = r.pre.transpose();
+    r.vector_cm = b.direction * (b.length * skeleton.cm_per_unit);
+  } else {
+    r.pre = r.post = Eigen::Matrix3d::Identity();
+    r.vector_cm = b.offset * skeleton.cm_per_unit;
+  }
+  return r;
+}
+
 ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     : format_(skeleton.format),
       cm_per_unit_(skeleton.cm_per_unit),
@@ -57,18 +75,10 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     fk.parent = b.parent;
     fk.first_value = offsets[k];
     fk.dofs = b.dofs;
-    if (format_ == SkeletonFormat::Asf) {
-      const std::vector<int> axes = asf_axis_order_to_matrix_axes(b.axis_order);
-      // axis_deg is (ax, ay, az); the order string says which is applied first.
-      double angles[3];
-      for (int q = 0; q < 3; ++q) angles[q] = b.axis_deg[axes[q]];
-      fk.pre = euler_to_matrix(axes, angles);
-      fk.post = fk.pre.transpose();
-      fk.vector_cm = b.direction * (b.length * cm_per_unit_);
-    } else {
-      fk.pre = fk.post = Eigen::Matrix3d::Identity();
-      fk.vector_cm = b.offset * cm_per_unit_;
-    }
+    const BoneRest rest = bone_rest(skeleton, static_cast<int>(k));
+    fk.pre = rest.pre;
+    fk.post = rest.post;
+    fk.vector_cm = rest.vector_cm;
     bones_.push_back(std::move(fk));
   }
 }

@@ -41,6 +41,14 @@ class ForwardKinematics {
   std::vector<BoneFk> bones_;
 };
 
+// What is fixed about a bone's frame: ASF C_k (`pre`) and C_k⁻¹ (`post`), BVH identity; and
+// the vector from its origin to its point at rest, cm (ASF length·direction, BVH offset).
+struct BoneRest {
+  Eigen::Matrix3d pre, post;
+  Eigen::Vector3d vector_cm;
+};
+BoneRest bone_rest(const Skeleton& skeleton, int bone);
+
 // Every bone's point for every frame: frame_count × bone_count positions, cm.
 std::vector<Eigen::Vector3d> joint_positions(const Motion& motion);
 
