@@ -9,9 +9,8 @@
 # Prints every target's execution count (libFuzzer's stat::number_of_executed_units) and
 # exits non-zero when a target crashes, leaks, hangs, breaks a property or fails to build.
 # Environment: CC/CXX (default clang/clang++), MOCAPZ_FUZZ_BUILD (default build-fuzz),
-# MOCAPZ_FUZZ_BUILD_JOBS (default 2), MOCAPZ_FUZZ_FLAGS (extra libFuzzer flags),
-# MOCAPZ_FUZZ_SKIP_KNOWN=id,... (skip the inputs that hit a known, reported reader bug: see
-# tests/fuzz/fuzz_support.hpp and docs/RELIABILITY.md; unset = check everything).
+# MOCAPZ_FUZZ_BUILD_JOBS (default 2), MOCAPZ_FUZZ_FLAGS (extra libFuzzer flags, e.g.
+# -max_total_time=1500 to cap a --runs run).
 # Crash inputs are kept in $MOCAPZ_FUZZ_BUILD/artifacts/, full logs in $MOCAPZ_FUZZ_BUILD/logs/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -44,10 +43,11 @@ cmake --build "$build" -j"${MOCAPZ_FUZZ_BUILD_JOBS:-2}" >/dev/null
 mkdir -p "$build/artifacts" "$build/logs"
 work="$(mktemp -d "${TMPDIR:-/tmp}/mocapz-fuzz.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
+trap 'exit 130' INT TERM  # so that the EXIT trap cleans up then too
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
-# One line of libFuzzer's final stats, e.g. stat "$log" number_of_executed_units.
-stat() { sed -n "s/^stat::$2: *//p" "$1" | tail -n 1; }
+# One line of libFuzzer's final stats, e.g. final_stat "$log" number_of_executed_units.
+final_stat() { sed -n "s/^stat::$2: *//p" "$1" | tail -n 1; }
 
 status=0
 summary=()
@@ -96,8 +96,8 @@ for t in "${targets[@]}"; do
     result=FAILED
     status=1
   fi
-  execs="$(stat "$log" number_of_executed_units)"
-  rate="$(stat "$log" average_exec_per_sec)"
+  execs="$(final_stat "$log" number_of_executed_units)"
+  rate="$(final_stat "$log" average_exec_per_sec)"
   echo "fuzz_$t: stat::number_of_executed_units: ${execs:-?} (${rate:-?} exec/s)"
   summary+=("$(printf '%-9s %14s executions %8s exec/s  %s' "fuzz_$t" "${execs:-?}" "${rate:-?}" "$result")")
 done

@@ -192,19 +192,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     note("rejected", e.what());
     return 0;  // bad data, reported the documented way
   }
-  check(motion.skeleton == skeleton, "motion.skeleton is not the given skeleton");
-  check(motion.frame_count >= 1, "a parsed motion has no frame");
-  check(motion.values.size() == static_cast<std::size_t>(motion.frame_count) *
+  FUZZ_CHECK(motion.skeleton == skeleton, "motion.skeleton is not the given skeleton");
+  FUZZ_CHECK(motion.frame_count >= 1, "a parsed motion has no frame");
+  FUZZ_CHECK(motion.values.size() == static_cast<std::size_t>(motion.frame_count) *
                                     static_cast<std::size_t>(skeleton->channel_count()),
         "values size is not frame_count x channel_count");
-  if (skip_known("trailing-cr") && any_ends_in_cr(motion.header_lines)) return 0;
-  if (skip_known("radian-overflow")) {
-    // Known bug: radian values beyond ~3e306 become inf degrees.
-    for (double v : motion.values)
-      if (!std::isfinite(v)) return 0;
-  }
   for (std::size_t i = 0; i < motion.values.size(); ++i)
-    check(std::isfinite(motion.values[i]),
+    FUZZ_CHECK(std::isfinite(motion.values[i]),
           "value " + std::to_string(i) + " is not finite after reading (" +
               std::to_string(motion.values[i]) + ")");
 
@@ -217,12 +211,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   if (motion.header_lines.empty()) {
     // A motion read without header lines is written with write_amc's default header.
-    check(again.header_lines == std::vector<std::string>{":FULLY-SPECIFIED", ":DEGREES"},
+    FUZZ_CHECK((again.header_lines == std::vector<std::string>{":FULLY-SPECIFIED", ":DEGREES"}),
           "write_amc's default header");
     again.header_lines.clear();
   }
   check_same(motion, again);
-  check(mocapz::write_amc(again) == written, "write_amc is not a fixed point");
+  FUZZ_CHECK(mocapz::write_amc(again) == written, "write_amc is not a fixed point");
   note("accepted", "round trip ok");
   return 0;
 }

@@ -27,19 +27,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     note("rejected", e.what());
     return 0;  // bad data, reported the documented way
   }
-  check(!skeleton.bones.empty() && skeleton.bones[0].name == "root", "bones[0] is not root");
+  FUZZ_CHECK(!skeleton.bones.empty() && skeleton.bones[0].name == "root", "bones[0] is not root");
   for (std::size_t i = 1; i < skeleton.bones.size(); ++i)
-    check(skeleton.bones[i].parent >= 0 && skeleton.bones[i].parent < static_cast<int>(i),
+    FUZZ_CHECK(skeleton.bones[i].parent >= 0 && skeleton.bones[i].parent < static_cast<int>(i),
           "bone " + std::to_string(i) + " does not come after its parent");
-
-  if (skip_known("trailing-cr") &&
-      (any_ends_in_cr(skeleton.header_comments) || any_ends_in_cr(skeleton.asf_documentation)))
-    return 0;
-  if (skip_known("radian-overflow")) {
-    // Known bug: `angle rad` axis/orientation angles beyond ~3e306 become inf degrees.
-    for (const mocapz::Bone& b : skeleton.bones)
-      if (!b.axis_deg.allFinite()) return 0;
-  }
 
   const std::string written = mocapz::write_asf(skeleton);
   mocapz::Skeleton again;
@@ -50,7 +41,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
          written);
   }
   check_same(skeleton, again);
-  check(mocapz::write_asf(again) == written, "write_asf is not a fixed point");
+  FUZZ_CHECK(mocapz::write_asf(again) == written, "write_asf is not a fixed point");
   note("accepted", "round trip ok");
   return 0;
 }

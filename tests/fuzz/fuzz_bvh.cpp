@@ -31,23 +31,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     note("rejected", e.what());
     return 0;  // bad data, reported the documented way
   }
-  check(motion.skeleton != nullptr, "no skeleton");
+  FUZZ_CHECK(motion.skeleton != nullptr, "no skeleton");
   const mocapz::Skeleton& sk = *motion.skeleton;
-  check(!sk.bones.empty() && sk.bones[0].parent == -1 && !sk.bones[0].end_site, "bad root");
+  FUZZ_CHECK(!sk.bones.empty() && sk.bones[0].parent == -1 && !sk.bones[0].end_site, "bad root");
   for (std::size_t i = 1; i < sk.bones.size(); ++i) {
-    check(sk.bones[i].parent >= 0 && sk.bones[i].parent < static_cast<int>(i),
+    FUZZ_CHECK(sk.bones[i].parent >= 0 && sk.bones[i].parent < static_cast<int>(i),
           "bone " + std::to_string(i) + " does not come after its parent");
-    check(!sk.bones[static_cast<std::size_t>(sk.bones[i].parent)].end_site,
+    FUZZ_CHECK(!sk.bones[static_cast<std::size_t>(sk.bones[i].parent)].end_site,
           "an End Site has a child");
-    check(!sk.bones[i].end_site || sk.bones[i].dofs.empty(), "an End Site has channels");
+    FUZZ_CHECK(!sk.bones[i].end_site || sk.bones[i].dofs.empty(), "an End Site has channels");
   }
-  check(motion.frame_count >= 0 &&
+  FUZZ_CHECK(motion.frame_count >= 0 &&
             motion.values.size() == static_cast<std::size_t>(motion.frame_count) *
                                         static_cast<std::size_t>(motion.channel_count()),
         "values size is not frame_count x channel_count");
   for (std::size_t i = 0; i < motion.values.size(); ++i)
-    check(std::isfinite(motion.values[i]), "value " + std::to_string(i) + " is not finite");
-  check(std::isfinite(motion.fps) && motion.fps > 0, "fps is not positive and finite");
+    FUZZ_CHECK(std::isfinite(motion.values[i]), "value " + std::to_string(i) + " is not finite");
+  FUZZ_CHECK(std::isfinite(motion.fps) && motion.fps > 0, "fps is not positive and finite");
 
   const std::string written = mocapz::write_bvh(motion);  // must not throw
   mocapz::Motion again;
@@ -57,7 +57,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fail(std::string("write_bvh output does not read back: ") + e.what());
   }
   check_same(motion, again);
-  check(mocapz::write_bvh(again) == written, "write_bvh is not a fixed point");
+  FUZZ_CHECK(mocapz::write_bvh(again) == written, "write_bvh is not a fixed point");
   note("accepted", "round trip ok");
   return 0;
 }

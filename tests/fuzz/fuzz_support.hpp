@@ -25,107 +25,94 @@ inline void note(const char* what, const char* detail) {
   if (verbose) std::fprintf(stderr, "%s: %s\n", what, detail);
 }
 
-inline void check(bool ok, const std::string& what) {
-  if (!ok) fail(what);
-}
-
-// Known, reported reader bugs (docs/RELIABILITY.md lists them with their regression files).
-// MOCAPZ_FUZZ_SKIP_KNOWN=id[,id...] (or "all") makes a target return early on the inputs that
-// hit one of those bugs, so fuzzing goes on past it until the reader is fixed; unset, every
-// property is checked on every input.
-inline bool skip_known(const char* id) {
-  static const std::string list = [] {
-    const char* v = std::getenv("MOCAPZ_FUZZ_SKIP_KNOWN");
-    return "," + std::string(v ? v : "") + ",";
-  }();
-  return list.find(",all,") != std::string::npos ||
-         list.find("," + std::string(id) + ",") != std::string::npos;
-}
-
-// Known bug "trailing-cr": a verbatim line read from "...\r\r\n" keeps one '\r', which the
-// rewrite ("...\r\n") loses.
-inline bool any_ends_in_cr(const std::vector<std::string>& lines) {
-  for (const std::string& l : lines)
-    if (!l.empty() && l.back() == '\r') return true;
-  return false;
-}
+// The message is built only when the check fails (it is on every input's hot path).
+#define FUZZ_CHECK(ok, message)                   \
+  do {                                            \
+    if (!(ok)) ::mocapz_fuzz::fail(message);      \
+  } while (false)
 
 // Same bits (so -0 != 0, and a NaN equals itself only with the same payload).
 inline bool same(double a, double b) {
   return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
 }
 
-inline void check_same(double a, double b, const std::string& what) {
-  if (!same(a, b)) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, " (%.17g vs %.17g)", a, b);
-    fail(what + buf);
-  }
+inline std::string show_pair(double a, double b) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, " (%.17g vs %.17g)", a, b);
+  return buf;
 }
 
-inline void check_same(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const std::string& what) {
-  for (int i = 0; i < 3; ++i) check_same(a[i], b[i], what + "[" + std::to_string(i) + "]");
-}
+#define FUZZ_CHECK_SAME(a, b, what)                                          \
+  do {                                                                       \
+    const double fuzz_a_ = (a), fuzz_b_ = (b);                               \
+    if (!::mocapz_fuzz::same(fuzz_a_, fuzz_b_))                              \
+      ::mocapz_fuzz::fail((what) + ::mocapz_fuzz::show_pair(fuzz_a_, fuzz_b_)); \
+  } while (false)
 
-inline void check_same(const std::vector<double>& a, const std::vector<double>& b,
-                       const std::string& what) {
-  check(a.size() == b.size(), what + ": size " + std::to_string(a.size()) + " vs " +
-                                  std::to_string(b.size()));
-  for (std::size_t i = 0; i < a.size(); ++i) check_same(a[i], b[i], what + "[" + std::to_string(i) + "]");
-}
+#define FUZZ_CHECK_SAME3(a, b, what)                                     \
+  do {                                                                   \
+    for (int fuzz_i_ = 0; fuzz_i_ < 3; ++fuzz_i_)                        \
+      FUZZ_CHECK_SAME((a)[fuzz_i_], (b)[fuzz_i_],                        \
+                      (what) + ("[" + std::to_string(fuzz_i_) + "]"));   \
+  } while (false)
 
 // Every field of the skeleton model, floating point values bit for bit.
 inline void check_same(const mocapz::Skeleton& a, const mocapz::Skeleton& b) {
-  check(a.format == b.format, "skeleton format");
-  check(a.name == b.name, "skeleton name '" + a.name + "' vs '" + b.name + "'");
-  check_same(a.cm_per_unit, b.cm_per_unit, "cm_per_unit");
-  check(a.asf_version == b.asf_version, "asf_version");
-  check_same(a.asf_mass, b.asf_mass, "asf_mass");
-  check_same(a.asf_length, b.asf_length, "asf_length");
-  check(a.asf_angle_radians == b.asf_angle_radians, "asf_angle_radians");
-  check(a.asf_documentation == b.asf_documentation, "asf_documentation");
-  check(a.header_comments == b.header_comments, "header_comments");
-  check_same(a.root_position, b.root_position, "root_position");
-  check(a.bones.size() == b.bones.size(), "bone count " + std::to_string(a.bones.size()) + " vs " +
-                                              std::to_string(b.bones.size()));
+  FUZZ_CHECK(a.format == b.format, "skeleton format");
+  FUZZ_CHECK(a.name == b.name, "skeleton name '" + a.name + "' vs '" + b.name + "'");
+  FUZZ_CHECK_SAME(a.cm_per_unit, b.cm_per_unit, std::string("cm_per_unit"));
+  FUZZ_CHECK(a.asf_version == b.asf_version, "asf_version");
+  FUZZ_CHECK_SAME(a.asf_mass, b.asf_mass, std::string("asf_mass"));
+  FUZZ_CHECK_SAME(a.asf_length, b.asf_length, std::string("asf_length"));
+  FUZZ_CHECK(a.asf_angle_radians == b.asf_angle_radians, "asf_angle_radians");
+  FUZZ_CHECK(a.asf_documentation == b.asf_documentation, "asf_documentation");
+  FUZZ_CHECK(a.header_comments == b.header_comments, "header_comments");
+  FUZZ_CHECK_SAME3(a.root_position, b.root_position, std::string("root_position"));
+  FUZZ_CHECK(a.bones.size() == b.bones.size(),
+             "bone count " + std::to_string(a.bones.size()) + " vs " + std::to_string(b.bones.size()));
   for (std::size_t i = 0; i < a.bones.size(); ++i) {
     const mocapz::Bone& x = a.bones[i];
     const mocapz::Bone& y = b.bones[i];
-    const std::string at = "bone " + std::to_string(i) + " ('" + x.name + "') ";
-    check(x.name == y.name, at + "name vs '" + y.name + "'");
-    check(x.parent == y.parent, at + "parent " + std::to_string(x.parent) + " vs " +
-                                    std::to_string(y.parent));
-    check(x.dofs == y.dofs, at + "dofs");
-    check(x.asf_id == y.asf_id, at + "asf_id");
-    check_same(x.direction, y.direction, at + "direction");
-    check_same(x.length, y.length, at + "length");
-    check_same(x.axis_deg, y.axis_deg, at + "axis_deg");
-    check(x.axis_order == y.axis_order, at + "axis_order " + x.axis_order + " vs " + y.axis_order);
-    check(x.limits.size() == y.limits.size(), at + "limit count");
+    auto at = [&](const char* field) {
+      return "bone " + std::to_string(i) + " ('" + x.name + "') " + field;
+    };
+    FUZZ_CHECK(x.name == y.name, at("name vs '") + y.name + "'");
+    FUZZ_CHECK(x.parent == y.parent,
+               at("parent ") + std::to_string(x.parent) + " vs " + std::to_string(y.parent));
+    FUZZ_CHECK(x.dofs == y.dofs, at("dofs"));
+    FUZZ_CHECK(x.asf_id == y.asf_id, at("asf_id"));
+    FUZZ_CHECK_SAME3(x.direction, y.direction, at("direction"));
+    FUZZ_CHECK_SAME(x.length, y.length, at("length"));
+    FUZZ_CHECK_SAME3(x.axis_deg, y.axis_deg, at("axis_deg"));
+    FUZZ_CHECK(x.axis_order == y.axis_order, at("axis_order ") + x.axis_order + " vs " + y.axis_order);
+    FUZZ_CHECK(x.limits.size() == y.limits.size(), at("limit count"));
     for (std::size_t k = 0; k < x.limits.size(); ++k) {
-      check_same(x.limits[k].min, y.limits[k].min, at + "limit " + std::to_string(k) + " min");
-      check_same(x.limits[k].max, y.limits[k].max, at + "limit " + std::to_string(k) + " max");
+      FUZZ_CHECK_SAME(x.limits[k].min, y.limits[k].min, at("limit ") + std::to_string(k) + " min");
+      FUZZ_CHECK_SAME(x.limits[k].max, y.limits[k].max, at("limit ") + std::to_string(k) + " max");
     }
-    check(x.extra_lines == y.extra_lines, at + "extra_lines");
-    check_same(x.offset, y.offset, at + "offset");
-    check(x.end_site == y.end_site, at + "end_site");
+    FUZZ_CHECK(x.extra_lines == y.extra_lines, at("extra_lines"));
+    FUZZ_CHECK_SAME3(x.offset, y.offset, at("offset"));
+    FUZZ_CHECK(x.end_site == y.end_site, at("end_site"));
   }
 }
 
 // Every field of the motion model (the skeletons compared with check_same above).
 inline void check_same(const mocapz::Motion& a, const mocapz::Motion& b) {
-  check(a.skeleton && b.skeleton, "motion without skeleton");
+  FUZZ_CHECK(a.skeleton && b.skeleton, "motion without skeleton");
   check_same(*a.skeleton, *b.skeleton);
-  check_same(a.fps, b.fps, "fps");
-  check(a.frame_count == b.frame_count, "frame_count " + std::to_string(a.frame_count) + " vs " +
-                                            std::to_string(b.frame_count));
-  check(a.values.size() == static_cast<std::size_t>(a.frame_count) *
-                               static_cast<std::size_t>(a.channel_count()),
-        "values size is not frame_count x channel_count");
-  check_same(a.values, b.values, "values");
-  check(a.header_lines == b.header_lines, "header_lines");
-  check(a.amc_line_order == b.amc_line_order, "amc_line_order");
-  check(a.first_frame_number == b.first_frame_number, "first_frame_number");
+  FUZZ_CHECK_SAME(a.fps, b.fps, std::string("fps"));
+  FUZZ_CHECK(a.frame_count == b.frame_count, "frame_count " + std::to_string(a.frame_count) +
+                                                 " vs " + std::to_string(b.frame_count));
+  FUZZ_CHECK(a.values.size() == static_cast<std::size_t>(a.frame_count) *
+                                    static_cast<std::size_t>(a.channel_count()),
+             "values size is not frame_count x channel_count");
+  FUZZ_CHECK(a.values.size() == b.values.size(), "values size " + std::to_string(a.values.size()) +
+                                                     " vs " + std::to_string(b.values.size()));
+  for (std::size_t i = 0; i < a.values.size(); ++i)
+    FUZZ_CHECK_SAME(a.values[i], b.values[i], "values[" + std::to_string(i) + "]");
+  FUZZ_CHECK(a.header_lines == b.header_lines, "header_lines");
+  FUZZ_CHECK(a.amc_line_order == b.amc_line_order, "amc_line_order");
+  FUZZ_CHECK(a.first_frame_number == b.first_frame_number, "first_frame_number");
 }
 
 }  // namespace mocapz_fuzz
