@@ -1,6 +1,7 @@
 # codec core: global K-means and per-cluster PCA over clip vectors (DESIGN.md §2).
 # Needs (found by the parent): Eigen3, TBB, BLAS, LAPACK, LAPACKE_INCLUDE_DIR, LAPACKE_LIBRARY.
 add_library(mocapz_codec_core STATIC
+  blas_threads.cpp
   kmeans.cpp
   pca.cpp
 )

@@ -10,10 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-// Declared by OpenBLAS's cblas.h, but weak so the library still links against another BLAS
-// (then the call is skipped).
-extern "C" void openblas_set_num_threads(int num_threads);
-#pragma weak openblas_set_num_threads
+#include "codec/blas_threads.hpp"
 
 namespace mocapz::codec {
 namespace {
@@ -22,12 +19,6 @@ namespace {
 // but the data.
 constexpr std::size_t kBlockRows = 256;
 
-void use_single_threaded_blas() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    if (openblas_set_num_threads != nullptr) openblas_set_num_threads(1);
-  });
-}
 
 void check_p(const PcaModel& model, int p, const char* who) {
   if (p < 0 || p > model.rank)
