@@ -10,13 +10,13 @@
 #include <unordered_map>
 
 #include "mocap/error.hpp"
+#include "mocap/rotation.hpp"
 #include "mocap/text_reader.hpp"
 
 namespace mocapz {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 std::string lower(std::string_view s) {
   std::string out(s);
@@ -668,22 +668,6 @@ void append_number(std::string& out, double v) {
   char buf[64];
   auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
   out.append(buf, ptr);
-}
-
-// Degrees to the radians value that reads back (× kRadToDeg) to exactly `deg` when one
-// exists within a few ulps; otherwise the nearest.
-double deg_to_rad_exact(double deg) {
-  if (!std::isfinite(deg)) return deg;
-  double r = deg * kDegToRad;
-  if (r * kRadToDeg == deg) return r;
-  double up = r, down = r;
-  for (int i = 0; i < 8; ++i) {
-    up = std::nextafter(up, INFINITY);
-    if (up * kRadToDeg == deg) return up;
-    down = std::nextafter(down, -INFINITY);
-    if (down * kRadToDeg == deg) return down;
-  }
-  return r;
 }
 
 }  // namespace

@@ -138,6 +138,20 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
   return svd.matrixU() * fix * svd.matrixV().transpose();
 }
 
+double deg_to_rad_exact(double deg) {
+  if (!std::isfinite(deg)) return deg;
+  double r = deg * kRadPerDeg;
+  if (r * kDegPerRad == deg) return r;
+  double up = r, down = r;
+  for (int i = 0; i < 8; ++i) {
+    up = std::nextafter(up, INFINITY);
+    if (up * kDegPerRad == deg) return up;
+    down = std::nextafter(down, -INFINITY);
+    if (down * kDegPerRad == deg) return down;
+  }
+  return r;
+}
+
 std::vector<int> asf_axis_order_to_matrix_axes(const std::string& order) {
   std::vector<int> axes;
   for (auto it = order.rbegin(); it != order.rend(); ++it) {

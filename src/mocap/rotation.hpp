@@ -32,6 +32,10 @@ double project_to_axis(const Eigen::Matrix3d& M, int axis);
 // inverses), the SVD otherwise.
 Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m);
 
+// Degrees → the radians value that reads back (× 180/π) to exactly `deg` when one exists
+// within a few ulps, else the nearest: what lets `angle rad` files rewrite losslessly.
+double deg_to_rad_exact(double deg);
+
 // Axis order string ("XYZ") → axes in matrix order for the ASF convention (reversed).
 std::vector<int> asf_axis_order_to_matrix_axes(const std::string& order);
 
