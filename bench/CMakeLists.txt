@@ -6,3 +6,6 @@ target_link_libraries(bench_codec PRIVATE mocapz_pipeline mocapz_archive TBB::tb
 
 add_executable(bench_speed bench_speed.cpp)
 target_link_libraries(bench_speed PRIVATE mocapz_pipeline mocapz_archive TBB::tbb)
+
+add_executable(bench_decode bench_decode.cpp)
+target_link_libraries(bench_decode PRIVATE mocapz_archive TBB::tbb)

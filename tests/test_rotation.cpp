@@ -100,3 +100,33 @@ TEST(Rotation, NearestRotationMatchesTheSvdAnswer) {
     EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
   }
 }
+
+TEST(Rotation, RefineRotationFromANearbyStartFindsTheNearestRotation) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int refined = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    Eigen::Matrix3d noise;
+    for (int i = 0; i < 9; ++i) noise(i / 3, i % 3) = g(rng);
+    // A bone-like cross-covariance: a rotation times an anisotropic positive scale, plus noise.
+    const Eigen::Matrix3d truth = euler_to_matrix(std::vector<int>{2, 1, 0}, std::vector<double>{7.0 * trial, 40, -30});
+    const Eigen::Matrix3d m = truth * Eigen::Vector3d(900, 144, 20).asDiagonal() + 5.0 * noise;
+    const Eigen::Matrix3d expected = nearest_rotation(m);
+    // Starts a few degrees away (what the previous frame gives).
+    const Eigen::Matrix3d nudge = euler_to_matrix(std::vector<int>{0, 1, 2}, std::vector<double>{3.0 * g(rng), 3.0 * g(rng), 3.0 * g(rng)});
+    Eigen::Quaterniond q(expected * nudge);
+    ASSERT_TRUE(refine_rotation(m, q)) << trial;
+    const Eigen::Matrix3d r = q.toRotationMatrix();
+    EXPECT_LT((r - expected).norm(), 1e-10) << trial;
+    EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+    ++refined;
+  }
+  EXPECT_EQ(refined, 500);
+}
+
+TEST(Rotation, RefineRotationRefusesAStartOnTheFarSide) {
+  // Half a turn away the quadratic model is not a maximum: the caller must fall back.
+  const Eigen::Matrix3d m = Eigen::Vector3d(900, 144, 20).asDiagonal();
+  Eigen::Quaterniond q(Eigen::AngleAxisd(3.0, Eigen::Vector3d(0.6, 0.8, 0.0)));
+  EXPECT_FALSE(refine_rotation(m, q));
+}

@@ -80,6 +80,8 @@ class ArchiveReader {
   // Only this motion's bytes, its codebook and its skeleton are read (then cached).
   codec::EncodedMotion read_motion(int motion);
   Motion decode_motion(int motion);
+  // The codebook `motion` decodes with (read once, then cached).
+  const codec::Codebook& codebook_of(int motion) { return codebook(codebook_.at(motion)); }
 
   nlohmann::json manifest();
   PartSizes part_sizes();

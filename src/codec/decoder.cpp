@@ -47,10 +47,12 @@ std::vector<double> decode_channels(const CodecSettings& settings, const Codeboo
         x.data(), codebook.rows_per_clip(), 3 * markers);
     const Eigen::MatrixXd samples = codebook.bezier ? Eigen::MatrixXd(bezier.basis() * control) : Eigen::MatrixXd(control);
     const ClipAnchor anchor = clip_anchor(settings, motion, c);
+    const Eigen::Matrix3d turn = yaw_rotation(anchor.yaw_deg);  // from_anchor, once per clip
+    const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
     const int first = clip_first_frame(c, L);
     for (int i = 0; i < L && first + i < frames; ++i) {
       Eigen::Vector3d* out = sum.data() + std::size_t(first + i) * markers;
-      for (int m = 0; m < markers; ++m) out[m] += from_anchor(anchor, samples.block<1, 3>(i, 3 * m).transpose());
+      for (int m = 0; m < markers; ++m) out[m] += turn * samples.block<1, 3>(i, 3 * m).transpose() + origin;
       ++count[first + i];
     }
   }
@@ -58,11 +60,12 @@ std::vector<double> decode_channels(const CodecSettings& settings, const Codeboo
   const int channels = motion.skeleton->channel_count();
   std::vector<double> values(std::size_t(frames) * channels, 0.0);
   std::vector<Eigen::Vector3d> frame_markers(markers);
+  MarkerLayout::Tracker tracker;  // frames in order: each bone's rotation starts from the last
   for (int f = 0; f < frames; ++f) {
     const double weight = 1.0 / count[f];
     for (int m = 0; m < markers; ++m) frame_markers[m] = sum[std::size_t(f) * markers + m] * weight;
     layout.channels_from_markers(frame_markers.data(), values.data() + std::size_t(f) * channels,
-                                 f > 0 ? values.data() + std::size_t(f - 1) * channels : nullptr);
+                                 f > 0 ? values.data() + std::size_t(f - 1) * channels : nullptr, &tracker);
   }
   return values;
 }

@@ -105,16 +105,15 @@ void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSe
   const int D = codebook.dimension();
   const int clips = encoded.clip_count();
   encoded.coefficients.clear();
+  Eigen::VectorXf centred(D), dots;
   for (int c = 0; c < clips; ++c) {
     const ClusterModel& cl = codebook.clusters[assignment[c]];
-    const float* x = rows + std::size_t(c) * D;
-    for (int j = 0; j < cl.components; ++j) {
-      // Against the dequantised mean and basis: the decoder's numbers (closed loop).
-      const float* column = cl.basis.data() + std::size_t(j) * D;
-      double dot = 0;
-      for (int i = 0; i < D; ++i) dot += double(column[i]) * (double(x[i]) - double(cl.mean[i]));
-      encoded.coefficients.push_back(quantize(dot, codebook.coefficient_step));
-    }
+    // Against the dequantised mean and basis: the decoder's numbers (closed loop). One
+    // vectorised transposed matrix-vector product in float, like the decoder's.
+    const Eigen::Map<const Eigen::MatrixXf> basis(cl.basis.data(), D, cl.components);
+    centred = Eigen::Map<const Eigen::VectorXf>(rows + std::size_t(c) * D, D) - Eigen::Map<const Eigen::VectorXf>(cl.mean.data(), D);
+    dots.noalias() = basis.transpose() * centred;
+    for (int j = 0; j < cl.components; ++j) encoded.coefficients.push_back(quantize(dots[j], codebook.coefficient_step));
   }
   std::vector<double> values = decode_channels(settings, codebook, encoded);
   FixupFinder finder(*motion.skeleton, settings);

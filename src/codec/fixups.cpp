@@ -81,7 +81,9 @@ FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings
 }
 
 double FixupFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
-  fk_.compute(values, pose_);
+  // Incremental: a correction of bone k leaves every bone before k where it was.
+  fk_.compute_from(values, pose_, fresh_);
+  fresh_ = static_cast<int>(pose_.position.size());
   double worst = 0;
   if (per_bone) per_bone->resize(pose_.position.size());
   for (std::size_t b = 0; b < pose_.position.size(); ++b) {
@@ -95,7 +97,8 @@ double FixupFinder::worst_error(const double* values, const Pose& original, std:
 void FixupFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
                                std::vector<std::int32_t>& delta) {
   const Bone& bone = skeleton_.bones[k];
-  fk_.compute(values, pose_);
+  fk_.compute_from(values, pose_, fresh_);
+  fresh_ = static_cast<int>(pose_.position.size());
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values);
@@ -111,12 +114,14 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
     delta[i] = static_cast<std::int32_t>(std::lround((trial[c] - base[c]) / steps_[c]));
     values[c] = base[c] + delta[i] * steps_[c];  // exactly what apply_fixups computes
   }
+  fresh_ = std::min(fresh_, k);
 }
 
 bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
                             std::vector<double>* final_errors) {
   std::vector<double> local;
   std::vector<double>& errors = final_errors ? *final_errors : local;
+  fresh_ = 0;  // new values
   if (worst_error(decoded, original, &errors) <= trigger_cm_) return true;
   const int n = static_cast<int>(skeleton_.bones.size());
   const std::vector<double> base(decoded, decoded + skeleton_.channel_count());

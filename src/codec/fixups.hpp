@@ -48,6 +48,7 @@ class FixupFinder {
   std::vector<std::vector<int>> moved_points_;  // per bone: every point its channels move
   double tolerance_cm_, trigger_cm_;
   Pose pose_;
+  int fresh_ = 0;  // pose_ is the FK of the current values for bones before this one
 };
 
 }  // namespace mocapz::codec

@@ -80,12 +80,22 @@ void MarkerLayout::markers_from_pose(const Pose& pose, Eigen::Vector3d* markers)
   }
 }
 
-void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint) const {
+void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint,
+                                         Tracker* tracker) const {
   const Skeleton& s = *skeleton_;
   const int n = bone_count();
   const bool asf = s.format == SkeletonFormat::Asf;
-  std::vector<Eigen::Matrix3d> rotation(n);
-  std::vector<Eigen::Vector3d> point(n);
+  Tracker local;
+  Tracker& t = tracker ? *tracker : local;
+  if (static_cast<int>(t.valid.size()) != n) {
+    t.rotation.assign(n, Eigen::Quaterniond::Identity());
+    t.turn.assign(n, Eigen::Quaterniond::Identity());
+    t.valid.assign(n, 0);
+    t.world.resize(n);
+    t.point.resize(n);
+  }
+  std::vector<Eigen::Matrix3d>& rotation = t.world;
+  std::vector<Eigen::Vector3d>& point = t.point;
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
     const Eigen::Matrix3d parent = b.parent < 0 ? Eigen::Matrix3d::Identity() : rotation[b.parent];
@@ -98,12 +108,23 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
       // Kabsch about the realised pivot: R maximising Σ (R·local)·(target − pivot).
       const Eigen::Vector3d& pivot = point[pivot_point(k)];
       Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
-      for (const Target& t : targets_[k]) h += t.local * (markers[t.marker] - pivot).transpose();
+      for (const Target& target : targets_[k]) h += (markers[target.marker] - pivot) * target.local.transpose();
       // The implied z marker (x × y, rotations keep cross products): keeps h full rank when
-      // a bone's points all lie in its xy plane, so the fast polar iteration applies.
+      // a bone's points all lie in its xy plane, so the fast iterations apply.
       const Eigen::Vector3d z = (markers[axis_marker_[k]] - pivot).cross(markers[axis_marker_[k] + 1] - pivot) / offset_cm_;
-      h += Eigen::Vector3d(0, 0, 0.05 * offset_cm_) * z.transpose();  // light: the points lead
-      const Eigen::Matrix3d wanted = nearest_rotation(h.transpose());
+      h.col(2) += (0.05 * offset_cm_) * z;  // light: the points lead
+      // Start from the last frame's rotation turned on by the last frame's turn (constant
+      // angular velocity): the first Newton step is then small.
+      const Eigen::Quaterniond last = t.rotation[k];
+      t.rotation[k] = last * t.turn[k];
+      if (!(t.valid[k] && refine_rotation(h, t.rotation[k]))) {
+        t.rotation[k] = Eigen::Quaterniond(nearest_rotation(h));
+        t.turn[k] = Eigen::Quaterniond::Identity();
+      } else {
+        t.turn[k] = last.conjugate() * t.rotation[k];
+      }
+      t.valid[k] = tracker != nullptr;
+      const Eigen::Matrix3d wanted = t.rotation[k].toRotationMatrix();
       rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint);
     } else {
       rotation[k] = parent;

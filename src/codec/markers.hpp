@@ -11,6 +11,7 @@
 // codebook; bone-length differences are a few principal components.
 #pragma once
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <memory>
 #include <string>
 #include <vector>
@@ -42,7 +43,18 @@ class MarkerLayout {
   // the rest-pose vectors to the points it moves and of its two axis markers; it is then
   // projected onto the bone's dofs. `hint` (the previous frame, or null) keeps Euler angles
   // continuous. Exact when the markers are exact.
-  void channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint = nullptr) const;
+  //
+  // `tracker` (optional, one per motion, frames in order) carries each bone's rotation to the
+  // next frame, where a few Newton steps from it replace the full polar decomposition.
+  struct Tracker {
+    std::vector<Eigen::Quaterniond> rotation;  // per bone: the last frame's fitted rotation
+    std::vector<Eigen::Quaterniond> turn;      // per bone: its turn over the last frame
+    std::vector<char> valid;
+    std::vector<Eigen::Matrix3d> world;        // scratch: realised world rotations
+    std::vector<Eigen::Vector3d> point;        // scratch: realised points
+  };
+  void channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint = nullptr,
+                             Tracker* tracker = nullptr) const;
 
  private:
   struct Target {

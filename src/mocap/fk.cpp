@@ -83,11 +83,11 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
   }
 }
 
-void ForwardKinematics::compute(const double* frame, Pose& pose) const {
+void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_bone) const {
   const std::size_t n = bones_.size();
   pose.rotation.resize(n);
   pose.position.resize(n);
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = static_cast<std::size_t>(first_bone); k < n; ++k) {
     const BoneFk& b = bones_[k];
     Eigen::Matrix3d local;
     Eigen::Vector3d translation;

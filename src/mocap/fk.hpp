@@ -24,7 +24,10 @@ class ForwardKinematics {
   explicit ForwardKinematics(const Skeleton& skeleton);
 
   // `frame` holds skeleton.channel_count() values in model order.
-  void compute(const double* frame, Pose& pose) const;
+  void compute(const double* frame, Pose& pose) const { compute_from(frame, pose, 0); }
+  // Only bones first_bone.. (parents come before children, so those are every bone a change
+  // to first_bone's channels moves); `pose` must already hold the bones before it.
+  void compute_from(const double* frame, Pose& pose, int first_bone) const;
   int bone_count() const { return static_cast<int>(bones_.size()); }
 
  private:

@@ -138,6 +138,34 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
   return svd.matrixU() * fix * svd.matrixV().transpose();
 }
 
+bool refine_rotation(const Eigen::Matrix3d& m, Eigen::Quaterniond& q) {
+  // f(R·exp[w]) = tr(Y) + g·w − ½ wᵀ·B·w + O(|w|³) with Y = Rᵀ·M, g = vee(Y − Yᵀ) and
+  // B = tr(Y)·I − sym(Y): the Newton step is w = B⁻¹·g, valid while B is positive definite
+  // (always at the maximum of a full-rank M). The step is applied as the quaternion
+  // (1, w/2) normalised: a rotation by 2·atan(|w|/2), exact to O(|w|³), so convergence
+  // stays quadratic.
+  for (int iteration = 0; iteration < 8; ++iteration) {
+    const Eigen::Matrix3d y = q.toRotationMatrix().transpose() * m;
+    const double t = y.trace();
+    const double g0 = y(2, 1) - y(1, 2), g1 = y(0, 2) - y(2, 0), g2 = y(1, 0) - y(0, 1);
+    // B is symmetric: six entries, and its adjugate (B⁻¹ = adj(B) / det B).
+    const double b00 = t - y(0, 0), b11 = t - y(1, 1), b22 = t - y(2, 2);
+    const double b01 = -0.5 * (y(0, 1) + y(1, 0)), b02 = -0.5 * (y(0, 2) + y(2, 0)), b12 = -0.5 * (y(1, 2) + y(2, 1));
+    const double a00 = b11 * b22 - b12 * b12, a01 = b02 * b12 - b01 * b22, a02 = b01 * b12 - b02 * b11;
+    const double a11 = b00 * b22 - b02 * b02, a12 = b01 * b02 - b00 * b12, a22 = b00 * b11 - b01 * b01;
+    const double det = b00 * a00 + b01 * a01 + b02 * a02;
+    // Positive definite by its leading minors (Sylvester), relative to the scale of M.
+    if (!(t > 0) || !(b00 > 1e-6 * t) || !(a22 > 1e-12 * t * t) || !(det > 1e-18 * t * t * t)) return false;
+    const double inv = 1.0 / det;
+    const double w0 = (a00 * g0 + a01 * g1 + a02 * g2) * inv, w1 = (a01 * g0 + a11 * g1 + a12 * g2) * inv,
+                 w2 = (a02 * g0 + a12 * g1 + a22 * g2) * inv;
+    q = (q * Eigen::Quaterniond(1.0, 0.5 * w0, 0.5 * w1, 0.5 * w2)).normalized();
+    // |w| < 1e-6 rad: quadratic convergence leaves ~1e-12 rad, 1e-11 cm on a 12 cm lever.
+    if (w0 * w0 + w1 * w1 + w2 * w2 < 1e-12) return true;
+  }
+  return false;
+}
+
 double deg_to_rad_exact(double deg) {
   if (!std::isfinite(deg)) return deg;
   double r = deg * kRadPerDeg;

@@ -6,6 +6,7 @@
 // what these functions take. Angles are in degrees.
 #pragma once
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <span>
 #include <vector>
 
@@ -31,6 +32,12 @@ double project_to_axis(const Eigen::Matrix3d& M, int axis);
 // what Kabsch needs. Newton iteration with determinant scaling when det(M) > 0 (a few 3×3
 // inverses), the SVD otherwise.
 Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m);
+
+// The same maximiser, found from a nearby rotation `q` (e.g. the previous frame's): Newton
+// steps on the rotation group (a 3×3 solve each, no inverse, no trigonometry), usually 2–3
+// from a frame apart. Updates `q`. Returns false, leaving `q` unusable, when `q` is too far
+// for Newton to be safe (the caller then uses nearest_rotation).
+bool refine_rotation(const Eigen::Matrix3d& m, Eigen::Quaterniond& q);
 
 // Degrees → the radians value that reads back (× 180/π) to exactly `deg` when one exists
 // within a few ulps, else the nearest: what lets `angle rad` files rewrite losslessly.
