@@ -130,3 +130,27 @@ TEST(Rotation, RefineRotationRefusesAStartOnTheFarSide) {
   Eigen::Quaterniond q(Eigen::AngleAxisd(3.0, Eigen::Vector3d(0.6, 0.8, 0.0)));
   EXPECT_FALSE(refine_rotation(m, q));
 }
+
+TEST(Rotation, TwoAxisProjectionBeatsAGridSearchForEveryAxisPair) {
+  // Random rotations up to 40° off the two-axis form: the answer is at least as close as the
+  // best point of a 0.5° grid over both angles (so it is the global minimiser, to the grid).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-170, 170), off(-40, 40);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int i = trial % 3, j = (i + 1 + (trial / 3) % 2) % 3, k = 3 - i - j;
+    const int three[3] = {i, j, k};
+    const double in[3] = {angle(rng), 0.5 * angle(rng), off(rng)};
+    const Eigen::Matrix3d R = euler_to_matrix(three, in);
+    const int two[2] = {i, j};
+    double out[2];
+    matrix_to_euler(R, two, out);
+    const double ours = (euler_to_matrix(two, out) - R).norm();
+    double best = 1e9;
+    for (double a = -180; a < 180; a += 0.5)
+      for (double b = -180; b < 180; b += 0.5) {
+        const double ab[2] = {a, b};
+        best = std::min(best, (euler_to_matrix(two, ab) - R).norm());
+      }
+    EXPECT_LE(ours, best + 1e-12) << "axes " << i << j << " trial " << trial;
+  }
+}

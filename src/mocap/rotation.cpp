@@ -14,7 +14,8 @@ constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 // Brings `angle` within 180° of `reference` by whole turns.
 double nearest_turn(double angle, double reference) {
-  return angle + 360.0 * std::round((reference - angle) / 360.0);
+  const double d = reference - angle;
+  return std::abs(d) < 180.0 ? angle : angle + 360.0 * std::round(d / 360.0);
 }
 }  // namespace
 
@@ -64,6 +65,54 @@ void decompose_three(const Eigen::Matrix3d& R, int i, int j, int k, double out[3
 }
 }  // namespace
 
+namespace {
+// The angles (a, b), degrees, maximising tr((R_i(a)·R_j(b))ᵀ·M), i ≠ j, by Newton from
+// (a, b). With u(a) = (1, cos a, sin a) and R_i(a) = P_i + cos a·C_i + sin a·S_i (P the
+// axis projector, C = I − P, S the cross-product matrix), the objective is u(a)ᵀ·K·u(b)
+// with K_pq = ⟨A_p, M·B_qᵀ⟩: 9 numbers, then each step is two sin/cos pairs. Returns false
+// if the Hessian is not negative definite or it does not converge (the caller falls back).
+bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, double& b_deg) {
+  auto parts = [](int axis, Eigen::Matrix3d out[3]) {
+    out[0] = Eigen::Matrix3d::Zero();
+    out[0](axis, axis) = 1.0;
+    out[1] = Eigen::Matrix3d::Identity() - out[0];
+    out[2] = Eigen::Matrix3d::Zero();
+    const int j1 = (axis + 1) % 3, k1 = (axis + 2) % 3;
+    out[2](k1, j1) = 1.0;
+    out[2](j1, k1) = -1.0;
+  };
+  Eigen::Matrix3d A[3], B[3];
+  parts(i, A);
+  parts(j, B);
+  Eigen::Matrix3d K;
+  for (int q = 0; q < 3; ++q) {
+    const Eigen::Matrix3d mb = M * B[q].transpose();
+    for (int p = 0; p < 3; ++p) K(p, q) = A[p].cwiseProduct(mb).sum();
+  }
+  double a = a_deg * kRadPerDeg, b = b_deg * kRadPerDeg;
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
+    const Eigen::Vector3d u(1, ca, sa), du(0, -sa, ca), ddu(0, -ca, -sa);
+    const Eigen::Vector3d v(1, cb, sb), dv(0, -sb, cb), ddv(0, -cb, -sb);
+    const Eigen::Vector3d kv = K * v, kdv = K * dv;
+    const double ga = du.dot(kv), gb = u.dot(kdv);
+    const double haa = ddu.dot(kv), hbb = u.dot(K * ddv), hab = du.dot(kdv);
+    const double det = haa * hbb - hab * hab;
+    if (!(haa < 0) || !(det > 0)) return false;
+    // δ = −H⁻¹·g
+    const double da = -(hbb * ga - hab * gb) / det, db = -(haa * gb - hab * ga) / det;
+    a += da;
+    b += db;
+    if (da * da + db * db < 1e-20) {  // radians²
+      a_deg = a * kDegPerRad;
+      b_deg = b * kDegPerRad;
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
 void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
                      std::span<const double> hint) {
   assert(axes.size() == degrees.size());
@@ -92,9 +141,17 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
     // exact minimiser given the others (block coordinate descent; converges in a few steps).
     std::vector<double> angle(n, 0.0);
     if (n == 2 && axes[0] != axes[1]) {
-      // Start from the exact three-axis decomposition with the missing axis last.
+      // Start from the exact three-axis decomposition with the missing axis last, then
+      // Newton; coordinate descent only if Newton does not settle.
       double a[3];
       decompose_three(R, axes[0], axes[1], 3 - axes[0] - axes[1], a);
+      if (project_to_two_axes(R, axes[0], axes[1], a[0], a[1])) {
+        degrees[0] = a[0];
+        degrees[1] = a[1];
+        if (!hint.empty())
+          for (std::size_t q = 0; q < n; ++q) degrees[q] = nearest_turn(degrees[q], hint[q]);
+        return;
+      }
       angle[0] = a[0];
       angle[1] = a[1];
     } else if (!hint.empty()) {
@@ -160,8 +217,8 @@ bool refine_rotation(const Eigen::Matrix3d& m, Eigen::Quaterniond& q) {
     const double w0 = (a00 * g0 + a01 * g1 + a02 * g2) * inv, w1 = (a01 * g0 + a11 * g1 + a12 * g2) * inv,
                  w2 = (a02 * g0 + a12 * g1 + a22 * g2) * inv;
     q = (q * Eigen::Quaterniond(1.0, 0.5 * w0, 0.5 * w1, 0.5 * w2)).normalized();
-    // |w| < 1e-6 rad: quadratic convergence leaves ~1e-12 rad, 1e-11 cm on a 12 cm lever.
-    if (w0 * w0 + w1 * w1 + w2 * w2 < 1e-12) return true;
+    // |w| < 1e-4 rad: quadratic convergence leaves ~1e-8 rad, 1e-7 cm on a 12 cm lever.
+    if (w0 * w0 + w1 * w1 + w2 * w2 < 1e-8) return true;
   }
   return false;
 }
