@@ -2,10 +2,14 @@
 // least 1 M frames/s per core"): every motion's record is read once, then decoded
 // `repeats` times from memory, so no I/O is timed.
 //   bench_decode ARCHIVE [repeats=3]
+// Then the latency of one extract (a fresh reader each time, warm page cache), split into
+// opening the archive, reading the motion (its codebook, skeleton and stream) and decoding,
+// for the motion of median length.
 // Stages: "channels" = coefficients → Bezier → markers → bone rotations → Euler channels;
 // "fix-ups" = applying the stored corrections; "total" = decode_motion (what extract does).
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +22,14 @@
 
 using namespace mocapz;
 using Clock = std::chrono::steady_clock;
+
+namespace {
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
@@ -54,5 +66,26 @@ int main(int argc, char** argv) {
   std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
   std::printf("| %s | %zu | %lld | %d | %.2f | %.2f | %.0f |\n", argv[1], motions.size(), frames, repeats,
               1e6 * channels_s / n, 1e6 * total_s / n, n / total_s);
+
+  // One extract, split by phase; the median of 9 runs of each.
+  std::vector<int> order(motions.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return motions[a].frame_count < motions[b].frame_count; });
+  const int pick = order[order.size() / 2];
+  std::vector<double> open_ms, read_ms, decode_ms;
+  for (int r = 0; r < 9; ++r) {
+    auto t = Clock::now();
+    archive::ArchiveReader fresh(argv[1]);
+    open_ms.push_back(ms_since(t));
+    t = Clock::now();
+    const codec::EncodedMotion m = fresh.read_motion(pick);
+    read_ms.push_back(ms_since(t));
+    t = Clock::now();
+    const Motion decoded = codec::decode_motion(fresh.settings(), fresh.codebook_of(pick), m);
+    decode_ms.push_back(ms_since(t));
+  }
+  std::printf("\n| extract of | frames | open ms | read ms | decode ms | total ms |\n|---|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f |\n", motions[pick].name.c_str(), motions[pick].frame_count,
+              median(open_ms), median(read_ms), median(decode_ms), median(open_ms) + median(read_ms) + median(decode_ms));
   return 0;
 }

@@ -345,12 +345,12 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   for (std::size_t c = 0; c < components.size(); ++c) {
     codec::ClusterModel& m = cb->clusters[c];
     m.components = components[c];
-    m.mean_q.assign(mean.begin() + c * D, mean.begin() + (c + 1) * D);
-    m.basis_q.assign(basis.begin() + at, basis.begin() + at + std::size_t(m.components) * D);
+    const std::int16_t* stored = basis.data() + at;
+    for (std::size_t v = 0; v < std::size_t(m.components) * D; ++v)
+      if (stored[v] <= -basis_limit || stored[v] >= basis_limit)
+        throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+    m.load_dequantized(mean.data() + c * D, stored, static_cast<int>(D), cb->mean_step_cm, cb->basis_bits);
     at += std::size_t(m.components) * D;
-    for (std::int32_t q : m.basis_q)
-      if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
-    m.dequantize(cb->mean_step_cm, cb->basis_bits);
   }
   codebooks_[index] = cb;
   return *cb;

@@ -22,6 +22,10 @@ struct ClusterModel {
   std::vector<float> mean;
   std::vector<float> basis;
   void dequantize(double mean_step_cm, int basis_bits);
+  // The dequantised mean and basis straight from stored values, leaving mean_q and basis_q
+  // empty (a reader needs only the floats: half the memory to touch on extract).
+  void load_dequantized(const std::int32_t* mean_q, const std::int16_t* basis_q, int dimension, double mean_step_cm,
+                        int basis_bits);
 };
 
 struct Codebook {
