@@ -191,7 +191,7 @@ ParsedInputs read_inputs(const JobOptions& options) {
   return result;
 }
 
-JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options) {
+JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const codec::PreparedClips* prepared) {
   JobResult result;
   auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
     if (options.progress) options.progress(stage, done, total);
@@ -210,7 +210,8 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options) {
   // The database-wide stages.
   codec::EncodeReport report;
   progress("encode", 0, motions.size());
-  contents.database = codec::encode_database(motions, options.codec, &report);
+  contents.database = prepared ? codec::encode_prepared(motions, *prepared, options.codec, &report)
+                               : codec::encode_database(motions, options.codec, &report);
   result.times.clips = report.seconds_prepare;
   result.times.kmeans = report.seconds_kmeans;
   result.times.pca = report.seconds_pca;

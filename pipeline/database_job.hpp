@@ -60,7 +60,10 @@ ParsedInputs read_inputs(const JobOptions& options);
 
 // Stage 2: the database-wide codec stages and the manifest (options.codec; inputs reusable,
 // e.g. by a sweep over settings).
-JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options);
+// `prepared` (optional): clip vectors made by codec::prepare_clips for these inputs with the
+// same clip settings, reused instead of built again.
+JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options,
+                        const codec::PreparedClips* prepared = nullptr);
 
 // Both; throws only for programmer errors. Bad inputs become failures.
 JobResult run_database_job(const JobOptions& options);

@@ -112,13 +112,22 @@ if [ -d "$data/cmu" ]; then
   here=$(cd "$(dirname "$0")/.." && pwd)
   check "sweep quick" 0 bash -c "cd '$here' && '$mocapz' sweep configs/sweep-quick.json -o '$work/sweep1'"
   contains "sweep reused parsing" "reused: the parsed inputs (3 motions"
+  contains "sweep reused clip vectors" "clip vectors built 2 times for 3 points (reused by 1)"
+  contains "sweep lossless baseline" "| gzip -9 | lossless |"
   check "sweep rerun" 0 bash -c "cd '$here' && '$mocapz' sweep configs/sweep-quick.json -o '$work/sweep2'"
   if [ "$(cut -d, -f1-5 "$work/sweep1/results.csv")" = "$(cut -d, -f1-5 "$work/sweep2/results.csv")" ] &&
-     [ "$(wc -l < "$work/sweep1/results.csv")" = 3 ] && grep -q "<polyline" "$work/sweep1/rd.svg"; then
+     [ "$(wc -l < "$work/sweep1/results.csv")" = 6 ] && grep -q "<polyline" "$work/sweep1/rd.svg" &&
+     grep -q "gzip -9 (lossless)" "$work/sweep1/rd.svg"; then
     passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL sweep results differ or are incomplete"; fi
   echo '{"inputs": ["x"], "grid": {"tolerance": [1]}}' > "$work/badsweep.json"
   check "sweep unknown key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
   contains "sweep key named" "unknown setting 'tolerance'"
+  echo '{"inputs": ["x"], "grid": {"tolerance_cm": [1]}, "lossless": ["rm -rf /"]}' > "$work/badsweep.json"
+  check "sweep lossless not a shell" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
+  contains "sweep lossless named" "is not one of gzip, xz, zstd, bzip2"
+  echo '{"inputs": ["x"], "series": [{"name": "a", "grid": {"clusters": [1]}, "curve": "k"}]}' > "$work/badsweep.json"
+  check "sweep curve not a key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
+  contains "sweep curve named" "curve 'k' is not one of its grid's keys"
 
   # A full disk (a file-size limit): a clear output error, no archive, no temporary file.
   check "file size limit" 5 bash -c "ulimit -f 40; '$mocapz' compress '$sub' -o '$work/full.mcz.h5'"

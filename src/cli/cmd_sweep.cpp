@@ -43,19 +43,29 @@ int run_sweep_command(const SweepOptions& o) {
     return exit_code::kInput;
   }
   pipeline::write_sweep_results(o.output, plan, run);
-  std::printf("reused: the parsed inputs (%d motions, %.1f MB, parsed once in %.2f s) for all %zu points\n", run.motions,
-              run.input_bytes / 1e6, run.parse_s, run.results.size());
-  std::printf("|");
-  for (const std::string& k : plan.keys) std::printf(" %s |", k.c_str());
-  std::printf(" archive bytes | ratio | KB/s of motion | RMS cm | p99 cm | max cm | fix-ups | compress s | decode frames/s |\n|");
-  for (std::size_t k = 0; k < plan.keys.size() + 9; ++k) std::printf("---:|");
-  std::printf("\n");
+  const std::size_t points = run.results.size();
+  std::printf("reused: the parsed inputs (%d motions, %.1f MB, parsed once in %.2f s) for all %zu points; "
+              "clip vectors built %d times for %zu points (reused by %zu)\n",
+              run.motions, run.input_bytes / 1e6, run.parse_s, points, run.clip_builds, points,
+              points - static_cast<std::size_t>(run.clip_builds));
+  std::printf("| series | settings | archive bytes | ratio | KB/s of motion | RMS cm | p99 cm | max cm | fix-ups | compress s | decode frames/s |\n");
+  std::printf("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const pipeline::SweepResult& r : run.results) {
-    std::printf("|");
-    for (const std::string& v : r.values) std::printf(" %s |", v.c_str());
-    std::printf(" %llu | %.1f:1 | %.2f | %.3f | %.3f | %.3f | %lld | %.2f | %.0f |\n",
-                static_cast<unsigned long long>(r.archive_bytes), r.ratio, r.bytes_per_second / 1000, r.rms_cm, r.p99_cm,
-                r.max_cm, r.fixups, r.compress_s, r.decode_frames_per_s);
+    const pipeline::SweepSeries& s = plan.series[r.series];
+    std::string settings;
+    for (std::size_t k = 0; k < s.keys.size(); ++k) settings += (k ? " " : "") + s.keys[k] + "=" + r.values[k];
+    std::printf("| %s | %s | %llu | %.1f:1 | %.2f | %.3f | %.3f | %.3f | %lld | %.2f | %.0f |\n", s.name.c_str(),
+                settings.c_str(), static_cast<unsigned long long>(r.archive_bytes), r.ratio, r.bytes_per_second / 1000,
+                r.rms_cm, r.p99_cm, r.max_cm, r.fixups, r.compress_s, r.decode_frames_per_s);
+  }
+  for (const pipeline::LosslessResult& b : run.lossless) {
+    if (!b.error.empty()) {
+      std::fprintf(stderr, "mocapz: warning: baseline '%s' not measured: %s\n", b.method.c_str(), b.error.c_str());
+      continue;
+    }
+    std::printf("| %s | lossless | %llu | %.1f:1 | %.2f | 0 | 0 | 0 | - | %.2f | - |\n", b.method.c_str(),
+                static_cast<unsigned long long>(b.bytes), static_cast<double>(run.input_bytes) / b.bytes,
+                b.bytes / run.seconds_of_motion / 1000, b.seconds);
   }
   std::printf("wrote %s/results.csv, results.json, rd.svg\n", o.output.c_str());
   return exit_code::kOk;

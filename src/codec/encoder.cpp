@@ -4,7 +4,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <map>
+#include <stdexcept>
 
 #include "codec/bezier.hpp"
 #include "codec/clips.hpp"
@@ -141,16 +143,23 @@ void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSe
   report.total_error = std::move(error);
 }
 
-EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
-                                EncodeReport* report_out) {
-  EncodeReport report;
-  EncodedDatabase db;
+std::string clip_settings_key(const CodecSettings& s) {
+  char key[160];
+  std::snprintf(key, sizeof key, "clip_frames=%d bezier=%d marker_offset_cm=%.17g anchor_step_cm=%.17g anchor_yaw_step_deg=%.17g",
+                s.clip_frames, s.bezier, s.marker_offset_cm, s.anchor_step_cm, s.anchor_yaw_step_deg);
+  return key;
+}
+
+PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  PreparedClips prepared;
+  EncodedDatabase& db = prepared.database;
   db.settings = settings;
-  auto start = std::chrono::steady_clock::now();
   // One codebook per topology; the first motion of a topology lends its skeleton.
   std::map<std::string, int> codebook_of;
-  std::vector<ClipMatrix> matrices;
+  std::vector<ClipMatrix>& matrices = prepared.matrices;
   db.motions.resize(motions.size());
+  prepared.first_row.resize(motions.size());
   for (std::size_t i = 0; i < motions.size(); ++i) {
     const Motion& m = motions[i].motion;
     const std::string key = topology_key(*m.skeleton);
@@ -162,8 +171,6 @@ EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const C
       cb.clip_frames = settings.clip_frames;
       cb.bezier = settings.bezier != 0;
       cb.marker_offset_cm = settings.marker_offset_cm;
-      cb.mean_step_cm = settings.mean_step_cm;
-      cb.basis_bits = settings.basis_bits;
       db.codebooks.push_back(std::move(cb));
       matrices.push_back({db.codebooks.back().dimension(), {}, {}});
     }
@@ -178,26 +185,38 @@ EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const C
     e.first_frame_number = m.first_frame_number;
     e.cluster.assign(clip_count(m.frame_count, settings.clip_frames), 0);
     ClipMatrix& matrix = matrices[e.codebook];
+    prepared.first_row[i] = matrix.row_count();
     matrix.first_row.push_back(matrix.row_count());
     matrix.rows.resize(matrix.rows.size() + e.cluster.size() * std::size_t(matrix.dimension));
-  }
-  // Row offsets of each motion inside its topology's matrix.
-  std::vector<std::size_t> first_row(motions.size());
-  {
-    std::vector<std::size_t> next(matrices.size(), 0);
-    for (std::size_t i = 0; i < motions.size(); ++i) first_row[i] = matrices[db.motions[i].codebook].first_row[next[db.motions[i].codebook]++];
   }
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     ClipMatrix& matrix = matrices[db.motions[i].codebook];
     build_clips(motions[i].motion, db.codebooks[db.motions[i].codebook], settings, db.motions[i],
-                matrix.rows.data() + first_row[i] * matrix.dimension);
+                matrix.rows.data() + prepared.first_row[i] * matrix.dimension);
   });
-  report.seconds_prepare = seconds_since(start);
+  prepared.seconds = seconds_since(start);
+  return prepared;
+}
 
+EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
+                                const CodecSettings& settings, EncodeReport* report_out) {
+  if (clip_settings_key(prepared.database.settings) != clip_settings_key(settings) ||
+      prepared.database.motions.size() != motions.size())
+    throw std::invalid_argument("encode_prepared: the clips were prepared for other settings or motions");
+  EncodeReport report;
+  report.seconds_prepare = prepared.seconds;
+  EncodedDatabase db = prepared.database;  // anchors and shells; the rest is this point's
+  db.settings = settings;
+  const std::vector<ClipMatrix>& matrices = prepared.matrices;
+  const std::vector<std::size_t>& first_row = prepared.first_row;
+  for (Codebook& cb : db.codebooks) {
+    cb.mean_step_cm = settings.mean_step_cm;
+    cb.basis_bits = settings.basis_bits;
+  }
   std::vector<std::vector<int>> assignment(matrices.size());
   for (std::size_t t = 0; t < matrices.size(); ++t) assignment[t] = fit_codebook(matrices[t], settings, db.codebooks[t], report);
 
-  start = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
   std::vector<EncodeReport> local(motions.size());
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     EncodedMotion& e = db.motions[i];
@@ -217,6 +236,11 @@ EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const C
   report.seconds_encode = seconds_since(start);
   if (report_out) *report_out = report;
   return db;
+}
+
+EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
+                                EncodeReport* report) {
+  return encode_prepared(motions, prepare_clips(motions, settings), settings, report);
 }
 
 }  // namespace mocapz::codec

@@ -50,6 +50,23 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
 void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                    const float* rows, const int* assignment, EncodedMotion& encoded, EncodeReport& report);
 
+// Stage 1 over a whole database: one codebook shell per topology, every motion's anchors and
+// clip vectors. Depends only on the settings clip_settings_key names, so a sweep over K,
+// the tolerance or the quantisation reuses it.
+struct PreparedClips {
+  EncodedDatabase database;        // motions with anchors; codebooks without clusters yet
+  std::vector<ClipMatrix> matrices;  // per codebook
+  std::vector<std::size_t> first_row;  // per motion: its first row in its topology's matrix
+  double seconds = 0;
+};
+PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings);
+// The settings stage 1 depends on, as text: equal keys ⇒ the same PreparedClips.
+std::string clip_settings_key(const CodecSettings& settings);
+
+// Stages 2–4 on prepared clips (made with the same clip_settings_key).
+EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
+                                const CodecSettings& settings, EncodeReport* report = nullptr);
+
 // All stages over all motions (parallel with oneTBB; identical output at any thread count).
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
                                 EncodeReport* report = nullptr);

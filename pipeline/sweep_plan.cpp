@@ -1,0 +1,145 @@
+// Reading a sweep config into a SweepPlan (pipeline/sweep.hpp).
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "pipeline/sweep.hpp"
+
+namespace mocapz::pipeline {
+namespace {
+
+std::string value_text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+// Settings of an object ({"key": value}) on top of `config`; "_..." keys are comments.
+std::string apply_settings(const nlohmann::json& object, const std::string& where, JobConfig& config) {
+  if (!object.is_object()) return where + ": expected an object of settings";
+  for (const auto& [k, v] : object.items()) {
+    if (k.rfind("_", 0) == 0) continue;
+    if (const std::string e = apply_setting(k + "=" + value_text(v), config); !e.empty()) return where + ": " + e;
+  }
+  return {};
+}
+
+// A grid {key: [values]} → keys and the cartesian product of the values (last key fastest).
+std::string read_grid(const nlohmann::json& grid, const std::string& where, SweepSeries& series) {
+  if (!grid.is_object() || grid.empty()) return where + ": expected an object of setting: [values]";
+  std::vector<std::vector<std::string>> axes;
+  for (const auto& [k, v] : grid.items()) {
+    if (!v.is_array() || v.empty()) return where + " '" + k + "': expected a non-empty list of values";
+    series.keys.push_back(k);
+    axes.emplace_back();
+    for (const auto& x : v) {
+      JobConfig probe = series.base;
+      if (const std::string e = apply_setting(k + "=" + value_text(x), probe); !e.empty()) return where + ": " + e;
+      axes.back().push_back(value_text(x));
+    }
+  }
+  series.points = {{}};
+  for (const auto& axis : axes) {
+    std::vector<std::vector<std::string>> next;
+    for (const auto& p : series.points)
+      for (const std::string& v : axis) {
+        next.push_back(p);
+        next.back().push_back(v);
+      }
+    series.points = std::move(next);
+  }
+  return {};
+}
+
+std::string default_curve(const SweepSeries& s) {
+  for (const std::string& k : s.keys)
+    if (k == "tolerance_cm") return k;
+  return s.keys.back();
+}
+
+// A general-purpose compressor the sweep may run on the input text: a known tool and
+// short flags only (the config is not a shell).
+bool valid_lossless(const std::string& method) {
+  static const std::regex tool(R"((gzip|xz|zstd|bzip2)( -[0-9A-Za-z]+)*|float32)");
+  return std::regex_match(method, tool);
+}
+
+}  // namespace
+
+std::string load_sweep_plan(const std::string& path, SweepPlan& plan) {
+  std::ifstream in(path);
+  if (!in) return path + ": cannot open sweep config";
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    return path + ": not valid JSON: " + e.what();
+  }
+  if (!j.is_object()) return path + ": expected a JSON object";
+  JobConfig base;
+  for (const auto& [key, value] : j.items()) {
+    if (key == "description") {
+      plan.description = value_text(value);
+    } else if (key == "inputs") {
+      if (!value.is_array() || value.empty()) return path + ": 'inputs': expected a non-empty list of files or folders";
+      for (const auto& v : value) {
+        if (!v.is_string()) return path + ": 'inputs': expected strings";
+        plan.inputs.push_back(v.get<std::string>());
+      }
+    } else if (key == "base") {
+      if (const std::string e = apply_settings(value, path + ": base", base); !e.empty()) return e;
+    } else if (key == "lossless") {
+      if (!value.is_array()) return path + ": 'lossless': expected a list like [\"xz -9\", \"float32\"]";
+      for (const auto& v : value) {
+        if (!v.is_string() || !valid_lossless(v.get<std::string>()))
+          return path + ": 'lossless': " + value_text(v) + " is not one of gzip, xz, zstd, bzip2 (with flags like -9) or float32";
+        plan.lossless.push_back(v.get<std::string>());
+      }
+    } else if (key != "grid" && key != "series" && key.rfind("_", 0) != 0) {
+      return path + ": unknown key '" + key + "' (expected description, inputs, base, grid, series, lossless)";
+    }
+  }
+  plan.load = base.load;
+  // The series, after "base" whatever the key order in the file.
+  if (j.contains("grid")) {
+    SweepSeries s;
+    s.name = "mocapz";
+    s.base = base;
+    if (const std::string e = read_grid(j["grid"], path + ": grid", s); !e.empty()) return e;
+    s.curve = default_curve(s);
+    plan.series.push_back(std::move(s));
+  }
+  if (j.contains("series")) {
+    if (!j["series"].is_array()) return path + ": 'series': expected a list of {name, base, grid, curve}";
+    for (const auto& item : j["series"]) {
+      const std::string where = path + ": series " + std::to_string(plan.series.size() + 1);
+      if (!item.is_object() || !item.contains("name") || !item["name"].is_string() || !item.contains("grid"))
+        return where + ": expected {\"name\": \"...\", \"base\": {...}, \"grid\": {...}}";
+      SweepSeries s;
+      s.name = item["name"].get<std::string>();
+      s.base = base;
+      for (const auto& [k, v] : item.items()) {
+        if (k == "base") {
+          if (const std::string e = apply_settings(v, where + " base", s.base); !e.empty()) return e;
+        } else if (k != "name" && k != "grid" && k != "curve" && k.rfind("_", 0) != 0) {
+          return where + ": unknown key '" + k + "' (expected name, base, grid, curve)";
+        }
+      }
+      if (s.base.load.amc_fps != plan.load.amc_fps || s.base.load.bvh_cm_per_unit != plan.load.bvh_cm_per_unit)
+        return where + ": input settings (amc_fps, bvh_cm_per_unit) belong in the top-level base";
+      if (const std::string e = read_grid(item["grid"], where + " grid", s); !e.empty()) return e;
+      s.curve = item.contains("curve") ? value_text(item["curve"]) : default_curve(s);
+      if (std::find(s.keys.begin(), s.keys.end(), s.curve) == s.keys.end())
+        return where + ": curve '" + s.curve + "' is not one of its grid's keys";
+      plan.series.push_back(std::move(s));
+    }
+  }
+  if (plan.inputs.empty()) return path + ": missing 'inputs'";
+  if (plan.series.empty()) return path + ": missing 'grid' (or 'series')";
+  for (const SweepSeries& s : plan.series)
+    for (const auto& p : s.points) {
+      JobConfig c = s.base;
+      for (std::size_t k = 0; k < s.keys.size(); ++k) apply_setting(s.keys[k] + "=" + p[k], c);
+      if (const std::string e = validate(c); !e.empty()) return path + ": a point of series '" + s.name + "' is invalid: " + e;
+    }
+  return {};
+}
+
+}  // namespace mocapz::pipeline
