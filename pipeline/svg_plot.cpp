@@ -30,9 +30,11 @@ struct Axis {
       lo = std::pow(10.0, std::floor(std::log10(data_lo)));
       hi = std::pow(10.0, std::ceil(std::log10(data_hi)));
       if (hi <= lo) hi = lo * 10;
+      // 1, 2, 5 per decade when there are few decades, else the decades alone.
+      const bool dense = hi / lo <= 1e3 * 1.001;
       for (double decade = lo; decade < hi * 1.001; decade *= 10)
         for (double m : {1.0, 2.0, 5.0})
-          if (decade * m <= hi * 1.001) ticks.push_back(decade * m);
+          if (decade * m <= hi * 1.001 && (dense || m == 1.0)) ticks.push_back(decade * m);
     } else {
       const double span = std::max(data_hi, 1e-9);
       const double raw = span / 6, p = std::pow(10.0, std::floor(std::log10(raw)));
@@ -112,11 +114,19 @@ std::string svg_plot(const PlotAxes& axes, const std::vector<PlotSeries>& series
       svg += "<circle cx=\"" + num(px(s.x[i])) + "\" cy=\"" + num(py(s.y[i])) + "\" r=\"3.5\" fill=\"" + colour + "\"/>\n";
     legend_entry(s.label, colour, s.dashed);
   }
-  for (const PlotLine& l : lines) {
+  // Reference lines: thin, dotted, in greys of their own; named in the legend (close lines
+  // would make labels on the plot collide).
+  static const char* greys[] = {"#222", "#666", "#999", "#bbb"};
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    const PlotLine& l = lines[k];
     if (axes.log_y && !(l.y > 0)) continue;
+    const std::string grey = greys[k % 4];
     svg += "<line x1=\"" + num(left) + "\" y1=\"" + num(py(l.y)) + "\" x2=\"" + num(W - right) + "\" y2=\"" + num(py(l.y)) +
-           "\" stroke=\"#555\" stroke-width=\"1.5\" stroke-dasharray=\"2,3\"/>\n<text x=\"" + num(W - right - 4) + "\" y=\"" +
-           num(py(l.y) - 4) + "\" text-anchor=\"end\" fill=\"#555\">" + escape(l.label) + "</text>\n";
+           "\" stroke=\"" + grey + "\" stroke-width=\"1.5\" stroke-dasharray=\"2,3\"/>\n";
+    const double ly = top + 14 + 18 * static_cast<double>(legend++);
+    svg += "<line x1=\"" + num(W - right + 12) + "\" y1=\"" + num(ly - 4) + "\" x2=\"" + num(W - right + 32) + "\" y2=\"" +
+           num(ly - 4) + "\" stroke=\"" + grey + "\" stroke-width=\"1.5\" stroke-dasharray=\"2,3\"/>\n<text x=\"" +
+           num(W - right + 38) + "\" y=\"" + num(ly) + "\">" + escape(l.label) + "</text>\n";
   }
   return svg + "</svg>\n";
 }

@@ -1,6 +1,7 @@
 // Writing a sweep's results (pipeline/sweep.hpp): CSV and JSON of every point and baseline,
 // and the rate–distortion plot.
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -113,8 +114,12 @@ void write_plot(const fs::path& file, const SweepPlan& plan, const SweepRun& run
   }
   std::vector<PlotLine> lines;
   for (const LosslessResult& b : run.lossless)
-    if (b.error.empty() && b.bytes > 0)
-      lines.push_back({b.method + " (lossless)", static_cast<double>(b.bytes) / run.seconds_of_motion / 1000.0});
+    if (b.error.empty() && b.bytes > 0) {
+      const double kb_per_s = static_cast<double>(b.bytes) / run.seconds_of_motion / 1000.0;
+      char label[128];
+      std::snprintf(label, sizeof label, "%s (lossless): %.1f KB/s", b.method.c_str(), kb_per_s);
+      lines.push_back({label, kb_per_s});
+    }
   PlotAxes axes;
   axes.title = "rate–distortion: " + std::to_string(run.motions) + " motions";
   axes.x_label = "joint error, cm (max solid, RMS dashed, over every joint of every frame)";
