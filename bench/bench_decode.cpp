@@ -4,7 +4,7 @@
 //   bench_decode ARCHIVE [repeats=3]
 // Then the latency of one extract (a fresh reader each time, warm page cache), split into
 // opening the archive, reading the motion (its codebook, skeleton and stream) and decoding,
-// for the motion of median length.
+// for the motion of median length, with every core (the decode runs in parallel).
 // Stages: "channels" = coefficients → Bezier → markers → bone rotations → Euler channels;
 // "fix-ups" = applying the stored corrections; "total" = decode_motion (what extract does).
 #include <tbb/global_control.h>
@@ -37,7 +37,6 @@ int main(int argc, char** argv) {
     return 2;
   }
   const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
-  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   archive::ArchiveReader reader(argv[1]);
   std::vector<codec::EncodedMotion> motions;
   std::vector<const codec::Codebook*> codebooks;
@@ -51,6 +50,7 @@ int main(int argc, char** argv) {
   // codebooks are taken from the reader's own decode path once (warm), then timed from memory.
   double channels_s = 0, total_s = 0;
   for (int r = 0; r < repeats; ++r) {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
     for (std::size_t i = 0; i < motions.size(); ++i) {
       const codec::Codebook& cb = reader.codebook_of(static_cast<int>(i));
       auto t = Clock::now();

@@ -10,6 +10,11 @@
 
 namespace mocapz::codec {
 
+// Markers are turned into channels in runs of this many frames, each run on its own (in
+// parallel) and then made continuous with the one before (ChannelSolver::continue_angles).
+// Part of what defines the decoded numbers: the encoder's fix-ups are computed against them.
+inline constexpr int kDecodeRunFrames = 64;
+
 // Channel values (frame_count × channels) before fix-ups: what the encoder corrects.
 std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook,
                                     const EncodedMotion& motion);

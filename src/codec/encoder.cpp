@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -54,7 +55,7 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
                              q[2] * settings.anchor_yaw_step_deg};
     const Eigen::MatrixXd samples = clip_samples(world, markers, motion.frame_count, c, L, decoded);
     const Eigen::MatrixXd control = codebook.bezier ? bezier.fit(samples) : samples;
-    float* row = rows + std::size_t(c) * codebook.dimension();
+    float* row = rows + std::size_t(c) * codebook.rows_per_clip() * 3 * markers;  // one dimension() is a layout
     for (int j = 0; j < codebook.rows_per_clip(); ++j)
       for (int i = 0; i < 3 * markers; ++i) row[j * 3 * markers + i] = static_cast<float>(control(j, i));
   }
@@ -213,8 +214,18 @@ EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const P
     cb.mean_step_cm = settings.mean_step_cm;
     cb.basis_bits = settings.basis_bits;
   }
+  // Topologies are independent: their codebooks are fitted in parallel (reports merged in
+  // topology order, so the numbers do not depend on the thread count).
   std::vector<std::vector<int>> assignment(matrices.size());
-  for (std::size_t t = 0; t < matrices.size(); ++t) assignment[t] = fit_codebook(matrices[t], settings, db.codebooks[t], report);
+  std::vector<EncodeReport> fitted(matrices.size());
+  tbb::parallel_for(std::size_t(0), matrices.size(), [&](std::size_t t) {
+    assignment[t] = fit_codebook(matrices[t], settings, db.codebooks[t], fitted[t]);
+  });
+  for (const EncodeReport& r : fitted) {
+    report.seconds_kmeans = std::max(report.seconds_kmeans, r.seconds_kmeans);  // wall time: they overlap
+    report.seconds_pca = std::max(report.seconds_pca, r.seconds_pca);
+    report.components.insert(report.components.end(), r.components.begin(), r.components.end());
+  }
 
   const auto start = std::chrono::steady_clock::now();
   std::vector<EncodeReport> local(motions.size());

@@ -324,6 +324,25 @@ KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSetting
   Random random(settings.seed);
   auto row = [&](std::size_t i) { return data + i * dd; };
 
+  if (k == 1) {
+    // One cluster: every row, centred on the exact mean (what the full passes would reach,
+    // summed in the same row order), without sampling, seeding or mini-batches.
+    std::vector<double> centre(dd, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < dd; ++j) centre[j] += row(i)[j];
+    for (double& v : centre) v /= static_cast<double>(n);
+    result.assignment.assign(n, 0);
+    result.cluster_size.assign(1, static_cast<int>(n));
+    result.centroids.resize(dd);
+    for (std::size_t j = 0; j < dd; ++j) result.centroids[j] = static_cast<float>(centre[j]);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < dd; ++j) {
+        const double v = static_cast<double>(row(i)[j]) - result.centroids[j];
+        result.inertia += v * v;
+      }
+    return result;
+  }
+
   // --- Sample, its mean (the GEMM shift) and spread (the tolerance's unit).
   const std::size_t m = std::min(n, static_cast<std::size_t>(std::max(settings.seeding_sample, k)));
   const std::vector<std::size_t> sample_index = sample_rows(n, m, random);

@@ -33,6 +33,7 @@ class MarkerLayout {
   int marker_count() const { return bone_count() + 2 * static_cast<int>(rotating_.size()); }
   int bone_count() const { return static_cast<int>(skeleton_->bones.size()); }
   double offset_cm() const { return offset_cm_; }
+  const ChannelSolver& solver() const { return solver_; }
 
   // FK pose of this skeleton → markers (marker_count points, cm): bone points first (in
   // bone order), then each turning bone's x and y markers.

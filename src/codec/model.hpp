@@ -43,7 +43,7 @@ struct Codebook {
 
   int marker_count() const;
   int rows_per_clip() const { return bezier ? 4 : clip_frames; }  // control points or frames
-  int dimension() const { return rows_per_clip() * 3 * marker_count(); }
+  int dimension() const { return rows_per_clip() * 3 * marker_count(); }  // not free: builds a layout
 };
 
 // An exact correction of one bone's channels in one frame, in fix-up steps (see fixups.hpp).

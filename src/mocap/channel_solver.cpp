@@ -8,6 +8,7 @@ namespace mocapz {
 
 ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     : format_(skeleton.format),
+      channel_count_(skeleton.channel_count()),
       cm_per_unit_(skeleton.cm_per_unit),
       root_position_cm_(skeleton.root_position * skeleton.cm_per_unit) {
   const std::vector<int> offsets = skeleton.channel_offsets();
@@ -59,6 +60,29 @@ Eigen::Vector3d ChannelSolver::solve_root_translation(const Eigen::Vector3d& wan
     realised[axis] += frame[b.first_value + i] * cm_per_unit_;
   }
   return realised;
+}
+
+void ChannelSolver::continue_angles(const double* previous, double* run, int count) const {
+  for (const BoneSolve& b : bones_) {
+    const std::size_t n = b.matrix_axes.size();
+    if (n == 0) continue;
+    const std::vector<int>& axes = b.matrix_axes;
+    const bool three = n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
+    double first[3], hint[3];
+    for (std::size_t q = 0; q < n; ++q) {
+      first[q] = run[b.first_value + b.rotation_slots[q]];
+      hint[q] = previous[b.first_value + b.rotation_slots[q]];
+    }
+    const EulerContinuation c =
+        euler_continuation(std::span<const double>(first, n), std::span<const double>(hint, n), three);
+    for (int f = 0; f < count; ++f) {
+      double* v = run + std::size_t(f) * channel_count_ + b.first_value;
+      double angles[3];
+      for (std::size_t q = 0; q < n; ++q) angles[q] = v[b.rotation_slots[q]];
+      apply_continuation(c, std::span<double>(angles, n));
+      for (std::size_t q = 0; q < n; ++q) v[b.rotation_slots[q]] = angles[q];
+    }
+  }
 }
 
 void ChannelSolver::solve(const Pose& target, double* frame, const double* hint) const {

@@ -31,6 +31,11 @@ class ChannelSolver {
   // a channel keep the rest value). Returns the realised root point, cm.
   Eigen::Vector3d solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const;
 
+  // A run of `count` frames solved without a hint at its first frame, made continuous with
+  // `previous` (the frame before the run): each bone's rotation angles get the branch and
+  // whole turns that bring the run's first frame nearest to `previous`, every frame alike.
+  void continue_angles(const double* previous, double* run, int count) const;
+
  private:
   struct BoneSolve {
     int parent;
@@ -42,6 +47,7 @@ class ChannelSolver {
     Eigen::Vector3d vector_cm;        // as in ForwardKinematics
   };
   SkeletonFormat format_;
+  int channel_count_;
   double cm_per_unit_;
   Eigen::Vector3d root_position_cm_;
   std::vector<BoneSolve> bones_;

@@ -113,6 +113,40 @@ bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, 
 }
 }  // namespace
 
+EulerContinuation euler_continuation(std::span<const double> degrees, std::span<const double> hint, bool three_distinct) {
+  EulerContinuation c;
+  const std::size_t n = degrees.size();
+  double angle[3] = {0, 0, 0};
+  for (std::size_t q = 0; q < n; ++q) angle[q] = degrees[q];
+  if (three_distinct && n == 3) {
+    // The other branch (a+180, 180-b, c+180) may sit nearer the hint.
+    const double alt[3] = {degrees[0] + 180.0, 180.0 - degrees[1], degrees[2] + 180.0};
+    double d0 = 0, d1 = 0;
+    for (int q = 0; q < 3; ++q) {
+      d0 += std::abs(nearest_turn(degrees[q], hint[q]) - hint[q]);
+      d1 += std::abs(nearest_turn(alt[q], hint[q]) - hint[q]);
+    }
+    c.flip = d1 < d0;
+    if (c.flip)
+      for (int q = 0; q < 3; ++q) angle[q] = alt[q];
+  }
+  for (std::size_t q = 0; q < n; ++q) {
+    const double d = hint[q] - angle[q];
+    c.turns[q] = std::abs(d) < 180.0 ? 0.0 : std::round(d / 360.0);  // as nearest_turn
+  }
+  return c;
+}
+
+void apply_continuation(const EulerContinuation& c, std::span<double> degrees) {
+  if (c.flip && degrees.size() == 3) {
+    degrees[0] += 180.0;
+    degrees[1] = 180.0 - degrees[1];
+    degrees[2] += 180.0;
+  }
+  for (std::size_t q = 0; q < degrees.size(); ++q)
+    if (c.turns[q] != 0.0) degrees[q] += 360.0 * c.turns[q];
+}
+
 void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
                      std::span<const double> hint) {
   assert(axes.size() == degrees.size());
@@ -123,18 +157,8 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
   } else if (n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) {
     double a[3];
     decompose_three(R, axes[0], axes[1], axes[2], a);
-    if (!hint.empty()) {
-      // The other branch (a+180, 180-b, c+180) may sit nearer the hint.
-      const double alt[3] = {a[0] + 180.0, 180.0 - a[1], a[2] + 180.0};
-      double d0 = 0, d1 = 0;
-      for (int q = 0; q < 3; ++q) {
-        d0 += std::abs(nearest_turn(a[q], hint[q]) - hint[q]);
-        d1 += std::abs(nearest_turn(alt[q], hint[q]) - hint[q]);
-      }
-      const double* best = d1 < d0 ? alt : a;
-      for (int q = 0; q < 3; ++q) a[q] = nearest_turn(best[q], hint[q]);
-    }
     for (int q = 0; q < 3; ++q) degrees[q] = a[q];
+    if (!hint.empty()) apply_continuation(euler_continuation(degrees, hint, true), degrees);
     return;
   } else {
     // Two axes (or a repeated axis): alternate closed-form one-axis projections, each the

@@ -25,6 +25,17 @@ Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const doubl
 void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
                      std::span<const double> hint = {});
 
+// How to write decoded Euler angles nearest to `hint` (e.g. the previous frame's): for three
+// distinct axes possibly the other branch (a+180, 180−b, c+180), then whole turns per angle.
+// The same rotation either way; what matrix_to_euler does with a hint, reusable on a run of
+// frames decoded without one.
+struct EulerContinuation {
+  bool flip = false;
+  double turns[3] = {0, 0, 0};  // whole turns (360°) added to each angle, after the flip
+};
+EulerContinuation euler_continuation(std::span<const double> degrees, std::span<const double> hint, bool three_distinct);
+void apply_continuation(const EulerContinuation& c, std::span<double> degrees);
+
 // The angle θ (degrees) minimising ||M - R_axis(θ)||_F: the projection onto one axis.
 double project_to_axis(const Eigen::Matrix3d& M, int axis);
 
