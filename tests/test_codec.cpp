@@ -8,6 +8,7 @@
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/streams.hpp"
+#include "mocap/channel_solver.hpp"
 #include "mocap/motion_io.hpp"
 #include "test_support.hpp"
 
@@ -139,4 +140,43 @@ TEST(ErrorMetric, RmsP99AndMaxOfKnownErrors) {
   ErrorAccumulator nan;
   nan.add_error(std::nan(""));
   EXPECT_GT(nan.stats().max_cm, 1e100);  // a NaN decode is never hidden
+}
+
+TEST(Codec, DecodedAnglesStayContinuousAcrossDecodeRuns) {
+  // Frames are solved in independent runs of kDecodeRunFrames and then joined: the first
+  // frame of each run must already be the branch and turn nearest to the frame before (what
+  // a decoder hinted by that frame would give), and no join may jump more than the motion
+  // does elsewhere. 09_06 (a run) and subject 135's martial arts turn through ±180° and pass
+  // near gimbal lock (where the originals themselves flip by ~180°).
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu", "/135_0");
+  for (NamedMotion& m : load_folder(test::shared_data_dir() + "/cmu", "/09_06")) motions.push_back(std::move(m));
+  ASSERT_GE(motions.size(), 5u);
+  const CodecSettings settings;
+  const EncodedDatabase db = encode_database(motions, settings);
+  int joins = 0;
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    const std::vector<double> v = decode_channels(settings, db.codebooks[db.motions[i].codebook], db.motions[i]);
+    const ChannelSolver solver(*motions[i].motion.skeleton);
+    const int channels = motions[i].motion.channel_count();
+    const int frames = motions[i].motion.frame_count;
+    double worst_join = 0, worst_inside = 0;
+    for (int f = 1; f < frames; ++f) {
+      const double* previous = v.data() + std::size_t(f - 1) * channels;
+      const double* frame = v.data() + std::size_t(f) * channels;
+      double step = 0;
+      for (int c = 0; c < channels; ++c) step = std::max(step, std::abs(frame[c] - previous[c]));
+      if (f % kDecodeRunFrames != 0) {
+        worst_inside = std::max(worst_inside, step);
+        continue;
+      }
+      ++joins;
+      worst_join = std::max(worst_join, step);
+      std::vector<double> joined(frame, frame + channels);
+      solver.continue_angles(previous, joined.data(), 1);
+      for (int c = 0; c < channels; ++c) ASSERT_EQ(joined[c], frame[c]) << motions[i].name << " frame " << f << " channel " << c;
+    }
+    EXPECT_LE(worst_join, worst_inside) << motions[i].name;
+  }
+  EXPECT_GT(joins, 50);
 }
