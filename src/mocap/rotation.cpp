@@ -241,8 +241,9 @@ bool refine_rotation(const Eigen::Matrix3d& m, Eigen::Quaterniond& q) {
     const double w0 = (a00 * g0 + a01 * g1 + a02 * g2) * inv, w1 = (a01 * g0 + a11 * g1 + a12 * g2) * inv,
                  w2 = (a02 * g0 + a12 * g1 + a22 * g2) * inv;
     q = (q * Eigen::Quaterniond(1.0, 0.5 * w0, 0.5 * w1, 0.5 * w2)).normalized();
-    // |w| < 1e-4 rad: quadratic convergence leaves ~1e-8 rad, 1e-7 cm on a 12 cm lever.
-    if (w0 * w0 + w1 * w1 + w2 * w2 < 1e-8) return true;
+    // |w| < 1e-3 rad: quadratic convergence leaves ~1e-6 rad, 1e-5 cm on a 12 cm lever (the
+    // encoder runs this same code, so its fix-ups see exactly these numbers).
+    if (w0 * w0 + w1 * w1 + w2 * w2 < 1e-6) return true;
   }
   return false;
 }
