@@ -81,13 +81,18 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   const double basis_scale = std::ldexp(1.0, settings.basis_bits - 1);
   const std::int32_t basis_limit = static_cast<std::int32_t>(basis_scale) - 1;
   tbb::parallel_for(0, clustering.k, [&](int c) {
-    const PcaModel pca = fit_pca(clips.rows.data(), D, members[c]);
-    // The fewest components whose RMS reconstruction error per coordinate meets the target.
-    const std::vector<double> residual = residual_energy(pca);
-    const double rows_times_dims = static_cast<double>(members[c].size()) * D;
-    int p = 0;
-    while (p < pca.rank && std::sqrt(residual[p] / rows_times_dims) > target_rms) ++p;
-    if (settings.fixed_components > 0) p = std::min(settings.fixed_components, pca.rank);
+    // The fewest components whose RMS reconstruction error per coordinate meets the target
+    // (or the fixed count), chosen from the whole spectrum before any eigenvector is made.
+    const PcaModel pca = fit_pca_choosing(clips.rows.data(), D, members[c], [&](const std::vector<double>& spectrum) {
+      const int rank = static_cast<int>(spectrum.size());
+      if (settings.fixed_components > 0) return std::min(settings.fixed_components, rank);
+      const std::vector<double> residual = residual_energy(spectrum, members[c].size());
+      const double rows_times_dims = static_cast<double>(members[c].size()) * D;
+      int p = 0;
+      while (p < rank && std::sqrt(residual[p] / rows_times_dims) > target_rms) ++p;
+      return p;
+    });
+    const int p = pca.rank;
     ClusterModel& model = codebook.clusters[c];
     model.components = p;
     model.mean_q.resize(D);

@@ -38,13 +38,58 @@ void fix_signs(std::vector<double>& basis, int d, int rank) {
   }
 }
 
+void check_arguments(const float* data, int d, const std::vector<std::size_t>& rows) {
+  if (d < 1) throw std::invalid_argument("fit_pca: dimension must be >= 1, got " + std::to_string(d));
+  if (rows.empty()) throw std::invalid_argument("fit_pca: no rows to fit");
+  if (data == nullptr) throw std::invalid_argument("fit_pca: data is null");
+}
+
+// The mean of the listed rows (a NaN or infinity anywhere in them reaches it: rejected).
+std::vector<double> row_mean(const float* data, std::size_t dd, const std::vector<std::size_t>& rows) {
+  std::vector<double> mean(dd, 0.0);
+  for (const std::size_t r : rows) {
+    const float* x = data + r * dd;
+    for (std::size_t j = 0; j < dd; ++j) mean[j] += x[j];
+  }
+  for (double& v : mean) v /= static_cast<double>(rows.size());
+  for (std::size_t j = 0; j < dd; ++j)
+    if (!std::isfinite(mean[j]))
+      throw std::invalid_argument("fit_pca: value " + std::to_string(j) + " of some row is not finite");
+  return mean;
+}
+
+// Rows [first, first + count) of `rows`, centred, as `count` contiguous double rows.
+void centred_rows(const float* data, std::size_t dd, const std::vector<std::size_t>& rows,
+                  const std::vector<double>& mean, std::size_t first, std::size_t count, double* out) {
+  for (std::size_t r = 0; r < count; ++r) {
+    const float* x = data + rows[first + r] * dd;
+    for (std::size_t j = 0; j < dd; ++j) out[r * dd + j] = x[j] - mean[j];
+  }
+}
+
+// C = Σ (x − m)(x − m)ᵀ / n, upper triangle, column-major, over fixed blocks of rows: a block
+// of b centred rows, row-major b×d, is the column-major d×b matrix A, so C += A·Aᵀ.
+std::vector<double> covariance_upper(const float* data, int d, const std::vector<std::size_t>& rows,
+                                     const std::vector<double>& mean) {
+  const std::size_t dd = static_cast<std::size_t>(d), n = rows.size();
+  std::vector<double> c(dd * dd, 0.0), block(kBlockRows * dd);
+  for (std::size_t first = 0; first < n; first += kBlockRows) {
+    const std::size_t count = std::min(kBlockRows, n - first);
+    centred_rows(data, dd, rows, mean, first, count, block.data());
+    cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, d, static_cast<int>(count), 1.0, block.data(), d, 1.0,
+                c.data(), d);
+  }
+  const double inv_n = 1.0 / static_cast<double>(n);
+  for (std::size_t col = 0; col < dd; ++col)
+    for (std::size_t i = 0; i <= col; ++i) c[col * dd + i] *= inv_n;
+  return c;
+}
+
 }  // namespace
 
 PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows, int max_components,
                  PcaMethod method) {
-  if (d < 1) throw std::invalid_argument("fit_pca: dimension must be >= 1, got " + std::to_string(d));
-  if (rows.empty()) throw std::invalid_argument("fit_pca: no rows to fit");
-  if (data == nullptr) throw std::invalid_argument("fit_pca: data is null");
+  check_arguments(data, d, rows);
   if (max_components == 0) throw std::invalid_argument("fit_pca: max_components must be < 0 (all) or >= 1");
   use_single_threaded_blas();
 
@@ -57,44 +102,14 @@ PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
   model.rank = static_cast<int>(max_components < 0 ? full
                                                    : std::min(full, static_cast<std::size_t>(max_components)));
   const int rank = model.rank;
-
-  model.mean.assign(dd, 0.0);
-  for (const std::size_t r : rows) {
-    const float* x = data + r * dd;
-    for (std::size_t j = 0; j < dd; ++j) model.mean[j] += x[j];
-  }
-  for (double& v : model.mean) v /= static_cast<double>(n);
-  // A NaN or infinity anywhere in the rows reaches the mean.
-  for (std::size_t j = 0; j < dd; ++j)
-    if (!std::isfinite(model.mean[j]))
-      throw std::invalid_argument("fit_pca: value " + std::to_string(j) +
-                                  " of some row is not finite");
-
-  // Rows [first, first + count) of `rows`, centred, as `count` contiguous doubles rows.
-  auto centred_rows = [&](std::size_t first, std::size_t count, double* out) {
-    for (std::size_t r = 0; r < count; ++r) {
-      const float* x = data + rows[first + r] * dd;
-      for (std::size_t j = 0; j < dd; ++j) out[r * dd + j] = x[j] - model.mean[j];
-    }
-  };
+  model.mean = row_mean(data, dd, rows);
 
   const bool covariance =
       method == PcaMethod::covariance || (method == PcaMethod::automatic && n >= dd);
   model.basis.resize(dd * rank);
   model.variance.resize(rank);
   if (covariance) {
-    // C = Σ (x − m)(x − m)ᵀ over blocks: a block of b centred rows, row-major b×d, is the
-    // column-major d×b matrix A, so C += A·Aᵀ (upper triangle, column-major).
-    std::vector<double> c(dd * dd, 0.0), block(kBlockRows * dd);
-    for (std::size_t first = 0; first < n; first += kBlockRows) {
-      const std::size_t count = std::min(kBlockRows, n - first);
-      centred_rows(first, count, block.data());
-      cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, d, static_cast<int>(count), 1.0,
-                  block.data(), d, 1.0, c.data(), d);
-    }
-    const double inv_n = 1.0 / static_cast<double>(n);
-    for (std::size_t col = 0; col < dd; ++col)
-      for (std::size_t i = 0; i <= col; ++i) c[col * dd + i] *= inv_n;
+    std::vector<double> c = covariance_upper(data, d, rows, model.mean);
     for (std::size_t j = 0; j < dd; ++j) model.total_variance += c[j * dd + j];
 
     // The top `rank` eigenpairs only (il..iu are 1-based, eigenvalues ascending).
@@ -117,7 +132,7 @@ PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
     // The centred data, row-major n×d, is the column-major d×n matrix Aᵀ = V·S·Uᵀ: its left
     // singular vectors (d × min(n, d)) are the components, S²/n their variances.
     std::vector<double> a(n * dd);
-    centred_rows(0, n, a.data());
+    centred_rows(data, dd, rows, model.mean, 0, n, a.data());
     for (const double v : a) model.total_variance += v * v;
     model.total_variance /= static_cast<double>(n);
     const std::size_t s = full;
@@ -131,6 +146,63 @@ PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
     std::copy_n(u.data(), dd * rank, model.basis.data());
   }
   fix_signs(model.basis, d, rank);
+  return model;
+}
+
+PcaModel fit_pca_choosing(const float* data, int d, const std::vector<std::size_t>& rows,
+                          const std::function<int(const std::vector<double>&)>& choose) {
+  check_arguments(data, d, rows);
+  if (rows.size() < static_cast<std::size_t>(d)) {
+    // Fewer rows than dimensions: the SVD gives the whole spectrum anyway; keep a prefix.
+    PcaModel model = fit_pca(data, d, rows);
+    const int p = choose(model.variance);
+    check_p(model, p, "fit_pca_choosing");
+    model.rank = p;
+    model.variance.resize(p);
+    model.basis.resize(static_cast<std::size_t>(p) * d);
+    return model;
+  }
+  use_single_threaded_blas();
+  const std::size_t dd = static_cast<std::size_t>(d);
+  PcaModel model;
+  model.dimension = d;
+  model.count = rows.size();
+  model.mean = row_mean(data, dd, rows);
+  std::vector<double> c = covariance_upper(data, d, rows, model.mean);
+  for (std::size_t j = 0; j < dd; ++j) model.total_variance += c[j * dd + j];
+  std::vector<double> diag(dd), off(dd), tau(dd);
+  lapack_int info = LAPACKE_dsytrd(LAPACK_COL_MAJOR, 'U', d, c.data(), d, diag.data(), off.data(), tau.data());
+  if (info != 0) throw std::runtime_error("fit_pca: LAPACKE_dsytrd failed (info " + std::to_string(info) + ")");
+  // Every eigenvalue (dsterf works in place: on copies).
+  std::vector<double> values(diag), scratch(off);
+  info = LAPACKE_dsterf(d, values.data(), scratch.data());
+  if (info != 0) throw std::runtime_error("fit_pca: LAPACKE_dsterf failed (info " + std::to_string(info) + ")");
+  std::vector<double> decreasing(values.rbegin(), values.rend());
+  for (double& v : decreasing) v = std::max(0.0, v);
+  const int p = choose(decreasing);
+  model.rank = d;
+  check_p(model, p, "fit_pca_choosing");
+  model.rank = p;
+  model.variance.assign(decreasing.begin(), decreasing.begin() + p);
+  model.basis.assign(dd * p, 0.0);
+  if (p > 0) {
+    // The top p eigenvectors of the tridiagonal matrix, then back to C's basis: Q·Z.
+    std::vector<double> w(dd), z(dd * p);
+    std::vector<lapack_int> support(2 * static_cast<std::size_t>(p));
+    lapack_int found = 0;
+    lapack_logical tryrac = 1;
+    off[dd - 1] = 0.0;  // dstemr reads e with n entries
+    info = LAPACKE_dstemr(LAPACK_COL_MAJOR, 'V', 'I', d, diag.data(), off.data(), 0.0, 0.0, d - p + 1, d, &found,
+                          w.data(), z.data(), d, p, support.data(), &tryrac);
+    if (info != 0 || found != p)
+      throw std::runtime_error("fit_pca: LAPACKE_dstemr failed (info " + std::to_string(info) + ", " +
+                               std::to_string(found) + " of " + std::to_string(p) + " eigenvectors)");
+    info = LAPACKE_dormtr(LAPACK_COL_MAJOR, 'L', 'U', 'N', d, p, c.data(), d, tau.data(), z.data(), d);
+    if (info != 0) throw std::runtime_error("fit_pca: LAPACKE_dormtr failed (info " + std::to_string(info) + ")");
+    for (int j = 0; j < p; ++j)  // decreasing order
+      std::copy_n(z.data() + static_cast<std::size_t>(p - 1 - j) * dd, dd, model.basis.data() + j * dd);
+    fix_signs(model.basis, d, p);
+  }
   return model;
 }
 
@@ -160,17 +232,23 @@ std::vector<double> residual_energy(const PcaModel& model) {
   std::vector<double> energy(rank + 1, 0.0);
   const bool full_spectrum =
       static_cast<std::size_t>(rank) == std::min(model.count, static_cast<std::size_t>(model.dimension));
-  if (full_spectrum) {
-    // Tail sums: exactly 0 at p = rank, no cancellation against the total.
-    double tail = 0.0;
-    for (int p = rank - 1; p >= 0; --p) energy[p] = n * (tail += model.variance[p]);
-  } else {
+  if (full_spectrum) return residual_energy(model.variance, model.count);
+  {
     double head = 0.0;
     for (int p = 0; p <= rank; ++p) {
       energy[p] = std::max(0.0, n * (model.total_variance - head));
       if (p < rank) head += model.variance[p];
     }
   }
+  return energy;
+}
+
+std::vector<double> residual_energy(const std::vector<double>& full_spectrum, std::size_t n) {
+  // Tail sums: exactly 0 at p = rank, no cancellation against the total.
+  const int rank = static_cast<int>(full_spectrum.size());
+  std::vector<double> energy(rank + 1, 0.0);
+  double tail = 0.0;
+  for (int p = rank - 1; p >= 0; --p) energy[p] = static_cast<double>(n) * (tail += full_spectrum[p]);
   return energy;
 }
 

@@ -13,6 +13,7 @@
 // (one cluster each) and gives the same bytes whatever the thread count.
 #pragma once
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace mocapz::codec {
@@ -49,6 +50,15 @@ struct PcaModel {
 PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
                  int max_components = -1, PcaMethod method = PcaMethod::automatic);
 
+// As fit_pca, but how many components to keep is chosen from the whole spectrum first:
+// `choose(variances)` receives every eigenvalue (decreasing, min(n, D) of them) and returns
+// p in [0, min(n, D)]; only those p eigenvectors are computed. With n >= D that is LAPACK's
+// dsytrd + dsterf + dstemr + dormtr on the covariance (the back-transformation of p vectors
+// instead of all D, the costly part of dsyevr for all); otherwise fit_pca's SVD, cut to p.
+// The model's rank is p; total_variance is the whole trace.
+PcaModel fit_pca_choosing(const float* data, int d, const std::vector<std::size_t>& rows,
+                          const std::function<int(const std::vector<double>&)>& choose);
+
 // coeffs[j] = component_j · (x − mean) for j < p. x has D values. Throws
 // std::invalid_argument unless 0 <= p <= model.rank.
 void project(const PcaModel& model, const float* x, int p, double* coeffs);
@@ -62,5 +72,7 @@ void reconstruct(const PcaModel& model, const double* coeffs, int p, double* x);
 // n · Σ_{j>=p} variance[j] when the full spectrum was kept. Entry 0 is the energy about the
 // mean; entries never increase; each is clamped >= 0.
 std::vector<double> residual_energy(const PcaModel& model);
+// The same from a whole spectrum (every eigenvalue, decreasing) of n rows: tail sums.
+std::vector<double> residual_energy(const std::vector<double>& full_spectrum, std::size_t n);
 
 }  // namespace mocapz::codec

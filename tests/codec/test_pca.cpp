@@ -328,5 +328,30 @@ TEST_F(PcaCmu, SvdPathOnASmallClusterReproducesItsRows) {
   EXPECT_NEAR(subspace_overlap(cov, m, 20), 20.0, 1e-6);
 }
 
+TEST(Pca, ChoosingFromTheSpectrumMatchesTheFullFit) {
+  const int d = 40;
+  for (const std::size_t n : {std::size_t{600}, std::size_t{25}}) {  // covariance path, SVD path
+    const auto data = low_rank(n, d, {9, 7, 5, 3, 1, 0.5, 0.25}, 0.05, 3);
+    const auto rows = all_rows(n);
+    const PcaModel full = fit_pca(data.data(), d, rows);
+    std::vector<double> seen;
+    const PcaModel chosen = fit_pca_choosing(data.data(), d, rows, [&](const std::vector<double>& spectrum) {
+      seen = spectrum;
+      return 4;
+    });
+    ASSERT_EQ(seen.size(), std::min<std::size_t>(n, d));
+    for (std::size_t j = 0; j < seen.size(); ++j) EXPECT_NEAR(seen[j], full.variance[j], 1e-10 * full.variance[0]) << j;
+    ASSERT_EQ(chosen.rank, 4);
+    EXPECT_NEAR(chosen.total_variance, full.total_variance, 1e-12 * full.total_variance);
+    expect_orthonormal(chosen, 1e-12);
+    EXPECT_NEAR(subspace_overlap(chosen, full, 4), 4.0, 1e-9);
+    for (int j = 0; j < 4; ++j)  // same sign convention, so the same vectors
+      for (int i = 0; i < d; ++i) EXPECT_NEAR(chosen.basis[j * d + i], full.basis[j * d + i], 1e-8) << j << "," << i;
+  }
+  std::vector<float> data(12, 1.0f);
+  EXPECT_THROW(fit_pca_choosing(data.data(), 3, {0, 1, 2, 3}, [](const std::vector<double>&) { return 4; }),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace mocapz::codec
