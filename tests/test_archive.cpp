@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "archive/archive.hpp"
@@ -173,4 +174,31 @@ TEST(Archive, FlippedBitsInTheStreamsAreCaughtByChecksums) {
   fs::remove(damaged);
   // Every flipped byte lands in checksummed raw data or HDF5 metadata: all are reported.
   EXPECT_EQ(caught, tried);
+}
+
+TEST(Archive, ReadingOneMotionLoadsOnlyTheClustersItUses) {
+  // With several clusters, random access reads the mean and basis of the clusters the motion
+  // uses (hyperslabs), not the whole codebook; the decode is still what the job encoded.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  pipeline::JobOptions job;
+  job.inputs = {test::shared_data_dir() + "/cmu/07"};
+  job.codec.clusters = 12;
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  const std::string path = (fs::temp_directory_path() / ("test_clusters_" + std::to_string(::getpid()) + ".mcz.h5")).string();
+  archive::write_archive(path, result.contents);
+  const codec::EncodedDatabase& db = result.contents.database;
+  ASSERT_EQ(db.codebooks.at(0).clusters.size(), 12u);
+  int partial = 0;
+  for (int i = 0; i < static_cast<int>(db.motions.size()); ++i) {
+    archive::ArchiveReader reader(path);
+    const Motion decoded = reader.decode_motion(i);
+    const std::set<int> used(db.motions[i].cluster.begin(), db.motions[i].cluster.end());
+    const codec::Codebook& cb = reader.codebook_of(i);
+    for (int c = 0; c < 12; ++c) EXPECT_EQ(!cb.clusters[c].mean.empty(), used.count(c) == 1) << "motion " << i << " cluster " << c;
+    partial += used.size() < 12 ? 1 : 0;
+    const Motion expected = codec::decode_motion(db.settings, db.codebooks[0], db.motions[i]);
+    EXPECT_EQ(decoded.values, expected.values) << db.motions[i].name;
+  }
+  EXPECT_GT(partial, 0);  // some motion uses fewer than all clusters
+  std::remove(path.c_str());
 }

@@ -328,32 +328,41 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
       !(cb->coefficient_step > 0) || !(cb->marker_offset_cm > 0))
     throw ArchiveError(path_ + ": /" + group + ": attributes out of range");
   const std::vector<std::int32_t> components = read_vector<std::int32_t>(g.get(), "components");
-  const std::vector<std::int32_t> mean = read_vector<std::int32_t>(g.get(), "mean_q");
-  const std::vector<std::int16_t> basis = read_vector<std::int16_t>(g.get(), "basis_q");
   const std::int64_t D = get_integer_attribute(g.get(), "dimension");
   if (D != cb->dimension()) throw ArchiveError(path_ + ": /" + group + ": dimension does not match its skeleton's markers");
-  std::uint64_t basis_values = 0;
+  // Only the component counts now; each cluster's mean and basis when a motion needs it.
+  std::vector<std::uint64_t>& offsets = basis_offset_[index];
+  offsets.assign(1, 0);
   for (std::int32_t p : components) {
     if (p < 0 || p > D) throw ArchiveError(path_ + ": /" + group + "/components: out of range");
-    basis_values += static_cast<std::uint64_t>(p) * D;
+    offsets.push_back(offsets.back() + static_cast<std::uint64_t>(p) * D);
   }
-  if (mean.size() != components.size() * D || basis.size() != basis_values)
+  if (dataset_length(g.get(), "mean_q") != components.size() * D || dataset_length(g.get(), "basis_q") != offsets.back())
     throw ArchiveError(path_ + ": /" + group + ": mean_q or basis_q has the wrong length");
-  const std::int32_t basis_limit = 1 << (cb->basis_bits - 1);
   cb->clusters.resize(components.size());
-  std::size_t at = 0;
-  for (std::size_t c = 0; c < components.size(); ++c) {
-    codec::ClusterModel& m = cb->clusters[c];
-    m.components = components[c];
-    const std::int16_t* stored = basis.data() + at;
-    for (std::size_t v = 0; v < std::size_t(m.components) * D; ++v)
-      if (stored[v] <= -basis_limit || stored[v] >= basis_limit)
-        throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
-    m.load_dequantized(mean.data() + c * D, stored, static_cast<int>(D), cb->mean_step_cm, cb->basis_bits);
-    at += std::size_t(m.components) * D;
-  }
+  for (std::size_t c = 0; c < components.size(); ++c) cb->clusters[c].components = components[c];
   codebooks_[index] = cb;
   return *cb;
+}
+
+void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& clusters) {
+  codec::Codebook& cb = *codebooks_.at(index);
+  const std::string group = "codebooks/" + std::to_string(index);
+  const std::vector<std::uint64_t>& offsets = basis_offset_.at(index);
+  const int D = cb.dimension();
+  const std::int32_t basis_limit = 1 << (cb.basis_bits - 1);
+  Handle g;
+  for (const std::int32_t c : clusters) {
+    if (c < 0 || c >= static_cast<int>(cb.clusters.size())) throw ArchiveError(path_ + ": cluster id out of range");
+    codec::ClusterModel& m = cb.clusters[c];
+    if (!m.mean.empty()) continue;  // loaded already
+    if (!g) g = open_group(file_->file.get(), group);
+    const std::vector<std::int32_t> mean = read_range<std::int32_t>(g.get(), "mean_q", std::uint64_t(c) * D, D);
+    const std::vector<std::int16_t> basis = read_range<std::int16_t>(g.get(), "basis_q", offsets[c], offsets[c + 1] - offsets[c]);
+    for (const std::int16_t q : basis)
+      if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+    m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits);
+  }
 }
 
 codec::EncodedMotion ArchiveReader::read_motion(int i) {
@@ -385,6 +394,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   } catch (const std::runtime_error& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
   }
+  load_clusters(m.codebook, m.cluster);  // the bases of the clusters this motion uses, only
   return m;
 }
 
@@ -437,7 +447,11 @@ void ArchiveReader::check_all_datasets() {
   read_strings(skeletons.get(), "name");
   read_strings(motions.get(), "name");
   read_strings(motions.get(), "source");
-  for (int i = 0; exists(f, "codebooks/" + std::to_string(i)); ++i) codebook(i);
+  for (int i = 0; exists(f, "codebooks/" + std::to_string(i)); ++i) {
+    std::vector<std::int32_t> every(codebook(i).clusters.size());
+    for (std::size_t c = 0; c < every.size(); ++c) every[c] = static_cast<std::int32_t>(c);
+    load_clusters(i, every);  // every mean and basis, checked
+  }
 }
 
 }  // namespace mocapz::archive

@@ -80,7 +80,8 @@ class ArchiveReader {
   // Only this motion's bytes, its codebook and its skeleton are read (then cached).
   codec::EncodedMotion read_motion(int motion);
   Motion decode_motion(int motion);
-  // The codebook `motion` decodes with (read once, then cached).
+  // The codebook `motion` decodes with (read once, then cached); only the clusters of the
+  // motions read so far (read_motion) have their mean and basis loaded.
   const codec::Codebook& codebook_of(int motion) { return codebook(codebook_.at(motion)); }
 
   nlohmann::json manifest();
@@ -101,7 +102,9 @@ class ArchiveReader {
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
   std::shared_ptr<const Skeleton> skeleton(int index);
   std::string skeleton_text_of(int index) const;
-  const codec::Codebook& codebook(int index);
+  const codec::Codebook& codebook(int index);  // component counts; clusters load on demand
+  void load_clusters(int index, const std::vector<std::int32_t>& clusters);
+  std::map<int, std::vector<std::uint64_t>> basis_offset_;  // per codebook: first basis value per cluster
 };
 
 }  // namespace mocapz::archive
