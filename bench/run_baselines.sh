@@ -48,7 +48,7 @@ decode_rate() { build/bench/bench_decode "$work/a.mcz.h5" 1 | awk -F'|' 'NR == 3
     timed sh -c "$tool -c < '$work/all.txt' > '$work/out.bin'"
     compress_s=$(cat "$work/elapsed")
     timed sh -c "${tool% *} -dc < '$work/out.bin' > /dev/null"
-    row "$tool" "$(stat -c %s "$work/out.bin")" "$compress_s" "$(python3 -c "print(f'{$frames / max(float('$(cat "$work/elapsed")'), 1e-3):.0f}')")"
+    row "$tool" "$(stat -c %s "$work/out.bin")" "$compress_s" "$(awk -v f="$frames" -v s="$(cat "$work/elapsed")" 'BEGIN { if (s < 0.001) s = 0.001; printf "%.0f", f / s }')"
   done
   # The reference paper's plain method: K-means + PCA on raw clip frames, a fixed number of
   # components, no corrections (its error is whatever PCA leaves).

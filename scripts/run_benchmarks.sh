@@ -12,8 +12,13 @@ stamp() { echo "Command: \`$1\` — release build, $machine."; echo; }
 { stamp "build/bench/bench_parse ../shared/data 3"; build/bench/bench_parse ../shared/data 3; } > "$out/parse.md"
 { stamp "build/bench/bench_codec ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec ../shared/data/cmu ../shared/data/cmu-bvh; } > "$out/codec.md"
 { stamp "build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh; } > "$out/codec-2cm.md"
-{ stamp "build/bench/bench_speed ../shared/data 2"; build/bench/bench_speed ../shared/data 2; } > "$out/speed.md"
-bash bench/run_baselines.sh ../shared/data/cmu "0.5 1 2" > /dev/null
+speed_archive=$(mktemp --suffix=.mcz.h5)
+build/src/mocapz compress ../shared/data -o "$speed_archive" > /dev/null 2>&1
+{ stamp "build/bench/bench_speed ../shared/data 2"; build/bench/bench_speed ../shared/data 2; echo;
+  echo "Decode by stage and one extract split by phase: \`build/bench/bench_decode ARCHIVE 3\` on that archive:"; echo;
+  build/bench/bench_decode "$speed_archive" 3; } > "$out/speed.md"
+rm -f "$speed_archive"
+bash bench/run_baselines.sh ../shared/data/cmu "0.1 0.5 1 2" > /dev/null
 build/src/mocapz sweep configs/sweep-default.json -o "$out/sweep-default" > "$work_txt"
 { stamp "build/src/mocapz sweep configs/sweep-default.json -o bench/results/sweep-default"; grep '^|' "$work_txt"; } > "$out/sweep.md"
 rm -f "$work_txt"
