@@ -117,7 +117,7 @@ nlohmann::json error_json(const codec::ErrorStats& e) {
 
 }  // namespace
 
-ParsedInputs read_inputs(const JobOptions& options) {
+ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_values) {
   ParsedInputs result;
   auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
     if (options.progress) options.progress(stage, done, total);
@@ -131,12 +131,17 @@ ParsedInputs read_inputs(const JobOptions& options) {
   t = Clock::now();
   const std::size_t n = found.sources.size();
   std::vector<Parsed> parsed(n);
+  std::vector<codec::ClipBlock> blocks(build_clips_and_drop_values ? n : 0);
   SkeletonTexts asfs;
   {
     tbb::flow::graph g;
     std::size_t done = 0;
     tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
       parsed[i] = parse_source(found.sources[i], options.load, asfs);
+      if (build_clips_and_drop_values && parsed[i].motion) {
+        blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
+        std::vector<double>().swap(parsed[i].motion->values);
+      }
       return i;
     });
     tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial, [&](std::size_t) { progress("parse", ++done, n); });
@@ -173,6 +178,9 @@ ParsedInputs read_inputs(const JobOptions& options) {
     record.format = s.format;
     record.skeleton = it->second;
     contents.records.push_back(record);
+    contents.sources.push_back(s);
+    contents.sha256.push_back(p.sha256);
+    if (build_clips_and_drop_values) contents.clip_blocks.push_back(std::move(blocks[i]));
     input["status"] = "compressed";
     input["frames"] = p.motion->frame_count;
     input["fps"] = p.motion->fps;
@@ -191,7 +199,8 @@ ParsedInputs read_inputs(const JobOptions& options) {
   return result;
 }
 
-JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const codec::PreparedClips* prepared) {
+JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const codec::PreparedClips* prepared,
+                        const codec::MotionReloader& reload) {
   JobResult result;
   auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
     if (options.progress) options.progress(stage, done, total);
@@ -210,7 +219,7 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const
   // The database-wide stages.
   codec::EncodeReport report;
   progress("encode", 0, motions.size());
-  contents.database = prepared ? codec::encode_prepared(motions, *prepared, options.codec, &report)
+  contents.database = prepared ? codec::encode_prepared(motions, *prepared, options.codec, &report, reload)
                                : codec::encode_database(motions, options.codec, &report);
   result.times.clips = report.seconds_prepare;
   result.times.kmeans = report.seconds_kmeans;
@@ -266,6 +275,31 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const
   return result;
 }
 
-JobResult run_database_job(const JobOptions& options) { return encode_inputs(read_inputs(options), options); }
+Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& load) {
+  const MotionSource& source = inputs.sources.at(i);
+  const Motion& first = inputs.motions.at(i).motion;
+  const std::string text = read_file(source.motion_path);
+  if (archive::sha256_hex(text) != inputs.sha256.at(i))
+    throw InputError(source.motion_path, 0, 0, "changed while it was being compressed (its SHA-256 differs); run again");
+  Motion m;
+  if (source.format == MotionFormat::Bvh) {
+    BvhOptions o;
+    o.cm_per_unit = load.bvh_cm_per_unit;
+    m = parse_bvh(text, source.motion_path, o);
+    m.skeleton = first.skeleton;  // the same text: the same skeleton, the object the codec holds
+  } else {
+    m = parse_amc(text, source.motion_path, first.skeleton, load.amc_fps);
+  }
+  return m;
+}
+
+JobResult run_database_job(const JobOptions& options) {
+  // The clip vectors are what the database-wide stages need at once; a motion's values are
+  // needed again only when it is encoded: dropped as soon as its clips exist, read again then.
+  ParsedInputs inputs = read_inputs(options, true);
+  const codec::PreparedClips clips = codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec);
+  return encode_inputs(inputs, options, &clips,
+                       [&](std::size_t i) { return reload_motion(inputs, i, options.load); });
+}
 
 }  // namespace mocapz::pipeline

@@ -49,6 +49,11 @@ struct ParsedInputs {
   std::vector<codec::NamedMotion> motions;       // the good ones, in name order
   std::vector<archive::SkeletonRecord> skeletons;  // each distinct skeleton text once
   std::vector<archive::MotionRecord> records;    // parallel to motions
+  std::vector<MotionSource> sources;             // parallel to motions: where to read each again
+  std::vector<std::string> sha256;               // parallel to motions: of the text parsed
+  // With read_inputs(options, true): parallel to motions, each motion's clip block, built as
+  // soon as it was parsed; its values are then dropped (reload_motion reads them again).
+  std::vector<codec::ClipBlock> clip_blocks;
   nlohmann::json inputs;                         // the manifest's account of every input
   std::vector<InputFailure> failures;
   std::uint64_t input_bytes = 0;
@@ -56,16 +61,23 @@ struct ParsedInputs {
   double seconds_of_motion = 0;
   StageTimes times;                              // discover and parse
 };
-ParsedInputs read_inputs(const JobOptions& options);
+ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_values = false);
 
 // Stage 2: the database-wide codec stages and the manifest (options.codec; inputs reusable,
 // e.g. by a sweep over settings).
 // `prepared` (optional): clip vectors made by codec::prepare_clips for these inputs with the
 // same clip settings, reused instead of built again.
 JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options,
-                        const codec::PreparedClips* prepared = nullptr);
+                        const codec::PreparedClips* prepared = nullptr, const codec::MotionReloader& reload = {});
 
-// Both; throws only for programmer errors. Bad inputs become failures.
+// Motion i of `inputs` read and parsed again (its values, on its skeleton); InputError if
+// the file is no longer the one first read (its SHA-256 differs).
+Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& load);
+
+// Both. Memory grows with the clip vectors only: each motion's clips are built right after
+// it is parsed and its values dropped, then read again (reload_motion) when it is encoded.
+// Throws only for programmer errors and for a file changed under the job; bad inputs
+// become failures.
 JobResult run_database_job(const JobOptions& options);
 
 }  // namespace mocapz::pipeline

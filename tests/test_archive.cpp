@@ -14,6 +14,7 @@
 #include "archive/hdf5.hpp"
 #include "archive/sha256.hpp"
 #include "codec/decoder.hpp"
+#include "mocap/error.hpp"
 #include "mocap/text_reader.hpp"
 #include "pipeline/database_job.hpp"
 #include "test_support.hpp"
@@ -201,4 +202,28 @@ TEST(Archive, ReadingOneMotionLoadsOnlyTheClustersItUses) {
   }
   EXPECT_GT(partial, 0);  // some motion uses fewer than all clusters
   std::remove(path.c_str());
+}
+
+TEST(Job, ValuesDroppedAfterTheirClipsAreReadAgainAndAChangedFileIsRefused) {
+  // The job builds each motion's clips as soon as it is parsed and drops its values; the
+  // encode stage reads the file again, and refuses one that changed meanwhile.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const fs::path dir = fs::temp_directory_path() / ("test_reload_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(test::shared_data_dir() + "/cmu/07/07.asf", dir / "07.asf", fs::copy_options::overwrite_existing);
+  fs::copy_file(test::shared_data_dir() + "/cmu/07/07_01.amc", dir / "07_01.amc", fs::copy_options::overwrite_existing);
+  pipeline::JobOptions job;
+  job.inputs = {dir.string()};
+  pipeline::ParsedInputs inputs = pipeline::read_inputs(job, true);
+  ASSERT_EQ(inputs.motions.size(), 1u);
+  EXPECT_TRUE(inputs.motions[0].motion.values.empty());
+  ASSERT_EQ(inputs.clip_blocks.size(), 1u);
+  EXPECT_FALSE(inputs.clip_blocks[0].rows.empty());
+  const Motion again = pipeline::reload_motion(inputs, 0, job.load);
+  const pipeline::ParsedInputs kept = pipeline::read_inputs(job);
+  EXPECT_EQ(again.values, kept.motions[0].motion.values);
+  EXPECT_EQ(again.skeleton, inputs.motions[0].motion.skeleton);  // the same skeleton object
+  { std::ofstream(dir / "07_01.amc", std::ios::app) << "\n"; }   // one byte more
+  EXPECT_THROW(pipeline::reload_motion(inputs, 0, job.load), InputError);
+  fs::remove_all(dir);
 }

@@ -156,29 +156,50 @@ std::string clip_settings_key(const CodecSettings& s) {
   return key;
 }
 
-PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings) {
+namespace {
+// A topology's codebook before fitting: what stage 1 needs (layout, clip length, Bezier).
+Codebook codebook_shell(const std::shared_ptr<const Skeleton>& skeleton, const CodecSettings& settings) {
+  Codebook cb;
+  cb.reference = skeleton;
+  cb.topology = topology_key(*skeleton);
+  cb.clip_frames = settings.clip_frames;
+  cb.bezier = settings.bezier != 0;
+  cb.marker_offset_cm = settings.marker_offset_cm;
+  return cb;
+}
+}  // namespace
+
+ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings) {
+  const Codebook shell = codebook_shell(motion.skeleton, settings);
+  EncodedMotion encoded;
+  ClipBlock block;
+  block.rows.resize(std::size_t(clip_count(motion.frame_count, settings.clip_frames)) * shell.dimension());
+  build_clips(motion, shell, settings, encoded, block.rows.data());
+  block.anchor_q = std::move(encoded.anchor_q);
+  return block;
+}
+
+PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
+                             const CodecSettings& settings) {
+  if (blocks.size() != motions.size()) throw std::invalid_argument("assemble_clips: one block per motion");
   const auto start = std::chrono::steady_clock::now();
   PreparedClips prepared;
   EncodedDatabase& db = prepared.database;
   db.settings = settings;
-  // One codebook per topology; the first motion of a topology lends its skeleton.
+  // One codebook per topology, in order of first appearance; the first motion of a topology
+  // lends its skeleton.
   std::map<std::string, int> codebook_of;
   std::vector<ClipMatrix>& matrices = prepared.matrices;
+  std::vector<std::size_t> rows_of;  // per codebook: rows so far
   db.motions.resize(motions.size());
   prepared.first_row.resize(motions.size());
   for (std::size_t i = 0; i < motions.size(); ++i) {
     const Motion& m = motions[i].motion;
-    const std::string key = topology_key(*m.skeleton);
-    auto [it, fresh] = codebook_of.emplace(key, static_cast<int>(db.codebooks.size()));
+    auto [it, fresh] = codebook_of.emplace(topology_key(*m.skeleton), static_cast<int>(db.codebooks.size()));
     if (fresh) {
-      Codebook cb;
-      cb.reference = m.skeleton;
-      cb.topology = key;
-      cb.clip_frames = settings.clip_frames;
-      cb.bezier = settings.bezier != 0;
-      cb.marker_offset_cm = settings.marker_offset_cm;
-      db.codebooks.push_back(std::move(cb));
+      db.codebooks.push_back(codebook_shell(m.skeleton, settings));
       matrices.push_back({db.codebooks.back().dimension(), {}, {}});
+      rows_of.push_back(0);
     }
     EncodedMotion& e = db.motions[i];
     e.name = motions[i].name;
@@ -190,22 +211,37 @@ PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const Codec
     e.amc_line_order = m.amc_line_order;
     e.first_frame_number = m.first_frame_number;
     e.cluster.assign(clip_count(m.frame_count, settings.clip_frames), 0);
+    e.anchor_q = std::move(blocks[i].anchor_q);
     ClipMatrix& matrix = matrices[e.codebook];
-    prepared.first_row[i] = matrix.row_count();
-    matrix.first_row.push_back(matrix.row_count());
-    matrix.rows.resize(matrix.rows.size() + e.cluster.size() * std::size_t(matrix.dimension));
+    if (blocks[i].rows.size() != e.cluster.size() * std::size_t(matrix.dimension))
+      throw std::invalid_argument("assemble_clips: a block does not match its motion's clips");
+    prepared.first_row[i] = rows_of[e.codebook];
+    matrix.first_row.push_back(rows_of[e.codebook]);
+    rows_of[e.codebook] += e.cluster.size();
   }
-  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
-    ClipMatrix& matrix = matrices[db.motions[i].codebook];
-    build_clips(motions[i].motion, db.codebooks[db.motions[i].codebook], settings, db.motions[i],
-                matrix.rows.data() + prepared.first_row[i] * matrix.dimension);
-  });
+  // Reserve (touches no memory), then copy each block in and free it.
+  for (std::size_t t = 0; t < matrices.size(); ++t) matrices[t].rows.reserve(rows_of[t] * matrices[t].dimension);
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    std::vector<float>& rows = matrices[db.motions[i].codebook].rows;
+    rows.insert(rows.end(), blocks[i].rows.begin(), blocks[i].rows.end());
+    std::vector<float>().swap(blocks[i].rows);
+  }
+  prepared.seconds = seconds_since(start);
+  return prepared;
+}
+
+PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings) {
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<ClipBlock> blocks(motions.size());
+  tbb::parallel_for(std::size_t(0), motions.size(),
+                    [&](std::size_t i) { blocks[i] = build_clip_block(motions[i].motion, settings); });
+  PreparedClips prepared = assemble_clips(motions, std::move(blocks), settings);
   prepared.seconds = seconds_since(start);
   return prepared;
 }
 
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
-                                const CodecSettings& settings, EncodeReport* report_out) {
+                                const CodecSettings& settings, EncodeReport* report_out, const MotionReloader& reload) {
   if (clip_settings_key(prepared.database.settings) != clip_settings_key(settings) ||
       prepared.database.motions.size() != motions.size())
     throw std::invalid_argument("encode_prepared: the clips were prepared for other settings or motions");
@@ -239,7 +275,10 @@ EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const P
     const ClipMatrix& matrix = matrices[e.codebook];
     const int* a = assignment[e.codebook].data() + first_row[i];
     e.cluster.assign(a, a + e.cluster.size());
-    encode_motion(motions[i].motion, db.codebooks[e.codebook], settings,
+    const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
+    if (dropped && !reload) throw std::invalid_argument("encode_prepared: motion values were dropped and cannot be reloaded");
+    const Motion reloaded = dropped ? reload(i) : Motion{};
+    encode_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings,
                   matrix.rows.data() + first_row[i] * matrix.dimension, a, e, local[i]);
   });
   for (const EncodeReport& r : local) {

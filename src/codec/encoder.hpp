@@ -4,6 +4,7 @@
 // (the decoder's own code) → fix-ups until every joint of every frame is within the
 // tolerance. The stages are the functions below; encode_database only calls them in order.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -60,12 +61,28 @@ struct PreparedClips {
   double seconds = 0;
 };
 PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings);
+
+// Stage 1 in two steps, so a job can build each motion's clips as soon as it is parsed and
+// drop its values (memory then grows with the clip vectors only): one motion's anchors and
+// clip vectors on their own, then every block laid into the per-topology matrices (each
+// block freed once copied). prepare_clips is exactly these two.
+struct ClipBlock {
+  std::vector<std::int32_t> anchor_q;  // 3 per clip
+  std::vector<float> rows;             // clips × D
+};
+ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings);
+PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
+                             const CodecSettings& settings);
 // The settings stage 1 depends on, as text: equal keys ⇒ the same PreparedClips.
 std::string clip_settings_key(const CodecSettings& settings);
 
-// Stages 2–4 on prepared clips (made with the same clip_settings_key).
+// Stages 2–4 on prepared clips (made with the same clip_settings_key). A motion whose
+// values were dropped after stage 1 (to bound memory) is brought back by `reload(i)`, one
+// at a time per running task.
+using MotionReloader = std::function<Motion(std::size_t motion)>;
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
-                                const CodecSettings& settings, EncodeReport* report = nullptr);
+                                const CodecSettings& settings, EncodeReport* report = nullptr,
+                                const MotionReloader& reload = {});
 
 // All stages over all motions (parallel with oneTBB; identical output at any thread count).
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
