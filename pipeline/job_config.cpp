@@ -4,6 +4,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace mocapz::pipeline {
 namespace {
@@ -37,12 +38,19 @@ std::string apply_setting(const std::string& key_value, JobConfig& config) {
 }
 
 std::string apply_config_file(const std::string& path, JobConfig& config) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) return path + ": cannot open config file";
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return path + ": cannot read config file";
+  return apply_config_text(text.str(), path, config);
+}
+
+std::string apply_config_text(const std::string& text, const std::string& path, JobConfig& config) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e309
     return path + ": not valid JSON: " + e.what();
   }
   if (!j.is_object()) return path + ": expected a JSON object of settings";

@@ -17,6 +17,8 @@ struct JobConfig {
 // Applies a config file on top of `config`. Keys "description" and "_..." are comments.
 // Returns an error message (naming the file and key) or "" on success.
 std::string apply_config_file(const std::string& path, JobConfig& config);
+// The same for the file's text; `path` only names it in messages.
+std::string apply_config_text(const std::string& text, const std::string& path, JobConfig& config);
 // Applies one "key=value".
 std::string apply_setting(const std::string& key_value, JobConfig& config);
 // Checks every value is in range; returns the first problem or "".

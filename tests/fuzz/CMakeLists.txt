@@ -1,4 +1,4 @@
-# libFuzzer targets for the ASF, AMC and BVH readers (STYLE.md practice 8).
+# libFuzzer targets for the ASF, AMC and BVH readers and the job settings (STYLE.md practice 8).
 # A standalone project, independent of the main build: it compiles the reader sources
 # straight from ../../src/mocap with clang's libFuzzer + ASan + UBSan.
 #
@@ -53,3 +53,14 @@ foreach(target fuzz_asf fuzz_amc fuzz_bvh)
   target_compile_options(${target} PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
   target_link_options(${target} PRIVATE ${MOCAPZ_FUZZ_FLAGS})
 endforeach()
+
+# fuzz_config: the job settings (config file text and --set), nlohmann-json only.
+find_package(nlohmann_json 3 REQUIRED)
+set(MOCAPZ_ROOT "${MOCAPZ_SRC}/.." CACHE PATH "The mocapz project root (for pipeline/)")
+add_executable(fuzz_config fuzz_config.cpp
+    ${MOCAPZ_ROOT}/pipeline/job_config.cpp
+    ${MOCAPZ_SRC}/codec/settings.cpp)
+target_include_directories(fuzz_config PRIVATE ${MOCAPZ_SRC} ${MOCAPZ_ROOT})
+target_link_libraries(fuzz_config PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_compile_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
+target_link_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS})
