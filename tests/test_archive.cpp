@@ -3,10 +3,12 @@
 // random access needs only the motion asked for, and damage is reported, not decoded.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "archive/archive.hpp"
@@ -173,4 +175,89 @@ TEST(Archive, FlippedBitsInTheStreamsAreCaughtByChecksums) {
   fs::remove(damaged);
   // Every flipped byte lands in checksummed raw data or HDF5 metadata: all are reported.
   EXPECT_EQ(caught, tried);
+}
+
+namespace {
+// Element `index` of a 1-D dataset set to `value` (converted by HDF5 to the dataset's type).
+template <typename T>
+void set_element(hid_t file, const char* dataset, hsize_t index, T value, hid_t type) {
+  archive::Handle ds(H5Dopen2(file, dataset, H5P_DEFAULT));
+  archive::Handle space(H5Dget_space(ds.get()));
+  const hsize_t one = 1;
+  H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &index, nullptr, &one, nullptr);
+  archive::Handle memory(H5Screate_simple(1, &one, nullptr));
+  ASSERT_GE(H5Dwrite(ds.get(), type, memory.get(), space.get(), H5P_DEFAULT, &value), 0) << dataset;
+}
+}  // namespace
+
+// What tests/fuzz/fuzz_archive found (docs/RELIABILITY.md): values the checks let through
+// that then crashed, overflowed or escaped as another exception type further on.
+TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const Built& b = built();
+  int bvh_motion = -1, bvh_skeleton = -1;
+  {
+    archive::ArchiveReader r(b.path);
+    for (int i = 0; i < r.motion_count(); ++i)
+      if (r.format(i) == MotionFormat::Bvh) bvh_motion = i;
+    ASSERT_GE(bvh_motion, 0);
+    archive::Handle f = archive::open_file(b.path);
+    archive::Handle g = archive::open_group(f.get(), "motions");
+    bvh_skeleton = archive::read_vector<std::int32_t>(g.get(), "skeleton")[bvh_motion];
+  }
+  const std::string damaged = b.path + ".fuzzed.h5";
+  const std::pair<std::string, std::string> cases[] = {
+      {"fps-denormal", "bad index row"},          {"frames-past-2^30", "bad index row"},
+      {"first-frame-at-int-max", "bad index row"}, {"frames-not-stored", "not all stored"},
+      {"bvh-cm-per-unit-nan", "cm_per_unit"},     {"bvh-cm-per-unit-denormal", "non-finite"},
+      {"manifest-is-an-array", "not a JSON object"}, {"format-version-two-values", "expected one value"}};
+  for (const auto& [what, message] : cases) {
+    fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
+    {
+      archive::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+      ASSERT_TRUE(f);
+      const hid_t id = f.get();
+      if (what == "fps-denormal") set_element(id, "motions/fps", 0, 5e-324, H5T_NATIVE_DOUBLE);  // 1/fps = inf
+      if (what == "frames-past-2^30") set_element(id, "motions/frames", 0, (1 << 30) + 1, H5T_NATIVE_INT);
+      if (what == "first-frame-at-int-max")  // AMC frame numbers first + i overflowed in write_amc
+        set_element(id, "motions/first_frame_number", 0, std::numeric_limits<int>::max(), H5T_NATIVE_INT);
+      if (what == "frames-not-stored") {  // 2^31 elements claimed, one chunk written: was an 8 GB allocation
+        H5Ldelete(id, "motions/frames", H5P_DEFAULT);
+        const hsize_t n = hsize_t(1) << 31, unlimited = H5S_UNLIMITED, chunk = 1024;
+        archive::Handle space(H5Screate_simple(1, &n, &unlimited));
+        archive::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
+        H5Pset_chunk(dcpl.get(), 1, &chunk);
+        archive::Handle ds(H5Dcreate2(id, "motions/frames", H5T_NATIVE_INT, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+        ASSERT_TRUE(ds);
+        set_element(id, "motions/frames", 0, 100, H5T_NATIVE_INT);
+      }
+      if (what == "bvh-cm-per-unit-nan")  // was std::invalid_argument from parse_bvh's options
+        set_element(id, "skeletons/cm_per_unit", hsize_t(bvh_skeleton), std::nan(""), H5T_NATIVE_DOUBLE);
+      if (what == "bvh-cm-per-unit-denormal")  // a skeleton scaled to nothing decoded to NaN
+        set_element(id, "skeletons/cm_per_unit", hsize_t(bvh_skeleton), 1e-321, H5T_NATIVE_DOUBLE);
+      if (what == "format-version-two-values") {  // H5Aread wrote 16 bytes into an int64 on the stack
+        H5Adelete(id, "format_version");
+        const hsize_t two = 2;
+        archive::Handle space(H5Screate_simple(1, &two, nullptr));
+        archive::Handle attr(H5Acreate2(id, "format_version", H5T_NATIVE_INT64, space.get(), H5P_DEFAULT, H5P_DEFAULT));
+        const std::int64_t values[2] = {1, 1};
+        ASSERT_GE(H5Awrite(attr.get(), H5T_NATIVE_INT64, values), 0);
+      }
+      if (what == "manifest-is-an-array") {  // `info` took a type_error from manifest.value(...)
+        H5Ldelete(id, "manifest", H5P_DEFAULT);
+        archive::write_string(id, "manifest", "[]");
+      }
+    }
+    try {
+      archive::ArchiveReader r(damaged);
+      r.manifest();
+      for (int i = 0; i < r.motion_count(); ++i) r.decode_motion(i);
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const archive::ArchiveError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << what << ": " << e.what();
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << what << ": not an ArchiveError: " << e.what();
+    }
+  }
+  fs::remove(damaged);
 }

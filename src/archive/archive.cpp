@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -19,6 +20,10 @@ namespace mocapz::archive {
 namespace {
 
 constexpr const char* kCreator = "mocapz 0.1.0";
+// Frame counts and numbers are int in the codec and the writers (clip starts, AMC frame
+// numbers = first + index): anything past 2^30 (103 days at 120 fps) is damage, refused
+// before it can overflow.
+constexpr std::int32_t kMaxFrames = 1 << 30;
 
 std::string hex64(std::uint64_t v) {
   char buffer[17];
@@ -238,7 +243,9 @@ ArchiveReader::ArchiveReader(const std::string& path) : file_(std::make_unique<F
       throw ArchiveError("/motions: its datasets disagree on the number of motions");
     const std::uint64_t stream_length = dataset_length(g.get(), "stream");
     for (std::size_t i = 0; i < n; ++i)
-      if (stream_offset_[i] > stream_offset_[i + 1] || frames_[i] < 1 || !(fps_[i] > 0) || format_[i] < 0 || format_[i] > 1)
+      if (stream_offset_[i] > stream_offset_[i + 1] || frames_[i] < 1 || frames_[i] > kMaxFrames || first_frame_[i] < 0 ||
+          first_frame_[i] > kMaxFrames || !(fps_[i] > 0) || !std::isfinite(fps_[i]) || !std::isfinite(1.0 / fps_[i]) ||
+          format_[i] < 0 || format_[i] > 1)  // fps: what write_bvh accepts
         throw ArchiveError("/motions: bad index row " + std::to_string(i) + " (" + names_[i] + ")");
     if (stream_offset_[0] != 0 || stream_offset_[n] != stream_length)
       throw ArchiveError("/motions/stream_offset does not match /motions/stream (" + std::to_string(stream_length) + " bytes)");
@@ -298,6 +305,9 @@ std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {
     if (format == 0) {
       s = std::make_shared<Skeleton>(parse_asf(text, where));
     } else {
+      // parse_bvh takes a bad option for a programming error (std::invalid_argument).
+      if (!(cm > 0) || !std::isfinite(cm))
+        throw ArchiveError(where + ": cm_per_unit " + std::to_string(cm) + " is not a positive number");
       BvhOptions o;
       o.cm_per_unit = cm;
       s = std::make_shared<Skeleton>(*parse_bvh(text + "MOTION\nFrames: 0\nFrame Time: 1\n", where, o).skeleton);
@@ -390,19 +400,29 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
 
 Motion ArchiveReader::decode_motion(int i) {
   const codec::EncodedMotion m = read_motion(i);
+  Motion out;
   try {
-    return codec::decode_motion(settings_, codebook(m.codebook), m);
+    out = codec::decode_motion(settings_, codebook(m.codebook), m);
   } catch (const std::exception& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": cannot decode: " + e.what());
   }
+  // Damage the checks above cannot see (e.g. a skeleton scaled to nothing) can still give
+  // NaN: reported, never written out as a motion.
+  for (double v : out.values)
+    if (!std::isfinite(v)) throw ArchiveError(path_ + ": motion " + m.name + ": decodes to non-finite values (corrupt?)");
+  return out;
 }
 
 nlohmann::json ArchiveReader::manifest() {
+  nlohmann::json manifest;
   try {
-    return nlohmann::json::parse(read_string(file_->file.get(), "manifest"));
+    manifest = nlohmann::json::parse(read_string(file_->file.get(), "manifest"));
   } catch (const nlohmann::json::exception& e) {
     throw ArchiveError(path_ + ": /manifest is not valid JSON: " + e.what());
   }
+  // `info` reads its fields with value(), which throws type_error on anything but an object.
+  if (!manifest.is_object()) throw ArchiveError(path_ + ": /manifest is not a JSON object");
+  return manifest;
 }
 
 PartSizes ArchiveReader::part_sizes() {

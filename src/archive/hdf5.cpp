@@ -57,6 +57,37 @@ Handle open_dataset(hid_t parent, const std::string& name) {
   return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset '" + name + "'"));
 }
 
+// Before a dataset's length sizes an allocation: every one of its `n` elements must be stored
+// in the file. The writer writes every element, so a chunk that was never written (HDF5 reads
+// it as zeros, unchecked) is damage; and it keeps a small file from claiming 2^31 elements
+// (an 8 GB allocation) with one chunk written and the rest absent.
+void check_stored(hid_t ds, hsize_t n, const std::string& name) {
+  if (n == 0) return;
+  Handle dcpl(check(H5Dget_create_plist(ds), "storage of " + name));
+  switch (H5Pget_layout(dcpl.get())) {
+    case H5D_COMPACT:
+      return;  // in the object header itself
+    case H5D_CONTIGUOUS: {
+      Handle type(check(H5Dget_type(ds), "type of " + name));
+      const std::size_t size = H5Tget_size(type.get());
+      if (size == 0 || H5Dget_storage_size(ds) / size < n)
+        throw ArchiveError("dataset '" + name + "': " + std::to_string(n) + " elements, fewer stored (corrupt?)");
+      return;
+    }
+    case H5D_CHUNKED: {
+      hsize_t chunk = 0, stored = 0;
+      if (H5Pget_chunk(dcpl.get(), 1, &chunk) != 1 || chunk == 0) throw ArchiveError("dataset '" + name + "': bad chunking");
+      Handle space(check(H5Dget_space(ds), "dataspace of " + name));
+      check_status(H5Dget_num_chunks(ds, space.get(), &stored), "chunks of " + name);
+      if (stored < n / chunk + (n % chunk != 0))
+        throw ArchiveError("dataset '" + name + "': " + std::to_string(n) + " elements, not all stored (corrupt?)");
+      return;
+    }
+    default:
+      throw ArchiveError("dataset '" + name + "': unexpected storage layout");
+  }
+}
+
 }  // namespace
 
 Handle& Handle::operator=(Handle&& o) noexcept {
@@ -167,6 +198,7 @@ std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t f
   Handle type(check(H5Dget_type(ds.get()), "type of " + name));
   if (H5Tget_class(type.get()) != H5Tget_class(native_type<T>()))
     throw ArchiveError("dataset '" + name + "': unexpected element type");
+  if (count > 0) check_stored(ds.get(), n, name);
   std::vector<T> out(count);
   if (count == 0) return out;
   const hsize_t start = first, size = count;
@@ -228,6 +260,7 @@ std::size_t open_strings(hid_t parent, const std::string& name, Handle& ds, Hand
   H5Sget_simple_extent_dims(space.get(), &n, nullptr);
   const std::size_t size = H5Tget_size(file_type.get());
   if (size == 0 || size > (1u << 20)) throw ArchiveError("dataset '" + name + "': implausible string size");
+  check_stored(ds.get(), n, name);
   return size;
 }
 }  // namespace
@@ -313,7 +346,11 @@ Handle open_attribute(hid_t object, const std::string& name) {
     H5Eclear2(H5E_DEFAULT);
     throw ArchiveError("missing attribute '" + name + "'");
   }
-  return Handle(check(H5Aopen(object, name.c_str(), H5P_DEFAULT), "attribute " + name));
+  Handle attr(check(H5Aopen(object, name.c_str(), H5P_DEFAULT), "attribute " + name));
+  // H5Aread writes every element: one value is read into one value's room.
+  Handle space(check(H5Aget_space(attr.get()), "dataspace of attribute " + name));
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) throw ArchiveError("attribute '" + name + "': expected one value");
+  return attr;
 }
 }  // namespace
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <stdexcept>
 
 #include "codec/clips.hpp"
@@ -11,6 +12,15 @@ namespace mocapz::codec {
 namespace {
 
 constexpr int kComponentContexts = 64;  // coefficient j uses context min(j, 63)
+
+// A prediction plus a coded difference. The writer codes differences of int32 values, so a
+// sum outside int32 only comes from a corrupt stream (and would be signed overflow).
+std::int32_t add_difference(std::int32_t prediction, std::int64_t difference) {
+  const std::int64_t v = prediction + difference;
+  if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
+    throw std::runtime_error("corrupt motion stream: value out of range");
+  return static_cast<std::int32_t>(v);
+}
 
 // Contexts of a motion stream; the same object drives writing and reading.
 struct MotionContexts {
@@ -59,7 +69,7 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
           const std::int32_t prediction = had ? previous[k][i] : 0;
           std::int64_t v = here[k] ? here[k]->delta[i] - prediction : 0;
           code(ctx.fixup_value[offsets[k] + i][had], v);
-          d[i] = prediction + static_cast<std::int32_t>(v);
+          d[i] = add_difference(prediction, v);
         }
         coded.push_back({f, k, d});
       }
@@ -76,11 +86,19 @@ template <typename Coder>
 void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m) {
   MotionContexts ctx(static_cast<int>(m.skeleton->bones.size()), m.skeleton->channel_count());
   const int clips = clip_count(m.frame_count, codebook.clip_frames);
-  m.cluster.resize(clips);
-  m.anchor_q.resize(3 * std::size_t(clips));
+  if (Coder::kWriting) {
+    m.cluster.resize(clips);
+    m.anchor_q.resize(3 * std::size_t(clips));
+  }
   std::int32_t previous[3] = {0, 0, 0};
   std::size_t cursor = 0;
   for (int c = 0; c < clips; ++c) {
+    if (!Coder::kWriting) {
+      // Grown as decoded, not sized from frame_count up front: a frame count (from the
+      // archive's index) that the bytes cannot back ends in "truncated" before it allocates.
+      m.cluster.push_back(0);
+      m.anchor_q.insert(m.anchor_q.end(), 3, 0);
+    }
     std::int64_t id = m.cluster[c];
     code(ctx.cluster, id);
     if (id < 0 || id >= static_cast<std::int64_t>(codebook.clusters.size()))
@@ -89,7 +107,7 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m) {
     for (int q = 0; q < 3; ++q) {
       std::int64_t delta = m.anchor_q[3 * c + q] - previous[q];
       code(ctx.anchor[q], delta);
-      m.anchor_q[3 * c + q] = previous[q] + static_cast<std::int32_t>(delta);
+      m.anchor_q[3 * c + q] = add_difference(previous[q], delta);
       previous[q] = m.anchor_q[3 * c + q];
     }
     const int p = codebook.clusters[m.cluster[c]].components;

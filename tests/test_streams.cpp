@@ -1,0 +1,120 @@
+// A motion's stream from untrusted bytes (an archive is a file from anywhere): what a corrupt
+// stream says is refused with std::runtime_error, never trusted to size memory or to
+// overflow an int. The cases tests/fuzz found (docs/RELIABILITY.md) are kept here.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <stdexcept>
+
+#include "codec/clips.hpp"
+#include "codec/entropy.hpp"
+#include "codec/model.hpp"
+#include "codec/streams.hpp"
+#include "mocap/asf.hpp"
+#include "test_support.hpp"
+
+using namespace mocapz;
+using namespace mocapz::codec;
+
+namespace {
+
+// micro.asf: root (6 dofs), lhipjoint (0), lfemur (3), ltibia (1); clips of 8 frames, one
+// cluster without components (so a clip codes as: cluster id, three anchor differences).
+struct MicroMotion {
+  Codebook codebook;
+  EncodedMotion motion;
+  MicroMotion() {
+    motion.skeleton = std::make_shared<Skeleton>(read_asf(test::fixtures_dir() + "/asf_amc/micro.asf"));
+    codebook.reference = motion.skeleton;
+    codebook.clip_frames = 8;
+    codebook.clusters.resize(1);
+  }
+};
+
+// The layout of docs/FORMAT.md ("Motion streams"), written by hand so that it can say what
+// the encoder never would: per clip a cluster id and anchor differences, then per frame a
+// has-fix-ups flag and, when set, per bone with dofs a fixed flag and its value differences.
+struct StreamWriter {
+  RangeEncoder enc;
+  IntegerContext cluster, anchor[3];
+  std::uint16_t frame_has_fixups[2] = {1024, 1024};
+  std::uint16_t bone_fixed[4][2] = {{1024, 1024}, {1024, 1024}, {1024, 1024}, {1024, 1024}};
+  std::vector<std::array<IntegerContext, 2>> fixup_value = std::vector<std::array<IntegerContext, 2>>(10);
+  void clip(std::int64_t dx) {
+    enc.encode_integer(cluster, 0);
+    enc.encode_integer(anchor[0], dx);
+    enc.encode_integer(anchor[1], 0);
+    enc.encode_integer(anchor[2], 0);
+  }
+  // A frame whose only fix-up is ltibia's one value, `dv` more than the frame before.
+  void frame_fixing_ltibia(bool previous_frame_fixed, std::int64_t dv) {
+    const int had = previous_frame_fixed ? 1 : 0;
+    enc.encode_bit(frame_has_fixups[had], 1);
+    enc.encode_bit(bone_fixed[0][0], 0);    // root
+    enc.encode_bit(bone_fixed[2][0], 0);    // lfemur (lhipjoint has no dofs: no flag)
+    enc.encode_bit(bone_fixed[3][had], 1);  // ltibia
+    enc.encode_integer(fixup_value[9][had], dv);  // channel 6 + 3 + 0
+  }
+};
+
+constexpr std::int64_t kLargest = (std::int64_t(1) << 23) - 1;  // what encode_integer takes
+
+}  // namespace
+
+TEST(Streams, AnchorsSummingPastInt32AreCorruptNotOverflow) {
+  // 257 clips each 2^23 - 1 further along: the sum passes 2^31 (signed overflow before).
+  MicroMotion s;
+  StreamWriter w;
+  const int clips = 260;
+  for (int c = 0; c < clips; ++c) w.clip(kLargest);
+  for (int f = 0; f < clips * 7 + 1; ++f) w.enc.encode_bit(w.frame_has_fixups[0], 0);
+  const std::vector<std::uint8_t> bytes = w.enc.finish();
+  s.motion.frame_count = clips * 7 + 1;
+  ASSERT_EQ(clip_count(s.motion.frame_count, 8), clips);
+  try {
+    read_motion_stream(bytes, s.codebook, s.motion);
+    FAIL() << "accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+  }
+  // 256 such clips stay in range and read back exactly.
+  StreamWriter ok;
+  for (int c = 0; c < 256; ++c) ok.clip(kLargest);
+  for (int f = 0; f < 256 * 7 + 1; ++f) ok.enc.encode_bit(ok.frame_has_fixups[0], 0);
+  s.motion.frame_count = 256 * 7 + 1;
+  read_motion_stream(ok.enc.finish(), s.codebook, s.motion);
+  EXPECT_EQ(s.motion.anchor_q[3 * 255], 256 * kLargest);
+}
+
+TEST(Streams, FixupValuesSummingPastInt32AreCorruptNotOverflow) {
+  MicroMotion s;
+  StreamWriter w;
+  w.clip(0);
+  const int frames = 8;  // one clip
+  for (int f = 0; f < frames; ++f) w.frame_fixing_ltibia(f > 0, f == 0 ? kLargest : kLargest);
+  // 8 x (2^23 - 1) fits; make the differences reach past 2^31 over 300 frames instead.
+  StreamWriter big;
+  const int long_frames = 300 * 7 + 1;
+  for (int c = 0; c < 300; ++c) big.clip(0);
+  for (int f = 0; f < long_frames; ++f) big.frame_fixing_ltibia(f > 0, kLargest);
+  s.motion.frame_count = frames;
+  read_motion_stream(w.enc.finish(), s.codebook, s.motion);
+  ASSERT_EQ(s.motion.fixups.size(), std::size_t(frames));
+  EXPECT_EQ(s.motion.fixups.back().delta[0], frames * kLargest);
+  s.motion.frame_count = long_frames;
+  EXPECT_THROW(read_motion_stream(big.enc.finish(), s.codebook, s.motion), std::runtime_error);
+}
+
+TEST(Streams, AFrameCountTheBytesCannotBackAllocatesNothing) {
+  // 2^30 frames (the archive reader's limit) from 10 bytes: "truncated", at once. The reader
+  // used to size the clip arrays from the frame count first: 2.4 GB for this.
+  MicroMotion s;
+  s.motion.frame_count = 1 << 30;
+  const std::vector<std::uint8_t> bytes(10, 0x5a);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_THROW(read_motion_stream(bytes, s.codebook, s.motion), std::runtime_error);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+  EXPECT_LT(s.motion.cluster.capacity(), std::size_t(1) << 20);
+}
