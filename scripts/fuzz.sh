@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (tests/fuzz, clang + ASan + UBSan) and fuzzes each reader.
+# Builds the libFuzzer targets (tests/fuzz, clang + ASan + UBSan) and fuzzes each of them.
 #   bash scripts/fuzz.sh [SECONDS] [TARGET...]   fuzz each target SECONDS (default 30)
 #   bash scripts/fuzz.sh --runs N [TARGET...]    N executions per target instead
-# TARGET is asf, amc or bvh (default: all three, one after the other). First every file in
-# tests/fuzz/regressions/<target>/ is run once through its target; then the target fuzzes a
-# temporary copy of tests/fuzz/corpus/<target>/ (plus the passing regressions) with its dictionary,
-# so the repository is never touched. Each target runs as one process on one core.
+# TARGET is asf, amc, bvh (the readers), config (job settings), archive (the archive reader
+# and what info/verify/extract do, on mutations of tests/fuzz/seed_archive.mcz.h5) or stream
+# (one motion's stream through the stream reader and the decoder); default: all six, one
+# after the other. First every file in tests/fuzz/regressions/<target>/ is run once through
+# its target; then the target fuzzes a temporary copy of tests/fuzz/corpus/<target>/ (plus the
+# passing regressions) with its dictionary if it has one, so the repository is never touched.
+# Each target runs as one process on one core.
 # Prints every target's execution count (libFuzzer's stat::number_of_executed_units) and
 # exits non-zero when a target crashes, leaks, hangs, breaks a property or fails to build.
 # Environment: CC/CXX (default clang/clang++), MOCAPZ_FUZZ_BUILD (default build-fuzz),
@@ -27,9 +30,12 @@ elif [ $# -ge 1 ] && [[ "$1" =~ ^[0-9]+$ ]]; then
 fi
 [[ "$budget" =~ ^[0-9]+$ ]] || usage
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(asf amc bvh)
+[ ${#targets[@]} -gt 0 ] || targets=(asf amc bvh config archive stream)
 for t in "${targets[@]}"; do
-  case "$t" in asf|amc|bvh) ;; *) echo "fuzz.sh: unknown target '$t' (asf, amc or bvh)" >&2; exit 2 ;; esac
+  case "$t" in
+    asf|amc|bvh|config|archive|stream) ;;
+    *) echo "fuzz.sh: unknown target '$t' (asf, amc, bvh, config, archive or stream)" >&2; exit 2 ;;
+  esac
 done
 
 build="${MOCAPZ_FUZZ_BUILD:-build-fuzz}"
@@ -45,6 +51,9 @@ work="$(mktemp -d "${TMPDIR:-/tmp}/mocapz-fuzz.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
 trap 'exit 130' INT TERM  # so that the EXIT trap cleans up then too
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# HDF5 1.10 leaks inside the library on some files it refuses (tests/lsan.supp, as for the
+# sanitizer test run); only the archive and stream targets link it.
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$PWD/tests/lsan.supp:print_suppressions=0}"
 
 # One line of libFuzzer's final stats, e.g. final_stat "$log" number_of_executed_units.
 final_stat() { sed -n "s/^stat::$2: *//p" "$1" | tail -n 1; }
@@ -86,10 +95,17 @@ for t in "${targets[@]}"; do
     [ "$(wc -c <"$f")" -gt 16384 ] || cp "$f" "$corpus"/
   done
   if [ "$mode" = runs ]; then limit=(-runs="$budget"); else limit=(-max_total_time="$budget"); fi
+  dict=()
+  [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
+  # fuzz_archive: HDF5 allocates and frees big blocks for every file and dataset it opens;
+  # with ASan's default 256 MB quarantine each is fresh memory (page faults): a smaller one
+  # makes it about 1.4x faster (500 runs of the seed: 5.0 s, 3.7 s), use-after-free of a block freed more than 16 MB earlier aside.
+  asan=${ASAN_OPTIONS:-}
+  [ "$t" = archive ] && [ -z "$asan" ] && asan=quarantine_size_mb=16
   echo "fuzz_$t: fuzzing ($mode $budget) ..."
   # shellcheck disable=SC2086  # MOCAPZ_FUZZ_FLAGS is a list of flags
-  if ! "$bin" "${limit[@]}" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
-      -dict="tests/fuzz/$t.dict" -artifact_prefix="$build/artifacts/fuzz_$t-" \
+  if ! ASAN_OPTIONS="$asan" "$bin" "${limit[@]}" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
+      "${dict[@]}" -artifact_prefix="$build/artifacts/fuzz_$t-" \
       ${MOCAPZ_FUZZ_FLAGS:-} "$corpus" >"$log" 2>&1; then
     echo "fuzz_$t: FAILED (log: $log):"
     grep -E "ERROR|SUMMARY|property violated|artifact|Test unit written" "$log" | tail -n 8

@@ -1,6 +1,9 @@
-# libFuzzer targets for the ASF, AMC and BVH readers and the job settings (STYLE.md practice 8).
-# A standalone project, independent of the main build: it compiles the reader sources
-# straight from ../../src/mocap with clang's libFuzzer + ASan + UBSan.
+# libFuzzer targets (STYLE.md practice 8): the ASF, AMC and BVH readers (fuzz_asf, fuzz_amc,
+# fuzz_bvh), the job settings (fuzz_config), the archive reader with what info/verify/extract
+# do (fuzz_archive, on mutations of seed_archive.mcz.h5) and one motion's stream through the
+# stream reader and the decoder (fuzz_stream).
+# A standalone project, independent of the main build: it compiles the sources straight
+# from ../../src (and ../../pipeline) with clang's libFuzzer + ASan + UBSan.
 #
 #   CC=clang CXX=clang++ cmake -S tests/fuzz -B build-fuzz -G Ninja
 #   cmake --build build-fuzz -j2
@@ -8,7 +11,7 @@
 #
 # scripts/fuzz.sh does all of this (and runs every target for a given time).
 cmake_minimum_required(VERSION 3.20)
-project(mocapz_fuzz LANGUAGES CXX)
+project(mocapz_fuzz LANGUAGES C CXX)  # C: FindHDF5 probes with a C compiler
 
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "the fuzz targets need clang (libFuzzer): configure with CC=clang CXX=clang++")
@@ -64,3 +67,81 @@ target_include_directories(fuzz_config PRIVATE ${MOCAPZ_SRC} ${MOCAPZ_ROOT})
 target_link_libraries(fuzz_config PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
 target_link_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS})
+
+# fuzz_archive: the archive reader, the stream decoder and the writers extract uses, on
+# structured mutations of a real small archive (seed_archive.mcz.h5). Needs HDF5 (C).
+# Its sources in two groups: the code that reads and checks what the file says gets
+# libFuzzer's coverage instrumentation (and ASan + UBSan); the per-frame geometry (FK,
+# rotation fits, Bezier, the decoder's matrix products: Eigen code that branches on no
+# file data) gets ASan + UBSan at -O2 without coverage, else it is 90% of the run time.
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(mocapz_archive_fuzz OBJECT
+    ${MOCAPZ_SRC}/mocap/error.cpp
+    ${MOCAPZ_SRC}/mocap/text_reader.cpp
+    ${MOCAPZ_SRC}/mocap/skeleton.cpp
+    ${MOCAPZ_SRC}/mocap/asf.cpp
+    ${MOCAPZ_SRC}/mocap/amc.cpp
+    ${MOCAPZ_SRC}/mocap/bvh.cpp
+    ${MOCAPZ_SRC}/mocap/motion_io.cpp
+    ${MOCAPZ_SRC}/codec/entropy.cpp
+    ${MOCAPZ_SRC}/codec/settings.cpp
+    ${MOCAPZ_SRC}/codec/model.cpp
+    ${MOCAPZ_SRC}/codec/fixups.cpp
+    ${MOCAPZ_SRC}/codec/streams.cpp
+    ${MOCAPZ_SRC}/archive/hdf5.cpp
+    ${MOCAPZ_SRC}/archive/archive.cpp)
+target_compile_options(mocapz_archive_fuzz PRIVATE
+    -g -O1 -fno-omit-frame-pointer
+    -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined)
+add_library(mocapz_archive_math_fuzz OBJECT
+    ${MOCAPZ_SRC}/mocap/rotation.cpp
+    ${MOCAPZ_SRC}/mocap/fk.cpp
+    ${MOCAPZ_SRC}/mocap/channel_solver.cpp
+    ${MOCAPZ_SRC}/mocap/convert.cpp
+    ${MOCAPZ_SRC}/codec/markers.cpp
+    ${MOCAPZ_SRC}/codec/clips.cpp
+    ${MOCAPZ_SRC}/codec/bezier.cpp
+    ${MOCAPZ_SRC}/codec/decoder.cpp
+    ${MOCAPZ_SRC}/codec/error_metric.cpp)
+target_compile_options(mocapz_archive_math_fuzz PRIVATE
+    -g -O2 -fno-omit-frame-pointer
+    -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined)
+foreach(lib mocapz_archive_fuzz mocapz_archive_math_fuzz)
+  target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+endforeach()
+# fuzz_stream: one motion's stream bytes through the stream reader and the decoder, with the
+# seed archive's codebooks (read once at start): no HDF5 per input. Its skeletons are the
+# seed's, never the input's, so the geometry that only walks a skeleton (FK, rotations, the
+# marker layout's fits) is built without sanitizers here (-O2): the decoder, which indexes
+# by what the stream says, keeps ASan + UBSan.
+add_library(mocapz_stream_geometry_fuzz OBJECT
+    ${MOCAPZ_SRC}/mocap/rotation.cpp
+    ${MOCAPZ_SRC}/mocap/fk.cpp
+    ${MOCAPZ_SRC}/mocap/channel_solver.cpp
+    ${MOCAPZ_SRC}/mocap/convert.cpp
+    ${MOCAPZ_SRC}/codec/markers.cpp
+    ${MOCAPZ_SRC}/codec/clips.cpp
+    ${MOCAPZ_SRC}/codec/bezier.cpp
+    ${MOCAPZ_SRC}/codec/error_metric.cpp)
+target_compile_options(mocapz_stream_geometry_fuzz PRIVATE -g -O2)
+add_library(mocapz_stream_decoder_fuzz OBJECT ${MOCAPZ_SRC}/codec/decoder.cpp)
+target_compile_options(mocapz_stream_decoder_fuzz PRIVATE
+    -g -O2 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+foreach(lib mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
+  target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+endforeach()
+
+add_executable(fuzz_archive fuzz_archive.cpp)
+target_link_libraries(fuzz_archive PRIVATE mocapz_archive_fuzz mocapz_archive_math_fuzz)
+add_executable(fuzz_stream fuzz_stream.cpp)
+target_link_libraries(fuzz_stream PRIVATE mocapz_archive_fuzz mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
+foreach(target fuzz_archive fuzz_stream)
+  target_compile_definitions(${target} PRIVATE
+      MOCAPZ_FUZZ_SEED_ARCHIVE="${CMAKE_CURRENT_SOURCE_DIR}/seed_archive.mcz.h5")
+  target_compile_options(${target} PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
+  target_link_options(${target} PRIVATE ${MOCAPZ_FUZZ_FLAGS})
+endforeach()
