@@ -501,6 +501,27 @@ TEST(BvhSharedData, RoundTripEveryFileBitExact) {
   }
 }
 
+TEST(BvhTest, WriterIndentationStopsGrowingAt32Levels) {
+  // A 40-deep chain: one tab per level up to 32, then 32 (the output was depth squared:
+  // 1 GB for a 20,000-deep chain). It reads back the same.
+  std::string text = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Yrotation Xrotation\n";
+  const int depth = 40;
+  for (int i = 1; i < depth; ++i) text += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 1 Xrotation\n";
+  for (int i = 0; i < depth; ++i) text += "}\n";
+  text += "MOTION\nFrames: 1\nFrame Time: 0.01\n" + std::string(2 * (depth + 2), ' ') + "\n";
+  for (int i = 0; i < depth + 2; ++i) text[text.size() - 2 - 2 * i] = '0';
+  const Motion m = parse_text(text);
+  const std::string written = write_bvh(m);
+  EXPECT_NE(written.find("\n" + std::string(31, '\t') + "JOINT j31\n"), std::string::npos);
+  EXPECT_NE(written.find("\n" + std::string(32, '\t') + "JOINT j32\n"), std::string::npos);
+  EXPECT_NE(written.find("\n" + std::string(32, '\t') + "JOINT j39\n"), std::string::npos);
+  EXPECT_EQ(written.find(std::string(33, '\t')), std::string::npos);
+  const Motion again = parse_text(written, "again.bvh");
+  ASSERT_EQ(again.skeleton->bones.size(), m.skeleton->bones.size());
+  for (std::size_t i = 0; i < m.skeleton->bones.size(); ++i) EXPECT_EQ(again.skeleton->bones[i].parent, m.skeleton->bones[i].parent);
+  EXPECT_EQ(write_bvh(again), written);
+}
+
 // Parse speed is measured by bench/bench_parse, not by a timed test.
 
 }  // namespace

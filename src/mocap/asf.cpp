@@ -781,17 +781,22 @@ std::string write_asf(const Skeleton& sk) {
     out += "  end\n";
   }
   out += ":hierarchy\n  begin\n";
-  for (std::size_t p = 0; p < sk.bones.size(); ++p) {
-    std::string line;
-    for (std::size_t c = 0; c < sk.bones.size(); ++c)
-      if (sk.bones[c].parent == static_cast<int>(p)) {
-        line += ' ';
-        line += sk.bones[c].name;
-      }
-    if (line.empty()) continue;
+  // Each parent's children in bone order, listed once: linear in the bones (a loop over the
+  // bones for every parent was quadratic: 20,000 bones took seconds).
+  const std::size_t n = sk.bones.size();
+  std::vector<std::vector<std::size_t>> children(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const int parent = sk.bones[c].parent;
+    if (parent >= 0 && static_cast<std::size_t>(parent) < n) children[static_cast<std::size_t>(parent)].push_back(c);
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (children[p].empty()) continue;
     out += "    ";
     out += p == 0 ? std::string("root") : sk.bones[p].name;  // bones[0] is the :root section
-    out += line;
+    for (std::size_t c : children[p]) {
+      out += ' ';
+      out += sk.bones[c].name;
+    }
     out += '\n';
   }
   out += "  end\n";

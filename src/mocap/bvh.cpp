@@ -1,5 +1,6 @@
 #include "mocap/bvh.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -606,7 +607,11 @@ std::string write_bvh(const Motion& motion) {
     std::size_t next_child;
   };
   std::vector<Item> stack{{0, 0}};
-  auto indent = [&](std::size_t depth) { out.append(depth, '\t'); };
+  // One tab per level, as every BVH file has, up to kMaxIndent levels: deeper lines keep that
+  // indentation (whitespace means nothing to a BVH reader). Without the cap the output grew
+  // as depth squared: a 20,000-deep chain (1 MB of BVH) wrote 1 GB.
+  constexpr std::size_t kMaxIndent = 32;
+  auto indent = [&](std::size_t depth) { out.append(std::min(depth, kMaxIndent), '\t'); };
   auto open = [&](int i, std::size_t depth) {
     const Bone& b = sk.bones[i];
     indent(depth);
