@@ -7,8 +7,10 @@ add_library(mocapz_mocap
   mocap/skeleton.cpp
   mocap/rotation.cpp
   mocap/asf.cpp
+  mocap/asf_writer.cpp
   mocap/amc.cpp
   mocap/bvh.cpp
+  mocap/bvh_writer.cpp
   mocap/fk.cpp
   mocap/channel_solver.cpp
   mocap/motion_io.cpp

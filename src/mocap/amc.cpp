@@ -56,12 +56,6 @@ std::string bone_list(const Skeleton& sk, const std::vector<int>& bones, std::si
   return s;
 }
 
-void append_number(std::string& out, double v) {
-  char buf[64];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, ptr);
-}
-
 // Bones that carry dofs, in skeleton order: the AMC line order when none is recorded.
 std::vector<int> default_line_order(const Skeleton& sk) {
   std::vector<int> order;

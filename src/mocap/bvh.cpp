@@ -27,15 +27,6 @@ bool parse_channel(std::string_view token, Channel& channel) {
   return false;
 }
 
-// 1 / Frame Time, snapped to the nearest integer when within 1e-4 relative of it
-// (0.00833333 s -> 120 exactly), so the usual rates compare equal.
-double clean_fps(double frame_time) {
-  double fps = 1.0 / frame_time;
-  double rounded = std::round(fps);
-  if (rounded > 0 && std::fabs(fps - rounded) <= 1e-4 * rounded) return rounded;
-  return fps;
-}
-
 bool is_blank(std::string_view s) {
   for (char c : s)
     if (c != ' ' && c != '\t' && c != '\r' && c != '\v' && c != '\f') return false;
@@ -412,7 +403,7 @@ void BvhParser::parse_motion(Motion& motion) {
   tail = lex_.next_on_line();
   if (!tail.text.empty()) lex_.fail(tail, "end of line after Frame Time", show(tail.text));
 
-  motion.fps = clean_fps(frame_time);
+  motion.fps = bvh_fps(frame_time);
   motion.header_lines.assign(1, std::string(time_token.text));
   motion.frame_count = static_cast<int>(frames);
 
@@ -487,59 +478,14 @@ Motion BvhParser::parse(const BvhOptions& options) {
   return motion;
 }
 
-// ---- writer ----------------------------------------------------------------------------
-
-void append_number(std::string& out, double v) {
-  char buf[32];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  (void)ec;
-  out.append(buf, ptr);
-}
-
-std::string shortest(double v) {
-  std::string s;
-  append_number(s, v);
-  return s;
-}
-
-// The Frame Time text: the one read from the file when it still gives this fps, otherwise
-// the shortest decimal whose clean_fps is exactly `fps` (1/fps, nudged by an ulp if needed).
-std::string frame_time_text(const Motion& motion) {
-  const double fps = motion.fps;
-  if (motion.skeleton->format == SkeletonFormat::Bvh && !motion.header_lines.empty()) {
-    double t = 0;
-    const std::string& kept = motion.header_lines[0];
-    if (parse_double(kept, t) && t > 0 && std::isfinite(1.0 / t) && clean_fps(t) == fps)
-      return kept;
-  }
-  // Not every double is 1/t of a double t (e.g. 29.97): then the nearest one.
-  const double t0 = 1.0 / fps;
-  double best = t0, best_error = std::fabs(clean_fps(t0) - fps);
-  double down = t0, up = t0;
-  for (int i = 0; i < 8 && best_error > 0; ++i) {
-    down = std::nextafter(down, 0.0);
-    up = std::nextafter(up, HUGE_VAL);
-    for (double t : {down, up}) {
-      double error = std::fabs(clean_fps(t) - fps);
-      if (t > 0 && error < best_error) best = t, best_error = error;
-    }
-  }
-  return shortest(best);
-}
-
-void check_name(const Bone& b) {
-  if (b.name.empty() || is_blank(b.name) || b.name.front() == ' ' || b.name.back() == ' ' ||
-      b.name.find("  ") != std::string::npos)
-    throw std::invalid_argument("write_bvh: joint name " + show(b.name) +
-                                " cannot be written to BVH (empty or with leading, trailing or "
-                                "repeated spaces)");
-  for (char c : b.name)
-    if (static_cast<unsigned char>(c) < 0x20 || c == '{' || c == '}')
-      throw std::invalid_argument("write_bvh: joint name " + show(b.name) +
-                                  " contains a control character or a brace");
-}
-
 }  // namespace
+
+double bvh_fps(double frame_time) {
+  const double fps = 1.0 / frame_time;
+  const double rounded = std::round(fps);
+  if (rounded > 0 && std::fabs(fps - rounded) <= 1e-4 * rounded) return rounded;
+  return fps;
+}
 
 Motion parse_bvh(std::string_view text, const std::string& path, const BvhOptions& options) {
   if (text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
@@ -552,148 +498,6 @@ Motion parse_bvh(std::string_view text, const std::string& path, const BvhOption
 Motion read_bvh(const std::string& path, const BvhOptions& options) {
   std::string text = read_file(path);
   return parse_bvh(text, path, options);
-}
-
-std::string write_bvh(const Motion& motion) {
-  if (!motion.skeleton || motion.skeleton->bones.empty())
-    throw std::invalid_argument("write_bvh: the motion has no skeleton");
-  const Skeleton& sk = *motion.skeleton;
-  const int n = static_cast<int>(sk.bones.size());
-  const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
-  if (channels == 0) throw std::invalid_argument("write_bvh: the skeleton has no channels");
-  if (motion.frame_count < 0 ||
-      motion.values.size() != static_cast<std::size_t>(motion.frame_count) * channels)
-    throw std::invalid_argument("write_bvh: values size is not frame_count x channel_count");
-  if (!(motion.fps > 0) || !std::isfinite(motion.fps) || !std::isfinite(1.0 / motion.fps))
-    throw std::invalid_argument("write_bvh: fps must be positive and finite");
-
-  std::vector<std::vector<int>> children(n);
-  std::unordered_set<std::string> names;
-  for (int i = 0; i < n; ++i) {
-    const Bone& b = sk.bones[i];
-    if ((i == 0) != (b.parent < 0))
-      throw std::invalid_argument("write_bvh: bones[0] must be the only root");
-    if (i > 0) {
-      if (b.parent >= n) throw std::invalid_argument("write_bvh: bad parent index");
-      if (sk.bones[b.parent].end_site)
-        throw std::invalid_argument("write_bvh: an End Site cannot have children");
-      children[b.parent].push_back(i);
-    }
-    if (b.end_site) {
-      if (i == 0) throw std::invalid_argument("write_bvh: the root cannot be an End Site");
-      if (!b.dofs.empty()) throw std::invalid_argument("write_bvh: an End Site has no channels");
-      continue;
-    }
-    check_name(b);
-    if (!names.insert(b.name).second)
-      throw std::invalid_argument("write_bvh: duplicate joint name " + show(b.name));
-    if (b.dofs.size() > 6) throw std::invalid_argument("write_bvh: more than 6 channels");
-  }
-  for (int i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k)
-      if (!std::isfinite(sk.bones[i].offset[k]))
-        throw std::invalid_argument("write_bvh: non-finite offset");
-
-  std::string out;
-  out.reserve(4096 + motion.values.size() * 12);
-  out += "HIERARCHY\n";
-
-  // Depth-first, children in index order (iterative: any depth). The values are written in
-  // this order, which is the order a reader sees them, whatever the model's bone order.
-  std::vector<int> order;
-  order.reserve(n);
-  struct Item {
-    int bone;
-    std::size_t next_child;
-  };
-  std::vector<Item> stack{{0, 0}};
-  // One tab per level, as every BVH file has, up to kMaxIndent levels: deeper lines keep that
-  // indentation (whitespace means nothing to a BVH reader). Without the cap the output grew
-  // as depth squared: a 20,000-deep chain (1 MB of BVH) wrote 1 GB.
-  constexpr std::size_t kMaxIndent = 32;
-  auto indent = [&](std::size_t depth) { out.append(std::min(depth, kMaxIndent), '\t'); };
-  auto open = [&](int i, std::size_t depth) {
-    const Bone& b = sk.bones[i];
-    indent(depth);
-    if (b.end_site) {
-      out += "End Site\n";
-    } else {
-      out += i == 0 ? "ROOT " : "JOINT ";
-      out += b.name;
-      out += '\n';
-    }
-    indent(depth);
-    out += "{\n";
-    indent(depth + 1);
-    out += "OFFSET";
-    for (int k = 0; k < 3; ++k) {
-      out += ' ';
-      append_number(out, b.offset[k]);
-    }
-    out += '\n';
-    if (!b.end_site) {
-      indent(depth + 1);
-      out += "CHANNELS ";
-      out += std::to_string(b.dofs.size());
-      for (Channel c : b.dofs) {
-        out += ' ';
-        out += channel_name_bvh(c);
-      }
-      out += '\n';
-      order.push_back(i);
-    }
-  };
-  open(0, 0);
-  while (!stack.empty()) {
-    Item& top = stack.back();
-    if (top.next_child < children[top.bone].size()) {
-      int child = children[top.bone][top.next_child++];
-      open(child, stack.size());
-      stack.push_back({child, 0});
-    } else {
-      stack.pop_back();
-      indent(stack.size());
-      out += "}\n";
-    }
-  }
-  if (static_cast<int>(order.size()) != static_cast<int>(names.size()))
-    throw std::invalid_argument("write_bvh: bones are not one tree");
-
-  out += "MOTION\nFrames: ";
-  out += std::to_string(motion.frame_count);
-  out += "\nFrame Time: ";
-  out += frame_time_text(motion);
-  out += '\n';
-
-  const std::vector<int> offsets = sk.channel_offsets();
-  bool identity = true;  // model order == write order: copy rows straight
-  {
-    int next = 0;
-    for (int i : order) {
-      if (offsets[i] != next) identity = false;
-      next += static_cast<int>(sk.bones[i].dofs.size());
-    }
-  }
-  char buf[32];
-  for (int f = 0; f < motion.frame_count; ++f) {
-    const double* row = motion.frame(f);
-    bool first = true;
-    auto put = [&](double v) {
-      if (!first) out += ' ';
-      first = false;
-      auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-      (void)ec;
-      out.append(buf, ptr);
-    };
-    if (identity) {
-      for (std::size_t c = 0; c < channels; ++c) put(row[c]);
-    } else {
-      for (int i : order)
-        for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) put(row[offsets[i] + d]);
-    }
-    out += '\n';
-  }
-  return out;
 }
 
 }  // namespace mocapz

@@ -42,4 +42,9 @@ Motion read_bvh(const std::string& path, const BvhOptions& options = {});
 // duplicate or unwritable names, children or channels on an End Site, values size mismatch).
 std::string write_bvh(const Motion& motion);
 
+// The frame rate of a BVH `Frame Time`: 1 / frame_time, snapped to the nearest integer
+// when within 1e-4 relative of it (0.00833333 s -> 120 exactly), so the usual rates compare
+// equal. What parse_bvh stores as Motion::fps; write_bvh picks a Frame Time that gives it.
+double bvh_fps(double frame_time);
+
 }  // namespace mocapz

@@ -133,4 +133,10 @@ void TextReader::fail_message(const std::string& message) const {
   throw InputError(path_, line_number_, token_column_, message);
 }
 
+void append_number(std::string& out, double v) {
+  char buf[64];
+  const auto result = std::to_chars(buf, buf + sizeof buf, v);
+  out.append(buf, result.ptr);
+}
+
 }  // namespace mocapz

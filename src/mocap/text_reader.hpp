@@ -64,4 +64,8 @@ std::string_view trim(std::string_view s);
 // Parses a whole token as a finite double; false when it is not one (no partial parses).
 bool parse_double(std::string_view token, double& value);
 
+// Appends the shortest text that parses back to exactly `v` ("inf", "-inf" for infinities):
+// what every writer uses, so written files read back bit for bit.
+void append_number(std::string& out, double v);
+
 }  // namespace mocapz

@@ -39,8 +39,10 @@ add_library(mocapz_readers_fuzz OBJECT
     ${MOCAPZ_SRC}/mocap/skeleton.cpp
     ${MOCAPZ_SRC}/mocap/rotation.cpp
     ${MOCAPZ_SRC}/mocap/asf.cpp
+    ${MOCAPZ_SRC}/mocap/asf_writer.cpp
     ${MOCAPZ_SRC}/mocap/amc.cpp
     ${MOCAPZ_SRC}/mocap/bvh.cpp
+    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp
     ${MOCAPZ_SRC}/mocap/fk.cpp)
 target_include_directories(mocapz_readers_fuzz PUBLIC ${MOCAPZ_SRC})
 target_link_libraries(mocapz_readers_fuzz PUBLIC Eigen3::Eigen)
@@ -80,8 +82,10 @@ add_library(mocapz_archive_fuzz OBJECT
     ${MOCAPZ_SRC}/mocap/text_reader.cpp
     ${MOCAPZ_SRC}/mocap/skeleton.cpp
     ${MOCAPZ_SRC}/mocap/asf.cpp
+    ${MOCAPZ_SRC}/mocap/asf_writer.cpp
     ${MOCAPZ_SRC}/mocap/amc.cpp
     ${MOCAPZ_SRC}/mocap/bvh.cpp
+    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp
     ${MOCAPZ_SRC}/mocap/motion_io.cpp
     ${MOCAPZ_SRC}/codec/entropy.cpp
     ${MOCAPZ_SRC}/codec/settings.cpp

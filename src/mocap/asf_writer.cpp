@@ -1,0 +1,134 @@
+// Acclaim ASF writer: the skeleton model back to text that parse_asf reads to the same
+// values, bit for bit (numbers in their shortest round-trip form).
+#include <string>
+
+#include "mocap/asf.hpp"
+#include "mocap/rotation.hpp"
+#include "mocap/text_reader.hpp"
+
+namespace mocapz {
+
+std::string write_asf(const Skeleton& sk) {
+  const bool rad = sk.asf_angle_radians;
+  auto angle = [&](std::string& out, double deg) { append_number(out, rad ? deg_to_rad_exact(deg) : deg); };
+  std::string out;
+  out.reserve(8192);
+  for (const std::string& c : sk.header_comments) {
+    out += c;
+    out += '\n';
+  }
+  out += ":version ";
+  out += sk.asf_version.empty() ? std::string("1.10") : sk.asf_version;
+  out += '\n';
+  if (!sk.name.empty()) {
+    out += ":name ";
+    out += sk.name;
+    out += '\n';
+  }
+  out += ":units\n  mass ";
+  append_number(out, sk.asf_mass);
+  out += "\n  length ";
+  append_number(out, sk.asf_length);
+  out += rad ? "\n  angle rad\n" : "\n  angle deg\n";
+  if (!sk.asf_documentation.empty()) {
+    out += ":documentation\n";
+    for (const std::string& d : sk.asf_documentation) {
+      out += d;
+      out += '\n';
+    }
+  }
+  const Bone& root = sk.bones.at(0);
+  out += ":root\n   order";
+  for (Channel c : root.dofs) {
+    out += ' ';
+    std::string n = channel_name_asf(c);
+    for (char& ch : n) ch = static_cast<char>(ch - 'a' + 'A');
+    out += n;
+  }
+  out += "\n   axis ";
+  out += root.axis_order;
+  out += "\n   position";
+  for (int i = 0; i < 3; ++i) {
+    out += ' ';
+    append_number(out, sk.root_position[i]);
+  }
+  out += "\n   orientation";
+  for (int i = 0; i < 3; ++i) {
+    out += ' ';
+    angle(out, root.axis_deg[i]);
+  }
+  out += "\n:bonedata\n";
+  for (std::size_t i = 1; i < sk.bones.size(); ++i) {
+    const Bone& b = sk.bones[i];
+    out += "  begin\n     id ";
+    out += std::to_string(b.asf_id);
+    out += "\n     name ";
+    out += b.name;
+    out += "\n     direction";
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      append_number(out, b.direction[k]);
+    }
+    out += "\n     length ";
+    append_number(out, b.length);
+    out += "\n     axis";
+    for (int k = 0; k < 3; ++k) {
+      out += ' ';
+      angle(out, b.axis_deg[k]);
+    }
+    out += ' ';
+    out += b.axis_order;
+    out += '\n';
+    if (!b.dofs.empty()) {
+      out += "     dof";
+      for (Channel c : b.dofs) {
+        out += ' ';
+        out += channel_name_asf(c);
+      }
+      out += '\n';
+    }
+    for (std::size_t k = 0; k < b.limits.size(); ++k) {
+      out += k == 0 ? "     limits (" : "            (";
+      bool r = k < b.dofs.size() && is_rotation(b.dofs[k]);
+      auto lim = [&](double v) {
+        if (r)
+          angle(out, v);
+        else
+          append_number(out, v);
+      };
+      lim(b.limits[k].min);
+      out += ' ';
+      lim(b.limits[k].max);
+      out += ")\n";
+    }
+    for (const std::string& e : b.extra_lines) {
+      out += "     ";
+      out += e;
+      out += '\n';
+    }
+    out += "  end\n";
+  }
+  out += ":hierarchy\n  begin\n";
+  // Each parent's children in bone order, listed once: linear in the bones (a loop over the
+  // bones for every parent was quadratic: 20,000 bones took seconds).
+  const std::size_t n = sk.bones.size();
+  std::vector<std::vector<std::size_t>> children(n);
+  for (std::size_t c = 0; c < n; ++c) {
+    const int parent = sk.bones[c].parent;
+    if (parent >= 0 && static_cast<std::size_t>(parent) < n) children[static_cast<std::size_t>(parent)].push_back(c);
+  }
+  for (std::size_t p = 0; p < n; ++p) {
+    if (children[p].empty()) continue;
+    out += "    ";
+    out += p == 0 ? std::string("root") : sk.bones[p].name;  // bones[0] is the :root section
+    for (std::size_t c : children[p]) {
+      out += ' ';
+      out += sk.bones[c].name;
+    }
+    out += '\n';
+  }
+  out += "  end\n";
+  return out;
+}
+
+}  // namespace mocapz
