@@ -24,6 +24,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_BUILD_TYPE "" CACHE STRING "" FORCE)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)  # the decoder runs its clips and frame runs in parallel
 
 # The reader sources (a cache variable so a patched copy can be fuzzed: -DMOCAPZ_SRC=...).
 set(MOCAPZ_SRC "${CMAKE_CURRENT_SOURCE_DIR}/../../src" CACHE PATH "The mocapz src/ folder to fuzz")
@@ -114,7 +115,7 @@ target_compile_options(mocapz_archive_math_fuzz PRIVATE
     -fno-sanitize-recover=undefined)
 foreach(lib mocapz_archive_fuzz mocapz_archive_math_fuzz)
   target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+  target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} TBB::tbb)
 endforeach()
 # fuzz_stream: one motion's stream bytes through the stream reader and the decoder, with the
 # seed archive's codebooks (read once at start): no HDF5 per input. Its skeletons are the
@@ -136,7 +137,7 @@ target_compile_options(mocapz_stream_decoder_fuzz PRIVATE
     -g -O2 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
 foreach(lib mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
   target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
-  target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+  target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} TBB::tbb)
 endforeach()
 
 add_executable(fuzz_archive fuzz_archive.cpp)
