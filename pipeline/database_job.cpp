@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -199,8 +200,10 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
   return result;
 }
 
-JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const codec::PreparedClips* prepared,
-                        const codec::MotionReloader& reload) {
+namespace {
+// The database-wide stages through `encode`, then the manifest.
+JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
+                      const std::function<codec::EncodedDatabase(codec::EncodeReport&)>& encode) {
   JobResult result;
   auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
     if (options.progress) options.progress(stage, done, total);
@@ -219,8 +222,7 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const
   // The database-wide stages.
   codec::EncodeReport report;
   progress("encode", 0, motions.size());
-  contents.database = prepared ? codec::encode_prepared(motions, *prepared, options.codec, &report, reload)
-                               : codec::encode_database(motions, options.codec, &report);
+  contents.database = encode(report);
   result.times.clips = report.seconds_prepare;
   result.times.kmeans = report.seconds_kmeans;
   result.times.pca = report.seconds_pca;
@@ -275,6 +277,15 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const
   return result;
 }
 
+}  // namespace
+
+JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const codec::PreparedClips* prepared) {
+  return encode_with(in, options, [&](codec::EncodeReport& report) {
+    return prepared ? codec::encode_prepared(in.motions, *prepared, options.codec, &report)
+                    : codec::encode_database(in.motions, options.codec, &report);
+  });
+}
+
 Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& load) {
   const MotionSource& source = inputs.sources.at(i);
   const Motion& first = inputs.motions.at(i).motion;
@@ -296,10 +307,13 @@ Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettin
 JobResult run_database_job(const JobOptions& options) {
   // The clip vectors are what the database-wide stages need at once; a motion's values are
   // needed again only when it is encoded: dropped as soon as its clips exist, read again then.
+  // The clip vectors themselves are freed once every coefficient exists, before fix-ups.
   ParsedInputs inputs = read_inputs(options, true);
-  const codec::PreparedClips clips = codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec);
-  return encode_inputs(inputs, options, &clips,
-                       [&](std::size_t i) { return reload_motion(inputs, i, options.load); });
+  codec::PreparedClips clips = codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec);
+  return encode_with(inputs, options, [&](codec::EncodeReport& report) {
+    return codec::encode_prepared(inputs.motions, std::move(clips), options.codec, &report,
+                                  [&](std::size_t i) { return reload_motion(inputs, i, options.load); });
+  });
 }
 
 }  // namespace mocapz::pipeline

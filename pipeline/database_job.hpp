@@ -68,7 +68,7 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
 // `prepared` (optional): clip vectors made by codec::prepare_clips for these inputs with the
 // same clip settings, reused instead of built again.
 JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options,
-                        const codec::PreparedClips* prepared = nullptr, const codec::MotionReloader& reload = {});
+                        const codec::PreparedClips* prepared = nullptr);
 
 // Motion i of `inputs` read and parsed again (its values, on its skeleton); InputError if
 // the file is no longer the one first read (its SHA-256 differs).

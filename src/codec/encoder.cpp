@@ -2,6 +2,10 @@
 
 #include <tbb/parallel_for.h>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -108,8 +112,7 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   return clustering.assignment;
 }
 
-void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
-                   const float* rows, const int* assignment, EncodedMotion& encoded, EncodeReport& report) {
+void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded) {
   const int D = codebook.dimension();
   const int clips = encoded.clip_count();
   encoded.coefficients.clear();
@@ -123,6 +126,10 @@ void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSe
     dots.noalias() = basis.transpose() * centred;
     for (int j = 0; j < cl.components; ++j) encoded.coefficients.push_back(quantize(dots[j], codebook.coefficient_step));
   }
+}
+
+void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
+                    EncodedMotion& encoded, EncodeReport& report) {
   std::vector<double> values = decode_channels(settings, codebook, encoded);
   FixupFinder finder(*motion.skeleton, settings);
   ForwardKinematics fk(*motion.skeleton);
@@ -221,10 +228,21 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
   }
   // Reserve (touches no memory), then copy each block in and free it.
   for (std::size_t t = 0; t < matrices.size(); ++t) matrices[t].rows.reserve(rows_of[t] * matrices[t].dimension);
+  // The blocks came from the heap (glibc raises its mmap threshold as big blocks are freed)
+  // and nothing reuses their space: it is handed back every 32 MB copied, or the blocks
+  // would stay in the peak beside the matrix.
+  std::size_t copied = 0;
   for (std::size_t i = 0; i < motions.size(); ++i) {
     std::vector<float>& rows = matrices[db.motions[i].codebook].rows;
     rows.insert(rows.end(), blocks[i].rows.begin(), blocks[i].rows.end());
+    copied += blocks[i].rows.size() * sizeof(float);
     std::vector<float>().swap(blocks[i].rows);
+#ifdef __GLIBC__
+    if (copied >= (32u << 20) || i + 1 == motions.size()) {
+      malloc_trim(0);
+      copied = 0;
+    }
+#endif
   }
   prepared.seconds = seconds_since(start);
   return prepared;
@@ -240,8 +258,12 @@ PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const Codec
   return prepared;
 }
 
-EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
-                                const CodecSettings& settings, EncodeReport* report_out, const MotionReloader& reload) {
+namespace {
+// Stages 2–4; with `release`, the clip vectors are freed as soon as every coefficient exists
+// (before the fix-up stage, the other big consumer of memory).
+EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
+                              std::vector<ClipMatrix>* release, const CodecSettings& settings, EncodeReport* report_out,
+                              const MotionReloader& reload) {
   if (clip_settings_key(prepared.database.settings) != clip_settings_key(settings) ||
       prepared.database.motions.size() != motions.size())
     throw std::invalid_argument("encode_prepared: the clips were prepared for other settings or motions");
@@ -269,17 +291,21 @@ EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const P
   }
 
   const auto start = std::chrono::steady_clock::now();
-  std::vector<EncodeReport> local(motions.size());
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     EncodedMotion& e = db.motions[i];
     const ClipMatrix& matrix = matrices[e.codebook];
     const int* a = assignment[e.codebook].data() + first_row[i];
     e.cluster.assign(a, a + e.cluster.size());
+    project_clips(db.codebooks[e.codebook], matrix.rows.data() + first_row[i] * matrix.dimension, a, e);
+  });
+  if (release) std::vector<ClipMatrix>().swap(*release);
+  std::vector<EncodeReport> local(motions.size());
+  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+    EncodedMotion& e = db.motions[i];
     const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
     if (dropped && !reload) throw std::invalid_argument("encode_prepared: motion values were dropped and cannot be reloaded");
     const Motion reloaded = dropped ? reload(i) : Motion{};
-    encode_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings,
-                  matrix.rows.data() + first_row[i] * matrix.dimension, a, e, local[i]);
+    correct_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings, e, local[i]);
   });
   for (const EncodeReport& r : local) {
     report.motion_error.push_back(r.motion_error.at(0));
@@ -291,6 +317,18 @@ EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const P
   report.seconds_encode = seconds_since(start);
   if (report_out) *report_out = report;
   return db;
+}
+
+}  // namespace
+
+EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
+                                const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload) {
+  return encode_stages(motions, prepared, nullptr, settings, report, reload);
+}
+
+EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, PreparedClips&& prepared,
+                                const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload) {
+  return encode_stages(motions, prepared, &prepared.matrices, settings, report, reload);
 }
 
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,

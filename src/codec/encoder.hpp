@@ -47,9 +47,12 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
 std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
                               EncodeReport& report);
 
-// Stage 4: coefficients of one motion's clips against its clusters, then fix-ups.
-void encode_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
-                   const float* rows, const int* assignment, EncodedMotion& encoded, EncodeReport& report);
+// Stage 4a: coefficients of one motion's clips (its rows) against its clusters.
+void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded);
+// Stage 4b: decode (the decoder's own code), fix-ups until every joint is within the
+// tolerance, and the error achieved.
+void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
+                    EncodedMotion& encoded, EncodeReport& report);
 
 // Stage 1 over a whole database: one codebook shell per topology, every motion's anchors and
 // clip vectors. Depends only on the settings clip_settings_key names, so a sweep over K,
@@ -81,6 +84,10 @@ std::string clip_settings_key(const CodecSettings& settings);
 // at a time per running task.
 using MotionReloader = std::function<Motion(std::size_t motion)>;
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
+                                const CodecSettings& settings, EncodeReport* report = nullptr,
+                                const MotionReloader& reload = {});
+// The same, consuming the clips: their vectors are freed once every coefficient exists.
+EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, PreparedClips&& prepared,
                                 const CodecSettings& settings, EncodeReport* report = nullptr,
                                 const MotionReloader& reload = {});
 
