@@ -1,8 +1,10 @@
 // Reading a sweep config into a SweepPlan (pipeline/sweep.hpp).
 #include <algorithm>
+#include <cctype>
 #include <fstream>
+#include <string>
+#include <vector>
 #include <nlohmann/json.hpp>
-#include <regex>
 
 #include "pipeline/sweep.hpp"
 
@@ -57,8 +59,22 @@ std::string default_curve(const SweepSeries& s) {
 // A general-purpose compressor the sweep may run on the input text: a known tool and
 // short flags only (the config is not a shell).
 bool valid_lossless(const std::string& method) {
-  static const std::regex tool(R"((gzip|xz|zstd|bzip2)( -[0-9A-Za-z]+)*|float32)");
-  return std::regex_match(method, tool);
+  if (method == "float32") return true;
+  std::vector<std::string> words;
+  for (std::size_t at = 0; at <= method.size();) {
+    const std::size_t space = std::min(method.find(' ', at), method.size());
+    words.push_back(method.substr(at, space - at));
+    at = space + 1;
+  }
+  static const std::vector<std::string> tools = {"gzip", "xz", "zstd", "bzip2"};
+  if (std::find(tools.begin(), tools.end(), words[0]) == tools.end()) return false;
+  for (std::size_t w = 1; w < words.size(); ++w) {
+    const std::string& flag = words[w];
+    if (flag.size() < 2 || flag[0] != '-') return false;
+    for (std::size_t i = 1; i < flag.size(); ++i)
+      if (!std::isalnum(static_cast<unsigned char>(flag[i]))) return false;
+  }
+  return true;
 }
 
 }  // namespace
