@@ -16,7 +16,7 @@ speed_archive=$(mktemp --suffix=.mcz.h5)
 build/src/mocapz compress ../shared/data -o "$speed_archive" > /dev/null 2>&1
 { stamp "build/bench/bench_speed ../shared/data 2"; build/bench/bench_speed ../shared/data 2; echo;
   echo "Decode by stage and one extract split by phase: \`build/bench/bench_decode ARCHIVE 3\` on that archive:"; echo;
-  build/bench/bench_decode "$speed_archive" 3; } > "$out/speed.md"
+  build/bench/bench_decode "$speed_archive" 3 | sed "s|$speed_archive|shared-data archive|"; } > "$out/speed.md"
 rm -f "$speed_archive"
 bash bench/run_baselines.sh ../shared/data/cmu "0.1 0.5 1 2" > /dev/null
 build/src/mocapz sweep configs/sweep-default.json -o "$out/sweep-default" > "$work_txt"
