@@ -154,7 +154,7 @@ const Seed& seed() {
       if (i > 0) (o.dataset ? s.datasets : s.groups).push_back(static_cast<int>(i));
     }
     H5Fclose(f);
-    std::atexit([] { std::remove(seed().path.c_str()); });
+    std::remove(s.path.c_str());  // libFuzzer leaves with _Exit: no atexit clean-up
     if (std::getenv("MOCAPZ_FUZZ_VERBOSE")) {
       for (const Object& o : s.objects) {
         std::fprintf(stderr, "%s %s:", o.dataset ? "dataset" : "group", o.path.c_str());
@@ -842,5 +842,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   use_archive(s.path);
   const ssize_t open = H5Fget_obj_count(H5F_OBJ_ALL, H5F_OBJ_ALL);
   FUZZ_CHECK(open == 0, std::to_string(open) + " HDF5 object(s) left open after reading the archive");
+  std::remove(s.path.c_str());  // each input's file goes with it (a crash leaves the one it hit)
   return 0;
 }
