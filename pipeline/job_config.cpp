@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "mocap/bvh.hpp"
+
 namespace mocapz::pipeline {
 namespace {
 
@@ -66,8 +68,8 @@ std::string apply_config_text(const std::string& text, const std::string& path, 
 std::string validate(const JobConfig& config) {
   if (!(config.load.amc_fps > 0) || !std::isfinite(config.load.amc_fps) || config.load.amc_fps > 10000)
     return "amc_fps: expected a frame rate in (0, 10000]";
-  if (!(config.load.bvh_cm_per_unit > 0) || !std::isfinite(config.load.bvh_cm_per_unit))
-    return "bvh_cm_per_unit: expected a positive number";
+  if (!BvhOptions::valid_cm_per_unit(config.load.bvh_cm_per_unit))
+    return "bvh_cm_per_unit: expected centimetres per BVH unit in [1e-4, 1e4]";
   return config.codec.validate();
 }
 

@@ -23,6 +23,9 @@ struct SweepSeries {
   std::string curve;  // the key along each plotted curve (points equal in the others)
 };
 
+// Most points a sweep config may ask for, over all its series (each is a compression).
+inline constexpr std::size_t kMaxSweepPoints = 1000;
+
 struct SweepPlan {
   std::string description;
   std::vector<std::string> inputs;

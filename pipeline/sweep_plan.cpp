@@ -37,6 +37,12 @@ std::string read_grid(const nlohmann::json& grid, const std::string& where, Swee
       axes.back().push_back(value_text(x));
     }
   }
+  std::size_t count = 1;
+  for (const auto& axis : axes) {
+    count *= axis.size();
+    if (count > kMaxSweepPoints)
+      return where + ": more than " + std::to_string(kMaxSweepPoints) + " points (each one is a whole compression)";
+  }
   series.points = {{}};
   for (const auto& axis : axes) {
     std::vector<std::vector<std::string>> next;
@@ -85,7 +91,7 @@ std::string load_sweep_plan(const std::string& path, SweepPlan& plan) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e309
     return path + ": not valid JSON: " + e.what();
   }
   if (!j.is_object()) return path + ": expected a JSON object";
@@ -149,6 +155,10 @@ std::string load_sweep_plan(const std::string& path, SweepPlan& plan) {
   }
   if (plan.inputs.empty()) return path + ": missing 'inputs'";
   if (plan.series.empty()) return path + ": missing 'grid' (or 'series')";
+  std::size_t total = 0;
+  for (const SweepSeries& s : plan.series) total += s.points.size();
+  if (total > kMaxSweepPoints)
+    return path + ": " + std::to_string(total) + " points in all, more than " + std::to_string(kMaxSweepPoints);
   for (const SweepSeries& s : plan.series)
     for (const auto& p : s.points) {
       JobConfig c = s.base;

@@ -128,6 +128,12 @@ if [ -d "$data/cmu" ]; then
   echo '{"inputs": ["x"], "series": [{"name": "a", "grid": {"clusters": [1]}, "curve": "k"}]}' > "$work/badsweep.json"
   check "sweep curve not a key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
   contains "sweep curve named" "curve 'k' is not one of its grid's keys"
+  echo '{"inputs": ["x"], "grid": {"tolerance_cm": [1e309]}}' > "$work/badsweep.json"
+  check "sweep number past double" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
+  contains "sweep number named" "not valid JSON"
+  echo "{\"inputs\": [\"x\"], \"grid\": {\"clusters\": [$(seq -s, 1 1001)]}}" > "$work/badsweep.json"
+  check "sweep too many points" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
+  contains "sweep points capped" "more than 1000 points"
 
   # A full disk (a file-size limit): a clear output error, no archive, no temporary file.
   check "file size limit" 5 bash -c "ulimit -f 40; '$mocapz' compress '$sub' -o '$work/full.mcz.h5'"

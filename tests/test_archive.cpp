@@ -262,7 +262,8 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
   const std::pair<std::string, std::string> cases[] = {
       {"fps-denormal", "bad index row"},          {"frames-past-2^30", "bad index row"},
       {"first-frame-at-int-max", "bad index row"}, {"frames-not-stored", "not all stored"},
-      {"bvh-cm-per-unit-nan", "cm_per_unit"},     {"bvh-cm-per-unit-denormal", "non-finite"},
+      {"bvh-cm-per-unit-nan", "cm_per_unit"},     {"bvh-cm-per-unit-denormal", "cm_per_unit"},
+      {"skeleton-format-7", "neither 0 (ASF) nor 1 (BVH)"},
       {"manifest-is-an-array", "not a JSON object"}, {"format-version-two-values", "expected one value"}};
   for (const auto& [what, message] : cases) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
@@ -288,6 +289,8 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
         set_element(id, "skeletons/cm_per_unit", hsize_t(bvh_skeleton), std::nan(""), H5T_NATIVE_DOUBLE);
       if (what == "bvh-cm-per-unit-denormal")  // a skeleton scaled to nothing decoded to NaN
         set_element(id, "skeletons/cm_per_unit", hsize_t(bvh_skeleton), 1e-321, H5T_NATIVE_DOUBLE);
+      if (what == "skeleton-format-7")  // was read as BVH
+        set_element(id, "skeletons/format", hsize_t(bvh_skeleton), 7, H5T_NATIVE_INT);
       if (what == "format-version-two-values") {  // H5Aread wrote 16 bytes into an int64 on the stack
         H5Adelete(id, "format_version");
         const hsize_t two = 2;

@@ -55,3 +55,21 @@ TEST(Entropy, TruncatedStreamIsDetectedNotOverread) {
   for (int i = 0; i < 1000; ++i) dec.decode_integer(d);
   EXPECT_TRUE(dec.overrun());
 }
+
+TEST(Entropy, MagnitudesTheEncoderNeverWritesAreCorrupt) {
+  // The encoder refuses |v| >= 2^23; a stream whose unary prefix says 2^23 (23 ones, as a
+  // corrupt or hand-made stream can) must not decode to a value the encoder cannot write.
+  IntegerContext c;
+  RangeEncoder enc;
+  enc.encode_bit(c.zero, 1);
+  enc.encode_bit(c.sign, 0);
+  for (int i = 0; i < 23; ++i) enc.encode_bit(c.prefix[i], 1);
+  enc.encode_bit(c.prefix[23], 0);
+  enc.encode_bit(c.suffix[23], 0);
+  enc.encode_direct(0, 22);
+  const std::vector<std::uint8_t> bytes = enc.finish();
+  IntegerContext d;
+  RangeDecoder dec(bytes.data(), bytes.size());
+  EXPECT_EQ(dec.decode_integer(d), 0);
+  EXPECT_TRUE(dec.overrun());
+}

@@ -301,13 +301,16 @@ std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {
   const double cm = read_range<double>(g.get(), "cm_per_unit", index, 1)[0];
   const std::string where = path_ + ":/skeletons/text[" + std::to_string(index) + "]";
   std::shared_ptr<Skeleton> s;
+  if (format != 0 && format != 1)
+    throw ArchiveError(path_ + ":/skeletons/format[" + std::to_string(index) + "]: " + std::to_string(format) +
+                       " is neither 0 (ASF) nor 1 (BVH)");
   try {
     if (format == 0) {
       s = std::make_shared<Skeleton>(parse_asf(text, where));
     } else {
       // parse_bvh takes a bad option for a programming error (std::invalid_argument).
-      if (!(cm > 0) || !std::isfinite(cm))
-        throw ArchiveError(where + ": cm_per_unit " + std::to_string(cm) + " is not a positive number");
+      if (!BvhOptions::valid_cm_per_unit(cm))
+        throw ArchiveError(where + ": cm_per_unit " + std::to_string(cm) + " is outside [1e-4, 1e4]");
       BvhOptions o;
       o.cm_per_unit = cm;
       s = std::make_shared<Skeleton>(*parse_bvh(text + "MOTION\nFrames: 0\nFrame Time: 1\n", where, o).skeleton);

@@ -135,12 +135,14 @@ std::uint32_t RangeDecoder::decode_direct(int bits) {
 std::int64_t RangeDecoder::decode_integer(IntegerContext& c) {
   if (decode_bit(c.zero) == 0) return 0;
   const bool negative = decode_bit(c.sign) == 1;
+  // The encoder writes |v| < 2^(kPrefixBits - 1), so a prefix of kPrefixBits - 1 ones
+  // (|v| >= 2^23) is never written: corrupt, like reading past the end.
   int n = 0;
-  while (n < IntegerContext::kPrefixBits && decode_bit(c.prefix[n]) == 1) ++n;
-  if (n >= IntegerContext::kPrefixBits) {
-    // Longer than any value the encoder writes (|v| < 2^24 per prefix slot): corrupt.
-    overrun_ = true;
-    return 0;
+  while (decode_bit(c.prefix[n]) == 1) {
+    if (++n >= IntegerContext::kPrefixBits - 1) {
+      overrun_ = true;
+      return 0;
+    }
   }
   std::uint64_t magnitude = 1;
   if (n > 0) {

@@ -466,8 +466,8 @@ void BvhParser::parse_motion(Motion& motion) {
 }
 
 Motion BvhParser::parse(const BvhOptions& options) {
-  if (!(options.cm_per_unit > 0) || !std::isfinite(options.cm_per_unit))
-    throw std::invalid_argument("BvhOptions::cm_per_unit must be a positive finite number");
+  if (!BvhOptions::valid_cm_per_unit(options.cm_per_unit))
+    throw std::invalid_argument("BvhOptions::cm_per_unit must be in [1e-4, 1e4]");
   skeleton_.format = SkeletonFormat::Bvh;
   skeleton_.name = std::filesystem::path(reader_.path()).stem().string();
   skeleton_.cm_per_unit = options.cm_per_unit;

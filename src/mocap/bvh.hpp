@@ -10,6 +10,10 @@ namespace mocapz {
 struct BvhOptions {
   // BVH states no length unit. The shared CMU BVH files are in centimetres. Defaults to 1.
   double cm_per_unit = 1.0;
+  // The range accepted (micrometres to ten-metre units): outside it the positions would
+  // underflow or overflow long before any real capture needs it.
+  static constexpr double kMinCmPerUnit = 1e-4, kMaxCmPerUnit = 1e4;
+  static bool valid_cm_per_unit(double v) { return v >= kMinCmPerUnit && v <= kMaxCmPerUnit; }
 };
 
 // Parses BVH text (HIERARCHY with one ROOT, JOINT / End Site, any channel order per joint,
