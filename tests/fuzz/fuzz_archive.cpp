@@ -53,6 +53,8 @@
 #include <string>
 #include <vector>
 
+#include <tbb/global_control.h>
+
 #include "archive/archive.hpp"
 #include "archive/hdf5.hpp"
 #include "codec/markers.hpp"
@@ -825,6 +827,8 @@ void use_archive(const std::string& path) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  // One thread: a fuzzing process is one core's work (see fuzz_stream.cpp).
+  static tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
   setenv("HDF5_USE_FILE_LOCKING", "FALSE", 0);
   // HDF5 keeps what it frees on its own free lists instead of returning big blocks (its
   // metadata cache takes 512 KB per open file) to malloc: under ASan each of those would be

@@ -14,9 +14,8 @@
 //  2. what it returns is consistent: one cluster id in range and one anchor per clip of the
 //     frame count, as many coefficients as the clusters' components, fix-ups in frame and
 //     bone order on bones with dofs, one value per dof;
-//  3. the records written again (write_motion_stream) read back to the same records (unless
-//     the encoder refuses a value with std::out_of_range: it writes |v| < 2^23, the decoder
-//     reads up to 2^24 - 1);
+//  3. the records written again (write_motion_stream) read back to the same records (the
+//     decoder accepts exactly the integers the encoder writes, |v| < 2^23);
 //  4. decode_motion of what read_motion_stream accepted does not throw, and gives frames x
 //     channels values; when they are finite (ArchiveReader rejects others) the motion's
 //     writer (write_amc or write_bvh) accepts it.
@@ -30,6 +29,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <tbb/global_control.h>
 
 #include "archive/archive.hpp"
 #include "archive/hdf5.hpp"
@@ -171,6 +172,9 @@ void check_records(const codec::EncodedMotion& m, const codec::Codebook& cb) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  // One thread: a fuzzing process is one core's work (the decoder's parallel loops would
+  // otherwise wake a worker per core for each small input); results do not depend on it.
+  static tbb::global_control one_thread(tbb::global_control::max_allowed_parallelism, 1);
   archive::quiet_hdf5_errors();
   seed();
   return 0;
@@ -201,15 +205,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     rewritten = codec::write_motion_stream(m, cb);
   } catch (const std::out_of_range& e) {
-    // The decoder reads integers up to 2^24 - 1, the encoder writes below 2^23.
-    note("not re-encodable", e.what());
+    fail(std::string("the decoder accepted a value the encoder cannot write: ") + e.what());
   }
-  if (!rewritten.empty()) {
-    codec::EncodedMotion again = sm.templ;
-    again.frame_count = m.frame_count;
-    codec::read_motion_stream(rewritten, cb, again);
-    FUZZ_CHECK(same_records(m, again), "records written again read back different");
-  }
+  codec::EncodedMotion again = sm.templ;
+  again.frame_count = m.frame_count;
+  codec::read_motion_stream(rewritten, cb, again);
+  FUZZ_CHECK(same_records(m, again), "records written again read back different");
 
   mocapz::Motion motion;
   try {
