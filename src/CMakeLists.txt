@@ -42,6 +42,8 @@ target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tb
 add_library(mocapz_archive
   archive/hdf5.cpp
   archive/archive.cpp
+  archive/archive_reader.cpp
+  archive/hdf5_source.cpp
   archive/sha256.cpp
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})

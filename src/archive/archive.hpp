@@ -55,10 +55,14 @@ void write_archive(const std::string& path, const ArchiveContents& contents);
 // The text of a BVH file up to its MOTION keyword (what the archive keeps as its skeleton).
 std::string bvh_hierarchy_text(const std::string& bvh_text);
 
+class ArchiveSource;  // archive/source.hpp
+
 class ArchiveReader {
  public:
   // Opens and checks the format name and version; reads the small index datasets.
   explicit ArchiveReader(const std::string& path);
+  // The same over any source of archive contents; `name` starts its error messages.
+  ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name);
   ~ArchiveReader();
   ArchiveReader(const ArchiveReader&) = delete;
   ArchiveReader& operator=(const ArchiveReader&) = delete;
@@ -90,8 +94,7 @@ class ArchiveReader {
   void check_all_datasets();
 
  private:
-  struct File;
-  std::unique_ptr<File> file_;
+  std::unique_ptr<ArchiveSource> source_;
   std::string path_;
   codec::CodecSettings settings_;
   std::vector<std::string> names_, sources_;
@@ -100,6 +103,7 @@ class ArchiveReader {
   std::vector<std::uint64_t> stream_offset_;
   std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
+  void read_index();
   std::shared_ptr<const Skeleton> skeleton(int index);
   std::string skeleton_text_of(int index) const;
   const codec::Codebook& codebook(int index);  // component counts; clusters load on demand

@@ -185,8 +185,8 @@ std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name) {
   return H5Dget_storage_size(ds.get());
 }
 
-template <typename T>
-std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
+void read_range_into(hid_t parent, const std::string& name, hid_t native, std::uint64_t first, std::uint64_t count,
+                     void* out) {
   Handle ds = open_dataset(parent, name);
   Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
   hsize_t n = 0;
@@ -196,17 +196,36 @@ std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t f
     throw ArchiveError("dataset '" + name + "': range [" + std::to_string(first) + ", " + std::to_string(first + count) +
                        ") is outside its " + std::to_string(n) + " elements");
   Handle type(check(H5Dget_type(ds.get()), "type of " + name));
-  if (H5Tget_class(type.get()) != H5Tget_class(native_type<T>()))
-    throw ArchiveError("dataset '" + name + "': unexpected element type");
-  if (count > 0) check_stored(ds.get(), n, name);
-  std::vector<T> out(count);
-  if (count == 0) return out;
+  if (H5Tget_class(type.get()) != H5Tget_class(native)) throw ArchiveError("dataset '" + name + "': unexpected element type");
+  if (count == 0) return;
+  check_stored(ds.get(), n, name);
   const hsize_t start = first, size = count;
   check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &size, nullptr), "selection");
   Handle memory(check(H5Screate_simple(1, &size, nullptr), "dataspace"));
   // A checksum mismatch (Fletcher-32) makes this read fail: corruption is never silent.
-  check_status(H5Dread(ds.get(), native_type<T>(), memory.get(), space.get(), H5P_DEFAULT, out.data()),
+  check_status(H5Dread(ds.get(), native, memory.get(), space.get(), H5P_DEFAULT, out),
                "cannot read dataset '" + name + "' (corrupt?)");
+}
+
+std::uint64_t stored_dataset_length(hid_t parent, const std::string& name) {
+  Handle ds = open_dataset(parent, name);
+  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  check_stored(ds.get(), n, name);
+  return n;
+}
+
+template <typename T>
+std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
+  // Checked before the allocation: a range the file does not hold sizes nothing.
+  const std::uint64_t n = stored_dataset_length(parent, name);
+  if (first > n || count > n - first)
+    throw ArchiveError("dataset '" + name + "': range [" + std::to_string(first) + ", " + std::to_string(first + count) +
+                       ") is outside its " + std::to_string(n) + " elements");
+  std::vector<T> out(count);
+  read_range_into(parent, name, native_type<T>(), first, count, out.data());
   return out;
 }
 
@@ -285,37 +304,37 @@ void write_strings(hid_t parent, const std::string& name, const std::vector<std:
   if (n > 0) check_status(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "cannot write " + name);
 }
 
-std::vector<std::string> read_strings(hid_t parent, const std::string& name) {
+std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
   Handle ds, space;
   hsize_t n = 0;
   const std::size_t size = open_strings(parent, name, ds, space, n);
-  Handle type = fixed_string_type(size);
-  std::string buffer(size * n, '\0');
-  if (n > 0)
-    check_status(H5Dread(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()),
-                 "cannot read dataset '" + name + "' (corrupt?)");
+  if (first > n || count > n - first)
+    throw ArchiveError("dataset '" + name + "': strings [" + std::to_string(first) + ", " + std::to_string(first + count) +
+                       ") are outside its " + std::to_string(n));
   std::vector<std::string> out;
-  out.reserve(n);
-  for (hsize_t i = 0; i < n; ++i) {
+  if (count == 0) return out;
+  Handle type = fixed_string_type(size);
+  const hsize_t start = first, size_n = count;
+  check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &size_n, nullptr), "selection");
+  Handle memory(check(H5Screate_simple(1, &size_n, nullptr), "dataspace"));
+  std::string buffer(size * count, '\0');
+  check_status(H5Dread(ds.get(), type.get(), memory.get(), space.get(), H5P_DEFAULT, buffer.data()),
+               "cannot read dataset '" + name + "' (corrupt?)");
+  out.reserve(count);
+  for (hsize_t i = 0; i < count; ++i) {
     const char* p = buffer.data() + i * size;
     out.emplace_back(p, strnlen(p, size));
   }
   return out;
 }
 
+std::vector<std::string> read_strings(hid_t parent, const std::string& name) {
+  return read_strings(parent, name, 0, dataset_length(parent, name));
+}
+
 std::string read_string_at(hid_t parent, const std::string& name, std::uint64_t index) {
-  Handle ds, space;
-  hsize_t n = 0;
-  const std::size_t size = open_strings(parent, name, ds, space, n);
-  if (index >= n) throw ArchiveError("dataset '" + name + "': no element " + std::to_string(index));
-  Handle type = fixed_string_type(size);
-  const hsize_t start = index, one = 1;
-  check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &one, nullptr), "selection");
-  Handle memory(check(H5Screate_simple(1, &one, nullptr), "dataspace"));
-  std::string buffer(size, '\0');
-  check_status(H5Dread(ds.get(), type.get(), memory.get(), space.get(), H5P_DEFAULT, buffer.data()),
-               "cannot read dataset '" + name + "' (corrupt?)");
-  return std::string(buffer.data(), strnlen(buffer.data(), size));
+  if (index >= dataset_length(parent, name)) throw ArchiveError("dataset '" + name + "': no element " + std::to_string(index));
+  return read_strings(parent, name, index, 1).at(0);
 }
 
 void set_attribute(hid_t object, const std::string& name, const std::string& value) {

@@ -58,7 +58,15 @@ std::vector<T> read_vector(hid_t parent, const std::string& name);
 // Elements [first, first + count) only (a hyperslab: only the chunks it touches are read).
 template <typename T>
 std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count);
+// The same into `out` (room for count elements of the native type `native`, e.g.
+// H5T_NATIVE_INT32); HDF5 converts within a class (integers clamped), a class differing
+// from the dataset's is an error.
+void read_range_into(hid_t parent, const std::string& name, hid_t native, std::uint64_t first, std::uint64_t count,
+                     void* out);
 std::uint64_t dataset_length(hid_t parent, const std::string& name);
+// The same, once every element is known to be stored in the file (throws otherwise): a
+// length that may size an allocation.
+std::uint64_t stored_dataset_length(hid_t parent, const std::string& name);
 std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
 
 // Text: a long one as a (deflated, checksummed) byte dataset; short ones as a 1-D dataset of
@@ -67,6 +75,7 @@ void write_string(hid_t parent, const std::string& name, const std::string& text
 std::string read_string(hid_t parent, const std::string& name);
 void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts);
 std::vector<std::string> read_strings(hid_t parent, const std::string& name);
+std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count);
 std::string read_string_at(hid_t parent, const std::string& name, std::uint64_t index);
 
 // Attributes on a group or dataset (`object` "." for the parent itself).

@@ -94,7 +94,9 @@ add_library(mocapz_archive_fuzz OBJECT
     ${MOCAPZ_SRC}/codec/fixups.cpp
     ${MOCAPZ_SRC}/codec/streams.cpp
     ${MOCAPZ_SRC}/archive/hdf5.cpp
-    ${MOCAPZ_SRC}/archive/archive.cpp)
+    ${MOCAPZ_SRC}/archive/archive.cpp
+    ${MOCAPZ_SRC}/archive/archive_reader.cpp
+    ${MOCAPZ_SRC}/archive/hdf5_source.cpp)
 target_compile_options(mocapz_archive_fuzz PRIVATE
     -g -O1 -fno-omit-frame-pointer
     -fsanitize=fuzzer-no-link,address,undefined

@@ -1,0 +1,296 @@
+// ArchiveReader: the index at open, then each motion's bytes, skeleton and codebook
+// clusters on demand (docs/FORMAT.md), all through an ArchiveSource.
+#include <cmath>
+#include <sstream>
+
+#include "archive/archive.hpp"
+#include "archive/source.hpp"
+#include "codec/decoder.hpp"
+#include "codec/streams.hpp"
+#include "mocap/asf.hpp"
+#include "mocap/bvh.hpp"
+#include "mocap/error.hpp"
+
+namespace mocapz::archive {
+namespace {
+
+// Frame counts and numbers are int in the codec and the writers (clip starts, AMC frame
+// numbers = first + index): anything past 2^30 (103 days at 120 fps) is damage, refused
+// before it can overflow.
+constexpr std::int32_t kMaxFrames = 1 << 30;
+
+}  // namespace
+
+ArchiveReader::ArchiveReader(const std::string& path) : path_(path) {
+  try {
+    source_ = open_hdf5_source(path);
+  } catch (const ArchiveError& e) {
+    throw ArchiveError(path + ": " + e.what());
+  }
+  read_index();
+}
+
+ArchiveReader::ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name)
+    : source_(std::move(source)), path_(name) {
+  read_index();
+}
+
+void ArchiveReader::read_index() {
+  ArchiveSource& f = *source_;
+  try {
+    std::string format;
+    try {
+      format = f.string_attribute(".", "format");
+    } catch (const ArchiveError&) {
+      throw ArchiveError("not a mocapz archive (no 'format' attribute)");
+    }
+    if (format != kFormatName) throw ArchiveError("not a mocapz archive (format is '" + format + "')");
+    const std::int64_t version = f.integer_attribute(".", "format_version");
+    if (version < 1 || version > kFormatVersion)
+      throw ArchiveError("format_version " + std::to_string(version) + " is not one this mocapz reads (1.." +
+                         std::to_string(kFormatVersion) + ")");
+    std::istringstream lines(f.string_attribute(".", "settings"));
+    for (std::string line; std::getline(lines, line);) {
+      const auto eq = line.find('=');
+      const std::string err = eq == std::string::npos ? "expected key=value" : settings_.set(line.substr(0, eq), line.substr(eq + 1));
+      if (!err.empty()) throw ArchiveError("settings attribute: " + err);
+    }
+    if (const std::string err = settings_.validate(); !err.empty()) throw ArchiveError("settings attribute: " + err);
+    if (!f.exists("motions")) throw ArchiveError("missing group 'motions'");
+    names_ = f.read_all_strings("motions/name");
+    sources_ = f.read_all_strings("motions/source");
+    skeleton_ = f.read_vector<std::int32_t>("motions/skeleton");
+    codebook_ = f.read_vector<std::int32_t>("motions/codebook");
+    frames_ = f.read_vector<std::int32_t>("motions/frames");
+    format_ = f.read_vector<std::int32_t>("motions/format");
+    first_frame_ = f.read_vector<std::int32_t>("motions/first_frame_number");
+    fps_ = f.read_vector<double>("motions/fps");
+    stream_offset_ = f.read_vector<std::uint64_t>("motions/stream_offset");
+    const std::size_t n = names_.size();
+    if (sources_.size() != n || skeleton_.size() != n || codebook_.size() != n || frames_.size() != n ||
+        format_.size() != n || first_frame_.size() != n || fps_.size() != n || stream_offset_.size() != n + 1)
+      throw ArchiveError("/motions: its datasets disagree on the number of motions");
+    const std::uint64_t stream_length = f.length("motions/stream");
+    for (std::size_t i = 0; i < n; ++i)
+      if (stream_offset_[i] > stream_offset_[i + 1] || frames_[i] < 1 || frames_[i] > kMaxFrames || first_frame_[i] < 0 ||
+          first_frame_[i] > kMaxFrames || !(fps_[i] > 0) || !std::isfinite(fps_[i]) || !std::isfinite(1.0 / fps_[i]) ||
+          format_[i] < 0 || format_[i] > 1)  // fps: what write_bvh accepts
+        throw ArchiveError("/motions: bad index row " + std::to_string(i) + " (" + names_[i] + ")");
+    if (stream_offset_[0] != 0 || stream_offset_[n] != stream_length)
+      throw ArchiveError("/motions/stream_offset does not match /motions/stream (" + std::to_string(stream_length) + " bytes)");
+  } catch (const ArchiveError& e) {
+    throw ArchiveError(path_ + ": " + e.what());
+  }
+}
+
+ArchiveReader::~ArchiveReader() = default;
+
+int ArchiveReader::find(const std::string& name) const {
+  int found = -1;
+  for (int i = 0; i < motion_count(); ++i) {
+    if (names_[i] == name) return i;
+    const std::string& n = names_[i];
+    if (n.size() > name.size() && n.compare(n.size() - name.size(), name.size(), name) == 0 && n[n.size() - name.size() - 1] == '/') {
+      if (found >= 0) return -1;  // ambiguous
+      found = i;
+    }
+  }
+  return found;
+}
+
+codec::ErrorStats ArchiveReader::stored_error(int motion) const {
+  codec::ErrorStats s;
+  s.rms_cm = source_->read_range<double>("motions/error_rms_cm", motion, 1)[0];
+  s.p99_cm = source_->read_range<double>("motions/error_p99_cm", motion, 1)[0];
+  s.max_cm = source_->read_range<double>("motions/error_max_cm", motion, 1)[0];
+  return s;
+}
+
+std::string ArchiveReader::skeleton_text(int motion) const { return skeleton_text_of(skeleton_.at(motion)); }
+
+std::string ArchiveReader::skeleton_text_of(int index) const {
+  const std::uint64_t count = source_->length("skeletons/text_offset");
+  if (index < 0 || static_cast<std::uint64_t>(index) + 1 >= count)
+    throw ArchiveError(path_ + ": skeleton " + std::to_string(index) + " is not in /skeletons");
+  const std::vector<std::uint64_t> range = source_->read_range<std::uint64_t>("skeletons/text_offset", index, 2);
+  if (range[1] < range[0]) throw ArchiveError(path_ + ": /skeletons/text_offset is not increasing");
+  const std::vector<std::uint8_t> bytes = source_->read_range<std::uint8_t>("skeletons/text", range[0], range[1] - range[0]);
+  return std::string(bytes.begin(), bytes.end());
+}
+
+std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {
+  auto it = skeletons_.find(index);
+  if (it != skeletons_.end()) return it->second;
+  const std::string text = skeleton_text_of(index);
+  const std::string name = source_->read_string_at("skeletons/name", index);
+  const auto format = source_->read_range<std::int32_t>("skeletons/format", index, 1)[0];
+  const double cm = source_->read_range<double>("skeletons/cm_per_unit", index, 1)[0];
+  const std::string where = path_ + ":/skeletons/text[" + std::to_string(index) + "]";
+  std::shared_ptr<Skeleton> s;
+  if (format != 0 && format != 1)
+    throw ArchiveError(path_ + ":/skeletons/format[" + std::to_string(index) + "]: " + std::to_string(format) +
+                       " is neither 0 (ASF) nor 1 (BVH)");
+  try {
+    if (format == 0) {
+      s = std::make_shared<Skeleton>(parse_asf(text, where));
+    } else {
+      // parse_bvh takes a bad option for a programming error (std::invalid_argument).
+      if (!BvhOptions::valid_cm_per_unit(cm))
+        throw ArchiveError(where + ": cm_per_unit " + std::to_string(cm) + " is outside [1e-4, 1e4]");
+      BvhOptions o;
+      o.cm_per_unit = cm;
+      s = std::make_shared<Skeleton>(*parse_bvh(text + "MOTION\nFrames: 0\nFrame Time: 1\n", where, o).skeleton);
+    }
+  } catch (const InputError& e) {
+    throw ArchiveError(std::string("corrupt skeleton: ") + e.what());
+  }
+  s->name = name;
+  return skeletons_[index] = s;
+}
+
+const codec::Codebook& ArchiveReader::codebook(int index) {
+  auto it = codebooks_.find(index);
+  if (it != codebooks_.end()) return *it->second;
+  const std::string group = "codebooks/" + std::to_string(index);
+  ArchiveSource& f = *source_;
+  if (!f.exists(group)) throw ArchiveError(path_ + ": missing group /" + group);
+  auto cb = std::make_shared<codec::Codebook>();
+  cb->topology = f.string_attribute(group, "topology");
+  cb->reference = skeleton(static_cast<int>(f.integer_attribute(group, "reference_skeleton")));
+  cb->clip_frames = static_cast<int>(f.integer_attribute(group, "clip_frames"));
+  cb->bezier = f.integer_attribute(group, "bezier") != 0;
+  cb->marker_offset_cm = f.double_attribute(group, "marker_offset_cm");
+  cb->mean_step_cm = f.double_attribute(group, "mean_step_cm");
+  cb->basis_bits = static_cast<int>(f.integer_attribute(group, "basis_bits"));
+  cb->coefficient_step = f.double_attribute(group, "coefficient_step_cm");
+  if (cb->clip_frames < 4 || cb->clip_frames > 64 || cb->basis_bits < 6 || cb->basis_bits > 16 || !(cb->mean_step_cm > 0) ||
+      !(cb->coefficient_step > 0) || !(cb->marker_offset_cm > 0))
+    throw ArchiveError(path_ + ": /" + group + ": attributes out of range");
+  const std::vector<std::int32_t> components = f.read_vector<std::int32_t>(group + "/components");
+  const std::int64_t D = f.integer_attribute(group, "dimension");
+  if (D != cb->dimension()) throw ArchiveError(path_ + ": /" + group + ": dimension does not match its skeleton's markers");
+  // Only the component counts now; each cluster's mean and basis when a motion needs it.
+  std::vector<std::uint64_t>& offsets = basis_offset_[index];
+  offsets.assign(1, 0);
+  for (std::int32_t p : components) {
+    if (p < 0 || p > D) throw ArchiveError(path_ + ": /" + group + "/components: out of range");
+    offsets.push_back(offsets.back() + static_cast<std::uint64_t>(p) * D);
+  }
+  if (f.length(group + "/mean_q") != components.size() * D || f.length(group + "/basis_q") != offsets.back())
+    throw ArchiveError(path_ + ": /" + group + ": mean_q or basis_q has the wrong length");
+  cb->clusters.resize(components.size());
+  for (std::size_t c = 0; c < components.size(); ++c) cb->clusters[c].components = components[c];
+  codebooks_[index] = cb;
+  return *cb;
+}
+
+void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& clusters) {
+  codec::Codebook& cb = *codebooks_.at(index);
+  const std::string group = "codebooks/" + std::to_string(index);
+  const std::vector<std::uint64_t>& offsets = basis_offset_.at(index);
+  const int D = cb.dimension();
+  const std::int32_t basis_limit = 1 << (cb.basis_bits - 1);
+  for (const std::int32_t c : clusters) {
+    if (c < 0 || c >= static_cast<int>(cb.clusters.size())) throw ArchiveError(path_ + ": cluster id out of range");
+    codec::ClusterModel& m = cb.clusters[c];
+    if (!m.mean.empty()) continue;  // loaded already
+    const std::vector<std::int32_t> mean = source_->read_range<std::int32_t>(group + "/mean_q", std::uint64_t(c) * D, D);
+    const std::vector<std::int16_t> basis =
+        source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);
+    for (const std::int16_t q : basis)
+      if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+    m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits);
+  }
+}
+
+codec::EncodedMotion ArchiveReader::read_motion(int i) {
+  if (i < 0 || i >= motion_count()) throw std::out_of_range("no motion " + std::to_string(i));
+  codec::EncodedMotion m;
+  m.name = names_[i];
+  m.skeleton = skeleton(skeleton_[i]);
+  m.codebook = codebook_[i];
+  m.fps = fps_[i];
+  m.frame_count = frames_[i];
+  m.first_frame_number = first_frame_[i];
+  try {
+    const nlohmann::json layout = nlohmann::json::parse(source_->read_string_at("motions/layout", i));
+    m.header_lines = layout.at("header").get<std::vector<std::string>>();
+    m.amc_line_order = layout.at("line_order").get<std::vector<int>>();
+    for (int b : m.amc_line_order)
+      if (b < 0 || b >= static_cast<int>(m.skeleton->bones.size())) throw ArchiveError("bone index out of range");
+  } catch (const std::exception& e) {
+    throw ArchiveError(path_ + ": /motions/layout[" + std::to_string(i) + "]: " + e.what());
+  }
+  const codec::Codebook& cb = codebook(m.codebook);
+  if (codec::topology_key(*m.skeleton) != cb.topology)
+    throw ArchiveError(path_ + ": motion " + m.name + ": its skeleton does not match its codebook's topology");
+  const std::vector<std::uint8_t> bytes =
+      source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
+  try {
+    codec::read_motion_stream(bytes, cb, m);
+  } catch (const std::runtime_error& e) {
+    throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
+  }
+  load_clusters(m.codebook, m.cluster);  // the bases of the clusters this motion uses, only
+  return m;
+}
+
+Motion ArchiveReader::decode_motion(int i) {
+  const codec::EncodedMotion m = read_motion(i);
+  Motion out;
+  try {
+    out = codec::decode_motion(settings_, codebook(m.codebook), m);
+  } catch (const std::exception& e) {
+    throw ArchiveError(path_ + ": motion " + m.name + ": cannot decode: " + e.what());
+  }
+  // Damage the checks above cannot see (e.g. a skeleton scaled to nothing) can still give
+  // NaN: reported, never written out as a motion.
+  for (double v : out.values)
+    if (!std::isfinite(v)) throw ArchiveError(path_ + ": motion " + m.name + ": decodes to non-finite values (corrupt?)");
+  return out;
+}
+
+nlohmann::json ArchiveReader::manifest() {
+  nlohmann::json manifest;
+  try {
+    manifest = nlohmann::json::parse(source_->read_text("manifest"));
+  } catch (const nlohmann::json::exception& e) {
+    throw ArchiveError(path_ + ": /manifest is not valid JSON: " + e.what());
+  }
+  // `info` reads its fields with value(), which throws type_error on anything but an object.
+  if (!manifest.is_object()) throw ArchiveError(path_ + ": /manifest is not a JSON object");
+  return manifest;
+}
+
+PartSizes ArchiveReader::part_sizes() {
+  ArchiveSource& f = *source_;
+  PartSizes s;
+  for (int i = 0; f.exists("codebooks/" + std::to_string(i)); ++i)
+    for (const char* d : {"components", "mean_q", "basis_q"})
+      s.codebooks += f.storage_bytes("codebooks/" + std::to_string(i) + "/" + d);
+  s.motion_streams = f.storage_bytes("motions/stream");
+  for (const char* d : {"stream_offset", "name", "source", "layout", "format", "skeleton", "codebook", "frames",
+                        "first_frame_number", "fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})
+    s.index += f.storage_bytes(std::string("motions/") + d);
+  for (const char* d : {"name", "text", "text_offset", "format", "cm_per_unit"})
+    s.skeletons += f.storage_bytes(std::string("skeletons/") + d);
+  s.manifest = f.storage_bytes("manifest");
+  s.file = f.file_bytes();
+  return s;
+}
+
+void ArchiveReader::check_all_datasets() {
+  ArchiveSource& f = *source_;
+  f.read_text("manifest");
+  f.read_vector<std::uint8_t>("motions/stream");
+  for (const char* d : {"error_rms_cm", "error_p99_cm", "error_max_cm"}) f.read_vector<double>(std::string("motions/") + d);
+  for (const char* d : {"motions/layout", "motions/name", "motions/source", "skeletons/name"}) f.read_all_strings(d);
+  f.read_vector<std::uint8_t>("skeletons/text");
+  for (int i = 0; f.exists("codebooks/" + std::to_string(i)); ++i) {
+    std::vector<std::int32_t> every(codebook(i).clusters.size());
+    for (std::size_t c = 0; c < every.size(); ++c) every[c] = static_cast<std::int32_t>(c);
+    load_clusters(i, every);  // every mean and basis, checked
+  }
+}
+
+}  // namespace mocapz::archive

@@ -1,0 +1,62 @@
+// The archive file as an ArchiveSource: each call is the matching read of archive/hdf5.hpp
+// on the path from the root.
+#include <filesystem>
+
+#include "archive/source.hpp"
+
+namespace mocapz::archive {
+namespace {
+
+class Hdf5Source final : public ArchiveSource {
+ public:
+  explicit Hdf5Source(const std::string& path) : path_(path), file_(open_file(path)) {}
+
+  bool exists(const std::string& path) override { return archive::exists(file_.get(), path); }
+  std::uint64_t length(const std::string& dataset) override { return stored_dataset_length(file_.get(), dataset); }
+  std::uint64_t storage_bytes(const std::string& dataset) override {
+    return dataset_storage_bytes(file_.get(), dataset);
+  }
+  std::uint64_t file_bytes() override { return std::filesystem::file_size(path_); }
+
+  void read(const std::string& dataset, Element type, std::uint64_t first, std::uint64_t count, void* out) override {
+    const hid_t native = type == Element::U8    ? H5T_NATIVE_UINT8
+                         : type == Element::I16 ? H5T_NATIVE_INT16
+                         : type == Element::I32 ? H5T_NATIVE_INT32
+                         : type == Element::U64 ? H5T_NATIVE_UINT64
+                                                : H5T_NATIVE_DOUBLE;
+    read_range_into(file_.get(), dataset, native, first, count, out);
+  }
+  std::vector<std::string> read_strings(const std::string& dataset, std::uint64_t first, std::uint64_t count) override {
+    return archive::read_strings(file_.get(), dataset, first, count);
+  }
+
+  std::string string_attribute(const std::string& object, const std::string& name) override {
+    return get_string_attribute(open_object(object).get(), name);
+  }
+  std::int64_t integer_attribute(const std::string& object, const std::string& name) override {
+    return get_integer_attribute(open_object(object).get(), name);
+  }
+  double double_attribute(const std::string& object, const std::string& name) override {
+    return get_double_attribute(open_object(object).get(), name);
+  }
+
+ private:
+  Handle open_object(const std::string& object) {
+    if (object != "." && !archive::exists(file_.get(), object)) throw ArchiveError("missing '" + object + "'");
+    Handle h(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT));
+    if (!h) {
+      H5Eclear2(H5E_DEFAULT);
+      throw ArchiveError("cannot open '" + object + "'");
+    }
+    return h;
+  }
+
+  std::string path_;
+  Handle file_;
+};
+
+}  // namespace
+
+std::unique_ptr<ArchiveSource> open_hdf5_source(const std::string& path) { return std::make_unique<Hdf5Source>(path); }
+
+}  // namespace mocapz::archive
