@@ -3,9 +3,11 @@
 #   bash scripts/fuzz.sh [SECONDS] [TARGET...]   fuzz each target SECONDS (default 30)
 #   bash scripts/fuzz.sh --runs N [TARGET...]    N executions per target instead
 # TARGET is asf, amc, bvh (the readers), config (job settings), archive (the archive reader
-# and what info/verify/extract do, on mutations of tests/fuzz/seed_archive.mcz.h5) or stream
-# (one motion's stream through the stream reader and the decoder); default: all six, one
-# after the other. First every file in tests/fuzz/regressions/<target>/ is run once through
+# and what info/verify/extract do, on mutations of tests/fuzz/seed_archive.mcz.h5 held in
+# memory), archive_hdf5 (the same mutations of real HDF5 files: slow) or stream (one
+# motion's stream through the stream reader and the decoder); default: all seven, one
+# after the other. archive and archive_hdf5 share one input grammar, so one corpus and one
+# set of regressions (tests/fuzz/{corpus,regressions}/archive). First every file in tests/fuzz/regressions/<target>/ is run once through
 # its target; then the target fuzzes a temporary copy of tests/fuzz/corpus/<target>/ (plus the
 # passing regressions) with its dictionary if it has one, so the repository is never touched.
 # Each target runs as one process on one core.
@@ -30,11 +32,11 @@ elif [ $# -ge 1 ] && [[ "$1" =~ ^[0-9]+$ ]]; then
 fi
 [[ "$budget" =~ ^[0-9]+$ ]] || usage
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(asf amc bvh config archive stream)
+[ ${#targets[@]} -gt 0 ] || targets=(asf amc bvh config archive archive_hdf5 stream)
 for t in "${targets[@]}"; do
   case "$t" in
-    asf|amc|bvh|config|archive|stream) ;;
-    *) echo "fuzz.sh: unknown target '$t' (asf, amc, bvh, config, archive or stream)" >&2; exit 2 ;;
+    asf|amc|bvh|config|archive|archive_hdf5|stream) ;;
+    *) echo "fuzz.sh: unknown target '$t' (asf, amc, bvh, config, archive, archive_hdf5 or stream)" >&2; exit 2 ;;
   esac
 done
 
@@ -64,10 +66,12 @@ for t in "${targets[@]}"; do
   bin="$build/fuzz_$t"
   log="$build/logs/fuzz_$t.log"
   result=ok
+  inputs=$t  # the corpus and regressions folder
+  [ "$t" = archive_hdf5 ] && inputs=archive
 
   # Regressions: every committed reproducer, run once.
   regressions=()
-  for f in "tests/fuzz/regressions/$t"/*; do [ -f "$f" ] && regressions+=("$f"); done
+  for f in "tests/fuzz/regressions/$inputs"/*; do [ -f "$f" ] && regressions+=("$f"); done
   failed=0 passing=()
   for f in "${regressions[@]}"; do
     rlog="$build/logs/fuzz_${t}_regression_$(basename "$f").log"
@@ -88,7 +92,7 @@ for t in "${targets[@]}"; do
 
   corpus="$work/$t"
   mkdir -p "$corpus"
-  cp tests/fuzz/corpus/"$t"/* "$corpus"/
+  cp tests/fuzz/corpus/"$inputs"/* "$corpus"/
   # The passing regressions seed the run too (a failing one is reported above already),
   # except the big slow_* ones: libFuzzer's input size limit follows the largest seed.
   for f in "${passing[@]}"; do
@@ -96,12 +100,12 @@ for t in "${targets[@]}"; do
   done
   if [ "$mode" = runs ]; then limit=(-runs="$budget"); else limit=(-max_total_time="$budget"); fi
   dict=()
-  [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
-  # fuzz_archive: HDF5 allocates and frees big blocks for every file and dataset it opens;
+  [ -f "tests/fuzz/$inputs.dict" ] && dict=(-dict="tests/fuzz/$inputs.dict")
+  # fuzz_archive_hdf5: HDF5 allocates and frees big blocks for every file and dataset it opens;
   # with ASan's default 256 MB quarantine each is fresh memory (page faults): a smaller one
   # makes it about 1.4x faster (500 runs of the seed: 5.0 s, 3.7 s), use-after-free of a block freed more than 16 MB earlier aside.
   asan=${ASAN_OPTIONS:-}
-  [ "$t" = archive ] && [ -z "$asan" ] && asan=quarantine_size_mb=16
+  [ "$t" = archive_hdf5 ] && [ -z "$asan" ] && asan=quarantine_size_mb=16
   echo "fuzz_$t: fuzzing ($mode $budget) ..."
   # shellcheck disable=SC2086  # MOCAPZ_FUZZ_FLAGS is a list of flags
   if ! ASAN_OPTIONS="$asan" "$bin" "${limit[@]}" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 \
@@ -115,7 +119,7 @@ for t in "${targets[@]}"; do
   execs="$(final_stat "$log" number_of_executed_units)"
   rate="$(final_stat "$log" average_exec_per_sec)"
   echo "fuzz_$t: stat::number_of_executed_units: ${execs:-?} (${rate:-?} exec/s)"
-  summary+=("$(printf '%-9s %14s executions %8s exec/s  %s' "fuzz_$t" "${execs:-?}" "${rate:-?}" "$result")")
+  summary+=("$(printf '%-17s %14s executions %8s exec/s  %s' "fuzz_$t" "${execs:-?}" "${rate:-?}" "$result")")
 done
 
 echo "---- fuzz summary ($mode $budget per target, $(date -u +%Y-%m-%dT%H:%MZ), $(nproc) cores)"

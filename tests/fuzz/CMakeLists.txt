@@ -72,7 +72,8 @@ target_compile_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
 target_link_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS})
 
 # fuzz_archive: the archive reader, the stream decoder and the writers extract uses, on
-# structured mutations of a real small archive (seed_archive.mcz.h5). Needs HDF5 (C).
+# structured mutations of a real small archive (seed_archive.mcz.h5) held in memory;
+# fuzz_archive_hdf5: the same mutations of real HDF5 files. Need HDF5 (C).
 # Its sources in two groups: the code that reads and checks what the file says gets
 # libFuzzer's coverage instrumentation (and ASan + UBSan); the per-frame geometry (FK,
 # rotation fits, Bezier, the decoder's matrix products: Eigen code that branches on no
@@ -142,11 +143,13 @@ foreach(lib mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
   target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} TBB::tbb)
 endforeach()
 
-add_executable(fuzz_archive fuzz_archive.cpp)
+add_executable(fuzz_archive fuzz_archive.cpp memory_source.cpp)
 target_link_libraries(fuzz_archive PRIVATE mocapz_archive_fuzz mocapz_archive_math_fuzz)
+add_executable(fuzz_archive_hdf5 fuzz_archive_hdf5.cpp)
+target_link_libraries(fuzz_archive_hdf5 PRIVATE mocapz_archive_fuzz mocapz_archive_math_fuzz)
 add_executable(fuzz_stream fuzz_stream.cpp)
 target_link_libraries(fuzz_stream PRIVATE mocapz_archive_fuzz mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
-foreach(target fuzz_archive fuzz_stream)
+foreach(target fuzz_archive fuzz_archive_hdf5 fuzz_stream)
   target_compile_definitions(${target} PRIVATE
       MOCAPZ_FUZZ_SEED_ARCHIVE="${CMAKE_CURRENT_SOURCE_DIR}/seed_archive.mcz.h5")
   target_compile_options(${target} PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
