@@ -26,13 +26,35 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
+# HDF5 and OpenBLAS + LAPACKE linked statically: Debian's shared libhdf5 pulls in curl, TLS,
+# Kerberos and LDAP (for its S3 and HDFS drivers) and OpenBLAS its Fortran LAPACK, ≈ 20 ms of
+# loading and relocation at every start (measured: `mocapz --help` 30 → 16 ms for HDF5
+# alone) — more than a one-clip `mocapz extract` needs for its work. --as-needed drops the
+# libraries FindHDF5 lists for those drivers, which the archive never uses.
+option(MOCAPZ_STATIC_LIBS "Link HDF5, OpenBLAS and LAPACKE statically (faster start)" ON)
+if(MOCAPZ_STATIC_LIBS)
+  set(HDF5_USE_STATIC_LIBRARIES ON)
+  add_link_options(-Wl,--as-needed)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(BLAS REQUIRED)
-find_package(LAPACK REQUIRED)
 find_path(LAPACKE_INCLUDE_DIR lapacke.h PATH_SUFFIXES openblas REQUIRED)
-find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+if(MOCAPZ_STATIC_LIBS)
+  # OpenBLAS's static library holds BLAS and LAPACK (compiled from Fortran: its runtime
+  # comes along); LAPACKE is the C interface on top.
+  find_library(OPENBLAS_STATIC_LIBRARY NAMES libopenblas.a REQUIRED)
+  find_library(LAPACKE_STATIC_LIBRARY NAMES liblapacke.a REQUIRED)
+  set(LAPACKE_LIBRARY ${LAPACKE_STATIC_LIBRARY})
+  # The runtime itself (libgfortran5, which OpenBLAS depends on): no compiler package needed.
+  find_library(GFORTRAN_LIBRARY NAMES gfortran libgfortran.so.5 REQUIRED)
+  set(BLAS_LIBRARIES ${OPENBLAS_STATIC_LIBRARY})
+  set(LAPACK_LIBRARIES ${OPENBLAS_STATIC_LIBRARY} ${GFORTRAN_LIBRARY} pthread m)
+else()
+  find_package(BLAS REQUIRED)
+  find_package(LAPACK REQUIRED)
+  find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+endif()
 
 # Where the shared CMU data lives (tests and benchmarks read it in place).
 set(MOCAPZ_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared CMU motions")

@@ -77,7 +77,7 @@ class ArchiveReader {
   double fps(int motion) const { return fps_.at(motion); }
   MotionFormat format(int motion) const { return static_cast<MotionFormat>(format_.at(motion)); }
   const std::string& source_path(int motion) const { return sources_.at(motion); }
-  codec::ErrorStats stored_error(int motion) const;
+  codec::ErrorStats stored_error(int motion);  // what the encoder measured (read once)
   // The original text of the motion's skeleton (the ASF file, or the BVH hierarchy).
   std::string skeleton_text(int motion) const;
 
@@ -101,6 +101,7 @@ class ArchiveReader {
   std::vector<std::int32_t> skeleton_, codebook_, frames_, format_, first_frame_;
   std::vector<double> fps_;
   std::vector<std::uint64_t> stream_offset_;
+  std::vector<codec::ErrorStats> errors_;  // read at the first stored_error()
   std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
   void read_index();

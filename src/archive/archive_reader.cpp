@@ -98,12 +98,16 @@ int ArchiveReader::find(const std::string& name) const {
   return found;
 }
 
-codec::ErrorStats ArchiveReader::stored_error(int motion) const {
-  codec::ErrorStats s;
-  s.rms_cm = source_->read_range<double>("motions/error_rms_cm", motion, 1)[0];
-  s.p99_cm = source_->read_range<double>("motions/error_p99_cm", motion, 1)[0];
-  s.max_cm = source_->read_range<double>("motions/error_max_cm", motion, 1)[0];
-  return s;
+codec::ErrorStats ArchiveReader::stored_error(int motion) {
+  if (errors_.empty()) {  // all at once: a few bytes per motion, and `info` lists them all
+    const std::vector<double> rms = source_->read_vector<double>("motions/error_rms_cm");
+    const std::vector<double> p99 = source_->read_vector<double>("motions/error_p99_cm");
+    const std::vector<double> max = source_->read_vector<double>("motions/error_max_cm");
+    if (rms.size() != names_.size() || p99.size() != names_.size() || max.size() != names_.size())
+      throw ArchiveError(path_ + ": /motions/error_*_cm do not have one value per motion");
+    for (std::size_t i = 0; i < rms.size(); ++i) errors_.push_back({rms[i], p99[i], max[i]});
+  }
+  return errors_.at(motion);
 }
 
 std::string ArchiveReader::skeleton_text(int motion) const { return skeleton_text_of(skeleton_.at(motion)); }

@@ -4,8 +4,9 @@
 // (tests/fuzz/seed_archive.mcz.h5) and takes each motion's skeleton, index row and codebook;
 // each input is then
 //   byte 0:     which motion of the seed (low bits); bit 7 set: its own frame count, else
-//   bytes 1-2:  the frame count, 1 + (little-endian value mod 320): up to 5 of the
-//               decoder's 64-frame runs and 26 clips of 12 (longer motions only cost time);
+//   bytes 1-2:  the frame count, 1 + (little-endian value mod 160): up to 3 of the
+//               decoder's 64-frame runs (two joins) and 14 clips of 12 (longer motions
+//               only cost time: the decode is most of each input's);
 //   the rest:   the motion's stream bytes,
 // decoded as ArchiveReader::read_motion and decode_motion do (codec::read_motion_stream, then
 // codec::decode_motion with the archive's settings and that codebook).
@@ -189,7 +190,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::size_t at = 1;
   if (!(data[0] & 0x80)) {
     const unsigned v = (size > 1 ? data[1] : 0) | (size > 2 ? data[2] << 8 : 0);
-    m.frame_count = 1 + static_cast<int>(v % 320);
+    m.frame_count = 1 + static_cast<int>(v % 160);
     at = 3;
   }
   const std::vector<std::uint8_t> bytes(data + std::min(at, size), data + size);
