@@ -1,9 +1,12 @@
 // Speed of the database job and of random access (issue 4's targets), on one folder:
 // compress end to end (parse → archive) at N threads, peak resident memory, decode frames/s
 // on one core, and the latency and bytes read to extract one motion (warm page cache, and
-// cold when this process may drop the cache, i.e. runs as root).
-//   bench_speed [folder=../shared/data] [threads=2]
+// cold when this process may drop the cache, i.e. runs as root); given the mocapz binary, also
+// the wall time of the whole `mocapz extract` command a user runs (process start included).
+//   bench_speed [folder=../shared/data] [threads=2] [path/to/mocapz]
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
@@ -43,6 +46,19 @@ bool drop_page_cache() {
   return static_cast<bool>(drop);
 }
 
+// Runs `argv` (stdout and stderr inherited) and returns its wall time in ms, or -1 on failure.
+double run_ms(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  auto t = Clock::now();
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1;
+  return since(t) * 1e3;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -52,6 +68,7 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   const std::string folder = argc > 1 ? argv[1] : "../shared/data";
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
+  const std::string cli = argc > 3 ? argv[3] : "";
   const std::string path = (std::filesystem::temp_directory_path() / "bench_speed.mcz.h5").string();
 
   pipeline::JobResult result;
@@ -106,13 +123,32 @@ int main(int argc, char** argv) {
     reader.decode_motion(i);
     cold_ms.push_back(since(t) * 1e3);
   }
+  // The command: `mocapz extract ARCHIVE --motion NAME -o motion.amc|bvh`, warm.
+  std::vector<double> cli_ms;
+  if (!cli.empty()) {
+    const std::string out_dir = (std::filesystem::temp_directory_path() / "bench_speed_extract").string();
+    std::filesystem::create_directories(out_dir);
+    for (int repeat = 0; repeat < 3; ++repeat)
+      for (int i : sample) {
+        const codec::EncodedMotion& m = result.contents.database.motions[i];
+        const bool bvh = result.contents.motions[i].format == MotionFormat::Bvh;
+        const double ms = run_ms({cli, "extract", path, "--motion", m.name, "-o", out_dir + (bvh ? "/m.bvh" : "/m.amc")});
+        if (ms < 0) {
+          std::fprintf(stderr, "bench_speed: %s extract failed\n", cli.c_str());
+          return 1;
+        }
+        cli_ms.push_back(ms);
+      }
+    std::filesystem::remove_all(out_dir);
+  }
   const double file = static_cast<double>(std::filesystem::file_size(path));
-  std::printf("| input | motions | frames | input MB | threads | compress s | MB/s | frames/s | peak MB | decode frames/s (1 core) | extract warm ms (median) | extract cold ms (median) | bytes read per extract | of archive |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  std::printf("| %s | %d | %lld | %.1f | %d | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f | %s | %.0f | %.1f%% |\n", folder.c_str(), motions,
+  std::printf("| input | motions | frames | input MB | threads | compress s | MB/s | frames/s | peak MB | decode frames/s (1 core) | extract warm ms (median) | extract cold ms (median) | `mocapz extract` command ms (median) | bytes read per extract | of archive |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s | %d | %lld | %.1f | %d | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f | %s | %s | %.0f | %.1f%% |\n", folder.c_str(), motions,
               result.frames, result.input_bytes / 1e6, threads, compress_s, result.input_bytes / 1e6 / compress_s,
               result.frames / compress_s, peak_mb, result.frames / decode_s, median(warm_ms),
-              cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)", median(bytes),
+              cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)",
+              cli.empty() ? "n/a" : (std::to_string(median(cli_ms)).substr(0, 5)).c_str(), median(bytes),
               100.0 * median(bytes) / file);
   std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups+errors %.2f\n",
               st.parse, st.clips, st.kmeans, st.pca, st.encode);

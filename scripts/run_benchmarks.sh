@@ -14,7 +14,7 @@ stamp() { echo "Command: \`$1\` — release build, $machine."; echo; }
 { stamp "build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh"; build/bench/bench_codec --set tolerance_cm=2 ../shared/data/cmu ../shared/data/cmu-bvh; } > "$out/codec-2cm.md"
 speed_archive=$(mktemp --suffix=.mcz.h5)
 build/src/mocapz compress ../shared/data -o "$speed_archive" > /dev/null 2>&1
-{ stamp "build/bench/bench_speed ../shared/data 2"; build/bench/bench_speed ../shared/data 2; echo;
+{ stamp "build/bench/bench_speed ../shared/data 2 build/src/mocapz"; build/bench/bench_speed ../shared/data 2 build/src/mocapz; echo;
   echo "Decode by stage and one extract split by phase: \`build/bench/bench_decode ARCHIVE 3\` on that archive:"; echo;
   build/bench/bench_decode "$speed_archive" 3 | sed "s|$speed_archive|shared-data archive|"; } > "$out/speed.md"
 rm -f "$speed_archive"
