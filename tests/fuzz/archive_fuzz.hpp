@@ -142,12 +142,16 @@ inline const T& pick(const T (&table)[N], std::uint8_t k) {
 inline std::int64_t integer_value(Input& in, std::int64_t current, std::uint64_t n) {
   const std::uint8_t sel = in.u8();
   const std::uint64_t raw = in.u64();
+  // Steps from the current value wrap (in uint64): it may be INT64_MAX already.
+  const auto step = [current](std::int64_t d) {
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(current) + static_cast<std::uint64_t>(d));
+  };
   switch (sel % 8) {
-    case 0: return current + 1;
-    case 1: return current - 1;
+    case 0: return step(1);
+    case 1: return step(-1);
     case 2: return static_cast<std::int64_t>(n);
     case 3: return static_cast<std::int64_t>(raw);
-    case 4: return current + static_cast<std::int8_t>(raw & 0xff);
+    case 4: return step(static_cast<std::int8_t>(raw & 0xff));
     default: return pick(kIntegers, static_cast<std::uint8_t>(raw));
   }
 }
