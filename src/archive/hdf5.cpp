@@ -57,6 +57,14 @@ Handle open_dataset(hid_t parent, const std::string& name) {
   return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset '" + name + "'"));
 }
 
+// The length of a dataset's 1-D dataspace (any other rank is an error).
+hsize_t one_dimension(hid_t space, const std::string& name) {
+  if (H5Sget_simple_extent_ndims(space) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space, &n, nullptr);
+  return n;
+}
+
 // Before a dataset's length sizes an allocation: every one of its `n` elements must be stored
 // in the file. The writer writes every element, so a chunk that was never written (HDF5 reads
 // it as zeros, unchecked) is damage; and it keeps a small file from claiming 2^31 elements
@@ -174,9 +182,7 @@ void write_vector(hid_t parent, const std::string& name, const std::vector<T>& v
 std::uint64_t dataset_length(hid_t parent, const std::string& name) {
   Handle ds = open_dataset(parent, name);
   Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const hsize_t n = one_dimension(space.get(), name);
   return n;
 }
 
@@ -189,9 +195,7 @@ void read_range_into(hid_t parent, const std::string& name, hid_t native, std::u
                      void* out) {
   Handle ds = open_dataset(parent, name);
   Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  hsize_t n = 0;
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const hsize_t n = one_dimension(space.get(), name);
   if (first > n || count > n - first)
     throw ArchiveError("dataset '" + name + "': range [" + std::to_string(first) + ", " + std::to_string(first + count) +
                        ") is outside its " + std::to_string(n) + " elements");
@@ -210,9 +214,7 @@ void read_range_into(hid_t parent, const std::string& name, hid_t native, std::u
 std::uint64_t stored_dataset_length(hid_t parent, const std::string& name) {
   Handle ds = open_dataset(parent, name);
   Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const hsize_t n = one_dimension(space.get(), name);
   check_stored(ds.get(), n, name);
   return n;
 }

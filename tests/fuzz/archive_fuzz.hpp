@@ -156,6 +156,24 @@ inline std::int64_t integer_value(Input& in, std::int64_t current, std::uint64_t
   }
 }
 
+// The settings attribute's text with one `key=value` line rewritten, duplicated, added or
+// emptied (the `setting` operation of both archive targets).
+inline std::string edit_settings(Input& in, std::string settings) {
+  const std::string key = pick(kSettingKeys, in.u8());
+  const std::uint8_t mode = in.u8();
+  const std::string value = mode % 4 == 3 ? in.bytes(in.u8() % 24) : std::string(pick(kSettingValues, in.u8()));
+  const std::size_t at = settings.find(key + "=");
+  const bool whole = at != std::string::npos && (at == 0 || settings[at - 1] == '\n');
+  if (mode % 4 == 2 || !whole) {
+    settings += key + "=" + value + "\n";  // a duplicate or new line
+  } else {
+    const std::size_t end = settings.find('\n', at);
+    settings.replace(at, (end == std::string::npos ? settings.size() : end) - at,
+                     mode % 4 == 1 ? std::string() : key + "=" + value);  // mode 1: an empty line instead
+  }
+  return settings;
+}
+
 inline double double_value(Input& in, double current) {
   const std::uint8_t sel = in.u8();
   const std::uint64_t raw = in.u64();

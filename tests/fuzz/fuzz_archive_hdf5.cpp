@@ -488,19 +488,7 @@ void op_attribute(hid_t f, Input& in) {
 }
 
 void op_setting(hid_t f, Input& in) {
-  const std::string key = pick(kSettingKeys, in.u8());
-  const std::uint8_t mode = in.u8();
-  const std::string value = mode % 4 == 3 ? in.bytes(in.u8() % 24) : std::string(pick(kSettingValues, in.u8()));
-  std::string settings = string_attribute(f, "settings");
-  const std::size_t at = settings.find(key + "=");
-  const bool whole = at != std::string::npos && (at == 0 || settings[at - 1] == '\n');
-  if (mode % 4 == 2 || !whole) {
-    settings += key + "=" + value + "\n";  // a duplicate or new line
-  } else {
-    const std::size_t end = settings.find('\n', at);
-    settings.replace(at, (end == std::string::npos ? settings.size() : end) - at,
-                     mode % 4 == 1 ? std::string() : key + "=" + value);  // mode 1: an empty line instead
-  }
+  const std::string settings = edit_settings(in, string_attribute(f, "settings"));
   set_string_attribute(f, "settings", settings);
 }
 

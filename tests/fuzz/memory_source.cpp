@@ -398,21 +398,10 @@ void op_attribute(MemoryArchive& a, const MemoryArchive& seed, Input& in) {
 }
 
 void op_setting(MemoryArchive& a, Input& in) {
-  const std::string key = pick(kSettingKeys, in.u8());
-  const std::uint8_t mode = in.u8();
-  const std::string value = mode % 4 == 3 ? in.bytes(in.u8() % 24) : std::string(pick(kSettingValues, in.u8()));
   auto& attributes = a.nodes["."].attributes;
   const auto it = attributes.find("settings");
-  std::string settings = it != attributes.end() && it->second.type == Stored::FixedString ? it->second.text : "";
-  const std::size_t at = settings.find(key + "=");
-  const bool whole = at != std::string::npos && (at == 0 || settings[at - 1] == '\n');
-  if (mode % 4 == 2 || !whole) {
-    settings += key + "=" + value + "\n";  // a duplicate or new line
-  } else {
-    const std::size_t end = settings.find('\n', at);
-    settings.replace(at, (end == std::string::npos ? settings.size() : end) - at,
-                     mode % 4 == 1 ? std::string() : key + "=" + value);  // mode 1: an empty line instead
-  }
+  const std::string settings =
+      edit_settings(in, it != attributes.end() && it->second.type == Stored::FixedString ? it->second.text : "");
   MemoryAttribute s;
   s.type = Stored::FixedString;
   s.text = settings.c_str();
