@@ -51,6 +51,7 @@ target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann
 
 add_executable(mocapz
   cli/main.cpp
+  cli/heap.cpp
   cli/cmd_info.cpp
   cli/cmd_convert.cpp
   cli/cmd_compress.cpp

@@ -4,9 +4,11 @@
 
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
+#include "cli/heap.hpp"
 #include "mocap/error.hpp"
 
 int main(int argc, char** argv) {
+  mocapz::cli::back_heap_with_huge_pages();
   CLI::App app{"mocapz: compress whole motion-capture databases (ASF/AMC, BVH)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "mocapz 0.1.0");

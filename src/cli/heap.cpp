@@ -1,0 +1,54 @@
+// Why: on the virtual machines mocapz is measured on, a first touch of a 4 KiB page costs
+// ≈ 12 µs (a trap into the hypervisor), so a one-motion `extract` spent about half of its
+// time in ≈ 2,000 page faults (docs/PIPELINE.md, "Process start"). A heap backed by
+// transparent huge pages takes one fault per 2 MiB instead. glibc can do this itself
+// (GLIBC_TUNABLES=glibc.malloc.hugetlb=1), but only when told before the process starts, so
+// the same is done here by hand: one heap for every thread, grown once by kHeapReserve and
+// advised as huge-page memory; big buffers come from it instead of a fresh mmap each.
+// Memory beyond what the program touches is reserved address space, not used memory.
+#include "cli/heap.hpp"
+
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdlib>
+
+namespace mocapz::cli {
+namespace {
+
+constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
+constexpr int kHeapReserve = 64 << 20;       // bytes the heap grows by, up front
+constexpr int kMmapThreshold = 32 << 20;     // blocks below this come from the heap (glibc's maximum)
+constexpr int kTrimThreshold = 128 << 20;    // free space kept at the top before returning it
+
+void* volatile below_huge_pages = nullptr;  // see the end of back_heap_with_huge_pages (volatile: see `grow`)
+
+}  // namespace
+
+void back_heap_with_huge_pages() {
+  // Under ASan/TSan malloc is the sanitizer's: mallopt fails and nothing changes.
+  if (mallopt(M_ARENA_MAX, 1) == 0) return;  // worker threads share the main (advised) heap
+  mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
+  mallopt(M_TRIM_THRESHOLD, kTrimThreshold);
+  mallopt(M_TOP_PAD, kHeapReserve);
+  // More than the free top of the heap, so the heap grows by the pad. (volatile: a malloc
+  // whose result is only freed may be removed by the compiler.)
+  void* volatile grow = std::malloc(kHugePage);
+  const auto start = reinterpret_cast<std::uintptr_t>(grow);
+  const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  std::free(grow);
+  mallopt(M_TOP_PAD, 16 << 20);  // later growth in 16 MiB steps (4 KiB pages)
+  // malloc wrote a chunk header just past the block, which faulted in a 4 KiB page there:
+  // huge pages start at the first 2 MiB boundary after it.
+  const std::uintptr_t first = (start + kHugePage + 64 + kHugePage - 1) & ~(kHugePage - 1);
+  const std::uintptr_t last = end & ~(kHugePage - 1);
+  if (last <= first + kHugePage || madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE) != 0) return;
+  // New blocks come from the low end of the free top: one block kept for the life of the
+  // process fills the 4 KiB-page part below `first` (address space only: it is never touched
+  // beyond its header), so what the program allocates next lands in huge pages.
+  below_huge_pages = std::malloc(first - start - 64);
+}
+
+}  // namespace mocapz::cli

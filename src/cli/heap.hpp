@@ -1,0 +1,11 @@
+// Process-wide heap set-up for the command-line tool (see heap.cpp for why).
+#pragma once
+
+namespace mocapz::cli {
+
+// Makes the malloc heap one arena backed by transparent huge pages (fewer page faults for a
+// short-lived command). Call first thing in main(), before any thread starts. Harmless where
+// huge pages are off or malloc is not glibc's (sanitizer builds): then it changes nothing.
+void back_heap_with_huge_pages();
+
+}  // namespace mocapz::cli
