@@ -61,6 +61,7 @@ add_executable(mocapz
   cli/cmd_sweep.cpp
   cli/interrupt.cpp
   cli/motion_output.cpp
+  cli/threads.cpp
 )
 target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)

@@ -67,6 +67,9 @@ if [ -d "$data/cmu" ]; then
   check "extracted amc re-reads" 0 "$mocapz" info "$work/ex/07_01.amc"
   contains "extracted frames" " 316 "
   if cmp -s "$work/ex/07_01.asf" "$sub/cmu/07/07.asf"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL extracted ASF is not the original"; fi
+  check "extract at one thread" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_01 -o "$work/07_01_t1.amc" --threads 1
+  if cmp -s "$work/07_01_t1.amc" "$work/ex/07_01.amc"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL extract --threads 1 differs"; fi
+  check "verify at one thread" 0 "$mocapz" verify "$work/a1.mcz.h5" --threads 1
   check "extract bvh of a bvh motion" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion bvh/02/02_01 -o "$work/ex/02_01.bvh"
   check "extracted bvh re-reads" 0 "$mocapz" info "$work/ex/02_01.bvh"
   contains "extracted bvh frames" " 344 "

@@ -1,6 +1,5 @@
 // `mocapz compress <folder|files>... -o db.mcz.h5`: the database job, then a summary.
 #include <sys/resource.h>
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -69,8 +68,7 @@ int run_compress(const CompressOptions& o) {
                  out_dir.c_str());
     return exit_code::kOutput;
   }
-  std::unique_ptr<tbb::global_control> limit;
-  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  const auto limit = limit_threads(o.threads);
   install_interrupt_handlers();
 
   const auto start = std::chrono::steady_clock::now();
@@ -131,7 +129,7 @@ Action add_compress(CLI::App& app) {
   app.add_option("-o,--output", o->output, "Archive to write (e.g. db.mcz.h5)")->required();
   app.add_option("--config", o->config, "JSON settings file (see configs/default.json)");
   app.add_option("--set", o->sets, "Override one setting: key=value (repeatable)");
-  app.add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  add_threads_option(app, o->threads);
   app.add_option("--asf", o->asf, "Skeleton for every AMC (default: <subject>.asf beside it)");
   app.add_flag("--strict", o->strict, "Fail without writing an archive if any input fails");
   return [o] { return run_compress(*o); };

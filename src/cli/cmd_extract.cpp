@@ -20,6 +20,7 @@ struct ExtractOptions {
   std::string archive, output, frames;
   std::vector<std::string> motions;
   bool all = false;
+  int threads = 0;
 };
 
 // "A:B" (either side may be empty) → [first, last) within [0, frames).
@@ -52,6 +53,7 @@ int run_extract(const ExtractOptions& o) {
     std::fprintf(stderr, "mocapz: error: -o %s: several motions need an existing folder\n", o.output.c_str());
     return exit_code::kUsage;
   }
+  const auto limit = limit_threads(o.threads);
   const auto start = std::chrono::steady_clock::now();
   try {
     archive::ArchiveReader reader(o.archive);
@@ -113,6 +115,7 @@ Action add_extract(CLI::App& app) {
   app.add_flag("--all", o->all, "Every motion, into the folder given by -o");
   app.add_option("--frames", o->frames, "Frames A:B only (0-based, B exclusive)");
   app.add_option("-o,--output", o->output, "Output .amc (+ .asf), .bvh or .csv; a folder for several")->required();
+  add_threads_option(app, o->threads);
   return [o] { return run_extract(*o); };
 }
 

@@ -1,5 +1,4 @@
 // `mocapz sweep CONFIG -o DIR`: a grid of settings over one input set (pipeline/sweep.hpp).
-#include <tbb/global_control.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -30,8 +29,7 @@ int run_sweep_command(const SweepOptions& o) {
     std::fprintf(stderr, "mocapz: error: %s: cannot write results here\n", o.output.c_str());
     return exit_code::kOutput;
   }
-  std::unique_ptr<tbb::global_control> limit;
-  if (o.threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, o.threads);
+  const auto limit = limit_threads(o.threads);
   const bool tty = ::isatty(2) != 0;
   const std::string scratch = (std::filesystem::path(o.output) / ".sweep-point.mcz.h5").string();
   const pipeline::SweepRun run = pipeline::run_sweep(plan, scratch, [&](std::size_t done, std::size_t total) {
@@ -77,7 +75,7 @@ Action add_sweep(CLI::App& app) {
   auto o = std::make_shared<SweepOptions>();
   app.add_option("config", o->config, "Sweep config (see configs/sweep-default.json)")->required();
   app.add_option("-o,--output", o->output, "Folder for results.csv, results.json and rd.svg")->required();
-  app.add_option("--threads", o->threads, "Worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  add_threads_option(app, o->threads);
   return [o] { return run_sweep_command(*o); };
 }
 

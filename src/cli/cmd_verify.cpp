@@ -20,9 +20,11 @@ namespace {
 struct VerifyOptions {
   std::string archive, against;
   double fps = 120.0, bvh_cm_per_unit = 1.0;
+  int threads = 0;
 };
 
 int run_verify(const VerifyOptions& o) {
+  const auto limit = limit_threads(o.threads);
   int problems = 0;
   try {
     archive::ArchiveReader reader(o.archive);
@@ -97,6 +99,7 @@ Action add_verify(CLI::App& app) {
   app.add_option("--against", o->against, "Folder of the original motions: measure each decoded motion against it");
   app.add_option("--fps", o->fps, "Frame rate of the original AMC files")->capture_default_str();
   app.add_option("--bvh-cm-per-unit", o->bvh_cm_per_unit, "Centimetres per BVH unit of the originals")->capture_default_str();
+  add_threads_option(app, o->threads);
   return [o] { return run_verify(*o); };
 }
 

@@ -3,6 +3,8 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
+#include <tbb/global_control.h>
 
 namespace mocapz::cli {
 
@@ -14,6 +16,10 @@ Action add_compress(CLI::App& app);
 Action add_extract(CLI::App& app);
 Action add_verify(CLI::App& app);
 Action add_sweep(CLI::App& app);
+
+// `--threads N` (0: every core); the limit holds while the returned object lives (threads.cpp).
+void add_threads_option(CLI::App& app, int& threads);
+std::unique_ptr<tbb::global_control> limit_threads(int threads);
 
 // `info` on an archive (cmd_info_archive.cpp).
 bool is_archive_file(const std::string& path);
