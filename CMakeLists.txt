@@ -43,12 +43,11 @@ find_path(LAPACKE_INCLUDE_DIR lapacke.h PATH_SUFFIXES openblas REQUIRED)
 if(MOCAPZ_STATIC_LIBS)
   # OpenBLAS's static library holds BLAS and LAPACK (compiled from Fortran: its runtime
   # comes along); LAPACKE is the C interface on top.
-  # Its single-threaded build (libopenblas-serial-dev): BLAS runs on one thread inside TBB
-  # tasks anyway, and the pthread build starts a thread at load that spins on sched_yield
-  # for its first ~0.1 s, a core taken from every short command (40 % of the CPU samples
-  # of a one-motion `extract`).
+  # The pthread build: calls from several threads at once are safe (the serial build's are
+  # not: archives differed in 12 of 120 runs at 2 threads). codec/blas_threads.cpp keeps it
+  # at one thread from load time on.
   find_library(OPENBLAS_STATIC_LIBRARY NAMES libopenblas.a REQUIRED
-               HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-serial)
+               HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread)
   find_library(LAPACKE_STATIC_LIBRARY NAMES liblapacke.a REQUIRED)
   set(LAPACKE_LIBRARY ${LAPACKE_STATIC_LIBRARY})
   # The runtime itself (libgfortran5, which OpenBLAS depends on): no compiler package needed.
