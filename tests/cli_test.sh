@@ -56,6 +56,14 @@ if [ -d "$data/cmu" ]; then
   contains "summary table" "| 5 | 0 |"
   check "compress 2 threads" 0 "$mocapz" compress "$sub" -o "$work/a2.mcz.h5" --threads 2
   check "archives identical at 1 and 2 threads" 0 cmp "$work/a1.mcz.h5" "$work/a2.mcz.h5"
+  # A race shows up only now and then (OpenBLAS's serial build differed in 1 run of 10):
+  # 24 more runs at 2 threads must all give the same bytes (catches a 1-in-10 race 92 % of the time).
+  differing=0
+  for run in $(seq 24); do
+    "$mocapz" compress "$sub" -o "$work/a3.mcz.h5" --threads 2 >/dev/null 2>&1
+    cmp -s "$work/a1.mcz.h5" "$work/a3.mcz.h5" || differing=$((differing + 1))
+  done
+  if [ "$differing" = 0 ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL $differing of 24 runs at 2 threads differ"; fi
   check "verify against originals" 0 "$mocapz" verify "$work/a1.mcz.h5" --against "$sub"
   contains "verify clean" "verify: 5 motions, 0 problem(s)"
   check "info on archive" 0 "$mocapz" info "$work/a1.mcz.h5"
