@@ -1,7 +1,8 @@
 // Speed of the database job and of random access (issue 4's targets), on one folder:
 // compress end to end (parse → archive) at N threads, peak resident memory, decode frames/s
 // on one core, and the latency and bytes read to extract one motion (warm page cache, and
-// cold when this process may drop the cache, i.e. runs as root); given the mocapz binary, also
+// cold when this process may drop the cache, i.e. runs as root; and from a reader kept open,
+// whose codebook bases are then read once); given the mocapz binary, also
 // the wall time of the whole `mocapz extract` command a user runs (process start included).
 //   bench_speed [folder=../shared/data] [threads=2] [path/to/mocapz]
 #include <spawn.h>
@@ -111,6 +112,19 @@ int main(int argc, char** argv) {
       warm_ms.push_back(since(t) * 1e3);
       bytes.push_back(static_cast<double>(bytes_read() - before));
     }
+  // From a reader already open (a long-lived process: a tool or game server pulling clips):
+  // the bases of a codebook are read once, then only each motion's own rows.
+  std::vector<double> open_ms;
+  {
+    archive::ArchiveReader reader(path);
+    for (int i : sample) reader.decode_motion(i);  // every codebook the sample uses, loaded
+    for (int repeat = 0; repeat < 3; ++repeat)
+      for (int i : sample) {
+        auto t = Clock::now();
+        const Motion m = reader.decode_motion(i);
+        open_ms.push_back(since(t) * 1e3);
+      }
+  }
   std::vector<double> cold_ms;
   bool cold = true;
   for (int i : sample) {
@@ -142,11 +156,11 @@ int main(int argc, char** argv) {
     std::filesystem::remove_all(out_dir);
   }
   const double file = static_cast<double>(std::filesystem::file_size(path));
-  std::printf("| input | motions | frames | input MB | threads | compress s | MB/s | frames/s | peak MB | decode frames/s (1 core) | extract warm ms (median) | extract cold ms (median) | `mocapz extract` command ms (median) | bytes read per extract | of archive |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  std::printf("| %s | %d | %lld | %.1f | %d | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f | %s | %s | %.0f | %.1f%% |\n", folder.c_str(), motions,
+  std::printf("| input | motions | frames | input MB | threads | compress s | MB/s | frames/s | peak MB | decode frames/s (1 core) | extract warm ms (median) | from an open reader ms | extract cold ms (median) | `mocapz extract` command ms (median) | bytes read per extract | of archive |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s | %d | %lld | %.1f | %d | %.2f | %.1f | %.0f | %.0f | %.0f | %.2f | %.2f | %s | %s | %.0f | %.1f%% |\n", folder.c_str(), motions,
               result.frames, result.input_bytes / 1e6, threads, compress_s, result.input_bytes / 1e6 / compress_s,
-              result.frames / compress_s, peak_mb, result.frames / decode_s, median(warm_ms),
+              result.frames / compress_s, peak_mb, result.frames / decode_s, median(warm_ms), median(open_ms),
               cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)",
               cli.empty() ? "n/a" : (std::to_string(median(cli_ms)).substr(0, 5)).c_str(), median(bytes),
               100.0 * median(bytes) / file);
