@@ -191,43 +191,51 @@ std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name) {
   return H5Dget_storage_size(ds.get());
 }
 
-void read_range_into(hid_t parent, const std::string& name, hid_t native, std::uint64_t first, std::uint64_t count,
-                     void* out) {
-  Handle ds = open_dataset(parent, name);
-  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  const hsize_t n = one_dimension(space.get(), name);
+StoredDataset open_stored_dataset(hid_t parent, const std::string& name) {
+  StoredDataset d{open_dataset(parent, name), 0};
+  Handle space(check(H5Dget_space(d.dataset.get()), "dataspace of " + name));
+  d.length = one_dimension(space.get(), name);
+  check_stored(d.dataset.get(), d.length, name);
+  return d;
+}
+
+void read_range_into(const StoredDataset& stored, const std::string& name, hid_t native, std::uint64_t first,
+                     std::uint64_t count, void* out) {
+  const hid_t ds = stored.dataset.get();
+  const std::uint64_t n = stored.length;
   if (first > n || count > n - first)
     throw ArchiveError("dataset '" + name + "': range [" + std::to_string(first) + ", " + std::to_string(first + count) +
                        ") is outside its " + std::to_string(n) + " elements");
-  Handle type(check(H5Dget_type(ds.get()), "type of " + name));
+  Handle type(check(H5Dget_type(ds), "type of " + name));
   if (H5Tget_class(type.get()) != H5Tget_class(native)) throw ArchiveError("dataset '" + name + "': unexpected element type");
   if (count == 0) return;
-  check_stored(ds.get(), n, name);
+  Handle space(check(H5Dget_space(ds), "dataspace of " + name));
   const hsize_t start = first, size = count;
   check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &size, nullptr), "selection");
   Handle memory(check(H5Screate_simple(1, &size, nullptr), "dataspace"));
   // A checksum mismatch (Fletcher-32) makes this read fail: corruption is never silent.
-  check_status(H5Dread(ds.get(), native, memory.get(), space.get(), H5P_DEFAULT, out),
+  check_status(H5Dread(ds, native, memory.get(), space.get(), H5P_DEFAULT, out),
                "cannot read dataset '" + name + "' (corrupt?)");
 }
 
+void read_range_into(hid_t parent, const std::string& name, hid_t native, std::uint64_t first, std::uint64_t count,
+                     void* out) {
+  read_range_into(open_stored_dataset(parent, name), name, native, first, count, out);
+}
+
 std::uint64_t stored_dataset_length(hid_t parent, const std::string& name) {
-  Handle ds = open_dataset(parent, name);
-  Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  const hsize_t n = one_dimension(space.get(), name);
-  check_stored(ds.get(), n, name);
-  return n;
+  return open_stored_dataset(parent, name).length;
 }
 
 template <typename T>
 std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
   // Checked before the allocation: a range the file does not hold sizes nothing.
-  const std::uint64_t n = stored_dataset_length(parent, name);
-  if (first > n || count > n - first)
+  const StoredDataset stored = open_stored_dataset(parent, name);
+  if (first > stored.length || count > stored.length - first)
     throw ArchiveError("dataset '" + name + "': range [" + std::to_string(first) + ", " + std::to_string(first + count) +
-                       ") is outside its " + std::to_string(n) + " elements");
+                       ") is outside its " + std::to_string(stored.length) + " elements");
   std::vector<T> out(count);
-  read_range_into(parent, name, native_type<T>(), first, count, out.data());
+  read_range_into(stored, name, native_type<T>(), first, count, out.data());
   return out;
 }
 

@@ -67,6 +67,15 @@ std::uint64_t dataset_length(hid_t parent, const std::string& name);
 // The same, once every element is known to be stored in the file (throws otherwise): a
 // length that may size an allocation.
 std::uint64_t stored_dataset_length(hid_t parent, const std::string& name);
+// A 1-D dataset opened once, with that checked length: reads of it skip both the open and
+// the check (ArchiveSource's reads ask for the length, then read).
+struct StoredDataset {
+  Handle dataset;
+  std::uint64_t length = 0;
+};
+StoredDataset open_stored_dataset(hid_t parent, const std::string& name);
+void read_range_into(const StoredDataset& stored, const std::string& name, hid_t native, std::uint64_t first,
+                     std::uint64_t count, void* out);
 std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
 
 // Text: a long one as a (deflated, checksummed) byte dataset; short ones as a 1-D dataset of

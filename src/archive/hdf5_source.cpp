@@ -1,6 +1,7 @@
 // The archive file as an ArchiveSource: each call is the matching read of archive/hdf5.hpp
 // on the path from the root.
 #include <filesystem>
+#include <map>
 
 #include "archive/source.hpp"
 
@@ -12,7 +13,7 @@ class Hdf5Source final : public ArchiveSource {
   explicit Hdf5Source(const std::string& path) : path_(path), file_(open_file(path)) {}
 
   bool exists(const std::string& path) override { return archive::exists(file_.get(), path); }
-  std::uint64_t length(const std::string& dataset) override { return stored_dataset_length(file_.get(), dataset); }
+  std::uint64_t length(const std::string& dataset) override { return stored(dataset).length; }
   std::uint64_t storage_bytes(const std::string& dataset) override {
     return dataset_storage_bytes(file_.get(), dataset);
   }
@@ -24,7 +25,7 @@ class Hdf5Source final : public ArchiveSource {
                          : type == Element::I32 ? H5T_NATIVE_INT32
                          : type == Element::U64 ? H5T_NATIVE_UINT64
                                                 : H5T_NATIVE_DOUBLE;
-    read_range_into(file_.get(), dataset, native, first, count, out);
+    read_range_into(stored(dataset), dataset, native, first, count, out);
   }
   std::vector<std::string> read_strings(const std::string& dataset, std::uint64_t first, std::uint64_t count) override {
     return archive::read_strings(file_.get(), dataset, first, count);
@@ -41,6 +42,14 @@ class Hdf5Source final : public ArchiveSource {
   }
 
  private:
+  // Each dataset opened (and its storage checked) once: the reader asks for a dataset's
+  // length, then reads it, often several ranges of it.
+  const StoredDataset& stored(const std::string& dataset) {
+    auto it = open_.find(dataset);
+    if (it == open_.end()) it = open_.emplace(dataset, open_stored_dataset(file_.get(), dataset)).first;
+    return it->second;
+  }
+
   Handle open_object(const std::string& object) {
     if (object != "." && !archive::exists(file_.get(), object)) throw ArchiveError("missing '" + object + "'");
     Handle h(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT));
@@ -53,6 +62,7 @@ class Hdf5Source final : public ArchiveSource {
 
   std::string path_;
   Handle file_;
+  std::map<std::string, StoredDataset> open_;  // closed before file_ (declared after it)
 };
 
 }  // namespace
