@@ -7,6 +7,7 @@ add_library(mocapz_mocap
   mocap/skeleton.cpp
   mocap/rotation.cpp
   mocap/asf.cpp
+  mocap/asf_tokens.cpp
   mocap/asf_writer.cpp
   mocap/amc.cpp
   mocap/bvh.cpp

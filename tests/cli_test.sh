@@ -130,21 +130,19 @@ if [ -d "$data/cmu" ]; then
      [ "$(wc -l < "$work/sweep1/results.csv")" = 6 ] && grep -q "<polyline" "$work/sweep1/rd.svg" &&
      grep -q "gzip -9 (lossless)" "$work/sweep1/rd.svg"; then
     passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL sweep results differ or are incomplete"; fi
-  echo '{"inputs": ["x"], "grid": {"tolerance": [1]}}' > "$work/badsweep.json"
-  check "sweep unknown key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
-  contains "sweep key named" "unknown setting 'tolerance'"
-  echo '{"inputs": ["x"], "grid": {"tolerance_cm": [1]}, "lossless": ["rm -rf /"]}' > "$work/badsweep.json"
-  check "sweep lossless not a shell" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
-  contains "sweep lossless named" "is not one of gzip, xz, zstd, bzip2"
-  echo '{"inputs": ["x"], "series": [{"name": "a", "grid": {"clusters": [1]}, "curve": "k"}]}' > "$work/badsweep.json"
-  check "sweep curve not a key" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
-  contains "sweep curve named" "curve 'k' is not one of its grid's keys"
-  echo '{"inputs": ["x"], "grid": {"tolerance_cm": [1e309]}}' > "$work/badsweep.json"
-  check "sweep number past double" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
-  contains "sweep number named" "not valid JSON"
-  echo "{\"inputs\": [\"x\"], \"grid\": {\"clusters\": [$(seq -s, 1 1001)]}}" > "$work/badsweep.json"
-  check "sweep too many points" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
-  contains "sweep points capped" "more than 1000 points"
+  # Bad sweep configs: each exit 2 (a config error) with a message naming what is wrong.
+  bad_sweep() {  # bad_sweep NAME JSON TEXT
+    echo "$2" > "$work/badsweep.json"
+    check "sweep $1" 2 "$mocapz" sweep "$work/badsweep.json" -o "$work/sweep3"
+    contains "sweep $1: message" "$3"
+  }
+  bad_sweep "unknown key" '{"inputs": ["x"], "grid": {"tolerance": [1]}}' "unknown setting 'tolerance'"
+  bad_sweep "lossless not a shell" '{"inputs": ["x"], "grid": {"tolerance_cm": [1]}, "lossless": ["rm -rf /"]}' \
+    "is not one of gzip, xz, zstd, bzip2"
+  bad_sweep "curve not a key" '{"inputs": ["x"], "series": [{"name": "a", "grid": {"clusters": [1]}, "curve": "k"}]}' \
+    "curve 'k' is not one of its grid's keys"
+  bad_sweep "number past double" '{"inputs": ["x"], "grid": {"tolerance_cm": [1e309]}}' "not valid JSON"
+  bad_sweep "too many points" "{\"inputs\": [\"x\"], \"grid\": {\"clusters\": [$(seq -s, 1 1001)]}}" "more than 1000 points"
 
   # A full disk (a file-size limit): a clear output error, no archive, no temporary file.
   check "file size limit" 5 bash -c "ulimit -f 40; '$mocapz' compress '$sub' -o '$work/full.mcz.h5'"

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <unordered_map>
 
+#include "mocap/asf_tokens.hpp"
 #include "mocap/error.hpp"
 #include "mocap/rotation.hpp"
 #include "mocap/text_reader.hpp"
@@ -17,91 +18,7 @@ namespace mocapz {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  return out;
-}
-
-std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
-
-std::string number_text(double v) {
-  char buf[64];
-  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, ptr);
-}
-
-// Parses "rx" / "TX" ...; rejects the ASF length dof `l` with a clear message.
-Channel parse_channel(TextReader& in, std::string_view token, const std::string& owner) {
-  static const std::array<const char*, 6> names = {"tx", "ty", "tz", "rx", "ry", "rz"};
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (iequals(token, names[i])) return static_cast<Channel>(i);
-  if (iequals(token, "l"))
-    in.fail_message("the 'l' (length) dof of " + owner +
-                    " is unsupported: only tx ty tz rx ry rz are");
-  in.fail("a dof name (tx ty tz rx ry rz) for " + owner, token);
-}
-
-// Reads the remaining tokens of the line as dof names (at least one, no repeats).
-std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
-  std::vector<Channel> dofs;
-  std::string_view token;
-  while (in.next_token(token)) {
-    Channel c = parse_channel(in, token, owner);
-    if (std::find(dofs.begin(), dofs.end(), c) != dofs.end())
-      in.fail_message("dof " + quoted(token) + " listed twice for " + owner);
-    dofs.push_back(c);
-  }
-  if (dofs.empty()) in.fail("at least one dof name (tx ty tz rx ry rz) for " + owner, token);
-  return dofs;
-}
-
-// An axis order such as XYZ: a permutation of X, Y and Z (stored upper case).
-std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner) {
-  std::string order(token);
-  for (char& c : order)
-    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
-  std::string sorted = order;
-  std::sort(sorted.begin(), sorted.end());
-  if (sorted != "XYZ")
-    in.fail("an axis order (a permutation of XYZ) for " + owner, token);
-  return order;
-}
-
-// Exactly `n` finite numbers filling the rest of the line.
-template <std::size_t N>
-std::array<double, N> read_values(TextReader& in, const std::string& what) {
-  std::array<double, N> v{};
-  std::string_view token;
-  std::size_t count = 0;
-  std::array<std::string_view, N> tokens{};
-  std::array<int, N> columns{};
-  while (in.next_token(token)) {
-    if (count < N) {
-      tokens[count] = token;
-      columns[count] = in.token_column();
-    }
-    ++count;
-  }
-  if (count != N)
-    throw InputError(in.path(), in.line_number(), in.token_column(),
-                     "expected " + std::to_string(N) + (N == 1 ? " value for " : " values for ") + what + ", found " +
-                         std::to_string(count));
-  for (std::size_t i = 0; i < N; ++i) {
-    if (!parse_double(tokens[i], v[i]) || !std::isfinite(v[i]))
-      throw_expected(in.path(), in.line_number(), columns[i],
-                     (N == 1 ? what : "value " + std::to_string(i + 1) + " of " + what) +
-                         " (a finite number)",
-                     describe_token(tokens[i]));
-  }
-  return v;
-}
-
-double read_one_value(TextReader& in, const std::string& what) {
-  return read_values<1>(in, what)[0];
-}
+using namespace asf_tokens;
 
 struct BoneSource {
   int begin_line = 0;

@@ -40,6 +40,7 @@ add_library(mocapz_readers_fuzz OBJECT
     ${MOCAPZ_SRC}/mocap/skeleton.cpp
     ${MOCAPZ_SRC}/mocap/rotation.cpp
     ${MOCAPZ_SRC}/mocap/asf.cpp
+    ${MOCAPZ_SRC}/mocap/asf_tokens.cpp
     ${MOCAPZ_SRC}/mocap/asf_writer.cpp
     ${MOCAPZ_SRC}/mocap/amc.cpp
     ${MOCAPZ_SRC}/mocap/bvh.cpp
@@ -84,6 +85,7 @@ add_library(mocapz_archive_fuzz OBJECT
     ${MOCAPZ_SRC}/mocap/text_reader.cpp
     ${MOCAPZ_SRC}/mocap/skeleton.cpp
     ${MOCAPZ_SRC}/mocap/asf.cpp
+    ${MOCAPZ_SRC}/mocap/asf_tokens.cpp
     ${MOCAPZ_SRC}/mocap/asf_writer.cpp
     ${MOCAPZ_SRC}/mocap/amc.cpp
     ${MOCAPZ_SRC}/mocap/bvh.cpp

@@ -1,0 +1,69 @@
+#include "mocap/asf_tokens.hpp"
+
+#include <algorithm>
+#include <charconv>
+
+namespace mocapz::asf_tokens {
+
+std::string lower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  return out;
+}
+
+std::string quoted(std::string_view s) {
+  std::string out;  // appended, not "'" + s + "'": GCC 12 warns (-Wrestrict) on that here
+  out.reserve(s.size() + 2);
+  out += '\'';
+  out += s;
+  out += '\'';
+  return out;
+}
+
+std::string number_text(double v) {
+  char buf[64];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, ptr);
+}
+
+Channel parse_channel(TextReader& in, std::string_view token, const std::string& owner) {
+  static const std::array<const char*, 6> names = {"tx", "ty", "tz", "rx", "ry", "rz"};
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (iequals(token, names[i])) return static_cast<Channel>(i);
+  if (iequals(token, "l"))
+    in.fail_message("the 'l' (length) dof of " + owner +
+                    " is unsupported: only tx ty tz rx ry rz are");
+  in.fail("a dof name (tx ty tz rx ry rz) for " + owner, token);
+}
+
+std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
+  std::vector<Channel> dofs;
+  std::string_view token;
+  while (in.next_token(token)) {
+    Channel c = parse_channel(in, token, owner);
+    if (std::find(dofs.begin(), dofs.end(), c) != dofs.end())
+      in.fail_message("dof " + quoted(token) + " listed twice for " + owner);
+    dofs.push_back(c);
+  }
+  if (dofs.empty()) in.fail("at least one dof name (tx ty tz rx ry rz) for " + owner, token);
+  return dofs;
+}
+
+std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner) {
+  std::string order(token);
+  for (char& c : order)
+    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  std::string sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  if (sorted != "XYZ")
+    in.fail("an axis order (a permutation of XYZ) for " + owner, token);
+  return order;
+}
+
+double read_one_value(TextReader& in, const std::string& what) {
+  return read_values<1>(in, what)[0];
+}
+
+
+}  // namespace mocapz::asf_tokens
