@@ -28,9 +28,14 @@ find_package(TBB REQUIRED)  # the decoder runs its clips and frame runs in paral
 
 # The reader sources (a cache variable so a patched copy can be fuzzed: -DMOCAPZ_SRC=...).
 set(MOCAPZ_SRC "${CMAKE_CURRENT_SOURCE_DIR}/../../src" CACHE PATH "The mocapz src/ folder to fuzz")
+# The sanitizers and optimisation of every instrumented part: ASan + UBSan at -O1 (what CI
+# runs). A long local run may use a faster build (e.g. -DMOCAPZ_FUZZ_SANITIZERS=undefined
+# -DMOCAPZ_FUZZ_OPT=-O2) and then replay its corpus through this one (docs/RELIABILITY.md).
+set(MOCAPZ_FUZZ_SANITIZERS "address,undefined" CACHE STRING "sanitizers of the fuzz build (besides fuzzer)")
+set(MOCAPZ_FUZZ_OPT "-O1" CACHE STRING "optimisation of the coverage-instrumented sources")
 set(MOCAPZ_FUZZ_FLAGS
-    -g -O1 -fno-omit-frame-pointer
-    -fsanitize=fuzzer,address,undefined
+    -g ${MOCAPZ_FUZZ_OPT} -fno-omit-frame-pointer
+    -fsanitize=fuzzer,${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
 
 # The readers (and what they need) once, instrumented, shared by the three targets.
@@ -50,8 +55,8 @@ target_include_directories(mocapz_readers_fuzz PUBLIC ${MOCAPZ_SRC})
 target_link_libraries(mocapz_readers_fuzz PUBLIC Eigen3::Eigen)
 # Only the targets get libFuzzer's main; the library gets the instrumentation without it.
 target_compile_options(mocapz_readers_fuzz PRIVATE
-    -g -O1 -fno-omit-frame-pointer
-    -fsanitize=fuzzer-no-link,address,undefined
+    -g ${MOCAPZ_FUZZ_OPT} -fno-omit-frame-pointer
+    -fsanitize=fuzzer-no-link,${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
 
 foreach(target fuzz_asf fuzz_amc fuzz_bvh)
@@ -101,8 +106,8 @@ add_library(mocapz_archive_fuzz OBJECT
     ${MOCAPZ_SRC}/archive/archive_reader.cpp
     ${MOCAPZ_SRC}/archive/hdf5_source.cpp)
 target_compile_options(mocapz_archive_fuzz PRIVATE
-    -g -O1 -fno-omit-frame-pointer
-    -fsanitize=fuzzer-no-link,address,undefined
+    -g ${MOCAPZ_FUZZ_OPT} -fno-omit-frame-pointer
+    -fsanitize=fuzzer-no-link,${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
 add_library(mocapz_archive_math_fuzz OBJECT
     ${MOCAPZ_SRC}/mocap/rotation.cpp
@@ -116,7 +121,7 @@ add_library(mocapz_archive_math_fuzz OBJECT
     ${MOCAPZ_SRC}/codec/error_metric.cpp)
 target_compile_options(mocapz_archive_math_fuzz PRIVATE
     -g -O2 -fno-omit-frame-pointer
-    -fsanitize=address,undefined
+    -fsanitize=${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
 foreach(lib mocapz_archive_fuzz mocapz_archive_math_fuzz)
   target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
@@ -139,7 +144,7 @@ add_library(mocapz_stream_geometry_fuzz OBJECT
 target_compile_options(mocapz_stream_geometry_fuzz PRIVATE -g -O2)
 add_library(mocapz_stream_decoder_fuzz OBJECT ${MOCAPZ_SRC}/codec/decoder.cpp)
 target_compile_options(mocapz_stream_decoder_fuzz PRIVATE
-    -g -O2 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+    -g -O2 -fno-omit-frame-pointer -fsanitize=${MOCAPZ_FUZZ_SANITIZERS} -fno-sanitize-recover=undefined)
 foreach(lib mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
   target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} TBB::tbb)
