@@ -264,7 +264,10 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
       {"first-frame-at-int-max", "bad index row"}, {"frames-not-stored", "not all stored"},
       {"bvh-cm-per-unit-nan", "cm_per_unit"},     {"bvh-cm-per-unit-denormal", "cm_per_unit"},
       {"skeleton-format-7", "neither 0 (ASF) nor 1 (BVH)"},
-      {"manifest-is-an-array", "not a JSON object"}, {"format-version-two-values", "expected one value"}};
+      {"manifest-is-an-array", "not a JSON object"}, {"format-version-two-values", "expected one value"},
+      {"line-order-8.26e101", "not a bone index"}, {"line-order-2.5", "not a bone index"},
+      {"line-order-4294967297", "not a bone index"}, {"line-order-{}", "not a bone index"},
+      {"line-order-as-object", "not an array"}};
   for (const auto& [what, message] : cases) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
@@ -298,6 +301,14 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
         archive::Handle attr(H5Acreate2(id, "format_version", H5T_NATIVE_INT64, space.get(), H5P_DEFAULT, H5P_DEFAULT));
         const std::int64_t values[2] = {1, 1};
         ASSERT_GE(H5Awrite(attr.get(), H5T_NATIVE_INT64, values), 0);
+      }
+      if (what.rfind("line-order-", 0) == 0) {  // 8.26e101 was UB in get<int>() (fuzz_archive, UBSan)
+        const std::string order = what == "line-order-as-object" ? R"({"0": 0})" : "[0, " + what.substr(11) + "]";
+        const int n = static_cast<int>(archive::dataset_length(id, "motions/layout"));
+        H5Ldelete(id, "motions/layout", H5P_DEFAULT);
+        archive::Handle g = archive::open_group(id, "motions");
+        archive::write_strings(g.get(), "layout",
+                               std::vector<std::string>(n, R"({"header": [], "line_order": )" + order + "}"));
       }
       if (what == "manifest-is-an-array") {  // `info` took a type_error from manifest.value(...)
         H5Ldelete(id, "manifest", H5P_DEFAULT);

@@ -219,9 +219,18 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   try {
     const nlohmann::json layout = nlohmann::json::parse(source_->read_string_at("motions/layout", i));
     m.header_lines = layout.at("header").get<std::vector<std::string>>();
-    m.amc_line_order = layout.at("line_order").get<std::vector<int>>();
-    for (int b : m.amc_line_order)
-      if (b < 0 || b >= static_cast<int>(m.skeleton->bones.size())) throw ArchiveError("bone index out of range");
+    // Each a bone index, checked as JSON: get<int>() would cast 8e101 or 2.5 (UB, truncation).
+    const std::int64_t bones = static_cast<std::int64_t>(m.skeleton->bones.size());
+    const nlohmann::json& order = layout.at("line_order");
+    if (!order.is_array()) throw ArchiveError("line_order is not an array");
+    for (const nlohmann::json& v : order) {
+      const bool index = v.is_number_unsigned() ? v.get<std::uint64_t>() < static_cast<std::uint64_t>(bones)
+                         : v.is_number_integer() ? v.get<std::int64_t>() >= 0 && v.get<std::int64_t>() < bones
+                                                 : false;
+      if (!index)
+        throw ArchiveError("line_order: " + v.dump() + " is not a bone index (0 to " + std::to_string(bones - 1) + ")");
+      m.amc_line_order.push_back(static_cast<int>(v.get<std::int64_t>()));
+    }
   } catch (const std::exception& e) {
     throw ArchiveError(path_ + ": /motions/layout[" + std::to_string(i) + "]: " + e.what());
   }
