@@ -267,7 +267,8 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
       {"manifest-is-an-array", "not a JSON object"}, {"format-version-two-values", "expected one value"},
       {"line-order-8.26e101", "not a bone index"}, {"line-order-2.5", "not a bone index"},
       {"line-order-4294967297", "not a bone index"}, {"line-order-{}", "not a bone index"},
-      {"line-order-as-object", "not an array"}};
+      {"line-order-as-object", "not an array"},
+      {"clip-frames-2^32+12", "clip_frames = 4294967308 is outside [4, 64]"}};
   for (const auto& [what, message] : cases) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
@@ -309,6 +310,11 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
         archive::Handle g = archive::open_group(id, "motions");
         archive::write_strings(g.get(), "layout",
                                std::vector<std::string>(n, R"({"header": [], "line_order": )" + order + "}"));
+      }
+      if (what == "clip-frames-2^32+12") {  // was narrowed to int first: 12, accepted
+        archive::Handle g = archive::open_group(id, "codebooks/0");
+        H5Adelete(g.get(), "clip_frames");
+        archive::set_attribute(g.get(), "clip_frames", (std::int64_t(1) << 32) + 12);
       }
       if (what == "manifest-is-an-array") {  // `info` took a type_error from manifest.value(...)
         H5Ldelete(id, "manifest", H5P_DEFAULT);

@@ -1,6 +1,7 @@
 // ArchiveReader: the index at open, then each motion's bytes, skeleton and codebook
 // clusters on demand (docs/FORMAT.md), all through an ArchiveSource.
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "archive/archive.hpp"
@@ -158,17 +159,24 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   const std::string group = "codebooks/" + std::to_string(index);
   ArchiveSource& f = *source_;
   if (!f.exists(group)) throw ArchiveError(path_ + ": missing group /" + group);
+  // An integer attribute in [low, high], checked before it narrows to int (2^32 + 12 is not 12).
+  auto integer = [&](const char* name, std::int64_t low, std::int64_t high) {
+    const std::int64_t v = f.integer_attribute(group, name);
+    if (v < low || v > high)
+      throw ArchiveError(path_ + ": /" + group + ": attribute " + name + " = " + std::to_string(v) + " is outside [" +
+                         std::to_string(low) + ", " + std::to_string(high) + "]");
+    return static_cast<int>(v);
+  };
   auto cb = std::make_shared<codec::Codebook>();
   cb->topology = f.string_attribute(group, "topology");
-  cb->reference = skeleton(static_cast<int>(f.integer_attribute(group, "reference_skeleton")));
-  cb->clip_frames = static_cast<int>(f.integer_attribute(group, "clip_frames"));
+  cb->reference = skeleton(integer("reference_skeleton", 0, std::numeric_limits<int>::max()));
+  cb->clip_frames = integer("clip_frames", 4, 64);
   cb->bezier = f.integer_attribute(group, "bezier") != 0;
   cb->marker_offset_cm = f.double_attribute(group, "marker_offset_cm");
   cb->mean_step_cm = f.double_attribute(group, "mean_step_cm");
-  cb->basis_bits = static_cast<int>(f.integer_attribute(group, "basis_bits"));
+  cb->basis_bits = integer("basis_bits", 6, 16);
   cb->coefficient_step = f.double_attribute(group, "coefficient_step_cm");
-  if (cb->clip_frames < 4 || cb->clip_frames > 64 || cb->basis_bits < 6 || cb->basis_bits > 16 || !(cb->mean_step_cm > 0) ||
-      !(cb->coefficient_step > 0) || !(cb->marker_offset_cm > 0))
+  if (!(cb->mean_step_cm > 0) || !(cb->coefficient_step > 0) || !(cb->marker_offset_cm > 0))
     throw ArchiveError(path_ + ": /" + group + ": attributes out of range");
   const std::vector<std::int32_t> components = f.read_vector<std::int32_t>(group + "/components");
   const std::int64_t D = f.integer_attribute(group, "dimension");
