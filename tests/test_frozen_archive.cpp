@@ -7,7 +7,7 @@
 // tests/fixtures/archive/format1_two_motions.mcz.h5: `mocapz compress` of the fuzz seed's
 // two 23-frame excerpts (07_01 AMC, 02_01 BVH; tests/fuzz/make_corpus.sh) at efb8d82,
 // format_version 1; format1_two_motions/ holds what `mocapz extract --all` wrote from it at
-// b6bae56 (the AMC and BVH texts carry every value as the shortest exact decimal).
+// eae326e (the AMC and BVH texts carry every value as the shortest exact decimal).
 #include <gtest/gtest.h>
 
 #include <algorithm>
