@@ -232,10 +232,8 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
     const nlohmann::json& order = layout.at("line_order");
     if (!order.is_array()) throw ArchiveError("line_order is not an array");
     for (const nlohmann::json& v : order) {
-      const bool index = v.is_number_unsigned() ? v.get<std::uint64_t>() < static_cast<std::uint64_t>(bones)
-                         : v.is_number_integer() ? v.get<std::int64_t>() >= 0 && v.get<std::int64_t>() < bones
-                                                 : false;
-      if (!index)
+      // (An unsigned value past INT64_MAX reads back negative, so it is refused too.)
+      if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || v.get<std::int64_t>() >= bones)
         throw ArchiveError("line_order: " + v.dump() + " is not a bone index (0 to " + std::to_string(bones - 1) + ")");
       m.amc_line_order.push_back(static_cast<int>(v.get<std::int64_t>()));
     }

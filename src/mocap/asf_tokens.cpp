@@ -27,6 +27,8 @@ std::string number_text(double v) {
   return std::string(buf, ptr);
 }
 
+namespace {
+// Parses "rx" / "TX" ...; rejects the ASF length dof `l` with a clear message.
 Channel parse_channel(TextReader& in, std::string_view token, const std::string& owner) {
   static const std::array<const char*, 6> names = {"tx", "ty", "tz", "rx", "ry", "rz"};
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -36,6 +38,7 @@ Channel parse_channel(TextReader& in, std::string_view token, const std::string&
                     " is unsupported: only tx ty tz rx ry rz are");
   in.fail("a dof name (tx ty tz rx ry rz) for " + owner, token);
 }
+}  // namespace
 
 std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
   std::vector<Channel> dofs;

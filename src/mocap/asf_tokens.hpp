@@ -16,8 +16,6 @@ namespace mocapz::asf_tokens {
 std::string lower(std::string_view s);
 std::string quoted(std::string_view s);
 std::string number_text(double v);
-// Parses "rx" / "TX" ...; rejects the ASF length dof `l` with a clear message.
-Channel parse_channel(TextReader& in, std::string_view token, const std::string& owner);
 // Reads the remaining tokens of the line as dof names (at least one, no repeats).
 std::vector<Channel> read_dofs(TextReader& in, const std::string& owner);
 // An axis order such as XYZ: a permutation of X, Y and Z (stored upper case).
