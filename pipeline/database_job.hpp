@@ -41,6 +41,9 @@ struct JobResult {
   long long frames = 0;
   double seconds_of_motion = 0;
   codec::ErrorStats error;             // over every joint of every frame of every motion
+  // Motions (names) with a joint over the tolerance after every fix-up: expected none (a
+  // guarantee checked, not assumed); compress names them and exits non-zero.
+  std::vector<std::string> over_tolerance;
   StageTimes times;
 };
 

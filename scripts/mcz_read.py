@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1 or 2, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
@@ -34,7 +34,7 @@ import sys
 import h5py
 import numpy as np
 
-KNOWN_VERSIONS = (1,)
+KNOWN_VERSIONS = (1, 2)
 MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits
 COEFFICIENT_CONTEXTS = 64
@@ -42,7 +42,9 @@ COEFFICIENT_CONTEXTS = 64
 
 def _text(value):
     """An HDF5 string (bytes, numpy.bytes_ or str) as str."""
-    return value.decode() if isinstance(value, (bytes, np.bytes_)) else str(value)
+    # Names and paths are the input's bytes (not always UTF-8): undecodable bytes come back as
+    # surrogate escapes, and .encode("utf-8", "surrogateescape") gives the bytes again.
+    return value.decode("utf-8", "surrogateescape") if isinstance(value, (bytes, np.bytes_)) else str(value)
 
 
 def open_archive(path):
@@ -195,10 +197,31 @@ def _find(f, name):
     raise KeyError(f"no motion {name!r}" if not tail else f"motion {name!r} is ambiguous")
 
 
+def _read_constants(dec, bones):
+    """Format 2: the channels constant over the motion (streams.cpp code_constants), as
+    {channel index: value}, where value "usual" is the channel's rest value (a BVH position
+    channel its OFFSET, anything else 0) and a float is the stored value."""
+    fixed_ctx, usual_ctx = [[1024, 1024], [1024, 1024]], [1024, 1024]
+    constants, previous, c = {}, 0, 0
+    for _, _, dofs in bones:
+        for dof in dofs:
+            kind = 1 if dof[0] == "r" else 0
+            previous = dec.bit(fixed_ctx[kind], previous)
+            if previous:
+                if dec.bit(usual_ctx, kind):
+                    constants[c] = "usual"
+                else:
+                    bits = (dec.direct(32) << 32) | dec.direct(32)
+                    constants[c] = float(np.array([bits], dtype=np.uint64).view(np.float64)[0])
+            c += 1
+    return constants
+
+
 def read_motion(f, name, codebook=None):
     """Decodes a motion's stream (streams.cpp code_motion then code_fixups). Returns a dict:
     clusters [clips], anchors [clips × 3] (x_cm, z_cm, yaw_deg), coefficients (per clip a
-    float array, cm), fixups [(frame, bone, [integer deltas per dof])], the row's fields, and
+    float array, cm), fixups [(frame, bone, [integer deltas per dof])], constants (format 2:
+    {channel: value or "usual"}), the row's fields, and
     stream_bytes / stream_read (equal for a well-formed stream)."""
     row = _find(f, name)
     settings = read_settings(f)
@@ -206,6 +229,7 @@ def read_motion(f, name, codebook=None):
     off = f["motions"]["stream_offset"][row["index"]:row["index"] + 2].astype(int)
     dec = RangeDecoder(f["motions"]["stream"][off[0]:off[1]].tobytes())
     clips = clip_count(row["frames"], cb["clip_frames"])
+    constants = _read_constants(dec, cb["bones"]) if int(f.attrs["format_version"]) >= 2 else {}
     cluster_ctx, anchor_ctx = _context(), [_context() for _ in range(3)]
     coefficient_ctx = [_context() for _ in range(COEFFICIENT_CONTEXTS)]
     clusters, anchor_q, coefficients, previous = [], [], [], [0, 0, 0]
@@ -241,7 +265,7 @@ def read_motion(f, name, codebook=None):
         last, last_any = here, any_fixed
     anchors = np.array(anchor_q, dtype=np.float64).reshape(-1, 3)
     anchors *= [settings["anchor_step_cm"], settings["anchor_step_cm"], settings["anchor_yaw_step_deg"]]
-    return dict(row, clip_frames=cb["clip_frames"], clusters=np.array(clusters), anchors=anchors,
+    return dict(row, clip_frames=cb["clip_frames"], constants=constants, clusters=np.array(clusters), anchors=anchors,
                 coefficients=coefficients, fixups=fixups, stream_bytes=int(off[1] - off[0]),
                 stream_read=dec.pos)
 

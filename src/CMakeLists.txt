@@ -45,6 +45,7 @@ add_library(mocapz_archive
   archive/archive.cpp
   archive/archive_reader.cpp
   archive/hdf5_source.cpp
+  archive/json_text.cpp
   archive/sha256.cpp
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "archive/hdf5.hpp"
+#include "archive/json_text.hpp"
 #include "codec/decoder.hpp"
 #include "codec/markers.hpp"
 #include "codec/streams.hpp"
@@ -47,7 +48,7 @@ void write_skeletons(hid_t file, const std::vector<SkeletonRecord>& skeletons) {
   }
   write_string(g.get(), "text", all);
   write_vector(g.get(), "text_offset", offset);
-  describe(g.get(), "text", "every skeleton's original text, concatenated (UTF-8 bytes)");
+  describe(g.get(), "text", "every skeleton's original text, concatenated (its bytes as read)");
   describe(g.get(), "text_offset", "skeleton i is text[text_offset[i]:text_offset[i+1]]");
   write_vector(g.get(), "format", formats);
   write_vector(g.get(), "cm_per_unit", units);
@@ -104,7 +105,9 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
     offset.push_back(stream.size());
     names.push_back(m.name);
     sources.push_back(r.source_path);
-    layouts.push_back(nlohmann::json{{"header", m.header_lines}, {"line_order", m.amc_line_order}}.dump());
+    nlohmann::json header = nlohmann::json::array();
+    for (const std::string& line : m.header_lines) header.push_back(json_text(line));
+    layouts.push_back(nlohmann::json{{"header", header}, {"line_order", m.amc_line_order}}.dump());
     format.push_back(static_cast<std::int32_t>(r.format));
     skeleton.push_back(r.skeleton);
     codebook.push_back(m.codebook);
@@ -133,7 +136,8 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
   describe(g.get(), "stream_offset", "motion i's bytes are stream[stream_offset[i]:stream_offset[i+1]]");
   describe(g.get(), "name", "motion name: its path relative to the input folder, without extension");
   describe(g.get(), "source", "the input file it came from");
-  describe(g.get(), "layout", "JSON: AMC header lines and the order of bone lines per frame");
+  describe(g.get(), "layout",
+           "JSON: AMC header lines (a line that is not UTF-8 as {\"bytes_hex\": ...}) and the order of bone lines per frame");
   describe(g.get(), "format", "0 = AMC, 1 = BVH");
   describe(g.get(), "skeleton", "row of /skeletons");
   describe(g.get(), "codebook", "group of /codebooks");
@@ -179,7 +183,7 @@ void write_archive(const std::string& path, const ArchiveContents& contents) {
       set_attribute(f, "config_hash", hex64(db.settings.hash()));
       set_attribute(f, "created_by", std::string(kCreator));
       set_attribute(f, "description", std::string("mocapz motion-capture database archive; see the manifest and docs/FORMAT.md"));
-      write_string(f, "manifest", contents.manifest.dump(1));
+      write_string(f, "manifest", json_safe(contents.manifest).dump(1));
       describe(f, "manifest", "JSON: inputs, settings, motions, skeletons, sizes, errors, timings, versions");
       write_skeletons(f, contents.skeletons);
       write_codebooks(f, db, reference);

@@ -15,8 +15,10 @@
 
 namespace mocapz::archive {
 
-// Never reused: a reader refuses versions it does not know.
-constexpr std::int64_t kFormatVersion = 1;
+// Never reused: a reader refuses versions it does not know. 2: constant channels stored once
+// per motion (the stream's first part), BVH position channels below the root, header lines
+// that are not UTF-8 kept as bytes (docs/FORMAT.md). A reader reads every version up to it.
+constexpr std::int64_t kFormatVersion = 2;
 constexpr const char* kFormatName = "mocapz";
 
 struct SkeletonRecord {
@@ -68,6 +70,7 @@ class ArchiveReader {
   ArchiveReader& operator=(const ArchiveReader&) = delete;
 
   const std::string& path() const { return path_; }
+  std::int64_t format_version() const { return format_version_; }
   int motion_count() const { return static_cast<int>(names_.size()); }
   const std::vector<std::string>& names() const { return names_; }
   // Exact name, else the one motion whose name ends with "/" + `name`; -1 if none or several.
@@ -97,6 +100,7 @@ class ArchiveReader {
   std::unique_ptr<ArchiveSource> source_;
   std::string path_;
   codec::CodecSettings settings_;
+  std::int64_t format_version_ = kFormatVersion;
   std::vector<std::string> names_, sources_;
   std::vector<std::int32_t> skeleton_, codebook_, frames_, format_, first_frame_;
   std::vector<double> fps_;

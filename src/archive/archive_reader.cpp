@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "archive/archive.hpp"
+#include "archive/json_text.hpp"
 #include "archive/source.hpp"
 #include "codec/decoder.hpp"
 #include "codec/streams.hpp"
@@ -50,6 +51,7 @@ void ArchiveReader::read_index() {
     if (version < 1 || version > kFormatVersion)
       throw ArchiveError("format_version " + std::to_string(version) + " is not one this mocapz reads (1.." +
                          std::to_string(kFormatVersion) + ")");
+    format_version_ = version;
     std::istringstream lines(f.string_attribute(".", "settings"));
     for (std::string line; std::getline(lines, line);) {
       const auto eq = line.find('=');
@@ -226,7 +228,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   m.first_frame_number = first_frame_[i];
   try {
     const nlohmann::json layout = nlohmann::json::parse(source_->read_string_at("motions/layout", i));
-    m.header_lines = layout.at("header").get<std::vector<std::string>>();
+    for (const nlohmann::json& line : layout.at("header")) m.header_lines.push_back(text_from_json(line));
     // Each a bone index, checked as JSON: get<int>() would cast 8e101 or 2.5 (UB, truncation).
     const std::int64_t bones = static_cast<std::int64_t>(m.skeleton->bones.size());
     const nlohmann::json& order = layout.at("line_order");
@@ -246,7 +248,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   const std::vector<std::uint8_t> bytes =
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
-    codec::read_motion_stream(bytes, cb, m);
+    codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_));
   } catch (const std::runtime_error& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
   }

@@ -86,10 +86,18 @@ int run_compress(const CompressOptions& o) {
     std::fprintf(stderr, "mocapz: error: no motion could be read; no archive written\n");
     return exit_code::kInput;
   }
+  for (const std::string& name : result.over_tolerance)
+    std::fprintf(stderr, "mocapz: error: %s: a joint is over the %.6g cm tolerance after every fix-up\n", name.c_str(),
+                 config.codec.tolerance_cm);
   if (o.strict && !result.failures.empty()) {
     std::fprintf(stderr, "mocapz: error: %zu input(s) failed and --strict was given; no archive written\n",
                  result.failures.size());
     return exit_code::kInput;
+  }
+  if (o.strict && !result.over_tolerance.empty()) {
+    std::fprintf(stderr, "mocapz: error: %zu motion(s) over the tolerance and --strict was given; no archive written\n",
+                 result.over_tolerance.size());
+    return exit_code::kTolerance;
   }
   const auto write_start = std::chrono::steady_clock::now();
   try {
@@ -118,6 +126,11 @@ int run_compress(const CompressOptions& o) {
   std::printf("stages (s): discover %.2f, parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups+errors %.2f, write %.2f\n",
               t.discover, t.parse, t.clips, t.kmeans, t.pca, t.encode, write_s);
   std::printf("wrote %s\n", o.output.c_str());
+  if (!result.over_tolerance.empty()) {
+    std::fprintf(stderr, "mocapz: error: %zu motion(s) over the tolerance (named above); the archive holds them as they are\n",
+                 result.over_tolerance.size());
+    return exit_code::kTolerance;
+  }
   return result.failures.empty() ? exit_code::kOk : exit_code::kPartial;
 }
 

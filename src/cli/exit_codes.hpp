@@ -9,5 +9,6 @@ constexpr int kInput = 3;        // the input could not be read (nothing was pro
 constexpr int kPartial = 4;      // some inputs failed; the rest was processed
 constexpr int kOutput = 5;       // the output could not be written
 constexpr int kCorrupt = 6;      // an archive failed its checks
+constexpr int kTolerance = 7;    // a motion is over the error tolerance (compress names it)
 constexpr int kInterrupted = 130;
 }  // namespace mocapz::exit_code

@@ -64,7 +64,9 @@ void add_clip_markers(const CodecSettings& settings, const Codebook& codebook, c
 std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook,
                                     const EncodedMotion& motion) {
   const int L = codebook.clip_frames;
-  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm);
+  if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
+    throw std::invalid_argument("decode: constant channels do not match the skeleton");
+  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm, &motion.constants);
   const int markers = layout.marker_count();
   const int frames = motion.frame_count;
   const int clips = motion.clip_count();

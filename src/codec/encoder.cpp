@@ -30,6 +30,19 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
 
 std::int32_t quantize(double value, double step) { return static_cast<std::int32_t>(std::lround(value / step)); }
 
+// The joint whose position and heading anchor the clips: the root, or when the root never
+// moves (a dummy root at the origin, as many BVH exporters write) the first joint whose
+// position channels change — where the body's motion is. Any choice decodes the same (the
+// decoder sees only anchors); this one makes clips of such files look like everyone else's.
+int body_root(const Skeleton& s, const ConstantChannels& constants) {
+  const std::vector<int> offsets = s.channel_offsets();
+  for (std::size_t k = 0; k < s.bones.size(); ++k)
+    for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i)
+      if (!is_rotation(s.bones[k].dofs[i]) && !constants.is_fixed(offsets[k] + static_cast<int>(i)))
+        return static_cast<int>(k);
+  return 0;
+}
+
 }  // namespace
 
 void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
@@ -42,11 +55,13 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
   const BezierFit bezier(L);
   ForwardKinematics fk(*motion.skeleton);
   Pose pose;
+  encoded.constants = find_constant_channels(motion);
+  const int anchor_bone = body_root(*motion.skeleton, encoded.constants);
   encoded.anchor_q.assign(3 * std::size_t(clips), 0);
   double previous_yaw = 0;
   for (int c = 0; c < clips; ++c) {
     fk.compute(motion.frame(clip_first_frame(c, L)), pose);
-    ClipAnchor a = anchor_of(pose.position[0], pose.rotation[0]);
+    ClipAnchor a = anchor_of(pose.position[anchor_bone], pose.rotation[anchor_bone]);
     // Unwrap the heading so consecutive anchors differ by small steps (cheap to code).
     a.yaw_deg += 360.0 * std::round((previous_yaw - a.yaw_deg) / 360.0);
     previous_yaw = a.yaw_deg;
@@ -131,7 +146,7 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                     EncodedMotion& encoded, EncodeReport& report) {
   std::vector<double> values = decode_channels(settings, codebook, encoded);
-  FixupFinder finder(*motion.skeleton, settings);
+  FixupFinder finder(*motion.skeleton, settings, &encoded.constants);
   ForwardKinematics fk(*motion.skeleton);
   Pose original;
   const int channels = motion.channel_count();
@@ -146,7 +161,7 @@ void correct_motion(const Motion& motion, const Codebook& codebook, const CodecS
       fk.compute(frame, decoded);
       point_error.resize(decoded.position.size());
       for (std::size_t b = 0; b < point_error.size(); ++b) point_error[b] = (decoded.position[b] - original.position[b]).norm();
-    } else if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error)) {
+    } else if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error, motion.frame(f))) {
       ++report.frames_over_tolerance;
     }
     for (std::size_t b = 0; b < point_error.size(); ++b) error.add_error(point_error[b], f, static_cast<int>(b));
@@ -182,6 +197,7 @@ ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings) 
   ClipBlock block;
   block.rows.resize(std::size_t(clip_count(motion.frame_count, settings.clip_frames)) * shell.dimension());
   build_clips(motion, shell, settings, encoded, block.rows.data());
+  block.constants = std::move(encoded.constants);
   block.anchor_q = std::move(encoded.anchor_q);
   return block;
 }
@@ -219,6 +235,7 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
     e.first_frame_number = m.first_frame_number;
     e.cluster.assign(clip_count(m.frame_count, settings.clip_frames), 0);
     e.anchor_q = std::move(blocks[i].anchor_q);
+    e.constants = std::move(blocks[i].constants);
     ClipMatrix& matrix = matrices[e.codebook];
     if (blocks[i].rows.size() != e.cluster.size() * std::size_t(matrix.dimension))
       throw std::invalid_argument("assemble_clips: a block does not match its motion's clips");

@@ -39,7 +39,8 @@ struct EncodeReport {
   double seconds_prepare = 0, seconds_kmeans = 0, seconds_pca = 0, seconds_encode = 0;
 };
 
-// Stage 1: anchors (quantised) and clip vectors of one motion, written into `rows`.
+// Stage 1: constant channels, anchors (quantised) and clip vectors of one motion, written
+// into `rows`.
 void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                  EncodedMotion& encoded, float* rows);
 
@@ -70,6 +71,7 @@ PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const Codec
 // clip vectors on their own, then every block laid into the per-topology matrices (each
 // block freed once copied). prepare_clips is exactly these two.
 struct ClipBlock {
+  ConstantChannels constants;
   std::vector<std::int32_t> anchor_q;  // 3 per clip
   std::vector<float> rows;             // clips × D
 };

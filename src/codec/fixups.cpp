@@ -9,15 +9,35 @@ namespace {
 
 bool has_dofs(const Bone& b) { return !b.dofs.empty(); }
 
+// Whole steps in `change`, within what the stream codes (differences of two of them stay
+// below the entropy coder's 2^23): a larger one is left short, and the FK check reports it.
+std::int32_t step_count(double change, double step) {
+  constexpr double kLimit = 1 << 21;
+  return static_cast<std::int32_t>(std::lround(std::clamp(change / step, -kLimit, kLimit)));
+}
+
+// A BVH joint whose own position channels move its point (not all of them constant).
+bool moves_itself(const Skeleton& s, int b, const std::vector<int>& offsets, const std::uint8_t* fixed) {
+  if (s.format != SkeletonFormat::Bvh) return false;
+  const Bone& bone = s.bones[b];
+  for (std::size_t i = 0; i < bone.dofs.size(); ++i)
+    if (!is_rotation(bone.dofs[i]) && !(fixed && fixed[offsets[b] + i])) return true;
+  return false;
+}
+
 // The bone whose channels move bone b's point: ASF the nearest ancestor-or-self with dofs
-// (a bone's point is its end, turned by its own rotation), BVH the nearest strict ancestor
-// with dofs (a joint sits where its parent's rotation puts it); the root moves itself.
-std::vector<int> responsible_bones(const Skeleton& s) {
+// (a bone's point is its end, turned by its own rotation), BVH the joint itself when its
+// position channels change, else the nearest strict ancestor with dofs (a joint sits where
+// its parent's rotation puts it); the root moves itself.
+std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed = nullptr) {
+  const std::vector<int> offsets = s.channel_offsets();
   std::vector<int> r(s.bones.size(), 0);
   for (std::size_t b = 1; b < s.bones.size(); ++b) {
     const int p = s.bones[b].parent;
     if (s.format == SkeletonFormat::Asf)
       r[b] = has_dofs(s.bones[b]) ? static_cast<int>(b) : r[p];
+    else if (moves_itself(s, static_cast<int>(b), offsets, fixed))
+      r[b] = static_cast<int>(b);
     else
       r[b] = has_dofs(s.bones[p]) ? p : r[p];
   }
@@ -61,21 +81,22 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
   }
 }
 
-FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings)
+FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants)
     : skeleton_(skeleton),
       fk_(skeleton),
       solver_(skeleton),
       steps_(fixup_steps(skeleton, settings)),
       offsets_(skeleton.channel_offsets()),
-      responsible_(responsible_bones(skeleton)),
+      fixed_(constants && constants->any() ? constants->fixed : std::vector<std::uint8_t>(skeleton.channel_count(), 0)),
+      responsible_(responsible_bones(skeleton, fixed_.data())),
       tolerance_cm_(settings.tolerance_cm),
       trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {
-  // A bone's channels move its descendants' points, and its own (ASF: its end; the root:
-  // its translation).
+  // A bone's channels move its descendants' points, and its own (ASF: its end; the root and
+  // BVH joints with position channels: their translation).
   const int n = static_cast<int>(skeleton.bones.size());
   moved_points_.resize(n);
   for (int b = 0; b < n; ++b) {
-    const bool own = skeleton.format == SkeletonFormat::Asf || b == 0;
+    const bool own = skeleton.format == SkeletonFormat::Asf || b == 0 || has_translation(skeleton.bones[b]);
     for (int a = own ? b : skeleton.bones[b].parent; a >= 0; a = skeleton.bones[a].parent) moved_points_[a].push_back(b);
   }
 }
@@ -102,23 +123,23 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values);
-  if (bone.parent < 0) {
-    // The root's translation: move its point onto the original's.
-    const Eigen::Vector3d miss_cm = original.position[0] - pose_.position[0];
-    for (std::size_t i = 0; i < bone.dofs.size(); ++i)
-      if (!is_rotation(bone.dofs[i])) trial[offsets_[k] + i] += miss_cm[channel_axis(bone.dofs[i])] / skeleton_.cm_per_unit;
+  if (bone.parent < 0 || (skeleton_.format == SkeletonFormat::Bvh && has_translation(bone))) {
+    // Its translation: its point onto the original's, under its parent as decoded now.
+    const Eigen::Vector3d parent_point = bone.parent < 0 ? Eigen::Vector3d::Zero() : pose_.position[bone.parent];
+    solver_.solve_translation(k, parent, parent_point, original.position[k], trial.data());
   }
   delta.resize(bone.dofs.size(), 0);
   for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
     const int c = offsets_[k] + static_cast<int>(i);
-    delta[i] = static_cast<std::int32_t>(std::lround((trial[c] - base[c]) / steps_[c]));
+    if (fixed_[c]) continue;  // stored exactly
+    delta[i] = step_count(trial[c] - base[c], steps_[c]);
     values[c] = base[c] + delta[i] * steps_[c];  // exactly what apply_fixups computes
   }
   fresh_ = std::min(fresh_, k);
 }
 
 bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
-                            std::vector<double>* final_errors) {
+                            std::vector<double>* final_errors, const double* original_values) {
   std::vector<double> local;
   std::vector<double>& errors = final_errors ? *final_errors : local;
   fresh_ = 0;  // new values
@@ -154,6 +175,20 @@ bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, st
   if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
     for (int k = 0; k < n; ++k)
       if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
+    worst_error(decoded, original, &errors);
+  }
+  // Then the original channels, quantised to the fix-up steps (FK-checked below like all).
+  if (original_values && *std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
+    for (int k = 0; k < n; ++k) {
+      delta[k].assign(skeleton_.bones[k].dofs.size(), 0);
+      for (std::size_t i = 0; i < delta[k].size(); ++i) {
+        const int c = offsets_[k] + static_cast<int>(i);
+        if (fixed_[c]) continue;
+        delta[k][i] = step_count(original_values[c] - base[c], steps_[c]);
+        decoded[c] = base[c] + delta[k][i] * steps_[c];
+      }
+    }
+    fresh_ = 0;
     worst_error(decoded, original, &errors);
   }
   for (int k = 0; k < n; ++k) {

@@ -28,10 +28,13 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
 // over the tolerance (then the caller must report it: never silently over budget).
 class FixupFinder {
  public:
-  FixupFinder(const Skeleton& skeleton, const CodecSettings& settings);
-  // `final_errors` (optional) receives each bone point's final error, cm.
+  // Channels flagged in `constants` (the motion's, or null) are exact already: never fixed.
+  FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants = nullptr);
+  // `final_errors` (optional) receives each bone point's final error, cm. `original_values`
+  // (the frame's channels, optional) is the last resort: when correcting every bone against
+  // the original pose still leaves a joint over, the channels themselves are coded.
   bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
-                 std::vector<double>* final_errors = nullptr);
+                 std::vector<double>* final_errors = nullptr, const double* original_values = nullptr);
   const std::vector<double>& steps() const { return steps_; }
 
  private:
@@ -44,6 +47,7 @@ class FixupFinder {
   ChannelSolver solver_;
   std::vector<double> steps_;
   std::vector<int> offsets_;
+  std::vector<std::uint8_t> fixed_;  // per channel: constant over the motion
   std::vector<int> responsible_;  // per bone: the bone with dofs whose channels move its point
   std::vector<std::vector<int>> moved_points_;  // per bone: every point its channels move
   double tolerance_cm_, trigger_cm_;

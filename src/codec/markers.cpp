@@ -1,6 +1,8 @@
 #include "codec/markers.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cstring>
 
 #include "mocap/rotation.hpp"
 
@@ -23,23 +25,61 @@ bool has_rotation(const Bone& b) {
 }
 }  // namespace
 
+bool ConstantChannels::any() const { return std::find(fixed.begin(), fixed.end(), 1) != fixed.end(); }
+
+ConstantChannels find_constant_channels(const Motion& motion) {
+  ConstantChannels c;
+  const int channels = motion.channel_count();
+  if (motion.frame_count == 0 || channels == 0) return c;
+  c.fixed.assign(channels, 1);
+  c.value.assign(motion.frame(0), motion.frame(0) + channels);
+  for (int f = 1; f < motion.frame_count; ++f) {
+    const double* v = motion.frame(f);
+    for (int i = 0; i < channels; ++i)  // bitwise: -0 and 0 differ, as they do in the text
+      if (c.fixed[i] && std::memcmp(&v[i], &c.value[i], sizeof(double)) != 0) c.fixed[i] = 0;
+  }
+  for (int i = 0; i < channels; ++i)
+    if (!c.fixed[i]) c.value[i] = 0;
+  if (!c.any()) c = {};
+  return c;
+}
+
 int MarkerLayout::pivot_point(int bone) const {
   const bool asf = skeleton_->format == SkeletonFormat::Asf;
   return asf && bone != 0 ? skeleton_->bones[bone].parent : bone;
 }
 
-MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm)
+MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants)
     : skeleton_(std::move(skeleton)), offset_cm_(offset_cm), solver_(*skeleton_) {
   const Skeleton& s = *skeleton_;
   const int n = static_cast<int>(s.bones.size());
   const bool asf = s.format == SkeletonFormat::Asf;
+  if (constants && constants->any()) constants_ = *constants;
+  first_value_ = s.channel_offsets();
   vector_cm_.resize(n);
   responsible_.resize(n);
   axis_marker_.assign(n, -1);
+  translates_.assign(n, 0);
+  rotation_fixed_.assign(n, 0);
+  some_rotation_fixed_.assign(n, 0);
+  std::vector<char> variable_translation(n, 0);  // a translation channel that changes
   int next_marker = n;
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
     vector_cm_[k] = bone_rest(s, k).vector_cm;
+    translates_[k] = (k == 0 || !asf) && has_translation(b);
+    int rotations = 0, fixed_rotations = 0;
+    for (std::size_t i = 0; i < b.dofs.size(); ++i) {
+      const bool fixed = constants_.is_fixed(first_value_[k] + static_cast<int>(i));
+      if (is_rotation(b.dofs[i])) {
+        ++rotations;
+        fixed_rotations += fixed;
+      } else if (!fixed) {
+        variable_translation[k] = 1;
+      }
+    }
+    rotation_fixed_[k] = rotations > 0 && fixed_rotations == rotations;
+    some_rotation_fixed_[k] = fixed_rotations > 0;
     const bool turns = k == 0 || has_rotation(b);
     // ASF: a bone has its own rotation (copied from the parent without dofs);
     // BVH: a joint's rotation is its own when it has rotation channels, else its parent's.
@@ -50,22 +90,32 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
       next_marker += 2;
     }
   }
-  // Rest pose (all channels 0): every rotation is the identity, so rest vectors are local.
-  std::vector<double> zeros(s.channel_count(), 0.0);
+  // Rest pose (rotations 0, constant translations at their value): every rotation is the
+  // identity, so rest vectors are local.
+  std::vector<double> rest_frame(s.channel_count(), 0.0);
+  for (int k = 0; k < n; ++k)
+    for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i) {
+      const int c = first_value_[k] + static_cast<int>(i);
+      if (!is_rotation(s.bones[k].dofs[i]) && constants_.is_fixed(c)) rest_frame[c] = constants_.value[c];
+    }
   Pose rest;
-  ForwardKinematics(s).compute(zeros.data(), rest);
+  ForwardKinematics(s).compute(rest_frame.data(), rest);
   targets_.resize(n);
   for (int r : rotating_) {
     const Eigen::Vector3d pivot = rest.position[pivot_point(r)];
     std::vector<Target>& t = targets_[r];
     t.push_back({axis_marker_[r], Eigen::Vector3d(offset_cm_, 0, 0)});
     t.push_back({axis_marker_[r] + 1, Eigen::Vector3d(0, offset_cm_, 0)});
-    // The points this rotation moves: ASF bones whose rotation is r's (r itself and its
-    // children without dofs); BVH joints whose parent's rotation is r's.
+    // The points this rotation moves rigidly: ASF bones whose rotation is r's (r itself and
+    // its children without dofs); BVH joints whose parent's rotation is r's, unless a joint on
+    // the way from r (the point's own included) has a translation that changes.
     for (int b = 1; b < n; ++b) {
       const int mover = asf ? responsible_[b] : responsible_[s.bones[b].parent];
+      if (mover != r) continue;
+      bool rigid = true;
+      for (int j = b; !asf && j != r && j > 0; j = s.bones[j].parent) rigid = rigid && !variable_translation[j];
       const Eigen::Vector3d local = rest.position[b] - pivot;
-      if (mover == r && local.squaredNorm() > 1e-12) t.push_back({b, local});
+      if (rigid && local.squaredNorm() > 1e-12) t.push_back({b, local});
     }
   }
 }
@@ -96,15 +146,23 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
   }
   std::vector<Eigen::Matrix3d>& rotation = t.world;
   std::vector<Eigen::Vector3d>& point = t.point;
+  for (std::size_t c = 0; c < constants_.fixed.size(); ++c)
+    if (constants_.fixed[c]) frame[c] = constants_.value[c];
+  const std::uint8_t* fixed = constants_.fixed.empty() ? nullptr : constants_.fixed.data();
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
     const Eigen::Matrix3d parent = b.parent < 0 ? Eigen::Matrix3d::Identity() : rotation[b.parent];
-    if (k == 0) {
-      point[0] = solver_.solve_root_translation(markers[0], frame);
+    if (k == 0 || translates_[k]) {
+      // The joint's own decoded point, through its translation channels (a root without
+      // any stays at its rest point).
+      point[k] = solver_.solve_translation(k, parent, k == 0 ? Eigen::Vector3d::Zero() : point[b.parent], markers[k],
+                                           frame, fixed);
     } else if (!asf) {
       point[k] = point[b.parent] + parent * vector_cm_[k];  // a BVH joint sits before it turns
     }
-    if (axis_marker_[k] >= 0) {
+    if (rotation_fixed_[k]) {
+      rotation[k] = solver_.realised_rotation(k, parent, frame);
+    } else if (axis_marker_[k] >= 0) {
       // Kabsch about the realised pivot: R maximising Σ (R·local)·(target − pivot).
       const Eigen::Vector3d& pivot = point[pivot_point(k)];
       Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
@@ -126,6 +184,14 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
       t.valid[k] = tracker != nullptr;
       const Eigen::Matrix3d wanted = t.rotation[k].toRotationMatrix();
       rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint);
+      if (some_rotation_fixed_[k]) {  // the stored values win; the rest is what they realise
+        const Bone& bone = s.bones[k];
+        for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
+          const int c = first_value_[k] + static_cast<int>(i);
+          if (constants_.is_fixed(c)) frame[c] = constants_.value[c];
+        }
+        rotation[k] = solver_.realised_rotation(k, parent, frame);
+      }
     } else {
       rotation[k] = parent;
     }

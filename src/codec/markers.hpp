@@ -12,6 +12,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,13 +23,27 @@
 
 namespace mocapz::codec {
 
+// Channels whose value never changes over a motion (bitwise): stored once per motion, set
+// exactly by the decoder and never solved or fixed (docs/CODEC.md). Files with position
+// channels on every joint hold constant translations on all joints but one or two.
+struct ConstantChannels {
+  std::vector<std::uint8_t> fixed;  // per channel of the skeleton: 1 = constant (empty: none)
+  std::vector<double> value;        // per channel: its value where fixed, else 0
+  bool is_fixed(int channel) const { return !fixed.empty() && fixed[channel]; }
+  bool any() const;
+};
+// The constant channels of a motion (every channel, when it has fewer than two frames).
+ConstantChannels find_constant_channels(const Motion& motion);
+
 // Skeletons with the same bones, parents and dof lists share a topology (all CMU ASF
 // subjects do); the key names it.
 std::string topology_key(const Skeleton& skeleton);
 
 class MarkerLayout {
  public:
-  MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm);
+  // `constants` (the motion's, or null: none) only changes how markers are decoded; the
+  // markers themselves are the same for every motion of the topology.
+  MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants = nullptr);
 
   int marker_count() const { return bone_count() + 2 * static_cast<int>(rotating_.size()); }
   int bone_count() const { return static_cast<int>(skeleton_->bones.size()); }
@@ -42,8 +57,10 @@ class MarkerLayout {
   // Markers → channel values of this skeleton (skeleton.channel_count() values). Each
   // turning bone's world rotation is the weighted Kabsch fit, about its realised pivot, of
   // the rest-pose vectors to the points it moves and of its two axis markers; it is then
-  // projected onto the bone's dofs. `hint` (the previous frame, or null) keeps Euler angles
-  // continuous. Exact when the markers are exact.
+  // projected onto the bone's dofs. Translation channels (the root's, BVH joints') put the
+  // joint on its decoded point. Constant channels take their stored value and a bone whose
+  // rotation channels are all constant is not fitted. `hint` (the previous frame, or null)
+  // keeps Euler angles continuous. Exact when the markers are exact.
   //
   // `tracker` (optional, one per motion, frames in order) carries each bone's rotation to the
   // next frame, where a few Newton steps from it replace the full polar decomposition.
@@ -67,6 +84,11 @@ class MarkerLayout {
   std::shared_ptr<const Skeleton> skeleton_;
   double offset_cm_;
   ChannelSolver solver_;
+  ConstantChannels constants_;
+  std::vector<int> first_value_;               // per bone: its first channel
+  std::vector<char> translates_;               // per bone: has translation channels (root or BVH joint)
+  std::vector<char> rotation_fixed_;           // per bone: every rotation channel constant
+  std::vector<char> some_rotation_fixed_;      // per bone: some rotation channel constant
   std::vector<int> rotating_;                  // bones that turn (the root and bones with rotation dofs)
   std::vector<int> axis_marker_;               // per bone: its x marker (y is next), or -1
   std::vector<std::vector<Target>> targets_;   // per turning bone: points and axis markers

@@ -63,6 +63,7 @@ struct EncodedMotion {
   std::vector<std::int32_t> anchor_q;      // per clip: x, z (anchor steps), yaw (yaw steps, unwrapped)
   std::vector<std::int32_t> coefficients;  // per clip, its cluster's p values, in coefficient steps
   std::vector<FixUp> fixups;               // by frame, then bone
+  ConstantChannels constants;              // channels stored once (markers.hpp)
   // What an AMC rewrite needs besides the values (lines before frame 1, bone line order).
   std::vector<std::string> header_lines;
   std::vector<int> amc_line_order;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -81,10 +83,49 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
   fixups = std::move(coded);
 }
 
-// Writes or reads (the same walk) a motion's clip records and fix-ups.
+// The value a constant channel most often has: a BVH position channel its OFFSET (the rest
+// pose), anything else 0.
+double usual_constant(const Skeleton& s, int bone, Channel c) {
+  return s.format == SkeletonFormat::Bvh && !is_rotation(c) ? s.bones[bone].offset[channel_axis(c)] : 0.0;
+}
+
+// Constant channels: per channel a flag; a constant is its usual value or its 64 bits.
 template <typename Coder>
-void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m) {
+void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants) {
+  const int channels = s.channel_count();
+  if (!Coder::kWriting) constants = {std::vector<std::uint8_t>(channels, 0), std::vector<double>(channels, 0.0)};
+  std::uint16_t fixed_p[2][2] = {{1024, 1024}, {1024, 1024}};  // by kind (rotation), by previous flag
+  std::uint16_t usual_p[2] = {1024, 1024};
+  int previous = 0, c = 0;
+  for (std::size_t k = 0; k < s.bones.size(); ++k)
+    for (Channel channel : s.bones[k].dofs) {
+      const int kind = is_rotation(channel) ? 1 : 0;
+      int fixed = constants.is_fixed(c) ? 1 : 0;
+      code.bit(fixed_p[kind][previous], fixed);
+      previous = fixed;
+      if (fixed) {
+        const double usual = usual_constant(s, static_cast<int>(k), channel);
+        double value = Coder::kWriting ? constants.value[c] : 0.0;
+        int is_usual = std::memcmp(&value, &usual, sizeof value) == 0 ? 1 : 0;
+        code.bit(usual_p[kind], is_usual);
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, is_usual ? &usual : &value, sizeof bits);
+        if (!is_usual) code.raw64(bits);
+        std::memcpy(&value, &bits, sizeof value);
+        if (!std::isfinite(value)) throw std::runtime_error("corrupt motion stream: constant channel not finite");
+        constants.fixed[c] = 1;
+        constants.value[c] = value;
+      }
+      ++c;
+    }
+  if (!Coder::kWriting && !constants.any()) constants = {};
+}
+
+// Writes or reads (the same walk) a motion's constant channels, clip records and fix-ups.
+template <typename Coder>
+void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int stream_version) {
   MotionContexts ctx(static_cast<int>(m.skeleton->bones.size()), m.skeleton->channel_count());
+  if (stream_version >= 2) code_constants(code, *m.skeleton, m.constants);
   const int clips = clip_count(m.frame_count, codebook.clip_frames);
   if (Coder::kWriting) {
     m.cluster.resize(clips);
@@ -128,6 +169,10 @@ struct Writer {
   RangeEncoder enc;
   void operator()(IntegerContext& c, std::int64_t& v) { enc.encode_integer(c, v); }
   void bit(std::uint16_t& p, int& b) { enc.encode_bit(p, b); }
+  void raw64(std::uint64_t& v) {
+    enc.encode_direct(static_cast<std::uint32_t>(v >> 32), 32);
+    enc.encode_direct(static_cast<std::uint32_t>(v), 32);
+  }
 };
 struct Reader {
   static constexpr bool kWriting = false;
@@ -140,6 +185,11 @@ struct Reader {
     b = dec.decode_bit(p);
     if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
   }
+  void raw64(std::uint64_t& v) {
+    v = std::uint64_t(dec.decode_direct(32)) << 32;
+    v |= dec.decode_direct(32);
+    if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
+  }
 };
 
 }  // namespace
@@ -147,17 +197,22 @@ struct Reader {
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook) {
   Writer w;
   EncodedMotion copy = motion;  // the shared walk assigns what it codes
-  code_motion(w, codebook, copy);
+  if (copy.constants.any() && copy.constants.fixed.size() != std::size_t(copy.skeleton->channel_count()))
+    throw std::logic_error("constant channels do not match the skeleton");
+  code_motion(w, codebook, copy, kLatestStreamVersion);
   return w.enc.finish();
 }
 
-void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion) {
+void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
+                        int stream_version) {
+  if (stream_version < 1 || stream_version > kLatestStreamVersion) throw std::logic_error("unknown stream version");
   Reader r{RangeDecoder(bytes.data(), bytes.size())};
+  motion.constants = {};
   motion.cluster.clear();
   motion.anchor_q.clear();
   motion.coefficients.clear();
   motion.fixups.clear();
-  code_motion(r, codebook, motion);
+  code_motion(r, codebook, motion, stream_version);
 }
 
 std::size_t fixup_stream_bytes(const EncodedMotion& motion) {

@@ -9,10 +9,15 @@
 
 namespace mocapz::codec {
 
+// Stream layouts: 1 = clips, fix-ups; 2 = constant channels, clips, fix-ups. Streams are
+// written in the latest; a reader takes the one its archive's format_version names.
+constexpr int kLatestStreamVersion = 2;
+
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook);
-// Fills cluster, anchor_q, coefficients and fixups; frame_count, skeleton and codebook
-// must already be set. Throws std::runtime_error on a corrupt stream.
-void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion);
+// Fills constants, cluster, anchor_q, coefficients and fixups; frame_count, skeleton and
+// codebook must already be set. Throws std::runtime_error on a corrupt stream.
+void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
+                        int stream_version = kLatestStreamVersion);
 
 // The fix-ups alone coded the same way (to report how many bytes they take).
 std::size_t fixup_stream_bytes(const EncodedMotion& motion);

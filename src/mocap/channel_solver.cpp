@@ -9,8 +9,7 @@ namespace mocapz {
 ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     : format_(skeleton.format),
       channel_count_(skeleton.channel_count()),
-      cm_per_unit_(skeleton.cm_per_unit),
-      root_position_cm_(skeleton.root_position * skeleton.cm_per_unit) {
+      cm_per_unit_(skeleton.cm_per_unit) {
   const std::vector<int> offsets = skeleton.channel_offsets();
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const Bone& b = skeleton.bones[k];
@@ -27,6 +26,7 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     s.pre = rest.pre;
     s.post = rest.post;
     s.vector_cm = rest.vector_cm;
+    s.base_cm = rest.base_cm;
     bones_.push_back(std::move(s));
   }
 }
@@ -49,17 +49,30 @@ Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix
   return parent * b.pre * euler_to_matrix(axes, std::span<const double>(angles, n)) * b.post;
 }
 
-Eigen::Vector3d ChannelSolver::solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const {
-  const BoneSolve& b = bones_[0];
-  const Eigen::Vector3d rest_cm = format_ == SkeletonFormat::Asf ? root_position_cm_ : b.vector_cm;
-  Eigen::Vector3d realised = rest_cm;
+Eigen::Vector3d ChannelSolver::solve_translation(int bone, const Eigen::Matrix3d& parent_world,
+                                                 const Eigen::Vector3d& parent_point, const Eigen::Vector3d& wanted_cm,
+                                                 double* frame, const std::uint8_t* fixed) const {
+  const BoneSolve& b = bones_[bone];
+  // In the parent's frame: p = p_parent + W_parent·(base + t) (the ASF root: position + t).
+  const Eigen::Vector3d local = parent_world.transpose() * (wanted_cm - parent_point);
+  Eigen::Vector3d realised = b.base_cm;
   for (std::size_t i = 0; i < b.dofs.size(); ++i) {
     if (is_rotation(b.dofs[i])) continue;
     const int axis = channel_axis(b.dofs[i]);
-    frame[b.first_value + i] = (wanted_cm[axis] - rest_cm[axis]) / cm_per_unit_;
-    realised[axis] += frame[b.first_value + i] * cm_per_unit_;
+    double& v = frame[b.first_value + i];
+    if (!(fixed && fixed[b.first_value + i])) v = (local[axis] - b.base_cm[axis]) / cm_per_unit_;
+    realised[axis] += v * cm_per_unit_;
   }
-  return realised;
+  return parent_point + parent_world * realised;
+}
+
+Eigen::Matrix3d ChannelSolver::realised_rotation(int bone, const Eigen::Matrix3d& parent_world, const double* frame) const {
+  const BoneSolve& b = bones_[bone];
+  const std::size_t n = b.matrix_axes.size();
+  double angles[3];
+  for (std::size_t q = 0; q < n; ++q) angles[q] = frame[b.first_value + b.rotation_slots[q]];
+  return parent_world * b.pre *
+         euler_to_matrix(std::span<const int>(b.matrix_axes.data(), n), std::span<const double>(angles, n)) * b.post;
 }
 
 void ChannelSolver::continue_angles(const double* previous, double* run, int count) const {
@@ -93,27 +106,14 @@ void ChannelSolver::solve(const Pose& target, double* frame, const double* hint)
     const Eigen::Matrix3d parent = b.parent < 0 ? Eigen::Matrix3d::Identity() : realised[b.parent];
     realised[k] = solve_bone_rotation(static_cast<int>(k), parent, target.rotation[k], frame, hint);
 
-    // Translation channels: what is left of the wanted point after the rest offset.
-    Eigen::Vector3d translation_cm = Eigen::Vector3d::Zero();
-    if (b.parent < 0) {
-      translation_cm = target.position[k] - (format_ == SkeletonFormat::Asf ? root_position_cm_ : b.vector_cm);
-    } else if (format_ == SkeletonFormat::Bvh) {
-      translation_cm = parent.transpose() * (target.position[k] - realised_position[b.parent]) - b.vector_cm;
-    }
-    Eigen::Vector3d applied_cm = Eigen::Vector3d::Zero();  // only the axes that have a channel
-    for (std::size_t i = 0; i < b.dofs.size(); ++i) {
-      if (is_rotation(b.dofs[i])) continue;
-      const int axis = channel_axis(b.dofs[i]);
-      frame[b.first_value + i] = translation_cm[axis] / cm_per_unit_;
-      applied_cm[axis] += translation_cm[axis];
-    }
-    // The realised point, exactly as ForwardKinematics computes it, for the children.
+    // Translation channels (the root, BVH joints with position channels); the realised point,
+    // exactly as ForwardKinematics computes it, for the children.
     const Eigen::Vector3d parent_position = b.parent < 0 ? Eigen::Vector3d::Zero() : realised_position[b.parent];
-    if (format_ == SkeletonFormat::Asf)
-      realised_position[k] = b.parent < 0 ? Eigen::Vector3d(root_position_cm_ + applied_cm)
-                                          : Eigen::Vector3d(parent_position + realised[k] * b.vector_cm);
+    if (b.parent < 0 || format_ == SkeletonFormat::Bvh)
+      realised_position[k] = solve_translation(static_cast<int>(k), b.parent < 0 ? Eigen::Matrix3d::Identity() : parent,
+                                               parent_position, target.position[k], frame);
     else
-      realised_position[k] = parent_position + parent * (b.vector_cm + applied_cm);
+      realised_position[k] = parent_position + realised[k] * b.vector_cm;
   }
 }
 

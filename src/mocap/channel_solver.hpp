@@ -4,6 +4,7 @@
 // Used by format conversion and by the codec's decoder (markers → bone rotations → AMC/BVH).
 #pragma once
 #include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "mocap/fk.hpp"
@@ -27,9 +28,19 @@ class ChannelSolver {
                                       const Eigen::Matrix3d& wanted_world, double* frame,
                                       const double* hint = nullptr) const;
 
-  // The root's translation channels that put the root's point at `wanted_cm` (axes without
-  // a channel keep the rest value). Returns the realised root point, cm.
-  Eigen::Vector3d solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const;
+  // The translation channels of `bone` (the root, or a BVH joint with position channels)
+  // that put its point at `wanted_cm` under a parent at `parent_world` / `parent_point` (the
+  // root: identity / origin); axes without a channel keep their rest value. Returns the
+  // realised point, cm, exactly as ForwardKinematics computes it. Channels flagged in
+  // `fixed` (per value of the frame, or null) keep the value already in `frame`.
+  Eigen::Vector3d solve_translation(int bone, const Eigen::Matrix3d& parent_world, const Eigen::Vector3d& parent_point,
+                                    const Eigen::Vector3d& wanted_cm, double* frame,
+                                    const std::uint8_t* fixed = nullptr) const;
+  Eigen::Vector3d solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const {
+    return solve_translation(0, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), wanted_cm, frame);
+  }
+  // The world rotation `bone`'s rotation channels in `frame` give under `parent_world`.
+  Eigen::Matrix3d realised_rotation(int bone, const Eigen::Matrix3d& parent_world, const double* frame) const;
 
   // A run of `count` frames solved without a hint at its first frame, made continuous with
   // `previous` (the frame before the run): each bone's rotation angles get the branch and
@@ -45,11 +56,11 @@ class ChannelSolver {
     std::vector<int> matrix_axes;     // their axes, in matrix order
     Eigen::Matrix3d pre, post;        // ASF C and C⁻¹, BVH identity
     Eigen::Vector3d vector_cm;        // as in ForwardKinematics
+    Eigen::Vector3d base_cm;          // BoneRest::base_cm
   };
   SkeletonFormat format_;
   int channel_count_;
   double cm_per_unit_;
-  Eigen::Vector3d root_position_cm_;
   std::vector<BoneSolve> bones_;
 };
 

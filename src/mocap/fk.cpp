@@ -45,6 +45,12 @@ Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* b
   return rotation;
 }
 
+bool has_translation(const Bone& bone) {
+  for (Channel c : bone.dofs)
+    if (!is_rotation(c)) return true;
+  return false;
+}
+
 BoneRest bone_rest(const Skeleton& skeleton, int k) {
   const Bone& b = skeleton.bones[k];
   BoneRest r;
@@ -56,17 +62,20 @@ BoneRest bone_rest(const Skeleton& skeleton, int k) {
     r.pre = euler_to_matrix(axes, angles);
     r.post = r.pre.transpose();
     r.vector_cm = b.direction * (b.length * skeleton.cm_per_unit);
+    if (k == 0) r.base_cm = skeleton.root_position * skeleton.cm_per_unit;
   } else {
     r.pre = r.post = Eigen::Matrix3d::Identity();
     r.vector_cm = b.offset * skeleton.cm_per_unit;
+    r.base_cm = r.vector_cm;
+    for (Channel c : b.dofs)
+      if (!is_rotation(c)) r.base_cm[channel_axis(c)] = 0;
   }
   return r;
 }
 
 ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     : format_(skeleton.format),
-      cm_per_unit_(skeleton.cm_per_unit),
-      root_position_cm_(skeleton.root_position * skeleton.cm_per_unit) {
+      cm_per_unit_(skeleton.cm_per_unit) {
   const std::vector<int> offsets = skeleton.channel_offsets();
   bones_.reserve(skeleton.bones.size());
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
@@ -79,6 +88,7 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     fk.pre = rest.pre;
     fk.post = rest.post;
     fk.vector_cm = rest.vector_cm;
+    fk.base_cm = rest.base_cm;
     bones_.push_back(std::move(fk));
   }
 }
@@ -99,11 +109,11 @@ void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_
         b.parent < 0 ? Eigen::Vector3d::Zero() : pose.position[b.parent];
     if (format_ == SkeletonFormat::Asf) {
       pose.rotation[k] = parent_rotation * b.pre * local * b.post;
-      pose.position[k] = b.parent < 0 ? Eigen::Vector3d(root_position_cm_ + translation)
+      pose.position[k] = b.parent < 0 ? Eigen::Vector3d(b.base_cm + translation)
                                       : Eigen::Vector3d(parent_position + pose.rotation[k] * b.vector_cm);
     } else {
       pose.rotation[k] = parent_rotation * local;
-      pose.position[k] = parent_position + parent_rotation * (b.vector_cm + translation);
+      pose.position[k] = parent_position + parent_rotation * (b.base_cm + translation);
     }
   }
 }

@@ -4,7 +4,9 @@
 //    parent end + length_k · G_k · direction_k. Root: G = C·M·C⁻¹, position = `position`
 //    + translation. A bone's point is its end.
 //  BVH: W_j = W_parent · R_j (channels in the listed order about current axes),
-//    p_j = p_parent + W_parent · (offset_j + translation channels). A joint's point is its
+//    p_j = p_parent + W_parent · v_j, where v_j is the joint's OFFSET with each axis that has
+//    a position channel replaced by that channel's value (the OFFSET is then only the rest
+//    pose: Mixamo/MotionBuilder files put 6 channels on every joint). A joint's point is its
 //    position; End Sites are points too.
 #pragma once
 #include <Eigen/Core>
@@ -37,19 +39,24 @@ class ForwardKinematics {
     std::vector<Channel> dofs;
     Eigen::Matrix3d pre, post;             // ASF: C and C⁻¹; BVH: identity
     Eigen::Vector3d vector_cm;             // ASF: length·direction; BVH: offset (cm)
+    Eigen::Vector3d base_cm;               // what translation channels add to (BoneRest)
   };
   SkeletonFormat format_;
   double cm_per_unit_;
-  Eigen::Vector3d root_position_cm_;
   std::vector<BoneFk> bones_;
 };
 
-// What is fixed about a bone's frame: ASF C_k (`pre`) and C_k⁻¹ (`post`), BVH identity; and
-// the vector from its origin to its point at rest, cm (ASF length·direction, BVH offset).
+// What is fixed about a bone's frame: ASF C_k (`pre`) and C_k⁻¹ (`post`), BVH identity; the
+// vector from its origin to its point at rest, cm (ASF length·direction, BVH offset); and
+// `base_cm`, what its translation channels t (cm, axis by axis) are added to: the BVH offset
+// with every axis that has a channel zeroed (the point is p_parent + W_parent·(base + t)),
+// the ASF root's `position` (its point is position + t).
 struct BoneRest {
   Eigen::Matrix3d pre, post;
   Eigen::Vector3d vector_cm;
+  Eigen::Vector3d base_cm = Eigen::Vector3d::Zero();
 };
+bool has_translation(const Bone& bone);
 BoneRest bone_rest(const Skeleton& skeleton, int bone);
 
 // Every bone's point for every frame: frame_count × bone_count positions, cm.
