@@ -201,7 +201,8 @@ def _read_constants(dec, bones):
     """Format 2: the channels constant over the motion (streams.cpp code_constants), as
     {channel index: value}, where value "usual" is the channel's rest value (a BVH position
     channel its OFFSET, anything else 0) and a float is the stored value."""
-    fixed_ctx, usual_ctx = [[1024, 1024], [1024, 1024]], [1024, 1024]
+    fixed_ctx, usual_ctx, sign_ctx = [[1024, 1024], [1024, 1024]], [1024, 1024], [1024]
+    exponent_ctx, length_ctx = _context(), _context()
     constants, previous, c = {}, 0, 0
     for _, _, dofs in bones:
         for dof in dofs:
@@ -210,9 +211,18 @@ def _read_constants(dec, bones):
             if previous:
                 if dec.bit(usual_ctx, kind):
                     constants[c] = "usual"
-                else:
-                    bits = (dec.direct(32) << 32) | dec.direct(32)
-                    constants[c] = float(np.array([bits], dtype=np.uint64).view(np.float64)[0])
+                else:  # the shortest decimal: sign, exponent, mantissa bit length, its bits
+                    negative = dec.bit(sign_ctx, 0)
+                    exponent = dec.integer(exponent_ctx)
+                    length = dec.integer(length_ctx)
+                    if not 0 <= length <= 57:
+                        raise ValueError("corrupt motion stream: constant channel")
+                    m, left = (1 if length > 0 else 0), length - 1
+                    while left > 0:
+                        bits = min(left, 32)
+                        left -= bits
+                        m = (m << bits) | dec.direct(bits)
+                    constants[c] = float(f"{'-' if negative else ''}{m}e{exponent}")
             c += 1
     return constants
 

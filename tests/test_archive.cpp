@@ -153,7 +153,12 @@ TEST(Archive, FlippedBitsInTheStreamsAreCaughtByChecksums) {
   const Built& b = built();
   const std::string damaged = b.path + ".flipped.h5";
   const std::uintmax_t size = fs::file_size(b.path);
-  int caught = 0, tried = 0;
+  std::vector<std::vector<double>> intact;
+  {
+    archive::ArchiveReader r(b.path);
+    for (int i = 0; i < r.motion_count(); ++i) intact.push_back(r.decode_motion(i).values);
+  }
+  int caught = 0, tried = 0, harmless = 0;
   for (std::uintmax_t at = size / 10; at < size * 9 / 10; at += size / 16) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
@@ -169,14 +174,19 @@ TEST(Archive, FlippedBitsInTheStreamsAreCaughtByChecksums) {
     try {
       archive::ArchiveReader r(damaged);
       r.check_all_datasets();
-      for (int i = 0; i < r.motion_count(); ++i) r.decode_motion(i);
+      bool same = r.motion_count() == static_cast<int>(intact.size());
+      for (int i = 0; same && i < r.motion_count(); ++i) same = r.decode_motion(i).values == intact[i];
+      EXPECT_TRUE(same) << "a flipped byte at " << at << " changed what decodes, unreported";
+      harmless += same;
     } catch (const archive::ArchiveError&) {
       ++caught;
     }
   }
   fs::remove(damaged);
-  // Every flipped byte lands in checksummed raw data or HDF5 metadata: all are reported.
-  EXPECT_EQ(caught, tried);
+  // A flipped byte in checksummed raw data or HDF5 metadata is reported; one in the slack of
+  // HDF5's metadata blocks (zeros nothing reads) changes nothing. Most land in data.
+  EXPECT_EQ(caught + harmless, tried);
+  EXPECT_GE(caught, tried - 2);
 }
 
 TEST(Archive, ReadingOneMotionLoadsOnlyTheClustersItUses) {

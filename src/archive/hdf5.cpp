@@ -160,13 +160,27 @@ bool exists(hid_t parent, const std::string& path) {
   }
 }
 
+namespace {
+// At most `limit` elements per chunk, as few chunks as that allows, all of one size: HDF5
+// stores a partial last chunk of an uncompressed dataset at full size, so equal chunks waste
+// less than one element per chunk instead of up to a whole chunk (12 KB of the shared data's
+// 1.7 MB motion stream). Deflated chunks keep the plain split: the padding deflates to
+// nothing and smaller chunks deflate worse (+3 KB of codebooks measured).
+hsize_t balanced_chunk(hsize_t n, hsize_t limit) {
+  limit = std::max<hsize_t>(1, std::min(n, limit));
+  const hsize_t chunks = (n + limit - 1) / limit;
+  return std::max<hsize_t>(1, (n + chunks - 1) / chunks);
+}
+}  // namespace
+
 template <typename T>
 void write_vector(hid_t parent, const std::string& name, const std::vector<T>& values, const Storage& storage) {
   const hsize_t n = values.size();
   Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"));
   Handle dcpl = creation_properties(H5P_DATASET_CREATE);
   if (n > 0) {
-    const hsize_t chunk = std::max<hsize_t>(1, std::min<hsize_t>(n, storage.chunk));
+    const hsize_t chunk =
+        storage.compress ? std::max<hsize_t>(1, std::min<hsize_t>(n, storage.chunk)) : balanced_chunk(n, storage.chunk);
     check_status(H5Pset_chunk(dcpl.get(), 1, &chunk), "chunking");
     if (storage.compress) {
       check_status(H5Pset_shuffle(dcpl.get()), "shuffle filter");

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <charconv>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -89,13 +93,55 @@ double usual_constant(const Skeleton& s, int bone, Channel c) {
   return s.format == SkeletonFormat::Bvh && !is_rotation(c) ? s.bones[bone].offset[channel_axis(c)] : 0.0;
 }
 
-// Constant channels: per channel a flag; a constant is its usual value or its 64 bits.
+// A double as the shortest decimal that reads back to it (std::to_chars, then from_chars:
+// both exact), ±mantissa·10^exponent: what text files hold, so a constant from a file costs a
+// few bytes ("-12.3456": 21 bits of mantissa), not the 64 bits of the double.
+struct Decimal {
+  int negative = 0;
+  std::uint64_t mantissa = 0;  // < 10^17, no trailing zeros
+  std::int64_t exponent = 0;
+};
+
+Decimal shortest_decimal(double v) {
+  char text[64];
+  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  Decimal d;
+  const char* p = text;
+  if (*p == '-') d.negative = 1, ++p;
+  int after_point = 0;
+  bool point = false;
+  for (; p < end && *p != 'e'; ++p) {
+    if (*p == '.') {
+      point = true;
+      continue;
+    }
+    d.mantissa = d.mantissa * 10 + static_cast<std::uint64_t>(*p - '0');
+    after_point += point;
+  }
+  d.exponent = (p < end ? std::strtol(p + 1, nullptr, 10) : 0) - after_point;
+  while (d.mantissa != 0 && d.mantissa % 10 == 0) d.mantissa /= 10, ++d.exponent;
+  if (d.mantissa == 0) d.exponent = 0;
+  return d;
+}
+
+// The double a decimal reads as; false when it is not a finite double (a corrupt stream).
+bool decimal_value(const Decimal& d, double& v) {
+  if (d.mantissa >= 100000000000000000ull || d.exponent < -400 || d.exponent > 400) return false;
+  char text[64];
+  const int n = std::snprintf(text, sizeof text, "%s%llue%lld", d.negative ? "-" : "",
+                              static_cast<unsigned long long>(d.mantissa), static_cast<long long>(d.exponent));
+  const auto r = std::from_chars(text, text + n, v);
+  return r.ec == std::errc() && std::isfinite(v);
+}
+
+// Constant channels: per channel a flag; a constant is its usual value or a decimal.
 template <typename Coder>
 void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants) {
   const int channels = s.channel_count();
   if (!Coder::kWriting) constants = {std::vector<std::uint8_t>(channels, 0), std::vector<double>(channels, 0.0)};
   std::uint16_t fixed_p[2][2] = {{1024, 1024}, {1024, 1024}};  // by kind (rotation), by previous flag
-  std::uint16_t usual_p[2] = {1024, 1024};
+  std::uint16_t usual_p[2] = {1024, 1024}, sign_p = 1024;
+  IntegerContext exponent_ctx, length_ctx;
   int previous = 0, c = 0;
   for (std::size_t k = 0; k < s.bones.size(); ++k)
     for (Channel channel : s.bones[k].dofs) {
@@ -105,14 +151,31 @@ void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants)
       previous = fixed;
       if (fixed) {
         const double usual = usual_constant(s, static_cast<int>(k), channel);
-        double value = Coder::kWriting ? constants.value[c] : 0.0;
+        double value = Coder::kWriting ? constants.value[c] : usual;
         int is_usual = std::memcmp(&value, &usual, sizeof value) == 0 ? 1 : 0;
         code.bit(usual_p[kind], is_usual);
-        std::uint64_t bits = 0;
-        std::memcpy(&bits, is_usual ? &usual : &value, sizeof bits);
-        if (!is_usual) code.raw64(bits);
-        std::memcpy(&value, &bits, sizeof value);
-        if (!std::isfinite(value)) throw std::runtime_error("corrupt motion stream: constant channel not finite");
+        if (!is_usual) {
+          Decimal d = Coder::kWriting ? shortest_decimal(value) : Decimal{};
+          code.bit(sign_p, d.negative);
+          code(exponent_ctx, d.exponent);
+          std::int64_t length = std::bit_width(d.mantissa);  // the top bit is implied
+          code(length_ctx, length);
+          if (length < 0 || length > 57) throw std::runtime_error("corrupt motion stream: constant channel");
+          std::uint64_t m = length > 0 ? 1 : 0;  // the implied top bit, then the rest, 32 at a time
+          for (int left = static_cast<int>(length) - 1; left > 0;) {
+            const int bits = std::min(left, 32);
+            left -= bits;
+            std::uint32_t chunk = static_cast<std::uint32_t>((d.mantissa >> left) & ((std::uint64_t(1) << bits) - 1));
+            code.direct(chunk, bits);
+            m = (m << bits) | chunk;
+          }
+          d.mantissa = m;
+          double read = 0;
+          if (!decimal_value(d, read)) throw std::runtime_error("corrupt motion stream: constant channel not a finite number");
+          if (Coder::kWriting && std::memcmp(&read, &value, sizeof read) != 0)
+            throw std::logic_error("constant channel: the shortest decimal does not read back");
+          value = read;
+        }
         constants.fixed[c] = 1;
         constants.value[c] = value;
       }
@@ -169,10 +232,7 @@ struct Writer {
   RangeEncoder enc;
   void operator()(IntegerContext& c, std::int64_t& v) { enc.encode_integer(c, v); }
   void bit(std::uint16_t& p, int& b) { enc.encode_bit(p, b); }
-  void raw64(std::uint64_t& v) {
-    enc.encode_direct(static_cast<std::uint32_t>(v >> 32), 32);
-    enc.encode_direct(static_cast<std::uint32_t>(v), 32);
-  }
+  void direct(std::uint32_t& v, int bits) { enc.encode_direct(v, bits); }
 };
 struct Reader {
   static constexpr bool kWriting = false;
@@ -185,9 +245,8 @@ struct Reader {
     b = dec.decode_bit(p);
     if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
   }
-  void raw64(std::uint64_t& v) {
-    v = std::uint64_t(dec.decode_direct(32)) << 32;
-    v |= dec.decode_direct(32);
+  void direct(std::uint32_t& v, int bits) {
+    v = dec.decode_direct(bits);
     if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
   }
 };
