@@ -20,6 +20,8 @@ add_executable(mocapz_tests
   test_frozen_archive.cpp
   test_job_config.cpp
   test_streams.cpp
+  test_layouts.cpp
+  bvh_layouts.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE

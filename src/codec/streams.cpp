@@ -104,7 +104,8 @@ struct Decimal {
 
 Decimal shortest_decimal(double v) {
   char text[64];
-  const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+  char* const end = std::to_chars(text, text + sizeof text - 1, v).ptr;
+  *end = '\0';  // strtol below reads to it
   Decimal d;
   const char* p = text;
   if (*p == '-') d.negative = 1, ++p;
