@@ -21,6 +21,7 @@ add_executable(mocapz_tests
   test_job_config.cpp
   test_streams.cpp
   test_layouts.cpp
+  test_text_bytes.cpp
   bvh_layouts.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)

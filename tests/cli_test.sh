@@ -56,6 +56,13 @@ if [ -d "$data/cmu" ]; then
   contains "summary table" "| 5 | 0 |"
   check "compress 2 threads" 0 "$mocapz" compress "$sub" -o "$work/a2.mcz.h5" --threads 2
   check "archives identical at 1 and 2 threads" 0 cmp "$work/a1.mcz.h5" "$work/a2.mcz.h5"
+  # The tolerance is a contract: a motion over it is named and compress exits 7, never 0
+  # (fix-ups off leaves joints over 1 cm); with --strict nothing is written.
+  check "over the tolerance is not success" 7 "$mocapz" compress "$sub" -o "$work/over.mcz.h5" --set fixups=0
+  contains "motion over the tolerance named" "07_01: a joint is over the 1 cm tolerance"
+  check "--strict writes nothing over the tolerance" 7 "$mocapz" compress "$sub" -o "$work/over_strict.mcz.h5" --set fixups=0 --strict
+  contains "--strict says why" "over the tolerance and --strict was given; no archive written"
+  if [ ! -e "$work/over_strict.mcz.h5" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL --strict wrote an archive"; fi
   # A race shows up only now and then (OpenBLAS's serial build differed in 1 run of 10):
   # 24 more runs at 2 threads must all give the same bytes (catches a 1-in-10 race 92 % of the time).
   differing=0

@@ -1,0 +1,86 @@
+// Text that is not UTF-8 (issue 12): a Latin-1 'ü' in an AMC header comment, in a file name,
+// in a BVH joint name, and bytes that are no encoding at all. The job must write its archive
+// (the manifest is JSON, which must be UTF-8) and every byte must come back as it was.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "archive/archive.hpp"
+#include "archive/json_text.hpp"
+#include "mocap/amc.hpp"
+#include "mocap/text_reader.hpp"
+#include "pipeline/database_job.hpp"
+#include "test_support.hpp"
+
+using namespace mocapz;
+namespace fs = std::filesystem;
+
+TEST(JsonText, ValidUtf8StaysTextAnythingElseRoundTripsAsBytes) {
+  for (const std::string& s : {std::string("plain"), std::string("G\xc3\xbcnther"), std::string("\xf0\x9f\x98\x80")}) {
+    EXPECT_TRUE(archive::is_valid_utf8(s));
+    EXPECT_TRUE(archive::json_text(s).is_string());
+  }
+  // Latin-1, a lone continuation byte, a cut sequence, an overlong '/', a UTF-16 surrogate,
+  // past U+10FFFF, and a NUL inside.
+  for (const std::string& s : {std::string("f\xfcr"), std::string("\x80"), std::string("ab\xe2\x82"), std::string("\xc0\xaf"),
+                              std::string("\xed\xa0\x80"), std::string("\xf4\x90\x80\x80"), std::string("a\0\xff", 3)}) {
+    EXPECT_FALSE(archive::is_valid_utf8(s)) << s;
+    const nlohmann::json j = archive::json_text(s);
+    EXPECT_EQ(archive::text_from_json(nlohmann::json::parse(j.dump())), s);
+  }
+  EXPECT_THROW(archive::text_from_json(nlohmann::json{{"bytes_hex", "abc"}}), std::invalid_argument);
+  EXPECT_THROW(archive::text_from_json(nlohmann::json{{"bytes_hex", "zz"}}), std::invalid_argument);
+  EXPECT_THROW(archive::text_from_json(42), std::invalid_argument);
+  // A whole document with such strings in values and keys dumps without throwing.
+  nlohmann::json doc = {{"name", "f\xfcr"}, {"list", {"ok", "\xff"}}};
+  doc["k\xe9y"] = 1;
+  EXPECT_NO_THROW(archive::json_safe(doc).dump());
+}
+
+TEST(TextBytes, Latin1AndInvalidBytesComeBackByteExactThroughTheArchive) {
+  const fs::path dir = fs::temp_directory_path() / ("mocapz_bytes_" + std::to_string(::getpid()));
+  const fs::path in = dir / "in";
+  fs::create_directories(in / "subj\xe9");
+  // An AMC whose header says where it came from in Latin-1, named in Latin-1 too.
+  fs::copy_file(test::fixtures_dir() + "/asf_amc/mini.asf", in / "subj\xe9" / "m\xfcller.asf");
+  std::string amc = read_file(test::fixtures_dir() + "/asf_amc/mini.amc");
+  const std::string comment = "#!OML:ASF X:\\f\xfcr Bonn\\\xff\xfe\x80 session";
+  amc.replace(0, amc.find('\n'), comment);
+  std::ofstream(in / "subj\xe9" / "m\xfcller.amc", std::ios::binary) << amc;
+  // A BVH whose joint names are Latin-1 and raw bytes.
+  std::string bvh = read_file(test::fixtures_dir() + "/bvh/tiny.bvh");
+  const std::size_t joint = bvh.find("JOINT ") + 6;
+  bvh.insert(joint, "\xc4rm\xa0");
+  std::ofstream(in / "b\xe4r.bvh", std::ios::binary) << bvh;
+
+  pipeline::JobOptions job;
+  job.inputs = {in.string()};
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  ASSERT_TRUE(result.failures.empty()) << result.failures.front().message;
+  ASSERT_EQ(result.contents.database.motions.size(), 2u);
+  const std::string path = (dir / "bytes.mcz.h5").string();
+  ASSERT_NO_THROW(archive::write_archive(path, result.contents));
+
+  archive::ArchiveReader reader(path);
+  const int a = reader.find("subj\xe9/m\xfcller"), b = reader.find("b\xe4r");
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  EXPECT_EQ(reader.source_path(a), (in / "subj\xe9" / "m\xfcller.amc").string());
+  const Motion m = reader.decode_motion(a);
+  ASSERT_FALSE(m.header_lines.empty());
+  EXPECT_EQ(m.header_lines[0], comment);
+  EXPECT_EQ(write_amc(m).substr(0, comment.size()), comment);
+  EXPECT_NE(reader.skeleton_text(b).find("\xc4rm\xa0"), std::string::npos);
+  EXPECT_GE(reader.decode_motion(b).skeleton->find_bone(reader.decode_motion(b).skeleton->bones[1].name), 0);
+  EXPECT_EQ(reader.decode_motion(b).skeleton->bones[1].name.substr(0, 4), "\xc4rm\xa0");
+  // The manifest is valid JSON, its input list names both files byte-exact (in hex).
+  const nlohmann::json manifest = reader.manifest();
+  int found = 0;
+  for (const nlohmann::json& input : manifest.at("inputs"))
+    if (archive::text_from_json(input.at("name")) == "subj\xe9/m\xfcller" || archive::text_from_json(input.at("name")) == "b\xe4r")
+      ++found;
+  EXPECT_EQ(found, 2);
+  fs::remove_all(dir);
+}
