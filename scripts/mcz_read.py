@@ -239,7 +239,10 @@ def read_motion(f, name, codebook=None):
     off = f["motions"]["stream_offset"][row["index"]:row["index"] + 2].astype(int)
     dec = RangeDecoder(f["motions"]["stream"][off[0]:off[1]].tobytes())
     clips = clip_count(row["frames"], cb["clip_frames"])
-    constants = _read_constants(dec, cb["bones"]) if int(f.attrs["format_version"]) >= 2 else {}
+    constants, refinement = {}, 0
+    if int(f.attrs["format_version"]) >= 2:
+        constants = _read_constants(dec, cb["bones"])
+        refinement = dec.integer(_context())  # fix-up steps halved this many times
     cluster_ctx, anchor_ctx = _context(), [_context() for _ in range(3)]
     coefficient_ctx = [_context() for _ in range(COEFFICIENT_CONTEXTS)]
     clusters, anchor_q, coefficients, previous = [], [], [], [0, 0, 0]
@@ -275,7 +278,7 @@ def read_motion(f, name, codebook=None):
         last, last_any = here, any_fixed
     anchors = np.array(anchor_q, dtype=np.float64).reshape(-1, 3)
     anchors *= [settings["anchor_step_cm"], settings["anchor_step_cm"], settings["anchor_yaw_step_deg"]]
-    return dict(row, clip_frames=cb["clip_frames"], constants=constants, clusters=np.array(clusters), anchors=anchors,
+    return dict(row, clip_frames=cb["clip_frames"], constants=constants, fixup_refinement=refinement, clusters=np.array(clusters), anchors=anchors,
                 coefficients=coefficients, fixups=fixups, stream_bytes=int(off[1] - off[0]),
                 stream_read=dec.pos)
 
@@ -325,7 +328,7 @@ def root_trajectory(f, codebook, motion):
     fix-ups. A translation step is (1 − fixup_trigger_fraction) · tolerance_cm / 4 in cm
     (fixups.cpp fixup_steps), so this is the decoded root exactly, without any skeleton."""
     s = read_settings(f)
-    step_cm = (1 - s["fixup_trigger_fraction"]) * s["tolerance_cm"] / 4
+    step_cm = (1 - s["fixup_trigger_fraction"]) * s["tolerance_cm"] / 4 / 2 ** motion.get("fixup_refinement", 0)
     root = motion_markers(codebook, motion)[:, 0].copy()
     for frame, bone, deltas in motion["fixups"]:
         if bone == 0:

@@ -23,6 +23,8 @@ add_executable(mocapz_tests
   test_layouts.cpp
   test_text_bytes.cpp
   bvh_layouts.cpp
+  test_property.cpp
+  random_motion.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE

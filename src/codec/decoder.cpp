@@ -130,7 +130,8 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
   out.amc_line_order = motion.amc_line_order;
   out.first_frame_number = motion.first_frame_number;
   out.values = decode_channels(settings, codebook, motion);
-  apply_fixups(motion.fixups, fixup_steps(*motion.skeleton, settings), out.channel_count(), out.values.data(),
+  apply_fixups(motion.fixups, fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), out.channel_count(),
+               out.values.data(),
                motion.skeleton->channel_offsets());
   return out;
 }

@@ -143,29 +143,47 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
   }
 }
 
-void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
-                    EncodedMotion& encoded, EncodeReport& report) {
-  std::vector<double> values = decode_channels(settings, codebook, encoded);
-  FixupFinder finder(*motion.skeleton, settings, &encoded.constants);
+namespace {
+// One pass of fix-ups over every frame at the given refinement; the frames left over.
+long long fix_motion(const Motion& motion, const CodecSettings& settings, const std::vector<double>& decoded,
+                     EncodedMotion& encoded, int refinement, ErrorAccumulator& error) {
+  std::vector<double> values = decoded;
+  FixupFinder finder(*motion.skeleton, settings, &encoded.constants, refinement);
   ForwardKinematics fk(*motion.skeleton);
   Pose original;
   const int channels = motion.channel_count();
   encoded.fixups.clear();
-  ErrorAccumulator error;
+  encoded.fixup_refinement = refinement;
+  error = {};
+  long long over = 0;
   std::vector<double> point_error;
   for (int f = 0; f < motion.frame_count; ++f) {
     fk.compute(motion.frame(f), original);
     double* frame = values.data() + std::size_t(f) * channels;
     if (settings.fixups == 0) {
-      Pose decoded;  // no corrections: only measure
-      fk.compute(frame, decoded);
-      point_error.resize(decoded.position.size());
-      for (std::size_t b = 0; b < point_error.size(); ++b) point_error[b] = (decoded.position[b] - original.position[b]).norm();
+      Pose out;  // no corrections: only measure
+      fk.compute(frame, out);
+      point_error.resize(out.position.size());
+      for (std::size_t b = 0; b < point_error.size(); ++b) point_error[b] = (out.position[b] - original.position[b]).norm();
+      over += *std::max_element(point_error.begin(), point_error.end()) > settings.tolerance_cm;
     } else if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error, motion.frame(f))) {
-      ++report.frames_over_tolerance;
+      ++over;
     }
     for (std::size_t b = 0; b < point_error.size(); ++b) error.add_error(point_error[b], f, static_cast<int>(b));
   }
+  return over;
+}
+}  // namespace
+
+void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
+                    EncodedMotion& encoded, EncodeReport& report) {
+  const std::vector<double> decoded = decode_channels(settings, codebook, encoded);
+  ErrorAccumulator error;
+  // Finer fix-up steps only for a motion the plain ones cannot bring within the tolerance.
+  long long over = fix_motion(motion, settings, decoded, encoded, 0, error);
+  for (int r = 1; over > 0 && settings.fixups != 0 && r <= kMaxFixupRefinement; ++r)
+    over = fix_motion(motion, settings, decoded, encoded, r, error);
+  report.frames_over_tolerance += over;
   report.fixup_count += static_cast<long long>(encoded.fixups.size());
   report.motion_error.assign(1, error.stats());
   report.total_error = std::move(error);

@@ -46,27 +46,36 @@ std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed 
 
 }  // namespace
 
-std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings) {
+std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings, int refinement) {
   const double slack_cm = (1.0 - settings.fixup_trigger_fraction) * settings.tolerance_cm;
-  const std::vector<int> responsible = responsible_bones(s);
-  // Rest pose points, and each bone's pivot (ASF: its start, BVH: the joint).
-  std::vector<double> zeros(s.channel_count(), 0.0);
+  // The bone whose rotation moves each point: ASF as responsible_bones; BVH the nearest
+  // strict ancestor that turns (a joint with position channels is turned by its parent too).
+  std::vector<int> turner = responsible_bones(s);
+  for (std::size_t b = 1; s.format == SkeletonFormat::Bvh && b < s.bones.size(); ++b) {
+    const int p = s.bones[b].parent;
+    const bool turns = p == 0 || std::any_of(s.bones[p].dofs.begin(), s.bones[p].dofs.end(), is_rotation);
+    turner[b] = turns ? p : turner[p];
+  }
+  // Rest pose points (BVH joints at their OFFSET), and each bone's pivot (ASF: its start,
+  // BVH: the joint).
+  const std::vector<double> rest_values = rest_frame(s);
   Pose rest;
-  ForwardKinematics(s).compute(zeros.data(), rest);
+  ForwardKinematics(s).compute(rest_values.data(), rest);
   std::vector<double> lever(s.bones.size(), 1.0);  // cm; at least 1 cm
   for (std::size_t b = 0; b < s.bones.size(); ++b) {
-    const int k = responsible[b];
+    const int k = turner[b];
     const int pivot = (s.format == SkeletonFormat::Asf && k != 0) ? s.bones[k].parent : k;
     lever[k] = std::max(lever[k], (rest.position[b] - rest.position[pivot]).norm());
   }
   std::vector<double> steps;
+  const double finer = std::ldexp(1.0, -refinement);
   for (std::size_t k = 0; k < s.bones.size(); ++k) {
     for (Channel c : s.bones[k].dofs) {
       if (is_rotation(c)) {
         const double deg = (slack_cm / 4.0) / (lever[k] * std::numbers::pi / 180.0);
-        steps.push_back(std::clamp(deg, 1e-4, 5.0));
+        steps.push_back(std::clamp(deg, 1e-4, 5.0) * finer);
       } else {
-        steps.push_back((slack_cm / 4.0) / s.cm_per_unit);
+        steps.push_back((slack_cm / 4.0) / s.cm_per_unit * finer);
       }
     }
   }
@@ -81,11 +90,12 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
   }
 }
 
-FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants)
+FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants,
+                         int refinement)
     : skeleton_(skeleton),
       fk_(skeleton),
       solver_(skeleton),
-      steps_(fixup_steps(skeleton, settings)),
+      steps_(fixup_steps(skeleton, settings, refinement)),
       offsets_(skeleton.channel_offsets()),
       fixed_(constants && constants->any() ? constants->fixed : std::vector<std::uint8_t>(skeleton.channel_count(), 0)),
       responsible_(responsible_bones(skeleton, fixed_.data())),
@@ -122,7 +132,7 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
   fresh_ = static_cast<int>(pose_.position.size());
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
-  solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values);
+  solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values, fixed_.data());
   if (bone.parent < 0 || (skeleton_.format == SkeletonFormat::Bvh && has_translation(bone))) {
     // Its translation: its point onto the original's, under its parent as decoded now.
     const Eigen::Vector3d parent_point = bone.parent < 0 ? Eigen::Vector3d::Zero() : pose_.position[bone.parent];
@@ -177,8 +187,12 @@ bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, st
       if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
     worst_error(decoded, original, &errors);
   }
-  // Then the original channels, quantised to the fix-up steps (FK-checked below like all).
+  // Then the original channels, quantised to the fix-up steps (FK-checked below like all),
+  // when that is better.
   if (original_values && *std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
+    const std::vector<double> corrected(decoded, decoded + skeleton_.channel_count());
+    const std::vector<std::vector<std::int32_t>> corrected_delta = delta;
+    const double corrected_worst = *std::max_element(errors.begin(), errors.end());
     for (int k = 0; k < n; ++k) {
       delta[k].assign(skeleton_.bones[k].dofs.size(), 0);
       for (std::size_t i = 0; i < delta[k].size(); ++i) {
@@ -189,7 +203,12 @@ bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, st
       }
     }
     fresh_ = 0;
-    worst_error(decoded, original, &errors);
+    if (worst_error(decoded, original, &errors) >= corrected_worst) {
+      std::copy(corrected.begin(), corrected.end(), decoded);
+      delta = corrected_delta;
+      fresh_ = 0;
+      worst_error(decoded, original, &errors);
+    }
   }
   for (int k = 0; k < n; ++k) {
     if (std::any_of(delta[k].begin(), delta[k].end(), [](std::int32_t d) { return d != 0; }))

@@ -14,8 +14,11 @@
 
 namespace mocapz::codec {
 
-// Per channel of `skeleton` (model order): the fix-up step, degrees or file length units.
-std::vector<double> fixup_steps(const Skeleton& skeleton, const CodecSettings& settings);
+// Per channel of `skeleton` (model order): the fix-up step, degrees or file length units,
+// halved `refinement` times (a motion whose fix-ups at the plain steps leave a joint over the
+// tolerance, e.g. down a long chain of quantised rotations, is fixed again at finer steps).
+std::vector<double> fixup_steps(const Skeleton& skeleton, const CodecSettings& settings, int refinement = 0);
+constexpr int kMaxFixupRefinement = 6;
 
 // Adds every fix-up of `fixups` to `values` (frame_count × channels); `offsets` is
 // Skeleton::channel_offsets().
@@ -29,7 +32,8 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
 class FixupFinder {
  public:
   // Channels flagged in `constants` (the motion's, or null) are exact already: never fixed.
-  FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants = nullptr);
+  FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants = nullptr,
+              int refinement = 0);
   // `final_errors` (optional) receives each bone point's final error, cm. `original_values`
   // (the frame's channels, optional) is the last resort: when correcting every bone against
   // the original pose still leaves a joint over, the channels themselves are coded.

@@ -92,14 +92,14 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   }
   // Rest pose (rotations 0, constant translations at their value): every rotation is the
   // identity, so rest vectors are local.
-  std::vector<double> rest_frame(s.channel_count(), 0.0);
+  std::vector<double> rest_values = rest_frame(s);
   for (int k = 0; k < n; ++k)
     for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i) {
       const int c = first_value_[k] + static_cast<int>(i);
-      if (!is_rotation(s.bones[k].dofs[i]) && constants_.is_fixed(c)) rest_frame[c] = constants_.value[c];
+      if (!is_rotation(s.bones[k].dofs[i]) && constants_.is_fixed(c)) rest_values[c] = constants_.value[c];
     }
   Pose rest;
-  ForwardKinematics(s).compute(rest_frame.data(), rest);
+  ForwardKinematics(s).compute(rest_values.data(), rest);
   targets_.resize(n);
   for (int r : rotating_) {
     const Eigen::Vector3d pivot = rest.position[pivot_point(r)];
@@ -183,15 +183,8 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
       }
       t.valid[k] = tracker != nullptr;
       const Eigen::Matrix3d wanted = t.rotation[k].toRotationMatrix();
-      rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint);
-      if (some_rotation_fixed_[k]) {  // the stored values win; the rest is what they realise
-        const Bone& bone = s.bones[k];
-        for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
-          const int c = first_value_[k] + static_cast<int>(i);
-          if (constants_.is_fixed(c)) frame[c] = constants_.value[c];
-        }
-        rotation[k] = solver_.realised_rotation(k, parent, frame);
-      }
+      // Constant channels keep their stored values; the others are solved around them.
+      rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint, some_rotation_fixed_[k] ? fixed : nullptr);
     } else {
       rotation[k] = parent;
     }

@@ -64,6 +64,7 @@ struct EncodedMotion {
   std::vector<std::int32_t> coefficients;  // per clip, its cluster's p values, in coefficient steps
   std::vector<FixUp> fixups;               // by frame, then bone
   ConstantChannels constants;              // channels stored once (markers.hpp)
+  int fixup_refinement = 0;                // fix-up steps halved this many times (fixups.hpp)
   // What an AMC rewrite needs besides the values (lines before frame 1, bone line order).
   std::vector<std::string> header_lines;
   std::vector<int> amc_line_order;

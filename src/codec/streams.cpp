@@ -13,6 +13,7 @@
 
 #include "codec/clips.hpp"
 #include "codec/entropy.hpp"
+#include "codec/fixups.hpp"
 
 namespace mocapz::codec {
 namespace {
@@ -189,7 +190,14 @@ void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants)
 template <typename Coder>
 void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int stream_version) {
   MotionContexts ctx(static_cast<int>(m.skeleton->bones.size()), m.skeleton->channel_count());
-  if (stream_version >= 2) code_constants(code, *m.skeleton, m.constants);
+  if (stream_version >= 2) {
+    code_constants(code, *m.skeleton, m.constants);
+    IntegerContext refinement;
+    std::int64_t r = m.fixup_refinement;
+    code(refinement, r);
+    if (r < 0 || r > kMaxFixupRefinement) throw std::runtime_error("corrupt motion stream: fix-up refinement");
+    m.fixup_refinement = static_cast<int>(r);
+  }
   const int clips = clip_count(m.frame_count, codebook.clip_frames);
   if (Coder::kWriting) {
     m.cluster.resize(clips);
@@ -268,6 +276,7 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   if (stream_version < 1 || stream_version > kLatestStreamVersion) throw std::logic_error("unknown stream version");
   Reader r{RangeDecoder(bytes.data(), bytes.size())};
   motion.constants = {};
+  motion.fixup_refinement = 0;
   motion.cluster.clear();
   motion.anchor_q.clear();
   motion.coefficients.clear();

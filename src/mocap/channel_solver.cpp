@@ -1,6 +1,7 @@
 #include "mocap/channel_solver.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "mocap/rotation.hpp"
 
@@ -31,21 +32,71 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
   }
 }
 
+namespace {
+
+// The whole turn nearest to `hint` (degrees): the same rotation, continuous with it.
+double near(double degrees, double hint) { return degrees + 360.0 * std::round((hint - degrees) / 360.0); }
+
+// Angle (degrees) about `axis` that turns u's part across the axis onto v's.
+double turn_between(const Eigen::Vector3d& u, const Eigen::Vector3d& v, int axis) {
+  const int j = (axis + 1) % 3, k = (axis + 2) % 3;
+  return (std::atan2(v[k], v[j]) - std::atan2(u[k], u[j])) * (180.0 / 3.14159265358979323846);
+}
+
+// Euler angles of M = E(angles) in matrix order with some angles fixed (their values given):
+// the free ones solved around them. Peels fixed rotations off either end; a fixed middle of
+// three (A·B·C, B known) takes A's angle from where M sends C's axis, then C's.
+void solve_with_fixed(const Eigen::Matrix3d& m, std::span<const int> axes, std::span<double> angles,
+                      const bool* fixed, std::span<const double> hint) {
+  std::size_t first = 0, last = axes.size();  // the free angles are within [first, last)
+  Eigen::Matrix3d rest = m;
+  while (first < last && fixed[first]) rest = axis_rotation(axes[first], angles[first]).transpose() * rest, ++first;
+  while (last > first && fixed[last - 1]) rest = rest * axis_rotation(axes[last - 1], angles[last - 1]).transpose(), --last;
+  const std::size_t n = last - first;
+  if (n == 0) return;
+  if (!(n == 3 && fixed[first + 1])) {  // the ends are free: nothing fixed in between
+    matrix_to_euler(rest, axes.subspan(first, n), angles.subspan(first, n),
+                    hint.empty() ? std::span<const double>() : hint.subspan(first, n));
+    return;
+  }
+  // n == 3 with the middle fixed: rest = A(α)·B·C(γ).
+  const int a = axes[first], b = axes[first + 1], c = axes[first + 2];
+  const Eigen::Matrix3d B = axis_rotation(b, angles[first + 1]);
+  const Eigen::Vector3d ec = Eigen::Vector3d::Unit(c);
+  double alpha = turn_between(B * ec, rest * ec, a);
+  double gamma = project_to_axis((axis_rotation(a, alpha) * B).transpose() * rest, c);
+  if (!hint.empty()) alpha = near(alpha, hint[first]), gamma = near(gamma, hint[first + 2]);
+  angles[first] = alpha;
+  angles[first + 2] = gamma;
+}
+
+}  // namespace
+
 Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix3d& parent,
                                                    const Eigen::Matrix3d& wanted_world, double* frame,
-                                                   const double* hint) const {
+                                                   const double* hint, const std::uint8_t* fixed) const {
   const BoneSolve& b = bones_[bone];
   // Local rotation wanted: ASF G = P·C·M·C⁻¹ → M = C⁻¹·Pᵀ·G·C; BVH W = P·R → R = Pᵀ·W.
   const Eigen::Matrix3d wanted = b.post * parent.transpose() * wanted_world * b.pre;
   const std::size_t n = b.matrix_axes.size();
   double angles[3], hints[3];
-  for (std::size_t q = 0; q < n; ++q) hints[q] = hint ? hint[b.first_value + b.rotation_slots[q]] : 0.0;
+  bool held[3] = {false, false, false}, any_held = false;
+  for (std::size_t q = 0; q < n; ++q) {
+    const int slot = b.first_value + b.rotation_slots[q];
+    hints[q] = hint ? hint[slot] : 0.0;
+    held[q] = fixed && fixed[slot];
+    any_held = any_held || held[q];
+    angles[q] = frame[slot];
+  }
   const std::span<const int> axes(b.matrix_axes.data(), n);
-  matrix_to_euler(wanted, axes, std::span<double>(angles, n),
-                  hint ? std::span<const double>(hints, n) : std::span<const double>());
+  const std::span<const double> hint_span = hint ? std::span<const double>(hints, n) : std::span<const double>();
+  if (any_held)
+    solve_with_fixed(wanted, axes, std::span<double>(angles, n), held, hint_span);
+  else
+    matrix_to_euler(wanted, axes, std::span<double>(angles, n), hint_span);
   for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
   // Three distinct axes represent any rotation exactly: what is realised is what was wanted.
-  if (n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) return wanted_world;
+  if (!any_held && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) return wanted_world;
   return parent * b.pre * euler_to_matrix(axes, std::span<const double>(angles, n)) * b.post;
 }
 

@@ -24,9 +24,11 @@ class ChannelSolver {
 
   // One bone only: the rotation channels of `bone` whose world rotation, under a parent at
   // `parent_world`, comes closest to `wanted_world`. Returns the realised world rotation.
+  // Channels flagged in `fixed` (per value of the frame, or null) keep the value in `frame`
+  // and the others are solved around them (exact whenever `wanted_world` is reachable so).
   Eigen::Matrix3d solve_bone_rotation(int bone, const Eigen::Matrix3d& parent_world,
                                       const Eigen::Matrix3d& wanted_world, double* frame,
-                                      const double* hint = nullptr) const;
+                                      const double* hint = nullptr, const std::uint8_t* fixed = nullptr) const;
 
   // The translation channels of `bone` (the root, or a BVH joint with position channels)
   // that put its point at `wanted_cm` under a parent at `parent_world` / `parent_point` (the

@@ -118,6 +118,15 @@ void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_
   }
 }
 
+std::vector<double> rest_frame(const Skeleton& s) {
+  std::vector<double> frame;
+  frame.reserve(s.channel_count());
+  for (const Bone& b : s.bones)
+    for (Channel c : b.dofs)
+      frame.push_back(s.format == SkeletonFormat::Bvh && !is_rotation(c) ? b.offset[channel_axis(c)] : 0.0);
+  return frame;
+}
+
 std::vector<Eigen::Vector3d> joint_positions(const Motion& motion) {
   ForwardKinematics fk(*motion.skeleton);
   const int n = fk.bone_count();

@@ -59,6 +59,10 @@ struct BoneRest {
 bool has_translation(const Bone& bone);
 BoneRest bone_rest(const Skeleton& skeleton, int bone);
 
+// The channel values of the rest pose: rotations 0, BVH position channels at the joint's
+// OFFSET (where it sits at rest), ASF translations 0.
+std::vector<double> rest_frame(const Skeleton& skeleton);
+
 // Every bone's point for every frame: frame_count × bone_count positions, cm.
 std::vector<Eigen::Vector3d> joint_positions(const Motion& motion);
 

@@ -1,0 +1,84 @@
+// The tolerance over random valid inputs (issue 12, tests/random_motion.hpp): every random
+// BVH is compressed by the real job, decoded from the archive and measured joint by joint;
+// none may be over the tolerance, and the job must never report one that is as fine. Small
+// here; scripts/property_test.sh runs it long (MOCAPZ_PROPERTY_COUNT, MOCAPZ_PROPERTY_SEED).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "archive/archive.hpp"
+#include "codec/error_metric.hpp"
+#include "mocap/bvh.hpp"
+#include "pipeline/database_job.hpp"
+#include "random_motion.hpp"
+
+using namespace mocapz;
+namespace fs = std::filesystem;
+
+namespace {
+std::uint64_t env_number(const char* name, std::uint64_t fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::strtoull(v, nullptr, 10) : fallback;
+}
+}  // namespace
+
+TEST(Property, RandomValidMotionsComeBackWithinTheTolerance) {
+  const std::uint64_t count = env_number("MOCAPZ_PROPERTY_COUNT", 48), first = env_number("MOCAPZ_PROPERTY_SEED", 1);
+  constexpr std::uint64_t kBatch = 48;  // motions per job (per unit)
+  // MOCAPZ_PROPERTY_KEEP=DIR keeps the last job's files there (to rerun one by hand).
+  const char* keep = std::getenv("MOCAPZ_PROPERTY_KEEP");
+  const fs::path dir = keep && *keep ? fs::path(keep) : fs::temp_directory_path() / ("mocapz_property_" + std::to_string(::getpid()));
+  std::uint64_t checked = 0;
+  double worst = 0;
+  for (std::uint64_t start = first; start < first + count; start += kBatch) {
+    std::map<double, std::vector<std::pair<std::string, test::RandomBvh>>> by_unit;
+    for (std::uint64_t seed = start; seed < std::min(first + count, start + kBatch); ++seed) {
+      test::RandomBvh r = test::random_bvh(seed);
+      std::string name = "r";  // (not "r" + ...: GCC 12's -Wrestrict false positive)
+      name += std::to_string(seed);
+      by_unit[r.cm_per_unit].emplace_back(name, std::move(r));
+    }
+    for (const auto& [unit, group] : by_unit) {
+      fs::remove_all(dir);
+      fs::create_directories(dir);
+      std::map<std::string, const test::RandomBvh*> of_name;
+      for (const auto& [name, r] : group) {
+        std::ofstream(dir / (name + ".bvh"), std::ios::binary) << r.text;
+        of_name[name] = &r;
+      }
+      pipeline::JobOptions job;
+      job.inputs = {dir.string()};
+      job.load.bvh_cm_per_unit = unit;
+      const pipeline::JobResult result = pipeline::run_database_job(job);
+      ASSERT_TRUE(result.failures.empty()) << result.failures.front().message;
+      const std::string path = (dir / "p.mcz.h5").string();
+      archive::write_archive(path, result.contents);
+      archive::ArchiveReader reader(path);
+      ASSERT_EQ(reader.motion_count(), static_cast<int>(group.size()));
+      for (int i = 0; i < reader.motion_count(); ++i) {
+        const test::RandomBvh& r = *of_name.at(reader.names()[i]);
+        BvhOptions o;
+        o.cm_per_unit = unit;
+        const Motion original = parse_bvh(r.text, reader.names()[i] + ".bvh", o);
+        codec::ErrorAccumulator error;
+        error.add_motion(original, reader.decode_motion(i));
+        const double max_cm = error.stats().max_cm;
+        const bool reported = std::find(result.over_tolerance.begin(), result.over_tolerance.end(), reader.names()[i]) !=
+                              result.over_tolerance.end();
+        EXPECT_LE(max_cm, job.codec.tolerance_cm) << r.description;
+        EXPECT_EQ(reported, !(max_cm <= job.codec.tolerance_cm)) << r.description << ": the job's verdict differs";
+        worst = std::max(worst, max_cm);
+        ++checked;
+      }
+    }
+  }
+  if (!(keep && *keep)) fs::remove_all(dir);
+  EXPECT_EQ(checked, count);
+  std::printf("property: %llu random motions (seeds %llu..%llu), worst max joint error %.4f cm\n",
+              static_cast<unsigned long long>(checked), static_cast<unsigned long long>(first),
+              static_cast<unsigned long long>(first + count - 1), worst);
+}
