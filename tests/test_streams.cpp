@@ -34,7 +34,8 @@ struct MicroMotion {
 };
 
 // The layout of docs/FORMAT.md ("Motion streams"), written by hand so that it can say what
-// the encoder never would: per channel a constant flag (none here), per clip a cluster id
+// the encoder never would: per channel a constant flag (none here), the fix-up refinement
+// (0), per clip a cluster id
 // and anchor differences, then per frame a has-fix-ups flag and, when set, per bone with
 // dofs a fixed flag and its value differences.
 struct StreamWriter {
@@ -43,6 +44,8 @@ struct StreamWriter {
     std::uint16_t constant[2] = {1024, 1024};  // by kind (translation, rotation), after a 0
     for (bool rotation : {false, false, false, true, true, true, true, true, true, true})  // micro.asf's 10
       enc.encode_bit(constant[rotation ? 1 : 0], 0);
+    IntegerContext refinement;
+    enc.encode_integer(refinement, 0);  // plain fix-up steps
   }
   IntegerContext cluster, anchor[3];
   std::uint16_t frame_has_fixups[2] = {1024, 1024};
