@@ -46,6 +46,7 @@ add_library(mocapz_archive
   archive/archive_reader.cpp
   archive/hdf5_source.cpp
   archive/sha256.cpp
+  archive/stored_name.cpp
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
@@ -62,7 +63,15 @@ add_executable(mocapz
   cli/cmd_sweep.cpp
   cli/interrupt.cpp
   cli/motion_output.cpp
+  cli/output_folder.cpp
+  cli/version.cpp
   cli/threads.cpp
 )
 target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# `mocapz --version` says how HDF5 and OpenBLAS are linked (cli/version.cpp).
+if(MOCAPZ_STATIC_LIBS)
+  target_compile_definitions(mocapz PRIVATE MOCAPZ_STATIC_LIBS=1)
+else()
+  target_compile_definitions(mocapz PRIVATE MOCAPZ_STATIC_LIBS=0)
+endif()

@@ -20,6 +20,7 @@ add_executable(mocapz_tests
   test_frozen_archive.cpp
   test_job_config.cpp
   test_streams.cpp
+  test_untrusted_archive.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE
@@ -43,3 +44,10 @@ add_test(NAME python_reader.decode
           $<TARGET_FILE:mocapz>)
 set_tests_properties(python_reader.decode PROPERTIES FIXTURES_REQUIRED python_reader_archive
                      SKIP_REGULAR_EXPRESSION "SKIPPED: no h5py" TIMEOUT 60)
+
+# Archives from others (docs/SECURITY.md): crafted names and planted links, the tree around
+# the output folder checked before and after; skips without python3-h5py.
+add_test(NAME cli.untrusted_archives
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/untrusted_archive_test.sh $<TARGET_FILE:mocapz>
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/untrusted_work)
+set_tests_properties(cli.untrusted_archives PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: no h5py" TIMEOUT 120)

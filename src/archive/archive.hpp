@@ -57,12 +57,18 @@ std::string bvh_hierarchy_text(const std::string& bvh_text);
 
 class ArchiveSource;  // archive/source.hpp
 
+// What `extract`, `info` and `verify` let one archive make them allocate at once, by
+// default (`--max-memory`): any read, decode or parse whose size comes from the file and
+// would need more is refused with a message before it allocates (docs/SECURITY.md).
+constexpr std::uint64_t kDefaultMemoryLimit = std::uint64_t(4) << 30;
+
 class ArchiveReader {
  public:
   // Opens and checks the format name and version; reads the small index datasets.
-  explicit ArchiveReader(const std::string& path);
+  explicit ArchiveReader(const std::string& path, std::uint64_t memory_limit = kDefaultMemoryLimit);
   // The same over any source of archive contents; `name` starts its error messages.
-  ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name);
+  ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name,
+                std::uint64_t memory_limit = kDefaultMemoryLimit);
   ~ArchiveReader();
   ArchiveReader(const ArchiveReader&) = delete;
   ArchiveReader& operator=(const ArchiveReader&) = delete;
@@ -96,6 +102,10 @@ class ArchiveReader {
  private:
   std::unique_ptr<ArchiveSource> source_;
   std::string path_;
+  std::uint64_t memory_limit_;
+  // Throws unless decoding motion `i` (its stream's records, fix-ups, markers and channels)
+  // fits in the memory limit, estimated from its frame count and skeleton.
+  void check_decode_memory(int i, const codec::EncodedMotion& m, const codec::Codebook& cb) const;
   codec::CodecSettings settings_;
   std::vector<std::string> names_, sources_;
   std::vector<std::int32_t> skeleton_, codebook_, frames_, format_, first_frame_;

@@ -6,6 +6,7 @@
 
 #include "archive/archive.hpp"
 #include "archive/source.hpp"
+#include "archive/stored_name.hpp"
 #include "codec/decoder.hpp"
 #include "codec/streams.hpp"
 #include "mocap/asf.hpp"
@@ -19,21 +20,39 @@ namespace {
 // numbers = first + index): anything past 2^30 (103 days at 120 fps) is damage, refused
 // before it can overflow.
 constexpr std::int32_t kMaxFrames = 1 << 30;
+constexpr std::uint64_t kFramesPerStreamByte = 364;
 
 }  // namespace
 
-ArchiveReader::ArchiveReader(const std::string& path) : path_(path) {
+ArchiveReader::ArchiveReader(const std::string& path, std::uint64_t memory_limit)
+    : path_(path), memory_limit_(memory_limit) {
   try {
     source_ = open_hdf5_source(path);
   } catch (const ArchiveError& e) {
     throw ArchiveError(path + ": " + e.what());
   }
+  source_->set_memory_limit(memory_limit_);
   read_index();
 }
 
-ArchiveReader::ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name)
-    : source_(std::move(source)), path_(name) {
+ArchiveReader::ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name, std::uint64_t memory_limit)
+    : source_(std::move(source)), path_(name), memory_limit_(memory_limit) {
+  source_->set_memory_limit(memory_limit_);
   read_index();
+}
+
+void ArchiveReader::check_decode_memory(int i, const codec::EncodedMotion& m, const codec::Codebook& cb) const {
+  // Per frame: the marker sums (3 doubles per marker), the channels (a double each, twice:
+  // the decode and what the writers copy) and, at worst, a fix-up record per bone (~80 bytes).
+  const long double frames = frames_[i];
+  const long double per_frame = 24.0L * cb.marker_count() + 16.0L * m.skeleton->channel_count() +
+                                80.0L * static_cast<long double>(m.skeleton->bones.size());
+  const long double need = frames * per_frame;
+  if (need > static_cast<long double>(memory_limit_))
+    throw ArchiveError(path_ + ": motion " + names_[i] + ": decoding its " + std::to_string(frames_[i]) +
+                       " frames needs about " + std::to_string(static_cast<std::uint64_t>(need / (1 << 20))) +
+                       " MB, more than the memory limit of " + std::to_string(memory_limit_ >> 20) +
+                       " MB (--max-memory)");
 }
 
 void ArchiveReader::read_index() {
@@ -59,6 +78,13 @@ void ArchiveReader::read_index() {
     if (const std::string err = settings_.validate(); !err.empty()) throw ArchiveError("settings attribute: " + err);
     if (!f.exists("motions")) throw ArchiveError("missing group 'motions'");
     names_ = f.read_all_strings("motions/name");
+    // A name becomes a path under `extract --all -o DIR/`: one that could point outside DIR
+    // makes the whole archive corrupt, before anything is written (docs/SECURITY.md).
+    for (std::size_t i = 0; i < names_.size(); ++i)
+      if (const std::string why = stored_name_problem(names_[i]); !why.empty())
+        throw ArchiveError("/motions/name[" + std::to_string(i) + "] '" + printable_name(names_[i]) +
+                           "': not a safe motion name: " + why +
+                           " (a name must be a relative path inside the output folder)");
     sources_ = f.read_all_strings("motions/source");
     skeleton_ = f.read_vector<std::int32_t>("motions/skeleton");
     codebook_ = f.read_vector<std::int32_t>("motions/codebook");
@@ -79,6 +105,16 @@ void ArchiveReader::read_index() {
         throw ArchiveError("/motions: bad index row " + std::to_string(i) + " (" + names_[i] + ")");
     if (stream_offset_[0] != 0 || stream_offset_[n] != stream_length)
       throw ArchiveError("/motions/stream_offset does not match /motions/stream (" + std::to_string(stream_length) + " bytes)");
+    // How many frames the stream bytes can honestly hold, checked before any frame count
+    // sizes an allocation or a decode: every frame codes at least one decision (its fix-up
+    // flag) and the range coder's probabilities stop at 2017/2048, so a decision costs at
+    // least log2(2048/2017) = 0.022 bit: at most 363.5 frames per byte (+ the coder's 5
+    // starting bytes as slack).
+    for (std::size_t i = 0; i < n; ++i)
+      if (static_cast<std::uint64_t>(frames_[i]) > kFramesPerStreamByte * (stream_offset_[i + 1] - stream_offset_[i] + 5))
+        throw ArchiveError("/motions: motion " + names_[i] + " claims " + std::to_string(frames_[i]) + " frames in " +
+                           std::to_string(stream_offset_[i + 1] - stream_offset_[i]) + " stream bytes (at most " +
+                           std::to_string(kFramesPerStreamByte) + " frames per byte can be coded)");
   } catch (const ArchiveError& e) {
     throw ArchiveError(path_ + ": " + e.what());
   }
@@ -243,6 +279,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   const codec::Codebook& cb = codebook(m.codebook);
   if (codec::topology_key(*m.skeleton) != cb.topology)
     throw ArchiveError(path_ + ": motion " + m.name + ": its skeleton does not match its codebook's topology");
+  check_decode_memory(i, m, cb);
   const std::vector<std::uint8_t> bytes =
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
@@ -271,6 +308,11 @@ Motion ArchiveReader::decode_motion(int i) {
 
 nlohmann::json ArchiveReader::manifest() {
   nlohmann::json manifest;
+  const std::uint64_t bytes = source_->length("manifest");
+  // A JSON value takes up to ~48 bytes per byte of text (`[[[[...`): bounded before parsing.
+  if (bytes > memory_limit_ / 48)
+    throw ArchiveError(path_ + ": /manifest: " + std::to_string(bytes) + " bytes of JSON could need more than the memory limit of " +
+                       std::to_string(memory_limit_ >> 20) + " MB (--max-memory)");
   try {
     manifest = nlohmann::json::parse(source_->read_text("manifest"));
   } catch (const nlohmann::json::exception& e) {

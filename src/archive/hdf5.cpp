@@ -53,7 +53,21 @@ Handle creation_properties(hid_t cls) {
   return p;
 }
 
+// Every link on the way to an object must be a hard link, as the writer makes them: an
+// external link would make HDF5 open another file named by the archive, a soft link point
+// elsewhere in it (docs/SECURITY.md).
+void check_hard_links(hid_t parent, const std::string& path) {
+  for (std::size_t slash = path.find('/');; slash = path.find('/', slash + 1)) {
+    const std::string prefix = path.substr(0, slash);
+    H5L_info_t info{};
+    if (H5Lget_info(parent, prefix.c_str(), &info, H5P_DEFAULT) < 0) fail("cannot open '" + path + "'");
+    if (info.type != H5L_TYPE_HARD) throw ArchiveError("'" + prefix + "' is a soft or external link, not an object (corrupt?)");
+    if (slash == std::string::npos) return;
+  }
+}
+
 Handle open_dataset(hid_t parent, const std::string& name) {
+  check_hard_links(parent, name);
   return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset '" + name + "'"));
 }
 
@@ -69,16 +83,35 @@ hsize_t one_dimension(hid_t space, const std::string& name) {
 // in the file. The writer writes every element, so a chunk that was never written (HDF5 reads
 // it as zeros, unchecked) is damage; and it keeps a small file from claiming 2^31 elements
 // (an 8 GB allocation) with one chunk written and the rest absent.
+//
+// And what the stored bytes can honestly hold: only the filters the writer uses (shuffle,
+// deflate, Fletcher-32: deflate inflates at most 1032:1), no chunk larger than
+// kMaxChunkBytes (HDF5 allocates a whole chunk to read any element of it), no data kept in
+// external files (the archive would name files for mocapz to read).
+constexpr std::uint64_t kMaxDeflateRatio = 1032;
+constexpr std::uint64_t kMaxChunkBytes = std::uint64_t(64) << 20;
+
 void check_stored(hid_t ds, hsize_t n, const std::string& name) {
-  if (n == 0) return;
   Handle dcpl(check(H5Dget_create_plist(ds), "storage of " + name));
+  if (H5Pget_external_count(dcpl.get()) != 0) throw ArchiveError("dataset '" + name + "': stored in external files (corrupt?)");
+  const int filters = H5Pget_nfilters(dcpl.get());
+  for (int i = 0; i < filters; ++i) {
+    unsigned flags = 0;
+    std::size_t values = 0;
+    const H5Z_filter_t id = H5Pget_filter2(dcpl.get(), static_cast<unsigned>(i), &flags, &values, nullptr, 0, nullptr, nullptr);
+    if (id != H5Z_FILTER_DEFLATE && id != H5Z_FILTER_SHUFFLE && id != H5Z_FILTER_FLETCHER32)
+      throw ArchiveError("dataset '" + name + "': filter " + std::to_string(id) +
+                         " is not one mocapz writes (shuffle, deflate, Fletcher-32)");
+  }
+  if (n == 0) return;
+  Handle type(check(H5Dget_type(ds), "type of " + name));
+  const std::size_t size = H5Tget_size(type.get());
+  if (size == 0) throw ArchiveError("dataset '" + name + "': elements of no size");
   switch (H5Pget_layout(dcpl.get())) {
     case H5D_COMPACT:
       return;  // in the object header itself
     case H5D_CONTIGUOUS: {
-      Handle type(check(H5Dget_type(ds), "type of " + name));
-      const std::size_t size = H5Tget_size(type.get());
-      if (size == 0 || H5Dget_storage_size(ds) / size < n)
+      if (H5Dget_storage_size(ds) / size < n)
         throw ArchiveError("dataset '" + name + "': " + std::to_string(n) + " elements, fewer stored (corrupt?)");
       return;
     }
@@ -89,6 +122,14 @@ void check_stored(hid_t ds, hsize_t n, const std::string& name) {
       check_status(H5Dget_num_chunks(ds, space.get(), &stored), "chunks of " + name);
       if (stored < n / chunk + (n % chunk != 0))
         throw ArchiveError("dataset '" + name + "': " + std::to_string(n) + " elements, not all stored (corrupt?)");
+      if (chunk > kMaxChunkBytes / size)
+        throw ArchiveError("dataset '" + name + "': chunks of " + std::to_string(chunk) + " elements of " +
+                           std::to_string(size) + " bytes (mocapz reads chunks of at most 64 MB)");
+      const std::uint64_t storage = H5Dget_storage_size(ds);
+      if (storage < UINT64_MAX / kMaxDeflateRatio && n > kMaxDeflateRatio * storage / size + 1)
+        throw ArchiveError("dataset '" + name + "': " + std::to_string(n) + " elements of " + std::to_string(size) +
+                           " bytes cannot come from its " + std::to_string(storage) +
+                           " stored bytes (deflate inflates at most 1032:1; corrupt?)");
       return;
     }
     default:
@@ -114,7 +155,12 @@ void Handle::close() {
   }
 }
 
-void quiet_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+void quiet_hdf5_errors() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  // No filter plugins (shared libraries HDF5 would load for a filter id an archive names):
+  // mocapz needs none, and an archive must not choose code to run.
+  H5PLset_loading_state(0);
+}
 
 Handle create_file(const std::string& path) {
   quiet_hdf5_errors();
@@ -151,7 +197,10 @@ bool exists(hid_t parent, const std::string& path) {
     const std::size_t slash = path.find('/', pos);
     const std::string prefix = path.substr(0, slash);
     const htri_t r = H5Lexists(parent, prefix.c_str(), H5P_DEFAULT);
-    if (r <= 0) {
+    H5L_info_t info{};
+    // Only hard links count (see check_hard_links): what an external or soft link names is
+    // not followed.
+    if (r <= 0 || H5Lget_info(parent, prefix.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) {
       H5Eclear2(H5E_DEFAULT);
       return false;
     }
@@ -314,13 +363,23 @@ void write_strings(hid_t parent, const std::string& name, const std::vector<std:
   if (n > 0) check_status(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "cannot write " + name);
 }
 
-std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
+std::string fixed_string_value(const char* p, std::size_t size) {
+  while (size > 0 && p[size - 1] == '\0') --size;
+  return std::string(p, size);
+}
+
+std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count,
+                                      std::uint64_t max_bytes) {
   Handle ds, space;
   hsize_t n = 0;
   const std::size_t size = open_strings(parent, name, ds, space, n);
   if (first > n || count > n - first)
     throw ArchiveError("dataset '" + name + "': strings [" + std::to_string(first) + ", " + std::to_string(first + count) +
                        ") are outside its " + std::to_string(n));
+  // The read buffer is count x size bytes (size up to 1 MB): within the memory limit first.
+  if (count > max_bytes / size)
+    throw ArchiveError("dataset '" + name + "': " + std::to_string(count) + " strings of " + std::to_string(size) +
+                       " bytes are more than the memory limit of " + std::to_string(max_bytes) + " bytes (--max-memory)");
   std::vector<std::string> out;
   if (count == 0) return out;
   Handle type = fixed_string_type(size);
@@ -332,8 +391,7 @@ std::vector<std::string> read_strings(hid_t parent, const std::string& name, std
                "cannot read dataset '" + name + "' (corrupt?)");
   out.reserve(count);
   for (hsize_t i = 0; i < count; ++i) {
-    const char* p = buffer.data() + i * size;
-    out.emplace_back(p, strnlen(p, size));
+    out.push_back(fixed_string_value(buffer.data() + i * size, size));
   }
   return out;
 }

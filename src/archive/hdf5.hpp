@@ -84,7 +84,12 @@ void write_string(hid_t parent, const std::string& name, const std::string& text
 std::string read_string(hid_t parent, const std::string& name);
 void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts);
 std::vector<std::string> read_strings(hid_t parent, const std::string& name);
-std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count);
+// `max_bytes` bounds the read buffer (count x the element size); a larger read is an error.
+std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count,
+                                      std::uint64_t max_bytes = UINT64_MAX);
+// One fixed-length element as read: the padding is the trailing NULs only. A NUL inside the
+// value stays in it (h5py reads it so too), for the checks to see, not cut the value short.
+std::string fixed_string_value(const char* p, std::size_t size);
 std::string read_string_at(hid_t parent, const std::string& name, std::uint64_t index);
 
 // Attributes on a group or dataset (`object` "." for the parent itself).

@@ -28,7 +28,7 @@ class Hdf5Source final : public ArchiveSource {
     read_range_into(stored(dataset), dataset, native, first, count, out);
   }
   std::vector<std::string> read_strings(const std::string& dataset, std::uint64_t first, std::uint64_t count) override {
-    return archive::read_strings(file_.get(), dataset, first, count);
+    return archive::read_strings(file_.get(), dataset, first, count, memory_limit());
   }
 
   std::string string_attribute(const std::string& object, const std::string& name) override {

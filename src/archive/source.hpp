@@ -55,12 +55,25 @@ class ArchiveSource {
   virtual std::int64_t integer_attribute(const std::string& object, const std::string& name) = 0;
   virtual double double_attribute(const std::string& object, const std::string& name) = 0;
 
+  // Bytes one read may allocate (`--max-memory`): a larger read is an ArchiveError, before
+  // the allocation. The stored lengths are bounded already by what the file holds (length()).
+  void set_memory_limit(std::uint64_t bytes) { memory_limit_ = bytes; }
+  std::uint64_t memory_limit() const { return memory_limit_; }
+  // Throws unless `count` elements of `element_bytes` each fit in the memory limit.
+  void check_allocation(const std::string& dataset, std::uint64_t count, std::uint64_t element_bytes) const {
+    if (element_bytes != 0 && count > memory_limit_ / element_bytes)
+      throw ArchiveError("dataset '" + dataset + "': reading " + std::to_string(count) + " elements of " +
+                         std::to_string(element_bytes) + " bytes needs more than the memory limit of " +
+                         std::to_string(memory_limit_) + " bytes (--max-memory)");
+  }
+
   template <typename T>
   std::vector<T> read_range(const std::string& dataset, std::uint64_t first, std::uint64_t count) {
     const std::uint64_t n = length(dataset);
     if (first > n || count > n - first)
       throw ArchiveError("dataset '" + dataset + "': range [" + std::to_string(first) + ", " +
                          std::to_string(first + count) + ") is outside its " + std::to_string(n) + " elements");
+    check_allocation(dataset, count, sizeof(T));
     std::vector<T> out(count);
     if (count > 0) read(dataset, element_of<T>(), first, count, out.data());
     return out;
@@ -81,6 +94,9 @@ class ArchiveSource {
     const std::vector<std::uint8_t> bytes = read_vector<std::uint8_t>(dataset);
     return std::string(bytes.begin(), bytes.end());
   }
+
+ private:
+  std::uint64_t memory_limit_ = UINT64_MAX;
 };
 
 // The archive file at `path`, read-only.
