@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "archive/archive.hpp"
 #include "archive/hdf5.hpp"
@@ -21,6 +22,7 @@ struct ExtractOptions {
   std::vector<std::string> motions;
   bool all = false;
   int threads = 0;
+  std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
 
 // "A:B" (either side may be empty) → [first, last) within [0, frames).
@@ -56,7 +58,12 @@ int run_extract(const ExtractOptions& o) {
   const auto limit = limit_threads(o.threads);
   const auto start = std::chrono::steady_clock::now();
   try {
-    archive::ArchiveReader reader(o.archive);
+    archive::ArchiveReader reader(o.archive, o.max_memory);
+    // Into a folder, each motion under its stored name (checked by the reader: a relative
+    // path with no way out); else the one file the user named.
+    const bool into_folder = fs::is_directory(o.output);
+    std::unique_ptr<OutputFolder> folder;
+    if (into_folder) folder = std::make_unique<OutputFolder>(o.output);
     std::vector<int> wanted;
     if (o.all) {
       for (int i = 0; i < reader.motion_count(); ++i) wanted.push_back(i);
@@ -82,14 +89,11 @@ int run_extract(const ExtractOptions& o) {
         }
         motion = slice_frames(motion, first, last);
       }
-      std::string path = o.output;
-      if (fs::is_directory(o.output)) {
-        const char* ext = reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh";
-        path = (fs::path(o.output) / (reader.names()[i] + ext)).string();
-        fs::create_directories(fs::path(path).parent_path());
-      }
       const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
-      write_motion_file(motion, path, asf);
+      if (into_folder)
+        write_motion_file(motion, *folder, reader.names()[i] + (reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh"), asf);
+      else
+        write_motion_file(motion, o.output, asf);
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     std::fprintf(stderr, "mocapz: extracted %zu motion(s) in %.1f ms\n", wanted.size(), ms);
@@ -116,6 +120,7 @@ Action add_extract(CLI::App& app) {
   app.add_option("--frames", o->frames, "Frames A:B only (0-based, B exclusive)");
   app.add_option("-o,--output", o->output, "Output .amc (+ .asf), .bvh or .csv; a folder for several")->required();
   add_threads_option(app, o->threads);
+  add_max_memory_option(app, o->max_memory);
   return [o] { return run_extract(*o); };
 }
 

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#include "archive/archive.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "mocap/error.hpp"
@@ -20,6 +21,7 @@ struct InfoOptions {
   std::string asf;
   bool json = false;
   LoadSettings load;
+  std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
 
 struct MotionInfo {
@@ -52,7 +54,7 @@ MotionInfo describe(const MotionSource& source, const LoadSettings& load, Skelet
 }
 
 int run_info(const InfoOptions& options) {
-  if (options.inputs.size() == 1 && is_archive_file(options.inputs[0])) return run_archive_info(options.inputs[0], options.json);
+  if (options.inputs.size() == 1 && is_archive_file(options.inputs[0])) return run_archive_info(options.inputs[0], options.json, options.max_memory);
   const Discovery found = discover_motions(options.inputs, options.asf);
   std::vector<MotionInfo> infos(found.sources.size());
   SkeletonCache cache;
@@ -117,6 +119,7 @@ Action add_info(CLI::App& app) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--bvh-cm-per-unit", options->load.bvh_cm_per_unit, "Centimetres per BVH length unit")
       ->capture_default_str()->check(CLI::PositiveNumber);
+  add_max_memory_option(app, options->max_memory);
   return [options] { return run_info(*options); };
 }
 

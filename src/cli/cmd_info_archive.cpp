@@ -17,9 +17,9 @@ bool is_archive_file(const std::string& path) {
   return r > 0;
 }
 
-int run_archive_info(const std::string& path, bool json) {
+int run_archive_info(const std::string& path, bool json, std::uint64_t max_memory) {
   try {
-    archive::ArchiveReader reader(path);
+    archive::ArchiveReader reader(path, max_memory);
     const archive::PartSizes sizes = reader.part_sizes();
     nlohmann::json manifest = reader.manifest();
     double seconds = 0, worst = 0;

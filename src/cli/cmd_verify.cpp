@@ -21,13 +21,14 @@ struct VerifyOptions {
   std::string archive, against;
   double fps = 120.0, bvh_cm_per_unit = 1.0;
   int threads = 0;
+  std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
 
 int run_verify(const VerifyOptions& o) {
   const auto limit = limit_threads(o.threads);
   int problems = 0;
   try {
-    archive::ArchiveReader reader(o.archive);
+    archive::ArchiveReader reader(o.archive, o.max_memory);
     reader.check_all_datasets();
     reader.manifest();
     const double tolerance = reader.settings().tolerance_cm;
@@ -39,9 +40,20 @@ int run_verify(const VerifyOptions& o) {
     const int n = reader.motion_count();
     std::vector<Motion> decoded(n);
     std::vector<std::string> failure(n);
+    // The decoded motions are kept for --against only, and then within --max-memory in all
+    // (each decode is checked on its own by the reader).
+    std::uint64_t kept = 0;
     for (int i = 0; i < n; ++i) {  // HDF5 reads are serial; decoding is the cheap part
       try {
-        decoded[i] = reader.decode_motion(i);
+        Motion m = reader.decode_motion(i);
+        if (o.against.empty()) continue;
+        const std::uint64_t bytes = m.values.size() * sizeof(double);
+        if (bytes > o.max_memory - kept)
+          throw archive::ArchiveError(o.archive + ": the decoded motions up to " + reader.names()[i] +
+                                      " need more than the memory limit of " + std::to_string(o.max_memory >> 20) +
+                                      " MB (--max-memory) to compare with --against");
+        kept += bytes;
+        decoded[i] = std::move(m);
       } catch (const archive::ArchiveError& e) {
         failure[i] = e.what();
       }
@@ -100,6 +112,7 @@ Action add_verify(CLI::App& app) {
   app.add_option("--fps", o->fps, "Frame rate of the original AMC files")->capture_default_str();
   app.add_option("--bvh-cm-per-unit", o->bvh_cm_per_unit, "Centimetres per BVH unit of the originals")->capture_default_str();
   add_threads_option(app, o->threads);
+  add_max_memory_option(app, o->max_memory);
   return [o] { return run_verify(*o); };
 }
 

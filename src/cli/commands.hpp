@@ -20,9 +20,15 @@ Action add_sweep(CLI::App& app);
 // `--threads N` (0: every core); the limit holds while the returned object lives (threads.cpp).
 void add_threads_option(CLI::App& app, int& threads);
 std::unique_ptr<tbb::global_control> limit_threads(int threads);
+// `--max-memory SIZE` (bytes, or with a unit: 512MB, 4GB; 1 KB = 1024 bytes): the most one
+// archive may make extract, info or verify allocate at once (archive::ArchiveReader).
+void add_max_memory_option(CLI::App& app, std::uint64_t& bytes);
+
+// `mocapz --version`: the program and its libraries' versions, as linked (version.cpp).
+std::string version_text();
 
 // `info` on an archive (cmd_info_archive.cpp).
 bool is_archive_file(const std::string& path);
-int run_archive_info(const std::string& path, bool json);
+int run_archive_info(const std::string& path, bool json, std::uint64_t max_memory);
 
 }  // namespace mocapz::cli

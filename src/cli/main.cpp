@@ -11,7 +11,7 @@ int main(int argc, char** argv) {
   mocapz::cli::back_heap_with_huge_pages();
   CLI::App app{"mocapz: compress whole motion-capture databases (ASF/AMC, BVH)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "mocapz 0.1.0");
+  app.set_version_flag("--version", mocapz::cli::version_text);
   std::map<CLI::App*, mocapz::cli::Action> actions;
   auto add = [&](const char* name, const char* help, mocapz::cli::Action (*make)(CLI::App&)) {
     CLI::App* sub = app.add_subcommand(name, help);

@@ -1,7 +1,7 @@
 #include "cli/motion_output.hpp"
 
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "mocap/amc.hpp"
@@ -13,12 +13,6 @@ namespace fs = std::filesystem;
 
 namespace mocapz::cli {
 namespace {
-void write_text(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  out.close();
-  if (!out) throw std::ios_base::failure("cannot write " + path);
-}
 std::string lower_extension(const std::string& path) {
   std::string e = fs::path(path).extension().string();
   for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -35,24 +29,32 @@ Motion slice_frames(const Motion& m, int first, int last) {
   return out;
 }
 
-void write_motion_file(const Motion& motion, const std::string& path, const std::string& original_asf_text) {
-  const std::string ext = lower_extension(path);
+void write_motion_file(const Motion& motion, const OutputFolder& folder, const std::string& relative,
+                       const std::string& original_asf_text) {
+  const std::string ext = lower_extension(relative);
   const bool is_amc = motion.skeleton->format == SkeletonFormat::Asf;
   if (ext == ".csv") {
-    std::ofstream out(path, std::ios::binary);
+    std::ostringstream out;
     write_positions_csv(motion, out);
-    out.close();
-    if (!out) throw std::ios_base::failure("cannot write " + path);
+    folder.write(relative, out.str());
   } else if (ext == ".bvh") {
-    write_text(path, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
+    folder.write(relative, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
   } else if (ext == ".amc") {
     const Motion amc = is_amc ? motion : bvh_to_amc(motion).motion;
-    const std::string asf_path = fs::path(path).replace_extension(".asf").string();
-    write_text(asf_path, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
-    write_text(path, write_amc(amc));
+    const std::string asf_relative = relative.substr(0, relative.size() - ext.size()) + ".asf";
+    folder.write(asf_relative, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
+    folder.write(relative, write_amc(amc));
   } else {
-    throw std::invalid_argument(path + ": expected a .amc, .bvh or .csv name");
+    throw std::invalid_argument(folder.path() + "/" + relative + ": expected a .amc, .bvh or .csv name");
   }
+}
+
+void write_motion_file(const Motion& motion, const std::string& path, const std::string& original_asf_text) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".csv" && ext != ".bvh" && ext != ".amc") throw std::invalid_argument(path + ": expected a .amc, .bvh or .csv name");
+  const fs::path p(path);
+  const OutputFolder folder(p.parent_path().string());
+  write_motion_file(motion, folder, p.filename().string(), original_asf_text);
 }
 
 }  // namespace mocapz::cli
