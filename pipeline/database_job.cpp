@@ -13,6 +13,7 @@
 #include <optional>
 
 #include "archive/sha256.hpp"
+#include "archive/stored_name.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
@@ -124,7 +125,18 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
     if (options.progress) options.progress(stage, done, total);
   };
   auto t = Clock::now();
-  const Discovery found = discover_motions(options.inputs, options.asf_override);
+  Discovery found = discover_motions(options.inputs, options.asf_override);
+  // A motion's name becomes a path when the archive is extracted, and readers refuse an
+  // archive with a name that could leave the output folder (archive/stored_name.hpp): an
+  // input whose name breaks that rule (a file name with a control byte or a backslash, one
+  // starting "C:", a component of more than 250 bytes) is not compressed, and says why.
+  std::erase_if(found.sources, [&](const MotionSource& s) {
+    const std::string why = archive::stored_name_problem(s.name);
+    if (!why.empty())
+      found.problems.push_back({s.motion_path, "its motion name '" + archive::printable_name(s.name) +
+                                                   "' cannot be stored: " + why + " (rename the file)"});
+    return !why.empty();
+  });
   for (const DiscoveryProblem& p : found.problems) result.failures.push_back({p.path, p.path + ": " + p.message});
   result.times.discover = since(t);
 

@@ -41,6 +41,15 @@ std::string find_asf_for(const fs::path& amc, std::string& why_not) {
 
 std::string strip_extension(const fs::path& p) { return (p.parent_path() / p.stem()).generic_string(); }
 
+// A path as a name that stays inside any folder it is extracted to: normalised, without its
+// root ("/") and leading ".." components ("../d1/x.amc" → "d1/x.amc").
+fs::path inside_path(const fs::path& p) {
+  fs::path out;
+  for (const fs::path& part : p.lexically_normal().relative_path())
+    if (!(out.empty() && part == "..")) out /= part;
+  return out;
+}
+
 }  // namespace
 
 const char* format_name(MotionFormat f) { return f == MotionFormat::Amc ? "amc" : "bvh"; }
@@ -100,7 +109,7 @@ Discovery discover_motions(const std::vector<std::string>& inputs, const std::st
     if (result.sources[i].name == result.sources[i - 1].name) {
       for (std::size_t j : {i - 1, i}) {
         MotionSource& s = result.sources[j];
-        s.name = strip_extension(fs::path(s.motion_path).lexically_normal());
+        s.name = strip_extension(inside_path(fs::path(s.motion_path)));
       }
     }
   }
