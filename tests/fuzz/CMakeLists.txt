@@ -104,7 +104,9 @@ add_library(mocapz_archive_fuzz OBJECT
     ${MOCAPZ_SRC}/archive/hdf5.cpp
     ${MOCAPZ_SRC}/archive/archive.cpp
     ${MOCAPZ_SRC}/archive/archive_reader.cpp
-    ${MOCAPZ_SRC}/archive/hdf5_source.cpp)
+    ${MOCAPZ_SRC}/archive/hdf5_source.cpp
+    ${MOCAPZ_SRC}/archive/stored_name.cpp
+    ${MOCAPZ_SRC}/cli/output_folder.cpp)
 target_compile_options(mocapz_archive_fuzz PRIVATE
     -g ${MOCAPZ_FUZZ_OPT} -fno-omit-frame-pointer
     -fsanitize=fuzzer-no-link,${MOCAPZ_FUZZ_SANITIZERS}

@@ -14,7 +14,13 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include "archive/archive.hpp"
+#include "archive/stored_name.hpp"
+#include "cli/output_folder.hpp"
 #include "fuzz_support.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
@@ -239,6 +245,48 @@ inline void check_motion(archive::ArchiveReader& reader, int i, const mocapz::Mo
   }
 }
 
+// Property 5: no archive makes extract write outside its folder. Every name the reader
+// accepts obeys the stored-name rule, and is written as `extract --all` names its files
+// (name + .amc/.asf/.bvh, a few bytes each) through cli::OutputFolder into <scratch>/out,
+// which holds a planted symbolic link `link` -> ../outside. Afterwards nothing is in
+// <scratch>/outside, nothing but `out` and `outside` in <scratch>, and each file that was
+// written is at <scratch>/out/<name> (a write the folder refuses, e.g. through `link`, is
+// fine: extract exits 5).
+inline void check_output_paths(const archive::ArchiveReader& reader) {
+  namespace fs = std::filesystem;
+  static const fs::path scratch = [] {
+    const char* dir = std::getenv("MOCAPZ_FUZZ_SCRATCH");
+    return fs::path(dir && *dir ? dir : "/dev/shm") / ("mocapz-fuzz-out-" + std::to_string(::getpid()));
+  }();
+  fs::remove_all(scratch);
+  fs::create_directories(scratch / "out");
+  fs::create_directories(scratch / "outside");
+  fs::create_directory_symlink("../outside", scratch / "out" / "link");
+  std::vector<fs::path> written;
+  {
+    const mocapz::cli::OutputFolder folder((scratch / "out").string());
+    for (const std::string& name : reader.names()) {
+      FUZZ_CHECK(archive::stored_name_problem(name).empty(),
+                 "the reader accepted the unsafe name '" + archive::printable_name(name) + "'");
+      for (const char* ext : {".amc", ".asf", ".bvh"}) {
+        try {
+          folder.write(name + ext, "x");
+          written.push_back(scratch / "out" / (name + ext));
+        } catch (const std::ios_base::failure& e) {
+          note("output refused", e.what());
+        }
+      }
+    }
+  }
+  for (const fs::path& p : written)
+    FUZZ_CHECK(fs::is_regular_file(fs::symlink_status(p)), "written file missing at " + p.string());
+  for (const fs::directory_entry& e : fs::directory_iterator(scratch))
+    FUZZ_CHECK(e.path().filename() == "out" || e.path().filename() == "outside",
+               "extract wrote outside its folder: " + e.path().string());
+  FUZZ_CHECK(fs::is_empty(scratch / "outside"), "extract wrote through the planted link into " + (scratch / "outside").string());
+  fs::remove_all(scratch);
+}
+
 // `open` makes the reader (its constructor's ArchiveError is a rejected archive).
 inline void use_archive(const std::function<std::unique_ptr<archive::ArchiveReader>()>& open) {
   std::unique_ptr<archive::ArchiveReader> reader;
@@ -250,6 +298,7 @@ inline void use_archive(const std::function<std::unique_ptr<archive::ArchiveRead
   }
   const int n = reader->motion_count();
   FUZZ_CHECK(n >= 0 && static_cast<std::size_t>(n) == reader->names().size(), "motion_count");
+  check_output_paths(*reader);
   // info
   try {
     reader->part_sizes();

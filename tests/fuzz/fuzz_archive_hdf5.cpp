@@ -343,7 +343,7 @@ void op_retype(hid_t f, Input& in) {
     std::vector<std::string> texts(std::min<hsize_t>(raw.n, 64));
     std::vector<const char*> pointers;
     for (std::size_t i = 0; i < texts.size(); ++i) {
-      texts[i] = std::string(raw.bytes.data() + i * raw.element, strnlen(raw.bytes.data() + i * raw.element, raw.element));
+      texts[i] = archive::fixed_string_value(raw.bytes.data() + i * raw.element, raw.element);
       pointers.push_back(texts[i].c_str());
     }
     recreate(f, o.path, type.id, texts.size(), 1, raw.dcpl.id, pointers.data(), pointers.size());
@@ -372,7 +372,7 @@ void op_splice(hid_t f, Input& in) {
     std::size_t size = 1;
     for (hsize_t i = 0; i < raw.n; ++i) {
       const char* p = raw.bytes.data() + i * raw.element;
-      texts[i].assign(p, strnlen(p, raw.element));
+      texts[i] = archive::fixed_string_value(p, raw.element);
     }
     splice(texts[k], at, del, ins);
     for (const std::string& t : texts) size = std::max(size, t.size());

@@ -101,7 +101,7 @@ void from_bytes(MemoryDataset& d, Stored type, std::size_t string_size, const st
   if (is_string(type)) {
     d.string_size = std::max<std::size_t>(1, string_size);
     for (std::size_t at = 0; at + d.string_size <= bytes.size(); at += d.string_size)
-      d.strings.emplace_back(bytes.data() + at, strnlen(bytes.data() + at, d.string_size));
+      d.strings.push_back(archive::fixed_string_value(bytes.data() + at, d.string_size));  // as HDF5 reads it
   } else {
     const std::size_t size = element_size(type);
     for (std::size_t at = 0; at + size <= bytes.size(); at += size) {
@@ -258,7 +258,7 @@ void op_element(MemoryArchive& a, const MemoryArchive& seed, Input& in) {
   } else {
     std::string v = string_value(in);
     v.resize(d->string_size, '\0');  // fixed length: cut or NUL-padded
-    d->strings[i] = v.c_str();
+    d->strings[i] = archive::fixed_string_value(v.data(), v.size());
   }
 }
 
@@ -516,6 +516,7 @@ std::vector<std::string> MemorySource::read_strings(const std::string& path, std
   if (d.type != Stored::FixedString) throw ArchiveError("dataset '" + path + "': expected fixed-length strings");
   const std::uint64_t n = length(path);
   if (first > n || count > n - first) throw ArchiveError("dataset '" + path + "': strings outside its elements");
+  check_allocation(path, count, d.string_size);
   return std::vector<std::string>(d.strings.begin() + first, d.strings.begin() + first + count);
 }
 
