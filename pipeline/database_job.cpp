@@ -17,6 +17,7 @@
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
+#include "codec/markers.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
@@ -68,6 +69,10 @@ class SkeletonTexts {
   std::map<std::string, Entry> entries_;
 };
 
+// Markers a skeleton may have (bones + 2 per turning bone): 1,024 is 11x CMU's 89 and keeps
+// the codec's D x D covariance (D = 12 x markers at the default 4 Bezier rows) near 1 GB.
+constexpr int kMaxMarkers = 1024;
+
 // Stage: one input file → its motion (or the reason it cannot be used).
 Parsed parse_source(const MotionSource& source, const LoadSettings& load, SkeletonTexts& asfs) {
   Parsed p;
@@ -88,6 +93,16 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& load, Skelet
       p.skeleton_text = asf.text;
       p.skeleton_name = fs::path(source.skeleton_path).stem().string();
     }
+    // The codec's PCA holds a D x D covariance per cluster, D = rows per clip x 3 x markers
+    // (1,068 for a CMU ASF skeleton): the readers take any hierarchy a file describes (a
+    // 100,000-joint BVH parses, in memory linear in its size), but one with thousands of
+    // bones would make compress allocate gigabytes. Refused here, before the codec.
+    const int markers = codec::MarkerLayout(p.motion->skeleton, 1.0).marker_count();
+    if (markers > kMaxMarkers)
+      throw InputError(source.motion_path, 0, 0,
+                       "its skeleton has " + std::to_string(p.motion->skeleton->bones.size()) + " bones, " +
+                           std::to_string(markers) + " markers: more than the " + std::to_string(kMaxMarkers) +
+                           " the codec takes (its PCA needs (12 x markers)^2 numbers)");
   } catch (const InputError& e) {
     p.motion.reset();
     p.error = e.what();

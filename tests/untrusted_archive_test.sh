@@ -156,7 +156,16 @@ cp "$fixtures/bvh/tiny.bvh" "$in/good.bvh"
 cp "$fixtures/bvh/tiny.bvh" "$in/back\\slash.bvh"
 cp "$fixtures/bvh/tiny.bvh" "$in/C:drive.bvh"
 cp "$fixtures/bvh/tiny.bvh" "$in/new"$'\n'"line.bvh"
+# A 400-joint chain, every joint turning: 1,203 markers, past the codec's 1,024.
+{
+  printf 'HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n'
+  for i in $(seq 400); do printf 'JOINT j%d\n{\nOFFSET 0 0 1\nCHANNELS 3 Zrotation Xrotation Yrotation\n' "$i"; done
+  for i in $(seq 401); do printf '}\n'; done
+  printf 'MOTION\nFrames: 1\nFrame Time: 0.01\n'
+  for i in $(seq 1206); do printf '0 '; done; printf '\n'
+} > "$in/huge_skeleton.bvh"
 check "compress bad names" 4 "$mocapz" compress "$in" -o "$work/names.mcz.h5" --set clip_frames=4
+contains "huge skeleton refused" "huge_skeleton.bvh: its skeleton has 401 bones, 1203 markers: more than the 1024"
 contains "backslash input listed" "cannot be stored: a backslash"
 contains "drive input listed" "cannot be stored: a drive letter"
 contains "newline input listed" "cannot be stored: a control byte (\x0a)"
