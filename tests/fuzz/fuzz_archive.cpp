@@ -37,7 +37,12 @@
 //     exit 6); any other exception escapes and is a crash;
 //  3. a decoded motion has the frame count, fps and first frame number of its index row,
 //     values = frames x channels of its skeleton, all finite, and the writers accept it;
-//  4. find(name) of every motion gives a motion of that name.
+//  4. find(name) of every motion gives a motion of that name;
+//  5. no input makes extract write outside its folder: every name the reader accepts obeys
+//     the stored-name rule, and writing it (name + .amc/.asf/.bvh) through cli::OutputFolder
+//     into a scratch folder that holds a planted symbolic link leaves nothing outside that
+//     folder (check_output_paths, archive_fuzz.hpp; the scratch folder is under
+//     MOCAPZ_FUZZ_SCRATCH, default /dev/shm).
 // A motion whose index claims more than kDecodeFrames frames is only read (its stream
 // decoded), not decoded to channels and written.
 #include <hdf5.h>

@@ -4,8 +4,9 @@
 // checksums recomputed, so our code, not the HDF5 library, sees bad data — then the file
 // opened with ArchiveReader and used as the CLI does (archive_fuzz.hpp). What it adds to
 // fuzz_archive: the HDF5 layer (archive/hdf5.cpp, hdf5_source.cpp: type classes, ranks,
-// unstored chunks, strings, attributes as HDF5 reports them), and a fifth property: no HDF5
-// object (file, group, dataset, attribute) is left open afterwards. An HDF5 round trip per
+// unstored chunks, strings, attributes as HDF5 reports them), and a sixth property (the
+// fifth, no write outside extract's folder, is fuzz_archive's too): no HDF5 object (file,
+// group, dataset, attribute) is left open afterwards. An HDF5 round trip per
 // input makes it ~150 executions/s (fuzz_archive: thousands), see docs/RELIABILITY.md.
 #include <fcntl.h>
 #include <hdf5.h>
