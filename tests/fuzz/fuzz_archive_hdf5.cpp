@@ -4,8 +4,9 @@
 // checksums recomputed, so our code, not the HDF5 library, sees bad data — then the file
 // opened with ArchiveReader and used as the CLI does (archive_fuzz.hpp). What it adds to
 // fuzz_archive: the HDF5 layer (archive/hdf5.cpp, hdf5_source.cpp: type classes, ranks,
-// unstored chunks, strings, attributes as HDF5 reports them), and a fifth property: no HDF5
-// object (file, group, dataset, attribute) is left open afterwards. An HDF5 round trip per
+// unstored chunks, strings, attributes as HDF5 reports them), and a sixth property (the
+// fifth, no write outside extract's folder, is fuzz_archive's too): no HDF5 object (file,
+// group, dataset, attribute) is left open afterwards. An HDF5 round trip per
 // input makes it ~150 executions/s (fuzz_archive: thousands), see docs/RELIABILITY.md.
 #include <fcntl.h>
 #include <hdf5.h>
@@ -343,7 +344,7 @@ void op_retype(hid_t f, Input& in) {
     std::vector<std::string> texts(std::min<hsize_t>(raw.n, 64));
     std::vector<const char*> pointers;
     for (std::size_t i = 0; i < texts.size(); ++i) {
-      texts[i] = std::string(raw.bytes.data() + i * raw.element, strnlen(raw.bytes.data() + i * raw.element, raw.element));
+      texts[i] = archive::fixed_string_value(raw.bytes.data() + i * raw.element, raw.element);
       pointers.push_back(texts[i].c_str());
     }
     recreate(f, o.path, type.id, texts.size(), 1, raw.dcpl.id, pointers.data(), pointers.size());
@@ -372,7 +373,7 @@ void op_splice(hid_t f, Input& in) {
     std::size_t size = 1;
     for (hsize_t i = 0; i < raw.n; ++i) {
       const char* p = raw.bytes.data() + i * raw.element;
-      texts[i].assign(p, strnlen(p, raw.element));
+      texts[i] = archive::fixed_string_value(p, raw.element);
     }
     splice(texts[k], at, del, ins);
     for (const std::string& t : texts) size = std::max(size, t.size());
