@@ -39,6 +39,8 @@ struct Parsed {
   std::string sha256;
   std::string skeleton_text;  // ASF file text, or the BVH hierarchy
   std::string skeleton_name;
+  std::string unit;           // a BVH's unit when it was guessed ("auto"), for the manifest
+  std::string note;           // what the user should know about the guess
 };
 
 // ASF files are shared by a subject's motions: read, hash and parse each once.
@@ -74,8 +76,9 @@ class SkeletonTexts {
 constexpr int kMaxMarkers = 1024;
 
 // Stage: one input file → its motion (or the reason it cannot be used).
-Parsed parse_source(const MotionSource& source, const LoadSettings& load, SkeletonTexts& asfs) {
+Parsed parse_source(const MotionSource& source, const LoadSettings& all, SkeletonTexts& asfs) {
   Parsed p;
+  const LoadSettings load = all.for_input(source.name, source.motion_path);
   try {
     const std::string text = read_file(source.motion_path);
     p.bytes = text.size();
@@ -83,9 +86,19 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& load, Skelet
     if (source.format == MotionFormat::Bvh) {
       BvhOptions o;
       o.cm_per_unit = load.bvh_cm_per_unit;
+      o.guess_unit = load.bvh_auto_unit;
       p.motion = parse_bvh(text, source.motion_path, o);
       p.skeleton_text = archive::bvh_hierarchy_text(text);
       p.skeleton_name = fs::path(source.motion_path).stem().string();
+      if (load.bvh_auto_unit) {
+        const BvhUnitGuess g = guess_bvh_unit(*p.motion->skeleton, p.motion->frame_count ? p.motion->values.data() : nullptr);
+        char note[256];
+        std::snprintf(note, sizeof note, "unit guessed: %s (rest pose %.4g units = %.4g cm)%s", g.unit, g.extent_units,
+                      g.extent_units * g.cm_per_unit,
+                      g.sure ? "" : "; unsure: set bvh_cm_per_unit for this input (input_overrides)");
+        p.unit = std::string("auto: ") + g.unit;
+        p.note = source.motion_path + ": " + note;
+      }
     } else {
       const SkeletonTexts::Entry& asf = asfs.get(source.skeleton_path);
       if (!asf.error.empty()) throw InputError(source.motion_path, 0, 0, "its skeleton cannot be read: " + asf.error);
@@ -93,16 +106,6 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& load, Skelet
       p.skeleton_text = asf.text;
       p.skeleton_name = fs::path(source.skeleton_path).stem().string();
     }
-    // The codec's PCA holds a D x D covariance per cluster, D = rows per clip x 3 x markers
-    // (1,068 for a CMU ASF skeleton): the readers take any hierarchy a file describes (a
-    // 100,000-joint BVH parses, in memory linear in its size), but one with thousands of
-    // bones would make compress allocate gigabytes. Refused here, before the codec.
-    const int markers = codec::MarkerLayout(p.motion->skeleton, 1.0).marker_count();
-    if (markers > kMaxMarkers)
-      throw InputError(source.motion_path, 0, 0,
-                       "its skeleton has " + std::to_string(p.motion->skeleton->bones.size()) + " bones, " +
-                           std::to_string(markers) + " markers: more than the " + std::to_string(kMaxMarkers) +
-                           " the codec takes (its PCA needs (12 x markers)^2 numbers)");
   } catch (const InputError& e) {
     p.motion.reset();
     p.error = e.what();
@@ -126,6 +129,20 @@ nlohmann::json settings_json(const codec::CodecSettings& s) {
           {"bezier", s.bezier},
           {"fixed_components", s.fixed_components},
           {"fixups", s.fixups}};
+}
+
+nlohmann::json input_settings_json(const LoadSettings& load) {
+  nlohmann::json overrides = nlohmann::json::array();
+  for (const InputOverride& o : load.overrides) {
+    nlohmann::json j = {{"match", o.match}};
+    if (o.amc_fps > 0) j["amc_fps"] = o.amc_fps;
+    if (o.bvh_cm_per_unit > 0) j["bvh_cm_per_unit"] = o.bvh_cm_per_unit;
+    if (o.bvh_auto_unit == 1) j["bvh_cm_per_unit"] = "auto";
+    overrides.push_back(j);
+  }
+  return {{"amc_fps", load.amc_fps},
+          {"bvh_cm_per_unit", load.bvh_auto_unit ? nlohmann::json("auto") : nlohmann::json(load.bvh_cm_per_unit)},
+          {"input_overrides", overrides}};
 }
 
 nlohmann::json error_json(const codec::ErrorStats& e) {
@@ -182,7 +199,7 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
   // Gather, in input order: the motions to encode, the skeletons (each distinct text once).
   ParsedInputs& contents = result;
   std::vector<codec::NamedMotion>& motions = result.motions;
-  std::map<std::string, int> skeleton_of_text;
+  std::map<std::pair<std::string, double>, int> skeleton_of_text;  // (text, unit): one BVH hierarchy may come in two units
   nlohmann::json& inputs = result.inputs;
   inputs = nlohmann::json::array();
   for (std::size_t i = 0; i < n; ++i) {
@@ -197,7 +214,8 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
       inputs.push_back(input);
       continue;
     }
-    auto [it, fresh] = skeleton_of_text.try_emplace(p.skeleton_text, static_cast<int>(contents.skeletons.size()));
+    auto [it, fresh] = skeleton_of_text.try_emplace({p.skeleton_text, p.motion->skeleton->cm_per_unit},
+                                                    static_cast<int>(contents.skeletons.size()));
     if (fresh)
       contents.skeletons.push_back({p.skeleton_name, p.motion->skeleton->format,
                                     p.motion->skeleton->cm_per_unit, p.skeleton_text});
@@ -212,6 +230,9 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
     input["status"] = "compressed";
     input["frames"] = p.motion->frame_count;
     input["fps"] = p.motion->fps;
+    if (s.format == MotionFormat::Bvh) input["cm_per_unit"] = p.motion->skeleton->cm_per_unit;
+    if (!p.unit.empty()) input["unit"] = p.unit;
+    if (!p.note.empty()) result.notes.push_back(p.note);
     input["skeleton"] = it->second;
     if (s.format == MotionFormat::Amc) input["skeleton_path"] = s.skeleton_path;
     inputs.push_back(input);
@@ -236,6 +257,7 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
     if (options.progress) options.progress(stage, done, total);
   };
   result.failures = in.failures;
+  result.notes = in.notes;
   result.input_bytes = in.input_bytes;
   result.frames = in.frames;
   result.seconds_of_motion = in.seconds_of_motion;
@@ -286,7 +308,7 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
       {"format_version", archive::kFormatVersion},
       {"settings", settings_json(options.codec)},
       {"settings_hash", options.codec.hash()},
-      {"input_settings", {{"amc_fps", options.load.amc_fps}, {"bvh_cm_per_unit", options.load.bvh_cm_per_unit}}},
+      {"input_settings", input_settings_json(options.load)},
       {"inputs", inputs},
       {"motions", motion_index},
       {"skeletons", skeletons},
@@ -314,16 +336,17 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const
   });
 }
 
-Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& load) {
+Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& all) {
   const MotionSource& source = inputs.sources.at(i);
   const Motion& first = inputs.motions.at(i).motion;
+  const LoadSettings load = all.for_input(source.name, source.motion_path);
   const std::string text = read_file(source.motion_path);
   if (archive::sha256_hex(text) != inputs.sha256.at(i))
     throw InputError(source.motion_path, 0, 0, "changed while it was being compressed (its SHA-256 differs); run again");
   Motion m;
   if (source.format == MotionFormat::Bvh) {
     BvhOptions o;
-    o.cm_per_unit = load.bvh_cm_per_unit;
+    o.cm_per_unit = first.skeleton->cm_per_unit;  // as first read (guessed or not)
     m = parse_bvh(text, source.motion_path, o);
     m.skeleton = first.skeleton;  // the same text: the same skeleton, the object the codec holds
   } else {

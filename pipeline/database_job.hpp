@@ -37,6 +37,7 @@ struct StageTimes {
 struct JobResult {
   archive::ArchiveContents contents;
   std::vector<InputFailure> failures;  // every input that could not be used, with its reason
+  std::vector<std::string> notes;      // per file, what was guessed (BVH units)
   std::uint64_t input_bytes = 0;       // of the motions that were compressed
   long long frames = 0;
   double seconds_of_motion = 0;
@@ -59,6 +60,7 @@ struct ParsedInputs {
   std::vector<codec::ClipBlock> clip_blocks;
   nlohmann::json inputs;                         // the manifest's account of every input
   std::vector<InputFailure> failures;
+  std::vector<std::string> notes;                // per file, what was guessed (BVH units)
   std::uint64_t input_bytes = 0;
   long long frames = 0;
   double seconds_of_motion = 0;

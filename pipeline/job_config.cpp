@@ -12,6 +12,12 @@ namespace mocapz::pipeline {
 namespace {
 
 std::string set_load(const std::string& key, const std::string& value, JobConfig& config, bool& known) {
+  if (key == "bvh_cm_per_unit" && (value == "auto" || value == "\"auto\"")) {
+    known = true;
+    config.load.bvh_auto_unit = true;
+    return {};
+  }
+  if (key == "bvh_cm_per_unit") config.load.bvh_auto_unit = false;
   double* field = key == "amc_fps" ? &config.load.amc_fps : key == "bvh_cm_per_unit" ? &config.load.bvh_cm_per_unit : nullptr;
   known = field != nullptr;
   if (!field) return {};
@@ -20,6 +26,35 @@ std::string set_load(const std::string& key, const std::string& value, JobConfig
   if (r.ec != std::errc() || r.ptr != value.data() + value.size() || value.empty())
     return key + " = '" + value + "': expected a number";
   *field = parsed;
+  return {};
+}
+
+// "input_overrides": [{"match": "truebones/*", "bvh_cm_per_unit": 100 | "auto", "amc_fps": 60}, ...]
+std::string set_overrides(const nlohmann::json& list, JobConfig& config) {
+  if (!list.is_array()) return "input_overrides: expected a list of {\"match\": pattern, setting: value, ...}";
+  config.load.overrides.clear();
+  for (const nlohmann::json& item : list) {
+    const std::string where = "input_overrides[" + std::to_string(config.load.overrides.size()) + "]";
+    if (!item.is_object() || !item.contains("match") || !item["match"].is_string() || item["match"].get<std::string>().empty())
+      return where + ": expected an object with a non-empty \"match\" pattern";
+    InputOverride o;
+    o.match = item["match"].get<std::string>();
+    for (const auto& [key, value] : item.items()) {
+      if (key == "match") continue;
+      if (key == "bvh_cm_per_unit" && value == "auto") {
+        o.bvh_auto_unit = 1;
+      } else if ((key == "bvh_cm_per_unit" || key == "amc_fps") && value.is_number() && !value.is_boolean()) {
+        const double v = value.get<double>();
+        if (key == "amc_fps" && !(v > 0 && v <= 10000)) return where + ": amc_fps: expected a frame rate in (0, 10000]";
+        if (key == "bvh_cm_per_unit" && !BvhOptions::valid_cm_per_unit(v))
+          return where + ": bvh_cm_per_unit: expected \"auto\" or centimetres per unit in [1e-4, 1e4]";
+        (key == "amc_fps" ? o.amc_fps : o.bvh_cm_per_unit) = v;
+      } else {
+        return where + ": key '" + key + "': expected amc_fps (a number) or bvh_cm_per_unit (a number or \"auto\")";
+      }
+    }
+    config.load.overrides.push_back(std::move(o));
+  }
   return {};
 }
 
@@ -58,6 +93,14 @@ std::string apply_config_text(const std::string& text, const std::string& path, 
   if (!j.is_object()) return path + ": expected a JSON object of settings";
   for (const auto& [key, value] : j.items()) {
     if (key == "description" || key.rfind("_", 0) == 0) continue;  // comments
+    if (key == "input_overrides") {
+      if (const std::string error = set_overrides(value, config); !error.empty()) return path + ": " + error;
+      continue;
+    }
+    if (key == "bvh_cm_per_unit" && value == "auto") {
+      config.load.bvh_auto_unit = true;
+      continue;
+    }
     if (!value.is_number() || value.is_boolean()) return path + ": key '" + key + "': expected a number, found " + value.dump();
     const std::string error = set_any(key, value.dump(), config);
     if (!error.empty()) return path + ": " + error;

@@ -1,5 +1,6 @@
 // Settings of a database job from a JSON config file and `--set key=value`: every key is
-// a codec setting (codec/settings.hpp) or an input setting (amc_fps, bvh_cm_per_unit).
+// a codec setting (codec/settings.hpp) or an input setting (amc_fps, bvh_cm_per_unit, which
+// may be "auto"; in a file also input_overrides, a list of {"match": pattern, ...}).
 // Unknown keys, wrong types and out-of-range values are errors naming the key.
 #pragma once
 #include <string>

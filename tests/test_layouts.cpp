@@ -64,43 +64,85 @@ TEST(Layouts, EveryLayoutReadsBackToTheSameJointPositions) {
   }
 }
 
+namespace {
+// One job over every layout, units told per input (input_overrides) or guessed ("auto").
+void compress_all_layouts(bool guess_units) {
+  const fs::path dir = fs::temp_directory_path() / ("mocapz_layouts_" + std::to_string(::getpid()));
+  const fs::path folder = dir / "in";
+  fs::create_directories(folder);
+  pipeline::JobOptions job;
+  for (const test::BvhLayout& l : layouts()) {
+    std::ofstream(folder / (l.name + ".bvh"), std::ios::binary) << l.text;
+    InputOverride o;
+    o.match = l.name;
+    o.bvh_cm_per_unit = l.cm_per_unit;
+    if (!guess_units && l.cm_per_unit != 1.0) job.load.overrides.push_back(o);
+  }
+  job.inputs = {folder.string()};
+  job.load.bvh_auto_unit = guess_units;
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  EXPECT_TRUE(result.failures.empty()) << result.failures.front().message;
+  EXPECT_TRUE(result.over_tolerance.empty()) << result.over_tolerance.front();
+  EXPECT_EQ(result.notes.size(), guess_units ? layouts().size() : 0u);
+  const std::string path = (dir / "layouts.mcz.h5").string();
+  archive::write_archive(path, result.contents);
+  archive::ArchiveReader reader(path);
+  ASSERT_EQ(reader.motion_count(), static_cast<int>(layouts().size()));
+  for (int i = 0; i < reader.motion_count(); ++i) {
+    const test::BvhLayout* l = nullptr;
+    for (const test::BvhLayout& g : layouts())
+      if (reader.names()[i] == g.name) l = &g;
+    ASSERT_NE(l, nullptr) << reader.names()[i];
+    SCOPED_TRACE(l->name);
+    const Motion original = parse_layout(*l);
+    const Motion decoded = reader.decode_motion(i);
+    EXPECT_EQ(decoded.skeleton->cm_per_unit, l->cm_per_unit) << (guess_units ? "guessed" : "told");
+    codec::ErrorAccumulator error;
+    error.add_motion(original, decoded);
+    const codec::ErrorStats e = error.stats();
+    EXPECT_LE(e.max_cm, job.codec.tolerance_cm) << "worst frame " << e.worst_frame;
+    EXPECT_EQ(e.max_cm, reader.stored_error(i).max_cm);
+  }
+  fs::remove_all(dir);
+}
+}  // namespace
+
 TEST(Layouts, EveryLayoutCompressesAndExtractsWithinTheTolerance) {
   MOCAPZ_REQUIRE_SHARED_DATA();
-  const fs::path dir = fs::temp_directory_path() / ("mocapz_layouts_" + std::to_string(::getpid()));
-  // One job per unit (a job reads every BVH in one unit).
-  std::map<double, std::vector<const test::BvhLayout*>> by_unit;
-  for (const test::BvhLayout& l : layouts()) by_unit[l.cm_per_unit].push_back(&l);
+  compress_all_layouts(false);
+}
+
+TEST(Layouts, UnitsGuessedFromTheSkeletonMatchMmCmInchesAndMetres) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  compress_all_layouts(true);
+  // Every shared BVH is a human in cm: guessed so, and sure of it.
   int checked = 0;
-  for (const auto& [unit, group] : by_unit) {
-    const fs::path folder = dir / std::to_string(checked);
-    fs::create_directories(folder);
-    for (const test::BvhLayout* l : group) std::ofstream(folder / (l->name + ".bvh"), std::ios::binary) << l->text;
-    pipeline::JobOptions job;
-    job.inputs = {folder.string()};
-    job.load.bvh_cm_per_unit = unit;
-    const pipeline::JobResult result = pipeline::run_database_job(job);
-    EXPECT_TRUE(result.failures.empty()) << result.failures.front().message;
-    EXPECT_TRUE(result.over_tolerance.empty()) << result.over_tolerance.front();
-    const std::string path = (dir / ("layouts_" + std::to_string(checked) + ".mcz.h5")).string();
-    archive::write_archive(path, result.contents);
-    archive::ArchiveReader reader(path);
-    ASSERT_EQ(reader.motion_count(), static_cast<int>(group.size()));
-    for (int i = 0; i < reader.motion_count(); ++i) {
-      const test::BvhLayout* l = nullptr;
-      for (const test::BvhLayout* g : group)
-        if (reader.names()[i] == g->name) l = g;
-      ASSERT_NE(l, nullptr) << reader.names()[i];
-      SCOPED_TRACE(l->name);
-      const Motion original = parse_layout(*l);
-      const Motion decoded = reader.decode_motion(i);
-      codec::ErrorAccumulator error;
-      error.add_motion(original, decoded);
-      const codec::ErrorStats e = error.stats();
-      EXPECT_LE(e.max_cm, job.codec.tolerance_cm) << "worst frame " << e.worst_frame;
-      EXPECT_EQ(e.max_cm, reader.stored_error(i).max_cm);
-      ++checked;
-    }
+  for (const auto& entry : fs::recursive_directory_iterator(test::shared_data_dir() + "/cmu-bvh")) {
+    if (entry.path().extension() != ".bvh" || checked >= 8) continue;
+    const Motion m = read_bvh(entry.path().string());
+    const BvhUnitGuess g = guess_bvh_unit(*m.skeleton, m.values.data());
+    EXPECT_STREQ(g.unit, "cm") << entry.path();
+    EXPECT_TRUE(g.sure) << entry.path() << ": extent " << g.extent_units;
+    ++checked;
   }
-  EXPECT_EQ(checked, static_cast<int>(layouts().size()));
-  fs::remove_all(dir);
+  EXPECT_EQ(checked, 8);
+  // A skeleton that is a point at rest is measured on its first frame; a child in cm and a
+  // 30 cm cat in metres are guessed right but flagged unsure.
+  Skeleton s;
+  s.format = SkeletonFormat::Bvh;
+  Bone root;
+  root.dofs = {Channel::Tx, Channel::Ty, Channel::Tz};
+  s.bones.push_back(root);
+  Bone head;
+  head.parent = 0;
+  head.offset = Eigen::Vector3d(0, 110, 0);
+  s.bones.push_back(head);
+  EXPECT_STREQ(guess_bvh_unit(s).unit, "cm");
+  EXPECT_FALSE(guess_bvh_unit(s).sure);
+  s.bones[1].offset = Eigen::Vector3d(0, 0.3, 0);
+  EXPECT_STREQ(guess_bvh_unit(s).unit, "m");
+  EXPECT_FALSE(guess_bvh_unit(s).sure);
+  s.bones[1].offset.setZero();
+  const double frame[3] = {0, 0, 0};
+  EXPECT_EQ(guess_bvh_unit(s, frame).extent_units, 0.0);
 }

@@ -80,6 +80,7 @@ int run_compress(const CompressOptions& o) {
   job.progress = report_progress;
   pipeline::JobResult result = pipeline::run_database_job(job);
 
+  for (const std::string& note : result.notes) std::fprintf(stderr, "mocapz: %s\n", note.c_str());
   for (const pipeline::InputFailure& f : result.failures) std::fprintf(stderr, "mocapz: failed: %s\n", f.message.c_str());
   const std::size_t motions = result.contents.database.motions.size();
   if (motions == 0) {

@@ -19,7 +19,7 @@ namespace {
 
 struct VerifyOptions {
   std::string archive, against;
-  double fps = 120.0, bvh_cm_per_unit = 1.0;
+  double fps = 0, bvh_cm_per_unit = 0;  // 0: what the archive recorded for each motion
   int threads = 0;
   std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
@@ -60,7 +60,6 @@ int run_verify(const VerifyOptions& o) {
     }
     std::vector<codec::ErrorStats> measured(n);
     SkeletonCache cache;
-    LoadSettings load{o.fps, o.bvh_cm_per_unit};
     tbb::parallel_for(0, n, [&](int i) {
       if (!failure[i].empty() || o.against.empty()) return;
       auto it = originals.find(reader.names()[i]);
@@ -69,6 +68,11 @@ int run_verify(const VerifyOptions& o) {
         return;
       }
       try {
+        // The originals are read as compress read them: the rate and unit each motion has in
+        // the archive (a guessed unit, a per-input override), unless given here.
+        LoadSettings load;
+        load.amc_fps = o.fps > 0 ? o.fps : decoded[i].fps;
+        load.bvh_cm_per_unit = o.bvh_cm_per_unit > 0 ? o.bvh_cm_per_unit : decoded[i].skeleton->cm_per_unit;
         const Motion original = load_motion(it->second, load, cache);
         codec::ErrorAccumulator e;
         e.add_motion(original, decoded[i]);
@@ -109,8 +113,9 @@ Action add_verify(CLI::App& app) {
   auto o = std::make_shared<VerifyOptions>();
   app.add_option("archive", o->archive, "A mocapz archive")->required()->check(CLI::ExistingFile);
   app.add_option("--against", o->against, "Folder of the original motions: measure each decoded motion against it");
-  app.add_option("--fps", o->fps, "Frame rate of the original AMC files")->capture_default_str();
-  app.add_option("--bvh-cm-per-unit", o->bvh_cm_per_unit, "Centimetres per BVH unit of the originals")->capture_default_str();
+  app.add_option("--fps", o->fps, "Frame rate of the original AMC files (default: each motion's, as compressed)");
+  app.add_option("--bvh-cm-per-unit", o->bvh_cm_per_unit,
+                 "Centimetres per BVH unit of the originals (default: each motion's, as compressed)");
   add_threads_option(app, o->threads);
   add_max_memory_option(app, o->max_memory);
   return [o] { return run_verify(*o); };

@@ -10,6 +10,7 @@
 #include <unordered_set>
 
 #include "mocap/error.hpp"
+#include "mocap/fk.hpp"
 #include "mocap/text_reader.hpp"
 
 namespace mocapz {
@@ -466,7 +467,7 @@ void BvhParser::parse_motion(Motion& motion) {
 }
 
 Motion BvhParser::parse(const BvhOptions& options) {
-  if (!BvhOptions::valid_cm_per_unit(options.cm_per_unit))
+  if (!options.guess_unit && !BvhOptions::valid_cm_per_unit(options.cm_per_unit))
     throw std::invalid_argument("BvhOptions::cm_per_unit must be in [1e-4, 1e4]");
   skeleton_.format = SkeletonFormat::Bvh;
   skeleton_.name = std::filesystem::path(reader_.path()).stem().string();
@@ -474,11 +475,50 @@ Motion BvhParser::parse(const BvhOptions& options) {
   parse_hierarchy();
   Motion motion;
   parse_motion(motion);
+  if (options.guess_unit)
+    skeleton_.cm_per_unit = guess_bvh_unit(skeleton_, motion.frame_count > 0 ? motion.values.data() : nullptr).cm_per_unit;
   motion.skeleton = std::make_shared<const Skeleton>(std::move(skeleton_));
   return motion;
 }
 
 }  // namespace
+
+BvhUnitGuess guess_bvh_unit(const Skeleton& skeleton, const double* first_frame) {
+  Skeleton units = skeleton;  // measured in file units
+  units.cm_per_unit = 1.0;
+  const ForwardKinematics fk(units);
+  auto extent = [&](const std::vector<double>& frame) {
+    Pose pose;
+    fk.compute(frame.data(), pose);
+    Eigen::Vector3d lo = pose.position[0], hi = pose.position[0];
+    for (const Eigen::Vector3d& p : pose.position) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    return (hi - lo).maxCoeff();
+  };
+  BvhUnitGuess g;
+  g.extent_units = extent(rest_frame(units));
+  if (!(g.extent_units > 1e-9) && first_frame)
+    g.extent_units = extent(std::vector<double>(first_frame, first_frame + units.channel_count()));
+  if (!(g.extent_units > 1e-9) || !std::isfinite(g.extent_units)) return g;  // nothing to measure: cm, unsure
+  struct Unit {
+    const char* name;
+    double cm;
+  };
+  static constexpr Unit kUnits[] = {{"mm", 0.1}, {"cm", 1.0}, {"inch", 2.54}, {"m", 100.0}};
+  constexpr double kHumanCm = 170;
+  double best = HUGE_VAL, second = HUGE_VAL;
+  for (const Unit& u : kUnits) {
+    const double miss = std::fabs(std::log(g.extent_units * u.cm / kHumanCm));
+    if (miss < best) {
+      second = best, best = miss;
+      g.cm_per_unit = u.cm, g.unit = u.name;
+    } else if (miss < second) {
+      second = miss;
+    }
+  }
+  // Within 2.2× of a human size, and the next unit at least 1.65× further off.
+  g.sure = best < std::log(2.2) && second - best > 0.5;
+  return g;
+}
 
 double bvh_fps(double frame_time) {
   const double fps = 1.0 / frame_time;

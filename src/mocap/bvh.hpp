@@ -14,7 +14,22 @@ struct BvhOptions {
   // underflow or overflow long before any real capture needs it.
   static constexpr double kMinCmPerUnit = 1e-4, kMaxCmPerUnit = 1e4;
   static bool valid_cm_per_unit(double v) { return v >= kMinCmPerUnit && v <= kMaxCmPerUnit; }
+  // Guess the unit from the skeleton's size instead (guess_bvh_unit); cm_per_unit is ignored.
+  bool guess_unit = false;
 };
+
+// The length unit of a BVH skeleton guessed from its size: the one of mm, cm, inch and m that
+// makes the extent of its rest pose (the larger side of its bounding box: height or span;
+// the first frame when the rest pose is a point) closest to a human's 170 cm. `sure` is false
+// when that is far from any human size or when two units come close (a child in cm and an
+// adult in inches differ by 2.54): then the caller should warn and ask for the unit.
+struct BvhUnitGuess {
+  double cm_per_unit = 1.0;
+  const char* unit = "cm";
+  double extent_units = 0;  // the extent measured, in file units
+  bool sure = false;
+};
+BvhUnitGuess guess_bvh_unit(const Skeleton& skeleton, const double* first_frame = nullptr);
 
 // Parses BVH text (HIERARCHY with one ROOT, JOINT / End Site, any channel order per joint,
 // then MOTION with Frames and Frame Time). Strict: channel counts, braces, frame count

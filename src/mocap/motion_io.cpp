@@ -1,5 +1,7 @@
 #include "mocap/motion_io.hpp"
 
+#include <fnmatch.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <set>
@@ -127,10 +129,24 @@ std::shared_ptr<const Skeleton> SkeletonCache::get(const std::string& asf_path) 
   return skeletons_.emplace(asf_path, std::move(skeleton)).first->second;
 }
 
-Motion load_motion(const MotionSource& source, const LoadSettings& settings, SkeletonCache& cache) {
+LoadSettings LoadSettings::for_input(const std::string& name, const std::string& path) const {
+  LoadSettings s = *this;
+  s.overrides.clear();
+  for (const InputOverride& o : overrides) {
+    if (fnmatch(o.match.c_str(), name.c_str(), 0) != 0 && fnmatch(o.match.c_str(), path.c_str(), 0) != 0) continue;
+    if (o.amc_fps > 0) s.amc_fps = o.amc_fps;
+    if (o.bvh_cm_per_unit > 0) s.bvh_cm_per_unit = o.bvh_cm_per_unit, s.bvh_auto_unit = false;
+    if (o.bvh_auto_unit >= 0) s.bvh_auto_unit = o.bvh_auto_unit == 1;
+  }
+  return s;
+}
+
+Motion load_motion(const MotionSource& source, const LoadSettings& all, SkeletonCache& cache) {
+  const LoadSettings settings = all.for_input(source.name, source.motion_path);
   if (source.format == MotionFormat::Bvh) {
     BvhOptions options;
     options.cm_per_unit = settings.bvh_cm_per_unit;
+    options.guess_unit = settings.bvh_auto_unit;
     return read_bvh(source.motion_path, options);
   }
   return read_amc(source.motion_path, cache.get(source.skeleton_path), settings.amc_fps);

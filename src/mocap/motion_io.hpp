@@ -38,9 +38,21 @@ struct Discovery {
 // explicitly must be .amc or .bvh.
 Discovery discover_motions(const std::vector<std::string>& inputs, const std::string& asf_override = {});
 
+// What a file does not say about itself. Defaults for every input, then `overrides` in
+// order (the last that matches an input wins), so one job can read a folder of mixed sources.
+struct InputOverride {
+  std::string match;             // shell pattern (fnmatch, '*' crosses '/') on the name or the path
+  double amc_fps = 0;            // > 0: this rate
+  double bvh_cm_per_unit = 0;    // > 0: this unit
+  int bvh_auto_unit = -1;        // 1: guess (guess_bvh_unit), 0: do not, -1: as before
+};
 struct LoadSettings {
   double amc_fps = 120.0;        // AMC stores no frame rate; CMU captures at 120 Hz
   double bvh_cm_per_unit = 1.0;  // BVH states no unit; the shared CMU BVH files are in cm
+  bool bvh_auto_unit = false;    // guess each BVH's unit from its size instead
+  std::vector<InputOverride> overrides;
+  // The settings for one input: these with every matching override applied.
+  LoadSettings for_input(const std::string& name, const std::string& path) const;
 };
 
 // Parses each ASF once and hands out shared skeletons (thread-safe).
