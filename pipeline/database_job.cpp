@@ -106,6 +106,16 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
       p.skeleton_text = asf.text;
       p.skeleton_name = fs::path(source.skeleton_path).stem().string();
     }
+    // The codec's PCA holds a D x D covariance per cluster, D = rows per clip x 3 x markers
+    // (1,068 for a CMU ASF skeleton): the readers take any hierarchy a file describes (a
+    // 100,000-joint BVH parses, in memory linear in its size), but one with thousands of
+    // bones would make compress allocate gigabytes. Refused here, before the codec.
+    const int markers = codec::MarkerLayout(p.motion->skeleton, 1.0).marker_count();
+    if (markers > kMaxMarkers)
+      throw InputError(source.motion_path, 0, 0,
+                       "its skeleton has " + std::to_string(p.motion->skeleton->bones.size()) + " bones, " +
+                           std::to_string(markers) + " markers: more than the " + std::to_string(kMaxMarkers) +
+                           " the codec takes (its PCA needs (12 x markers)^2 numbers)");
   } catch (const InputError& e) {
     p.motion.reset();
     p.error = e.what();

@@ -48,14 +48,15 @@ int body_root(const Skeleton& s, const ConstantChannels& constants) {
 void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                  EncodedMotion& encoded, float* rows) {
   const int L = codebook.clip_frames;
-  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm);
+  encoded.constants = find_constant_channels(motion);
+  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm, &encoded.constants);
   const int markers = layout.marker_count();
   const std::vector<Eigen::Vector3d> world = motion_markers(motion, layout);
+  const std::vector<char> unread = layout.unread_markers();
   const int clips = clip_count(motion.frame_count, L);
   const BezierFit bezier(L);
   ForwardKinematics fk(*motion.skeleton);
   Pose pose;
-  encoded.constants = find_constant_channels(motion);
   const int anchor_bone = body_root(*motion.skeleton, encoded.constants);
   encoded.anchor_q.assign(3 * std::size_t(clips), 0);
   double previous_yaw = 0;
@@ -72,7 +73,13 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
     // Closed loop: the clip is expressed against the anchor the decoder will see.
     const ClipAnchor decoded{q[0] * settings.anchor_step_cm, q[1] * settings.anchor_step_cm,
                              q[2] * settings.anchor_yaw_step_deg};
-    const Eigen::MatrixXd samples = clip_samples(world, markers, motion.frame_count, c, L, decoded);
+    Eigen::MatrixXd samples = clip_samples(world, markers, motion.frame_count, c, L, decoded);
+    // A dummy root's markers (unread: its channels never change) sit where the body is.
+    for (int k = motion.skeleton->bones[anchor_bone].parent; k >= 0; k = motion.skeleton->bones[k].parent) {
+      if (unread[k]) samples.middleCols(3 * k, 3) = samples.middleCols(3 * anchor_bone, 3);
+      const int x = layout.axis_marker(k), ax = layout.axis_marker(anchor_bone);
+      if (x >= 0 && ax >= 0 && unread[x] && unread[x + 1]) samples.middleCols(3 * x, 6) = samples.middleCols(3 * ax, 6);
+    }
     const Eigen::MatrixXd control = codebook.bezier ? bezier.fit(samples) : samples;
     float* row = rows + std::size_t(c) * codebook.rows_per_clip() * 3 * markers;  // one dimension() is a layout
     for (int j = 0; j < codebook.rows_per_clip(); ++j)

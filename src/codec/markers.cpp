@@ -120,6 +120,20 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   }
 }
 
+std::vector<char> MarkerLayout::unread_markers() const {
+  const Skeleton& s = *skeleton_;
+  std::vector<char> unread(marker_count(), 1);
+  for (int k = 0; k < bone_count(); ++k) {
+    const Bone& b = s.bones[k];
+    for (std::size_t i = 0; i < b.dofs.size(); ++i)  // its own point solves its translation
+      if ((k == 0 || translates_[k]) && !is_rotation(b.dofs[i]) && !constants_.is_fixed(first_value_[k] + static_cast<int>(i)))
+        unread[k] = 0;
+    if (axis_marker_[k] < 0 || rotation_fixed_[k]) continue;
+    for (const Target& t : targets_[k]) unread[t.marker] = 0;  // a fitted rotation aims at these
+  }
+  return unread;
+}
+
 void MarkerLayout::markers_from_pose(const Pose& pose, Eigen::Vector3d* markers) const {
   const int n = bone_count();
   for (int b = 0; b < n; ++b) markers[b] = pose.position[b];

@@ -50,6 +50,14 @@ class MarkerLayout {
   double offset_cm() const { return offset_cm_; }
   const ChannelSolver& solver() const { return solver_; }
 
+  // Per marker: 1 when channels_from_markers never reads it, given the constants (the point of
+  // a bone whose position channels are all constant and that no fitted rotation aims at, the
+  // axis markers of a bone whose rotation is constant). The encoder fills those of a dummy
+  // root (bones above the clip anchor) with the anchor bone's, so a root left at the origin
+  // does not move in every clip and cost principal components (docs/CODEC.md).
+  std::vector<char> unread_markers() const;
+  int axis_marker(int bone) const { return axis_marker_[bone]; }  // its x marker (y is next), or -1
+
   // FK pose of this skeleton → markers (marker_count points, cm): bone points first (in
   // bone order), then each turning bone's x and y markers.
   void markers_from_pose(const Pose& pose, Eigen::Vector3d* markers) const;
