@@ -84,3 +84,21 @@ TEST(TextBytes, Latin1AndInvalidBytesComeBackByteExactThroughTheArchive) {
   EXPECT_EQ(found, 2);
   fs::remove_all(dir);
 }
+
+TEST(Inputs, AnAsfBoneThatTranslatesIsRefusedByNameNotCompressedWithoutIt) {
+  // extras.asf's bone "slider" has dof tx ty: the ASF format allows it, mocapz's FK moves only
+  // the root, so compress must say so instead of dropping the translation silently.
+  const fs::path dir = fs::temp_directory_path() / ("mocapz_slider_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(test::fixtures_dir() + "/asf_amc/extras.asf", dir / "s.asf");
+  std::ofstream(dir / "s_01.amc", std::ios::binary)
+      << ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\nlfemur 0 0 0\nltibia 0\nslider 0.5 1\n";
+  pipeline::JobOptions job;
+  job.inputs = {dir.string()};
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  ASSERT_EQ(result.failures.size(), 1u);
+  EXPECT_NE(result.failures[0].message.find("bone slider has translation dofs (tx ty tz): not supported yet"), std::string::npos)
+      << result.failures[0].message;
+  EXPECT_TRUE(result.contents.database.motions.empty());
+  fs::remove_all(dir);
+}
