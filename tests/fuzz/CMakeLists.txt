@@ -105,6 +105,7 @@ add_library(mocapz_archive_fuzz OBJECT
     ${MOCAPZ_SRC}/archive/archive.cpp
     ${MOCAPZ_SRC}/archive/archive_reader.cpp
     ${MOCAPZ_SRC}/archive/hdf5_source.cpp
+    ${MOCAPZ_SRC}/archive/json_text.cpp
     ${MOCAPZ_SRC}/archive/stored_name.cpp
     ${MOCAPZ_SRC}/cli/output_folder.cpp)
 target_compile_options(mocapz_archive_fuzz PRIVATE
