@@ -56,6 +56,16 @@ if [ -d "$data/cmu" ]; then
   contains "summary table" "| 5 | 0 |"
   check "compress 2 threads" 0 "$mocapz" compress "$sub" -o "$work/a2.mcz.h5" --threads 2
   check "archives identical at 1 and 2 threads" 0 cmp "$work/a1.mcz.h5" "$work/a2.mcz.h5"
+  # A BVH joint whose position channels change (a stretching bone): compressed and extracted
+  # as BVH within the tolerance; as AMC it cannot be written (ASF translates only its root),
+  # which is said (exit 2), not written centimetres off.
+  mkdir -p "$work/stretch"; cp "$fixtures/bvh/stretching_abdomen.bvh" "$work/stretch/"
+  check "compress a stretching bone" 0 "$mocapz" compress "$work/stretch" -o "$work/stretch.mcz.h5" --set clip_frames=4
+  check "verify the stretching bone" 0 "$mocapz" verify "$work/stretch.mcz.h5" --against "$work/stretch"
+  check "extract the stretching bone as bvh" 0 "$mocapz" extract "$work/stretch.mcz.h5" --motion stretching_abdomen -o "$work/stretch_out.bvh"
+  check "extract the stretching bone as amc" 2 "$mocapz" extract "$work/stretch.mcz.h5" --motion stretching_abdomen -o "$work/stretch_out.amc"
+  contains "why not as amc" "as AMC, joint abdomen would move by up to"
+  check "convert the stretching bone to amc" 2 "$mocapz" convert "$fixtures/bvh/stretching_abdomen.bvh" -o "$work/stretch_c.amc"
   # The tolerance is a contract: a motion over it is named and compress exits 7, never 0
   # (fix-ups off leaves joints over 1 cm); with --strict nothing is written.
   check "over the tolerance is not success" 7 "$mocapz" compress "$sub" -o "$work/over.mcz.h5" --set fixups=0

@@ -45,6 +45,9 @@ int run_convert(const ConvertOptions& options) {
   } catch (const std::ios_base::failure& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return exit_code::kOutput;
+  } catch (const std::invalid_argument& e) {  // a motion the output format cannot hold
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return exit_code::kUsage;
   }
   return exit_code::kOk;
 }

@@ -40,7 +40,18 @@ void write_motion_file(const Motion& motion, const OutputFolder& folder, const s
   } else if (ext == ".bvh") {
     folder.write(relative, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
   } else if (ext == ".amc") {
-    const Motion amc = is_amc ? motion : bvh_to_amc(motion).motion;
+    Motion amc = motion;
+    if (!is_amc) {
+      // ASF translates only its root: a BVH joint whose position channels change cannot be
+      // written as AMC. Said, not written off by centimetres.
+      Conversion c = bvh_to_amc(motion);
+      const ConversionError e = conversion_error(motion, c);
+      if (e.max_cm > 1e-3)
+        throw std::invalid_argument(folder.path() + "/" + relative + ": as AMC, joint " + motion.skeleton->bones[e.bone].name +
+                                    " would move by up to " + std::to_string(e.max_cm) +
+                                    " cm (its position channels change; ASF translates only its root): write it as .bvh");
+      amc = std::move(c.motion);
+    }
     const std::string asf_relative = relative.substr(0, relative.size() - ext.size()) + ".asf";
     folder.write(asf_relative, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
     folder.write(relative, write_amc(amc));

@@ -141,6 +141,19 @@ Conversion bvh_to_amc(const Motion& bvh) {
   return result;
 }
 
+ConversionError conversion_error(const Motion& source, const Conversion& c) {
+  const std::vector<Eigen::Vector3d> a = joint_positions(source), b = joint_positions(c.motion);
+  const std::size_t n = source.skeleton->bones.size(), m = c.motion.skeleton->bones.size();
+  ConversionError e;
+  for (int f = 0; f < source.frame_count; ++f)
+    for (std::size_t k = 0; k < n; ++k) {
+      if (c.point_of_source_bone[k] < 0) continue;
+      const double d = (a[f * n + k] - b[f * m + static_cast<std::size_t>(c.point_of_source_bone[k])]).norm();
+      if (d > e.max_cm) e.max_cm = d, e.bone = static_cast<int>(k);
+    }
+  return e;
+}
+
 void write_positions_csv(const Motion& motion, std::ostream& out) {
   const std::vector<Eigen::Vector3d> points = joint_positions(motion);
   const std::size_t n = motion.skeleton->bones.size();

@@ -15,6 +15,16 @@ struct Conversion {
   std::vector<int> point_of_source_bone;
 };
 
+// The largest distance (cm) between a source joint and its converted point over every frame,
+// and the source bone where it is: 1e-9-level for what the target format can express; more
+// when it cannot (a BVH joint whose position channels change has no ASF equivalent below the
+// root), which a caller must report rather than write.
+struct ConversionError {
+  double max_cm = 0;
+  int bone = -1;
+};
+ConversionError conversion_error(const Motion& source, const Conversion& conversion);
+
 // ASF/AMC → BVH in centimetres: one BVH joint per ASF bone, placed at the bone's start,
 // channels `Zrotation Yrotation Xrotation` (root also `X/Y/Zposition`), End Sites at the
 // ends of leaf bones.
