@@ -1,7 +1,6 @@
 #include "bvh_layouts.hpp"
 
 #include <cmath>
-#include <regex>
 
 #include "mocap/bvh.hpp"
 #include "mocap/channel_solver.hpp"
@@ -83,7 +82,13 @@ Motion scaled(const Motion& m, double scale) {
   return out;
 }
 
-// Text edits of a written file.
+std::string replace_all(std::string text, const std::string& from, const std::string& to) {
+  for (std::size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
+    text.replace(at, from.size(), to);
+  return text;
+}
+
+// Text edits of a written file (std::regex is not used: GCC 12 warns inside it under ASan).
 std::string each_line(const std::string& text, const std::function<std::string(const std::string&, int)>& edit) {
   std::string out;
   int line = 0;
@@ -255,15 +260,39 @@ std::vector<BvhLayout> bvh_layouts(const Motion& source) {
     l.text = std::move(text);
     out.push_back(std::move(l));
   };
-  quirk("frames_tab", std::regex_replace(plain, std::regex("Frames: "), "Frames:\t"));
-  {  // 3-digit exponents (Windows printf): every exponent, and zeros as -7.10543e-015.
-    std::string t = std::regex_replace(plain, std::regex("e-([0-9][0-9])\\b"), "e-0$1");
-    t = std::regex_replace(t, std::regex("e\\+([0-9][0-9])\\b"), "e+0$1");
-    t = std::regex_replace(t, std::regex("([\n ])0(?=[ \n])"), "$1-7.10543e-015");
-    quirk("exponents_3_digits", t);
-  }
+  quirk("frames_tab", replace_all(plain, "Frames: ", "Frames:\t"));
+  // 3-digit exponents (Windows printf): every exponent, and zeros as -7.10543e-015.
+  quirk("exponents_3_digits", each_line(plain, [](const std::string& l, int) {
+          std::string out;
+          for (std::size_t start = 0; start <= l.size();) {
+            std::size_t end = l.find(' ', start);
+            if (end == std::string::npos) end = l.size();
+            std::string token = l.substr(start, end - start);
+            const std::size_t e = token.find_first_of("eE");
+            if (token == "0") token = "-7.10543e-015";
+            const bool widen =
+                e != std::string::npos && e + 4 == token.size() && (token[e + 1] == '-' || token[e + 1] == '+');
+            for (std::size_t i = 0; i < token.size(); ++i) {  // e-05 -> e-005 (char by char: GCC 12's -Wrestrict)
+              if (widen && i == e + 2) out += '0';
+              out += token[i];
+            }
+            out += end < l.size() ? " " : "\n";
+            start = end + 1;
+          }
+          return out;
+        }));
   quirk("trailing_whitespace", each_line(plain, [](const std::string& l, int) { return l + " \t \n"; }));
-  quirk("padded_names", std::regex_replace(plain, std::regex("(ROOT|JOINT) ([^\\n]+)"), "$1   $2  "));
+  quirk("padded_names", each_line(plain, [](const std::string& l, int) {
+          for (const char* keyword : {"ROOT ", "JOINT "}) {
+            const std::size_t at = l.find(keyword);
+            if (at == std::string::npos) continue;
+            const std::size_t name = at + std::string(keyword).size();
+            std::string padded = l.substr(0, name);
+            padded.append("  ").append(l, name, std::string::npos).append("  \n");
+            return padded;
+          }
+          return l + "\n";
+        }));
   quirk("mixed_crlf", each_line(plain, [](const std::string& l, int i) { return l + (i % 2 ? "\r\n" : "\n"); }));
   return out;
 }
