@@ -11,6 +11,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 
 #include "archive/sha256.hpp"
 #include "archive/stored_name.hpp"
@@ -203,8 +204,13 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
     tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
       parsed[i] = parse_source(found.sources[i], options.load, asfs);
       if (build_clips_and_drop_values && parsed[i].motion) {
-        blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
-        std::vector<double>().swap(parsed[i].motion->values);
+        try {
+          blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
+          std::vector<double>().swap(parsed[i].motion->values);
+        } catch (const std::range_error& e) {  // a motion the archive cannot code: this input fails
+          parsed[i].motion.reset();
+          parsed[i].error = found.sources[i].motion_path + ": " + e.what();
+        }
       }
       return i;
     });

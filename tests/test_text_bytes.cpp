@@ -102,3 +102,26 @@ TEST(Inputs, AnAsfBoneThatTranslatesIsRefusedByNameNotCompressedWithoutIt) {
   EXPECT_TRUE(result.contents.database.motions.empty());
   fs::remove_all(dir);
 }
+
+TEST(Inputs, AMotionFartherThanTheArchiveCodesFailsAloneBeforeTheWork) {
+  // The first clip's anchor is coded from the origin: a body 1 km away (a unit mistaken, say)
+  // is refused as that input's failure, at parse time, never a crash at the write.
+  const fs::path dir = fs::temp_directory_path() / ("mocapz_far_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(test::fixtures_dir() + "/bvh/tiny.bvh", dir / "near.bvh");
+  std::string far = read_file(test::fixtures_dir() + "/bvh/tiny.bvh");
+  for (std::size_t at = far.find("\n", far.find("Frame Time")) + 1; at < far.size(); at = far.find('\n', at) + 1) {
+    if (at == 0 || far.compare(at, 1, "\n") == 0) break;
+    far.insert(at, "10000");  // x 55.672 cm -> 1000055.672 cm: 10 km
+  }
+  std::ofstream(dir / "far.bvh", std::ios::binary) << far;
+  pipeline::JobOptions job;
+  job.inputs = {dir.string()};
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  ASSERT_EQ(result.failures.size(), 1u);
+  EXPECT_NE(result.failures[0].message.find("far.bvh: its body is"), std::string::npos) << result.failures[0].message;
+  EXPECT_NE(result.failures[0].message.find("m from the origin"), std::string::npos);
+  ASSERT_EQ(result.contents.database.motions.size(), 1u);
+  EXPECT_EQ(result.contents.database.motions[0].name, "near");
+  fs::remove_all(dir);
+}

@@ -67,6 +67,14 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
     a.yaw_deg += 360.0 * std::round((previous_yaw - a.yaw_deg) / 360.0);
     previous_yaw = a.yaw_deg;
     std::int32_t* q = encoded.anchor_q.data() + 3 * c;
+    // The first anchor is coded from 0: it must stay within what the stream's integers take.
+    constexpr double kFarthest = 1 << 22;  // anchor steps (419 m at the default 0.01 cm)
+    if (!(std::fabs(a.x_cm) < kFarthest * settings.anchor_step_cm && std::fabs(a.z_cm) < kFarthest * settings.anchor_step_cm))
+      throw std::range_error("its body is " + std::to_string(std::lround(std::hypot(a.x_cm, a.z_cm) / 100)) +
+                             " m from the origin at frame " + std::to_string(clip_first_frame(c, L)) + ", more than the " +
+                             std::to_string(std::lround(kFarthest * settings.anchor_step_cm / 100)) +
+                             " m an archive codes at anchor_step_cm=" + std::to_string(settings.anchor_step_cm) +
+                             " (a unit mistaken? see bvh_cm_per_unit)");
     q[0] = quantize(a.x_cm, settings.anchor_step_cm);
     q[1] = quantize(a.z_cm, settings.anchor_step_cm);
     q[2] = quantize(a.yaw_deg, settings.anchor_yaw_step_deg);
