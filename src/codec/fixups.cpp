@@ -98,6 +98,7 @@ FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings
       steps_(fixup_steps(skeleton, settings, refinement)),
       offsets_(skeleton.channel_offsets()),
       fixed_(constants && constants->any() ? constants->fixed : std::vector<std::uint8_t>(skeleton.channel_count(), 0)),
+      any_fixed_(constants && constants->any()),
       responsible_(responsible_bones(skeleton, fixed_.data())),
       tolerance_cm_(settings.tolerance_cm),
       trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {
@@ -132,7 +133,8 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
   fresh_ = static_cast<int>(pose_.position.size());
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
-  solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values, fixed_.data());
+  // Without constants the solver takes its unconstrained path (the common case, per call).
+  solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values, any_fixed_ ? fixed_.data() : nullptr);
   if (bone.parent < 0 || (skeleton_.format == SkeletonFormat::Bvh && has_translation(bone))) {
     // Its translation: its point onto the original's, under its parent as decoded now.
     const Eigen::Vector3d parent_point = bone.parent < 0 ? Eigen::Vector3d::Zero() : pose_.position[bone.parent];

@@ -52,6 +52,7 @@ class FixupFinder {
   std::vector<double> steps_;
   std::vector<int> offsets_;
   std::vector<std::uint8_t> fixed_;  // per channel: constant over the motion
+  bool any_fixed_;
   std::vector<int> responsible_;  // per bone: the bone with dofs whose channels move its point
   std::vector<std::vector<int>> moved_points_;  // per bone: every point its channels move
   double tolerance_cm_, trigger_cm_;

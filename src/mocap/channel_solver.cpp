@@ -97,7 +97,7 @@ Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix
   for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
   // Three distinct axes represent any rotation exactly: what is realised is what was wanted.
   if (!any_held && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) return wanted_world;
-  return parent * b.pre * euler_to_matrix(axes, std::span<const double>(angles, n)) * b.post;
+  return realised_rotation(bone, parent, frame);
 }
 
 Eigen::Vector3d ChannelSolver::solve_translation(int bone, const Eigen::Matrix3d& parent_world,
