@@ -11,6 +11,6 @@ add_executable(bench_decode bench_decode.cpp)
 target_link_libraries(bench_decode PRIVATE mocapz_archive TBB::tbb)
 
 # The layouts of other exporters (tests/bvh_layouts.cpp makes them from a shared BVH).
-add_executable(bench_layouts bench_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/bvh_layouts.cpp)
+add_executable(bench_layouts bench_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/bvh_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/asf_layouts.cpp)
 target_include_directories(bench_layouts PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(bench_layouts PRIVATE mocapz_pipeline mocapz_archive TBB::tbb)

@@ -2,7 +2,8 @@
 // layout of tests/bvh_layouts.hpp (same motion: a dummy root, 6 channels on every joint, ...),
 // each compressed alone by the real job, written, decoded back from the archive and measured.
 // A layout whose extra channels never change should cost about what the plain file costs:
-// they are stored once per motion, not per frame.
+// they are stored once per motion, not per frame. Then the same for ASF (tests/asf_layouts.hpp:
+// bones with `tx ty tz` and `l`, at zero and moving) from ../shared/data/cmu/01/01_01.amc.
 //   bench_layouts [BVH...]   (default: ../shared/data/cmu-bvh/01/01_01.bvh and 02/02_01.bvh)
 #include <unistd.h>
 
@@ -13,8 +14,11 @@
 #include <vector>
 
 #include "archive/archive.hpp"
+#include "asf_layouts.hpp"
 #include "bvh_layouts.hpp"
 #include "codec/error_metric.hpp"
+#include "mocap/amc.hpp"
+#include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "pipeline/database_job.hpp"
 
@@ -28,22 +32,21 @@ struct Row {
   long long fixups = 0;
 };
 
-Row compress_one(const test::BvhLayout& layout, const fs::path& dir) {
+// Compresses `original`, written as `files` (name, text; the first is the motion) into `dir`,
+// alone with the real job, and measures it decoded from the archive.
+Row compress_one(const std::vector<std::pair<std::string, std::string>>& files, const Motion& original,
+                 double cm_per_unit, const fs::path& dir) {
   fs::remove_all(dir);
   fs::create_directories(dir);
-  const fs::path file = dir / (layout.name + ".bvh");
-  std::ofstream(file, std::ios::binary) << layout.text;
+  for (const auto& [name, text] : files) std::ofstream(dir / name, std::ios::binary) << text;
   pipeline::JobOptions job;
-  job.inputs = {file.string()};
-  job.load.bvh_cm_per_unit = layout.cm_per_unit;
+  job.inputs = {(dir / files.front().first).string()};
+  job.load.bvh_cm_per_unit = cm_per_unit;
   const pipeline::JobResult result = pipeline::run_database_job(job);
   if (!result.failures.empty()) throw std::runtime_error(result.failures.front().message);
   const std::string path = (dir / "a.mcz.h5").string();
   archive::write_archive(path, result.contents);
   archive::ArchiveReader reader(path);
-  BvhOptions o;
-  o.cm_per_unit = layout.cm_per_unit;
-  const Motion original = parse_bvh(layout.text, file.string(), o);
   codec::ErrorAccumulator error;
   error.add_motion(original, reader.decode_motion(0));
   Row r;
@@ -52,6 +55,27 @@ Row compress_one(const test::BvhLayout& layout, const fs::path& dir) {
   r.max_cm = error.stats().max_cm;
   r.fixups = static_cast<long long>(result.contents.database.motions[0].fixups.size());
   return r;
+}
+
+void print_row(const std::string& source, const std::string& layout, int channels, const Row& r, double plain_bytes) {
+  std::printf("| %s | %s | %d | %.0f | %.0f | %.2f× | %lld | %.3f |\n", source.c_str(), layout.c_str(), channels, r.bytes,
+              r.bytes / r.seconds, r.bytes / plain_bytes, r.fixups, r.max_cm);
+  std::fflush(stdout);
+}
+
+void asf_rows(const std::string& asf_path, const std::string& amc_path, const fs::path& dir) {
+  auto sk = std::make_shared<const Skeleton>(read_asf(asf_path));
+  const Motion source = read_amc(amc_path, sk, 120.0);
+  std::vector<test::AsfLayout> layouts = test::asf_layouts(source);
+  layouts.insert(layouts.begin(), test::AsfLayout{"plain", write_asf(*sk), write_amc(source), true});
+  double plain_bytes = 0;
+  for (const test::AsfLayout& l : layouts) {
+    auto parsed = std::make_shared<const Skeleton>(parse_asf(l.asf, l.name + ".asf"));
+    const Motion m = parse_amc(l.amc, l.name + "_01.amc", parsed, 120.0);
+    const Row r = compress_one({{l.name + "_01.amc", l.amc}, {l.name + ".asf", l.asf}}, m, 1.0, dir);
+    if (l.name == "plain") plain_bytes = r.bytes;
+    print_row(fs::path(amc_path).stem().string(), "asf " + l.name, m.channel_count(), r, plain_bytes);
+  }
 }
 
 }  // namespace
@@ -74,16 +98,15 @@ int main(int argc, char** argv) {
       if (l.name.rfind("frames_", 0) == 0 || l.name == "trailing_whitespace" || l.name == "padded_names" ||
           l.name == "mixed_crlf" || l.name == "exponents_3_digits")
         continue;  // text quirks: the same numbers as plain
-      const Row r = compress_one(l, dir);
-      if (l.name == "plain") plain_bytes = r.bytes;
       BvhOptions o;
       o.cm_per_unit = l.cm_per_unit;
-      const int channels = parse_bvh(l.text, l.name + ".bvh", o).channel_count();
-      std::printf("| %s | %s | %d | %.0f | %.0f | %.2f× | %lld | %.3f |\n", fs::path(input).stem().c_str(), l.name.c_str(),
-                  channels, r.bytes, r.bytes / r.seconds, r.bytes / plain_bytes, r.fixups, r.max_cm);
-      std::fflush(stdout);
+      const Motion m = parse_bvh(l.text, l.name + ".bvh", o);
+      const Row r = compress_one({{l.name + ".bvh", l.text}}, m, l.cm_per_unit, dir);
+      if (l.name == "plain") plain_bytes = r.bytes;
+      print_row(fs::path(input).stem().string(), l.name, m.channel_count(), r, plain_bytes);
     }
   }
+  asf_rows("../shared/data/cmu/01/01.asf", "../shared/data/cmu/01/01_01.amc", dir);
   fs::remove_all(dir);
   return 0;
 }

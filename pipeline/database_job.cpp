@@ -112,14 +112,6 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
     // (1,068 for a CMU ASF skeleton): the readers take any hierarchy a file describes (a
     // 100,000-joint BVH parses, in memory linear in its size), but one with thousands of
     // bones would make compress allocate gigabytes. Refused here, before the codec.
-    // ASF allows tx ty tz on any bone; mocapz's FK and codec translate only the root, so such
-    // a skeleton is refused by name rather than compressed as if they were not there.
-    const Skeleton& sk = *p.motion->skeleton;
-    for (std::size_t k = 1; sk.format == SkeletonFormat::Asf && k < sk.bones.size(); ++k)
-      if (has_translation(sk.bones[k]))
-        throw InputError(source.format == MotionFormat::Amc ? source.skeleton_path : source.motion_path, 0, 0,
-                         "bone " + sk.bones[k].name +
-                             " has translation dofs (tx ty tz): not supported yet below the root of an ASF skeleton");
     const int markers = codec::MarkerLayout(p.motion->skeleton, 1.0).marker_count();
     if (markers > kMaxMarkers)
       throw InputError(source.motion_path, 0, 0,

@@ -23,6 +23,8 @@ add_executable(mocapz_tests
   test_layouts.cpp
   test_text_bytes.cpp
   bvh_layouts.cpp
+  test_asf_layouts.cpp
+  asf_layouts.cpp
   test_property.cpp
   random_motion.cpp
   test_untrusted_archive.cpp

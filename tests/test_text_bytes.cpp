@@ -10,6 +10,7 @@
 #include "archive/archive.hpp"
 #include "archive/json_text.hpp"
 #include "mocap/amc.hpp"
+#include "mocap/fk.hpp"
 #include "mocap/text_reader.hpp"
 #include "pipeline/database_job.hpp"
 #include "test_support.hpp"
@@ -85,21 +86,36 @@ TEST(TextBytes, Latin1AndInvalidBytesComeBackByteExactThroughTheArchive) {
   fs::remove_all(dir);
 }
 
-TEST(Inputs, AnAsfBoneThatTranslatesIsRefusedByNameNotCompressedWithoutIt) {
-  // extras.asf's bone "slider" has dof tx ty: the ASF format allows it, mocapz's FK moves only
-  // the root, so compress must say so instead of dropping the translation silently.
+TEST(Inputs, AnAsfBoneThatTranslatesIsCompressedWithItsTranslation) {
+  // extras.asf's bone "slider" has dof tx ty (and length 0): the ASF format allows it, and its
+  // start (= its end) sits where the translation puts it, after the archive too.
   const fs::path dir = fs::temp_directory_path() / ("mocapz_slider_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   fs::copy_file(test::fixtures_dir() + "/asf_amc/extras.asf", dir / "s.asf");
   std::ofstream(dir / "s_01.amc", std::ios::binary)
-      << ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\nlfemur 0 0 0\nltibia 0\nslider 0.5 1\n";
+      << ":FULLY-SPECIFIED\n:DEGREES\n1\nroot 0 0 0 0 0 0\nlfemur 0 0 0\nltibia 0\nslider 0.5 1\n"
+      << "2\nroot 0 0 0 0 0 0\nlfemur 0 0 0\nltibia 0\nslider -0.5 1.5\n";
   pipeline::JobOptions job;
   job.inputs = {dir.string()};
   const pipeline::JobResult result = pipeline::run_database_job(job);
-  ASSERT_EQ(result.failures.size(), 1u);
-  EXPECT_NE(result.failures[0].message.find("bone slider has translation dofs (tx ty tz): not supported yet"), std::string::npos)
-      << result.failures[0].message;
-  EXPECT_TRUE(result.contents.database.motions.empty());
+  ASSERT_TRUE(result.failures.empty()) << result.failures[0].message;
+  ASSERT_EQ(result.contents.database.motions.size(), 1u);
+  archive::write_archive((dir / "s.mcz.h5").string(), result.contents);
+  archive::ArchiveReader reader((dir / "s.mcz.h5").string());
+  const Motion decoded = reader.decode_motion(0);
+  const Skeleton& s = *decoded.skeleton;
+  const int slider = s.find_bone("slider");
+  ASSERT_GE(slider, 0);
+  ASSERT_GE(start_points(s)[slider], 0);
+  const std::vector<Eigen::Vector3d> p = joint_positions(decoded);
+  const int points = joint_point_count(s);
+  const double expected[2][2] = {{0.5, 1}, {-0.5, 1.5}};  // its axis is 0 0 0: t in world axes
+  for (int f = 0; f < 2; ++f) {
+    const Eigen::Vector3d moved = p[std::size_t(f) * points + slider] - p[std::size_t(f) * points + 0];
+    EXPECT_NEAR(moved.x(), expected[f][0] * s.cm_per_unit, job.codec.tolerance_cm) << "frame " << f;
+    EXPECT_NEAR(moved.y(), expected[f][1] * s.cm_per_unit, job.codec.tolerance_cm) << "frame " << f;
+    EXPECT_LE(reader.stored_error(0).max_cm, job.codec.tolerance_cm);
+  }
   fs::remove_all(dir);
 }
 

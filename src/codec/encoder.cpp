@@ -38,7 +38,7 @@ int body_root(const Skeleton& s, const ConstantChannels& constants) {
   const std::vector<int> offsets = s.channel_offsets();
   for (std::size_t k = 0; k < s.bones.size(); ++k)
     for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i)
-      if (!is_rotation(s.bones[k].dofs[i]) && !constants.is_fixed(offsets[k] + static_cast<int>(i)))
+      if (is_translation(s.bones[k].dofs[i]) && !constants.is_fixed(offsets[k] + static_cast<int>(i)))
         return static_cast<int>(k);
   return 0;
 }

@@ -23,16 +23,16 @@ void ErrorAccumulator::add_error(double error_cm, int frame, int bone) {
 }
 
 void ErrorAccumulator::add_points(const std::vector<Eigen::Vector3d>& original,
-                                  const std::vector<Eigen::Vector3d>& decoded, int bones) {
+                                  const std::vector<Eigen::Vector3d>& decoded, int points) {
   if (original.size() != decoded.size()) throw std::invalid_argument("error metric: point counts differ");
   for (std::size_t i = 0; i < original.size(); ++i)
-    add_error((original[i] - decoded[i]).norm(), static_cast<int>(i / bones), static_cast<int>(i % bones));
+    add_error((original[i] - decoded[i]).norm(), static_cast<int>(i / points), static_cast<int>(i % points));
 }
 
 void ErrorAccumulator::add_motion(const Motion& original, const Motion& decoded) {
   if (original.frame_count != decoded.frame_count)
     throw std::invalid_argument("error metric: frame counts differ");
-  add_points(joint_positions(original), joint_positions(decoded), static_cast<int>(original.skeleton->bones.size()));
+  add_points(joint_positions(original), joint_positions(decoded), joint_point_count(*original.skeleton));
 }
 
 void ErrorAccumulator::merge(const ErrorAccumulator& other) {

@@ -15,16 +15,16 @@ struct ErrorStats {
   double rms_cm = 0, p99_cm = 0, max_cm = 0;
   std::int64_t samples = 0;  // joint points compared (frames × points)
   int worst_frame = -1;      // where max_cm occurs (within its motion)
-  int worst_bone = -1;
+  int worst_bone = -1;       // its joint point (fk.hpp: bones, then ASF start points)
 };
 
 class ErrorAccumulator {
  public:
   // Compares the FK points of two motions on the same skeleton, frame by frame.
   void add_motion(const Motion& original, const Motion& decoded);
-  // Compares precomputed points (frames × bones, cm).
+  // Compares precomputed points (frames × points, cm).
   void add_points(const std::vector<Eigen::Vector3d>& original, const std::vector<Eigen::Vector3d>& decoded,
-                  int bones);
+                  int points);
   void add_error(double error_cm, int frame = -1, int bone = -1);
   void merge(const ErrorAccumulator& other);
   ErrorStats stats() const;

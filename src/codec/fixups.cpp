@@ -25,13 +25,15 @@ bool moves_itself(const Skeleton& s, int b, const std::vector<int>& offsets, con
   return false;
 }
 
-// The bone whose channels move bone b's point: ASF the nearest ancestor-or-self with dofs
-// (a bone's point is its end, turned by its own rotation), BVH the joint itself when its
-// position channels change, else the nearest strict ancestor with dofs (a joint sits where
-// its parent's rotation puts it); the root moves itself.
+// Per joint point (fk.hpp), the bone whose channels move it: ASF the nearest
+// ancestor-or-self with dofs (a bone's end is turned by its own rotation), for a start point
+// its bone when that bone's translation changes, else as its parent's end; BVH the joint
+// itself when its position channels change, else the nearest strict ancestor with dofs (a
+// joint sits where its parent's rotation puts it); the root moves itself.
 std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed = nullptr) {
   const std::vector<int> offsets = s.channel_offsets();
-  std::vector<int> r(s.bones.size(), 0);
+  const std::vector<int> start = start_points(s);
+  std::vector<int> r(static_cast<std::size_t>(joint_point_count(s)), 0);
   for (std::size_t b = 1; b < s.bones.size(); ++b) {
     const int p = s.bones[b].parent;
     if (s.format == SkeletonFormat::Asf)
@@ -40,6 +42,13 @@ std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed 
       r[b] = static_cast<int>(b);
     else
       r[b] = has_dofs(s.bones[p]) ? p : r[p];
+  }
+  for (std::size_t b = 1; b < s.bones.size(); ++b) {
+    if (start[b] < 0) continue;
+    bool changes = false;
+    for (std::size_t i = 0; i < s.bones[b].dofs.size(); ++i)
+      changes = changes || (is_translation(s.bones[b].dofs[i]) && !(fixed && fixed[offsets[b] + i]));
+    r[start[b]] = changes ? static_cast<int>(b) : r[s.bones[b].parent];
   }
   return r;
 }
@@ -51,6 +60,7 @@ std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings
   // The bone whose rotation moves each point: ASF as responsible_bones; BVH the nearest
   // strict ancestor that turns (a joint with position channels is turned by its parent too).
   std::vector<int> turner = responsible_bones(s);
+  turner.resize(s.bones.size());
   for (std::size_t b = 1; s.format == SkeletonFormat::Bvh && b < s.bones.size(); ++b) {
     const int p = s.bones[b].parent;
     const bool turns = p == 0 || std::any_of(s.bones[p].dofs.begin(), s.bones[p].dofs.end(), is_rotation);
@@ -59,12 +69,13 @@ std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings
   // Rest pose points (BVH joints at their OFFSET), and each bone's pivot (ASF: its start,
   // BVH: the joint).
   const std::vector<double> rest_values = rest_frame(s);
+  const std::vector<int> start = start_points(s);
   Pose rest;
   ForwardKinematics(s).compute(rest_values.data(), rest);
   std::vector<double> lever(s.bones.size(), 1.0);  // cm; at least 1 cm
   for (std::size_t b = 0; b < s.bones.size(); ++b) {
     const int k = turner[b];
-    const int pivot = (s.format == SkeletonFormat::Asf && k != 0) ? s.bones[k].parent : k;
+    const int pivot = s.format == SkeletonFormat::Bvh || k == 0 ? k : start[k] >= 0 ? start[k] : s.bones[k].parent;
     lever[k] = std::max(lever[k], (rest.position[b] - rest.position[pivot]).norm());
   }
   std::vector<double> steps;
@@ -104,12 +115,18 @@ FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings
       trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {
   // A bone's channels move its descendants' points, and its own (ASF: its end; the root and
   // BVH joints with position channels: their translation).
+  // (ASF: its end, and its start when it translates).
   const int n = static_cast<int>(skeleton.bones.size());
+  const std::vector<int> start = start_points(skeleton);
   moved_points_.resize(n);
   for (int b = 0; b < n; ++b) {
     const bool own = skeleton.format == SkeletonFormat::Asf || b == 0 || has_translation(skeleton.bones[b]);
-    for (int a = own ? b : skeleton.bones[b].parent; a >= 0; a = skeleton.bones[a].parent) moved_points_[a].push_back(b);
+    for (int a = own ? b : skeleton.bones[b].parent; a >= 0; a = skeleton.bones[a].parent) {
+      moved_points_[a].push_back(b);
+      if (start[b] >= 0) moved_points_[a].push_back(start[b]);
+    }
   }
+  start_point_ = start;
 }
 
 double FixupFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
@@ -134,11 +151,18 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   // Without constants the solver takes its unconstrained path (the common case, per call).
-  solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values, any_fixed_ ? fixed_.data() : nullptr);
+  const Eigen::Matrix3d turned =
+      solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values, any_fixed_ ? fixed_.data() : nullptr);
+  const Eigen::Vector3d parent_point = bone.parent < 0 ? Eigen::Vector3d::Zero() : pose_.position[bone.parent];
   if (bone.parent < 0 || (skeleton_.format == SkeletonFormat::Bvh && has_translation(bone))) {
     // Its translation: its point onto the original's, under its parent as decoded now.
-    const Eigen::Vector3d parent_point = bone.parent < 0 ? Eigen::Vector3d::Zero() : pose_.position[bone.parent];
     solver_.solve_translation(k, parent, parent_point, original.position[k], trial.data());
+  } else if (skeleton_.format == SkeletonFormat::Asf) {
+    // ASF: its start onto the original's, then its `l` puts its end nearest the original's.
+    const Eigen::Vector3d start =
+        start_point_[k] < 0 ? parent_point
+                            : solver_.solve_translation(k, parent, parent_point, original.position[start_point_[k]], trial.data());
+    if (has_length(bone)) solver_.solve_length(k, turned, start, original.position[k], trial.data());
   }
   delta.resize(bone.dofs.size(), 0);
   for (std::size_t i = 0; i < bone.dofs.size(); ++i) {
@@ -163,7 +187,7 @@ bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, st
   for (int pass = 0; pass < 4; ++pass) {
     std::vector<char> marked(n, 0);
     bool any = false;
-    for (int b = 0; b < n; ++b) {
+    for (int b = 0; b < static_cast<int>(errors.size()); ++b) {
       if (errors[b] <= trigger_cm_) continue;
       int k = responsible_[b];
       marked[k] = any = true;

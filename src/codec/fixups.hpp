@@ -34,7 +34,7 @@ class FixupFinder {
   // Channels flagged in `constants` (the motion's, or null) are exact already: never fixed.
   FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants = nullptr,
               int refinement = 0);
-  // `final_errors` (optional) receives each bone point's final error, cm. `original_values`
+  // `final_errors` (optional) receives each joint point's final error, cm. `original_values`
   // (the frame's channels, optional) is the last resort: when correcting every bone against
   // the original pose still leaves a joint over, the channels themselves are coded.
   bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
@@ -53,8 +53,9 @@ class FixupFinder {
   std::vector<int> offsets_;
   std::vector<std::uint8_t> fixed_;  // per channel: constant over the motion
   bool any_fixed_;
-  std::vector<int> responsible_;  // per bone: the bone with dofs whose channels move its point
-  std::vector<std::vector<int>> moved_points_;  // per bone: every point its channels move
+  std::vector<int> responsible_;  // per joint point: the bone with dofs whose channels move it
+  std::vector<std::vector<int>> moved_points_;  // per bone: every joint point its channels move
+  std::vector<int> start_point_;  // per bone: its start point (ASF bones that translate), or -1
   double tolerance_cm_, trigger_cm_;
   Pose pose_;
   int fresh_ = 0;  // pose_ is the FK of the current values for bones before this one

@@ -45,8 +45,9 @@ ConstantChannels find_constant_channels(const Motion& motion) {
 }
 
 int MarkerLayout::pivot_point(int bone) const {
-  const bool asf = skeleton_->format == SkeletonFormat::Asf;
-  return asf && bone != 0 ? skeleton_->bones[bone].parent : bone;
+  // ASF: a bone turns about its start (its parent's end unless it translates); BVH: the joint.
+  if (skeleton_->format == SkeletonFormat::Bvh || bone == 0) return bone;
+  return start_point_[bone] >= 0 ? start_point_[bone] : skeleton_->bones[bone].parent;
 }
 
 MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants)
@@ -56,18 +57,22 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   const bool asf = s.format == SkeletonFormat::Asf;
   if (constants && constants->any()) constants_ = *constants;
   first_value_ = s.channel_offsets();
+  start_point_ = start_points(s);
+  point_count_ = joint_point_count(s);
   vector_cm_.resize(n);
   responsible_.resize(n);
   axis_marker_.assign(n, -1);
   translates_.assign(n, 0);
   rotation_fixed_.assign(n, 0);
   some_rotation_fixed_.assign(n, 0);
-  std::vector<char> variable_translation(n, 0);  // a translation channel that changes
-  int next_marker = n;
+  variable_translation_.assign(n, 0);
+  variable_length_.assign(n, 0);
+  std::vector<char> variable_start(n, 0);  // ASF: a tx ty tz that changes
+  int next_marker = point_count_;
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
     vector_cm_[k] = bone_rest(s, k).vector_cm;
-    translates_[k] = (k == 0 || !asf) && has_translation(b);
+    translates_[k] = (k == 0 || !asf) && has_translation(b);  // ASF below the root: start_point_
     int rotations = 0, fixed_rotations = 0;
     for (std::size_t i = 0; i < b.dofs.size(); ++i) {
       const bool fixed = constants_.is_fixed(first_value_[k] + static_cast<int>(i));
@@ -75,7 +80,8 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
         ++rotations;
         fixed_rotations += fixed;
       } else if (!fixed) {
-        variable_translation[k] = 1;
+        variable_translation_[k] = 1;
+        (is_length(b.dofs[i]) ? variable_length_ : variable_start)[k] = 1;
       }
     }
     rotation_fixed_[k] = rotations > 0 && fixed_rotations == rotations;
@@ -100,6 +106,13 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
     }
   Pose rest;
   ForwardKinematics(s).compute(rest_values.data(), rest);
+  // ASF: whether the end of bone b stays put relative to the start of r (its mover): no
+  // changing `l` on the way, nor a changing translation below r.
+  auto asf_rigid_end = [&](int b, int r) {
+    for (int j = b; j != r; j = s.bones[j].parent)
+      if (variable_translation_[j]) return false;
+    return !variable_length_[r];
+  };
   targets_.resize(n);
   for (int r : rotating_) {
     const Eigen::Vector3d pivot = rest.position[pivot_point(r)];
@@ -107,15 +120,24 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
     t.push_back({axis_marker_[r], Eigen::Vector3d(offset_cm_, 0, 0)});
     t.push_back({axis_marker_[r] + 1, Eigen::Vector3d(0, offset_cm_, 0)});
     // The points this rotation moves rigidly: ASF bones whose rotation is r's (r itself and
-    // its children without dofs); BVH joints whose parent's rotation is r's, unless a joint on
-    // the way from r (the point's own included) has a translation that changes.
+    // its children without rotation dofs) and the starts of translating bones whose parent
+    // has r's rotation; BVH joints whose parent's rotation is r's. Not those with a changing
+    // translation on the way from r (the point's own included).
+    auto add = [&](int point, bool rigid) {
+      const Eigen::Vector3d local = rest.position[point] - pivot;
+      if (rigid && local.squaredNorm() > 1e-12) t.push_back({point, local});
+    };
     for (int b = 1; b < n; ++b) {
-      const int mover = asf ? responsible_[b] : responsible_[s.bones[b].parent];
-      if (mover != r) continue;
-      bool rigid = true;
-      for (int j = b; !asf && j != r && j > 0; j = s.bones[j].parent) rigid = rigid && !variable_translation[j];
-      const Eigen::Vector3d local = rest.position[b] - pivot;
-      if (rigid && local.squaredNorm() > 1e-12) t.push_back({b, local});
+      const int parent = s.bones[b].parent;
+      if (!asf) {
+        if (responsible_[parent] != r) continue;
+        bool rigid = true;
+        for (int j = b; j != r && j > 0; j = s.bones[j].parent) rigid = rigid && !variable_translation_[j];
+        add(b, rigid);
+        continue;
+      }
+      if (responsible_[b] == r) add(b, asf_rigid_end(b, r));
+      if (start_point_[b] >= 0 && responsible_[parent] == r) add(start_point_[b], !variable_start[b] && asf_rigid_end(parent, r));
     }
   }
 }
@@ -125,9 +147,13 @@ std::vector<char> MarkerLayout::unread_markers() const {
   std::vector<char> unread(marker_count(), 1);
   for (int k = 0; k < bone_count(); ++k) {
     const Bone& b = s.bones[k];
-    for (std::size_t i = 0; i < b.dofs.size(); ++i)  // its own point solves its translation
-      if ((k == 0 || translates_[k]) && !is_rotation(b.dofs[i]) && !constants_.is_fixed(first_value_[k] + static_cast<int>(i)))
-        unread[k] = 0;
+    for (std::size_t i = 0; i < b.dofs.size(); ++i) {
+      if (constants_.is_fixed(first_value_[k] + static_cast<int>(i))) continue;
+      // Its own point solves its translation (ASF: its start) and its `l` (its end).
+      if (is_translation(b.dofs[i]) && translates_[k]) unread[k] = 0;
+      if (is_translation(b.dofs[i]) && start_point_[k] >= 0) unread[start_point_[k]] = 0;
+      if (is_length(b.dofs[i])) unread[k] = 0;
+    }
     if (axis_marker_[k] < 0 || rotation_fixed_[k]) continue;
     for (const Target& t : targets_[k]) unread[t.marker] = 0;  // a fitted rotation aims at these
   }
@@ -135,8 +161,7 @@ std::vector<char> MarkerLayout::unread_markers() const {
 }
 
 void MarkerLayout::markers_from_pose(const Pose& pose, Eigen::Vector3d* markers) const {
-  const int n = bone_count();
-  for (int b = 0; b < n; ++b) markers[b] = pose.position[b];
+  for (int p = 0; p < point_count_; ++p) markers[p] = pose.position[p];
   for (int r : rotating_) {
     const Eigen::Vector3d& pivot = pose.position[pivot_point(r)];
     markers[axis_marker_[r]] = pivot + offset_cm_ * pose.rotation[r].col(0);
@@ -156,7 +181,7 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
     t.turn.assign(n, Eigen::Quaterniond::Identity());
     t.valid.assign(n, 0);
     t.world.resize(n);
-    t.point.resize(n);
+    t.point.resize(point_count_);
   }
   std::vector<Eigen::Matrix3d>& rotation = t.world;
   std::vector<Eigen::Vector3d>& point = t.point;
@@ -173,6 +198,8 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
                                            frame, fixed);
     } else if (!asf) {
       point[k] = point[b.parent] + parent * vector_cm_[k];  // a BVH joint sits before it turns
+    } else if (start_point_[k] >= 0) {
+      point[start_point_[k]] = solver_.solve_translation(k, parent, point[b.parent], markers[start_point_[k]], frame, fixed);
     }
     if (rotation_fixed_[k]) {
       rotation[k] = solver_.realised_rotation(k, parent, frame);
@@ -202,7 +229,7 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
     } else {
       rotation[k] = parent;
     }
-    if (asf && k != 0) point[k] = point[b.parent] + rotation[k] * vector_cm_[k];
+    if (asf && k != 0) point[k] = solver_.solve_length(k, rotation[k], point[pivot_point(k)], markers[k], frame, fixed);
   }
 }
 

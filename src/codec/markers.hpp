@@ -45,8 +45,9 @@ class MarkerLayout {
   // markers themselves are the same for every motion of the topology.
   MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants = nullptr);
 
-  int marker_count() const { return bone_count() + 2 * static_cast<int>(rotating_.size()); }
+  int marker_count() const { return point_count_ + 2 * static_cast<int>(rotating_.size()); }
   int bone_count() const { return static_cast<int>(skeleton_->bones.size()); }
+  int point_count() const { return point_count_; }  // joint points (fk.hpp): the first markers
   double offset_cm() const { return offset_cm_; }
   const ChannelSolver& solver() const { return solver_; }
 
@@ -58,15 +59,17 @@ class MarkerLayout {
   std::vector<char> unread_markers() const;
   int axis_marker(int bone) const { return axis_marker_[bone]; }  // its x marker (y is next), or -1
 
-  // FK pose of this skeleton → markers (marker_count points, cm): bone points first (in
-  // bone order), then each turning bone's x and y markers.
+  // FK pose of this skeleton → markers (marker_count points, cm): the joint points first
+  // (every bone's point in bone order, then the starts of ASF bones that translate), then
+  // each turning bone's x and y markers.
   void markers_from_pose(const Pose& pose, Eigen::Vector3d* markers) const;
 
   // Markers → channel values of this skeleton (skeleton.channel_count() values). Each
   // turning bone's world rotation is the weighted Kabsch fit, about its realised pivot, of
   // the rest-pose vectors to the points it moves and of its two axis markers; it is then
-  // projected onto the bone's dofs. Translation channels (the root's, BVH joints') put the
-  // joint on its decoded point. Constant channels take their stored value and a bone whose
+  // projected onto the bone's dofs. Translation channels (the root's, BVH joints', ASF
+  // bones' start) put the joint on its decoded point, an ASF `l` the bone's end as near to
+  // its decoded point as its direction allows. Constant channels take their stored value and a bone whose
   // rotation channels are all constant is not fitted. `hint` (the previous frame, or null)
   // keeps Euler angles continuous. Exact when the markers are exact.
   //
@@ -87,14 +90,18 @@ class MarkerLayout {
     int marker;             // index into the markers
     Eigen::Vector3d local;  // the same point in the bone's frame at rest, from its pivot, cm
   };
-  int pivot_point(int bone) const;  // the bone whose point this bone turns about
+  int pivot_point(int bone) const;  // the joint point this bone turns about
 
   std::shared_ptr<const Skeleton> skeleton_;
   double offset_cm_;
   ChannelSolver solver_;
   ConstantChannels constants_;
+  int point_count_ = 0;
   std::vector<int> first_value_;               // per bone: its first channel
-  std::vector<char> translates_;               // per bone: has translation channels (root or BVH joint)
+  std::vector<int> start_point_;               // per bone: its start point (ASF bones that translate), or -1
+  std::vector<char> translates_;               // per bone: its point from translation channels (root or BVH joint)
+  std::vector<char> variable_translation_;     // per bone: a translation channel (or ASF `l`) that changes
+  std::vector<char> variable_length_;          // per bone: an ASF `l` that changes
   std::vector<char> rotation_fixed_;           // per bone: every rotation channel constant
   std::vector<char> some_rotation_fixed_;      // per bone: some rotation channel constant
   std::vector<int> rotating_;                  // bones that turn (the root and bones with rotation dofs)

@@ -241,6 +241,9 @@ struct AsfParser {
       if (k == "order") {
         dup(have_order);
         root.dofs = read_dofs(in, "the root");
+        // The root is a point, not a bone: it has no length for `l` to change.
+        for (Channel c : root.dofs)
+          if (is_length(c)) in.fail_message("the root's order lists 'l' (a bone's length change): the root has no length");
       } else if (k == "axis") {
         dup(have_axis);
         std::string_view t = in.require_token("the root axis order (e.g. XYZ)");

@@ -28,15 +28,12 @@ std::string number_text(double v) {
 }
 
 namespace {
-// Parses "rx" / "TX" ...; rejects the ASF length dof `l` with a clear message.
+// Parses "rx" / "TX" / "l" ...
 Channel parse_channel(TextReader& in, std::string_view token, const std::string& owner) {
-  static const std::array<const char*, 6> names = {"tx", "ty", "tz", "rx", "ry", "rz"};
+  static const std::array<const char*, 7> names = {"tx", "ty", "tz", "rx", "ry", "rz", "l"};
   for (std::size_t i = 0; i < names.size(); ++i)
     if (iequals(token, names[i])) return static_cast<Channel>(i);
-  if (iequals(token, "l"))
-    in.fail_message("the 'l' (length) dof of " + owner +
-                    " is unsupported: only tx ty tz rx ry rz are");
-  in.fail("a dof name (tx ty tz rx ry rz) for " + owner, token);
+  in.fail("a dof name (tx ty tz rx ry rz l) for " + owner, token);
 }
 }  // namespace
 
@@ -49,7 +46,7 @@ std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
       in.fail_message("dof " + quoted(token) + " listed twice for " + owner);
     dofs.push_back(c);
   }
-  if (dofs.empty()) in.fail("at least one dof name (tx ty tz rx ry rz) for " + owner, token);
+  if (dofs.empty()) in.fail("at least one dof name (tx ty tz rx ry rz l) for " + owner, token);
   return dofs;
 }
 

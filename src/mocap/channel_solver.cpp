@@ -12,6 +12,7 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
       channel_count_(skeleton.channel_count()),
       cm_per_unit_(skeleton.cm_per_unit) {
   const std::vector<int> offsets = skeleton.channel_offsets();
+  const std::vector<int> start = start_points(skeleton);
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const Bone& b = skeleton.bones[k];
     BoneSolve s;
@@ -28,6 +29,11 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     s.post = rest.post;
     s.vector_cm = rest.vector_cm;
     s.base_cm = rest.base_cm;
+    s.length_dir_cm = rest.length_dir_cm;
+    s.asf_start = format_ == SkeletonFormat::Asf && k != 0;
+    for (std::size_t i = 0; i < b.dofs.size(); ++i)
+      if (is_length(b.dofs[i])) s.length_slot = static_cast<int>(i);
+    s.start_point = start[k];
     bones_.push_back(std::move(s));
   }
 }
@@ -104,17 +110,33 @@ Eigen::Vector3d ChannelSolver::solve_translation(int bone, const Eigen::Matrix3d
                                                  const Eigen::Vector3d& parent_point, const Eigen::Vector3d& wanted_cm,
                                                  double* frame, const std::uint8_t* fixed) const {
   const BoneSolve& b = bones_[bone];
-  // In the parent's frame: p = p_parent + W_parent·(base + t) (the ASF root: position + t).
-  const Eigen::Vector3d local = parent_world.transpose() * (wanted_cm - parent_point);
+  // In the parent's frame: p = p_parent + W_parent·(base + t) (the ASF root: position + t;
+  // other ASF bones: start = parent end + G_parent·C·t).
+  const Eigen::Matrix3d frame_world = b.asf_start ? Eigen::Matrix3d(parent_world * b.pre) : parent_world;
+  const Eigen::Vector3d local = frame_world.transpose() * (wanted_cm - parent_point);
   Eigen::Vector3d realised = b.base_cm;
   for (std::size_t i = 0; i < b.dofs.size(); ++i) {
-    if (is_rotation(b.dofs[i])) continue;
+    if (!is_translation(b.dofs[i])) continue;
     const int axis = channel_axis(b.dofs[i]);
     double& v = frame[b.first_value + i];
     if (!(fixed && fixed[b.first_value + i])) v = (local[axis] - b.base_cm[axis]) / cm_per_unit_;
     realised[axis] += v * cm_per_unit_;
   }
-  return parent_point + parent_world * realised;
+  // The same operations as ForwardKinematics, so the point is bit-identical to its.
+  return b.asf_start ? Eigen::Vector3d(parent_point + parent_world * (b.pre * realised))
+                     : Eigen::Vector3d(parent_point + parent_world * realised);
+}
+
+Eigen::Vector3d ChannelSolver::solve_length(int bone, const Eigen::Matrix3d& world, const Eigen::Vector3d& start,
+                                            const Eigen::Vector3d& wanted_cm, double* frame,
+                                            const std::uint8_t* fixed) const {
+  const BoneSolve& b = bones_[bone];
+  if (b.length_slot < 0) return start + world * b.vector_cm;
+  double& l = frame[b.first_value + b.length_slot];
+  const double dir2 = b.length_dir_cm.squaredNorm();
+  if (!(fixed && fixed[b.first_value + b.length_slot]) && dir2 > 0)
+    l = (world.transpose() * (wanted_cm - start) - b.vector_cm).dot(b.length_dir_cm) / dir2;
+  return start + world * (b.vector_cm + l * b.length_dir_cm);
 }
 
 Eigen::Matrix3d ChannelSolver::realised_rotation(int bone, const Eigen::Matrix3d& parent_world, const double* frame) const {
@@ -160,11 +182,14 @@ void ChannelSolver::solve(const Pose& target, double* frame, const double* hint)
     // Translation channels (the root, BVH joints with position channels); the realised point,
     // exactly as ForwardKinematics computes it, for the children.
     const Eigen::Vector3d parent_position = b.parent < 0 ? Eigen::Vector3d::Zero() : realised_position[b.parent];
-    if (b.parent < 0 || format_ == SkeletonFormat::Bvh)
-      realised_position[k] = solve_translation(static_cast<int>(k), b.parent < 0 ? Eigen::Matrix3d::Identity() : parent,
-                                               parent_position, target.position[k], frame);
-    else
-      realised_position[k] = parent_position + realised[k] * b.vector_cm;
+    if (b.parent < 0 || format_ == SkeletonFormat::Bvh) {
+      realised_position[k] = solve_translation(static_cast<int>(k), parent, parent_position, target.position[k], frame);
+      continue;
+    }
+    const Eigen::Vector3d start =
+        b.start_point < 0 ? parent_position
+                          : solve_translation(static_cast<int>(k), parent, parent_position, target.position[b.start_point], frame);
+    realised_position[k] = solve_length(static_cast<int>(k), realised[k], start, target.position[k], frame);
   }
 }
 

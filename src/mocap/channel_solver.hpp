@@ -30,14 +30,20 @@ class ChannelSolver {
                                       const Eigen::Matrix3d& wanted_world, double* frame,
                                       const double* hint = nullptr, const std::uint8_t* fixed = nullptr) const;
 
-  // The translation channels of `bone` (the root, or a BVH joint with position channels)
-  // that put its point at `wanted_cm` under a parent at `parent_world` / `parent_point` (the
-  // root: identity / origin); axes without a channel keep their rest value. Returns the
-  // realised point, cm, exactly as ForwardKinematics computes it. Channels flagged in
-  // `fixed` (per value of the frame, or null) keep the value already in `frame`.
+  // The translation channels of `bone` (the root, a BVH joint with position channels, an ASF
+  // bone with tx ty tz) that put its point (ASF below the root: its start) at `wanted_cm`
+  // under a parent at `parent_world` / `parent_point` (the root: identity / origin; ASF: the
+  // parent's end); axes without a channel keep their rest value. Returns the realised point,
+  // cm, exactly as ForwardKinematics computes it. Channels flagged in `fixed` (per value of
+  // the frame, or null) keep the value already in `frame`.
   Eigen::Vector3d solve_translation(int bone, const Eigen::Matrix3d& parent_world, const Eigen::Vector3d& parent_point,
                                     const Eigen::Vector3d& wanted_cm, double* frame,
                                     const std::uint8_t* fixed = nullptr) const;
+  // ASF `l`: the length change that puts the end of `bone` (world rotation `world`, start at
+  // `start`) nearest to `wanted_cm`, unless flagged in `fixed`. Returns the realised end, cm,
+  // exactly as ForwardKinematics computes it (a bone without `l`: its rest length).
+  Eigen::Vector3d solve_length(int bone, const Eigen::Matrix3d& world, const Eigen::Vector3d& start,
+                               const Eigen::Vector3d& wanted_cm, double* frame, const std::uint8_t* fixed = nullptr) const;
   Eigen::Vector3d solve_root_translation(const Eigen::Vector3d& wanted_cm, double* frame) const {
     return solve_translation(0, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), wanted_cm, frame);
   }
@@ -59,6 +65,10 @@ class ChannelSolver {
     Eigen::Matrix3d pre, post;        // ASF C and C⁻¹, BVH identity
     Eigen::Vector3d vector_cm;        // as in ForwardKinematics
     Eigen::Vector3d base_cm;          // BoneRest::base_cm
+    Eigen::Vector3d length_dir_cm;    // BoneRest::length_dir_cm
+    bool asf_start = false;           // ASF below the root: translations move its start, in C
+    int length_slot = -1;             // dof index of ASF `l`, or -1
+    int start_point = -1;             // Pose::position index of its start, or -1
   };
   SkeletonFormat format_;
   int channel_count_;

@@ -25,7 +25,7 @@ Motion solve_frames(const Motion& source, std::shared_ptr<const Skeleton> target
   ChannelSolver solver(*target);
   Pose from, wanted;
   wanted.rotation.resize(target->bones.size());
-  wanted.position.resize(target->bones.size());
+  wanted.position.resize(static_cast<std::size_t>(joint_point_count(*target)));
   for (int f = 0; f < source.frame_count; ++f) {
     fk.compute(source.frame(f), from);
     for (std::size_t k = 0; k < target->bones.size(); ++k) {
@@ -46,53 +46,59 @@ Conversion amc_to_bvh(const Motion& amc) {
   bvh->name = asf.name;
   bvh->cm_per_unit = 1.0;
   std::vector<int> rotation_from, position_from, joint_of(asf.bones.size(), -1);
+  const std::vector<int> start = start_points(asf);
   Conversion result;
-  result.point_of_source_bone.assign(asf.bones.size(), -1);
+  result.point_of_source_bone.assign(static_cast<std::size_t>(joint_point_count(asf)), -1);
+  const std::vector<Channel> kMovingZyx = {Channel::Tx, Channel::Ty, Channel::Tz, Channel::Rz, Channel::Ry, Channel::Rx};
   for (std::size_t k = 0; k < asf.bones.size(); ++k) {
     const Bone& a = asf.bones[k];
     Bone j;
     j.name = a.name;
     if (a.parent < 0) {
-      j.dofs = {Channel::Tx, Channel::Ty, Channel::Tz, Channel::Rz, Channel::Ry, Channel::Rx};
+      j.dofs = kMovingZyx;
       j.offset = asf.root_position * asf.cm_per_unit;
       position_from.push_back(0);
       result.point_of_source_bone[0] = 0;
     } else {
-      j.dofs = kRotationZyx;
+      // It moves against its parent joint (position channels) when the bone translates its
+      // start or its parent bone changes length.
+      j.dofs = start[k] >= 0 || has_length(asf.bones[a.parent]) ? kMovingZyx : kRotationZyx;
       j.parent = joint_of[a.parent];
       const Bone& p = asf.bones[a.parent];
-      // The joint sits at the bone's start = the parent's end.
+      // The joint sits at the bone's start: the parent's end (moved by its translation).
       j.offset = p.parent < 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(p.direction * p.length * asf.cm_per_unit);
-      position_from.push_back(a.parent);
+      position_from.push_back(start[k] >= 0 ? start[k] : a.parent);
+      if (start[k] >= 0) result.point_of_source_bone[start[k]] = static_cast<int>(bvh->bones.size());
     }
     joint_of[k] = static_cast<int>(bvh->bones.size());
     bvh->bones.push_back(std::move(j));
     rotation_from.push_back(static_cast<int>(k));
   }
-  // The end of each bone is its children's joint; leaf bones get an End Site.
-  std::vector<int> child_count(asf.bones.size(), 0);
-  for (const Bone& a : asf.bones)
-    if (a.parent >= 0) ++child_count[a.parent];
+  // The end of each bone is the joint of a child that does not translate; other bones get
+  // an End Site there.
+  std::vector<int> end_joint(asf.bones.size(), -1);
+  for (std::size_t c = 1; c < asf.bones.size(); ++c) {
+    const int p = asf.bones[c].parent;
+    if (p > 0 && start[c] < 0 && end_joint[p] < 0) end_joint[p] = joint_of[c];
+  }
   for (std::size_t k = 1; k < asf.bones.size(); ++k) {
-    if (child_count[k] > 0) continue;
+    if (end_joint[k] >= 0) {
+      result.point_of_source_bone[k] = end_joint[k];
+      continue;
+    }
     const Bone& a = asf.bones[k];
     Bone end;
     end.name = a.name + "_End";
     end.parent = joint_of[k];
-    end.end_site = true;
+    // A bone that changes length ends in a joint that moves (a bare leaf, no End Site).
+    end.end_site = !has_length(a);
+    if (has_length(a)) end.dofs = {Channel::Tx, Channel::Ty, Channel::Tz};
     end.offset = a.direction * a.length * asf.cm_per_unit;
     result.point_of_source_bone[k] = static_cast<int>(bvh->bones.size());
     bvh->bones.push_back(std::move(end));
     rotation_from.push_back(-1);
     position_from.push_back(static_cast<int>(k));
   }
-  for (std::size_t k = 1; k < asf.bones.size(); ++k)
-    if (child_count[k] > 0)
-      for (std::size_t c = 1; c < asf.bones.size(); ++c)
-        if (asf.bones[c].parent == static_cast<int>(k)) {
-          result.point_of_source_bone[k] = joint_of[c];
-          break;
-        }
   // BVH lists joints depth-first; our order (ASF order, then End Sites) has parents first,
   // which is all the writer and FK need.
   result.motion = solve_frames(amc, bvh, rotation_from, position_from);
@@ -143,7 +149,8 @@ Conversion bvh_to_amc(const Motion& bvh) {
 
 ConversionError conversion_error(const Motion& source, const Conversion& c) {
   const std::vector<Eigen::Vector3d> a = joint_positions(source), b = joint_positions(c.motion);
-  const std::size_t n = source.skeleton->bones.size(), m = c.motion.skeleton->bones.size();
+  const std::size_t n = static_cast<std::size_t>(joint_point_count(*source.skeleton)),
+                    m = static_cast<std::size_t>(joint_point_count(*c.motion.skeleton));
   ConversionError e;
   for (int f = 0; f < source.frame_count; ++f)
     for (std::size_t k = 0; k < n; ++k) {
@@ -156,12 +163,14 @@ ConversionError conversion_error(const Motion& source, const Conversion& c) {
 
 void write_positions_csv(const Motion& motion, std::ostream& out) {
   const std::vector<Eigen::Vector3d> points = joint_positions(motion);
-  const std::size_t n = motion.skeleton->bones.size();
+  const std::size_t n = static_cast<std::size_t>(joint_point_count(*motion.skeleton));
+  std::vector<std::string> names(n);
+  for (std::size_t k = 0; k < n; ++k) names[k] = joint_point_name(*motion.skeleton, static_cast<int>(k));
   out << "frame,joint,x,y,z\n";
   char buffer[32];
   for (int f = 0; f < motion.frame_count; ++f) {
     for (std::size_t k = 0; k < n; ++k) {
-      out << f << ',' << motion.skeleton->bones[k].name;
+      out << f << ',' << names[k];
       const Eigen::Vector3d& p = points[std::size_t(f) * n + k];
       for (int q = 0; q < 3; ++q) {
         auto r = std::to_chars(buffer, buffer + sizeof buffer, p[q], std::chars_format::fixed, 4);

@@ -10,8 +10,9 @@ namespace mocapz {
 
 struct Conversion {
   Motion motion;
-  // For each bone of the source skeleton, the bone of the converted skeleton whose FK
-  // point is the same point (what tests and the error metric compare).
+  // For each joint point of the source skeleton (fk.hpp: its bones, then ASF start points),
+  // the joint point of the converted skeleton that is the same point (what tests and the
+  // error metric compare), or -1.
   std::vector<int> point_of_source_bone;
 };
 

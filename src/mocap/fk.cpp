@@ -7,16 +7,22 @@
 namespace mocapz {
 
 namespace {
-// Rotation and translation (cm) from one bone's channel values. ASF applies rotations in
-// the listed order about fixed axes (R = R_last·…·R_first); BVH about current axes.
+// Rotation, translation (cm) and length change (`l`, file units) from one bone's channel
+// values. ASF applies rotations in the listed order about fixed axes (R = R_last·…·R_first);
+// BVH about current axes.
 void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const double* values,
-                    double cm_per_unit, Eigen::Matrix3d& rotation, Eigen::Vector3d& translation) {
+                    double cm_per_unit, Eigen::Matrix3d& rotation, Eigen::Vector3d& translation, double& stretch) {
   rotation.setIdentity();
   translation.setZero();
+  stretch = 0;
   constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     const Channel c = dofs[i];
-    if (!is_rotation(c)) {
+    if (is_length(c)) {
+      stretch = values[i];
+      continue;
+    }
+    if (is_translation(c)) {
       translation[channel_axis(c)] += values[i] * cm_per_unit;
       continue;
     }
@@ -40,15 +46,45 @@ void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const dou
 Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* bone_values) {
   Eigen::Matrix3d rotation;
   Eigen::Vector3d translation;
+  double stretch;
   apply_channels(skeleton.format == SkeletonFormat::Asf, skeleton.bones[bone].dofs, bone_values,
-                 skeleton.cm_per_unit, rotation, translation);
+                 skeleton.cm_per_unit, rotation, translation, stretch);
   return rotation;
 }
 
 bool has_translation(const Bone& bone) {
   for (Channel c : bone.dofs)
-    if (!is_rotation(c)) return true;
+    if (is_translation(c)) return true;
   return false;
+}
+
+bool has_length(const Bone& bone) {
+  for (Channel c : bone.dofs)
+    if (is_length(c)) return true;
+  return false;
+}
+
+std::vector<int> start_points(const Skeleton& s) {
+  std::vector<int> start(s.bones.size(), -1);
+  int next = static_cast<int>(s.bones.size());
+  for (std::size_t k = 1; s.format == SkeletonFormat::Asf && k < s.bones.size(); ++k)
+    if (has_translation(s.bones[k])) start[k] = next++;
+  return start;
+}
+
+int joint_point_count(const Skeleton& s) {
+  const std::vector<int> start = start_points(s);
+  int n = static_cast<int>(s.bones.size());
+  for (int p : start) n += p >= 0;
+  return n;
+}
+
+std::string joint_point_name(const Skeleton& s, int point) {
+  if (point < static_cast<int>(s.bones.size())) return s.bones[point].name;
+  const std::vector<int> start = start_points(s);
+  for (std::size_t k = 0; k < start.size(); ++k)
+    if (start[k] == point) return s.bones[k].name + " start";
+  return "point " + std::to_string(point);
 }
 
 BoneRest bone_rest(const Skeleton& skeleton, int k) {
@@ -62,13 +98,14 @@ BoneRest bone_rest(const Skeleton& skeleton, int k) {
     r.pre = euler_to_matrix(axes, angles);
     r.post = r.pre.transpose();
     r.vector_cm = b.direction * (b.length * skeleton.cm_per_unit);
+    r.length_dir_cm = b.direction * skeleton.cm_per_unit;
     if (k == 0) r.base_cm = skeleton.root_position * skeleton.cm_per_unit;
   } else {
     r.pre = r.post = Eigen::Matrix3d::Identity();
     r.vector_cm = b.offset * skeleton.cm_per_unit;
     r.base_cm = r.vector_cm;
     for (Channel c : b.dofs)
-      if (!is_rotation(c)) r.base_cm[channel_axis(c)] = 0;
+      if (is_translation(c)) r.base_cm[channel_axis(c)] = 0;
   }
   return r;
 }
@@ -77,6 +114,8 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     : format_(skeleton.format),
       cm_per_unit_(skeleton.cm_per_unit) {
   const std::vector<int> offsets = skeleton.channel_offsets();
+  const std::vector<int> start = start_points(skeleton);
+  point_count_ = joint_point_count(skeleton);
   bones_.reserve(skeleton.bones.size());
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const Bone& b = skeleton.bones[k];
@@ -89,6 +128,10 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     fk.post = rest.post;
     fk.vector_cm = rest.vector_cm;
     fk.base_cm = rest.base_cm;
+    fk.length_dir_cm = rest.length_dir_cm;
+    fk.start_point = start[k];
+    fk.translates_start = start[k] >= 0;
+    fk.stretches = skeleton.format == SkeletonFormat::Asf && has_length(b);
     bones_.push_back(std::move(fk));
   }
 }
@@ -96,21 +139,28 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
 void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_bone) const {
   const std::size_t n = bones_.size();
   pose.rotation.resize(n);
-  pose.position.resize(n);
+  pose.position.resize(static_cast<std::size_t>(point_count_));
   for (std::size_t k = static_cast<std::size_t>(first_bone); k < n; ++k) {
     const BoneFk& b = bones_[k];
     Eigen::Matrix3d local;
     Eigen::Vector3d translation;
+    double stretch;
     apply_channels(format_ == SkeletonFormat::Asf, b.dofs, frame + b.first_value, cm_per_unit_,
-                   local, translation);
+                   local, translation, stretch);
     const Eigen::Matrix3d parent_rotation =
         b.parent < 0 ? Eigen::Matrix3d::Identity() : pose.rotation[b.parent];
     const Eigen::Vector3d parent_position =
         b.parent < 0 ? Eigen::Vector3d::Zero() : pose.position[b.parent];
     if (format_ == SkeletonFormat::Asf) {
       pose.rotation[k] = parent_rotation * b.pre * local * b.post;
-      pose.position[k] = b.parent < 0 ? Eigen::Vector3d(b.base_cm + translation)
-                                      : Eigen::Vector3d(parent_position + pose.rotation[k] * b.vector_cm);
+      if (b.parent < 0) {
+        pose.position[k] = b.base_cm + translation;
+        continue;
+      }
+      Eigen::Vector3d start = parent_position;
+      if (b.translates_start) pose.position[b.start_point] = start = parent_position + parent_rotation * (b.pre * translation);
+      pose.position[k] = b.stretches ? Eigen::Vector3d(start + pose.rotation[k] * (b.vector_cm + stretch * b.length_dir_cm))
+                                     : Eigen::Vector3d(start + pose.rotation[k] * b.vector_cm);
     } else {
       pose.rotation[k] = parent_rotation * local;
       pose.position[k] = parent_position + parent_rotation * (b.base_cm + translation);
@@ -123,13 +173,13 @@ std::vector<double> rest_frame(const Skeleton& s) {
   frame.reserve(s.channel_count());
   for (const Bone& b : s.bones)
     for (Channel c : b.dofs)
-      frame.push_back(s.format == SkeletonFormat::Bvh && !is_rotation(c) ? b.offset[channel_axis(c)] : 0.0);
+      frame.push_back(s.format == SkeletonFormat::Bvh && is_translation(c) ? b.offset[channel_axis(c)] : 0.0);
   return frame;
 }
 
 std::vector<Eigen::Vector3d> joint_positions(const Motion& motion) {
   ForwardKinematics fk(*motion.skeleton);
-  const int n = fk.bone_count();
+  const int n = fk.point_count();
   std::vector<Eigen::Vector3d> out(std::size_t(motion.frame_count) * n);
   Pose pose;
   for (int f = 0; f < motion.frame_count; ++f) {

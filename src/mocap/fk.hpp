@@ -1,8 +1,11 @@
 // Forward kinematics: joint positions in centimetres and world rotations per bone.
 //  ASF (CMU convention, DESIGN.md §3): G_k = G_parent · C_k · M_k · C_k⁻¹ with C_k the
 //    bone's `axis` and M_k its dof values (missing dof = 0); the bone's end is
-//    parent end + length_k · G_k · direction_k. Root: G = C·M·C⁻¹, position = `position`
-//    + translation. A bone's point is its end.
+//    start + (length_k + l_k) · G_k · direction_k, its start the parent's end, moved by
+//    G_parent · C_k · (tx, ty, tz) when the bone has translation dofs (t in the bone's axis
+//    frame, before its own rotation, as Acclaim's L = C⁻¹·M·C·B has it). Root: G = C·M·C⁻¹,
+//    position = `position` + translation. A bone's point is its end; a bone below the root
+//    with translation dofs has its start as a second point (docs/CODEC.md).
 //  BVH: W_j = W_parent · R_j (channels in the listed order about current axes),
 //    p_j = p_parent + W_parent · v_j, where v_j is the joint's OFFSET with each axis that has
 //    a position channel replaced by that channel's value (the OFFSET is then only the rest
@@ -10,15 +13,22 @@
 //    position; End Sites are points too.
 #pragma once
 #include <Eigen/Core>
+#include <string>
 #include <vector>
 
 #include "mocap/skeleton.hpp"
 
 namespace mocapz {
 
+// The joint points of a skeleton: every bone's point (bone order), then the start of every
+// ASF bone below the root that has translation dofs (bone order). Errors are measured on all.
+int joint_point_count(const Skeleton& skeleton);
+std::vector<int> start_points(const Skeleton& skeleton);  // per bone: its start point, or -1
+std::string joint_point_name(const Skeleton& skeleton, int point);  // "lhumerus", "lhumerus start"
+
 struct Pose {
   std::vector<Eigen::Matrix3d> rotation;  // per bone: world rotation (ASF G_k, BVH W_j)
-  std::vector<Eigen::Vector3d> position;  // per bone: world point in cm (see above)
+  std::vector<Eigen::Vector3d> position;  // per joint point (joint_point_count): world, cm
 };
 
 class ForwardKinematics {
@@ -31,6 +41,7 @@ class ForwardKinematics {
   // to first_bone's channels moves); `pose` must already hold the bones before it.
   void compute_from(const double* frame, Pose& pose, int first_bone) const;
   int bone_count() const { return static_cast<int>(bones_.size()); }
+  int point_count() const { return point_count_; }
 
  private:
   struct BoneFk {
@@ -40,9 +51,14 @@ class ForwardKinematics {
     Eigen::Matrix3d pre, post;             // ASF: C and C⁻¹; BVH: identity
     Eigen::Vector3d vector_cm;             // ASF: length·direction; BVH: offset (cm)
     Eigen::Vector3d base_cm;               // what translation channels add to (BoneRest)
+    Eigen::Vector3d length_dir_cm;         // ASF: what one unit of `l` adds to vector_cm
+    bool translates_start = false;         // ASF below the root: has tx ty tz
+    bool stretches = false;                // ASF: has `l`
+    int start_point = -1;                  // its start's index in Pose::position, or -1
   };
   SkeletonFormat format_;
   double cm_per_unit_;
+  int point_count_ = 0;
   std::vector<BoneFk> bones_;
 };
 
@@ -50,20 +66,24 @@ class ForwardKinematics {
 // vector from its origin to its point at rest, cm (ASF length·direction, BVH offset); and
 // `base_cm`, what its translation channels t (cm, axis by axis) are added to: the BVH offset
 // with every axis that has a channel zeroed (the point is p_parent + W_parent·(base + t)),
-// the ASF root's `position` (its point is position + t).
+// the ASF root's `position` (its point is position + t), zero for other ASF bones (their
+// start is the parent's end + G_parent·C·t). `length_dir_cm`: ASF, the bone's direction in
+// cm per file unit, what its `l` scales.
 struct BoneRest {
   Eigen::Matrix3d pre, post;
   Eigen::Vector3d vector_cm;
   Eigen::Vector3d base_cm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d length_dir_cm = Eigen::Vector3d::Zero();
 };
-bool has_translation(const Bone& bone);
+bool has_translation(const Bone& bone);  // tx ty tz (Xposition ...)
+bool has_length(const Bone& bone);       // ASF `l`
 BoneRest bone_rest(const Skeleton& skeleton, int bone);
 
 // The channel values of the rest pose: rotations 0, BVH position channels at the joint's
 // OFFSET (where it sits at rest), ASF translations 0.
 std::vector<double> rest_frame(const Skeleton& skeleton);
 
-// Every bone's point for every frame: frame_count × bone_count positions, cm.
+// Every joint point for every frame: frame_count × joint_point_count positions, cm.
 std::vector<Eigen::Vector3d> joint_positions(const Motion& motion);
 
 // Local rotation of a bone from its channel values: ASF M_k (dofs applied in listed order

@@ -3,13 +3,13 @@
 namespace mocapz {
 
 const char* channel_name_asf(Channel c) {
-  static const char* const names[] = {"tx", "ty", "tz", "rx", "ry", "rz"};
+  static const char* const names[] = {"tx", "ty", "tz", "rx", "ry", "rz", "l"};
   return names[static_cast<int>(c)];
 }
 
 const char* channel_name_bvh(Channel c) {
   static const char* const names[] = {"Xposition", "Yposition", "Zposition",
-                                      "Xrotation", "Yrotation", "Zrotation"};
+                                      "Xrotation", "Yrotation", "Zrotation", "length"};
   return names[static_cast<int>(c)];
 }
 

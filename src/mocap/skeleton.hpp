@@ -13,13 +13,16 @@ namespace mocapz {
 
 enum class SkeletonFormat : std::uint8_t { Asf = 0, Bvh = 1 };
 
-// A degree of freedom. The numeric values are stable (they are stored in archives).
-enum class Channel : std::uint8_t { Tx = 0, Ty = 1, Tz = 2, Rx = 3, Ry = 4, Rz = 5 };
+// A degree of freedom. The numeric values are stable (they are stored in archives). `L` is
+// ASF's `l`: a change of the bone's length along its direction (file units); BVH has none.
+enum class Channel : std::uint8_t { Tx = 0, Ty = 1, Tz = 2, Rx = 3, Ry = 4, Rz = 5, L = 6 };
 
-inline bool is_rotation(Channel c) { return c >= Channel::Rx; }
-inline int channel_axis(Channel c) { return static_cast<int>(c) % 3; }  // 0=x 1=y 2=z
-const char* channel_name_asf(Channel c);  // "rx", "tx", ...
-const char* channel_name_bvh(Channel c);  // "Xrotation", "Xposition", ...
+inline bool is_rotation(Channel c) { return c >= Channel::Rx && c <= Channel::Rz; }
+inline bool is_translation(Channel c) { return c <= Channel::Tz; }
+inline bool is_length(Channel c) { return c == Channel::L; }
+inline int channel_axis(Channel c) { return static_cast<int>(c) % 3; }  // 0=x 1=y 2=z (not L)
+const char* channel_name_asf(Channel c);  // "rx", "tx", ..., "l"
+const char* channel_name_bvh(Channel c);  // "Xrotation", "Xposition", ... (L: "length", not BVH)
 
 struct DofLimit {
   double min = 0;  // degrees for rotations, file units for translations; may be +-inf

@@ -26,7 +26,7 @@ cp "$data/cmu/05/05.asf" "$out/asf/cmu_05.asf"
 cp "$data/cmu/135/135.asf" "$out/asf/cmu_135.asf"
 head -n 60 "$data/cmu/01/01.asf" > "$out/asf/cmu_01_first60_truncated.asf"
 for f in asf_cycle asf_limits_count asf_limits_unclosed asf_two_parents asf_unattached \
-         asf_zero_direction asf_crlf_truncated asf_duplicate_bone asf_length_dof; do
+         asf_zero_direction asf_crlf_truncated asf_duplicate_bone asf_root_length_dof; do
   cp "$fx/asf_amc/bad/$f.asf" "$out/asf/bad_$f.asf"
 done
 
