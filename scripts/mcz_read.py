@@ -91,8 +91,8 @@ def parse_topology(key):
     """A codebook's `topology` attribute ("asf;root<-1:txtytz...;bone<parent:dofs...") as
     (format, [(bone name, parent, [dof names])])."""
     fmt, _, rest = key.partition(";")
-    bones = [(name, int(parent), re.findall(r"[tr][xyz]", dofs))
-             for name, parent, dofs in re.findall(r"([^;]*)<(-?\d+):((?:[tr][xyz])*)(?:;|$)", rest)]
+    bones = [(name, int(parent), re.findall(r"[tr][xyz]|l", dofs))
+             for name, parent, dofs in re.findall(r"([^;]*)<(-?\d+):((?:[tr][xyz]|l)*)(?:;|$)", rest)]
     return fmt, bones
 
 
@@ -103,7 +103,10 @@ def read_codebook(f, t):
     cb = {k: (_text(v) if isinstance(v, (bytes, np.bytes_, str)) else v.item()) for k, v in g.attrs.items()}
     cb["format"], cb["bones"] = parse_topology(cb["topology"])
     turning = sum(1 for k, (_, _, dofs) in enumerate(cb["bones"]) if k == 0 or any(d[0] == "r" for d in dofs))
-    cb["markers"] = M = len(cb["bones"]) + 2 * turning
+    # ASF bones below the root with tx ty tz: their start is a marker of its own (fk.hpp).
+    starts = sum(1 for k, (_, _, dofs) in enumerate(cb["bones"])
+                 if cb["format"] == "asf" and k > 0 and any(d[0] == "t" for d in dofs))
+    cb["markers"] = M = len(cb["bones"]) + starts + 2 * turning
     D = cb["dimension"]
     if D != 12 * M:
         raise ValueError(f"codebook {t}: dimension {D} is not 12 × {M} markers")
