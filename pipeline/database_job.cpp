@@ -13,6 +13,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "archive/fingerprint.hpp"
 #include "archive/sha256.hpp"
 #include "archive/stored_name.hpp"
 #include "codec/decoder.hpp"
@@ -39,6 +40,7 @@ struct Parsed {
   std::string error;
   std::uint64_t bytes = 0;
   std::string sha256;
+  archive::Fingerprint fingerprint{};  // to know the file again (reload_motion)
   std::string skeleton_text;  // ASF file text, or the BVH hierarchy
   std::string skeleton_name;
   std::string unit;           // a BVH's unit when it was guessed ("auto"), for the manifest
@@ -85,6 +87,7 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
     const std::string text = read_file(source.motion_path);
     p.bytes = text.size();
     p.sha256 = archive::sha256_hex(text);
+    p.fingerprint = archive::fingerprint(text);
     if (source.format == MotionFormat::Bvh) {
       BvhOptions o;
       o.cm_per_unit = load.bvh_cm_per_unit;
@@ -243,6 +246,7 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
     contents.records.push_back(record);
     contents.sources.push_back(s);
     contents.sha256.push_back(p.sha256);
+    contents.fingerprints.push_back(p.fingerprint);
     if (build_clips_and_drop_values) contents.clip_blocks.push_back(std::move(blocks[i]));
     input["status"] = "compressed";
     input["frames"] = p.motion->frame_count;
@@ -358,8 +362,8 @@ Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettin
   const Motion& first = inputs.motions.at(i).motion;
   const LoadSettings load = all.for_input(source.name, source.motion_path);
   const std::string text = read_file(source.motion_path);
-  if (archive::sha256_hex(text) != inputs.sha256.at(i))
-    throw InputError(source.motion_path, 0, 0, "changed while it was being compressed (its SHA-256 differs); run again");
+  if (archive::fingerprint(text) != inputs.fingerprints.at(i))
+    throw InputError(source.motion_path, 0, 0, "changed while it was being compressed (its contents differ); run again");
   Motion m;
   if (source.format == MotionFormat::Bvh) {
     BvhOptions o;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "archive/archive.hpp"
+#include "archive/fingerprint.hpp"
 #include "codec/encoder.hpp"
 #include "codec/settings.hpp"
 #include "mocap/motion_io.hpp"
@@ -55,6 +56,7 @@ struct ParsedInputs {
   std::vector<archive::MotionRecord> records;    // parallel to motions
   std::vector<MotionSource> sources;             // parallel to motions: where to read each again
   std::vector<std::string> sha256;               // parallel to motions: of the text parsed
+  std::vector<archive::Fingerprint> fingerprints;  // parallel to motions: the same text's, fast
   // With read_inputs(options, true): parallel to motions, each motion's clip block, built as
   // soon as it was parsed; its values are then dropped (reload_motion reads them again).
   std::vector<codec::ClipBlock> clip_blocks;
@@ -76,7 +78,7 @@ JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options,
                         const codec::PreparedClips* prepared = nullptr);
 
 // Motion i of `inputs` read and parsed again (its values, on its skeleton); InputError if
-// the file is no longer the one first read (its SHA-256 differs).
+// the file is no longer the one first read (its fingerprint differs).
 Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& load);
 
 // Both. Memory grows with the clip vectors only: each motion's clips are built right after

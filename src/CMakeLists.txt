@@ -47,6 +47,7 @@ add_library(mocapz_archive
   archive/hdf5_source.cpp
   archive/json_text.cpp
   archive/sha256.cpp
+  archive/fingerprint.cpp
   archive/stored_name.cpp
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})

@@ -8,8 +8,10 @@
 #include <fstream>
 
 #include "archive/archive.hpp"
+#include "archive/fingerprint.hpp"
 #include "archive/json_text.hpp"
 #include "mocap/amc.hpp"
+#include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 #include "mocap/text_reader.hpp"
 #include "pipeline/database_job.hpp"
@@ -140,4 +142,39 @@ TEST(Inputs, AMotionFartherThanTheArchiveCodesFailsAloneBeforeTheWork) {
   ASSERT_EQ(result.contents.database.motions.size(), 1u);
   EXPECT_EQ(result.contents.database.motions[0].name, "near");
   fs::remove_all(dir);
+}
+
+TEST(Inputs, AFileChangedUnderTheJobIsAnErrorWhenReadAgain) {
+  // The encode stage reads each motion again; one byte changed in between (same size) is
+  // caught by the fingerprint of the first read, not encoded as if it were the same file.
+  const fs::path dir = fs::temp_directory_path() / ("mocapz_changed_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string text = read_file(test::fixtures_dir() + "/bvh/tiny.bvh");
+  std::ofstream(dir / "m.bvh", std::ios::binary) << text;
+  pipeline::JobOptions job;
+  job.inputs = {dir.string()};
+  const pipeline::ParsedInputs inputs = pipeline::read_inputs(job, true);
+  ASSERT_EQ(inputs.motions.size(), 1u);
+  EXPECT_NO_THROW(pipeline::reload_motion(inputs, 0, job.load));
+  std::string changed = text;
+  changed[changed.size() - 3] = changed[changed.size() - 3] == '1' ? '2' : '1';
+  std::ofstream(dir / "m.bvh", std::ios::binary | std::ios::trunc) << changed;
+  EXPECT_THROW(pipeline::reload_motion(inputs, 0, job.load), mocapz::InputError);
+  fs::remove_all(dir);
+}
+
+TEST(Inputs, FingerprintsDifferForEveryOneBitChange) {
+  // Every length through the 32-byte stripes, the 8-byte words and the byte tail.
+  std::string data;
+  for (int n = 0; n < 80; ++n) {
+    const archive::Fingerprint base = archive::fingerprint(data);
+    for (int at = 0; at < n; ++at)
+      for (int bit = 0; bit < 8; bit += 3) {
+        std::string flipped = data;
+        flipped[at] = static_cast<char>(flipped[at] ^ (1 << bit));
+        ASSERT_NE(archive::fingerprint(flipped), base) << "length " << n << " byte " << at << " bit " << bit;
+      }
+    data.push_back(static_cast<char>(n * 37 + 11));
+    ASSERT_NE(archive::fingerprint(data), base) << "length " << n << " vs " << n + 1;
+  }
 }
