@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The long run of the property test (tests/test_property.cpp): COUNT random valid BVH motions
+# The long run of the property test (tests/test_property.cpp): COUNT random valid BVH and
+# ASF/AMC (every third seed) motions
 # from SEED on, each compressed by the real job, decoded from the archive and measured joint
 # by joint against the tolerance. docs/RELIABILITY.md records the runs.
 #   bash scripts/property_test.sh [COUNT] [SEED]     (default 10000 from 1; needs build/)

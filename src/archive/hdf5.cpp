@@ -286,10 +286,6 @@ void read_range_into(hid_t parent, const std::string& name, hid_t native, std::u
   read_range_into(open_stored_dataset(parent, name), name, native, first, count, out);
 }
 
-std::uint64_t stored_dataset_length(hid_t parent, const std::string& name) {
-  return open_stored_dataset(parent, name).length;
-}
-
 template <typename T>
 std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count) {
   // Checked before the allocation: a range the file does not hold sizes nothing.
@@ -324,11 +320,6 @@ void write_string(hid_t parent, const std::string& name, const std::string& text
   write_vector(parent, name, std::vector<std::uint8_t>(text.begin(), text.end()));
   Handle ds = open_dataset(parent, name);
   set_attribute(ds.get(), "encoding", std::string("utf-8 text stored as bytes"));
-}
-
-std::string read_string(hid_t parent, const std::string& name) {
-  const std::vector<std::uint8_t> bytes = read_vector<std::uint8_t>(parent, name);
-  return std::string(bytes.begin(), bytes.end());
 }
 
 namespace {

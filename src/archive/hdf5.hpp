@@ -64,10 +64,8 @@ std::vector<T> read_range(hid_t parent, const std::string& name, std::uint64_t f
 void read_range_into(hid_t parent, const std::string& name, hid_t native, std::uint64_t first, std::uint64_t count,
                      void* out);
 std::uint64_t dataset_length(hid_t parent, const std::string& name);
-// The same, once every element is known to be stored in the file (throws otherwise): a
-// length that may size an allocation.
-std::uint64_t stored_dataset_length(hid_t parent, const std::string& name);
-// A 1-D dataset opened once, with that checked length: reads of it skip both the open and
+// A 1-D dataset opened once, its length checked to be stored in the file (throws otherwise:
+// a length that may size an allocation): reads of it skip both the open and
 // the check (ArchiveSource's reads ask for the length, then read).
 struct StoredDataset {
   Handle dataset;
@@ -81,7 +79,6 @@ std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
 // Text: a long one as a (deflated, checksummed) byte dataset; short ones as a 1-D dataset of
 // fixed-length NUL-padded UTF-8 strings (chunked and checksummed too).
 void write_string(hid_t parent, const std::string& name, const std::string& text);
-std::string read_string(hid_t parent, const std::string& name);
 void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts);
 std::vector<std::string> read_strings(hid_t parent, const std::string& name);
 // `max_bytes` bounds the read buffer (count x the element size); a larger read is an error.

@@ -16,7 +16,6 @@ class BezierFit {
   // 4 × columns control points → frames × columns samples.
   Eigen::MatrixXd evaluate(const Eigen::MatrixXd& control) const { return basis_ * control; }
   const Eigen::MatrixXd& basis() const { return basis_; }
-  const Eigen::MatrixXd& pseudo_inverse() const { return pseudo_inverse_; }
 
  private:
   Eigen::MatrixXd basis_;           // frames × 4 Bernstein values

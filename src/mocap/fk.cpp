@@ -43,15 +43,6 @@ void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const dou
 }
 }  // namespace
 
-Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* bone_values) {
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
-  double stretch;
-  apply_channels(skeleton.format == SkeletonFormat::Asf, skeleton.bones[bone].dofs, bone_values,
-                 skeleton.cm_per_unit, rotation, translation, stretch);
-  return rotation;
-}
-
 bool has_translation(const Bone& bone) {
   for (Channel c : bone.dofs)
     if (is_translation(c)) return true;

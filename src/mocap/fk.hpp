@@ -86,8 +86,4 @@ std::vector<double> rest_frame(const Skeleton& skeleton);
 // Every joint point for every frame: frame_count × joint_point_count positions, cm.
 std::vector<Eigen::Vector3d> joint_positions(const Motion& motion);
 
-// Local rotation of a bone from its channel values: ASF M_k (dofs applied in listed order
-// about fixed axes), BVH R_j. Translation dofs are skipped.
-Eigen::Matrix3d dof_rotation(const Skeleton& skeleton, int bone, const double* bone_values);
-
 }  // namespace mocapz

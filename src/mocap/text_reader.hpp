@@ -23,7 +23,6 @@ class TextReader {
   bool next_line();
   std::string_view line() const { return line_; }
   int line_number() const { return line_number_; }
-  bool at_end_of_text() const { return pos_ >= text_.size(); }
 
   // Next whitespace-separated token of the current line; false (and empty) at line end.
   bool next_token(std::string_view& token);
