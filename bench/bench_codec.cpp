@@ -1,6 +1,6 @@
 // The codec on whole folders (issue 3's table), end to end: the database job encodes every
 // motion of a folder as one database, the archive is written, then every motion is decoded
-// back *from the archive* and measured against its original as DESIGN.md §4 (FK on the
+// back *from the archive* and measured against its original as docs/METHOD.md §6.1 (FK on the
 // subject's own skeleton). Prints a Markdown table; sizes are the archive's real bytes.
 //   bench_codec [--set key=value]... [FOLDER...]   (default: ../shared/data/cmu and cmu-bvh)
 #include <tbb/parallel_for.h>

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Baselines measured in the same run on the same files (DESIGN.md §4, issue 5): gzip -9,
+# Baselines measured in the same run on the same files (docs/METHOD.md §6.3, issue 5): gzip -9,
 # xz -9 and zstd -19 of the motion text, float32 of every channel, and mocapz at several
 # tolerances. Prints one Markdown table and writes it, with machine and command, to
 # bench/results/baselines-<folder>.md. "decode frames/s": the general-purpose tools'

@@ -299,7 +299,7 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
   result.times.encode = report.seconds_encode;
   progress("encode", motions.size(), motions.size());
 
-  // Errors (DESIGN.md §4) come from the fix-up stage, which ends on exactly the values the
+  // Errors (docs/METHOD.md §6.1) come from the fix-up stage, which ends on exactly the values the
   // decoder returns (tests/test_archive.cpp checks the archive decodes to them bit for bit).
   nlohmann::json motion_index = nlohmann::json::array();
   for (std::size_t i = 0; i < motions.size(); ++i) {

@@ -1,4 +1,4 @@
-// The database job (DESIGN.md §1, §7): every motion under the inputs → one archive. A oneTBB
+// The database job (docs/METHOD.md §1, §7): every motion under the inputs → one archive. A oneTBB
 // flow graph wires the per-motion input stage (read + checksum + parse, in parallel; a serial
 // node counts them in, input order kept by index); the database-wide stages (clips, K-means,
 // PCA, encoding, fix-ups, error measurement) run as the codec's stage functions with

@@ -456,7 +456,7 @@ TEST(BvhSharedData, EveryFileParsesWithExpectedFramesAndSkeleton) {
         EXPECT_EQ(s.bones[i].offset, first->bones[i].offset);
       }
     }
-    // Hip height of frame 1 in the plausible centimetre range (DESIGN.md §3: ~85 cm).
+    // Hip height of frame 1 in the plausible centimetre range (docs/METHOD.md §2.3: ~85 cm).
     // Data fact: 07_12 and 09_10 start with the hip ~1 m *below* the floor (Y ~ -94 / -101,
     // rising to ~0 / +24 later): their root translation is offset in the source files.
     if (s.name == "07_12" || s.name == "09_10") {

@@ -1,5 +1,5 @@
-// The whole codec on real CMU motions: every motion decodes within the tolerance (DESIGN.md
-// §4 metric), through the entropy-coded motion bytes, identically at 1 and 2 threads.
+// The whole codec on real CMU motions: every motion decodes within the tolerance (docs/METHOD.md
+// §6.1 metric), through the entropy-coded motion bytes, identically at 1 and 2 threads.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>

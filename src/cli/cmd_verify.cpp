@@ -1,5 +1,5 @@
 // `mocapz verify db.mcz.h5 [--against FOLDER]`: checks structure and every checksum, decodes
-// every motion, and with --against measures each against its original (DESIGN.md §4).
+// every motion, and with --against measures each against its original (docs/METHOD.md §6.1).
 #include <tbb/parallel_for.h>
 
 #include <cstdio>

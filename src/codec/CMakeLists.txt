@@ -1,4 +1,4 @@
-# codec core: global K-means and per-cluster PCA over clip vectors (DESIGN.md §2).
+# codec core: global K-means and per-cluster PCA over clip vectors (docs/METHOD.md §4.4, §4.5).
 # Needs (found by the parent): Eigen3, TBB, BLAS, LAPACK, LAPACKE_INCLUDE_DIR, LAPACKE_LIBRARY.
 add_library(mocapz_codec_core STATIC
   blas_threads.cpp

@@ -1,4 +1,4 @@
-// Cubic Bezier least-squares fit of a clip's trajectories (DESIGN.md §2): with the Bernstein
+// Cubic Bezier least-squares fit of a clip's trajectories (docs/METHOD.md §4.3): with the Bernstein
 // matrix B (frames × 4) at t_i = i/(frames−1), control points = (BᵀB)⁻¹Bᵀ·X — one small
 // precomputed matrix per clip length, applied to every marker coordinate at once.
 #pragma once

@@ -1,4 +1,4 @@
-// OpenBLAS must not start threads of its own inside oneTBB tasks (DESIGN.md §7): every BLAS
+// OpenBLAS must not start threads of its own inside oneTBB tasks (docs/METHOD.md §7): every BLAS
 // and LAPACK caller of the codec calls use_single_threaded_blas() first.
 #pragma once
 

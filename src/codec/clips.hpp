@@ -1,4 +1,4 @@
-// Cutting motions into clips (DESIGN.md §2). Clip c covers frames [c·(L−1), c·(L−1)+L−1]:
+// Cutting motions into clips (docs/METHOD.md §4.2). Clip c covers frames [c·(L−1), c·(L−1)+L−1]:
 // consecutive clips share their boundary frame, so decoding is seamless. A motion whose
 // length is not 1 + a multiple of L−1 gets a last clip padded by repeating its last frame
 // (every clip vector has the same size, which K-means and PCA need); the decoder drops the

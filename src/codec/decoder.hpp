@@ -1,4 +1,4 @@
-// Decoding one motion (DESIGN.md §2): coefficients → clip vector → control points → marker
+// Decoding one motion (docs/METHOD.md §5): coefficients → clip vector → control points → marker
 // trajectories → each bone's rotation from its three markers (Kabsch) → channels on the
 // subject's own skeleton (ChannelSolver: local rotations, Euler angles in each bone's dof
 // order, fewer dofs projected) → fix-ups. Needs only its codebook and its own record.

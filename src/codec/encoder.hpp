@@ -1,4 +1,4 @@
-// Encoding a whole database (DESIGN.md §2): motions → markers on each subject's skeleton,
+// Encoding a whole database (docs/METHOD.md §4): motions → markers on each subject's skeleton,
 // one codebook per topology → clips + Bezier control points → global K-means per topology → PCA per
 // cluster with the component count from the tolerance → quantised coefficients → decode
 // (the decoder's own code) → fix-ups until every joint of every frame is within the
@@ -30,7 +30,7 @@ struct ClipMatrix {
 struct EncodeReport {
   int motions_over_tolerance = 0;  // motions with frames even full fix-ups could not bring in
   long long frames_over_tolerance = 0;  // expected 0: a guarantee checked, not assumed
-  // Per motion (input order): the error of the decoded motion, measured as DESIGN.md §4 on
+  // Per motion (input order): the error of the decoded motion, measured as docs/METHOD.md §6.1 on
   // the fix-up stage's final values (exactly what decode_motion returns).
   std::vector<ErrorStats> motion_error;
   ErrorAccumulator total_error;  // over every joint of every frame of every motion

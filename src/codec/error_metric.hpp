@@ -1,4 +1,4 @@
-// The one error metric (DESIGN.md §4): decode fully to joint angles, run FK on the subject's
+// The one error metric (docs/METHOD.md §6.1): decode fully to joint angles, run FK on the subject's
 // own skeleton, compare every joint point of every frame with the original: RMS, p99 and
 // max in centimetres. Accumulators merge, so per-motion and database figures agree.
 #pragma once

@@ -1,4 +1,4 @@
-// Fix-ups (DESIGN.md §2): PCA and the Bezier fit smooth away toes, fingers and capture
+// Fix-ups (docs/METHOD.md §4.8): PCA and the Bezier fit smooth away toes, fingers and capture
 // glitches, so a sparse stream of exact corrections is what makes a guaranteed max error
 // affordable. A fix-up adds whole quantisation steps to one bone's channels in one frame.
 // Steps come from the skeleton and the settings alone (the decoder recomputes them):

@@ -1,4 +1,4 @@
-// Global K-means over clip vectors (DESIGN.md §2): k-means++ seeding on a deterministic
+// Global K-means over clip vectors (docs/METHOD.md §4.4): k-means++ seeding on a deterministic
 // sample, mini-batch updates (Sculley 2010, "Web-scale k-means clustering": per-centre
 // learning rate 1/count), then full assignment passes over every row, each followed by
 // recomputing every centroid exactly as the mean of its members.

@@ -1,4 +1,4 @@
-// Virtual markers (Arikan's "flags", DESIGN.md §2): the point of every bone (ASF: its end,
+// Virtual markers (Arikan's "flags", docs/METHOD.md §4.1): the point of every bone (ASF: its end,
 // the root: its position; BVH: the joint, End Sites too) plus, for every bone that turns,
 // two points `offset_cm` along its local x and y axes from its pivot. Positions are linear,
 // so PCA on them is meaningful and their errors are centimetres.

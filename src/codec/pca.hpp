@@ -1,4 +1,4 @@
-// PCA of one cluster's clip vectors (DESIGN.md §2): mean m and an orthonormal basis P of
+// PCA of one cluster's clip vectors (docs/METHOD.md §4.5): mean m and an orthonormal basis P of
 // principal components; a clip is stored as x̃ = Pᵀ(x − m) keeping p components and
 // rebuilt as x ≈ P x̃ + m.
 //

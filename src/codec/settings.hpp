@@ -16,7 +16,7 @@ struct CodecSettings {
   // more components than it saves). Range (0, 100].
   double marker_offset_cm = 12.0;
   // Maximum joint-position error guaranteed for every joint of every frame, cm (measured
-  // as DESIGN.md §4: decode to angles, FK on the subject's own skeleton). Defaults to 1.
+  // as docs/METHOD.md §6.1: decode to angles, FK on the subject's own skeleton). Defaults to 1.
   // Range [0.01, 100].
   double tolerance_cm = 1.0;
   // Clusters of the global K-means (per skeleton topology). Defaults to 1: on small sets one

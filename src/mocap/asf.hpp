@@ -1,4 +1,4 @@
-// Acclaim ASF skeleton reader and writer (CMU conventions, DESIGN.md §3).
+// Acclaim ASF skeleton reader and writer (CMU conventions, docs/METHOD.md §2.2, §3.2).
 #pragma once
 #include <string>
 #include <string_view>

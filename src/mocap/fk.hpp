@@ -1,5 +1,5 @@
 // Forward kinematics: joint positions in centimetres and world rotations per bone.
-//  ASF (CMU convention, DESIGN.md §3): G_k = G_parent · C_k · M_k · C_k⁻¹ with C_k the
+//  ASF (CMU convention, docs/METHOD.md §3.2): G_k = G_parent · C_k · M_k · C_k⁻¹ with C_k the
 //    bone's `axis` and M_k its dof values (missing dof = 0); the bone's end is
 //    start + (length_k + l_k) · G_k · direction_k, its start the parent's end, moved by
 //    G_parent · C_k · (tx, ty, tz) when the bone has translation dofs (t in the bone's axis
