@@ -26,6 +26,7 @@
 #include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 #include "mocap/text_reader.hpp"
+#include "pipeline/job_config.hpp"
 
 namespace fs = std::filesystem;
 
@@ -126,24 +127,6 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
     p.error = e.what();
   }
   return p;
-}
-
-nlohmann::json settings_json(const codec::CodecSettings& s) {
-  return {{"clip_frames", s.clip_frames},
-          {"marker_offset_cm", s.marker_offset_cm},
-          {"tolerance_cm", s.tolerance_cm},
-          {"clusters", s.clusters},
-          {"pca_rms_fraction", s.pca_rms_fraction},
-          {"coefficient_step_fraction", s.coefficient_step_fraction},
-          {"basis_bits", s.basis_bits},
-          {"mean_step_cm", s.mean_step_cm},
-          {"anchor_step_cm", s.anchor_step_cm},
-          {"anchor_yaw_step_deg", s.anchor_yaw_step_deg},
-          {"fixup_trigger_fraction", s.fixup_trigger_fraction},
-          {"seed", s.seed},
-          {"bezier", s.bezier},
-          {"fixed_components", s.fixed_components},
-          {"fixups", s.fixups}};
 }
 
 nlohmann::json input_settings_json(const LoadSettings& load) {

@@ -116,4 +116,11 @@ std::string validate(const JobConfig& config) {
   return config.codec.validate();
 }
 
+nlohmann::json settings_json(const codec::CodecSettings& s) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const codec::SettingSpec& spec : codec::setting_specs())
+    std::visit([&](auto member) { j[spec.name] = s.*member; }, spec.member);
+  return j;
+}
+
 }  // namespace mocapz::pipeline

@@ -3,6 +3,7 @@
 // may be "auto"; in a file also input_overrides, a list of {"match": pattern, ...}).
 // Unknown keys, wrong types and out-of-range values are errors naming the key.
 #pragma once
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "codec/settings.hpp"
@@ -24,5 +25,8 @@ std::string apply_config_text(const std::string& text, const std::string& path, 
 std::string apply_setting(const std::string& key_value, JobConfig& config);
 // Checks every value is in range; returns the first problem or "".
 std::string validate(const JobConfig& config);
+// The codec settings as a JSON object, every setting of the table (the manifest's
+// "settings"; apply_config_text reads it back to the same settings).
+nlohmann::json settings_json(const codec::CodecSettings& settings);
 
 }  // namespace mocapz::pipeline

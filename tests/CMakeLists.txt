@@ -19,6 +19,7 @@ add_executable(mocapz_tests
   test_archive.cpp
   test_frozen_archive.cpp
   test_job_config.cpp
+  test_settings.cpp
   test_streams.cpp
   test_layouts.cpp
   test_text_bytes.cpp
@@ -32,7 +33,8 @@ add_executable(mocapz_tests
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
 target_compile_definitions(mocapz_tests PRIVATE
   MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}"
-  MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+  MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  MOCAPZ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 gtest_discover_tests(mocapz_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI end to end: exit codes and messages as a user sees them.

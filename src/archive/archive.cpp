@@ -69,7 +69,7 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     set_attribute(c.get(), "marker_offset_cm", cb.marker_offset_cm);
     set_attribute(c.get(), "mean_step_cm", cb.mean_step_cm);
     set_attribute(c.get(), "basis_bits", static_cast<std::int64_t>(cb.basis_bits));
-    set_attribute(c.get(), "coefficient_step_cm", cb.coefficient_step);
+    set_attribute(c.get(), "coefficient_step_cm", cb.coefficient_step_cm);
     set_attribute(c.get(), "dimension", static_cast<std::int64_t>(cb.dimension()));
     std::vector<std::int32_t> components, mean;
     std::vector<std::int16_t> basis;

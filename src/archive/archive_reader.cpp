@@ -213,8 +213,8 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   cb->marker_offset_cm = f.double_attribute(group, "marker_offset_cm");
   cb->mean_step_cm = f.double_attribute(group, "mean_step_cm");
   cb->basis_bits = integer("basis_bits", 6, 16);
-  cb->coefficient_step = f.double_attribute(group, "coefficient_step_cm");
-  if (!(cb->mean_step_cm > 0) || !(cb->coefficient_step > 0) || !(cb->marker_offset_cm > 0))
+  cb->coefficient_step_cm = f.double_attribute(group, "coefficient_step_cm");
+  if (!(cb->mean_step_cm > 0) || !(cb->coefficient_step_cm > 0) || !(cb->marker_offset_cm > 0))
     throw ArchiveError(path_ + ": /" + group + ": attributes out of range");
   const std::vector<std::int32_t> components = f.read_vector<std::int32_t>(group + "/components");
   const std::int64_t D = f.integer_attribute(group, "dimension");

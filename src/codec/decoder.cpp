@@ -38,7 +38,7 @@ void add_clip_markers(const CodecSettings& settings, const Codebook& codebook, c
   const Eigen::Map<const Eigen::MatrixXf> basis(cl.basis.data(), D, cl.components);
   s.coefficients.resize(cl.components);
   for (int j = 0; j < cl.components; ++j)
-    s.coefficients[j] = static_cast<float>(motion.coefficients[first_coefficient + j] * codebook.coefficient_step);
+    s.coefficients[j] = static_cast<float>(motion.coefficients[first_coefficient + j] * codebook.coefficient_step_cm);
   s.xf = Eigen::Map<const Eigen::VectorXf>(cl.mean.data(), D);
   s.xf.noalias() += basis * s.coefficients;
   s.x = s.xf.cast<double>();

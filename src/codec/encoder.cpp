@@ -110,7 +110,7 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   std::vector<std::vector<std::size_t>> members(clustering.k);
   for (std::size_t i = 0; i < n; ++i) members[clustering.assignment[i]].push_back(i);
   codebook.clusters.assign(clustering.k, {});
-  codebook.coefficient_step = settings.coefficient_step_fraction * settings.tolerance_cm;
+  codebook.coefficient_step_cm = settings.coefficient_step_fraction * settings.tolerance_cm;
   const double target_rms = settings.pca_rms_fraction * settings.tolerance_cm;
   const double basis_scale = std::ldexp(1.0, settings.basis_bits - 1);
   const std::int32_t basis_limit = static_cast<std::int32_t>(basis_scale) - 1;
@@ -154,7 +154,7 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
     const Eigen::Map<const Eigen::MatrixXf> basis(cl.basis.data(), D, cl.components);
     centred = Eigen::Map<const Eigen::VectorXf>(rows + std::size_t(c) * D, D) - Eigen::Map<const Eigen::VectorXf>(cl.mean.data(), D);
     dots.noalias() = basis.transpose() * centred;
-    for (int j = 0; j < cl.components; ++j) encoded.coefficients.push_back(quantize(dots[j], codebook.coefficient_step));
+    for (int j = 0; j < cl.components; ++j) encoded.coefficients.push_back(quantize(dots[j], codebook.coefficient_step_cm));
   }
 }
 
@@ -205,9 +205,9 @@ void correct_motion(const Motion& motion, const Codebook& codebook, const CodecS
 }
 
 std::string clip_settings_key(const CodecSettings& s) {
-  char key[160];
-  std::snprintf(key, sizeof key, "clip_frames=%d bezier=%d marker_offset_cm=%.17g anchor_step_cm=%.17g anchor_yaw_step_deg=%.17g",
-                s.clip_frames, s.bezier, s.marker_offset_cm, s.anchor_step_cm, s.anchor_yaw_step_deg);
+  std::string key;
+  for (const SettingSpec& spec : setting_specs())
+    if (spec.shapes_clips) key += std::string(spec.name) + '=' + setting_text(s, spec) + ' ';
   return key;
 }
 

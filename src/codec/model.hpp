@@ -33,12 +33,14 @@ struct Codebook {
   // topology has the same). Markers themselves sit on each subject's own skeleton.
   std::shared_ptr<const Skeleton> reference;
   std::string topology;  // topology_key(*reference)
-  int clip_frames = 8;
+  // What decoding needs of the settings it was built with (the archive stores these per
+  // codebook); the encoder and the archive reader always set them.
+  int clip_frames = 0;
   bool bezier = true;  // clip vectors are 4 Bezier control points (else clip_frames raw frames)
-  double marker_offset_cm = 8.0;
-  double mean_step_cm = 0.01;
-  int basis_bits = 12;
-  double coefficient_step = 0.25;  // cm
+  double marker_offset_cm = 0;
+  double mean_step_cm = 0;
+  int basis_bits = 0;
+  double coefficient_step_cm = 0;  // coefficient_step_fraction × tolerance_cm
   std::vector<ClusterModel> clusters;
 
   int marker_count() const;

@@ -6,81 +6,113 @@
 
 namespace mocapz::codec {
 namespace {
+
+using S = CodecSettings;
+
+// The table. Adding a setting: a member with its default in CodecSettings, a row here.
+constexpr SettingSpec kSpecs[] = {
+    {"clip_frames", &S::clip_frames, true, 4, 64, false, true,
+     "frames per clip, counting the boundary frame shared with the next clip"},
+    {"marker_offset_cm", &S::marker_offset_cm, true, 0, 100, true, true,
+     "distance of each bone's axis markers from its pivot, cm"},
+    {"tolerance_cm", &S::tolerance_cm, true, 0.01, 100, false, false,
+     "max joint-position error guaranteed for every joint of every frame, cm"},
+    {"clusters", &S::clusters, true, 1, 65535, false, false, "K of the global K-means, per skeleton topology"},
+    {"pca_rms_fraction", &S::pca_rms_fraction, true, 0, 10, true, false,
+     "components per cluster: fewest with RMS error <= this x tolerance"},
+    {"coefficient_step_fraction", &S::coefficient_step_fraction, true, 0, 10, true, false,
+     "quantisation step of PCA coefficients, x tolerance"},
+    {"basis_bits", &S::basis_bits, true, 6, 16, false, false, "bits per PCA basis entry"},
+    {"mean_step_cm", &S::mean_step_cm, true, 0, 1, true, false, "quantisation step of cluster means, cm"},
+    {"anchor_step_cm", &S::anchor_step_cm, true, 0, 1, true, true,
+     "quantisation of each clip's root ground position, cm"},
+    {"anchor_yaw_step_deg", &S::anchor_yaw_step_deg, true, 0, 1, true, true,
+     "quantisation of each clip's heading, degrees"},
+    {"fixup_trigger_fraction", &S::fixup_trigger_fraction, true, 0, 0.99, true, false,
+     "a joint off by more than this x tolerance gets an exact correction"},
+    {"seed", &S::seed, false, 0, 0, false, false, "seed of the K-means sampling and seeding"},
+    {"bezier", &S::bezier, true, 0, 1, false, true,
+     "1: clip vectors are cubic Bezier control points; 0: raw clip frames (the reference paper's plain method)"},
+    {"fixed_components", &S::fixed_components, true, 0, 100000, false, false,
+     "0: components per cluster from the tolerance; N > 0: N in every cluster (the paper's fixed count)"},
+    {"fixups", &S::fixups, true, 0, 1, false, false,
+     "1: exact corrections guarantee the tolerance; 0: none (error unbounded; for comparison only)"},
+};
+
 std::string number(double v) {
   char buffer[32];
   auto r = std::to_chars(buffer, buffer + sizeof buffer, v);
   return std::string(buffer, r.ptr);
 }
 
-template <typename T>
-std::string check(const char* key, T value, T lo, T hi, bool lo_open = false) {
-  const bool ok = std::isfinite(static_cast<double>(value)) && (lo_open ? value > lo : value >= lo) && value <= hi;
-  if (ok) return {};
-  return std::string(key) + " = " + number(static_cast<double>(value)) + ": expected a value in " +
-         (lo_open ? "(" : "[") + number(static_cast<double>(lo)) + ", " + number(static_cast<double>(hi)) + "]";
+const SettingSpec* find_spec(const std::string& name) {
+  for (const SettingSpec& spec : kSpecs)
+    if (name == spec.name) return &spec;
+  return nullptr;
 }
+
 }  // namespace
 
+std::span<const SettingSpec> setting_specs() { return kSpecs; }
+
+std::string setting_text(const CodecSettings& s, const SettingSpec& spec) {
+  return std::visit(
+      [&](auto member) {
+        const auto value = s.*member;
+        if constexpr (std::is_integral_v<decltype(value)>)
+          return std::to_string(value);
+        else
+          return number(value);
+      },
+      spec.member);
+}
+
+std::string setting_range_text(const SettingSpec& spec) {
+  if (!spec.ranged) return {};
+  // Integers as integers ("[0, 100000]", not "1e+05").
+  const bool integral = !std::holds_alternative<double CodecSettings::*>(spec.member);
+  auto bound = [&](double v) { return integral ? std::to_string(static_cast<long long>(v)) : number(v); };
+  std::string text = spec.min_open ? "(" : "[";
+  text += bound(spec.min) + ", " + bound(spec.max) + "]";
+  return text;
+}
+
 std::string CodecSettings::validate() const {
-  for (const std::string& e : {
-           check("clip_frames", clip_frames, 4, 64),
-           check("marker_offset_cm", marker_offset_cm, 0.0, 100.0, true),
-           check("tolerance_cm", tolerance_cm, 0.01, 100.0),
-           check("clusters", clusters, 1, 65535),
-           check("pca_rms_fraction", pca_rms_fraction, 0.0, 10.0, true),
-           check("coefficient_step_fraction", coefficient_step_fraction, 0.0, 10.0, true),
-           check("basis_bits", basis_bits, 6, 16),
-           check("mean_step_cm", mean_step_cm, 0.0, 1.0, true),
-           check("anchor_step_cm", anchor_step_cm, 0.0, 1.0, true),
-           check("anchor_yaw_step_deg", anchor_yaw_step_deg, 0.0, 1.0, true),
-           check("fixup_trigger_fraction", fixup_trigger_fraction, 0.0, 0.99, true),
-           check("bezier", bezier, 0, 1),
-           check("fixed_components", fixed_components, 0, 100000),
-           check("fixups", fixups, 0, 1),
-       })
-    if (!e.empty()) return e;
+  for (const SettingSpec& spec : kSpecs) {
+    if (!spec.ranged) continue;
+    const double value = std::visit([&](auto member) { return static_cast<double>(this->*member); }, spec.member);
+    const bool ok = std::isfinite(value) && (spec.min_open ? value > spec.min : value >= spec.min) && value <= spec.max;
+    if (!ok) return std::string(spec.name) + " = " + setting_text(*this, spec) + ": expected a value in " + setting_range_text(spec);
+  }
   return {};
 }
 
 std::string CodecSettings::canonical_text() const {
-  return "clip_frames=" + std::to_string(clip_frames) + "\nmarker_offset_cm=" + number(marker_offset_cm) +
-         "\ntolerance_cm=" + number(tolerance_cm) + "\nclusters=" + std::to_string(clusters) +
-         "\npca_rms_fraction=" + number(pca_rms_fraction) +
-         "\ncoefficient_step_fraction=" + number(coefficient_step_fraction) +
-         "\nbasis_bits=" + std::to_string(basis_bits) + "\nmean_step_cm=" + number(mean_step_cm) +
-         "\nanchor_step_cm=" + number(anchor_step_cm) + "\nanchor_yaw_step_deg=" + number(anchor_yaw_step_deg) +
-         "\nfixup_trigger_fraction=" + number(fixup_trigger_fraction) + "\nseed=" + std::to_string(seed) +
-         "\nbezier=" + std::to_string(bezier) + "\nfixed_components=" + std::to_string(fixed_components) +
-         "\nfixups=" + std::to_string(fixups) + "\n";
+  std::string text;
+  for (const SettingSpec& spec : kSpecs) {
+    text += spec.name;
+    text += '=';
+    text += setting_text(*this, spec);
+    text += '\n';
+  }
+  return text;
 }
 
 std::string CodecSettings::set(const std::string& key, const std::string& value) {
-  auto parse = [&](auto& field) -> std::string {
-    using T = std::decay_t<decltype(field)>;
-    T parsed{};
-    const char* end = value.data() + value.size();
-    auto r = std::from_chars(value.data(), end, parsed);
-    if (r.ec != std::errc() || r.ptr != end || value.empty())
-      return key + " = '" + value + "': expected " + (std::is_integral_v<T> ? "an integer" : "a number");
-    field = parsed;
-    return {};
-  };
-  if (key == "clip_frames") return parse(clip_frames);
-  if (key == "marker_offset_cm") return parse(marker_offset_cm);
-  if (key == "tolerance_cm") return parse(tolerance_cm);
-  if (key == "clusters") return parse(clusters);
-  if (key == "pca_rms_fraction") return parse(pca_rms_fraction);
-  if (key == "coefficient_step_fraction") return parse(coefficient_step_fraction);
-  if (key == "basis_bits") return parse(basis_bits);
-  if (key == "mean_step_cm") return parse(mean_step_cm);
-  if (key == "anchor_step_cm") return parse(anchor_step_cm);
-  if (key == "anchor_yaw_step_deg") return parse(anchor_yaw_step_deg);
-  if (key == "fixup_trigger_fraction") return parse(fixup_trigger_fraction);
-  if (key == "seed") return parse(seed);
-  if (key == "bezier") return parse(bezier);
-  if (key == "fixed_components") return parse(fixed_components);
-  if (key == "fixups") return parse(fixups);
-  return "unknown setting '" + key + "'";
+  const SettingSpec* spec = find_spec(key);
+  if (!spec) return "unknown setting '" + key + "'";
+  return std::visit(
+      [&](auto member) -> std::string {
+        using T = std::remove_reference_t<decltype(this->*member)>;
+        T parsed{};
+        const char* end = value.data() + value.size();
+        auto r = std::from_chars(value.data(), end, parsed);
+        if (r.ec != std::errc() || r.ptr != end || value.empty())
+          return key + " = '" + value + "': expected " + (std::is_integral_v<T> ? "an integer" : "a number");
+        this->*member = parsed;
+        return {};
+      },
+      spec->member);
 }
 
 std::uint64_t CodecSettings::hash() const {

@@ -1,68 +1,89 @@
-// Every setting of the codec in one typed struct: defaults, units and valid ranges here,
-// checked by validate(), and a stable hash stored in archives to record what built them.
+// Every setting of the codec in one typed struct. The struct holds each default (with the
+// measurement behind it); the table below (setting_specs) holds each name, range, unit and
+// what it changes, and drives everything else: validate(), the canonical text and its hash
+// stored in archives, `--set`, the JSON of configs and manifests, the clip-settings key and
+// configs/default.json (tests/test_settings.cpp checks them all against the table).
 #pragma once
 #include <cstdint>
+#include <span>
 #include <string>
+#include <variant>
 
 namespace mocapz::codec {
 
 struct CodecSettings {
-  // Frames per clip, counting the boundary frame shared with the next clip. Defaults to 12
-  // (at 120 fps, 11 new frames = 92 ms per clip; measured on ../shared/data/cmu with fix-ups
-  // and position-fitting decode: 12 beat 6, 8 and 10, and tied 16). Range [4, 64].
+  // Frames per clip, counting the boundary frame shared with the next clip (at 120 fps, 11
+  // new frames = 92 ms per clip; measured on ../shared/data/cmu with fix-ups and
+  // position-fitting decode: 12 beat 6, 8 and 10, and tied 16).
   int clip_frames = 12;
-  // Distance of each bone's two axis markers from its pivot, cm. Defaults to 12 (measured:
-  // 12 beat 5 and 8: longer arms pin each bone's twist better, so fewer fix-ups; 15 costs
-  // more components than it saves). Range (0, 100].
+  // Distance of each bone's two axis markers from its pivot, cm (measured: 12 beat 5 and 8:
+  // longer arms pin each bone's twist better, so fewer fix-ups; 15 costs more components
+  // than it saves).
   double marker_offset_cm = 12.0;
-  // Maximum joint-position error guaranteed for every joint of every frame, cm (measured
-  // as docs/METHOD.md §6.1: decode to angles, FK on the subject's own skeleton). Defaults to 1.
-  // Range [0.01, 100].
+  // Maximum joint-position error guaranteed for every joint of every frame, cm (measured as
+  // docs/METHOD.md §6.1: decode to angles, FK on the subject's own skeleton).
   double tolerance_cm = 1.0;
-  // Clusters of the global K-means (per skeleton topology). Defaults to 1: on small sets one
-  // PCA beats many clusters once codebook bytes are counted. Range [1, 65535].
+  // Clusters of the global K-means (per skeleton topology): on small sets one PCA beats many
+  // clusters once codebook bytes are counted.
   int clusters = 1;
   // Per cluster, keep the fewest principal components whose reconstruction RMS over the
-  // cluster's clip vectors is at most this fraction of the tolerance. Defaults to 0.3
-  // (measured: 0.15 spends more on components than fix-ups save; 0.5 the reverse).
-  // Range (0, 10].
+  // cluster's clip vectors is at most this fraction of the tolerance (measured: 0.15 spends
+  // more on components than fix-ups save; 0.5 the reverse).
   double pca_rms_fraction = 0.3;
-  // Quantisation step of PCA coefficients as a fraction of the tolerance, cm. Defaults
-  // to 0.7 (measured best of 0.25, 0.5, 0.7). Range (0, 10].
+  // Quantisation step of PCA coefficients as a fraction of the tolerance (measured best of
+  // 0.25, 0.5, 0.7).
   double coefficient_step_fraction = 0.7;
-  // Bits per basis entry (entries are in [−1, 1]). Defaults to 12 (measured: 10 doubles
-  // the fix-ups, 14 costs more codebook than it saves). Range [6, 16].
+  // Bits per basis entry (entries are in [−1, 1]; measured: 10 doubles the fix-ups, 14 costs
+  // more codebook than it saves).
   int basis_bits = 12;
-  // Quantisation of the cluster means, cm. Defaults to 0.01. Range (0, 1].
+  // Quantisation of the cluster means, cm.
   double mean_step_cm = 0.01;
-  // Clip anchors: ground position step (cm) and heading step (degrees). Defaults to
-  // 0.01 cm and 0.001° (their error is then far below any tolerance). Range (0, 1].
+  // Clip anchors: ground position step (cm) and heading step (degrees); their error is then
+  // far below any tolerance.
   double anchor_step_cm = 0.01;
   double anchor_yaw_step_deg = 0.001;
-  // A joint off by more than this fraction of the tolerance gets a fix-up. Defaults to
-  // 0.85 (measured: fewer fix-ups than 0.75; the rest of the slack absorbs their
-  // quantisation). Range (0, 1).
+  // A joint off by more than this fraction of the tolerance gets a fix-up (measured: fewer
+  // fix-ups than 0.75; the rest of the slack absorbs their quantisation).
   double fixup_trigger_fraction = 0.85;
-  // Seed of every random choice (K-means sampling and seeding). Defaults to 1.
+  // Seed of every random choice (K-means sampling and seeding).
   std::uint64_t seed = 1;
   // The reference paper's plain method, for comparison (bench/run_baselines.sh):
   // bezier = 0 clusters raw clip frames instead of Bezier control points; fixed_components
   // > 0 keeps that many components in every cluster instead of choosing from the tolerance;
   // fixups = 0 stores no corrections (the error is then whatever PCA leaves, unbounded).
-  // Defaults 1, 0, 1 (mocapz's method).
   int bezier = 1;
   int fixed_components = 0;
   int fixups = 1;
 
   // Empty when valid, else a message naming the first bad key, its value and the range.
   std::string validate() const;
-  // FNV-1a 64 over the canonical text of every field: equal settings, equal hash.
+  // FNV-1a 64 over the canonical text: equal settings, equal hash.
   std::uint64_t hash() const;
-  // The canonical text: `key=value` lines in declaration order.
+  // The canonical text: `key=value` lines in table order (what archives store).
   std::string canonical_text() const;
   // Sets one field from text (`--set key=value`); returns an error naming the key when the
   // key is unknown or the value is not a number of the right kind.
   std::string set(const std::string& key, const std::string& value);
 };
+
+// One row of the settings table.
+struct SettingSpec {
+  const char* name;
+  std::variant<int CodecSettings::*, double CodecSettings::*, std::uint64_t CodecSettings::*> member;
+  // The valid range [min, max] (`min_open`: min itself excluded); `ranged` false: any value
+  // of the type.
+  bool ranged;
+  double min, max;
+  bool min_open;
+  // Whether it changes the clip vectors (clip_settings_key; a sweep re-fits clips for it).
+  bool shapes_clips;
+  const char* doc;  // one line, units included: configs/default.json's "_name" text
+};
+// Every setting, in canonical order.
+std::span<const SettingSpec> setting_specs();
+// A setting's value as canonical text ("12", "0.85").
+std::string setting_text(const CodecSettings& settings, const SettingSpec& spec);
+// Its range as text ("[4, 64]", "(0, 0.99]"), empty when unranged.
+std::string setting_range_text(const SettingSpec& spec);
 
 }  // namespace mocapz::codec

@@ -75,7 +75,7 @@ std::shared_ptr<codec::Codebook> load_codebook(hid_t file, int index, std::share
   cb->marker_offset_cm = archive::get_double_attribute(g.get(), "marker_offset_cm");
   cb->mean_step_cm = archive::get_double_attribute(g.get(), "mean_step_cm");
   cb->basis_bits = static_cast<int>(archive::get_integer_attribute(g.get(), "basis_bits"));
-  cb->coefficient_step = archive::get_double_attribute(g.get(), "coefficient_step_cm");
+  cb->coefficient_step_cm = archive::get_double_attribute(g.get(), "coefficient_step_cm");
   const auto components = archive::read_vector<std::int32_t>(g.get(), "components");
   const auto mean = archive::read_vector<std::int32_t>(g.get(), "mean_q");
   const auto basis = archive::read_vector<std::int16_t>(g.get(), "basis_q");

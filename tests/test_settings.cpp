@@ -1,0 +1,131 @@
+// The settings table (codec/settings.hpp) drives validation, the canonical text and hash,
+// `--set`, JSON in and out, the clip-settings key and configs/default.json: enumerated here,
+// so a setting added to the table is checked everywhere, and one added anywhere else is not
+// silently missing from the rest.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "codec/encoder.hpp"
+#include "codec/settings.hpp"
+#include "pipeline/job_config.hpp"
+
+using namespace mocapz;
+using codec::CodecSettings;
+using codec::SettingSpec;
+
+namespace {
+
+// A value of `spec`'s type other than the default, inside its range.
+std::string another_value(const SettingSpec& spec, const CodecSettings& s) {
+  const bool integral = !std::holds_alternative<double CodecSettings::*>(spec.member);
+  const double current = std::stod(codec::setting_text(s, spec));
+  double v = integral ? current + 1 : current * 0.5 + (spec.ranged ? spec.max * 0.25 : 1);
+  if (spec.ranged && v > spec.max) v = integral ? current - 1 : (current + spec.max) / 2;
+  if (integral) return std::to_string(static_cast<long long>(v));
+  std::ostringstream out;
+  out.precision(17);
+  out << v;
+  return out.str();
+}
+
+}  // namespace
+
+TEST(Settings, EveryRowIsNamedOnceAndItsDefaultIsValid) {
+  std::set<std::string> names;
+  for (const SettingSpec& spec : codec::setting_specs()) EXPECT_TRUE(names.insert(spec.name).second) << spec.name;
+  EXPECT_EQ(names.size(), 15u);
+  EXPECT_EQ(CodecSettings{}.validate(), "");
+}
+
+TEST(Settings, RangesAreEnforcedAtTheirEnds) {
+  for (const SettingSpec& spec : codec::setting_specs()) {
+    if (!spec.ranged) continue;
+    SCOPED_TRACE(spec.name);
+    const bool integral = !std::holds_alternative<double CodecSettings::*>(spec.member);
+    auto verdict = [&](double v) {
+      CodecSettings s;
+      std::ostringstream text;
+      text.precision(17);
+      text << v;
+      EXPECT_EQ(s.set(spec.name, integral ? std::to_string(static_cast<long long>(v)) : text.str()), "");
+      return s.validate();
+    };
+    const double below = integral ? spec.min - 1 : spec.min - 1e-9 * std::max(1.0, std::fabs(spec.min));
+    const double above = integral ? spec.max + 1 : spec.max + 1e-9 * std::max(1.0, spec.max);
+    EXPECT_EQ(verdict(spec.max), "");
+    EXPECT_NE(verdict(above).find(std::string(spec.name) + " = "), std::string::npos);
+    std::string expected_message = "expected a value in ";
+    expected_message += codec::setting_range_text(spec);
+    EXPECT_NE(verdict(below).find(expected_message), std::string::npos);
+    if (spec.min_open)
+      EXPECT_NE(verdict(spec.min), "");
+    else
+      EXPECT_EQ(verdict(spec.min), "");
+  }
+}
+
+TEST(Settings, EachSettingChangesTheHashAndComesBackThroughSetAndJson) {
+  const CodecSettings defaults;
+  for (const SettingSpec& spec : codec::setting_specs()) {
+    SCOPED_TRACE(spec.name);
+    CodecSettings s;
+    const std::string value = another_value(spec, s);
+    ASSERT_EQ(s.set(spec.name, value), "");
+    ASSERT_EQ(s.validate(), "") << value;
+    EXPECT_NE(s.hash(), defaults.hash());
+    EXPECT_NE(s.canonical_text().find(std::string(spec.name) + "=" + codec::setting_text(s, spec) + "\n"), std::string::npos);
+    // --set
+    pipeline::JobConfig by_set;
+    EXPECT_EQ(pipeline::apply_setting(std::string(spec.name) + "=" + value, by_set), "");
+    EXPECT_EQ(by_set.codec.canonical_text(), s.canonical_text());
+    // JSON out (the manifest) and in (a config file)
+    pipeline::JobConfig by_json;
+    EXPECT_EQ(pipeline::apply_config_text(pipeline::settings_json(s).dump(), "settings.json", by_json), "");
+    EXPECT_EQ(by_json.codec.canonical_text(), s.canonical_text());
+    // The clip-settings key follows exactly the settings that shape clips.
+    EXPECT_EQ(codec::clip_settings_key(s) != codec::clip_settings_key(defaults), spec.shapes_clips);
+  }
+}
+
+TEST(Settings, TheCanonicalTextIsTheOneArchivesHold) {
+  // Archives store this text and its hash: the table must not change them.
+  EXPECT_EQ(CodecSettings{}.canonical_text(),
+            "clip_frames=12\nmarker_offset_cm=12\ntolerance_cm=1\nclusters=1\npca_rms_fraction=0.3\n"
+            "coefficient_step_fraction=0.7\nbasis_bits=12\nmean_step_cm=0.01\nanchor_step_cm=0.01\n"
+            "anchor_yaw_step_deg=0.001\nfixup_trigger_fraction=0.85\nseed=1\nbezier=1\nfixed_components=0\nfixups=1\n");
+}
+
+TEST(Settings, DefaultConfigFileIsTheTable) {
+  std::ifstream in(std::string(MOCAPZ_SOURCE_DIR) + "/configs/default.json");
+  ASSERT_TRUE(in) << "configs/default.json";
+  const nlohmann::json j = nlohmann::json::parse(in);
+  const CodecSettings defaults;
+  const nlohmann::json expected = pipeline::settings_json(defaults);
+  std::set<std::string> codec_keys;
+  for (const SettingSpec& spec : codec::setting_specs()) {
+    SCOPED_TRACE(spec.name);
+    codec_keys.insert(spec.name);
+    ASSERT_TRUE(j.contains(spec.name));
+    EXPECT_EQ(j[spec.name], expected[spec.name]);
+    // (Built with +=: GCC 12's -Wrestrict false positive on "literal" + std::string.)
+    std::string doc_key = "_", doc = spec.doc;
+    doc_key += spec.name;
+    if (spec.ranged) doc += "; ", doc += codec::setting_range_text(spec);
+    EXPECT_EQ(j.value(doc_key, ""), doc);
+  }
+  // Every other key is an input setting or a comment.
+  for (const auto& [key, value] : j.items()) {
+    if (!codec_keys.count(key) && key != "description" && key[0] != '_') {
+      EXPECT_TRUE(key == "amc_fps" || key == "bvh_cm_per_unit" || key == "input_overrides") << key;
+    }
+  }
+  // And the file, as a config, gives the defaults.
+  pipeline::JobConfig config;
+  EXPECT_EQ(pipeline::apply_config_file(std::string(MOCAPZ_SOURCE_DIR) + "/configs/default.json", config), "");
+  EXPECT_EQ(config.codec.canonical_text(), defaults.canonical_text());
+}
