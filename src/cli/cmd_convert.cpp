@@ -16,12 +16,6 @@ struct ConvertOptions {
   LoadSettings load;
 };
 
-std::string lower_extension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-
 int run_convert(const ConvertOptions& options) {
   const std::string out_ext = lower_extension(options.output);
   if (out_ext != ".amc" && out_ext != ".bvh" && out_ext != ".csv") {

@@ -8,18 +8,11 @@
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/convert.hpp"
+#include "mocap/motion_io.hpp"
 
 namespace fs = std::filesystem;
 
 namespace mocapz::cli {
-namespace {
-std::string lower_extension(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
-}  // namespace
-
 Motion slice_frames(const Motion& m, int first, int last) {
   Motion out = m;
   const int channels = m.channel_count();

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -17,7 +16,6 @@
 namespace mocapz {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 std::string quoted(std::string_view s) { return describe_token(s); }
 
@@ -133,7 +131,7 @@ Motion parse_amc(std::string_view text, const std::string& path,
     for (std::size_t b = 0; b < bone_count; ++b)
       for (std::size_t i = 0; i < sk.bones[b].dofs.size(); ++i)
         if (is_rotation(sk.bones[b].dofs[i]))
-          scale[static_cast<std::size_t>(offsets[b]) + i] = kRadToDeg;
+          scale[static_cast<std::size_t>(offsets[b]) + i] = kDegPerRad;
   }
 
   m.first_frame_number = static_cast<int>(number);

@@ -6,7 +6,6 @@
 #include <array>
 #include <charconv>
 #include <cmath>
-#include <numbers>
 #include <unordered_map>
 
 #include "mocap/asf_tokens.hpp"
@@ -17,7 +16,6 @@
 namespace mocapz {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 using namespace asf_tokens;
 
 struct BoneSource {
@@ -63,7 +61,7 @@ struct AsfParser {
 
   // Radians to degrees; a value too large to be finite in degrees is an error here.
   double to_deg(double v) const {
-    const double d = sk.asf_angle_radians ? v * kRadToDeg : v;
+    const double d = sk.asf_angle_radians ? v * kDegPerRad : v;
     if (std::isfinite(v) && !std::isfinite(d)) in.fail_message("angle out of range (a finite angle in degrees)");
     return d;
   }
@@ -102,7 +100,7 @@ struct AsfParser {
         in.fail("a section keyword (:version :name :units :documentation :root :bonedata "
                 ":hierarchy)",
                 keyword);
-      std::string k = lower(keyword);
+      std::string k = ascii_lower(keyword);
       auto once = [&](bool& seen) {
         if (seen) in.fail_message("section " + std::string(keyword) + " appears twice");
         seen = true;
@@ -155,7 +153,7 @@ struct AsfParser {
     auto handle_pairs = [&]() {
       std::string_view key;
       while (in.next_token(key)) {
-        std::string k = lower(key);
+        std::string k = ascii_lower(key);
         auto dup = [&](bool& seen) {
           if (seen) in.fail_message("unit " + quoted(key) + " given twice in :units");
           seen = true;
@@ -233,7 +231,7 @@ struct AsfParser {
       }
       std::string_view key;
       in.next_token(key);
-      std::string k = lower(key);
+      std::string k = ascii_lower(key);
       auto dup = [&](bool& seen) {
         if (seen) in.fail_message(quoted(key) + " given twice in :root");
         seen = true;
@@ -370,7 +368,7 @@ struct AsfParser {
         continue;
       }
       check_limits_complete();
-      std::string k = lower(key);
+      std::string k = ascii_lower(key);
       auto dup = [&](bool& seen) {
         if (seen) in.fail_message(quoted(key) + " given twice in " + owner());
         seen = true;
@@ -430,12 +428,8 @@ struct AsfParser {
                            describe_token(toks[i]));
           b.axis_deg[i] = to_deg(v);
         }
-        std::string order(toks[3]);
-        for (char& c : order)
-          if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
-        std::string sorted = order;
-        std::sort(sorted.begin(), sorted.end());
-        if (sorted != "XYZ")
+        const std::string order = axis_order(toks[3]);
+        if (order.empty())
           throw_expected(in.path(), in.line_number(), cols[3],
                          "an axis order (a permutation of XYZ) for " + owner(),
                          describe_token(toks[3]));

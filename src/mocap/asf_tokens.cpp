@@ -5,13 +5,6 @@
 
 namespace mocapz::asf_tokens {
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  return out;
-}
-
 std::string quoted(std::string_view s) {
   std::string out;  // appended, not "'" + s + "'": GCC 12 warns (-Wrestrict) on that here
   out.reserve(s.size() + 2);
@@ -50,14 +43,16 @@ std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
   return dofs;
 }
 
-std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner) {
-  std::string order(token);
-  for (char& c : order)
-    if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+std::string axis_order(std::string_view token) {
+  std::string order = ascii_upper(token);
   std::string sorted = order;
   std::sort(sorted.begin(), sorted.end());
-  if (sorted != "XYZ")
-    in.fail("an axis order (a permutation of XYZ) for " + owner, token);
+  return sorted == "XYZ" ? order : std::string();
+}
+
+std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner) {
+  std::string order = axis_order(token);
+  if (order.empty()) in.fail("an axis order (a permutation of XYZ) for " + owner, token);
   return order;
 }
 

@@ -13,12 +13,13 @@
 
 namespace mocapz::asf_tokens {
 
-std::string lower(std::string_view s);
 std::string quoted(std::string_view s);
 std::string number_text(double v);
 // Reads the remaining tokens of the line as dof names (at least one, no repeats).
 std::vector<Channel> read_dofs(TextReader& in, const std::string& owner);
-// An axis order such as XYZ: a permutation of X, Y and Z (stored upper case).
+// An axis order such as XYZ: a permutation of X, Y and Z in any case, returned upper case
+// (empty when it is not one); parse_axis_order fails at the current token instead.
+std::string axis_order(std::string_view token);
 std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner);
 double read_one_value(TextReader& in, const std::string& what);
 

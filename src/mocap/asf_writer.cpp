@@ -41,9 +41,7 @@ std::string write_asf(const Skeleton& sk) {
   out += ":root\n   order";
   for (Channel c : root.dofs) {
     out += ' ';
-    std::string n = channel_name_asf(c);
-    for (char& ch : n) ch = static_cast<char>(ch - 'a' + 'A');
-    out += n;
+    out += ascii_upper(channel_name_asf(c));
   }
   out += "\n   axis ";
   out += root.axis_order;

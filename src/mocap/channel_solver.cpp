@@ -46,7 +46,7 @@ double near(double degrees, double hint) { return degrees + 360.0 * std::round((
 // Angle (degrees) about `axis` that turns u's part across the axis onto v's.
 double turn_between(const Eigen::Vector3d& u, const Eigen::Vector3d& v, int axis) {
   const int j = (axis + 1) % 3, k = (axis + 2) % 3;
-  return (std::atan2(v[k], v[j]) - std::atan2(u[k], u[j])) * (180.0 / 3.14159265358979323846);
+  return (std::atan2(v[k], v[j]) - std::atan2(u[k], u[j])) * kDegPerRad;
 }
 
 // Euler angles of M = E(angles) in matrix order with some angles fixed (their values given):

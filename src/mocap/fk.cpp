@@ -15,7 +15,6 @@ void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const dou
   rotation.setIdentity();
   translation.setZero();
   stretch = 0;
-  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     const Channel c = dofs[i];
     if (is_length(c)) {

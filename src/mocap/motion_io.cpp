@@ -10,17 +10,15 @@
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/error.hpp"
+#include "mocap/text_reader.hpp"
 
 namespace fs = std::filesystem;
 
 namespace mocapz {
-namespace {
 
-std::string lower_extension(const fs::path& p) {
-  std::string e = p.extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
+std::string lower_extension(const std::string& path) { return ascii_lower(fs::path(path).extension().string()); }
+
+namespace {
 
 // The ASF for an AMC: <subject>.asf beside it, else the only .asf in its folder.
 std::string find_asf_for(const fs::path& amc, std::string& why_not) {

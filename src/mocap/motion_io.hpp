@@ -33,6 +33,9 @@ struct Discovery {
 };
 
 // Folders are searched recursively for .amc and .bvh (case-insensitive extensions).
+// A path's extension in ASCII lower case (".amc", ".bvh", ".asf"): how formats are told apart.
+std::string lower_extension(const std::string& path);
+
 // An AMC `<dir>/<subject>_<trial>.amc` uses `<dir>/<subject>.asf`, else the only ASF in
 // `<dir>`; `asf_override` (if not empty) is used for every AMC instead. A file given
 // explicitly must be .amc or .bvh.

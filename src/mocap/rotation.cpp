@@ -9,8 +9,6 @@
 
 namespace mocapz {
 namespace {
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
-constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 // Brings `angle` within 180° of `reference` by whole turns.
 double nearest_turn(double angle, double reference) {

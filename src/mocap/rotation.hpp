@@ -7,10 +7,15 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <numbers>
 #include <span>
 #include <vector>
 
 namespace mocapz {
+
+// The one pair of angle conversions (degrees are the model's unit, METHOD.md §2.1).
+inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
+inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 Eigen::Matrix3d axis_rotation(int axis, double degrees);  // axis 0=x 1=y 2=z
 

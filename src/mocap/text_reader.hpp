@@ -55,7 +55,13 @@ class TextReader {
   int token_column_ = 1;
 };
 
-// ASCII case-insensitive equality (keywords of every format are case-insensitive).
+// ASCII case folding, the one place (keywords of every format are case-insensitive; other
+// bytes are left alone, whatever the locale).
+inline char ascii_lower(char c) { return c >= 'A' && c <= 'Z' ? static_cast<char>(c - 'A' + 'a') : c; }
+inline char ascii_upper(char c) { return c >= 'a' && c <= 'z' ? static_cast<char>(c - 'a' + 'A') : c; }
+std::string ascii_lower(std::string_view s);
+std::string ascii_upper(std::string_view s);
+// ASCII case-insensitive equality.
 bool iequals(std::string_view a, std::string_view b);
 // Without leading and trailing blanks (space, tab, CR, VT, FF).
 std::string_view trim(std::string_view s);
