@@ -12,6 +12,9 @@ endif()
 option(MOCAPZ_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MOCAPZ_WERROR "Treat warnings as errors" OFF)
 option(MOCAPZ_BUILD_TESTS "Build the test suite" ON)
+# The benchmarks (bench/): the release build always builds them so they cannot rot; the
+# sanitizer test run (scripts/test.sh --sanitize) leaves them out, it never runs them.
+option(MOCAPZ_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(MOCAPZ_WERROR)
@@ -65,7 +68,9 @@ set(MOCAPZ_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder w
 
 add_subdirectory(src)
 add_subdirectory(pipeline)
-add_subdirectory(bench)
+if(MOCAPZ_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 if(MOCAPZ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

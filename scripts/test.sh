@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 jobs=$(nproc)
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
-  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAPZ_SANITIZE=ON)
+  # No benchmarks: this run never executes them (the release build keeps them compiling).
+  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAPZ_SANITIZE=ON -DMOCAPZ_BUILD_BENCH=OFF)
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0
 else
