@@ -8,7 +8,10 @@ jobs=$(nproc)
 if [ "${1:-}" = "--sanitize" ]; then
   build=build-asan
   # No benchmarks: this run never executes them (the release build keeps them compiling).
-  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAPZ_SANITIZE=ON -DMOCAPZ_BUILD_BENCH=OFF)
+  # -O1 -g1 instead of RelWithDebInfo's -O2 -g: about half the compile time, and line tables
+  # are all ASan's and UBSan's stack traces need (the sanitizer flags are CMakeLists.txt's).
+  flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DMOCAPZ_SANITIZE=ON -DMOCAPZ_BUILD_BENCH=OFF
+         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG")
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
   export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0
 else
