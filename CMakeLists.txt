@@ -63,6 +63,22 @@ else()
   find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 endif()
 
+# Precompiled headers: the third-party headers most sources of a target include (Eigen,
+# nlohmann-json, GoogleTest, HDF5) parsed once per target instead of once per source, with
+# each target's own list (mocapz_precompile_headers); a source that includes none of them is
+# left out (mocapz_no_precompiled_headers), since loading a header it does not need costs
+# time too. Every source keeps its own #includes: -DMOCAPZ_PCH=OFF builds without (and so
+# checks that they suffice), as the fuzz build (tests/fuzz) always does.
+option(MOCAPZ_PCH "Precompile the heavy third-party headers" ON)
+function(mocapz_precompile_headers target)
+  if(MOCAPZ_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
+function(mocapz_no_precompiled_headers)
+  set_source_files_properties(${ARGN} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endfunction()
+
 # Where the shared CMU data lives (tests and benchmarks read it in place).
 set(MOCAPZ_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared CMU motions")
 

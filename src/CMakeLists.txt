@@ -19,6 +19,8 @@ add_library(mocapz_mocap
 )
 target_include_directories(mocapz_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_mocap PUBLIC Eigen3::Eigen)
+mocapz_precompile_headers(mocapz_mocap <Eigen/Core> <Eigen/Geometry>)
+mocapz_no_precompiled_headers(mocap/error.cpp mocap/text_reader.cpp)
 
 add_subdirectory(codec)  # mocapz_codec_core: K-means and PCA (BLAS/LAPACK)
 
@@ -38,6 +40,8 @@ add_library(mocapz_codec
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tbb)
+mocapz_precompile_headers(mocapz_codec <Eigen/Core> <Eigen/Geometry>)
+mocapz_no_precompiled_headers(codec/entropy.cpp codec/settings.cpp)
 
 # archive: the HDF5 file (thin RAII over the C API), writer, random-access reader.
 add_library(mocapz_archive
@@ -51,6 +55,8 @@ add_library(mocapz_archive
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+mocapz_precompile_headers(mocapz_archive <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <filesystem>)
+mocapz_no_precompiled_headers(archive/hdf5.cpp archive/hdf5_source.cpp archive/sha256.cpp archive/stored_name.cpp)
 
 add_executable(mocapz
   cli/main.cpp

@@ -31,6 +31,11 @@ target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz
 target_compile_definitions(mocapz_tests PRIVATE
   MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}"
   MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+mocapz_precompile_headers(mocapz_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <hdf5.h>
+                          <filesystem>)
+# random_motion.cpp includes none of them; test_layouts.cpp with them precompiled meets a
+# GCC 12 -Warray-bounds false positive (std::string operator+ inlined into its line 26).
+mocapz_no_precompiled_headers(random_motion.cpp test_layouts.cpp)
 gtest_discover_tests(mocapz_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI end to end: exit codes and messages as a user sees them.
