@@ -76,6 +76,19 @@ add_executable(mocapz
 )
 target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# CLI11 2.1 is header-only (Debian ships no precompiled mode): every source that includes
+# it compiles its validators, formatter and config parser anew, ≈ 8 s at -O3 and 24 s under
+# ASan per source before any of its own code. The ten sources that include it (through
+# cli/commands.hpp) are compiled as two unity sources instead of ten.
+# -DMOCAPZ_UNITY_CLI=OFF compiles them one by one (and so checks each one's #includes).
+option(MOCAPZ_UNITY_CLI "Compile the CLI11 sources of mocapz as two unity sources" ON)
+if(MOCAPZ_UNITY_CLI)
+  set_target_properties(mocapz PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(cli/main.cpp cli/cmd_info.cpp cli/cmd_info_archive.cpp cli/cmd_convert.cpp
+                              cli/threads.cpp PROPERTIES UNITY_GROUP cli_a)
+  set_source_files_properties(cli/cmd_compress.cpp cli/cmd_extract.cpp cli/cmd_verify.cpp cli/cmd_sweep.cpp
+                              cli/version.cpp PROPERTIES UNITY_GROUP cli_b)
+endif()
 # `mocapz --version` says how HDF5 and OpenBLAS are linked (cli/version.cpp).
 if(MOCAPZ_STATIC_LIBS)
   target_compile_definitions(mocapz PRIVATE MOCAPZ_STATIC_LIBS=1)
