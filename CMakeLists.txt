@@ -12,6 +12,9 @@ endif()
 option(MOCAPZ_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(MOCAPZ_WERROR "Treat warnings as errors" OFF)
 option(MOCAPZ_BUILD_TESTS "Build the test suite" ON)
+# The benchmarks (bench/): the release build always builds them so they cannot rot; the
+# sanitizer test run (scripts/test.sh --sanitize) leaves them out, it never runs them.
+option(MOCAPZ_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(MOCAPZ_WERROR)
@@ -60,12 +63,30 @@ else()
   find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 endif()
 
+# Precompiled headers: the third-party headers most sources of a target include (Eigen,
+# nlohmann-json, GoogleTest, HDF5) parsed once per target instead of once per source, with
+# each target's own list (mocapz_precompile_headers); a source that includes none of them is
+# left out (mocapz_no_precompiled_headers), since loading a header it does not need costs
+# time too. Every source keeps its own #includes: -DMOCAPZ_PCH=OFF builds without (and so
+# checks that they suffice), as the fuzz build (tests/fuzz) always does.
+option(MOCAPZ_PCH "Precompile the heavy third-party headers" ON)
+function(mocapz_precompile_headers target)
+  if(MOCAPZ_PCH)
+    target_precompile_headers(${target} PRIVATE ${ARGN})
+  endif()
+endfunction()
+function(mocapz_no_precompiled_headers)
+  set_source_files_properties(${ARGN} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+endfunction()
+
 # Where the shared CMU data lives (tests and benchmarks read it in place).
 set(MOCAPZ_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared CMU motions")
 
 add_subdirectory(src)
 add_subdirectory(pipeline)
-add_subdirectory(bench)
+if(MOCAPZ_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
 if(MOCAPZ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

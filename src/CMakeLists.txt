@@ -19,6 +19,8 @@ add_library(mocapz_mocap
 )
 target_include_directories(mocapz_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_mocap PUBLIC Eigen3::Eigen)
+mocapz_precompile_headers(mocapz_mocap <Eigen/Core> <Eigen/Geometry>)
+mocapz_no_precompiled_headers(mocap/error.cpp mocap/text_reader.cpp)
 
 add_subdirectory(codec)  # mocapz_codec_core: K-means and PCA (BLAS/LAPACK)
 
@@ -38,6 +40,8 @@ add_library(mocapz_codec
 )
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tbb)
+mocapz_precompile_headers(mocapz_codec <Eigen/Core> <Eigen/Geometry>)
+mocapz_no_precompiled_headers(codec/entropy.cpp codec/settings.cpp)
 
 # archive: the HDF5 file (thin RAII over the C API), writer, random-access reader.
 add_library(mocapz_archive
@@ -52,6 +56,8 @@ add_library(mocapz_archive
 )
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+mocapz_precompile_headers(mocapz_archive <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <filesystem>)
+mocapz_no_precompiled_headers(archive/hdf5.cpp archive/hdf5_source.cpp archive/sha256.cpp archive/stored_name.cpp)
 
 add_executable(mocapz
   cli/main.cpp
@@ -71,6 +77,19 @@ add_executable(mocapz
 )
 target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# CLI11 2.1 is header-only (Debian ships no precompiled mode): every source that includes
+# it compiles its validators, formatter and config parser anew, ≈ 8 s at -O3 and 24 s under
+# ASan per source before any of its own code. The ten sources that include it (through
+# cli/commands.hpp) are compiled as two unity sources instead of ten.
+# -DMOCAPZ_UNITY_CLI=OFF compiles them one by one (and so checks each one's #includes).
+option(MOCAPZ_UNITY_CLI "Compile the CLI11 sources of mocapz as two unity sources" ON)
+if(MOCAPZ_UNITY_CLI)
+  set_target_properties(mocapz PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(cli/main.cpp cli/cmd_info.cpp cli/cmd_info_archive.cpp cli/cmd_convert.cpp
+                              cli/threads.cpp PROPERTIES UNITY_GROUP cli_a)
+  set_source_files_properties(cli/cmd_compress.cpp cli/cmd_extract.cpp cli/cmd_verify.cpp cli/cmd_sweep.cpp
+                              cli/version.cpp PROPERTIES UNITY_GROUP cli_b)
+endif()
 # `mocapz --version` says how HDF5 and OpenBLAS are linked (cli/version.cpp).
 if(MOCAPZ_STATIC_LIBS)
   target_compile_definitions(mocapz PRIVATE MOCAPZ_STATIC_LIBS=1)
