@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.20)
-project(mocapz VERSION 0.1.0 LANGUAGES C CXX)
+# The version lives in src/archive/version.hpp (archives and --version print it).
+file(STRINGS src/archive/version.hpp mocapz_version_line REGEX "kVersion = \"[0-9.]+\"")
+string(REGEX REPLACE ".*\"([0-9.]+)\".*" "\\1" mocapz_version "${mocapz_version_line}")
+project(mocapz VERSION ${mocapz_version} LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -8,6 +8,7 @@
 
 #include "archive/hdf5.hpp"
 #include "archive/json_text.hpp"
+#include "archive/version.hpp"
 #include "codec/decoder.hpp"
 #include "codec/markers.hpp"
 #include "codec/streams.hpp"
@@ -20,7 +21,6 @@ namespace fs = std::filesystem;
 namespace mocapz::archive {
 namespace {
 
-constexpr const char* kCreator = "mocapz 0.1.0";
 std::string hex64(std::uint64_t v) {
   char buffer[17];
   std::snprintf(buffer, sizeof buffer, "%016llx", static_cast<unsigned long long>(v));
@@ -181,7 +181,7 @@ void write_archive(const std::string& path, const ArchiveContents& contents) {
       set_attribute(f, "units", std::string("cm"));
       set_attribute(f, "settings", db.settings.canonical_text());
       set_attribute(f, "config_hash", hex64(db.settings.hash()));
-      set_attribute(f, "created_by", std::string(kCreator));
+      set_attribute(f, "created_by", std::string("mocapz ") + kVersion);
       set_attribute(f, "description", std::string("mocapz motion-capture database archive; see the manifest and docs/FORMAT.md"));
       write_string(f, "manifest", json_safe(contents.manifest).dump(1));
       describe(f, "manifest", "JSON: inputs, settings, motions, skeletons, sizes, errors, timings, versions");

@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "archive/version.hpp"
 #include "cli/commands.hpp"
 
 // OpenBLAS's own report of itself (cblas.h). Linked statically it is OpenBLAS (and a weak
@@ -30,7 +31,7 @@ std::string version_text() {
 #endif
   while (!blas.empty() && blas.front() == ' ') blas.erase(0, 1);
   while (!blas.empty() && blas.back() == ' ') blas.pop_back();
-  return std::string("mocapz 0.1.0\n") + "HDF5 " + std::to_string(major) + "." + std::to_string(minor) + "." +
+  return std::string("mocapz ") + kVersion + "\nHDF5 " + std::to_string(major) + "." + std::to_string(minor) + "." +
          std::to_string(release) + " (" + linkage + ")\n" + "oneTBB " + TBB_runtime_version() + " (shared; built with " +
          TBB_VERSION_STRING + ")\n" + "BLAS: " + blas + " (" + linkage + ")";
 }
