@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -13,6 +14,7 @@
 #include "codec/encoder.hpp"
 #include "codec/settings.hpp"
 #include "pipeline/job_config.hpp"
+#include "pipeline/sweep.hpp"
 
 using namespace mocapz;
 using codec::CodecSettings;
@@ -128,4 +130,24 @@ TEST(Settings, DefaultConfigFileIsTheTable) {
   pipeline::JobConfig config;
   EXPECT_EQ(pipeline::apply_config_file(std::string(MOCAPZ_SOURCE_DIR) + "/configs/default.json", config), "");
   EXPECT_EQ(config.codec.canonical_text(), defaults.canonical_text());
+}
+
+TEST(Settings, EveryShippedConfigLoads) {
+  // configs/*.json: job configs through apply_config_file, sweep-*.json through the sweep reader.
+  int seen = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(MOCAPZ_SOURCE_DIR) + "/configs")) {
+    const std::string path = entry.path().string(), name = entry.path().filename().string();
+    if (entry.path().extension() != ".json") continue;
+    SCOPED_TRACE(name);
+    ++seen;
+    if (name.rfind("sweep-", 0) == 0) {
+      pipeline::SweepPlan plan;
+      EXPECT_EQ(pipeline::load_sweep_plan(path, plan), "");
+      EXPECT_FALSE(plan.series.empty());
+    } else {
+      pipeline::JobConfig config;
+      EXPECT_EQ(pipeline::apply_config_file(path, config), "");
+    }
+  }
+  EXPECT_GE(seen, 5);
 }

@@ -155,6 +155,13 @@ std::string bvh_hierarchy_text(const std::string& text) {
   return text;
 }
 
+bool is_archive(const std::string& path) {
+  quiet_hdf5_errors();
+  const htri_t r = H5Fis_hdf5(path.c_str());
+  H5Eclear2(H5E_DEFAULT);
+  return r > 0;
+}
+
 std::string temporary_path_for(const std::string& path) {
   // A hidden name in the same folder, so the final rename stays on one file system.
   const fs::path target(path);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "archive/archive_error.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/model.hpp"
 #include "mocap/motion_io.hpp"
@@ -49,6 +50,8 @@ struct PartSizes {
 
 // The temporary file write_archive uses for `path` (a hidden name in the same folder).
 std::string temporary_path_for(const std::string& path);
+// Whether `path` is an HDF5 file (what a mocapz archive is; reading it tells the rest).
+bool is_archive(const std::string& path);
 
 // Writes `path` through a temporary file in the same folder, renamed into place only when
 // complete: a crash or an error never leaves a half archive under the name.

@@ -7,16 +7,12 @@
 #include <hdf5.h>
 
 #include <cstdint>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace mocapz::archive {
+#include "archive/archive_error.hpp"
 
-class ArchiveError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace mocapz::archive {
 
 class Handle {
  public:

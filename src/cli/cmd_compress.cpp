@@ -8,7 +8,6 @@
 #include <filesystem>
 
 #include "archive/archive.hpp"
-#include "archive/hdf5.hpp"
 #include "cli/commands.hpp"
 #include "pipeline/job_config.hpp"
 #include "cli/exit_codes.hpp"

@@ -7,7 +7,6 @@
 #include <memory>
 
 #include "archive/archive.hpp"
-#include "archive/hdf5.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 #include "cli/motion_output.hpp"

@@ -54,7 +54,7 @@ MotionInfo describe(const MotionSource& source, const LoadSettings& load, Skelet
 }
 
 int run_info(const InfoOptions& options) {
-  if (options.inputs.size() == 1 && is_archive_file(options.inputs[0])) return run_archive_info(options.inputs[0], options.json, options.max_memory);
+  if (options.inputs.size() == 1 && archive::is_archive(options.inputs[0])) return run_archive_info(options.inputs[0], options.json, options.max_memory);
   const Discovery found = discover_motions(options.inputs, options.asf);
   std::vector<MotionInfo> infos(found.sources.size());
   SkeletonCache cache;

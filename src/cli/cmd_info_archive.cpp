@@ -4,18 +4,10 @@
 #include <nlohmann/json.hpp>
 
 #include "archive/archive.hpp"
-#include "archive/hdf5.hpp"
 #include "cli/commands.hpp"
 #include "cli/exit_codes.hpp"
 
 namespace mocapz::cli {
-
-bool is_archive_file(const std::string& path) {
-  archive::quiet_hdf5_errors();
-  const htri_t r = H5Fis_hdf5(path.c_str());
-  H5Eclear2(H5E_DEFAULT);
-  return r > 0;
-}
 
 int run_archive_info(const std::string& path, bool json, std::uint64_t max_memory) {
   try {

@@ -28,7 +28,6 @@ void add_max_memory_option(CLI::App& app, std::uint64_t& bytes);
 std::string version_text();
 
 // `info` on an archive (cmd_info_archive.cpp).
-bool is_archive_file(const std::string& path);
 int run_archive_info(const std::string& path, bool json, std::uint64_t max_memory);
 
 }  // namespace mocapz::cli
