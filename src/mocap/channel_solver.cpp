@@ -16,6 +16,7 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const Bone& b = skeleton.bones[k];
     BoneSolve s;
+    static_cast<BoneRest&>(s) = bone_rest(skeleton, static_cast<int>(k));
     s.parent = b.parent;
     s.first_value = offsets[k];
     s.dofs = b.dofs;
@@ -24,12 +25,6 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     // ASF applies listed rotations about fixed axes: matrix order is the reverse.
     if (format_ == SkeletonFormat::Asf) std::reverse(s.rotation_slots.begin(), s.rotation_slots.end());
     for (int slot : s.rotation_slots) s.matrix_axes.push_back(channel_axis(b.dofs[slot]));
-    const BoneRest rest = bone_rest(skeleton, static_cast<int>(k));
-    s.pre = rest.pre;
-    s.post = rest.post;
-    s.vector_cm = rest.vector_cm;
-    s.base_cm = rest.base_cm;
-    s.length_dir_cm = rest.length_dir_cm;
     s.asf_start = format_ == SkeletonFormat::Asf && k != 0;
     for (std::size_t i = 0; i < b.dofs.size(); ++i)
       if (is_length(b.dofs[i])) s.length_slot = static_cast<int>(i);

@@ -56,16 +56,12 @@ class ChannelSolver {
   void continue_angles(const double* previous, double* run, int count) const;
 
  private:
-  struct BoneSolve {
+  struct BoneSolve : BoneRest {       // pre, post, vector_cm, base_cm, length_dir_cm
     int parent;
     int first_value;
     std::vector<Channel> dofs;
     std::vector<int> rotation_slots;  // dof indices of rotations, in matrix order
     std::vector<int> matrix_axes;     // their axes, in matrix order
-    Eigen::Matrix3d pre, post;        // ASF C and C⁻¹, BVH identity
-    Eigen::Vector3d vector_cm;        // as in ForwardKinematics
-    Eigen::Vector3d base_cm;          // BoneRest::base_cm
-    Eigen::Vector3d length_dir_cm;    // BoneRest::length_dir_cm
     bool asf_start = false;           // ASF below the root: translations move its start, in C
     int length_slot = -1;             // dof index of ASF `l`, or -1
     int start_point = -1;             // Pose::position index of its start, or -1

@@ -110,15 +110,10 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const Bone& b = skeleton.bones[k];
     BoneFk fk;
+    static_cast<BoneRest&>(fk) = bone_rest(skeleton, static_cast<int>(k));
     fk.parent = b.parent;
     fk.first_value = offsets[k];
     fk.dofs = b.dofs;
-    const BoneRest rest = bone_rest(skeleton, static_cast<int>(k));
-    fk.pre = rest.pre;
-    fk.post = rest.post;
-    fk.vector_cm = rest.vector_cm;
-    fk.base_cm = rest.base_cm;
-    fk.length_dir_cm = rest.length_dir_cm;
     fk.start_point = start[k];
     fk.translates_start = start[k] >= 0;
     fk.stretches = skeleton.format == SkeletonFormat::Asf && has_length(b);

@@ -31,37 +31,6 @@ struct Pose {
   std::vector<Eigen::Vector3d> position;  // per joint point (joint_point_count): world, cm
 };
 
-class ForwardKinematics {
- public:
-  explicit ForwardKinematics(const Skeleton& skeleton);
-
-  // `frame` holds skeleton.channel_count() values in model order.
-  void compute(const double* frame, Pose& pose) const { compute_from(frame, pose, 0); }
-  // Only bones first_bone.. (parents come before children, so those are every bone a change
-  // to first_bone's channels moves); `pose` must already hold the bones before it.
-  void compute_from(const double* frame, Pose& pose, int first_bone) const;
-  int bone_count() const { return static_cast<int>(bones_.size()); }
-  int point_count() const { return point_count_; }
-
- private:
-  struct BoneFk {
-    int parent;
-    int first_value;                       // into the frame
-    std::vector<Channel> dofs;
-    Eigen::Matrix3d pre, post;             // ASF: C and C⁻¹; BVH: identity
-    Eigen::Vector3d vector_cm;             // ASF: length·direction; BVH: offset (cm)
-    Eigen::Vector3d base_cm;               // what translation channels add to (BoneRest)
-    Eigen::Vector3d length_dir_cm;         // ASF: what one unit of `l` adds to vector_cm
-    bool translates_start = false;         // ASF below the root: has tx ty tz
-    bool stretches = false;                // ASF: has `l`
-    int start_point = -1;                  // its start's index in Pose::position, or -1
-  };
-  SkeletonFormat format_;
-  double cm_per_unit_;
-  int point_count_ = 0;
-  std::vector<BoneFk> bones_;
-};
-
 // What is fixed about a bone's frame: ASF C_k (`pre`) and C_k⁻¹ (`post`), BVH identity; the
 // vector from its origin to its point at rest, cm (ASF length·direction, BVH offset); and
 // `base_cm`, what its translation channels t (cm, axis by axis) are added to: the BVH offset
@@ -75,9 +44,37 @@ struct BoneRest {
   Eigen::Vector3d base_cm = Eigen::Vector3d::Zero();
   Eigen::Vector3d length_dir_cm = Eigen::Vector3d::Zero();
 };
+BoneRest bone_rest(const Skeleton& skeleton, int bone);
+
+class ForwardKinematics {
+ public:
+  explicit ForwardKinematics(const Skeleton& skeleton);
+
+  // `frame` holds skeleton.channel_count() values in model order.
+  void compute(const double* frame, Pose& pose) const { compute_from(frame, pose, 0); }
+  // Only bones first_bone.. (parents come before children, so those are every bone a change
+  // to first_bone's channels moves); `pose` must already hold the bones before it.
+  void compute_from(const double* frame, Pose& pose, int first_bone) const;
+  int bone_count() const { return static_cast<int>(bones_.size()); }
+  int point_count() const { return point_count_; }
+
+ private:
+  struct BoneFk : BoneRest {              // pre, post, vector_cm, base_cm, length_dir_cm
+    int parent;
+    int first_value;                       // into the frame
+    std::vector<Channel> dofs;
+    bool translates_start = false;         // ASF below the root: has tx ty tz
+    bool stretches = false;                // ASF: has `l`
+    int start_point = -1;                  // its start's index in Pose::position, or -1
+  };
+  SkeletonFormat format_;
+  double cm_per_unit_;
+  int point_count_ = 0;
+  std::vector<BoneFk> bones_;
+};
+
 bool has_translation(const Bone& bone);  // tx ty tz (Xposition ...)
 bool has_length(const Bone& bone);       // ASF `l`
-BoneRest bone_rest(const Skeleton& skeleton, int bone);
 
 // The channel values of the rest pose: rotations 0, BVH position channels at the joint's
 // OFFSET (where it sits at rest), ASF translations 0.
