@@ -16,12 +16,11 @@ std::int32_t step_count(double change, double step) {
   return static_cast<std::int32_t>(std::lround(std::clamp(change / step, -kLimit, kLimit)));
 }
 
-// A BVH joint whose own position channels move its point (not all of them constant).
-bool moves_itself(const Skeleton& s, int b, const std::vector<int>& offsets, const std::uint8_t* fixed) {
-  if (s.format != SkeletonFormat::Bvh) return false;
+// Whether bone b has a translation channel (tx ty tz) that is not constant.
+bool translation_changes(const Skeleton& s, int b, const std::vector<int>& offsets, const std::uint8_t* fixed) {
   const Bone& bone = s.bones[b];
   for (std::size_t i = 0; i < bone.dofs.size(); ++i)
-    if (!is_rotation(bone.dofs[i]) && !(fixed && fixed[offsets[b] + i])) return true;
+    if (is_translation(bone.dofs[i]) && !(fixed && fixed[offsets[b] + i])) return true;
   return false;
 }
 
@@ -38,17 +37,14 @@ std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed 
     const int p = s.bones[b].parent;
     if (s.format == SkeletonFormat::Asf)
       r[b] = has_dofs(s.bones[b]) ? static_cast<int>(b) : r[p];
-    else if (moves_itself(s, static_cast<int>(b), offsets, fixed))
+    else if (translation_changes(s, static_cast<int>(b), offsets, fixed))  // a BVH joint moving itself
       r[b] = static_cast<int>(b);
     else
       r[b] = has_dofs(s.bones[p]) ? p : r[p];
   }
   for (std::size_t b = 1; b < s.bones.size(); ++b) {
     if (start[b] < 0) continue;
-    bool changes = false;
-    for (std::size_t i = 0; i < s.bones[b].dofs.size(); ++i)
-      changes = changes || (is_translation(s.bones[b].dofs[i]) && !(fixed && fixed[offsets[b] + i]));
-    r[start[b]] = changes ? static_cast<int>(b) : r[s.bones[b].parent];
+    r[start[b]] = translation_changes(s, static_cast<int>(b), offsets, fixed) ? static_cast<int>(b) : r[s.bones[b].parent];
   }
   return r;
 }
@@ -113,9 +109,8 @@ FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings
       responsible_(responsible_bones(skeleton, fixed_.data())),
       tolerance_cm_(settings.tolerance_cm),
       trigger_cm_(settings.tolerance_cm * settings.fixup_trigger_fraction) {
-  // A bone's channels move its descendants' points, and its own (ASF: its end; the root and
-  // BVH joints with position channels: their translation).
-  // (ASF: its end, and its start when it translates).
+  // A bone's channels move its descendants' points, and its own (ASF: its end, and its start
+  // when it translates; the root and BVH joints with position channels: their translation).
   const int n = static_cast<int>(skeleton.bones.size());
   const std::vector<int> start = start_points(skeleton);
   moved_points_.resize(n);

@@ -65,9 +65,9 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   translates_.assign(n, 0);
   rotation_fixed_.assign(n, 0);
   some_rotation_fixed_.assign(n, 0);
-  variable_translation_.assign(n, 0);
-  variable_length_.assign(n, 0);
-  std::vector<char> variable_start(n, 0);  // ASF: a tx ty tz that changes
+  // Per bone, only while the targets are chosen: a translation channel (or ASF `l`) that
+  // changes, an ASF `l` that changes, an ASF tx ty tz that changes.
+  std::vector<char> variable_translation(n, 0), variable_length(n, 0), variable_start(n, 0);
   int next_marker = point_count_;
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
@@ -80,8 +80,8 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
         ++rotations;
         fixed_rotations += fixed;
       } else if (!fixed) {
-        variable_translation_[k] = 1;
-        (is_length(b.dofs[i]) ? variable_length_ : variable_start)[k] = 1;
+        variable_translation[k] = 1;
+        (is_length(b.dofs[i]) ? variable_length : variable_start)[k] = 1;
       }
     }
     rotation_fixed_[k] = rotations > 0 && fixed_rotations == rotations;
@@ -110,8 +110,8 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   // changing `l` on the way, nor a changing translation below r.
   auto asf_rigid_end = [&](int b, int r) {
     for (int j = b; j != r; j = s.bones[j].parent)
-      if (variable_translation_[j]) return false;
-    return !variable_length_[r];
+      if (variable_translation[j]) return false;
+    return !variable_length[r];
   };
   targets_.resize(n);
   for (int r : rotating_) {
@@ -132,7 +132,7 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
       if (!asf) {
         if (responsible_[parent] != r) continue;
         bool rigid = true;
-        for (int j = b; j != r && j > 0; j = s.bones[j].parent) rigid = rigid && !variable_translation_[j];
+        for (int j = b; j != r && j > 0; j = s.bones[j].parent) rigid = rigid && !variable_translation[j];
         add(b, rigid);
         continue;
       }

@@ -100,8 +100,6 @@ class MarkerLayout {
   std::vector<int> first_value_;               // per bone: its first channel
   std::vector<int> start_point_;               // per bone: its start point (ASF bones that translate), or -1
   std::vector<char> translates_;               // per bone: its point from translation channels (root or BVH joint)
-  std::vector<char> variable_translation_;     // per bone: a translation channel (or ASF `l`) that changes
-  std::vector<char> variable_length_;          // per bone: an ASF `l` that changes
   std::vector<char> rotation_fixed_;           // per bone: every rotation channel constant
   std::vector<char> some_rotation_fixed_;      // per bone: some rotation channel constant
   std::vector<int> rotating_;                  // bones that turn (the root and bones with rotation dofs)
