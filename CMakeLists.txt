@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.20)
-# The version lives in src/archive/version.hpp (archives and --version print it).
-file(STRINGS src/archive/version.hpp mocapz_version_line REGEX "kVersion = \"[0-9.]+\"")
+# The version lives in src/archive/include/archive/version.hpp (archives and --version print it).
+file(STRINGS src/archive/include/archive/version.hpp mocapz_version_line REGEX "kVersion = \"[0-9.]+\"")
 string(REGEX REPLACE ".*\"([0-9.]+)\".*" "\\1" mocapz_version "${mocapz_version_line}")
 project(mocapz VERSION ${mocapz_version} LANGUAGES C CXX)
 

@@ -9,6 +9,7 @@ target_link_libraries(bench_speed PRIVATE mocapz_pipeline mocapz_archive TBB::tb
 
 add_executable(bench_decode bench_decode.cpp)
 target_link_libraries(bench_decode PRIVATE mocapz_archive TBB::tbb)
+target_include_directories(bench_decode PRIVATE ${CMAKE_SOURCE_DIR}/src)  # times the private fix-up stage
 
 # The layouts of other exporters (tests/bvh_layouts.cpp makes them from a shared BVH).
 add_executable(bench_layouts bench_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/bvh_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/asf_layouts.cpp)

@@ -1,6 +1,5 @@
 #include "pipeline/database_job.hpp"
 
-#include <H5public.h>
 #include <tbb/flow_graph.h>
 #include <tbb/version.h>
 
@@ -323,7 +322,7 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
         {"fixups", report.fixup_count}, {"frames_over_tolerance", report.frames_over_tolerance},
         {"error", error_json(result.error)}}},
       {"libraries",
-       {{"hdf5", std::to_string(H5_VERS_MAJOR) + "." + std::to_string(H5_VERS_MINOR) + "." + std::to_string(H5_VERS_RELEASE)},
+       {{"hdf5", archive::hdf5_library_version()},
         {"onetbb", TBB_VERSION_STRING},
         {"eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
                       std::to_string(EIGEN_MINOR_VERSION)}}},

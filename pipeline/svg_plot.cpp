@@ -1,4 +1,4 @@
-#include "pipeline/svg_plot.hpp"
+#include "svg_plot.hpp"
 
 #include <algorithm>
 #include <cmath>

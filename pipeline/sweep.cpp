@@ -1,4 +1,4 @@
-// Running a sweep (pipeline/sweep.hpp): parse once, build clip vectors once per distinct clip
+// Running a sweep (pipeline/include/pipeline/sweep.hpp): parse once, build clip vectors once per distinct clip
 // setting, encode and measure every point, then the lossless baselines on the same files.
 #include "pipeline/sweep.hpp"
 

@@ -1,4 +1,4 @@
-// Reading a sweep config into a SweepPlan (pipeline/sweep.hpp).
+// Reading a sweep config into a SweepPlan (pipeline/include/pipeline/sweep.hpp).
 #include <algorithm>
 #include <cctype>
 #include <fstream>

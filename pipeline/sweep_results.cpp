@@ -1,4 +1,4 @@
-// Writing a sweep's results (pipeline/sweep.hpp): CSV and JSON of every point and baseline,
+// Writing a sweep's results (pipeline/include/pipeline/sweep.hpp): CSV and JSON of every point and baseline,
 // and the rate–distortion plot.
 #include <algorithm>
 #include <cstdio>
@@ -7,7 +7,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "pipeline/svg_plot.hpp"
+#include "svg_plot.hpp"
 #include "pipeline/sweep.hpp"
 
 namespace fs = std::filesystem;

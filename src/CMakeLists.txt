@@ -17,7 +17,10 @@ add_library(mocapz_mocap
   mocap/motion_io.cpp
   mocap/convert.cpp
 )
-target_include_directories(mocapz_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Public headers under <lib>/include/<lib>/ (included as "mocap/fk.hpp"); a library's private
+# headers sit beside its sources and are included by bare name, so no other library can reach
+# them (tests/layering checks it). docs/STRUCTURE.md.
+target_include_directories(mocapz_mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/mocap/include)
 target_link_libraries(mocapz_mocap PUBLIC Eigen3::Eigen)
 mocapz_precompile_headers(mocapz_mocap <Eigen/Core> <Eigen/Geometry>)
 mocapz_no_precompiled_headers(mocap/error.cpp mocap/text_reader.cpp)
@@ -38,7 +41,7 @@ add_library(mocapz_codec
   codec/encoder.cpp
   codec/streams.cpp
 )
-target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/codec/include)
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tbb)
 mocapz_precompile_headers(mocapz_codec <Eigen/Core> <Eigen/Geometry>)
 mocapz_no_precompiled_headers(codec/entropy.cpp codec/settings.cpp)
@@ -54,8 +57,10 @@ add_library(mocapz_archive
   archive/fingerprint.cpp
   archive/stored_name.cpp
 )
-target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES})
+# HDF5 is the archive's own business: its headers are visible only here.
+target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/archive/include)
+target_include_directories(mocapz_archive PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json PRIVATE ${HDF5_C_LIBRARIES})
 mocapz_precompile_headers(mocapz_archive <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <filesystem>)
 mocapz_no_precompiled_headers(archive/hdf5.cpp archive/hdf5_source.cpp archive/sha256.cpp archive/stored_name.cpp)
 
@@ -75,7 +80,6 @@ add_executable(mocapz
   cli/version.cpp
   cli/threads.cpp
 )
-target_include_directories(mocapz PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 # CLI11 2.1 is header-only (Debian ships no precompiled mode): every source that includes
 # it compiles its validators, formatter and config parser anew, ≈ 8 s at -O3 and 24 s under

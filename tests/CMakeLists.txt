@@ -31,6 +31,8 @@ add_executable(mocapz_tests
   test_untrusted_archive.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
+# White-box: the tests also reach the libraries' private headers ("archive/hdf5.hpp" and the like).
+target_include_directories(mocapz_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(mocapz_tests PRIVATE
   MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}"
   MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
@@ -48,6 +50,7 @@ add_test(NAME cli.end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mocapz> ${MOCAPZ_SHARED_DATA}
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
 add_subdirectory(codec)
+add_subdirectory(layering)  # the include rules (docs/STRUCTURE.md)
 
 # The h5py reader (scripts/mcz_read.py) against mocapz extract; skips without python3-h5py.
 add_test(NAME python_reader.archive

@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <sstream>
 
-#include "archive/hdf5.hpp"
-#include "archive/json_text.hpp"
+#include "hdf5.hpp"
+#include "json_text.hpp"
 #include "archive/version.hpp"
 #include "codec/decoder.hpp"
 #include "codec/markers.hpp"
@@ -160,6 +160,12 @@ bool is_archive(const std::string& path) {
   const htri_t r = H5Fis_hdf5(path.c_str());
   H5Eclear2(H5E_DEFAULT);
   return r > 0;
+}
+
+std::string hdf5_library_version() {
+  unsigned major = 0, minor = 0, release = 0;
+  H5get_libversion(&major, &minor, &release);
+  return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(release);
 }
 
 std::string temporary_path_for(const std::string& path) {

@@ -5,8 +5,8 @@
 #include <sstream>
 
 #include "archive/archive.hpp"
-#include "archive/json_text.hpp"
-#include "archive/source.hpp"
+#include "json_text.hpp"
+#include "source.hpp"
 #include "archive/stored_name.hpp"
 #include "codec/decoder.hpp"
 #include "codec/streams.hpp"

@@ -1,4 +1,4 @@
-#include "archive/hdf5.hpp"
+#include "hdf5.hpp"
 
 #include <algorithm>
 #include <cstring>

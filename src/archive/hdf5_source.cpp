@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <map>
 
-#include "archive/source.hpp"
+#include "source.hpp"
 
 namespace mocapz::archive {
 namespace {

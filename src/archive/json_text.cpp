@@ -1,4 +1,4 @@
-#include "archive/json_text.hpp"
+#include "json_text.hpp"
 
 #include <cstdint>
 #include <stdexcept>

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "archive/hdf5.hpp"
+#include "hdf5.hpp"
 
 namespace mocapz::archive {
 

@@ -8,10 +8,10 @@
 #include <filesystem>
 
 #include "archive/archive.hpp"
-#include "cli/commands.hpp"
+#include "commands.hpp"
 #include "pipeline/job_config.hpp"
-#include "cli/exit_codes.hpp"
-#include "cli/interrupt.hpp"
+#include "exit_codes.hpp"
+#include "interrupt.hpp"
 #include "pipeline/database_job.hpp"
 
 namespace fs = std::filesystem;

@@ -1,9 +1,9 @@
 // `mocapz convert IN -o OUT`: AMC ↔ BVH, or joint positions as CSV (`frame,joint,x,y,z`, cm).
 #include <filesystem>
 
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
-#include "cli/motion_output.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "motion_output.hpp"
 #include "mocap/motion_io.hpp"
 
 namespace fs = std::filesystem;

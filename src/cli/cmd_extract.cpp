@@ -7,9 +7,9 @@
 #include <memory>
 
 #include "archive/archive.hpp"
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
-#include "cli/motion_output.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "motion_output.hpp"
 
 namespace fs = std::filesystem;
 

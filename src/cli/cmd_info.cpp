@@ -8,8 +8,8 @@
 #include <optional>
 
 #include "archive/archive.hpp"
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
 #include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
 

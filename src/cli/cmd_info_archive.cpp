@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "archive/archive.hpp"
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
 
 namespace mocapz::cli {
 

@@ -1,12 +1,12 @@
-// `mocapz sweep CONFIG -o DIR`: a grid of settings over one input set (pipeline/sweep.hpp).
+// `mocapz sweep CONFIG -o DIR`: a grid of settings over one input set (pipeline/include/pipeline/sweep.hpp).
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
 
 #include "archive/archive.hpp"
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
 #include "pipeline/sweep.hpp"
 
 namespace mocapz::cli {

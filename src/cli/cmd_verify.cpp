@@ -7,8 +7,8 @@
 #include <mutex>
 
 #include "archive/archive.hpp"
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
 #include "codec/error_metric.hpp"
 #include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"

@@ -6,7 +6,7 @@
 // the same is done here by hand: one heap for every thread, grown once by kHeapReserve and
 // advised as huge-page memory; big buffers come from it instead of a fresh mmap each.
 // Memory beyond what the program touches is reserved address space, not used memory.
-#include "cli/heap.hpp"
+#include "heap.hpp"
 
 #include <malloc.h>
 #include <sys/mman.h>

@@ -1,4 +1,4 @@
-#include "cli/interrupt.hpp"
+#include "interrupt.hpp"
 
 #include <unistd.h>
 
@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cstring>
 
-#include "cli/exit_codes.hpp"
+#include "exit_codes.hpp"
 
 namespace mocapz::cli {
 namespace {

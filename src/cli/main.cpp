@@ -2,9 +2,9 @@
 #include <exception>
 #include <map>
 
-#include "cli/commands.hpp"
-#include "cli/exit_codes.hpp"
-#include "cli/heap.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
+#include "heap.hpp"
 #include "mocap/error.hpp"
 
 int main(int argc, char** argv) {

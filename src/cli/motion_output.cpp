@@ -1,4 +1,4 @@
-#include "cli/motion_output.hpp"
+#include "motion_output.hpp"
 
 #include <filesystem>
 #include <sstream>

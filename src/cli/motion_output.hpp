@@ -4,7 +4,7 @@
 #pragma once
 #include <string>
 
-#include "cli/output_folder.hpp"
+#include "output_folder.hpp"
 #include "mocap/skeleton.hpp"
 
 namespace mocapz::cli {

@@ -1,4 +1,4 @@
-#include "cli/output_folder.hpp"
+#include "output_folder.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>

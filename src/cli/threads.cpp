@@ -2,7 +2,7 @@
 // `--max-memory` (every command that reads an archive).
 #include <tbb/global_control.h>
 
-#include "cli/commands.hpp"
+#include "commands.hpp"
 
 namespace mocapz::cli {
 

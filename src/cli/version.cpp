@@ -2,13 +2,13 @@
 // OpenBLAS are linked statically by default (MOCAPZ_STATIC_LIBS): a security fix in the
 // system's HDF5 reaches mocapz only when it is rebuilt, so the version it carries is shown
 // (docs/SECURITY.md).
-#include <hdf5.h>
 #include <tbb/version.h>
 
 #include <string>
 
+#include "archive/archive.hpp"
 #include "archive/version.hpp"
-#include "cli/commands.hpp"
+#include "commands.hpp"
 
 // OpenBLAS's own report of itself (cblas.h). Linked statically it is OpenBLAS (and a weak
 // reference would not pull the function out of libopenblas.a); linked shared, the BLAS
@@ -21,8 +21,6 @@ extern "C" char* openblas_get_config(void);
 namespace mocapz::cli {
 
 std::string version_text() {
-  unsigned major = 0, minor = 0, release = 0;
-  H5get_libversion(&major, &minor, &release);
   const char* linkage = MOCAPZ_STATIC_LIBS ? "static" : "shared";
 #if MOCAPZ_STATIC_LIBS
   std::string blas = openblas_get_config();
@@ -31,8 +29,7 @@ std::string version_text() {
 #endif
   while (!blas.empty() && blas.front() == ' ') blas.erase(0, 1);
   while (!blas.empty() && blas.back() == ' ') blas.pop_back();
-  return std::string("mocapz ") + kVersion + "\nHDF5 " + std::to_string(major) + "." + std::to_string(minor) + "." +
-         std::to_string(release) + " (" + linkage + ")\n" + "oneTBB " + TBB_runtime_version() + " (shared; built with " +
+  return std::string("mocapz ") + kVersion + "\nHDF5 " + archive::hdf5_library_version() + " (" + linkage + ")\n" + "oneTBB " + TBB_runtime_version() + " (shared; built with " +
          TBB_VERSION_STRING + ")\n" + "BLAS: " + blas + " (" + linkage + ")";
 }
 

@@ -5,8 +5,7 @@ add_library(mocapz_codec_core STATIC
   kmeans.cpp
   pca.cpp
 )
-# Includes are "codec/kmeans.hpp", "codec/pca.hpp".
-target_include_directories(mocapz_codec_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+# Its headers (kmeans.hpp, pca.hpp) are private to src/codec/: the codec includes them by bare name.
 target_include_directories(mocapz_codec_core PRIVATE ${LAPACKE_INCLUDE_DIR})
 target_link_libraries(mocapz_codec_core PUBLIC
   Eigen3::Eigen TBB::tbb ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})

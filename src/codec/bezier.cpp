@@ -1,4 +1,4 @@
-#include "codec/bezier.hpp"
+#include "bezier.hpp"
 
 #include <Eigen/Cholesky>
 #include <stdexcept>

@@ -1,4 +1,4 @@
-#include "codec/blas_threads.hpp"
+#include "blas_threads.hpp"
 
 #include <cstdlib>
 #include <mutex>

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "codec/bezier.hpp"
+#include "bezier.hpp"
 #include "codec/clips.hpp"
-#include "codec/fixups.hpp"
+#include "fixups.hpp"
 
 namespace mocapz::codec {
 

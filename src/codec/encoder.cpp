@@ -13,12 +13,12 @@
 #include <map>
 #include <stdexcept>
 
-#include "codec/bezier.hpp"
+#include "bezier.hpp"
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
-#include "codec/fixups.hpp"
-#include "codec/kmeans.hpp"
-#include "codec/pca.hpp"
+#include "fixups.hpp"
+#include "kmeans.hpp"
+#include "pca.hpp"
 #include "mocap/fk.hpp"
 
 namespace mocapz::codec {
@@ -43,8 +43,8 @@ int body_root(const Skeleton& s, const ConstantChannels& constants) {
   return 0;
 }
 
-}  // namespace
-
+// Stage 1: constant channels, anchors (quantised) and clip vectors of one motion, written
+// into `rows`.
 void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                  EncodedMotion& encoded, float* rows) {
   const int L = codebook.clip_frames;
@@ -95,6 +95,7 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
   }
 }
 
+// Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised).
 std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
                               EncodeReport& report) {
   const int D = clips.dimension;
@@ -142,6 +143,7 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   return clustering.assignment;
 }
 
+// Stage 4a: coefficients of one motion's clips (its rows) against its clusters.
 void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded) {
   const int D = codebook.dimension();
   const int clips = encoded.clip_count();
@@ -158,7 +160,6 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
   }
 }
 
-namespace {
 // One pass of fix-ups over every frame at the given refinement; the frames left over.
 long long fix_motion(const Motion& motion, const CodecSettings& settings, const std::vector<double>& decoded,
                      EncodedMotion& encoded, int refinement, ErrorAccumulator& error) {
@@ -188,8 +189,9 @@ long long fix_motion(const Motion& motion, const CodecSettings& settings, const 
   }
   return over;
 }
-}  // namespace
 
+// Stage 4b: decode (the decoder's own code), fix-ups until every joint is within the
+// tolerance, and the error achieved.
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                     EncodedMotion& encoded, EncodeReport& report) {
   const std::vector<double> decoded = decode_channels(settings, codebook, encoded);
@@ -203,6 +205,8 @@ void correct_motion(const Motion& motion, const Codebook& codebook, const CodecS
   report.motion_error.assign(1, error.stats());
   report.total_error = std::move(error);
 }
+
+}  // namespace
 
 std::string clip_settings_key(const CodecSettings& s) {
   std::string key;

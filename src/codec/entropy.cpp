@@ -1,4 +1,4 @@
-#include "codec/entropy.hpp"
+#include "entropy.hpp"
 
 #include <stdexcept>
 

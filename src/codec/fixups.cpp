@@ -1,4 +1,4 @@
-#include "codec/fixups.hpp"
+#include "fixups.hpp"
 
 #include <algorithm>
 #include <cmath>

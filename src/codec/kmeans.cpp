@@ -1,6 +1,6 @@
 // K-means: greedy k-means++ seeding on a sample, Sculley mini-batch steps, full passes.
 // See kmeans.hpp for the contract; the comments here explain how determinism is kept.
-#include "codec/kmeans.hpp"
+#include "kmeans.hpp"
 
 #include <cblas.h>
 #include <tbb/blocked_range.h>
@@ -16,7 +16,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "codec/blas_threads.hpp"
+#include "blas_threads.hpp"
 
 namespace mocapz::codec {
 namespace {

@@ -1,5 +1,5 @@
 // Per-cluster PCA through LAPACKE (dsyrk + dsyevr, or dgesdd). See pca.hpp.
-#include "codec/pca.hpp"
+#include "pca.hpp"
 
 #include <cblas.h>
 #include <lapacke.h>
@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "codec/blas_threads.hpp"
+#include "blas_threads.hpp"
 
 namespace mocapz::codec {
 namespace {

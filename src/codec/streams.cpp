@@ -12,8 +12,8 @@
 #include <stdexcept>
 
 #include "codec/clips.hpp"
-#include "codec/entropy.hpp"
-#include "codec/fixups.hpp"
+#include "entropy.hpp"
+#include "fixups.hpp"
 
 namespace mocapz::codec {
 namespace {

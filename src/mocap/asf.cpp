@@ -8,7 +8,7 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "mocap/asf_tokens.hpp"
+#include "asf_tokens.hpp"
 #include "mocap/error.hpp"
 #include "mocap/rotation.hpp"
 #include "mocap/text_reader.hpp"

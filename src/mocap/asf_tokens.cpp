@@ -1,4 +1,4 @@
-#include "mocap/asf_tokens.hpp"
+#include "asf_tokens.hpp"
 
 #include <algorithm>
 #include <charconv>

@@ -8,5 +8,6 @@ add_executable(mocapz_codec_tests
   test_pca.cpp
 )
 target_link_libraries(mocapz_codec_tests PRIVATE mocapz_codec_core TBB::tbb GTest::gtest_main)
+target_include_directories(mocapz_codec_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)  # "codec/kmeans.hpp": private
 target_compile_definitions(mocapz_codec_tests PRIVATE MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}")
 gtest_discover_tests(mocapz_codec_tests DISCOVERY_TIMEOUT 60)

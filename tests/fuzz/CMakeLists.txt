@@ -28,6 +28,7 @@ find_package(TBB REQUIRED)  # the decoder runs its clips and frame runs in paral
 
 # The reader sources (a cache variable so a patched copy can be fuzzed: -DMOCAPZ_SRC=...).
 set(MOCAPZ_SRC "${CMAKE_CURRENT_SOURCE_DIR}/../../src" CACHE PATH "The mocapz src/ folder to fuzz")
+set(MOCAPZ_ROOT "${MOCAPZ_SRC}/.." CACHE PATH "The mocapz project root (for pipeline/)")
 # The sanitizers and optimisation of every instrumented part: ASan + UBSan at -O1 (what CI
 # runs). A long local run may use a faster build (e.g. -DMOCAPZ_FUZZ_SANITIZERS=undefined
 # -DMOCAPZ_FUZZ_OPT=-O2) and then replay its corpus through this one (docs/RELIABILITY.md).
@@ -38,20 +39,36 @@ set(MOCAPZ_FUZZ_FLAGS
     -fsanitize=fuzzer,${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
 
-# The readers (and what they need) once, instrumented, shared by the three targets.
-add_library(mocapz_readers_fuzz OBJECT
+# Every include root of the main build: the libraries' public headers, plus src/ for the
+# private ones the targets reach on purpose ("archive/hdf5.hpp", "cli/output_folder.hpp").
+set(MOCAPZ_INCLUDE_ROOTS ${MOCAPZ_SRC}/mocap/include ${MOCAPZ_SRC}/codec/include ${MOCAPZ_SRC}/archive/include
+    ${MOCAPZ_ROOT}/pipeline/include ${MOCAPZ_SRC})
+# The source groups, each listed once.
+set(MOCAPZ_TEXT_SOURCES  # the readers and writers of ASF, AMC and BVH text
     ${MOCAPZ_SRC}/mocap/error.cpp
     ${MOCAPZ_SRC}/mocap/text_reader.cpp
     ${MOCAPZ_SRC}/mocap/skeleton.cpp
-    ${MOCAPZ_SRC}/mocap/rotation.cpp
     ${MOCAPZ_SRC}/mocap/asf.cpp
     ${MOCAPZ_SRC}/mocap/asf_tokens.cpp
     ${MOCAPZ_SRC}/mocap/asf_writer.cpp
     ${MOCAPZ_SRC}/mocap/amc.cpp
     ${MOCAPZ_SRC}/mocap/bvh.cpp
-    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp
+    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp)
+set(MOCAPZ_GEOMETRY_SOURCES  # per-frame geometry: Eigen code that branches on no file data
+    ${MOCAPZ_SRC}/mocap/rotation.cpp
+    ${MOCAPZ_SRC}/mocap/fk.cpp
+    ${MOCAPZ_SRC}/mocap/channel_solver.cpp
+    ${MOCAPZ_SRC}/mocap/convert.cpp
+    ${MOCAPZ_SRC}/codec/markers.cpp
+    ${MOCAPZ_SRC}/codec/clips.cpp
+    ${MOCAPZ_SRC}/codec/bezier.cpp
+    ${MOCAPZ_SRC}/codec/error_metric.cpp)
+
+# The readers (and what they need) once, instrumented, shared by the three targets.
+add_library(mocapz_readers_fuzz OBJECT ${MOCAPZ_TEXT_SOURCES}
+    ${MOCAPZ_SRC}/mocap/rotation.cpp
     ${MOCAPZ_SRC}/mocap/fk.cpp)
-target_include_directories(mocapz_readers_fuzz PUBLIC ${MOCAPZ_SRC})
+target_include_directories(mocapz_readers_fuzz PUBLIC ${MOCAPZ_INCLUDE_ROOTS})
 target_link_libraries(mocapz_readers_fuzz PUBLIC Eigen3::Eigen)
 # Only the targets get libFuzzer's main; the library gets the instrumentation without it.
 target_compile_options(mocapz_readers_fuzz PRIVATE
@@ -68,11 +85,10 @@ endforeach()
 
 # fuzz_config: the job settings (config file text and --set), nlohmann-json only.
 find_package(nlohmann_json 3 REQUIRED)
-set(MOCAPZ_ROOT "${MOCAPZ_SRC}/.." CACHE PATH "The mocapz project root (for pipeline/)")
 add_executable(fuzz_config fuzz_config.cpp
     ${MOCAPZ_ROOT}/pipeline/job_config.cpp
     ${MOCAPZ_SRC}/codec/settings.cpp)
-target_include_directories(fuzz_config PRIVATE ${MOCAPZ_SRC} ${MOCAPZ_ROOT})
+target_include_directories(fuzz_config PRIVATE ${MOCAPZ_INCLUDE_ROOTS})
 target_link_libraries(fuzz_config PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen)
 target_compile_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS} -Wall -Wextra)
 target_link_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS})
@@ -85,16 +101,7 @@ target_link_options(fuzz_config PRIVATE ${MOCAPZ_FUZZ_FLAGS})
 # rotation fits, Bezier, the decoder's matrix products: Eigen code that branches on no
 # file data) gets ASan + UBSan at -O2 without coverage, else it is 90% of the run time.
 find_package(HDF5 REQUIRED COMPONENTS C)
-add_library(mocapz_archive_fuzz OBJECT
-    ${MOCAPZ_SRC}/mocap/error.cpp
-    ${MOCAPZ_SRC}/mocap/text_reader.cpp
-    ${MOCAPZ_SRC}/mocap/skeleton.cpp
-    ${MOCAPZ_SRC}/mocap/asf.cpp
-    ${MOCAPZ_SRC}/mocap/asf_tokens.cpp
-    ${MOCAPZ_SRC}/mocap/asf_writer.cpp
-    ${MOCAPZ_SRC}/mocap/amc.cpp
-    ${MOCAPZ_SRC}/mocap/bvh.cpp
-    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp
+add_library(mocapz_archive_fuzz OBJECT ${MOCAPZ_TEXT_SOURCES}
     ${MOCAPZ_SRC}/mocap/motion_io.cpp
     ${MOCAPZ_SRC}/codec/entropy.cpp
     ${MOCAPZ_SRC}/codec/settings.cpp
@@ -112,22 +119,13 @@ target_compile_options(mocapz_archive_fuzz PRIVATE
     -g ${MOCAPZ_FUZZ_OPT} -fno-omit-frame-pointer
     -fsanitize=fuzzer-no-link,${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
-add_library(mocapz_archive_math_fuzz OBJECT
-    ${MOCAPZ_SRC}/mocap/rotation.cpp
-    ${MOCAPZ_SRC}/mocap/fk.cpp
-    ${MOCAPZ_SRC}/mocap/channel_solver.cpp
-    ${MOCAPZ_SRC}/mocap/convert.cpp
-    ${MOCAPZ_SRC}/codec/markers.cpp
-    ${MOCAPZ_SRC}/codec/clips.cpp
-    ${MOCAPZ_SRC}/codec/bezier.cpp
-    ${MOCAPZ_SRC}/codec/decoder.cpp
-    ${MOCAPZ_SRC}/codec/error_metric.cpp)
+add_library(mocapz_archive_math_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES} ${MOCAPZ_SRC}/codec/decoder.cpp)
 target_compile_options(mocapz_archive_math_fuzz PRIVATE
     -g -O2 -fno-omit-frame-pointer
     -fsanitize=${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
 foreach(lib mocapz_archive_fuzz mocapz_archive_math_fuzz)
-  target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
+  target_include_directories(${lib} PUBLIC ${MOCAPZ_INCLUDE_ROOTS} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} TBB::tbb)
 endforeach()
 # fuzz_stream: one motion's stream bytes through the stream reader and the decoder, with the
@@ -135,21 +133,13 @@ endforeach()
 # seed's, never the input's, so the geometry that only walks a skeleton (FK, rotations, the
 # marker layout's fits) is built without sanitizers here (-O2): the decoder, which indexes
 # by what the stream says, keeps ASan + UBSan.
-add_library(mocapz_stream_geometry_fuzz OBJECT
-    ${MOCAPZ_SRC}/mocap/rotation.cpp
-    ${MOCAPZ_SRC}/mocap/fk.cpp
-    ${MOCAPZ_SRC}/mocap/channel_solver.cpp
-    ${MOCAPZ_SRC}/mocap/convert.cpp
-    ${MOCAPZ_SRC}/codec/markers.cpp
-    ${MOCAPZ_SRC}/codec/clips.cpp
-    ${MOCAPZ_SRC}/codec/bezier.cpp
-    ${MOCAPZ_SRC}/codec/error_metric.cpp)
+add_library(mocapz_stream_geometry_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES})
 target_compile_options(mocapz_stream_geometry_fuzz PRIVATE -g -O2)
 add_library(mocapz_stream_decoder_fuzz OBJECT ${MOCAPZ_SRC}/codec/decoder.cpp)
 target_compile_options(mocapz_stream_decoder_fuzz PRIVATE
     -g -O2 -fno-omit-frame-pointer -fsanitize=${MOCAPZ_FUZZ_SANITIZERS} -fno-sanitize-recover=undefined)
 foreach(lib mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)
-  target_include_directories(${lib} PUBLIC ${MOCAPZ_SRC} ${HDF5_INCLUDE_DIRS})
+  target_include_directories(${lib} PUBLIC ${MOCAPZ_INCLUDE_ROOTS} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(${lib} PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json ${HDF5_C_LIBRARIES} TBB::tbb)
 endforeach()
 

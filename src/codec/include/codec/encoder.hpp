@@ -2,7 +2,7 @@
 // one codebook per topology → clips + Bezier control points → global K-means per topology → PCA per
 // cluster with the component count from the tolerance → quantised coefficients → decode
 // (the decoder's own code) → fix-ups until every joint of every frame is within the
-// tolerance. The stages are the functions below; encode_database only calls them in order.
+// tolerance. Each stage is a function of encoder.cpp; encode_database only calls them in order.
 #pragma once
 #include <functional>
 #include <string>
@@ -38,22 +38,6 @@ struct EncodeReport {
   std::vector<int> components;  // per cluster of every codebook, in order
   double seconds_prepare = 0, seconds_kmeans = 0, seconds_pca = 0, seconds_encode = 0;
 };
-
-// Stage 1: constant channels, anchors (quantised) and clip vectors of one motion, written
-// into `rows`.
-void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
-                 EncodedMotion& encoded, float* rows);
-
-// Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised).
-std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
-                              EncodeReport& report);
-
-// Stage 4a: coefficients of one motion's clips (its rows) against its clusters.
-void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded);
-// Stage 4b: decode (the decoder's own code), fix-ups until every joint is within the
-// tolerance, and the error achieved.
-void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
-                    EncodedMotion& encoded, EncodeReport& report);
 
 // Stage 1 over a whole database: one codebook shell per topology, every motion's anchors and
 // clip vectors. Depends only on the settings clip_settings_key names, so a sweep over K,

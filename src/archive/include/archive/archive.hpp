@@ -52,6 +52,8 @@ struct PartSizes {
 std::string temporary_path_for(const std::string& path);
 // Whether `path` is an HDF5 file (what a mocapz archive is; reading it tells the rest).
 bool is_archive(const std::string& path);
+// The HDF5 library the archive code runs with, "major.minor.release" (for `mocapz --version`).
+std::string hdf5_library_version();
 
 // Writes `path` through a temporary file in the same folder, renamed into place only when
 // complete: a crash or an error never leaves a half archive under the name.

@@ -1,0 +1,2 @@
+// Must not compile: mocap/ is below codec/ and cannot include it.
+#include "codec/model.hpp"
