@@ -184,7 +184,7 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
         try {
           blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
           std::vector<double>().swap(parsed[i].motion->values);
-        } catch (const std::range_error& e) {  // a motion the archive cannot code: this input fails
+        } catch (const FormatLimitError& e) {  // a motion the archive cannot code: this input fails
           parsed[i].motion.reset();
           parsed[i].error = found.sources[i].motion_path + ": " + e.what();
         }

@@ -7,8 +7,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "svg_plot.hpp"
 #include "pipeline/sweep.hpp"
+#include "svg_plot.hpp"
 
 namespace fs = std::filesystem;
 

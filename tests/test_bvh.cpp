@@ -382,7 +382,7 @@ TEST(BvhTest, OptionsAndName) {
   EXPECT_EQ(m.fps, 100.0);
   BvhOptions bad;
   bad.cm_per_unit = 0;
-  EXPECT_THROW(parse_bvh(one_joint_bvh("0.01"), "x.bvh", bad), std::invalid_argument);
+  EXPECT_THROW(parse_bvh(one_joint_bvh("0.01"), "x.bvh", bad), ContractViolation);
 }
 
 TEST(BvhTest, MissingFileIsInputError) {

@@ -6,6 +6,7 @@
 
 #include "codec/bezier.hpp"
 #include "codec/clips.hpp"
+#include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 #include "mocap/motion_io.hpp"
 #include "test_support.hpp"
@@ -36,7 +37,7 @@ TEST(Bezier, FitIsTheLeastSquaresSolution) {
   const Eigen::MatrixXd residual = x - fit.evaluate(control);
   // Normal equations: the residual is orthogonal to every basis column.
   EXPECT_LT((fit.basis().transpose() * residual).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_THROW(BezierFit(3), std::invalid_argument);
+  EXPECT_THROW(BezierFit(3), ContractViolation);
 }
 
 TEST(Clips, CountsShareBoundariesAndPadTheLastClip) {

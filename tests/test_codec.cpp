@@ -9,6 +9,7 @@
 #include "codec/error_metric.hpp"
 #include "codec/streams.hpp"
 #include "mocap/channel_solver.hpp"
+#include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
 #include "test_support.hpp"
 
@@ -109,7 +110,7 @@ TEST(Codec, CorruptStreamsAreRejectedNotMisread) {
   std::vector<std::uint8_t> bytes = write_motion_stream(db.motions[0], db.codebooks[0]);
   bytes.resize(bytes.size() / 2);
   EncodedMotion m = db.motions[0];
-  EXPECT_THROW(read_motion_stream(bytes, db.codebooks[0], m), std::runtime_error);
+  EXPECT_THROW(read_motion_stream(bytes, db.codebooks[0], m), CorruptStreamError);
 }
 
 TEST(CodecSettings, ValidateNamesTheKeyAndHashIsStable) {

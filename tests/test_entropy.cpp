@@ -3,8 +3,10 @@
 #include <random>
 
 #include "codec/entropy.hpp"
+#include "mocap/error.hpp"
 
 using namespace mocapz::codec;
+using mocapz::ContractViolation;
 
 TEST(Entropy, IntegersRoundTripAcrossContexts) {
   std::mt19937_64 rng(3);
@@ -26,7 +28,7 @@ TEST(Entropy, IntegersRoundTripAcrossContexts) {
   for (std::size_t i = 0; i < values.size(); ++i) ASSERT_EQ(dec.decode_integer(i % 3 ? da : db), values[i]) << i;
   EXPECT_EQ(dec.decode_direct(20), 0xABCDEu);
   EXPECT_FALSE(dec.overrun());
-  EXPECT_THROW(RangeEncoder().encode_integer(a, std::int64_t(1) << 23), std::out_of_range);
+  EXPECT_THROW(RangeEncoder().encode_integer(a, std::int64_t(1) << 23), ContractViolation);
 }
 
 TEST(Entropy, SkewedSmallValuesCostFewBits) {

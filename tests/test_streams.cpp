@@ -1,5 +1,5 @@
 // A motion's stream from untrusted bytes (an archive is a file from anywhere): what a corrupt
-// stream says is refused with std::runtime_error, never trusted to size memory or to
+// stream says is refused with CorruptStreamError, never trusted to size memory or to
 // overflow an int. The cases tests/fuzz found (docs/RELIABILITY.md) are kept here.
 #include <gtest/gtest.h>
 
@@ -13,6 +13,7 @@
 #include "codec/model.hpp"
 #include "codec/streams.hpp"
 #include "mocap/asf.hpp"
+#include "mocap/error.hpp"
 #include "test_support.hpp"
 
 using namespace mocapz;
@@ -85,7 +86,7 @@ TEST(Streams, AnchorsSummingPastInt32AreCorruptNotOverflow) {
   try {
     read_motion_stream(bytes, s.codebook, s.motion);
     FAIL() << "accepted";
-  } catch (const std::runtime_error& e) {
+  } catch (const CorruptStreamError& e) {
     EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
   }
   // 256 such clips stay in range and read back exactly.
@@ -113,7 +114,7 @@ TEST(Streams, FixupValuesSummingPastInt32AreCorruptNotOverflow) {
   ASSERT_EQ(s.motion.fixups.size(), std::size_t(frames));
   EXPECT_EQ(s.motion.fixups.back().delta[0], frames * kLargest);
   s.motion.frame_count = long_frames;
-  EXPECT_THROW(read_motion_stream(big.enc.finish(), s.codebook, s.motion), std::runtime_error);
+  EXPECT_THROW(read_motion_stream(big.enc.finish(), s.codebook, s.motion), CorruptStreamError);
 }
 
 TEST(Streams, AFrameCountTheBytesCannotBackAllocatesNothing) {
@@ -123,7 +124,7 @@ TEST(Streams, AFrameCountTheBytesCannotBackAllocatesNothing) {
   s.motion.frame_count = 1 << 30;
   const std::vector<std::uint8_t> bytes(10, 0x5a);
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_THROW(read_motion_stream(bytes, s.codebook, s.motion), std::runtime_error);
+  EXPECT_THROW(read_motion_stream(bytes, s.codebook, s.motion), CorruptStreamError);
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
   EXPECT_LT(s.motion.cluster.capacity(), std::size_t(1) << 20);
 }

@@ -33,9 +33,9 @@ TEST(JsonText, ValidUtf8StaysTextAnythingElseRoundTripsAsBytes) {
     const nlohmann::json j = archive::json_text(s);
     EXPECT_EQ(archive::text_from_json(nlohmann::json::parse(j.dump())), s);
   }
-  EXPECT_THROW(archive::text_from_json(nlohmann::json{{"bytes_hex", "abc"}}), std::invalid_argument);
-  EXPECT_THROW(archive::text_from_json(nlohmann::json{{"bytes_hex", "zz"}}), std::invalid_argument);
-  EXPECT_THROW(archive::text_from_json(42), std::invalid_argument);
+  EXPECT_THROW(archive::text_from_json(nlohmann::json{{"bytes_hex", "abc"}}), archive::ArchiveError);
+  EXPECT_THROW(archive::text_from_json(nlohmann::json{{"bytes_hex", "zz"}}), archive::ArchiveError);
+  EXPECT_THROW(archive::text_from_json(42), archive::ArchiveError);
   // A whole document with such strings in values and keys dumps without throwing.
   nlohmann::json doc = {{"name", "f\xfcr"}, {"list", {"ok", "\xff"}}};
   doc["k\xe9y"] = 1;

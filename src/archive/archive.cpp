@@ -6,8 +6,6 @@
 #include <filesystem>
 #include <sstream>
 
-#include "hdf5.hpp"
-#include "json_text.hpp"
 #include "archive/version.hpp"
 #include "codec/decoder.hpp"
 #include "codec/markers.hpp"
@@ -15,6 +13,8 @@
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/error.hpp"
+#include "hdf5.hpp"
+#include "json_text.hpp"
 
 namespace fs = std::filesystem;
 
@@ -178,7 +178,7 @@ std::string temporary_path_for(const std::string& path) {
 
 void write_archive(const std::string& path, const ArchiveContents& contents) {
   const codec::EncodedDatabase& db = contents.database;
-  if (contents.motions.size() != db.motions.size()) throw std::logic_error("archive: motion records do not match");
+  MOCAPZ_EXPECTS(contents.motions.size() == db.motions.size(), "one motion record per encoded motion");
   // The reference skeleton of each codebook: the skeleton of its first motion.
   std::vector<int> reference(db.codebooks.size(), -1);
   for (std::size_t i = 0; i < db.motions.size(); ++i)

@@ -5,14 +5,14 @@
 #include <sstream>
 
 #include "archive/archive.hpp"
-#include "json_text.hpp"
-#include "source.hpp"
 #include "archive/stored_name.hpp"
 #include "codec/decoder.hpp"
 #include "codec/streams.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/error.hpp"
+#include "json_text.hpp"
+#include "source.hpp"
 
 namespace mocapz::archive {
 namespace {
@@ -177,7 +177,7 @@ std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {
     if (format == 0) {
       s = std::make_shared<Skeleton>(parse_asf(text, where));
     } else {
-      // parse_bvh takes a bad option for a programming error (std::invalid_argument).
+      // parse_bvh takes a bad option for a broken contract (ContractViolation): checked first.
       if (!BvhOptions::valid_cm_per_unit(cm))
         throw ArchiveError(where + ": cm_per_unit " + std::to_string(cm) + " is outside [1e-4, 1e4]");
       BvhOptions o;
@@ -254,7 +254,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
 }
 
 codec::EncodedMotion ArchiveReader::read_motion(int i) {
-  if (i < 0 || i >= motion_count()) throw std::out_of_range("no motion " + std::to_string(i));
+  MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
   codec::EncodedMotion m;
   m.name = names_[i];
   m.skeleton = skeleton(skeleton_[i]);
@@ -275,7 +275,9 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
         throw ArchiveError("line_order: " + v.dump() + " is not a bone index (0 to " + std::to_string(bones - 1) + ")");
       m.amc_line_order.push_back(static_cast<int>(v.get<std::int64_t>()));
     }
-  } catch (const std::exception& e) {
+  } catch (const nlohmann::json::exception& e) {  // not JSON, or not the layout's shape
+    throw ArchiveError(path_ + ": /motions/layout[" + std::to_string(i) + "]: " + e.what());
+  } catch (const ArchiveError& e) {
     throw ArchiveError(path_ + ": /motions/layout[" + std::to_string(i) + "]: " + e.what());
   }
   const codec::Codebook& cb = codebook(m.codebook);
@@ -286,7 +288,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
     codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_));
-  } catch (const std::runtime_error& e) {
+  } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
   }
   load_clusters(m.codebook, m.cluster);  // the bases of the clusters this motion uses, only
@@ -298,7 +300,7 @@ Motion ArchiveReader::decode_motion(int i) {
   Motion out;
   try {
     out = codec::decode_motion(settings_, codebook(m.codebook), m);
-  } catch (const std::exception& e) {
+  } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": cannot decode: " + e.what());
   }
   // Damage the checks above cannot see (e.g. a skeleton scaled to nothing) can still give

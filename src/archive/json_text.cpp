@@ -3,6 +3,8 @@
 #include <cstdint>
 #include <stdexcept>
 
+#include "archive/archive_error.hpp"
+
 namespace mocapz::archive {
 
 bool is_valid_utf8(std::string_view s) {
@@ -53,13 +55,13 @@ nlohmann::json json_text(const std::string& text) {
 std::string text_from_json(const nlohmann::json& value) {
   if (value.is_string()) return value.get<std::string>();
   if (!value.is_object() || value.size() != 1 || !value.contains("bytes_hex") || !value["bytes_hex"].is_string())
-    throw std::invalid_argument("expected a string or {\"bytes_hex\": ...}, found " + value.dump().substr(0, 60));
+    throw ArchiveError("expected a string or {\"bytes_hex\": ...}, found " + value.dump().substr(0, 60));
   const std::string& hex = value["bytes_hex"].get_ref<const std::string&>();
-  if (hex.size() % 2) throw std::invalid_argument("bytes_hex: an odd number of hex digits");
+  if (hex.size() % 2) throw ArchiveError("bytes_hex: an odd number of hex digits");
   auto digit = [](char c) {
     if (c >= '0' && c <= '9') return c - '0';
     if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-    throw std::invalid_argument("bytes_hex: not a lower-case hex digit");
+    throw ArchiveError("bytes_hex: not a lower-case hex digit");
   };
   std::string text;
   text.reserve(hex.size() / 2);

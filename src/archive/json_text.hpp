@@ -12,7 +12,7 @@ namespace mocapz::archive {
 
 bool is_valid_utf8(std::string_view text);
 nlohmann::json json_text(const std::string& text);
-// The inverse of json_text; throws std::invalid_argument on anything else.
+// The inverse of json_text; throws ArchiveError on anything else (it reads archives).
 std::string text_from_json(const nlohmann::json& value);
 // Every string value (and key) of `value` through json_text, so that dump() cannot throw.
 nlohmann::json json_safe(const nlohmann::json& value);

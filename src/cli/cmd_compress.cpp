@@ -8,11 +8,11 @@
 #include <filesystem>
 
 #include "archive/archive.hpp"
-#include "commands.hpp"
+#include "pipeline/database_job.hpp"
 #include "pipeline/job_config.hpp"
+#include "commands.hpp"
 #include "exit_codes.hpp"
 #include "interrupt.hpp"
-#include "pipeline/database_job.hpp"
 
 namespace fs = std::filesystem;
 

@@ -1,10 +1,11 @@
 // `mocapz convert IN -o OUT`: AMC ↔ BVH, or joint positions as CSV (`frame,joint,x,y,z`, cm).
 #include <filesystem>
 
+#include "mocap/error.hpp"
+#include "mocap/motion_io.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "motion_output.hpp"
-#include "mocap/motion_io.hpp"
 
 namespace fs = std::filesystem;
 
@@ -39,7 +40,10 @@ int run_convert(const ConvertOptions& options) {
   } catch (const std::ios_base::failure& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return exit_code::kOutput;
-  } catch (const std::invalid_argument& e) {  // a motion the output format cannot hold
+  } catch (const FormatLimitError& e) {  // a motion the output format cannot hold
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return exit_code::kUsage;
+  } catch (const UsageError& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return exit_code::kUsage;
   }

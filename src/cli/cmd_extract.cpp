@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "archive/archive.hpp"
+#include "mocap/error.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "motion_output.hpp"
@@ -102,7 +103,10 @@ int run_extract(const ExtractOptions& o) {
   } catch (const std::ios_base::failure& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return exit_code::kOutput;
-  } catch (const std::invalid_argument& e) {
+  } catch (const FormatLimitError& e) {  // a motion the output format cannot hold
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return exit_code::kUsage;
+  } catch (const UsageError& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return exit_code::kUsage;
   }

@@ -8,10 +8,10 @@
 #include <optional>
 
 #include "archive/archive.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
 #include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
 
 namespace mocapz::cli {
 namespace {

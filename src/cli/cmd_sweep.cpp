@@ -5,9 +5,9 @@
 #include <filesystem>
 
 #include "archive/archive.hpp"
+#include "pipeline/sweep.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
-#include "pipeline/sweep.hpp"
 
 namespace mocapz::cli {
 namespace {

@@ -7,11 +7,12 @@
 #include <mutex>
 
 #include "archive/archive.hpp"
-#include "commands.hpp"
-#include "exit_codes.hpp"
 #include "codec/error_metric.hpp"
 #include "mocap/error.hpp"
+#include "mocap/fk.hpp"
 #include "mocap/motion_io.hpp"
+#include "commands.hpp"
+#include "exit_codes.hpp"
 
 namespace mocapz::cli {
 namespace {
@@ -22,6 +23,17 @@ struct VerifyOptions {
   int threads = 0;
   std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
+
+// Why `original` cannot be the motion the archive decoded to `decoded` ("" if it can be).
+std::string why_not_comparable(const Motion& original, const Motion& decoded) {
+  if (original.frame_count != decoded.frame_count)
+    return "has " + std::to_string(original.frame_count) + " frames, the archive's motion " +
+           std::to_string(decoded.frame_count);
+  const int joints = joint_point_count(*original.skeleton), stored = joint_point_count(*decoded.skeleton);
+  if (joints != stored)
+    return "its skeleton has " + std::to_string(joints) + " joints, the archive's " + std::to_string(stored);
+  return "";
+}
 
 int run_verify(const VerifyOptions& o) {
   const auto limit = limit_threads(o.threads);
@@ -73,10 +85,14 @@ int run_verify(const VerifyOptions& o) {
         load.amc_fps = o.fps > 0 ? o.fps : decoded[i].fps;
         load.bvh_cm_per_unit = o.bvh_cm_per_unit > 0 ? o.bvh_cm_per_unit : decoded[i].skeleton->cm_per_unit;
         const Motion original = load_motion(it->second, load, cache);
+        if (const std::string why = why_not_comparable(original, decoded[i]); !why.empty()) {
+          failure[i] = it->second.motion_path + ": " + why;
+          return;
+        }
         codec::ErrorAccumulator e;
         e.add_motion(original, decoded[i]);
         measured[i] = e.stats();
-      } catch (const std::exception& e) {
+      } catch (const InputError& e) {
         failure[i] = e.what();
       }
     });

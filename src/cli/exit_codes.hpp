@@ -1,5 +1,7 @@
-// Process exit codes: stable, documented in README.md ("Exit codes"). Never renumber.
+// Process exit codes: stable, documented in README.md ("Exit codes") and mapped from the
+// error types in docs/STRUCTURE.md ("Errors"). Never renumber.
 #pragma once
+#include <stdexcept>
 
 namespace mocapz::exit_code {
 constexpr int kOk = 0;
@@ -12,3 +14,12 @@ constexpr int kCorrupt = 6;      // an archive failed its checks
 constexpr int kTolerance = 7;    // a motion is over the error tolerance (compress names it)
 constexpr int kInterrupted = 130;
 }  // namespace mocapz::exit_code
+
+namespace mocapz::cli {
+// An argument that CLI11 accepted but the command cannot use (an output name without a
+// known extension): exit 2, like a parse error.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+}  // namespace mocapz::cli

@@ -2,10 +2,10 @@
 #include <exception>
 #include <map>
 
+#include "mocap/error.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "heap.hpp"
-#include "mocap/error.hpp"
 
 int main(int argc, char** argv) {
   mocapz::cli::back_heap_with_huge_pages();
@@ -35,7 +35,10 @@ int main(int argc, char** argv) {
   } catch (const mocapz::InputError& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return mocapz::exit_code::kInput;
-  } catch (const std::exception& e) {
+  } catch (const mocapz::cli::UsageError& e) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return mocapz::exit_code::kUsage;
+  } catch (const std::exception& e) {  // ContractViolation and anything unforeseen: a bug
     std::fprintf(stderr, "mocapz: internal error: %s\n", e.what());
     return mocapz::exit_code::kInternal;
   }

@@ -8,7 +8,9 @@
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/convert.hpp"
+#include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
+#include "exit_codes.hpp"
 
 namespace fs = std::filesystem;
 
@@ -40,22 +42,22 @@ void write_motion_file(const Motion& motion, const OutputFolder& folder, const s
       Conversion c = bvh_to_amc(motion);
       const ConversionError e = conversion_error(motion, c);
       if (e.max_cm > 1e-3)
-        throw std::invalid_argument(folder.path() + "/" + relative + ": as AMC, joint " + motion.skeleton->bones[e.bone].name +
-                                    " would move by up to " + std::to_string(e.max_cm) +
-                                    " cm (its position channels change; ASF translates only its root): write it as .bvh");
+        throw FormatLimitError(folder.path() + "/" + relative + ": as AMC, joint " + motion.skeleton->bones[e.bone].name +
+                               " would move by up to " + std::to_string(e.max_cm) +
+                               " cm (its position channels change; ASF translates only its root): write it as .bvh");
       amc = std::move(c.motion);
     }
     const std::string asf_relative = relative.substr(0, relative.size() - ext.size()) + ".asf";
     folder.write(asf_relative, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
     folder.write(relative, write_amc(amc));
   } else {
-    throw std::invalid_argument(folder.path() + "/" + relative + ": expected a .amc, .bvh or .csv name");
+    throw UsageError(folder.path() + "/" + relative + ": expected a .amc, .bvh or .csv name");
   }
 }
 
 void write_motion_file(const Motion& motion, const std::string& path, const std::string& original_asf_text) {
   const std::string ext = lower_extension(path);
-  if (ext != ".csv" && ext != ".bvh" && ext != ".amc") throw std::invalid_argument(path + ": expected a .amc, .bvh or .csv name");
+  if (ext != ".csv" && ext != ".bvh" && ext != ".amc") throw UsageError(path + ": expected a .amc, .bvh or .csv name");
   const fs::path p(path);
   const OutputFolder folder(p.parent_path().string());
   write_motion_file(motion, folder, p.filename().string(), original_asf_text);

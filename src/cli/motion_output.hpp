@@ -4,16 +4,17 @@
 #pragma once
 #include <string>
 
-#include "output_folder.hpp"
 #include "mocap/skeleton.hpp"
+#include "output_folder.hpp"
 
 namespace mocapz::cli {
 
 // `relative` is the output's path under `folder` ('/'-separated); the ASF of an AMC output
 // goes beside it. `original_asf_text` (may be empty) is written verbatim as that .asf when
 // the motion's skeleton is the archive's own ASF, so the skeleton comes back byte for byte.
-// Throws std::invalid_argument for an extension other than .amc, .bvh, .csv (before any
-// write), std::ios_base::failure when a file cannot be written.
+// Throws UsageError for an extension other than .amc, .bvh, .csv (before any write),
+// FormatLimitError for a motion that format cannot hold, std::ios_base::failure when a file
+// cannot be written.
 void write_motion_file(const Motion& motion, const OutputFolder& folder, const std::string& relative,
                        const std::string& original_asf_text);
 

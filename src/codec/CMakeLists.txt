@@ -8,4 +8,5 @@ add_library(mocapz_codec_core STATIC
 # Its headers (kmeans.hpp, pca.hpp) are private to src/codec/: the codec includes them by bare name.
 target_include_directories(mocapz_codec_core PRIVATE ${LAPACKE_INCLUDE_DIR})
 target_link_libraries(mocapz_codec_core PUBLIC
+  mocapz_mocap  # its error types (mocap/error.hpp)
   Eigen3::Eigen TBB::tbb ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})

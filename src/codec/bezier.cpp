@@ -3,10 +3,12 @@
 #include <Eigen/Cholesky>
 #include <stdexcept>
 
+#include "mocap/error.hpp"
+
 namespace mocapz::codec {
 
 BezierFit::BezierFit(int frames) {
-  if (frames < 4) throw std::invalid_argument("a cubic Bezier fit needs at least 4 frames");
+  MOCAPZ_EXPECTS(frames >= 4, "a cubic Bezier fit of at least 4 frames");
   basis_.resize(frames, 4);
   for (int i = 0; i < frames; ++i) {
     const double t = static_cast<double>(i) / (frames - 1), u = 1.0 - t;

@@ -6,8 +6,9 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "bezier.hpp"
 #include "codec/clips.hpp"
+#include "mocap/error.hpp"
+#include "bezier.hpp"
 #include "fixups.hpp"
 
 namespace mocapz::codec {
@@ -65,22 +66,22 @@ std::vector<double> decode_channels(const CodecSettings& settings, const Codeboo
                                     const EncodedMotion& motion) {
   const int L = codebook.clip_frames;
   if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
-    throw std::invalid_argument("decode: constant channels do not match the skeleton");
+    throw CorruptStreamError("decode: constant channels do not match the skeleton");
   const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm, &motion.constants);
   const int markers = layout.marker_count();
   const int frames = motion.frame_count;
   const int clips = motion.clip_count();
   if (clips != clip_count(frames, L) || motion.anchor_q.size() != 3u * clips)
-    throw std::invalid_argument("decode: clip records do not match the frame count");
+    throw CorruptStreamError("decode: clip records do not match the frame count");
   std::vector<std::size_t> first_coefficient(clips + 1, 0);
   for (int c = 0; c < clips; ++c) {
     const int cluster = motion.cluster[c];
     if (cluster < 0 || cluster >= static_cast<int>(codebook.clusters.size()))
-      throw std::invalid_argument("decode: cluster id out of range");
+      throw CorruptStreamError("decode: cluster id out of range");
     first_coefficient[c + 1] = first_coefficient[c] + codebook.clusters[cluster].components;
   }
   if (first_coefficient[clips] > motion.coefficients.size())
-    throw std::invalid_argument("decode: fewer coefficients than the clips need");
+    throw CorruptStreamError("decode: fewer coefficients than the clips need");
   const BezierFit bezier(L);
 
   // Marker sums per frame: a boundary frame gets both clips' values, averaged. Clips of one

@@ -13,13 +13,14 @@
 #include <map>
 #include <stdexcept>
 
-#include "bezier.hpp"
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
+#include "mocap/error.hpp"
+#include "mocap/fk.hpp"
+#include "bezier.hpp"
 #include "fixups.hpp"
 #include "kmeans.hpp"
 #include "pca.hpp"
-#include "mocap/fk.hpp"
 
 namespace mocapz::codec {
 namespace {
@@ -70,7 +71,7 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
     // The first anchor is coded from 0: it must stay within what the stream's integers take.
     constexpr double kFarthest = 1 << 22;  // anchor steps (419 m at the default 0.01 cm)
     if (!(std::fabs(a.x_cm) < kFarthest * settings.anchor_step_cm && std::fabs(a.z_cm) < kFarthest * settings.anchor_step_cm))
-      throw std::range_error("its body is " + std::to_string(std::lround(std::hypot(a.x_cm, a.z_cm) / 100)) +
+      throw FormatLimitError("its body is " + std::to_string(std::lround(std::hypot(a.x_cm, a.z_cm) / 100)) +
                              " m from the origin at frame " + std::to_string(clip_first_frame(c, L)) + ", more than the " +
                              std::to_string(std::lround(kFarthest * settings.anchor_step_cm / 100)) +
                              " m an archive codes at anchor_step_cm=" + std::to_string(settings.anchor_step_cm) +
@@ -241,7 +242,7 @@ ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings) 
 
 PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
                              const CodecSettings& settings) {
-  if (blocks.size() != motions.size()) throw std::invalid_argument("assemble_clips: one block per motion");
+  MOCAPZ_EXPECTS(blocks.size() == motions.size(), "one block per motion");
   const auto start = std::chrono::steady_clock::now();
   PreparedClips prepared;
   EncodedDatabase& db = prepared.database;
@@ -275,7 +276,7 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
     e.constants = std::move(blocks[i].constants);
     ClipMatrix& matrix = matrices[e.codebook];
     if (blocks[i].rows.size() != e.cluster.size() * std::size_t(matrix.dimension))
-      throw std::invalid_argument("assemble_clips: a block does not match its motion's clips");
+      contract_violated(__func__, "each block made from its motion");
     prepared.first_row[i] = rows_of[e.codebook];
     matrix.first_row.push_back(rows_of[e.codebook]);
     rows_of[e.codebook] += e.cluster.size();
@@ -320,7 +321,7 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
                               const MotionReloader& reload) {
   if (clip_settings_key(prepared.database.settings) != clip_settings_key(settings) ||
       prepared.database.motions.size() != motions.size())
-    throw std::invalid_argument("encode_prepared: the clips were prepared for other settings or motions");
+    contract_violated(__func__, "clips prepared for these settings and motions");
   EncodeReport report;
   report.seconds_prepare = prepared.seconds;
   EncodedDatabase db = prepared.database;  // anchors and shells; the rest is this point's
@@ -357,7 +358,7 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     EncodedMotion& e = db.motions[i];
     const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
-    if (dropped && !reload) throw std::invalid_argument("encode_prepared: motion values were dropped and cannot be reloaded");
+    MOCAPZ_EXPECTS(!dropped || reload, "a reloader for motions whose values were dropped");
     const Motion reloaded = dropped ? reload(i) : Motion{};
     correct_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings, e, local[i]);
   });

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "mocap/error.hpp"
+
 namespace mocapz::codec {
 namespace {
 constexpr int kProbabilityBits = 11;
@@ -61,7 +63,7 @@ void RangeEncoder::encode_direct(std::uint32_t value, int bits) {
 // remaining n−1 bits direct.
 void RangeEncoder::encode_integer(IntegerContext& c, std::int64_t value) {
   constexpr std::int64_t kLimit = std::int64_t(1) << (IntegerContext::kPrefixBits - 1);
-  if (value <= -kLimit || value >= kLimit) throw std::out_of_range("entropy coder: integer out of range");
+  MOCAPZ_EXPECTS(value > -kLimit && value < kLimit, "an integer within the coder's range");
   encode_bit(c.zero, value == 0 ? 0 : 1);
   if (value == 0) return;
   encode_bit(c.sign, value < 0 ? 1 : 0);

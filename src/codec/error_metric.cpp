@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 
 namespace mocapz::codec {
@@ -24,14 +25,13 @@ void ErrorAccumulator::add_error(double error_cm, int frame, int bone) {
 
 void ErrorAccumulator::add_points(const std::vector<Eigen::Vector3d>& original,
                                   const std::vector<Eigen::Vector3d>& decoded, int points) {
-  if (original.size() != decoded.size()) throw std::invalid_argument("error metric: point counts differ");
+  MOCAPZ_EXPECTS(original.size() == decoded.size(), "as many decoded points as original ones");
   for (std::size_t i = 0; i < original.size(); ++i)
     add_error((original[i] - decoded[i]).norm(), static_cast<int>(i / points), static_cast<int>(i % points));
 }
 
 void ErrorAccumulator::add_motion(const Motion& original, const Motion& decoded) {
-  if (original.frame_count != decoded.frame_count)
-    throw std::invalid_argument("error metric: frame counts differ");
+  MOCAPZ_EXPECTS(original.frame_count == decoded.frame_count, "motions of the same frame count");
   add_points(joint_positions(original), joint_positions(decoded), joint_point_count(*original.skeleton));
 }
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mocap/error.hpp"
 #include "blas_threads.hpp"
 
 namespace mocapz::codec {
@@ -22,8 +23,7 @@ constexpr std::size_t kBlockRows = 256;
 
 void check_p(const PcaModel& model, int p, const char* who) {
   if (p < 0 || p > model.rank)
-    throw std::invalid_argument(std::string(who) + ": component count " + std::to_string(p) +
-                                " outside [0, " + std::to_string(model.rank) + "]");
+    contract_violated(who, "a component count in [0, " + std::to_string(model.rank) + "], not " + std::to_string(p));
 }
 
 // Sign convention: each component's largest-|value| entry (lowest index on ties) positive.
@@ -39,9 +39,9 @@ void fix_signs(std::vector<double>& basis, int d, int rank) {
 }
 
 void check_arguments(const float* data, int d, const std::vector<std::size_t>& rows) {
-  if (d < 1) throw std::invalid_argument("fit_pca: dimension must be >= 1, got " + std::to_string(d));
-  if (rows.empty()) throw std::invalid_argument("fit_pca: no rows to fit");
-  if (data == nullptr) throw std::invalid_argument("fit_pca: data is null");
+  MOCAPZ_EXPECTS(d >= 1, "a dimension >= 1");
+  MOCAPZ_EXPECTS(!rows.empty(), "rows to fit");
+  MOCAPZ_EXPECTS(data != nullptr, "data");
 }
 
 // The mean of the listed rows (a NaN or infinity anywhere in them reaches it: rejected).
@@ -54,7 +54,7 @@ std::vector<double> row_mean(const float* data, std::size_t dd, const std::vecto
   for (double& v : mean) v /= static_cast<double>(rows.size());
   for (std::size_t j = 0; j < dd; ++j)
     if (!std::isfinite(mean[j]))
-      throw std::invalid_argument("fit_pca: value " + std::to_string(j) + " of some row is not finite");
+      contract_violated("fit_pca", "finite values (value " + std::to_string(j) + " of some row is not)");
   return mean;
 }
 
@@ -90,7 +90,7 @@ std::vector<double> covariance_upper(const float* data, int d, const std::vector
 PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows, int max_components,
                  PcaMethod method) {
   check_arguments(data, d, rows);
-  if (max_components == 0) throw std::invalid_argument("fit_pca: max_components must be < 0 (all) or >= 1");
+  MOCAPZ_EXPECTS(max_components != 0, "max_components < 0 (all) or >= 1");
   use_single_threaded_blas();
 
   const std::size_t n = rows.size();

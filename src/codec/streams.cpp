@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "codec/clips.hpp"
+#include "mocap/error.hpp"
 #include "entropy.hpp"
 #include "fixups.hpp"
 
@@ -25,7 +26,7 @@ constexpr int kComponentContexts = 64;  // coefficient j uses context min(j, 63)
 std::int32_t add_difference(std::int32_t prediction, std::int64_t difference) {
   const std::int64_t v = prediction + difference;
   if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
-    throw std::runtime_error("corrupt motion stream: value out of range");
+    throw CorruptStreamError("corrupt motion stream: value out of range");
   return static_cast<std::int32_t>(v);
 }
 
@@ -84,7 +85,7 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
     std::swap(previous, current);
     previous_any = any;
   }
-  if (Coder::kWriting && next != fixups.size()) throw std::logic_error("fix-ups not sorted by frame and bone");
+  if constexpr (Coder::kWriting) MOCAPZ_EXPECTS(next == fixups.size(), "fix-ups sorted by frame and bone");
   fixups = std::move(coded);
 }
 
@@ -162,7 +163,7 @@ void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants)
           code(exponent_ctx, d.exponent);
           std::int64_t length = std::bit_width(d.mantissa);  // the top bit is implied
           code(length_ctx, length);
-          if (length < 0 || length > 57) throw std::runtime_error("corrupt motion stream: constant channel");
+          if (length < 0 || length > 57) throw CorruptStreamError("corrupt motion stream: constant channel");
           std::uint64_t m = length > 0 ? 1 : 0;  // the implied top bit, then the rest, 32 at a time
           for (int left = static_cast<int>(length) - 1; left > 0;) {
             const int bits = std::min(left, 32);
@@ -173,9 +174,9 @@ void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants)
           }
           d.mantissa = m;
           double read = 0;
-          if (!decimal_value(d, read)) throw std::runtime_error("corrupt motion stream: constant channel not a finite number");
-          if (Coder::kWriting && std::memcmp(&read, &value, sizeof read) != 0)
-            throw std::logic_error("constant channel: the shortest decimal does not read back");
+          if (!decimal_value(d, read)) throw CorruptStreamError("corrupt motion stream: constant channel not a finite number");
+          if constexpr (Coder::kWriting)
+            MOCAPZ_EXPECTS(std::memcmp(&read, &value, sizeof read) == 0, "a constant's shortest decimal reads back");
           value = read;
         }
         constants.fixed[c] = 1;
@@ -195,7 +196,7 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int st
     IntegerContext refinement;
     std::int64_t r = m.fixup_refinement;
     code(refinement, r);
-    if (r < 0 || r > kMaxFixupRefinement) throw std::runtime_error("corrupt motion stream: fix-up refinement");
+    if (r < 0 || r > kMaxFixupRefinement) throw CorruptStreamError("corrupt motion stream: fix-up refinement");
     m.fixup_refinement = static_cast<int>(r);
   }
   const int clips = clip_count(m.frame_count, codebook.clip_frames);
@@ -215,7 +216,7 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int st
     std::int64_t id = m.cluster[c];
     code(ctx.cluster, id);
     if (id < 0 || id >= static_cast<std::int64_t>(codebook.clusters.size()))
-      throw std::runtime_error("corrupt motion stream: cluster id");
+      throw CorruptStreamError("corrupt motion stream: cluster id");
     m.cluster[c] = static_cast<std::int32_t>(id);
     for (int q = 0; q < 3; ++q) {
       std::int64_t delta = m.anchor_q[3 * c + q] - previous[q];
@@ -248,15 +249,15 @@ struct Reader {
   RangeDecoder dec;
   void operator()(IntegerContext& c, std::int64_t& v) {
     v = dec.decode_integer(c);
-    if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
+    if (dec.overrun()) throw CorruptStreamError("corrupt stream: truncated");
   }
   void bit(std::uint16_t& p, int& b) {
     b = dec.decode_bit(p);
-    if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
+    if (dec.overrun()) throw CorruptStreamError("corrupt stream: truncated");
   }
   void direct(std::uint32_t& v, int bits) {
     v = dec.decode_direct(bits);
-    if (dec.overrun()) throw std::runtime_error("corrupt stream: truncated");
+    if (dec.overrun()) throw CorruptStreamError("corrupt stream: truncated");
   }
 };
 
@@ -265,15 +266,15 @@ struct Reader {
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook) {
   Writer w;
   EncodedMotion copy = motion;  // the shared walk assigns what it codes
-  if (copy.constants.any() && copy.constants.fixed.size() != std::size_t(copy.skeleton->channel_count()))
-    throw std::logic_error("constant channels do not match the skeleton");
+  MOCAPZ_EXPECTS(!copy.constants.any() || copy.constants.fixed.size() == std::size_t(copy.skeleton->channel_count()),
+                 "constant channels of the motion's skeleton");
   code_motion(w, codebook, copy, kLatestStreamVersion);
   return w.enc.finish();
 }
 
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
                         int stream_version) {
-  if (stream_version < 1 || stream_version > kLatestStreamVersion) throw std::logic_error("unknown stream version");
+  MOCAPZ_EXPECTS(stream_version >= 1 && stream_version <= kLatestStreamVersion, "a known stream version");
   Reader r{RangeDecoder(bytes.data(), bytes.size())};
   motion.constants = {};
   motion.fixup_refinement = 0;

@@ -66,7 +66,7 @@ std::vector<int> default_line_order(const Skeleton& sk) {
 
 Motion parse_amc(std::string_view text, const std::string& path,
                  std::shared_ptr<const Skeleton> skeleton, double fps) {
-  if (!skeleton) throw std::invalid_argument("parse_amc: no skeleton given for " + path);
+  MOCAPZ_EXPECTS(skeleton != nullptr, "a skeleton for " + path);
   const Skeleton& sk = *skeleton;
   Motion m;
   m.skeleton = skeleton;
@@ -261,7 +261,7 @@ Motion read_amc(const std::string& path, std::shared_ptr<const Skeleton> skeleto
 }
 
 std::string write_amc(const Motion& motion) {
-  if (!motion.skeleton) throw std::invalid_argument("write_amc: motion has no skeleton");
+  MOCAPZ_EXPECTS(motion.skeleton != nullptr, "a motion with a skeleton");
   const Skeleton& sk = *motion.skeleton;
   std::string out;
   const std::size_t channels = static_cast<std::size_t>(sk.channel_count());

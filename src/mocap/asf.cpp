@@ -8,10 +8,10 @@
 #include <cmath>
 #include <unordered_map>
 
-#include "asf_tokens.hpp"
 #include "mocap/error.hpp"
 #include "mocap/rotation.hpp"
 #include "mocap/text_reader.hpp"
+#include "asf_tokens.hpp"
 
 namespace mocapz {
 namespace {

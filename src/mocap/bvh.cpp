@@ -468,7 +468,7 @@ void BvhParser::parse_motion(Motion& motion) {
 
 Motion BvhParser::parse(const BvhOptions& options) {
   if (!options.guess_unit && !BvhOptions::valid_cm_per_unit(options.cm_per_unit))
-    throw std::invalid_argument("BvhOptions::cm_per_unit must be in [1e-4, 1e4]");
+    contract_violated("parse_bvh", "BvhOptions::cm_per_unit in [1e-4, 1e4]");
   skeleton_.format = SkeletonFormat::Bvh;
   skeleton_.name = std::filesystem::path(reader_.path()).stem().string();
   skeleton_.cm_per_unit = options.cm_per_unit;

@@ -23,3 +23,14 @@ void throw_expected(const std::string& path, int line, int column, const std::st
 }
 
 }  // namespace mocapz
+
+namespace mocapz {
+
+void contract_violated(const char* function, const std::string& rule) {
+  std::string message = function;
+  message += ": contract violated: ";
+  message += rule;
+  throw ContractViolation(message);
+}
+
+}  // namespace mocapz

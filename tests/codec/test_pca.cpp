@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "codec/pca.hpp"
+#include "mocap/error.hpp"
 #include "codec_test_data.hpp"
 
 namespace mocapz::codec {
@@ -117,18 +118,18 @@ double subspace_overlap(const PcaModel& a, const PcaModel& b, int p) {
 
 TEST(Pca, RejectsBadArguments) {
   std::vector<float> data(12, 1.0f);
-  EXPECT_THROW(fit_pca(data.data(), 3, {}), std::invalid_argument);
-  EXPECT_THROW(fit_pca(data.data(), 0, {0}), std::invalid_argument);
-  EXPECT_THROW(fit_pca(nullptr, 3, {0}), std::invalid_argument);
-  EXPECT_THROW(fit_pca(data.data(), 3, {0, 1}, 0), std::invalid_argument);
+  EXPECT_THROW(fit_pca(data.data(), 3, {}), mocapz::ContractViolation);
+  EXPECT_THROW(fit_pca(data.data(), 0, {0}), mocapz::ContractViolation);
+  EXPECT_THROW(fit_pca(nullptr, 3, {0}), mocapz::ContractViolation);
+  EXPECT_THROW(fit_pca(data.data(), 3, {0, 1}, 0), mocapz::ContractViolation);
   std::vector<float> bad(data);
   bad[4] = std::numeric_limits<float>::infinity();
-  EXPECT_THROW(fit_pca(bad.data(), 3, {0, 1, 2}), std::invalid_argument);
+  EXPECT_THROW(fit_pca(bad.data(), 3, {0, 1, 2}), mocapz::ContractViolation);
   EXPECT_NO_THROW(fit_pca(bad.data(), 3, {0, 2, 3}));  // row 1 is not fitted
   const PcaModel m = fit_pca(data.data(), 3, {0, 1, 2, 3});
   std::vector<double> c(4), x(3);
-  EXPECT_THROW(project(m, data.data(), m.rank + 1, c.data()), std::invalid_argument);
-  EXPECT_THROW(reconstruct(m, c.data(), -1, x.data()), std::invalid_argument);
+  EXPECT_THROW(project(m, data.data(), m.rank + 1, c.data()), mocapz::ContractViolation);
+  EXPECT_THROW(reconstruct(m, c.data(), -1, x.data()), mocapz::ContractViolation);
 }
 
 TEST(Pca, KnownRankIsReproducedWithThatManyComponents) {
@@ -350,7 +351,7 @@ TEST(Pca, ChoosingFromTheSpectrumMatchesTheFullFit) {
   }
   std::vector<float> data(12, 1.0f);
   EXPECT_THROW(fit_pca_choosing(data.data(), 3, {0, 1, 2, 3}, [](const std::vector<double>&) { return 4; }),
-               std::invalid_argument);
+               mocapz::ContractViolation);
 }
 
 }  // namespace

@@ -240,7 +240,7 @@ inline void check_motion(archive::ArchiveReader& reader, int i, const mocapz::Mo
       FUZZ_CHECK(!bvh.empty() && !text.empty(), at + "empty output");
     }
     mocapz::write_positions_csv(m, csv);
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // FormatLimitError or ContractViolation: both a failure here
     fail(at + "a writer refuses the decoded motion: " + e.what());
   }
 }

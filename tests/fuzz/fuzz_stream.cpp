@@ -11,7 +11,7 @@
 // decoded as ArchiveReader::read_motion and decode_motion do (codec::read_motion_stream, then
 // codec::decode_motion with the archive's settings and that codebook).
 // Properties, for any input:
-//  1. read_motion_stream returns or throws std::runtime_error (what the reader reports as a
+//  1. read_motion_stream returns or throws CorruptStreamError (what the reader reports as a
 //     corrupt archive); no crash, hang, UB, leak or allocation that the bytes do not back;
 //  2. what it returns is consistent: one cluster id in range and one anchor per clip of the
 //     frame count, as many coefficients as the clusters' components, fix-ups in frame and
@@ -42,6 +42,7 @@
 #include "fuzz_support.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/bvh.hpp"
+#include "mocap/error.hpp"
 
 #ifndef MOCAPZ_FUZZ_SEED_ARCHIVE
 #define MOCAPZ_FUZZ_SEED_ARCHIVE "tests/fuzz/seed_archive.mcz.h5"
@@ -197,7 +198,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const codec::Codebook& cb = *sm.codebook;
   try {
     codec::read_motion_stream(bytes, cb, m);
-  } catch (const std::runtime_error& e) {
+  } catch (const mocapz::CorruptStreamError& e) {
     note("rejected", e.what());
     return 0;
   }
@@ -206,7 +207,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::vector<std::uint8_t> rewritten;
   try {
     rewritten = codec::write_motion_stream(m, cb);
-  } catch (const std::out_of_range& e) {
+  } catch (const mocapz::ContractViolation& e) {
     fail(std::string("the decoder accepted a value the encoder cannot write: ") + e.what());
   }
   codec::EncodedMotion again = sm.templ;
@@ -231,7 +232,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string text =
         motion.skeleton->format == mocapz::SkeletonFormat::Asf ? mocapz::write_amc(motion) : mocapz::write_bvh(motion);
     FUZZ_CHECK(!text.empty(), "empty output");
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::exception& e) {  // FormatLimitError or ContractViolation: both a failure here
     fail(std::string("the writer refuses the decoded motion: ") + e.what());
   }
   note("decoded", "ok");

@@ -1,5 +1,11 @@
-// Errors for bad data (files from the web, corrupt archives): one exception type that
-// always names the source, the place and what was expected. Programmer mistakes use assert.
+// The error types of mocapz, all here so every layer throws the same ones (docs/STRUCTURE.md
+// "Errors" maps each to the exit code the program returns):
+//   InputError          a file the user gave is malformed or unreadable: names file, line, column
+//   FormatLimitError    valid data that the chosen output (BVH, AMC, the archive) cannot hold
+//   CorruptStreamError  a motion stream or its records that the encoder cannot have written
+//   ContractViolation   a caller broke a function's documented precondition: a bug
+// The archive adds ArchiveError (archive/archive_error.hpp) for files that are not readable
+// archives; configs add ConfigError (pipeline/job_config.hpp).
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -27,4 +33,38 @@ class InputError : public std::runtime_error {
 [[noreturn]] void throw_expected(const std::string& path, int line, int column,
                                  const std::string& expected, const std::string& found);
 
+// The motion is fine but the requested format cannot represent it (a BVH joint name with a
+// space, a body farther from the origin than the archive's anchors reach). The message says
+// what and how far.
+class FormatLimitError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Bytes or records of a motion stream that no encoder run can produce (truncated, out of
+// range, inconsistent with its codebook). The archive reader adds the file and motion name.
+class CorruptStreamError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A function was called against its documented contract. Checked always (the checks are at
+// API entry, O(1) or once per call), because a release build must not run on with a broken
+// invariant; the program reports it as an internal error (exit 1).
+class ContractViolation : public std::logic_error {
+ public:
+  using std::logic_error::logic_error;
+};
+
+}  // namespace mocapz
+
+// MOCAPZ_EXPECTS(condition, "what the caller must guarantee"): throws ContractViolation
+// naming the function and the rule when the condition is false.
+#define MOCAPZ_EXPECTS(condition, rule)                                                   \
+  do {                                                                                    \
+    if (!(condition)) ::mocapz::contract_violated(__func__, rule);                        \
+  } while (false)
+
+namespace mocapz {
+[[noreturn]] void contract_violated(const char* function, const std::string& rule);
 }  // namespace mocapz
