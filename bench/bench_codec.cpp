@@ -86,8 +86,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--set" && i + 1 < argc) {
-      if (const std::string err = pipeline::apply_setting(argv[++i], config); !err.empty()) {
-        std::fprintf(stderr, "bench_codec: %s\n", err.c_str());
+      try {
+        pipeline::apply_setting(argv[++i], config);
+      } catch (const pipeline::ConfigError& e) {
+        std::fprintf(stderr, "bench_codec: %s\n", e.what());
         return 2;
       }
     } else {

@@ -65,25 +65,8 @@ std::string set_any(const std::string& key, const std::string& value, JobConfig&
   return config.codec.set(key, value);
 }
 
-}  // namespace
-
-std::string apply_setting(const std::string& key_value, JobConfig& config) {
-  const auto eq = key_value.find('=');
-  if (eq == std::string::npos || eq == 0) return "--set " + key_value + ": expected key=value";
-  const std::string error = set_any(key_value.substr(0, eq), key_value.substr(eq + 1), config);
-  return error.empty() ? error : "--set " + key_value + ": " + error;
-}
-
-std::string apply_config_file(const std::string& path, JobConfig& config) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return path + ": cannot open config file";
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return path + ": cannot read config file";
-  return apply_config_text(text.str(), path, config);
-}
-
-std::string apply_config_text(const std::string& text, const std::string& path, JobConfig& config) {
+// The first problem of a config file's text as a message naming `path` and the key, or "".
+std::string config_text_error(const std::string& text, const std::string& path, JobConfig& config) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
@@ -106,6 +89,28 @@ std::string apply_config_text(const std::string& text, const std::string& path, 
     if (!error.empty()) return path + ": " + error;
   }
   return validate(config).empty() ? "" : path + ": " + validate(config);
+}
+
+}  // namespace
+
+void apply_setting(const std::string& key_value, JobConfig& config) {
+  const auto eq = key_value.find('=');
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set " + key_value + ": expected key=value");
+  const std::string error = set_any(key_value.substr(0, eq), key_value.substr(eq + 1), config);
+  if (!error.empty()) throw ConfigError("--set " + key_value + ": " + error);
+}
+
+void apply_config_file(const std::string& path, JobConfig& config) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(path + ": cannot open config file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw ConfigError(path + ": cannot read config file");
+  apply_config_text(text.str(), path, config);
+}
+
+void apply_config_text(const std::string& text, const std::string& path, JobConfig& config) {
+  if (const std::string error = config_text_error(text, path, config); !error.empty()) throw ConfigError(error);
 }
 
 std::string validate(const JobConfig& config) {

@@ -13,27 +13,33 @@ namespace {
 
 std::string value_text(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
-// Settings of an object ({"key": value}) on top of `config`; "_..." keys are comments.
-std::string apply_settings(const nlohmann::json& object, const std::string& where, JobConfig& config) {
-  if (!object.is_object()) return where + ": expected an object of settings";
-  for (const auto& [k, v] : object.items()) {
-    if (k.rfind("_", 0) == 0) continue;
-    if (const std::string e = apply_setting(k + "=" + value_text(v), config); !e.empty()) return where + ": " + e;
+// apply_setting, its message prefixed with where in the sweep config the setting is.
+void apply_setting_at(const std::string& where, const std::string& key_value, JobConfig& config) {
+  try {
+    apply_setting(key_value, config);
+  } catch (const ConfigError& e) {
+    throw ConfigError(where + ": " + e.what());
   }
-  return {};
+}
+
+// Settings of an object ({"key": value}) on top of `config`; "_..." keys are comments.
+void apply_settings(const nlohmann::json& object, const std::string& where, JobConfig& config) {
+  if (!object.is_object()) throw ConfigError(where + ": expected an object of settings");
+  for (const auto& [k, v] : object.items())
+    if (k.rfind("_", 0) != 0) apply_setting_at(where, k + "=" + value_text(v), config);
 }
 
 // A grid {key: [values]} → keys and the cartesian product of the values (last key fastest).
-std::string read_grid(const nlohmann::json& grid, const std::string& where, SweepSeries& series) {
-  if (!grid.is_object() || grid.empty()) return where + ": expected an object of setting: [values]";
+void read_grid(const nlohmann::json& grid, const std::string& where, SweepSeries& series) {
+  if (!grid.is_object() || grid.empty()) throw ConfigError(where + ": expected an object of setting: [values]");
   std::vector<std::vector<std::string>> axes;
   for (const auto& [k, v] : grid.items()) {
-    if (!v.is_array() || v.empty()) return where + " '" + k + "': expected a non-empty list of values";
+    if (!v.is_array() || v.empty()) throw ConfigError(where + " '" + k + "': expected a non-empty list of values");
     series.keys.push_back(k);
     axes.emplace_back();
     for (const auto& x : v) {
       JobConfig probe = series.base;
-      if (const std::string e = apply_setting(k + "=" + value_text(x), probe); !e.empty()) return where + ": " + e;
+      apply_setting_at(where, k + "=" + value_text(x), probe);
       axes.back().push_back(value_text(x));
     }
   }
@@ -41,7 +47,7 @@ std::string read_grid(const nlohmann::json& grid, const std::string& where, Swee
   for (const auto& axis : axes) {
     count *= axis.size();
     if (count > kMaxSweepPoints)
-      return where + ": more than " + std::to_string(kMaxSweepPoints) + " points (each one is a whole compression)";
+      throw ConfigError(where + ": more than " + std::to_string(kMaxSweepPoints) + " points (each one is a whole compression)");
   }
   series.points = {{}};
   for (const auto& axis : axes) {
@@ -53,7 +59,6 @@ std::string read_grid(const nlohmann::json& grid, const std::string& where, Swee
       }
     series.points = std::move(next);
   }
-  return {};
 }
 
 std::string default_curve(const SweepSeries& s) {
@@ -85,37 +90,37 @@ bool valid_lossless(const std::string& method) {
 
 }  // namespace
 
-std::string load_sweep_plan(const std::string& path, SweepPlan& plan) {
+void load_sweep_plan(const std::string& path, SweepPlan& plan) {
   std::ifstream in(path);
-  if (!in) return path + ": cannot open sweep config";
+  if (!in) throw ConfigError(path + ": cannot open sweep config");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e309
-    return path + ": not valid JSON: " + e.what();
+    throw ConfigError(path + ": not valid JSON: " + e.what());
   }
-  if (!j.is_object()) return path + ": expected a JSON object";
+  if (!j.is_object()) throw ConfigError(path + ": expected a JSON object");
   JobConfig base;
   for (const auto& [key, value] : j.items()) {
     if (key == "description") {
       plan.description = value_text(value);
     } else if (key == "inputs") {
-      if (!value.is_array() || value.empty()) return path + ": 'inputs': expected a non-empty list of files or folders";
+      if (!value.is_array() || value.empty()) throw ConfigError(path + ": 'inputs': expected a non-empty list of files or folders");
       for (const auto& v : value) {
-        if (!v.is_string()) return path + ": 'inputs': expected strings";
+        if (!v.is_string()) throw ConfigError(path + ": 'inputs': expected strings");
         plan.inputs.push_back(v.get<std::string>());
       }
     } else if (key == "base") {
-      if (const std::string e = apply_settings(value, path + ": base", base); !e.empty()) return e;
+      apply_settings(value, path + ": base", base);
     } else if (key == "lossless") {
-      if (!value.is_array()) return path + ": 'lossless': expected a list like [\"xz -9\", \"float32\"]";
+      if (!value.is_array()) throw ConfigError(path + ": 'lossless': expected a list like [\"xz -9\", \"float32\"]");
       for (const auto& v : value) {
         if (!v.is_string() || !valid_lossless(v.get<std::string>()))
-          return path + ": 'lossless': " + value_text(v) + " is not one of gzip, xz, zstd, bzip2 (with flags like -9) or float32";
+          throw ConfigError(path + ": 'lossless': " + value_text(v) + " is not one of gzip, xz, zstd, bzip2 (with flags like -9) or float32");
         plan.lossless.push_back(v.get<std::string>());
       }
     } else if (key != "grid" && key != "series" && key.rfind("_", 0) != 0) {
-      return path + ": unknown key '" + key + "' (expected description, inputs, base, grid, series, lossless)";
+      throw ConfigError(path + ": unknown key '" + key + "' (expected description, inputs, base, grid, series, lossless)");
     }
   }
   plan.load = base.load;
@@ -124,48 +129,47 @@ std::string load_sweep_plan(const std::string& path, SweepPlan& plan) {
     SweepSeries s;
     s.name = "mocapz";
     s.base = base;
-    if (const std::string e = read_grid(j["grid"], path + ": grid", s); !e.empty()) return e;
+    read_grid(j["grid"], path + ": grid", s);
     s.curve = default_curve(s);
     plan.series.push_back(std::move(s));
   }
   if (j.contains("series")) {
-    if (!j["series"].is_array()) return path + ": 'series': expected a list of {name, base, grid, curve}";
+    if (!j["series"].is_array()) throw ConfigError(path + ": 'series': expected a list of {name, base, grid, curve}");
     for (const auto& item : j["series"]) {
       const std::string where = path + ": series " + std::to_string(plan.series.size() + 1);
       if (!item.is_object() || !item.contains("name") || !item["name"].is_string() || !item.contains("grid"))
-        return where + ": expected {\"name\": \"...\", \"base\": {...}, \"grid\": {...}}";
+        throw ConfigError(where + ": expected {\"name\": \"...\", \"base\": {...}, \"grid\": {...}}");
       SweepSeries s;
       s.name = item["name"].get<std::string>();
       s.base = base;
       for (const auto& [k, v] : item.items()) {
         if (k == "base") {
-          if (const std::string e = apply_settings(v, where + " base", s.base); !e.empty()) return e;
+          apply_settings(v, where + " base", s.base);
         } else if (k != "name" && k != "grid" && k != "curve" && k.rfind("_", 0) != 0) {
-          return where + ": unknown key '" + k + "' (expected name, base, grid, curve)";
+          throw ConfigError(where + ": unknown key '" + k + "' (expected name, base, grid, curve)");
         }
       }
       if (s.base.load.amc_fps != plan.load.amc_fps || s.base.load.bvh_cm_per_unit != plan.load.bvh_cm_per_unit)
-        return where + ": input settings (amc_fps, bvh_cm_per_unit) belong in the top-level base";
-      if (const std::string e = read_grid(item["grid"], where + " grid", s); !e.empty()) return e;
+        throw ConfigError(where + ": input settings (amc_fps, bvh_cm_per_unit) belong in the top-level base");
+      read_grid(item["grid"], where + " grid", s);
       s.curve = item.contains("curve") ? value_text(item["curve"]) : default_curve(s);
       if (std::find(s.keys.begin(), s.keys.end(), s.curve) == s.keys.end())
-        return where + ": curve '" + s.curve + "' is not one of its grid's keys";
+        throw ConfigError(where + ": curve '" + s.curve + "' is not one of its grid's keys");
       plan.series.push_back(std::move(s));
     }
   }
-  if (plan.inputs.empty()) return path + ": missing 'inputs'";
-  if (plan.series.empty()) return path + ": missing 'grid' (or 'series')";
+  if (plan.inputs.empty()) throw ConfigError(path + ": missing 'inputs'");
+  if (plan.series.empty()) throw ConfigError(path + ": missing 'grid' (or 'series')");
   std::size_t total = 0;
   for (const SweepSeries& s : plan.series) total += s.points.size();
   if (total > kMaxSweepPoints)
-    return path + ": " + std::to_string(total) + " points in all, more than " + std::to_string(kMaxSweepPoints);
+    throw ConfigError(path + ": " + std::to_string(total) + " points in all, more than " + std::to_string(kMaxSweepPoints));
   for (const SweepSeries& s : plan.series)
     for (const auto& p : s.points) {
       JobConfig c = s.base;
       for (std::size_t k = 0; k < s.keys.size(); ++k) apply_setting(s.keys[k] + "=" + p[k], c);
-      if (const std::string e = validate(c); !e.empty()) return path + ": a point of series '" + s.name + "' is invalid: " + e;
+      if (const std::string e = validate(c); !e.empty()) throw ConfigError(path + ": a point of series '" + s.name + "' is invalid: " + e);
     }
-  return {};
 }
 
 }  // namespace mocapz::pipeline

@@ -15,6 +15,7 @@
 #include "codec/settings.hpp"
 #include "pipeline/job_config.hpp"
 #include "pipeline/sweep.hpp"
+#include "test_support.hpp"
 
 using namespace mocapz;
 using codec::CodecSettings;
@@ -83,11 +84,11 @@ TEST(Settings, EachSettingChangesTheHashAndComesBackThroughSetAndJson) {
     EXPECT_NE(s.canonical_text().find(std::string(spec.name) + "=" + codec::setting_text(s, spec) + "\n"), std::string::npos);
     // --set
     pipeline::JobConfig by_set;
-    EXPECT_EQ(pipeline::apply_setting(std::string(spec.name) + "=" + value, by_set), "");
+    EXPECT_EQ(test::config_error([&] { pipeline::apply_setting(std::string(spec.name) + "=" + value, by_set); }), "");
     EXPECT_EQ(by_set.codec.canonical_text(), s.canonical_text());
     // JSON out (the manifest) and in (a config file)
     pipeline::JobConfig by_json;
-    EXPECT_EQ(pipeline::apply_config_text(pipeline::settings_json(s).dump(), "settings.json", by_json), "");
+    EXPECT_EQ(test::config_error([&] { pipeline::apply_config_text(pipeline::settings_json(s).dump(), "settings.json", by_json); }), "");
     EXPECT_EQ(by_json.codec.canonical_text(), s.canonical_text());
     // The clip-settings key follows exactly the settings that shape clips.
     EXPECT_EQ(codec::clip_settings_key(s) != codec::clip_settings_key(defaults), spec.shapes_clips);
@@ -128,7 +129,7 @@ TEST(Settings, DefaultConfigFileIsTheTable) {
   }
   // And the file, as a config, gives the defaults.
   pipeline::JobConfig config;
-  EXPECT_EQ(pipeline::apply_config_file(std::string(MOCAPZ_SOURCE_DIR) + "/configs/default.json", config), "");
+  EXPECT_EQ(test::config_error([&] { pipeline::apply_config_file(std::string(MOCAPZ_SOURCE_DIR) + "/configs/default.json", config); }), "");
   EXPECT_EQ(config.codec.canonical_text(), defaults.canonical_text());
 }
 
@@ -142,11 +143,11 @@ TEST(Settings, EveryShippedConfigLoads) {
     ++seen;
     if (name.rfind("sweep-", 0) == 0) {
       pipeline::SweepPlan plan;
-      EXPECT_EQ(pipeline::load_sweep_plan(path, plan), "");
+      EXPECT_EQ(test::config_error([&] { pipeline::load_sweep_plan(path, plan); }), "");
       EXPECT_FALSE(plan.series.empty());
     } else {
       pipeline::JobConfig config;
-      EXPECT_EQ(pipeline::apply_config_file(path, config), "");
+      EXPECT_EQ(test::config_error([&] { pipeline::apply_config_file(path, config); }), "");
     }
   }
   EXPECT_GE(seen, 5);

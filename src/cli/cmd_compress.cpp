@@ -45,17 +45,9 @@ void report_progress(const std::string& stage, std::size_t done, std::size_t tot
 }
 
 int run_compress(const CompressOptions& o) {
-  pipeline::JobConfig config;
-  if (!o.config.empty())
-    if (const std::string e = pipeline::apply_config_file(o.config, config); !e.empty()) {
-      std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
-      return exit_code::kUsage;
-    }
-  for (const std::string& s : o.sets)
-    if (const std::string e = pipeline::apply_setting(s, config); !e.empty()) {
-      std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
-      return exit_code::kUsage;
-    }
+  pipeline::JobConfig config;  // a ConfigError leaves through main: exit 2
+  if (!o.config.empty()) pipeline::apply_config_file(o.config, config);
+  for (const std::string& s : o.sets) pipeline::apply_setting(s, config);
   if (const std::string e = pipeline::validate(config); !e.empty()) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
     return exit_code::kUsage;

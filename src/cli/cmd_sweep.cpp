@@ -19,10 +19,7 @@ struct SweepOptions {
 
 int run_sweep_command(const SweepOptions& o) {
   pipeline::SweepPlan plan;
-  if (const std::string e = pipeline::load_sweep_plan(o.config, plan); !e.empty()) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
-    return exit_code::kUsage;
-  }
+  pipeline::load_sweep_plan(o.config, plan);  // a ConfigError leaves through main: exit 2
   std::error_code ec;
   std::filesystem::create_directories(o.output, ec);
   if (ec || ::access(o.output.c_str(), W_OK) != 0) {

@@ -3,6 +3,7 @@
 #include <map>
 
 #include "mocap/error.hpp"
+#include "pipeline/job_config.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "heap.hpp"
@@ -36,6 +37,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return mocapz::exit_code::kInput;
   } catch (const mocapz::cli::UsageError& e) {
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return mocapz::exit_code::kUsage;
+  } catch (const mocapz::pipeline::ConfigError& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return mocapz::exit_code::kUsage;
   } catch (const std::exception& e) {  // ContractViolation and anything unforeseen: a bug

@@ -27,6 +27,17 @@ using mocapz::pipeline::JobConfig;
 
 namespace {
 
+// The message of the ConfigError `apply()` throws, or "" (any other exception escapes: a finding).
+template <class Apply>
+std::string config_error(Apply&& apply) {
+  try {
+    apply();
+  } catch (const mocapz::pipeline::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 constexpr const char* kPath = "fuzz.json";
 
 const char* const kKeys[] = {"clip_frames",    "marker_offset_cm",      "tolerance_cm",     "clusters",
@@ -84,17 +95,17 @@ void check_same(const JobConfig& a, const JobConfig& b, const std::string& what)
 void check_round_trip(const JobConfig& config) {
   const std::string json = as_json(config);
   JobConfig again;
-  const std::string error = mocapz::pipeline::apply_config_text(json, "rewritten.json", again);
+  const std::string error = config_error([&] { mocapz::pipeline::apply_config_text(json, "rewritten.json", again); });
   FUZZ_CHECK(error.empty(), "valid settings written back as JSON are refused: " + error + "\n--- written:\n" + json);
   check_same(config, again, "JSON round trip");
   JobConfig twice = again;
-  FUZZ_CHECK(mocapz::pipeline::apply_config_text(json, "rewritten.json", twice).empty(), "second apply fails");
+  FUZZ_CHECK(config_error([&] { mocapz::pipeline::apply_config_text(json, "rewritten.json", twice); }).empty(), "second apply fails");
   check_same(again, twice, "applying the same JSON twice");
 }
 
 void fuzz_file(const std::string& text) {
   JobConfig config;
-  const std::string error = mocapz::pipeline::apply_config_text(text, kPath, config);
+  const std::string error = config_error([&] { mocapz::pipeline::apply_config_text(text, kPath, config); });
   if (!error.empty()) {
     FUZZ_CHECK(starts_with(error, std::string(kPath) + ": ") && error.size() > std::string(kPath).size() + 2,
                "config error does not name the file: '" + error + "'");
@@ -114,7 +125,7 @@ void fuzz_set(std::string_view lines) {
     const std::size_t end = std::min(lines.find('\n', pos), lines.size());
     const std::string argument(lines.substr(pos, end - pos));
     pos = end + 1;
-    const std::string error = mocapz::pipeline::apply_setting(argument, config);
+    const std::string error = config_error([&] { mocapz::pipeline::apply_setting(argument, config); });
     if (!error.empty()) {
       FUZZ_CHECK(starts_with(error, "--set " + argument) && error.size() > 6 + argument.size(),
                  "--set error does not name the argument: '" + error + "'");
@@ -123,7 +134,7 @@ void fuzz_set(std::string_view lines) {
     }
     // A setting that was applied applies again to the same result (no hidden state).
     JobConfig again = config;
-    FUZZ_CHECK(mocapz::pipeline::apply_setting(argument, again).empty(), "--set " + argument + " fails the second time");
+    FUZZ_CHECK(config_error([&] { mocapz::pipeline::apply_setting(argument, again); }).empty(), "--set " + argument + " fails the second time");
     check_same(config, again, "--set twice");
   }
   const std::string invalid = mocapz::pipeline::validate(config);

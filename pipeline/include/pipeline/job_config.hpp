@@ -4,6 +4,7 @@
 // Unknown keys, wrong types and out-of-range values are errors naming the key.
 #pragma once
 #include <nlohmann/json_fwd.hpp>
+#include <stdexcept>
 #include <string>
 
 #include "codec/settings.hpp"
@@ -16,14 +17,21 @@ struct JobConfig {
   LoadSettings load;
 };
 
+// A config file, sweep config or `--set` that cannot be applied. The message names where
+// (the file, or "--set key=value"), the key, and what was expected.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // Applies a config file on top of `config`. Keys "description" and "_..." are comments.
-// Returns an error message (naming the file and key) or "" on success.
-std::string apply_config_file(const std::string& path, JobConfig& config);
+// Throws ConfigError (and then `config` may be half applied: start again from a copy).
+void apply_config_file(const std::string& path, JobConfig& config);
 // The same for the file's text; `path` only names it in messages.
-std::string apply_config_text(const std::string& text, const std::string& path, JobConfig& config);
-// Applies one "key=value".
-std::string apply_setting(const std::string& key_value, JobConfig& config);
-// Checks every value is in range; returns the first problem or "".
+void apply_config_text(const std::string& text, const std::string& path, JobConfig& config);
+// Applies one "key=value"; throws ConfigError.
+void apply_setting(const std::string& key_value, JobConfig& config);
+// A check, not an error: the first value out of range, or "" when every one is in range.
 std::string validate(const JobConfig& config);
 // The codec settings as a JSON object, every setting of the table (the manifest's
 // "settings"; apply_config_text reads it back to the same settings).

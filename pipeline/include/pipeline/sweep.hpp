@@ -38,8 +38,8 @@ struct SweepPlan {
 //   {"description", "inputs": [...], "base": {settings}, "grid": {key: [values]},
 //    "series": [{"name", "base": {settings}, "grid": {...}, "curve": key}], "lossless": [...]}
 // "grid" at the top is the series "mocapz"; "series" adds more (at least one of the two).
-// Every key is checked as in a config file. Returns an error naming the file and key.
-std::string load_sweep_plan(const std::string& path, SweepPlan& plan);
+// Every key is checked as in a config file. Throws ConfigError naming the file and key.
+void load_sweep_plan(const std::string& path, SweepPlan& plan);
 
 struct SweepResult {
   int series = 0;                   // index into SweepPlan::series
