@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
   } catch (const mocapz::pipeline::ConfigError& e) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.what());
     return mocapz::exit_code::kUsage;
+  } catch (const mocapz::FormatLimitError& e) {  // e.g. a sweep's motion its archive cannot hold
+    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
+    return mocapz::exit_code::kUsage;
   } catch (const std::exception& e) {  // ContractViolation and anything unforeseen: a bug
     std::fprintf(stderr, "mocapz: internal error: %s\n", e.what());
     return mocapz::exit_code::kInternal;

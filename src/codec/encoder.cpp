@@ -306,8 +306,16 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
 PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings) {
   const auto start = std::chrono::steady_clock::now();
   std::vector<ClipBlock> blocks(motions.size());
-  tbb::parallel_for(std::size_t(0), motions.size(),
-                    [&](std::size_t i) { blocks[i] = build_clip_block(motions[i].motion, settings); });
+  std::vector<std::string> too_far(motions.size());  // per motion, so the first in input order is reported
+  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+    try {
+      blocks[i] = build_clip_block(motions[i].motion, settings);
+    } catch (const FormatLimitError& e) {
+      too_far[i] = motions[i].name + ": " + e.what();
+    }
+  });
+  for (const std::string& why : too_far)
+    if (!why.empty()) throw FormatLimitError(why);
   PreparedClips prepared = assemble_clips(motions, std::move(blocks), settings);
   prepared.seconds = seconds_since(start);
   return prepared;

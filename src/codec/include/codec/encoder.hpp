@@ -48,6 +48,8 @@ struct PreparedClips {
   std::vector<std::size_t> first_row;  // per motion: its first row in its topology's matrix
   double seconds = 0;
 };
+// Throws FormatLimitError (naming the first such motion) when a motion is beyond the
+// archive's reach (build_clip_block).
 PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings);
 
 // Stage 1 in two steps, so a job can build each motion's clips as soon as it is parsed and
