@@ -35,18 +35,7 @@ int run_convert(const ConvertOptions& options) {
   SkeletonCache cache;
   const MotionSource& source = found.sources[0];
   const Motion motion = load_motion(source, options.load, cache);
-  try {
-    write_motion_file(motion, options.output, "");
-  } catch (const std::ios_base::failure& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kOutput;
-  } catch (const FormatLimitError& e) {  // a motion the output format cannot hold
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kUsage;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kUsage;
-  }
+  write_motion_file(motion, options.output, "");  // its errors leave through main (exit 2 or 5)
   return exit_code::kOk;
 }
 

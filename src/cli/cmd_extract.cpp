@@ -57,59 +57,46 @@ int run_extract(const ExtractOptions& o) {
   }
   const auto limit = limit_threads(o.threads);
   const auto start = std::chrono::steady_clock::now();
-  try {
-    archive::ArchiveReader reader(o.archive, o.max_memory);
-    // Into a folder, each motion under its stored name (checked by the reader: a relative
-    // path with no way out); else the one file the user named.
-    const bool into_folder = fs::is_directory(o.output);
-    std::unique_ptr<OutputFolder> folder;
-    if (into_folder) folder = std::make_unique<OutputFolder>(o.output);
-    std::vector<int> wanted;
-    if (o.all) {
-      for (int i = 0; i < reader.motion_count(); ++i) wanted.push_back(i);
-    } else {
-      for (const std::string& name : o.motions) {
-        const int i = reader.find(name);
-        if (i < 0) {
-          std::fprintf(stderr, "mocapz: error: %s: no motion named '%s' (or the name is ambiguous; `mocapz info %s` lists them)\n",
-                       o.archive.c_str(), name.c_str(), o.archive.c_str());
-          return exit_code::kUsage;
-        }
-        wanted.push_back(i);
+  // An ArchiveError, output error or format limit leaves through main (exit 6, 5, 2).
+  archive::ArchiveReader reader(o.archive, o.max_memory);
+  // Into a folder, each motion under its stored name (checked by the reader: a relative
+  // path with no way out); else the one file the user named.
+  const bool into_folder = fs::is_directory(o.output);
+  std::unique_ptr<OutputFolder> folder;
+  if (into_folder) folder = std::make_unique<OutputFolder>(o.output);
+  std::vector<int> wanted;
+  if (o.all) {
+    for (int i = 0; i < reader.motion_count(); ++i) wanted.push_back(i);
+  } else {
+    for (const std::string& name : o.motions) {
+      const int i = reader.find(name);
+      if (i < 0) {
+        std::fprintf(stderr, "mocapz: error: %s: no motion named '%s' (or the name is ambiguous; `mocapz info %s` lists them)\n",
+                     o.archive.c_str(), name.c_str(), o.archive.c_str());
+        return exit_code::kUsage;
       }
+      wanted.push_back(i);
     }
-    for (int i : wanted) {
-      Motion motion = reader.decode_motion(i);
-      if (!o.frames.empty()) {
-        int first = 0, last = 0;
-        if (!parse_frames(o.frames, motion.frame_count, first, last)) {
-          std::fprintf(stderr, "mocapz: error: --frames %s: expected A:B with 0 <= A < B <= %d for %s\n", o.frames.c_str(),
-                       motion.frame_count, reader.names()[i].c_str());
-          return exit_code::kUsage;
-        }
-        motion = slice_frames(motion, first, last);
-      }
-      const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
-      if (into_folder)
-        write_motion_file(motion, *folder, reader.names()[i] + (reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh"), asf);
-      else
-        write_motion_file(motion, o.output, asf);
-    }
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    std::fprintf(stderr, "mocapz: extracted %zu motion(s) in %.1f ms\n", wanted.size(), ms);
-  } catch (const archive::ArchiveError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kCorrupt;
-  } catch (const std::ios_base::failure& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kOutput;
-  } catch (const FormatLimitError& e) {  // a motion the output format cannot hold
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kUsage;
-  } catch (const UsageError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kUsage;
   }
+  for (int i : wanted) {
+    Motion motion = reader.decode_motion(i);
+    if (!o.frames.empty()) {
+      int first = 0, last = 0;
+      if (!parse_frames(o.frames, motion.frame_count, first, last)) {
+        std::fprintf(stderr, "mocapz: error: --frames %s: expected A:B with 0 <= A < B <= %d for %s\n", o.frames.c_str(),
+                     motion.frame_count, reader.names()[i].c_str());
+        return exit_code::kUsage;
+      }
+      motion = slice_frames(motion, first, last);
+    }
+    const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
+    if (into_folder)
+      write_motion_file(motion, *folder, reader.names()[i] + (reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh"), asf);
+    else
+      write_motion_file(motion, o.output, asf);
+  }
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "mocapz: extracted %zu motion(s) in %.1f ms\n", wanted.size(), ms);
   return exit_code::kOk;
 }
 

@@ -10,46 +10,42 @@
 namespace mocapz::cli {
 
 int run_archive_info(const std::string& path, bool json, std::uint64_t max_memory) {
-  try {
-    archive::ArchiveReader reader(path, max_memory);
-    const archive::PartSizes sizes = reader.part_sizes();
-    nlohmann::json manifest = reader.manifest();
-    double seconds = 0, worst = 0;
-    long long frames = 0;
-    for (int i = 0; i < reader.motion_count(); ++i) {
-      frames += reader.frames(i);
-      seconds += reader.frames(i) / reader.fps(i);
-      worst = std::max(worst, reader.stored_error(i).max_cm);
-    }
-    if (json) {
-      nlohmann::json out = {{"archive", path},
-                            {"motions", reader.motion_count()},
-                            {"frames", frames},
-                            {"seconds", seconds},
-                            {"sizes", {{"file", sizes.file}, {"codebooks", sizes.codebooks}, {"motion_streams", sizes.motion_streams},
-                                       {"index", sizes.index}, {"skeletons", sizes.skeletons}, {"manifest", sizes.manifest}}},
-                            {"settings", manifest.value("settings", nlohmann::json::object())},
-                            {"totals", manifest.value("totals", nlohmann::json::object())},
-                            {"motion_list", manifest.value("motions", nlohmann::json::array())}};
-      std::cout << out.dump(2) << "\n";
-      return exit_code::kOk;
-    }
-    std::printf("%s: mocapz archive, format_version %lld\n", path.c_str(), static_cast<long long>(archive::kFormatVersion));
-    std::printf("motions %d, frames %lld, %.1f s of motion; max joint error %.3f cm (tolerance %.3g cm)\n",
-                reader.motion_count(), frames, seconds, worst, reader.settings().tolerance_cm);
-    std::printf("bytes: file %llu = codebooks %llu + motion streams %llu + index %llu + skeletons %llu + manifest %llu + HDF5 structure\n",
-                static_cast<unsigned long long>(sizes.file), static_cast<unsigned long long>(sizes.codebooks),
-                static_cast<unsigned long long>(sizes.motion_streams), static_cast<unsigned long long>(sizes.index),
-                static_cast<unsigned long long>(sizes.skeletons), static_cast<unsigned long long>(sizes.manifest));
-    std::printf("settings:\n%s", reader.settings().canonical_text().c_str());
-    std::printf("%-28s %-6s %7s %6s %10s\n", "motion", "format", "frames", "fps", "max cm");
-    for (int i = 0; i < reader.motion_count(); ++i)
-      std::printf("%-28s %-6s %7d %6.1f %10.4f\n", reader.names()[i].c_str(), format_name(reader.format(i)), reader.frames(i),
-                  reader.fps(i), reader.stored_error(i).max_cm);
-  } catch (const archive::ArchiveError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kCorrupt;
+  // An ArchiveError leaves through main (exit 6).
+  archive::ArchiveReader reader(path, max_memory);
+  const archive::PartSizes sizes = reader.part_sizes();
+  nlohmann::json manifest = reader.manifest();
+  double seconds = 0, worst = 0;
+  long long frames = 0;
+  for (int i = 0; i < reader.motion_count(); ++i) {
+    frames += reader.frames(i);
+    seconds += reader.frames(i) / reader.fps(i);
+    worst = std::max(worst, reader.stored_error(i).max_cm);
   }
+  if (json) {
+    nlohmann::json out = {{"archive", path},
+                          {"motions", reader.motion_count()},
+                          {"frames", frames},
+                          {"seconds", seconds},
+                          {"sizes", {{"file", sizes.file}, {"codebooks", sizes.codebooks}, {"motion_streams", sizes.motion_streams},
+                                     {"index", sizes.index}, {"skeletons", sizes.skeletons}, {"manifest", sizes.manifest}}},
+                          {"settings", manifest.value("settings", nlohmann::json::object())},
+                          {"totals", manifest.value("totals", nlohmann::json::object())},
+                          {"motion_list", manifest.value("motions", nlohmann::json::array())}};
+    std::cout << out.dump(2) << "\n";
+    return exit_code::kOk;
+  }
+  std::printf("%s: mocapz archive, format_version %lld\n", path.c_str(), static_cast<long long>(archive::kFormatVersion));
+  std::printf("motions %d, frames %lld, %.1f s of motion; max joint error %.3f cm (tolerance %.3g cm)\n",
+              reader.motion_count(), frames, seconds, worst, reader.settings().tolerance_cm);
+  std::printf("bytes: file %llu = codebooks %llu + motion streams %llu + index %llu + skeletons %llu + manifest %llu + HDF5 structure\n",
+              static_cast<unsigned long long>(sizes.file), static_cast<unsigned long long>(sizes.codebooks),
+              static_cast<unsigned long long>(sizes.motion_streams), static_cast<unsigned long long>(sizes.index),
+              static_cast<unsigned long long>(sizes.skeletons), static_cast<unsigned long long>(sizes.manifest));
+  std::printf("settings:\n%s", reader.settings().canonical_text().c_str());
+  std::printf("%-28s %-6s %7s %6s %10s\n", "motion", "format", "frames", "fps", "max cm");
+  for (int i = 0; i < reader.motion_count(); ++i)
+    std::printf("%-28s %-6s %7d %6.1f %10.4f\n", reader.names()[i].c_str(), format_name(reader.format(i)), reader.frames(i),
+                reader.fps(i), reader.stored_error(i).max_cm);
   return exit_code::kOk;
 }
 

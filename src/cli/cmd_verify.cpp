@@ -38,87 +38,83 @@ std::string why_not_comparable(const Motion& original, const Motion& decoded) {
 int run_verify(const VerifyOptions& o) {
   const auto limit = limit_threads(o.threads);
   int problems = 0;
-  try {
-    archive::ArchiveReader reader(o.archive, o.max_memory);
-    reader.check_all_datasets();
-    reader.manifest();
-    const double tolerance = reader.settings().tolerance_cm;
-    std::map<std::string, MotionSource> originals;
-    if (!o.against.empty()) {
-      const Discovery d = discover_motions({o.against});
-      for (const MotionSource& s : d.sources) originals[s.name] = s;
+  // An ArchiveError leaves through main (exit 6).
+  archive::ArchiveReader reader(o.archive, o.max_memory);
+  reader.check_all_datasets();
+  reader.manifest();
+  const double tolerance = reader.settings().tolerance_cm;
+  std::map<std::string, MotionSource> originals;
+  if (!o.against.empty()) {
+    const Discovery d = discover_motions({o.against});
+    for (const MotionSource& s : d.sources) originals[s.name] = s;
+  }
+  const int n = reader.motion_count();
+  std::vector<Motion> decoded(n);
+  std::vector<std::string> failure(n);
+  // The decoded motions are kept for --against only, and then within --max-memory in all
+  // (each decode is checked on its own by the reader).
+  std::uint64_t kept = 0;
+  for (int i = 0; i < n; ++i) {  // HDF5 reads are serial; decoding is the cheap part
+    try {
+      Motion m = reader.decode_motion(i);
+      if (o.against.empty()) continue;
+      const std::uint64_t bytes = m.values.size() * sizeof(double);
+      if (bytes > o.max_memory - kept)
+        throw archive::ArchiveError(o.archive + ": the decoded motions up to " + reader.names()[i] +
+                                    " need more than the memory limit of " + std::to_string(o.max_memory >> 20) +
+                                    " MB (--max-memory) to compare with --against");
+      kept += bytes;
+      decoded[i] = std::move(m);
+    } catch (const archive::ArchiveError& e) {
+      failure[i] = e.what();
     }
-    const int n = reader.motion_count();
-    std::vector<Motion> decoded(n);
-    std::vector<std::string> failure(n);
-    // The decoded motions are kept for --against only, and then within --max-memory in all
-    // (each decode is checked on its own by the reader).
-    std::uint64_t kept = 0;
-    for (int i = 0; i < n; ++i) {  // HDF5 reads are serial; decoding is the cheap part
-      try {
-        Motion m = reader.decode_motion(i);
-        if (o.against.empty()) continue;
-        const std::uint64_t bytes = m.values.size() * sizeof(double);
-        if (bytes > o.max_memory - kept)
-          throw archive::ArchiveError(o.archive + ": the decoded motions up to " + reader.names()[i] +
-                                      " need more than the memory limit of " + std::to_string(o.max_memory >> 20) +
-                                      " MB (--max-memory) to compare with --against");
-        kept += bytes;
-        decoded[i] = std::move(m);
-      } catch (const archive::ArchiveError& e) {
-        failure[i] = e.what();
-      }
+  }
+  std::vector<codec::ErrorStats> measured(n);
+  SkeletonCache cache;
+  tbb::parallel_for(0, n, [&](int i) {
+    if (!failure[i].empty() || o.against.empty()) return;
+    auto it = originals.find(reader.names()[i]);
+    if (it == originals.end()) {
+      failure[i] = "no original named " + reader.names()[i] + " under " + o.against;
+      return;
     }
-    std::vector<codec::ErrorStats> measured(n);
-    SkeletonCache cache;
-    tbb::parallel_for(0, n, [&](int i) {
-      if (!failure[i].empty() || o.against.empty()) return;
-      auto it = originals.find(reader.names()[i]);
-      if (it == originals.end()) {
-        failure[i] = "no original named " + reader.names()[i] + " under " + o.against;
+    try {
+      // The originals are read as compress read them: the rate and unit each motion has in
+      // the archive (a guessed unit, a per-input override), unless given here.
+      LoadSettings load;
+      load.amc_fps = o.fps > 0 ? o.fps : decoded[i].fps;
+      load.bvh_cm_per_unit = o.bvh_cm_per_unit > 0 ? o.bvh_cm_per_unit : decoded[i].skeleton->cm_per_unit;
+      const Motion original = load_motion(it->second, load, cache);
+      if (const std::string why = why_not_comparable(original, decoded[i]); !why.empty()) {
+        failure[i] = it->second.motion_path + ": " + why;
         return;
       }
-      try {
-        // The originals are read as compress read them: the rate and unit each motion has in
-        // the archive (a guessed unit, a per-input override), unless given here.
-        LoadSettings load;
-        load.amc_fps = o.fps > 0 ? o.fps : decoded[i].fps;
-        load.bvh_cm_per_unit = o.bvh_cm_per_unit > 0 ? o.bvh_cm_per_unit : decoded[i].skeleton->cm_per_unit;
-        const Motion original = load_motion(it->second, load, cache);
-        if (const std::string why = why_not_comparable(original, decoded[i]); !why.empty()) {
-          failure[i] = it->second.motion_path + ": " + why;
-          return;
-        }
-        codec::ErrorAccumulator e;
-        e.add_motion(original, decoded[i]);
-        measured[i] = e.stats();
-      } catch (const InputError& e) {
-        failure[i] = e.what();
-      }
-    });
-    codec::ErrorAccumulator total;
-    std::printf("%-28s %7s %12s %12s  %s\n", "motion", "frames", "stored max", "measured max", "status");
-    for (int i = 0; i < n; ++i) {
-      const codec::ErrorStats stored = reader.stored_error(i);
-      std::string status = "ok";
-      if (!failure[i].empty()) {
-        status = "FAILED: " + failure[i];
-      } else if (!o.against.empty() && measured[i].max_cm > tolerance) {
-        status = "OVER TOLERANCE";
-      }
-      if (status != "ok") ++problems;
-      if (o.against.empty())
-        std::printf("%-28s %7d %12.4f %12s  %s\n", reader.names()[i].c_str(), reader.frames(i), stored.max_cm, "-", status.c_str());
-      else
-        std::printf("%-28s %7d %12.4f %12.4f  %s\n", reader.names()[i].c_str(), reader.frames(i), stored.max_cm,
-                    measured[i].max_cm, status.c_str());
+      codec::ErrorAccumulator e;
+      e.add_motion(original, decoded[i]);
+      measured[i] = e.stats();
+    } catch (const InputError& e) {
+      failure[i] = e.what();
     }
-    std::printf("verify: %d motions, %d problem(s); checksums and structure %s; tolerance %.3g cm\n", n, problems,
-                "ok", tolerance);
-  } catch (const archive::ArchiveError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return exit_code::kCorrupt;
+  });
+  codec::ErrorAccumulator total;
+  std::printf("%-28s %7s %12s %12s  %s\n", "motion", "frames", "stored max", "measured max", "status");
+  for (int i = 0; i < n; ++i) {
+    const codec::ErrorStats stored = reader.stored_error(i);
+    std::string status = "ok";
+    if (!failure[i].empty()) {
+      status = "FAILED: " + failure[i];
+    } else if (!o.against.empty() && measured[i].max_cm > tolerance) {
+      status = "OVER TOLERANCE";
+    }
+    if (status != "ok") ++problems;
+    if (o.against.empty())
+      std::printf("%-28s %7d %12.4f %12s  %s\n", reader.names()[i].c_str(), reader.frames(i), stored.max_cm, "-", status.c_str());
+    else
+      std::printf("%-28s %7d %12.4f %12.4f  %s\n", reader.names()[i].c_str(), reader.frames(i), stored.max_cm,
+                  measured[i].max_cm, status.c_str());
   }
+  std::printf("verify: %d motions, %d problem(s); checksums and structure %s; tolerance %.3g cm\n", n, problems,
+              "ok", tolerance);
   return problems == 0 ? exit_code::kOk : exit_code::kCorrupt;
 }
 

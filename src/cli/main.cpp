@@ -1,12 +1,46 @@
 #include <cstdio>
 #include <exception>
+#include <ios>
 #include <map>
 
+#include "archive/archive_error.hpp"
 #include "mocap/error.hpp"
 #include "pipeline/job_config.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "heap.hpp"
+
+namespace {
+
+int failed(const std::exception& e, int code) {
+  std::fprintf(stderr, code == mocapz::exit_code::kInternal ? "mocapz: internal error: %s\n" : "mocapz: error: %s\n",
+               e.what());
+  return code;
+}
+
+// docs/STRUCTURE.md "Errors": each error type that leaves a command, and its exit code.
+int exit_code_of(const std::exception_ptr& error) {
+  namespace code = mocapz::exit_code;
+  try {
+    std::rethrow_exception(error);
+  } catch (const mocapz::InputError& e) {
+    return failed(e, code::kInput);
+  } catch (const mocapz::archive::ArchiveError& e) {
+    return failed(e, code::kCorrupt);
+  } catch (const std::ios_base::failure& e) {  // an output file (cli/output_folder.cpp)
+    return failed(e, code::kOutput);
+  } catch (const mocapz::pipeline::ConfigError& e) {
+    return failed(e, code::kUsage);
+  } catch (const mocapz::cli::UsageError& e) {
+    return failed(e, code::kUsage);
+  } catch (const mocapz::FormatLimitError& e) {  // the chosen output cannot hold the motion
+    return failed(e, code::kUsage);
+  } catch (const std::exception& e) {  // ContractViolation and anything unforeseen: a bug
+    return failed(e, code::kInternal);
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   mocapz::cli::back_heap_with_huge_pages();
@@ -33,21 +67,8 @@ int main(int argc, char** argv) {
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
-  } catch (const mocapz::InputError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return mocapz::exit_code::kInput;
-  } catch (const mocapz::cli::UsageError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return mocapz::exit_code::kUsage;
-  } catch (const mocapz::pipeline::ConfigError& e) {
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return mocapz::exit_code::kUsage;
-  } catch (const mocapz::FormatLimitError& e) {  // e.g. a sweep's motion its archive cannot hold
-    std::fprintf(stderr, "mocapz: error: %s\n", e.what());
-    return mocapz::exit_code::kUsage;
-  } catch (const std::exception& e) {  // ContractViolation and anything unforeseen: a bug
-    std::fprintf(stderr, "mocapz: internal error: %s\n", e.what());
-    return mocapz::exit_code::kInternal;
+  } catch (const std::exception&) {
+    return exit_code_of(std::current_exception());
   }
   return mocapz::exit_code::kUsage;
 }
