@@ -47,40 +47,21 @@ struct Parsed {
   std::string note;           // what the user should know about the guess
 };
 
-// ASF files are shared by a subject's motions: read, hash and parse each once.
-class SkeletonTexts {
- public:
-  struct Entry {
-    std::shared_ptr<const Skeleton> skeleton;
-    std::string text, sha256, error;
-  };
-  const Entry& get(const std::string& path) {
-    std::lock_guard lock(mutex_);
-    auto [it, fresh] = entries_.try_emplace(path);
-    if (fresh) {
-      try {
-        it->second.text = read_file(path);
-        it->second.sha256 = archive::sha256_hex(it->second.text);
-        it->second.skeleton = std::make_shared<const Skeleton>(parse_asf(it->second.text, path));
-      } catch (const InputError& e) {
-        it->second.error = e.what();
-      }
-    }
-    return it->second;
-  }
-  const std::map<std::string, Entry>& all() const { return entries_; }
-
- private:
-  std::mutex mutex_;
-  std::map<std::string, Entry> entries_;
-};
-
 // Markers a skeleton may have (bones + 2 per turning bone): 1,024 is 11x CMU's 89 and keeps
 // the codec's D x D covariance (D = 12 x markers at the default 4 Bezier rows) near 1 GB.
 constexpr int kMaxMarkers = 1024;
 
+// The ASF of an AMC input; an ASF that cannot be read fails the motion, named.
+const SkeletonCache::Entry& skeleton_of(const MotionSource& source, SkeletonCache& asfs) {
+  try {
+    return asfs.entry(source.skeleton_path);
+  } catch (const InputError& e) {
+    throw InputError(source.motion_path, 0, 0, std::string("its skeleton cannot be read: ") + e.what());
+  }
+}
+
 // Stage: one input file → its motion (or the reason it cannot be used).
-Parsed parse_source(const MotionSource& source, const LoadSettings& all, SkeletonTexts& asfs) {
+Parsed parse_source(const MotionSource& source, const LoadSettings& all, SkeletonCache& asfs) {
   Parsed p;
   const LoadSettings load = all.for_input(source.name, source.motion_path);
   try {
@@ -89,10 +70,7 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
     p.sha256 = archive::sha256_hex(text);
     p.fingerprint = archive::fingerprint(text);
     if (source.format == MotionFormat::Bvh) {
-      BvhOptions o;
-      o.cm_per_unit = load.bvh_cm_per_unit;
-      o.guess_unit = load.bvh_auto_unit;
-      p.motion = parse_bvh(text, source.motion_path, o);
+      p.motion = parse_motion(text, source, load, nullptr);
       p.skeleton_text = archive::bvh_hierarchy_text(text);
       p.skeleton_name = fs::path(source.motion_path).stem().string();
       if (load.bvh_auto_unit) {
@@ -105,9 +83,8 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
         p.note = source.motion_path + ": " + note;
       }
     } else {
-      const SkeletonTexts::Entry& asf = asfs.get(source.skeleton_path);
-      if (!asf.error.empty()) throw InputError(source.motion_path, 0, 0, "its skeleton cannot be read: " + asf.error);
-      p.motion = parse_amc(text, source.motion_path, asf.skeleton, load.amc_fps);
+      const SkeletonCache::Entry& asf = skeleton_of(source, asfs);
+      p.motion = parse_motion(text, source, load, asf.skeleton);
       p.skeleton_text = asf.text;
       p.skeleton_name = fs::path(source.skeleton_path).stem().string();
     }
@@ -174,7 +151,7 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
   const std::size_t n = found.sources.size();
   std::vector<Parsed> parsed(n);
   std::vector<codec::ClipBlock> blocks(build_clips_and_drop_values ? n : 0);
-  SkeletonTexts asfs;
+  SkeletonCache asfs;
   {
     tbb::flow::graph g;
     std::size_t done = 0;
@@ -342,19 +319,14 @@ JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const
 Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& all) {
   const MotionSource& source = inputs.sources.at(i);
   const Motion& first = inputs.motions.at(i).motion;
-  const LoadSettings load = all.for_input(source.name, source.motion_path);
   const std::string text = read_file(source.motion_path);
   if (archive::fingerprint(text) != inputs.fingerprints.at(i))
     throw InputError(source.motion_path, 0, 0, "changed while it was being compressed (its contents differ); run again");
-  Motion m;
-  if (source.format == MotionFormat::Bvh) {
-    BvhOptions o;
-    o.cm_per_unit = first.skeleton->cm_per_unit;  // as first read (guessed or not)
-    m = parse_bvh(text, source.motion_path, o);
-    m.skeleton = first.skeleton;  // the same text: the same skeleton, the object the codec holds
-  } else {
-    m = parse_amc(text, source.motion_path, first.skeleton, load.amc_fps);
-  }
+  LoadSettings as_first = all.for_input(source.name, source.motion_path);
+  as_first.bvh_cm_per_unit = first.skeleton->cm_per_unit;  // as first read (guessed or not)
+  as_first.bvh_auto_unit = false;
+  Motion m = parse_motion(text, source, as_first, first.skeleton);
+  m.skeleton = first.skeleton;  // the same text: the same skeleton, the object the codec holds
   return m;
 }
 

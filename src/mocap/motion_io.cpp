@@ -116,15 +116,22 @@ Discovery discover_motions(const std::vector<std::string>& inputs, const std::st
   return result;
 }
 
-std::shared_ptr<const Skeleton> SkeletonCache::get(const std::string& asf_path) {
-  {
-    std::lock_guard lock(mutex_);
-    auto it = skeletons_.find(asf_path);
-    if (it != skeletons_.end()) return it->second;
-  }
-  auto skeleton = std::make_shared<const Skeleton>(read_asf(asf_path));
+const SkeletonCache::Entry& SkeletonCache::entry(const std::string& asf_path) {
+  // Parsed under the lock: a subject's motions wait for its one ASF (milliseconds) instead
+  // of each parsing it.
   std::lock_guard lock(mutex_);
-  return skeletons_.emplace(asf_path, std::move(skeleton)).first->second;
+  auto [it, fresh] = slots_.try_emplace(asf_path);
+  Slot& slot = it->second;
+  if (fresh) {
+    try {
+      slot.entry.text = read_file(asf_path);
+      slot.entry.skeleton = std::make_shared<const Skeleton>(parse_asf(slot.entry.text, asf_path));
+    } catch (const InputError& e) {
+      slot.error = e;
+    }
+  }
+  if (slot.error) throw *slot.error;
+  return slot.entry;
 }
 
 LoadSettings LoadSettings::for_input(const std::string& name, const std::string& path) const {
@@ -139,15 +146,21 @@ LoadSettings LoadSettings::for_input(const std::string& name, const std::string&
   return s;
 }
 
-Motion load_motion(const MotionSource& source, const LoadSettings& all, SkeletonCache& cache) {
-  const LoadSettings settings = all.for_input(source.name, source.motion_path);
+Motion parse_motion(const std::string& text, const MotionSource& source, const LoadSettings& settings,
+                    std::shared_ptr<const Skeleton> asf) {
   if (source.format == MotionFormat::Bvh) {
     BvhOptions options;
     options.cm_per_unit = settings.bvh_cm_per_unit;
     options.guess_unit = settings.bvh_auto_unit;
-    return read_bvh(source.motion_path, options);
+    return parse_bvh(text, source.motion_path, options);
   }
-  return read_amc(source.motion_path, cache.get(source.skeleton_path), settings.amc_fps);
+  return parse_amc(text, source.motion_path, std::move(asf), settings.amc_fps);
+}
+
+Motion load_motion(const MotionSource& source, const LoadSettings& all, SkeletonCache& cache) {
+  const LoadSettings settings = all.for_input(source.name, source.motion_path);
+  std::shared_ptr<const Skeleton> asf = source.format == MotionFormat::Amc ? cache.get(source.skeleton_path) : nullptr;
+  return parse_motion(read_file(source.motion_path), source, settings, std::move(asf));
 }
 
 }  // namespace mocapz

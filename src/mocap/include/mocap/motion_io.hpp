@@ -5,9 +5,11 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "mocap/error.hpp"
 #include "mocap/skeleton.hpp"
 
 namespace mocapz {
@@ -58,17 +60,33 @@ struct LoadSettings {
   LoadSettings for_input(const std::string& name, const std::string& path) const;
 };
 
-// Parses each ASF once and hands out shared skeletons (thread-safe).
+// Reads and parses each ASF once and hands out the shared skeleton with the file's text
+// (thread-safe). A file that cannot be read or parsed throws the same InputError each time.
 class SkeletonCache {
  public:
-  std::shared_ptr<const Skeleton> get(const std::string& asf_path);
+  struct Entry {
+    std::shared_ptr<const Skeleton> skeleton;
+    std::string text;  // the file as read
+  };
+  const Entry& entry(const std::string& asf_path);
+  std::shared_ptr<const Skeleton> get(const std::string& asf_path) { return entry(asf_path).skeleton; }
 
  private:
+  struct Slot {
+    Entry entry;
+    std::optional<InputError> error;
+  };
   std::mutex mutex_;
-  std::map<std::string, std::shared_ptr<const Skeleton>> skeletons_;
+  std::map<std::string, Slot> slots_;
 };
 
-// Loads one motion; throws InputError on bad data.
+// One motion from its file's text, the format dispatch of every loader: a BVH with the unit
+// of `settings` (already for this input: LoadSettings::for_input), an AMC on `asf` at the
+// frame rate of `settings`. Throws InputError on bad data.
+Motion parse_motion(const std::string& text, const MotionSource& source, const LoadSettings& settings,
+                    std::shared_ptr<const Skeleton> asf);
+
+// Loads one motion (reads its file, its ASF through `cache`); throws InputError on bad data.
 Motion load_motion(const MotionSource& source, const LoadSettings& settings, SkeletonCache& cache);
 
 }  // namespace mocapz
