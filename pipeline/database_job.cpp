@@ -123,14 +123,10 @@ nlohmann::json error_json(const codec::ErrorStats& e) {
   return {{"rms_cm", e.rms_cm}, {"p99_cm", e.p99_cm}, {"max_cm", e.max_cm}};
 }
 
-}  // namespace
+using Progress = std::function<void(const std::string&, std::size_t, std::size_t)>;
 
-ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_values) {
-  ParsedInputs result;
-  auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
-    if (options.progress) options.progress(stage, done, total);
-  };
-  auto t = Clock::now();
+// The inputs as found, less those whose name cannot be stored; every problem is a failure.
+Discovery discover_inputs(const JobOptions& options, ParsedInputs& result) {
   Discovery found = discover_motions(options.inputs, options.asf_override);
   // A motion's name becomes a path when the archive is extracted, and readers refuse an
   // archive with a name that could leave the output folder (archive/stored_name.hpp): an
@@ -144,87 +140,105 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
     return !why.empty();
   });
   for (const DiscoveryProblem& p : found.problems) result.failures.push_back({p.path, p.path + ": " + p.message});
+  return found;
+}
+
+// Graph 1: parse every input in parallel (and, when asked, build its clip vectors and drop
+// its values); a serial node counts them in.
+void parse_inputs(const Discovery& found, const JobOptions& options, bool build_clips_and_drop_values,
+                  const Progress& progress, std::vector<Parsed>& parsed, std::vector<codec::ClipBlock>& blocks) {
+  const std::size_t n = found.sources.size();
+  parsed.assign(n, {});
+  blocks.assign(build_clips_and_drop_values ? n : 0, {});
+  SkeletonCache asfs;
+  tbb::flow::graph g;
+  std::size_t done = 0;
+  tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
+    parsed[i] = parse_source(found.sources[i], options.load, asfs);
+    if (build_clips_and_drop_values && parsed[i].motion) {
+      try {
+        blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
+        std::vector<double>().swap(parsed[i].motion->values);
+      } catch (const FormatLimitError& e) {  // a motion the archive cannot code: this input fails
+        parsed[i].motion.reset();
+        parsed[i].error = found.sources[i].motion_path + ": " + e.what();
+      }
+    }
+    return i;
+  });
+  tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial, [&](std::size_t) { progress("parse", ++done, n); });
+  tbb::flow::make_edge(parse, gather);
+  for (std::size_t i = 0; i < n; ++i) parse.try_put(i);
+  g.wait_for_all();
+}
+
+// One parsed input into `result` (its manifest entry; if it parsed, its motion, record and
+// skeleton, each distinct skeleton text once).
+void gather_input(const MotionSource& s, Parsed& p, codec::ClipBlock* block, ParsedInputs& result,
+                  std::map<std::pair<std::string, double>, int>& skeleton_of_text) {
+  nlohmann::json input = {{"name", s.name}, {"path", s.motion_path}, {"format", format_name(s.format)}, {"bytes", p.bytes}};
+  if (!p.sha256.empty()) input["sha256"] = p.sha256;
+  if (!p.motion) {
+    result.failures.push_back({s.motion_path, p.error});
+    input["status"] = "failed";
+    input["error"] = p.error;
+    result.inputs.push_back(input);
+    return;
+  }
+  // (text, unit): one BVH hierarchy may come in two units.
+  auto [it, fresh] = skeleton_of_text.try_emplace({p.skeleton_text, p.motion->skeleton->cm_per_unit},
+                                                  static_cast<int>(result.skeletons.size()));
+  if (fresh)
+    result.skeletons.push_back({p.skeleton_name, p.motion->skeleton->format, p.motion->skeleton->cm_per_unit, p.skeleton_text});
+  archive::MotionRecord record;
+  record.source_path = s.motion_path;
+  record.format = s.format;
+  record.skeleton = it->second;
+  result.records.push_back(record);
+  result.sources.push_back(s);
+  result.sha256.push_back(p.sha256);
+  result.fingerprints.push_back(p.fingerprint);
+  if (block) result.clip_blocks.push_back(std::move(*block));
+  input["status"] = "compressed";
+  input["frames"] = p.motion->frame_count;
+  input["fps"] = p.motion->fps;
+  if (s.format == MotionFormat::Bvh) input["cm_per_unit"] = p.motion->skeleton->cm_per_unit;
+  if (!p.unit.empty()) input["unit"] = p.unit;
+  if (!p.note.empty()) result.notes.push_back(p.note);
+  input["skeleton"] = it->second;
+  if (s.format == MotionFormat::Amc) input["skeleton_path"] = s.skeleton_path;
+  result.inputs.push_back(input);
+  result.input_bytes += p.bytes;
+  result.frames += p.motion->frame_count;
+  result.seconds_of_motion += p.motion->seconds();
+  result.motions.push_back({s.name, std::move(*p.motion)});
+  p.motion.reset();
+}
+
+}  // namespace
+
+ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_values) {
+  ParsedInputs result;
+  const Progress progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
+    if (options.progress) options.progress(stage, done, total);
+  };
+  auto t = Clock::now();
+  const Discovery found = discover_inputs(options, result);
   result.times.discover = since(t);
 
-  // Graph 1: parse every input in parallel; a serial node counts them in.
   t = Clock::now();
-  const std::size_t n = found.sources.size();
-  std::vector<Parsed> parsed(n);
-  std::vector<codec::ClipBlock> blocks(build_clips_and_drop_values ? n : 0);
-  SkeletonCache asfs;
-  {
-    tbb::flow::graph g;
-    std::size_t done = 0;
-    tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
-      parsed[i] = parse_source(found.sources[i], options.load, asfs);
-      if (build_clips_and_drop_values && parsed[i].motion) {
-        try {
-          blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
-          std::vector<double>().swap(parsed[i].motion->values);
-        } catch (const FormatLimitError& e) {  // a motion the archive cannot code: this input fails
-          parsed[i].motion.reset();
-          parsed[i].error = found.sources[i].motion_path + ": " + e.what();
-        }
-      }
-      return i;
-    });
-    tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial, [&](std::size_t) { progress("parse", ++done, n); });
-    tbb::flow::make_edge(parse, gather);
-    for (std::size_t i = 0; i < n; ++i) parse.try_put(i);
-    g.wait_for_all();
-  }
+  std::vector<Parsed> parsed;
+  std::vector<codec::ClipBlock> blocks;
+  parse_inputs(found, options, build_clips_and_drop_values, progress, parsed, blocks);
   result.times.parse = since(t);
 
-  // Gather, in input order: the motions to encode, the skeletons (each distinct text once).
-  ParsedInputs& contents = result;
-  std::vector<codec::NamedMotion>& motions = result.motions;
-  std::map<std::pair<std::string, double>, int> skeleton_of_text;  // (text, unit): one BVH hierarchy may come in two units
-  nlohmann::json& inputs = result.inputs;
-  inputs = nlohmann::json::array();
-  for (std::size_t i = 0; i < n; ++i) {
-    const MotionSource& s = found.sources[i];
-    Parsed& p = parsed[i];
-    nlohmann::json input = {{"name", s.name}, {"path", s.motion_path}, {"format", format_name(s.format)}, {"bytes", p.bytes}};
-    if (!p.sha256.empty()) input["sha256"] = p.sha256;
-    if (!p.motion) {
-      result.failures.push_back({s.motion_path, p.error});
-      input["status"] = "failed";
-      input["error"] = p.error;
-      inputs.push_back(input);
-      continue;
-    }
-    auto [it, fresh] = skeleton_of_text.try_emplace({p.skeleton_text, p.motion->skeleton->cm_per_unit},
-                                                    static_cast<int>(contents.skeletons.size()));
-    if (fresh)
-      contents.skeletons.push_back({p.skeleton_name, p.motion->skeleton->format,
-                                    p.motion->skeleton->cm_per_unit, p.skeleton_text});
-    archive::MotionRecord record;
-    record.source_path = s.motion_path;
-    record.format = s.format;
-    record.skeleton = it->second;
-    contents.records.push_back(record);
-    contents.sources.push_back(s);
-    contents.sha256.push_back(p.sha256);
-    contents.fingerprints.push_back(p.fingerprint);
-    if (build_clips_and_drop_values) contents.clip_blocks.push_back(std::move(blocks[i]));
-    input["status"] = "compressed";
-    input["frames"] = p.motion->frame_count;
-    input["fps"] = p.motion->fps;
-    if (s.format == MotionFormat::Bvh) input["cm_per_unit"] = p.motion->skeleton->cm_per_unit;
-    if (!p.unit.empty()) input["unit"] = p.unit;
-    if (!p.note.empty()) result.notes.push_back(p.note);
-    input["skeleton"] = it->second;
-    if (s.format == MotionFormat::Amc) input["skeleton_path"] = s.skeleton_path;
-    inputs.push_back(input);
-    result.input_bytes += p.bytes;
-    result.frames += p.motion->frame_count;
-    result.seconds_of_motion += p.motion->seconds();
-    motions.push_back({s.name, std::move(*p.motion)});
-    p.motion.reset();
-  }
+  // In input order: the motions to encode, the skeletons, the manifest's inputs.
+  result.inputs = nlohmann::json::array();
+  std::map<std::pair<std::string, double>, int> skeleton_of_text;
+  for (std::size_t i = 0; i < found.sources.size(); ++i)
+    gather_input(found.sources[i], parsed[i], build_clips_and_drop_values ? &blocks[i] : nullptr, result, skeleton_of_text);
   for (const DiscoveryProblem& p : found.problems)
-    inputs.push_back({{"path", p.path}, {"status", "failed"}, {"error", p.path + ": " + p.message}});
-
+    result.inputs.push_back({{"path", p.path}, {"status", "failed"}, {"error", p.path + ": " + p.message}});
   return result;
 }
 
