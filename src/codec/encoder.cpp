@@ -165,7 +165,7 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
 long long fix_motion(const Motion& motion, const CodecSettings& settings, const std::vector<double>& decoded,
                      EncodedMotion& encoded, int refinement, ErrorAccumulator& error) {
   std::vector<double> values = decoded;
-  FixupFinder finder(*motion.skeleton, settings, &encoded.constants, refinement);
+  FixUpFinder finder(*motion.skeleton, settings, &encoded.constants, refinement);
   ForwardKinematics fk(*motion.skeleton);
   Pose original;
   const int channels = motion.channel_count();

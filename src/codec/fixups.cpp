@@ -97,7 +97,7 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
   }
 }
 
-FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants,
+FixUpFinder::FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants,
                          int refinement)
     : skeleton_(skeleton),
       fk_(skeleton),
@@ -124,7 +124,7 @@ FixupFinder::FixupFinder(const Skeleton& skeleton, const CodecSettings& settings
   start_point_ = start;
 }
 
-double FixupFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
+double FixUpFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
   // Incremental: a correction of bone k leaves every bone before k where it was.
   fk_.compute_from(values, pose_, fresh_);
   fresh_ = static_cast<int>(pose_.position.size());
@@ -138,7 +138,7 @@ double FixupFinder::worst_error(const double* values, const Pose& original, std:
   return worst;
 }
 
-void FixupFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
+void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
                                std::vector<std::int32_t>& delta) {
   const Bone& bone = skeleton_.bones[k];
   fk_.compute_from(values, pose_, fresh_);
@@ -169,7 +169,7 @@ void FixupFinder::correct_bone(int k, const Pose& original, const double* base, 
   fresh_ = std::min(fresh_, k);
 }
 
-bool FixupFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
+bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
                             std::vector<double>* final_errors, const double* original_values) {
   std::vector<double> local;
   std::vector<double>& errors = final_errors ? *final_errors : local;

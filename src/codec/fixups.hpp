@@ -29,10 +29,10 @@ void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& s
 // the tolerance of `original` (the original pose's FK), adding them to `decoded` in place
 // exactly as apply_fixups will. Returns false if even correcting every bone left a joint
 // over the tolerance (then the caller must report it: never silently over budget).
-class FixupFinder {
+class FixUpFinder {
  public:
   // Channels flagged in `constants` (the motion's, or null) are exact already: never fixed.
-  FixupFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants = nullptr,
+  FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings, const ConstantChannels* constants = nullptr,
               int refinement = 0);
   // `final_errors` (optional) receives each joint point's final error, cm. `original_values`
   // (the frame's channels, optional) is the last resort: when correcting every bone against

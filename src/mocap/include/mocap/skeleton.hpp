@@ -82,9 +82,10 @@ struct Motion {
   // each bone's dofs in its dof order. Degrees and file length units, as in the files.
   std::vector<double> values;
 
-  // AMC details kept for a lossless rewrite.
-  std::vector<std::string> header_lines;  // lines before the first frame (comments, keywords)
-  std::vector<int> amc_line_order;        // bone indices in the order lines appear per frame
+  // Details kept for a lossless rewrite. header_lines: for AMC the lines before the first
+  // frame (comments, keywords); for BVH one line, the `Frame Time:` value as written.
+  std::vector<std::string> header_lines;
+  std::vector<int> amc_line_order;  // AMC: bone indices in the order lines appear per frame
   int first_frame_number = 1;
 
   int channel_count() const { return skeleton ? skeleton->channel_count() : 0; }
