@@ -39,6 +39,17 @@ void for_each_block(std::size_t blocks, const Body& body) {
                     tbb::simple_partitioner());
 }
 
+// Runs body(c) for every cluster c < k, in parallel, one cluster per work unit: what each
+// cluster gets is computed by one thread, serially.
+template <class Body>
+void for_each_cluster(int k, const Body& body) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, k, 1),
+                    [&](const tbb::blocked_range<int>& r) {
+                      for (int c = r.begin(); c != r.end(); ++c) body(c);
+                    },
+                    tbb::simple_partitioner());
+}
+
 // Platform-independent random numbers: std::mt19937_64's raw sequence is fixed by the
 // standard; the mapping to ranges is ours.
 class Random {
@@ -284,6 +295,218 @@ void reseed_empty(std::vector<int>& assignment, std::vector<float>& distance, st
   }
 }
 
+// Row i of the data (d floats).
+struct DataRows {
+  const float* data;
+  std::size_t d;
+  const float* operator()(std::size_t i) const { return data + i * d; }
+};
+
+// One cluster: every row, centred on the exact mean (what the full passes would reach,
+// summed in the same row order), without sampling, seeding or mini-batches.
+void single_cluster(const DataRows& row, std::size_t n, KMeansResult& result) {
+  const std::size_t dd = row.d;
+  std::vector<double> centre(dd, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < dd; ++j) centre[j] += row(i)[j];
+  for (double& v : centre) v /= static_cast<double>(n);
+  result.assignment.assign(n, 0);
+  result.cluster_size.assign(1, static_cast<int>(n));
+  result.centroids.resize(dd);
+  for (std::size_t j = 0; j < dd; ++j) result.centroids[j] = static_cast<float>(centre[j]);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < dd; ++j) {
+      const double v = static_cast<double>(row(i)[j]) - result.centroids[j];
+      result.inertia += v * v;
+    }
+}
+
+// The seeding sample, its mean (the GEMM shift) and spread (the tolerance's unit).
+struct SeedingSample {
+  std::vector<std::size_t> index;  // m increasing row indices
+  std::vector<float> shift;        // the sample mean
+  std::vector<float> rows;         // m × d, shifted
+  std::vector<float> norm2;        // m: the shifted rows' squared norms
+  double spread2 = 0.0;            // mean |x − mean|² over the sample (double)
+};
+
+SeedingSample draw_sample(const DataRows& row, std::size_t n, std::size_t m, Random& random) {
+  const std::size_t dd = row.d;
+  SeedingSample sample;
+  sample.index = sample_rows(n, m, random);
+  std::vector<double> mean(dd, 0.0);
+  for (const std::size_t i : sample.index)
+    for (std::size_t j = 0; j < dd; ++j) mean[j] += row(i)[j];
+  for (double& v : mean) v /= static_cast<double>(m);
+  sample.shift.resize(dd);
+  for (std::size_t j = 0; j < dd; ++j) sample.shift[j] = static_cast<float>(mean[j]);
+  sample.rows.resize(m * dd);
+  sample.norm2.resize(m);
+  gather_shifted([&](std::size_t r) { return row(sample.index[r]); }, m, static_cast<int>(dd),
+                 sample.shift, sample.rows.data(), sample.norm2.data());
+  for (const std::size_t i : sample.index) {
+    const float* x = row(i);
+    for (std::size_t j = 0; j < dd; ++j) {
+      const double v = x[j] - mean[j];
+      sample.spread2 += v * v;
+    }
+  }
+  sample.spread2 /= static_cast<double>(m);
+  return sample;
+}
+
+// The k initial centres (k × d): the sample rows greedy k-means++ picks.
+std::vector<double> seeded_centres(const DataRows& row, const SeedingSample& sample, int k,
+                                   const KMeansSettings& settings, Random& random) {
+  const std::size_t dd = row.d;
+  const int trials =
+      settings.seeding_trials > 0 ? settings.seeding_trials : 2 + static_cast<int>(std::log(k));
+  const std::vector<std::size_t> seeds = seed_centres(sample.rows, sample.norm2, sample.index.size(),
+                                                      static_cast<int>(dd), k, trials, random);
+  std::vector<double> centres(static_cast<std::size_t>(k) * dd);
+  for (int c = 0; c < k; ++c)
+    for (std::size_t j = 0; j < dd; ++j) centres[c * dd + j] = row(sample.index[seeds[c]])[j];
+  return centres;
+}
+
+// Counting sort by cluster, stable: cluster c's items end up in
+// grouped[start[c] .. start[c + 1]) in input order (item r is item(r), its cluster cluster[r];
+// start has k + 1 entries, grouped `count`).
+template <class Item>
+void group_by_cluster(const int* cluster, std::size_t count, const Item& item,
+                      std::vector<std::size_t>& start, std::vector<std::size_t>& grouped) {
+  const std::size_t k = start.size() - 1;
+  std::fill(start.begin(), start.end(), 0);
+  for (std::size_t r = 0; r < count; ++r) ++start[cluster[r] + 1];
+  for (std::size_t c = 0; c < k; ++c) start[c + 1] += start[c];
+  std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+  for (std::size_t r = 0; r < count; ++r) grouped[fill[cluster[r]]++] = item(r);
+}
+
+// One mini-batch update: each centre moves toward its batch rows (by_centre[start[c] ..
+// start[c + 1]), in batch order) at rate 1/count; moved[c] is how far, squared. Centres are
+// independent, so updating them in parallel (each one serially) gives exactly the serial
+// algorithm's result.
+void move_centres(const DataRows& row, const std::vector<std::size_t>& start,
+                  const std::vector<std::size_t>& by_centre, std::vector<std::int64_t>& counts,
+                  std::vector<double>& centres, std::vector<double>& moved) {
+  const std::size_t dd = row.d;
+  for_each_cluster(static_cast<int>(moved.size()), [&](int c) {
+    std::vector<double> before(dd);
+    double* centre = centres.data() + c * dd;
+    std::copy_n(centre, dd, before.data());
+    for (std::size_t at = start[c]; at < start[c + 1]; ++at) {
+      const double eta = 1.0 / static_cast<double>(++counts[c]);
+      const float* x = row(by_centre[at]);
+      for (std::size_t j = 0; j < dd; ++j) centre[j] += eta * (x[j] - centre[j]);
+    }
+    double s = 0.0;
+    for (std::size_t j = 0; j < dd; ++j) s += (centre[j] - before[j]) * (centre[j] - before[j]);
+    moved[c] = s;
+  });
+}
+
+// Mini-batch steps (Sculley 2010): assign the batch to the step's centres in parallel, then
+// move the centres (move_centres), until they move less than the tolerance (relative to the
+// sample's spread). Returns the number of steps done.
+int minibatch_steps(const DataRows& row, std::size_t n, int k, const KMeansSettings& settings,
+                    const SeedingSample& sample, Random& random, std::vector<double>& centres) {
+  const int d = static_cast<int>(row.d);
+  const bool whole = n <= static_cast<std::size_t>(settings.batch_size);
+  const std::size_t batch = whole ? n : static_cast<std::size_t>(settings.batch_size);
+  std::vector<std::size_t> batch_rows(batch), by_centre(batch), start(k + 1);
+  std::vector<int> batch_assignment(batch);
+  std::vector<std::int64_t> counts(k, 0);
+  std::vector<double> moved(k);
+  int iterations = 0;
+  for (int step = 0; step < settings.max_iterations; ++step) {
+    for (std::size_t r = 0; r < batch; ++r)
+      batch_rows[r] = whole ? r : static_cast<std::size_t>(random.below(n));
+    const GemmCentres g = prepare_centres(centres.data(), k, d, sample.shift);
+    assign_rows([&](std::size_t r) { return row(batch_rows[r]); }, batch, d, sample.shift, g,
+                batch_assignment.data(), nullptr);
+    group_by_cluster(batch_assignment.data(), batch, [&](std::size_t r) { return batch_rows[r]; },
+                     start, by_centre);
+    move_centres(row, start, by_centre, counts, centres, moved);
+    iterations = step + 1;
+    double moved2 = 0.0;
+    for (const double v : moved) moved2 += v;
+    const double relative = sample.spread2 > 0.0 ? std::sqrt(moved2 / k / sample.spread2) : 0.0;
+    if (relative < settings.tolerance) break;
+  }
+  return iterations;
+}
+
+// The rows of each cluster in increasing row order: cluster c's are
+// members[start[c] .. start[c + 1]).
+struct ClusterMembers {
+  std::vector<std::size_t> start;    // k + 1
+  std::vector<std::size_t> members;  // n
+};
+
+// Each centre the exact mean of its members, summed in row order: deterministic, and
+// parallel over clusters.
+void centre_on_means(const DataRows& row, const ClusterMembers& clusters, std::vector<double>& centres) {
+  const std::size_t dd = row.d;
+  const std::vector<std::size_t>& offset = clusters.start;
+  for_each_cluster(static_cast<int>(offset.size()) - 1, [&](int c) {
+    if (offset[c + 1] == offset[c]) return;  // only if k > n, which cannot happen
+    double* centre = centres.data() + c * dd;
+    std::fill_n(centre, dd, 0.0);
+    for (std::size_t at = offset[c]; at < offset[c + 1]; ++at) {
+      const float* x = row(clusters.members[at]);
+      for (std::size_t j = 0; j < dd; ++j) centre[j] += x[j];
+    }
+    const double count = static_cast<double>(offset[c + 1] - offset[c]);
+    for (std::size_t j = 0; j < dd; ++j) centre[j] /= count;
+  });
+}
+
+// Full passes: assign every row, re-seed empty clusters, exact means. Sets the result's
+// assignment and cluster sizes; returns the last pass's members.
+ClusterMembers full_passes(const DataRows& row, std::size_t n, int k, int passes,
+                           const std::vector<float>& shift, std::vector<double>& centres,
+                           KMeansResult& result) {
+  const int d = static_cast<int>(row.d);
+  result.assignment.assign(n, 0);
+  std::vector<float> distance(n);
+  ClusterMembers clusters{std::vector<std::size_t>(k + 1), std::vector<std::size_t>(n)};
+  for (int pass = 0; pass < passes; ++pass) {
+    const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
+    assign_rows(row, n, d, shift, g, result.assignment.data(), distance.data());
+    result.cluster_size.assign(k, 0);
+    for (const int c : result.assignment) ++result.cluster_size[c];
+    reseed_empty(result.assignment, distance, result.cluster_size);
+    group_by_cluster(result.assignment.data(), n, [](std::size_t i) { return i; }, clusters.start,
+                     clusters.members);
+    centre_on_means(row, clusters, centres);
+  }
+  return clusters;
+}
+
+// The result's float centroids and the exact inertia against them (per cluster, summed in
+// cluster order).
+void set_centroids_and_inertia(const DataRows& row, const ClusterMembers& clusters,
+                               const std::vector<double>& centres, int k, KMeansResult& result) {
+  const std::size_t dd = row.d;
+  result.centroids.resize(centres.size());
+  for (std::size_t i = 0; i < centres.size(); ++i) result.centroids[i] = static_cast<float>(centres[i]);
+  std::vector<double> cluster_inertia(k, 0.0);
+  for_each_cluster(k, [&](int c) {
+    const float* centre = result.centroids.data() + c * dd;
+    double s = 0.0;
+    for (std::size_t at = clusters.start[c]; at < clusters.start[c + 1]; ++at) {
+      const float* x = row(clusters.members[at]);
+      for (std::size_t j = 0; j < dd; ++j) {
+        const double v = static_cast<double>(x[j]) - centre[j];
+        s += v * v;
+      }
+    }
+    cluster_inertia[c] = s;
+  });
+  for (const double s : cluster_inertia) result.inertia += s;
+}
+
 }  // namespace
 
 bool KMeansSettings::is_valid() const {
@@ -318,160 +541,22 @@ KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSetting
   check_finite(data, n, d);
   use_single_threaded_blas();
 
-  const std::size_t dd = static_cast<std::size_t>(d);
   const int k = static_cast<int>(std::min<std::size_t>(n, static_cast<std::size_t>(settings.k)));
   result.k = k;
   Random random(settings.seed);
-  auto row = [&](std::size_t i) { return data + i * dd; };
-
+  const DataRows row{data, static_cast<std::size_t>(d)};
   if (k == 1) {
-    // One cluster: every row, centred on the exact mean (what the full passes would reach,
-    // summed in the same row order), without sampling, seeding or mini-batches.
-    std::vector<double> centre(dd, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < dd; ++j) centre[j] += row(i)[j];
-    for (double& v : centre) v /= static_cast<double>(n);
-    result.assignment.assign(n, 0);
-    result.cluster_size.assign(1, static_cast<int>(n));
-    result.centroids.resize(dd);
-    for (std::size_t j = 0; j < dd; ++j) result.centroids[j] = static_cast<float>(centre[j]);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < dd; ++j) {
-        const double v = static_cast<double>(row(i)[j]) - result.centroids[j];
-        result.inertia += v * v;
-      }
+    single_cluster(row, n, result);
     return result;
   }
 
-  // --- Sample, its mean (the GEMM shift) and spread (the tolerance's unit).
   const std::size_t m = std::min(n, static_cast<std::size_t>(std::max(settings.seeding_sample, k)));
-  const std::vector<std::size_t> sample_index = sample_rows(n, m, random);
-  std::vector<double> mean(dd, 0.0);
-  for (const std::size_t i : sample_index)
-    for (std::size_t j = 0; j < dd; ++j) mean[j] += row(i)[j];
-  for (double& v : mean) v /= static_cast<double>(m);
-  std::vector<float> shift(dd);
-  for (std::size_t j = 0; j < dd; ++j) shift[j] = static_cast<float>(mean[j]);
-  std::vector<float> sample(m * dd), sample_norm2(m);
-  gather_shifted([&](std::size_t r) { return row(sample_index[r]); }, m, d, shift, sample.data(),
-                 sample_norm2.data());
-  double spread2 = 0.0;  // mean |x − mean|² over the sample (double)
-  for (const std::size_t i : sample_index) {
-    const float* x = row(i);
-    for (std::size_t j = 0; j < dd; ++j) {
-      const double v = x[j] - mean[j];
-      spread2 += v * v;
-    }
-  }
-  spread2 /= static_cast<double>(m);
-
-  // --- Seeding.
-  const int trials =
-      settings.seeding_trials > 0 ? settings.seeding_trials : 2 + static_cast<int>(std::log(k));
-  const std::vector<std::size_t> seeds = seed_centres(sample, sample_norm2, m, d, k, trials, random);
-  std::vector<double> centres(static_cast<std::size_t>(k) * dd);
-  for (int c = 0; c < k; ++c)
-    for (std::size_t j = 0; j < dd; ++j) centres[c * dd + j] = row(sample_index[seeds[c]])[j];
-  sample = {};
-
-  // --- Mini-batch steps (Sculley 2010): assign the batch to the step's centres in parallel,
-  // then move each centre toward its rows in batch order at rate 1/count. Centres are
-  // independent, so updating them in parallel (each one serially, over its rows in batch
-  // order) gives exactly the serial algorithm's result.
-  const bool whole = n <= static_cast<std::size_t>(settings.batch_size);
-  const std::size_t batch = whole ? n : static_cast<std::size_t>(settings.batch_size);
-  std::vector<std::size_t> batch_rows(batch), by_centre(batch), start(k + 1);
-  std::vector<int> batch_assignment(batch);
-  std::vector<std::int64_t> counts(k, 0);
-  std::vector<double> moved(k);
-  for (int step = 0; step < settings.max_iterations; ++step) {
-    for (std::size_t r = 0; r < batch; ++r)
-      batch_rows[r] = whole ? r : static_cast<std::size_t>(random.below(n));
-    const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
-    assign_rows([&](std::size_t r) { return row(batch_rows[r]); }, batch, d, shift, g,
-                batch_assignment.data(), nullptr);
-    std::fill(start.begin(), start.end(), 0);
-    for (const int c : batch_assignment) ++start[c + 1];
-    for (int c = 0; c < k; ++c) start[c + 1] += start[c];
-    {
-      std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-      for (std::size_t r = 0; r < batch; ++r) by_centre[fill[batch_assignment[r]]++] = batch_rows[r];
-    }
-    tbb::parallel_for(tbb::blocked_range<int>(0, k, 1), [&](const tbb::blocked_range<int>& range) {
-      std::vector<double> before(dd);
-      for (int c = range.begin(); c != range.end(); ++c) {
-        double* centre = centres.data() + c * dd;
-        std::copy_n(centre, dd, before.data());
-        for (std::size_t at = start[c]; at < start[c + 1]; ++at) {
-          const double eta = 1.0 / static_cast<double>(++counts[c]);
-          const float* x = row(by_centre[at]);
-          for (std::size_t j = 0; j < dd; ++j) centre[j] += eta * (x[j] - centre[j]);
-        }
-        double s = 0.0;
-        for (std::size_t j = 0; j < dd; ++j) s += (centre[j] - before[j]) * (centre[j] - before[j]);
-        moved[c] = s;
-      }
-    }, tbb::simple_partitioner());
-    result.iterations = step + 1;
-    double moved2 = 0.0;
-    for (const double v : moved) moved2 += v;
-    const double relative = spread2 > 0.0 ? std::sqrt(moved2 / k / spread2) : 0.0;
-    if (relative < settings.tolerance) break;
-  }
-  batch_rows = {};
-  by_centre = {};
-
-  // --- Full passes: assign every row, re-seed empty clusters, exact means.
-  result.assignment.assign(n, 0);
-  std::vector<float> distance(n);
-  std::vector<std::size_t> offset(k + 1), members(n);
-  for (int pass = 0; pass < settings.full_passes; ++pass) {
-    const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
-    assign_rows(row, n, d, shift, g, result.assignment.data(), distance.data());
-    result.cluster_size.assign(k, 0);
-    for (const int c : result.assignment) ++result.cluster_size[c];
-    reseed_empty(result.assignment, distance, result.cluster_size);
-    // Members of each cluster in increasing row order (counting sort), then each mean summed
-    // in that order: deterministic, and parallel over clusters.
-    offset[0] = 0;
-    for (int c = 0; c < k; ++c) offset[c + 1] = offset[c] + result.cluster_size[c];
-    std::vector<std::size_t> fill(offset.begin(), offset.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[result.assignment[i]]++] = i;
-    tbb::parallel_for(tbb::blocked_range<int>(0, k, 1), [&](const tbb::blocked_range<int>& r) {
-      for (int c = r.begin(); c != r.end(); ++c) {
-        if (offset[c + 1] == offset[c]) continue;  // only if k > n, which cannot happen
-        double* centre = centres.data() + c * dd;
-        std::fill_n(centre, dd, 0.0);
-        for (std::size_t at = offset[c]; at < offset[c + 1]; ++at) {
-          const float* x = row(members[at]);
-          for (std::size_t j = 0; j < dd; ++j) centre[j] += x[j];
-        }
-        const double count = static_cast<double>(offset[c + 1] - offset[c]);
-        for (std::size_t j = 0; j < dd; ++j) centre[j] /= count;
-      }
-    }, tbb::simple_partitioner());
-  }
-
-  // --- Result: float centroids and the exact inertia against them (per cluster, summed in
-  // cluster order).
-  result.centroids.resize(centres.size());
-  for (std::size_t i = 0; i < centres.size(); ++i) result.centroids[i] = static_cast<float>(centres[i]);
-  std::vector<double> cluster_inertia(k, 0.0);
-  tbb::parallel_for(tbb::blocked_range<int>(0, k, 1), [&](const tbb::blocked_range<int>& r) {
-    for (int c = r.begin(); c != r.end(); ++c) {
-      const float* centre = result.centroids.data() + c * dd;
-      double s = 0.0;
-      for (std::size_t at = offset[c]; at < offset[c + 1]; ++at) {
-        const float* x = row(members[at]);
-        for (std::size_t j = 0; j < dd; ++j) {
-          const double v = static_cast<double>(x[j]) - centre[j];
-          s += v * v;
-        }
-      }
-      cluster_inertia[c] = s;
-    }
-  }, tbb::simple_partitioner());
-  for (const double s : cluster_inertia) result.inertia += s;
+  SeedingSample sample = draw_sample(row, n, m, random);
+  std::vector<double> centres = seeded_centres(row, sample, k, settings, random);
+  sample.rows = {};
+  result.iterations = minibatch_steps(row, n, k, settings, sample, random, centres);
+  const ClusterMembers clusters = full_passes(row, n, k, settings.full_passes, sample.shift, centres, result);
+  set_centroids_and_inertia(row, clusters, centres, k, result);
   return result;
 }
 
