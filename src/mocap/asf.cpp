@@ -60,11 +60,7 @@ struct AsfParser {
   }
 
   // Radians to degrees; a value too large to be finite in degrees is an error here.
-  double to_deg(double v) const {
-    const double d = sk.asf_angle_radians ? v * kDegPerRad : v;
-    if (std::isfinite(v) && !std::isfinite(d)) in.fail_message("angle out of range (a finite angle in degrees)");
-    return d;
-  }
+  double to_deg(double v) const { return angle_in_degrees(in, sk.asf_angle_radians, v); }
 
   void parse() {
     sk.format = SkeletonFormat::Asf;
@@ -280,59 +276,6 @@ struct AsfParser {
     }
   }
 
-  // Parses limits pairs from `first` (an already consumed token, may be empty) and the rest
-  // of the current line into b.limits; at most `want` pairs in total.
-  void read_limit_pairs(Bone& b, std::size_t want, const std::string& owner,
-                        std::string_view first) {
-    // state 0: expect '(', 1: min, 2: max, 3: ')'
-    int state = 0;
-    double lo = 0, hi = 0;
-    std::string_view token = first;
-    bool have = !first.empty() || in.next_token(token);
-    while (have) {
-      while (!token.empty()) {
-        if (state == 0) {
-          if (token.front() != '(') in.fail("'(' opening a limits pair of " + owner, token);
-          if (b.limits.size() >= want)
-            throw_expected(in.path(), in.line_number(), in.token_column(),
-                           std::to_string(want) + (want == 1 ? " limit" : " limits") +
-                               " (one per dof of " + owner + ")",
-                           "more: " + describe_token(token));
-          token.remove_prefix(1);
-          state = 1;
-        } else if (state == 1 || state == 2) {
-          std::string_view num = token.substr(0, token.find(')'));
-          if (num.empty()) in.fail("a limit value of " + owner, token);
-          double v = 0;
-          if (!parse_double(num, v) || std::isnan(v))
-            in.fail("a limit value of " + owner + " (a number, inf or -inf)", num);
-          token.remove_prefix(num.size());
-          if (state == 1) {
-            lo = v;
-            state = 2;
-            if (!token.empty()) in.fail("two values (min max) in a limits pair of " + owner, token);
-          } else {
-            hi = v;
-            state = 3;
-          }
-        } else {
-          if (token.front() != ')') in.fail("')' closing a limits pair of " + owner, token);
-          token.remove_prefix(1);
-          std::size_t i = b.limits.size();
-          if (is_rotation(b.dofs[i])) {
-            lo = to_deg(lo);
-            hi = to_deg(hi);
-          }
-          b.limits.push_back({lo, hi});
-          state = 0;
-        }
-      }
-      have = in.next_token(token);
-    }
-    if (state != 0)
-      in.fail("the rest of the limits pair of " + owner + " (min max) on the same line", token);
-  }
-
   void parse_bone() {
     Bone b;
     BoneSource src;
@@ -364,7 +307,7 @@ struct AsfParser {
       in.next_token(key);
       if (key.front() == '(') {
         if (!have_limits) in.fail("a bone keyword in " + owner(), key);
-        read_limit_pairs(b, want_limits, owner(), key);
+        read_limit_pairs(in, b, want_limits, owner(), key, sk.asf_angle_radians);
         continue;
       }
       check_limits_complete();
@@ -442,7 +385,7 @@ struct AsfParser {
         if (!have_dof) in.fail("'dof' before 'limits' in " + owner(), key);
         want_limits = b.dofs.size();
         limits_line = in.line_number();
-        read_limit_pairs(b, want_limits, owner(), {});
+        read_limit_pairs(in, b, want_limits, owner(), {}, sk.asf_angle_radians);
       } else {
         // Unknown per-bone keyword (bodymass, cofmass, ...): kept verbatim.
         std::string line(key);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <charconv>
 
+#include "mocap/rotation.hpp"
+
 namespace mocapz::asf_tokens {
 
 std::string quoted(std::string_view s) {
@@ -58,6 +60,69 @@ std::string parse_axis_order(TextReader& in, std::string_view token, const std::
 
 double read_one_value(TextReader& in, const std::string& what) {
   return read_values<1>(in, what)[0];
+}
+
+double angle_in_degrees(const TextReader& in, bool radians, double v) {
+  const double d = radians ? v * kDegPerRad : v;
+  if (std::isfinite(v) && !std::isfinite(d)) in.fail_message("angle out of range (a finite angle in degrees)");
+  return d;
+}
+
+namespace {
+// What the next token of a limits pair must hold: a pair "(min max)" may be split into
+// tokens anywhere or run together ("(-180" "180)"), so each token resumes where the last one
+// stopped.
+enum class PairPart { Open, Min, Max, Close };
+}  // namespace
+
+void read_limit_pairs(TextReader& in, Bone& b, std::size_t want, const std::string& owner,
+                      std::string_view first, bool radians) {
+  PairPart part = PairPart::Open;
+  double lo = 0, hi = 0;
+  std::string_view token = first;
+  bool have = !first.empty() || in.next_token(token);
+  while (have) {
+    while (!token.empty()) {
+      if (part == PairPart::Open) {
+        if (token.front() != '(') in.fail("'(' opening a limits pair of " + owner, token);
+        if (b.limits.size() >= want)
+          throw_expected(in.path(), in.line_number(), in.token_column(),
+                         std::to_string(want) + (want == 1 ? " limit" : " limits") +
+                             " (one per dof of " + owner + ")",
+                         "more: " + describe_token(token));
+        token.remove_prefix(1);
+        part = PairPart::Min;
+      } else if (part == PairPart::Min || part == PairPart::Max) {
+        std::string_view num = token.substr(0, token.find(')'));
+        if (num.empty()) in.fail("a limit value of " + owner, token);
+        double v = 0;
+        if (!parse_double(num, v) || std::isnan(v))
+          in.fail("a limit value of " + owner + " (a number, inf or -inf)", num);
+        token.remove_prefix(num.size());
+        if (part == PairPart::Min) {
+          lo = v;
+          part = PairPart::Max;
+          if (!token.empty()) in.fail("two values (min max) in a limits pair of " + owner, token);
+        } else {
+          hi = v;
+          part = PairPart::Close;
+        }
+      } else {
+        if (token.front() != ')') in.fail("')' closing a limits pair of " + owner, token);
+        token.remove_prefix(1);
+        std::size_t i = b.limits.size();
+        if (is_rotation(b.dofs[i])) {
+          lo = angle_in_degrees(in, radians, lo);
+          hi = angle_in_degrees(in, radians, hi);
+        }
+        b.limits.push_back({lo, hi});
+        part = PairPart::Open;
+      }
+    }
+    have = in.next_token(token);
+  }
+  if (part != PairPart::Open)
+    in.fail("the rest of the limits pair of " + owner + " (min max) on the same line", token);
 }
 
 

@@ -1,5 +1,5 @@
 // Token readers of the ASF reader (asf.cpp): dof names, axis orders, numbers filling a line,
-// each failing with the file, line, column and what was expected.
+// limits pairs, each failing with the file, line, column and what was expected.
 #pragma once
 #include <array>
 #include <cmath>
@@ -22,6 +22,13 @@ std::vector<Channel> read_dofs(TextReader& in, const std::string& owner);
 std::string axis_order(std::string_view token);
 std::string parse_axis_order(TextReader& in, std::string_view token, const std::string& owner);
 double read_one_value(TextReader& in, const std::string& what);
+// An ASF angle in degrees (`radians`: the :units say rad); one too large to be finite in
+// degrees is an error on the current line.
+double angle_in_degrees(const TextReader& in, bool radians, double v);
+// Parses limits pairs from `first` (an already consumed token, may be empty) and the rest
+// of the current line into b.limits (rotations in degrees); at most `want` pairs in total.
+void read_limit_pairs(TextReader& in, Bone& b, std::size_t want, const std::string& owner,
+                      std::string_view first, bool radians);
 
 // Exactly `n` finite numbers filling the rest of the line.
 template <std::size_t N>
