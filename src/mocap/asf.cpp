@@ -73,21 +73,7 @@ struct AsfParser {
     sources.push_back({});
     index.emplace("root", 0);
 
-    // Leading comment lines.
-    bool have_line = false;
-    while (in.next_line()) {
-      std::string_view t = trim(in.line());
-      if (t.empty()) continue;
-      if (t.front() == '#') {
-        sk.header_comments.emplace_back(in.line());
-        continue;
-      }
-      have_line = true;
-      break;
-    }
-    if (!have_line) fail_eof("an ASF file (:version, :units, :root, :bonedata, :hierarchy)");
-    pending = true;
-
+    read_header_comments();
     bool units_before_angles = true;  // :units must precede anything holding angles
     while (next_content_line()) {
       std::string_view keyword;
@@ -142,6 +128,23 @@ struct AsfParser {
     if (!seen_bonedata) fail_eof("a :bonedata section");
     if (!seen_hierarchy) fail_eof("a :hierarchy section");
     order_bones();
+  }
+
+  // Leading comment lines, up to the first line of the first section (left pending).
+  void read_header_comments() {
+    bool have_line = false;
+    while (in.next_line()) {
+      std::string_view t = trim(in.line());
+      if (t.empty()) continue;
+      if (t.front() == '#') {
+        sk.header_comments.emplace_back(in.line());
+        continue;
+      }
+      have_line = true;
+      break;
+    }
+    if (!have_line) fail_eof("an ASF file (:version, :units, :root, :bonedata, :hierarchy)");
+    pending = true;
   }
 
   void parse_units() {
@@ -276,142 +279,178 @@ struct AsfParser {
     }
   }
 
-  void parse_bone() {
+  // A :bonedata bone while it is read: what it has so far, and where it began.
+  struct BoneDraft {
     Bone b;
     BoneSource src;
-    src.begin_line = in.line_number();
-    b.asf_id = static_cast<int>(sk.bones.size());
     bool have_id = false, have_name = false, have_direction = false, have_length = false,
          have_axis = false, have_dof = false, have_limits = false;
     int limits_line = 0;
     std::size_t want_limits = 0;
-    auto owner = [&]() {
+
+    // How messages name the bone: by name once it has one.
+    std::string owner() const {
       return have_name ? "bone " + b.name : "the bone begun at line " + std::to_string(src.begin_line);
-    };
-    auto check_limits_complete = [&]() {
-      if (have_limits && b.limits.size() != want_limits)
-        fail_at(limits_line, 1,
-                "expected " + std::to_string(want_limits) +
-                    (want_limits == 1 ? " limit" : " limits") + " (one per dof of " + owner() +
-                    "), found " + std::to_string(b.limits.size()));
-    };
-    for (;;) {
-      if (!next_content_line())
-        fail_eof("'end' of " + owner() + " (begun at line " + std::to_string(src.begin_line) + ")");
-      if (current_is_section()) {
-        std::string_view t;
-        in.next_token(t);
-        in.fail("'end' of " + owner() + " (begun at line " + std::to_string(src.begin_line) + ")", t);
-      }
-      std::string_view key;
-      in.next_token(key);
-      if (key.front() == '(') {
-        if (!have_limits) in.fail("a bone keyword in " + owner(), key);
-        read_limit_pairs(in, b, want_limits, owner(), key, sk.asf_angle_radians);
-        continue;
-      }
-      check_limits_complete();
-      std::string k = ascii_lower(key);
-      auto dup = [&](bool& seen) {
-        if (seen) in.fail_message(quoted(key) + " given twice in " + owner());
-        seen = true;
-      };
-      if (k == "end") {
-        if (!in.at_line_end()) in.fail("end of line after 'end'", in.rest_of_line());
-        break;
-      } else if (k == "begin") {
-        in.fail("'end' of " + owner() + " (begun at line " + std::to_string(src.begin_line) + ")", key);
-      } else if (k == "id") {
-        dup(have_id);
-        long long id = in.read_integer("a bone id (an integer)");
-        if (id < 0 || id > 1000000000) in.fail("a bone id between 0 and 1e9", std::to_string(id));
-        b.asf_id = static_cast<int>(id);
-        if (!in.at_line_end()) in.fail("end of line after the bone id", in.rest_of_line());
-      } else if (k == "name") {
-        dup(have_name);
-        std::string_view name = in.require_token("a bone name");
-        int col = in.token_column();
-        if (!in.at_line_end()) in.fail("end of line after the bone name", in.rest_of_line());
-        if (name == "root")
-          fail_at(in.line_number(), col, "bone name 'root' is reserved for the :root section");
-        auto it = index.find(std::string(name));
-        if (it != index.end())
-          fail_at(in.line_number(), col,
-                  "duplicate bone name " + quoted(name) + " (first defined at line " +
-                      std::to_string(sources[it->second].name_line) + ")");
-        b.name = std::string(name);
-        src.name_line = in.line_number();
-      } else if (k == "direction") {
-        dup(have_direction);
-        auto v = read_values<3>(in, "direction of " + owner());
-        b.direction = Eigen::Vector3d(v[0], v[1], v[2]);
-      } else if (k == "length") {
-        dup(have_length);
-        b.length = read_one_value(in, "length of " + owner());
-        if (b.length < 0) in.fail("a length >= 0 for " + owner(), number_text(b.length));
-      } else if (k == "axis") {
-        dup(have_axis);
-        std::vector<std::string_view> toks;
-        std::vector<int> cols;
-        std::string_view t;
-        while (in.next_token(t)) {
-          toks.push_back(t);
-          cols.push_back(in.token_column());
-        }
-        if (toks.size() != 4)
-          fail_at(in.line_number(), in.token_column(),
-                  "expected 3 axis angles and an axis order (e.g. 0 0 20 XYZ) for " + owner() +
-                      ", found " + std::to_string(toks.size()) + " values");
-        for (int i = 0; i < 3; ++i) {
-          double v = 0;
-          if (!parse_double(toks[i], v) || !std::isfinite(v))
-            throw_expected(in.path(), in.line_number(), cols[i],
-                           "axis angle " + std::to_string(i + 1) + " of " + owner() +
-                               " (a finite number)",
-                           describe_token(toks[i]));
-          b.axis_deg[i] = to_deg(v);
-        }
-        const std::string order = axis_order(toks[3]);
-        if (order.empty())
-          throw_expected(in.path(), in.line_number(), cols[3],
-                         "an axis order (a permutation of XYZ) for " + owner(),
-                         describe_token(toks[3]));
-        b.axis_order = order;
-      } else if (k == "dof") {
-        dup(have_dof);
-        b.dofs = read_dofs(in, owner());
-      } else if (k == "limits") {
-        dup(have_limits);
-        if (!have_dof) in.fail("'dof' before 'limits' in " + owner(), key);
-        want_limits = b.dofs.size();
-        limits_line = in.line_number();
-        read_limit_pairs(in, b, want_limits, owner(), {}, sk.asf_angle_radians);
-      } else {
-        // Unknown per-bone keyword (bodymass, cofmass, ...): kept verbatim.
-        std::string line(key);
-        std::string_view rest = in.rest_of_line();
-        if (!rest.empty()) line += " " + std::string(rest);
-        b.extra_lines.push_back(line);
-      }
     }
-    if (!have_name)
-      in.fail("a 'name' in the bone begun at line " + std::to_string(src.begin_line), "end");
+  };
+
+  void parse_bone() {
+    BoneDraft d;
+    d.src.begin_line = in.line_number();
+    d.b.asf_id = static_cast<int>(sk.bones.size());
+    while (read_bone_line(d)) {
+    }
+    check_bone_complete(d);
+    index.emplace(d.b.name, static_cast<int>(sk.bones.size()));
+    sk.bones.push_back(std::move(d.b));
+    sources.push_back(d.src);
+  }
+
+  // One line of a bone: a keyword and its values, or more limits pairs. False after 'end'.
+  bool read_bone_line(BoneDraft& d) {
+    if (!next_content_line())
+      fail_eof("'end' of " + d.owner() + " (begun at line " + std::to_string(d.src.begin_line) + ")");
+    if (current_is_section()) {
+      std::string_view t;
+      in.next_token(t);
+      in.fail("'end' of " + d.owner() + " (begun at line " + std::to_string(d.src.begin_line) + ")", t);
+    }
+    std::string_view key;
+    in.next_token(key);
+    if (key.front() == '(') {
+      if (!d.have_limits) in.fail("a bone keyword in " + d.owner(), key);
+      read_limit_pairs(in, d.b, d.want_limits, d.owner(), key, sk.asf_angle_radians);
+      return true;
+    }
+    check_limits_complete(d);
+    return read_bone_keyword(d, key);
+  }
+
+  // The limits end at the next keyword: one pair per dof by then.
+  void check_limits_complete(const BoneDraft& d) const {
+    if (d.have_limits && d.b.limits.size() != d.want_limits)
+      fail_at(d.limits_line, 1,
+              "expected " + std::to_string(d.want_limits) +
+                  (d.want_limits == 1 ? " limit" : " limits") + " (one per dof of " + d.owner() +
+                  "), found " + std::to_string(d.b.limits.size()));
+  }
+
+  // A keyword line of a bone (each keyword once); false for 'end'.
+  bool read_bone_keyword(BoneDraft& d, std::string_view key) {
+    Bone& b = d.b;
+    std::string k = ascii_lower(key);
+    auto dup = [&](bool& seen) {
+      if (seen) in.fail_message(quoted(key) + " given twice in " + d.owner());
+      seen = true;
+    };
+    if (k == "end") {
+      if (!in.at_line_end()) in.fail("end of line after 'end'", in.rest_of_line());
+      return false;
+    } else if (k == "begin") {
+      in.fail("'end' of " + d.owner() + " (begun at line " + std::to_string(d.src.begin_line) + ")", key);
+    } else if (k == "id") {
+      dup(d.have_id);
+      long long id = in.read_integer("a bone id (an integer)");
+      if (id < 0 || id > 1000000000) in.fail("a bone id between 0 and 1e9", std::to_string(id));
+      b.asf_id = static_cast<int>(id);
+      if (!in.at_line_end()) in.fail("end of line after the bone id", in.rest_of_line());
+    } else if (k == "name") {
+      dup(d.have_name);
+      read_bone_name(d);
+    } else if (k == "direction") {
+      dup(d.have_direction);
+      auto v = read_values<3>(in, "direction of " + d.owner());
+      b.direction = Eigen::Vector3d(v[0], v[1], v[2]);
+    } else if (k == "length") {
+      dup(d.have_length);
+      b.length = read_one_value(in, "length of " + d.owner());
+      if (b.length < 0) in.fail("a length >= 0 for " + d.owner(), number_text(b.length));
+    } else if (k == "axis") {
+      dup(d.have_axis);
+      read_bone_axis(d);
+    } else if (k == "dof") {
+      dup(d.have_dof);
+      b.dofs = read_dofs(in, d.owner());
+    } else if (k == "limits") {
+      dup(d.have_limits);
+      if (!d.have_dof) in.fail("'dof' before 'limits' in " + d.owner(), key);
+      d.want_limits = b.dofs.size();
+      d.limits_line = in.line_number();
+      read_limit_pairs(in, b, d.want_limits, d.owner(), {}, sk.asf_angle_radians);
+    } else {
+      // Unknown per-bone keyword (bodymass, cofmass, ...): kept verbatim.
+      std::string line(key);
+      std::string_view rest = in.rest_of_line();
+      if (!rest.empty()) line += " " + std::string(rest);
+      b.extra_lines.push_back(line);
+    }
+    return true;
+  }
+
+  // The rest of a 'name' line: a new name, not the reserved 'root'.
+  void read_bone_name(BoneDraft& d) {
+    std::string_view name = in.require_token("a bone name");
+    int col = in.token_column();
+    if (!in.at_line_end()) in.fail("end of line after the bone name", in.rest_of_line());
+    if (name == "root")
+      fail_at(in.line_number(), col, "bone name 'root' is reserved for the :root section");
+    auto it = index.find(std::string(name));
+    if (it != index.end())
+      fail_at(in.line_number(), col,
+              "duplicate bone name " + quoted(name) + " (first defined at line " +
+                  std::to_string(sources[it->second].name_line) + ")");
+    d.b.name = std::string(name);
+    d.src.name_line = in.line_number();
+  }
+
+  // The rest of an 'axis' line: 3 finite angles and an axis order (e.g. 0 0 20 XYZ).
+  void read_bone_axis(BoneDraft& d) {
+    std::vector<std::string_view> toks;
+    std::vector<int> cols;
+    std::string_view t;
+    while (in.next_token(t)) {
+      toks.push_back(t);
+      cols.push_back(in.token_column());
+    }
+    if (toks.size() != 4)
+      fail_at(in.line_number(), in.token_column(),
+              "expected 3 axis angles and an axis order (e.g. 0 0 20 XYZ) for " + d.owner() +
+                  ", found " + std::to_string(toks.size()) + " values");
+    for (int i = 0; i < 3; ++i) {
+      double v = 0;
+      if (!parse_double(toks[i], v) || !std::isfinite(v))
+        throw_expected(in.path(), in.line_number(), cols[i],
+                       "axis angle " + std::to_string(i + 1) + " of " + d.owner() +
+                           " (a finite number)",
+                       describe_token(toks[i]));
+      d.b.axis_deg[i] = to_deg(v);
+    }
+    const std::string order = axis_order(toks[3]);
+    if (order.empty())
+      throw_expected(in.path(), in.line_number(), cols[3],
+                     "an axis order (a permutation of XYZ) for " + d.owner(),
+                     describe_token(toks[3]));
+    d.b.axis_order = order;
+  }
+
+  // After 'end': a name, a direction, a length and an axis, and a direction for any length.
+  void check_bone_complete(const BoneDraft& d) {
+    const Bone& b = d.b;
+    if (!d.have_name)
+      in.fail("a 'name' in the bone begun at line " + std::to_string(d.src.begin_line), "end");
     auto missing = [&](bool have, const char* what) {
       if (!have)
-        in.fail("'" + std::string(what) + "' in " + owner() + " (begun at line " +
-                    std::to_string(src.begin_line) + ")",
+        in.fail("'" + std::string(what) + "' in " + d.owner() + " (begun at line " +
+                    std::to_string(d.src.begin_line) + ")",
                 "end");
     };
-    missing(have_direction, "direction");
-    missing(have_length, "length");
-    missing(have_axis, "axis");
+    missing(d.have_direction, "direction");
+    missing(d.have_length, "length");
+    missing(d.have_axis, "axis");
     if (b.length != 0 && b.direction.isZero(0))
-      fail_at(src.name_line, 1,
+      fail_at(d.src.name_line, 1,
               "bone " + b.name + " has a zero direction but a nonzero length " +
                   number_text(b.length));
-    index.emplace(b.name, static_cast<int>(sk.bones.size()));
-    sk.bones.push_back(std::move(b));
-    sources.push_back(src);
   }
 
   void parse_hierarchy() {
