@@ -1,5 +1,6 @@
 // BVH writer: a motion back to text that parse_bvh reads to the same values, bit for bit
 // (numbers in their shortest round-trip form, the Frame Time that gives the same fps).
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <stdexcept>
@@ -55,21 +56,15 @@ void check_name(const Bone& b) {
                                   " contains a control character or a brace");
 }
 
-}  // namespace
+// The bones as a BVH tree, checked: one root, bones[0]; End Sites as leaves without
+// channels; joints with names BVH can hold, each name once; finite offsets.
+struct JointTree {
+  std::vector<std::vector<int>> children;  // per bone, in index order
+  std::size_t joints = 0;                  // the bones that are not End Sites
+};
 
-std::string write_bvh(const Motion& motion) {
-  if (!motion.skeleton || motion.skeleton->bones.empty())
-    throw std::invalid_argument("write_bvh: the motion has no skeleton");
-  const Skeleton& sk = *motion.skeleton;
+JointTree checked_tree(const Skeleton& sk) {
   const int n = static_cast<int>(sk.bones.size());
-  const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
-  if (channels == 0) throw std::invalid_argument("write_bvh: the skeleton has no channels");
-  if (motion.frame_count < 0 ||
-      motion.values.size() != static_cast<std::size_t>(motion.frame_count) * channels)
-    throw std::invalid_argument("write_bvh: values size is not frame_count x channel_count");
-  if (!(motion.fps > 0) || !std::isfinite(motion.fps) || !std::isfinite(1.0 / motion.fps))
-    throw std::invalid_argument("write_bvh: fps must be positive and finite");
-
   std::vector<std::vector<int>> children(n);
   std::unordered_set<std::string> names;
   for (int i = 0; i < n; ++i) {
@@ -96,72 +91,84 @@ std::string write_bvh(const Motion& motion) {
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(sk.bones[i].offset[k]))
         throw std::invalid_argument("write_bvh: non-finite offset");
+  return {std::move(children), names.size()};
+}
 
-  std::string out;
-  out.reserve(4096 + motion.values.size() * 12);
-  out += "HIERARCHY\n";
+// One tab per level, as every BVH file has, up to kMaxIndent levels: deeper lines keep that
+// indentation (whitespace means nothing to a BVH reader). Without the cap the output grew
+// as depth squared: a 20,000-deep chain (1 MB of BVH) wrote 1 GB.
+constexpr std::size_t kMaxIndent = 32;
 
-  // Depth-first, children in index order (iterative: any depth). The values are written in
-  // this order, which is the order a reader sees them, whatever the model's bone order.
+void indent(std::string& out, std::size_t depth) { out.append(std::min(depth, kMaxIndent), '\t'); }
+
+// The opening lines of bone i at `depth`: ROOT, JOINT or End Site, '{', OFFSET and (a joint)
+// CHANNELS; a joint is appended to `order`.
+void open_joint(std::string& out, const Skeleton& sk, int i, std::size_t depth,
+                std::vector<int>& order) {
+  const Bone& b = sk.bones[i];
+  indent(out, depth);
+  if (b.end_site) {
+    out += "End Site\n";
+  } else {
+    out += i == 0 ? "ROOT " : "JOINT ";
+    out += b.name;
+    out += '\n';
+  }
+  indent(out, depth);
+  out += "{\n";
+  indent(out, depth + 1);
+  out += "OFFSET";
+  for (int k = 0; k < 3; ++k) {
+    out += ' ';
+    append_number(out, b.offset[k]);
+  }
+  out += '\n';
+  if (!b.end_site) {
+    indent(out, depth + 1);
+    out += "CHANNELS ";
+    out += std::to_string(b.dofs.size());
+    for (Channel c : b.dofs) {
+      out += ' ';
+      out += channel_name_bvh(c);
+    }
+    out += '\n';
+    order.push_back(i);
+  }
+}
+
+// The joints of the HIERARCHY section, depth-first, children in index order (iterative: any
+// depth). Returns the joints in that order: the values are written in it, which is the order
+// a reader sees them, whatever the model's bone order.
+std::vector<int> write_joints(std::string& out, const Skeleton& sk,
+                              const std::vector<std::vector<int>>& children) {
   std::vector<int> order;
-  order.reserve(n);
+  order.reserve(sk.bones.size());
   struct Item {
     int bone;
     std::size_t next_child;
   };
   std::vector<Item> stack{{0, 0}};
-  // One tab per level, as every BVH file has, up to kMaxIndent levels: deeper lines keep that
-  // indentation (whitespace means nothing to a BVH reader). Without the cap the output grew
-  // as depth squared: a 20,000-deep chain (1 MB of BVH) wrote 1 GB.
-  constexpr std::size_t kMaxIndent = 32;
-  auto indent = [&](std::size_t depth) { out.append(std::min(depth, kMaxIndent), '\t'); };
-  auto open = [&](int i, std::size_t depth) {
-    const Bone& b = sk.bones[i];
-    indent(depth);
-    if (b.end_site) {
-      out += "End Site\n";
-    } else {
-      out += i == 0 ? "ROOT " : "JOINT ";
-      out += b.name;
-      out += '\n';
-    }
-    indent(depth);
-    out += "{\n";
-    indent(depth + 1);
-    out += "OFFSET";
-    for (int k = 0; k < 3; ++k) {
-      out += ' ';
-      append_number(out, b.offset[k]);
-    }
-    out += '\n';
-    if (!b.end_site) {
-      indent(depth + 1);
-      out += "CHANNELS ";
-      out += std::to_string(b.dofs.size());
-      for (Channel c : b.dofs) {
-        out += ' ';
-        out += channel_name_bvh(c);
-      }
-      out += '\n';
-      order.push_back(i);
-    }
-  };
-  open(0, 0);
+  open_joint(out, sk, 0, 0, order);
   while (!stack.empty()) {
     Item& top = stack.back();
     if (top.next_child < children[top.bone].size()) {
       int child = children[top.bone][top.next_child++];
-      open(child, stack.size());
+      open_joint(out, sk, child, stack.size(), order);
       stack.push_back({child, 0});
     } else {
       stack.pop_back();
-      indent(stack.size());
+      indent(out, stack.size());
       out += "}\n";
     }
   }
-  if (static_cast<int>(order.size()) != static_cast<int>(names.size()))
-    throw std::invalid_argument("write_bvh: bones are not one tree");
+  return order;
+}
 
+// The MOTION section: the frame count, the Frame Time and one line of values per frame, the
+// joints in `order`.
+void write_motion(std::string& out, const Motion& motion, const std::vector<int>& order) {
+  const Skeleton& sk = *motion.skeleton;
+  const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
   out += "MOTION\nFrames: ";
   out += std::to_string(motion.frame_count);
   out += "\nFrame Time: ";
@@ -196,6 +203,30 @@ std::string write_bvh(const Motion& motion) {
     }
     out += '\n';
   }
+}
+
+}  // namespace
+
+std::string write_bvh(const Motion& motion) {
+  if (!motion.skeleton || motion.skeleton->bones.empty())
+    throw std::invalid_argument("write_bvh: the motion has no skeleton");
+  const Skeleton& sk = *motion.skeleton;
+  const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
+  if (channels == 0) throw std::invalid_argument("write_bvh: the skeleton has no channels");
+  if (motion.frame_count < 0 ||
+      motion.values.size() != static_cast<std::size_t>(motion.frame_count) * channels)
+    throw std::invalid_argument("write_bvh: values size is not frame_count x channel_count");
+  if (!(motion.fps > 0) || !std::isfinite(motion.fps) || !std::isfinite(1.0 / motion.fps))
+    throw std::invalid_argument("write_bvh: fps must be positive and finite");
+  const JointTree tree = checked_tree(sk);
+
+  std::string out;
+  out.reserve(4096 + motion.values.size() * 12);
+  out += "HIERARCHY\n";
+  const std::vector<int> order = write_joints(out, sk, tree.children);
+  if (static_cast<int>(order.size()) != static_cast<int>(tree.joints))
+    throw std::invalid_argument("write_bvh: bones are not one tree");
+  write_motion(out, motion, order);
   return out;
 }
 
