@@ -7,12 +7,16 @@
 #include "mocap/text_reader.hpp"
 
 namespace mocapz {
+namespace {
 
-std::string write_asf(const Skeleton& sk) {
+// An angle of the model (degrees) in the file's unit.
+void append_angle(std::string& out, bool rad, double deg) {
+  append_number(out, rad ? deg_to_rad_exact(deg) : deg);
+}
+
+// The header comments and the :version, :name, :units and :documentation sections.
+void write_preamble(std::string& out, const Skeleton& sk) {
   const bool rad = sk.asf_angle_radians;
-  auto angle = [&](std::string& out, double deg) { append_number(out, rad ? deg_to_rad_exact(deg) : deg); };
-  std::string out;
-  out.reserve(8192);
   for (const std::string& c : sk.header_comments) {
     out += c;
     out += '\n';
@@ -37,6 +41,9 @@ std::string write_asf(const Skeleton& sk) {
       out += '\n';
     }
   }
+}
+
+void write_root(std::string& out, const Skeleton& sk) {
   const Bone& root = sk.bones.at(0);
   out += ":root\n   order";
   for (Channel c : root.dofs) {
@@ -53,59 +60,67 @@ std::string write_asf(const Skeleton& sk) {
   out += "\n   orientation";
   for (int i = 0; i < 3; ++i) {
     out += ' ';
-    angle(out, root.axis_deg[i]);
+    append_angle(out, sk.asf_angle_radians, root.axis_deg[i]);
   }
-  out += "\n:bonedata\n";
-  for (std::size_t i = 1; i < sk.bones.size(); ++i) {
-    const Bone& b = sk.bones[i];
-    out += "  begin\n     id ";
-    out += std::to_string(b.asf_id);
-    out += "\n     name ";
-    out += b.name;
-    out += "\n     direction";
-    for (int k = 0; k < 3; ++k) {
-      out += ' ';
-      append_number(out, b.direction[k]);
-    }
-    out += "\n     length ";
-    append_number(out, b.length);
-    out += "\n     axis";
-    for (int k = 0; k < 3; ++k) {
-      out += ' ';
-      angle(out, b.axis_deg[k]);
-    }
+}
+
+// A bone's limits, one pair per line; the pairs of rotation dofs are angles.
+void write_limits(std::string& out, const Bone& b, bool rad) {
+  for (std::size_t k = 0; k < b.limits.size(); ++k) {
+    out += k == 0 ? "     limits (" : "            (";
+    bool r = k < b.dofs.size() && is_rotation(b.dofs[k]);
+    auto lim = [&](double v) {
+      if (r)
+        append_angle(out, rad, v);
+      else
+        append_number(out, v);
+    };
+    lim(b.limits[k].min);
     out += ' ';
-    out += b.axis_order;
-    out += '\n';
-    if (!b.dofs.empty()) {
-      out += "     dof";
-      for (Channel c : b.dofs) {
-        out += ' ';
-        out += channel_name_asf(c);
-      }
-      out += '\n';
-    }
-    for (std::size_t k = 0; k < b.limits.size(); ++k) {
-      out += k == 0 ? "     limits (" : "            (";
-      bool r = k < b.dofs.size() && is_rotation(b.dofs[k]);
-      auto lim = [&](double v) {
-        if (r)
-          angle(out, v);
-        else
-          append_number(out, v);
-      };
-      lim(b.limits[k].min);
-      out += ' ';
-      lim(b.limits[k].max);
-      out += ")\n";
-    }
-    for (const std::string& e : b.extra_lines) {
-      out += "     ";
-      out += e;
-      out += '\n';
-    }
-    out += "  end\n";
+    lim(b.limits[k].max);
+    out += ")\n";
   }
+}
+
+// One bone of :bonedata, from 'begin' to 'end'.
+void write_bone(std::string& out, const Bone& b, bool rad) {
+  out += "  begin\n     id ";
+  out += std::to_string(b.asf_id);
+  out += "\n     name ";
+  out += b.name;
+  out += "\n     direction";
+  for (int k = 0; k < 3; ++k) {
+    out += ' ';
+    append_number(out, b.direction[k]);
+  }
+  out += "\n     length ";
+  append_number(out, b.length);
+  out += "\n     axis";
+  for (int k = 0; k < 3; ++k) {
+    out += ' ';
+    append_angle(out, rad, b.axis_deg[k]);
+  }
+  out += ' ';
+  out += b.axis_order;
+  out += '\n';
+  if (!b.dofs.empty()) {
+    out += "     dof";
+    for (Channel c : b.dofs) {
+      out += ' ';
+      out += channel_name_asf(c);
+    }
+    out += '\n';
+  }
+  write_limits(out, b, rad);
+  for (const std::string& e : b.extra_lines) {
+    out += "     ";
+    out += e;
+    out += '\n';
+  }
+  out += "  end\n";
+}
+
+void write_hierarchy(std::string& out, const Skeleton& sk) {
   out += ":hierarchy\n  begin\n";
   // Each parent's children in bone order, listed once: linear in the bones (a loop over the
   // bones for every parent was quadratic: 20,000 bones took seconds).
@@ -126,6 +141,18 @@ std::string write_asf(const Skeleton& sk) {
     out += '\n';
   }
   out += "  end\n";
+}
+
+}  // namespace
+
+std::string write_asf(const Skeleton& sk) {
+  std::string out;
+  out.reserve(8192);
+  write_preamble(out, sk);
+  write_root(out, sk);
+  out += "\n:bonedata\n";
+  for (std::size_t i = 1; i < sk.bones.size(); ++i) write_bone(out, sk.bones[i], sk.asf_angle_radians);
+  write_hierarchy(out, sk);
   return out;
 }
 
