@@ -119,6 +119,15 @@ struct Block {
   enum Phase { NeedOffset, NeedChannels, Children } phase;
 };
 
+// What the two lines after MOTION say.
+struct MotionHeader {
+  long long frames = -1;
+  int frames_line = 0;  // the line of "Frames:"
+  Token frame_word;     // the 'Frame' of "Frame Time:"
+  Token time_token;     // the Frame Time as written
+  double frame_time = 0;
+};
+
 class BvhParser {
  public:
   BvhParser(std::string_view text, const std::string& path)
@@ -139,6 +148,10 @@ class BvhParser {
   void read_channels(Bone& bone);
   void name_end_sites();
   void parse_motion(Motion& motion);
+  void read_frame_count(MotionHeader& header);
+  void read_frame_time(MotionHeader& header);
+  void read_frame_lines(Motion& motion, const MotionHeader& header, std::size_t channels);
+  void reject_lines_after_frames(const MotionHeader& header);
   [[noreturn]] void fail_value(int line, int column, std::size_t index, std::string_view token);
 
   std::string_view text_;
@@ -367,7 +380,29 @@ void BvhParser::fail_value(int line, int column, std::size_t index, std::string_
 }
 
 void BvhParser::parse_motion(Motion& motion) {
-  // Frames: N
+  MotionHeader header;
+  read_frame_count(header);
+  read_frame_time(header);
+  motion.fps = bvh_fps(header.frame_time);
+  motion.header_lines.assign(1, std::string(header.time_token.text));
+  motion.frame_count = static_cast<int>(header.frames);
+
+  const std::size_t channels = static_cast<std::size_t>(skeleton_.channel_count());
+  if (channels == 0)
+    lex_.fail_message(header.frame_word,
+                      "the hierarchy declares no channels, so the motion has no values");
+
+  // Reserve what the claim needs, but never more than the remaining text could hold
+  // (each value takes at least 2 bytes), so a corrupt Frames cannot exhaust memory.
+  const std::size_t claimed = static_cast<std::size_t>(header.frames) * channels;
+  motion.values.clear();
+  motion.values.reserve(std::min(claimed, text_.size() / 2 + channels));
+  read_frame_lines(motion, header, channels);
+  reject_lines_after_frames(header);
+}
+
+// "Frames: N".
+void BvhParser::read_frame_count(MotionHeader& header) {
   Token t = statement();
   if (!iequals(t.text, "Frames:")) {
     if (iequals(t.text, "Frames"))
@@ -387,12 +422,15 @@ void BvhParser::parse_motion(Motion& motion) {
       lex_.fail(frames_token, "Frames (at most " + std::to_string(INT_MAX) + ")",
                 show(frames_token.text));
   }
-  const int frames_line = t.line;
+  header.frames = frames;
+  header.frames_line = t.line;
   Token tail = lex_.next_on_line();
   if (!tail.text.empty()) lex_.fail(tail, "end of line after the frame count", show(tail.text));
+}
 
-  // Frame Time: T
-  t = statement();
+// "Frame Time: T", seconds per frame.
+void BvhParser::read_frame_time(MotionHeader& header) {
+  Token t = statement();
   if (!iequals(t.text, "Frame")) expected(t, "'Frame Time:' (seconds per frame)");
   Token time_word = lex_.next_on_line();
   if (!iequals(time_word.text, "Time:")) lex_.fail(time_word, "'Time:' after 'Frame'", found(time_word));
@@ -401,24 +439,18 @@ void BvhParser::parse_motion(Motion& motion) {
   if (time_token.text.empty() || !parse_double(time_token.text, frame_time) ||
       !std::isfinite(frame_time) || frame_time <= 0 || !std::isfinite(1.0 / frame_time))
     lex_.fail(time_token, "Frame Time (a positive finite number of seconds)", found(time_token));
-  tail = lex_.next_on_line();
+  Token tail = lex_.next_on_line();
   if (!tail.text.empty()) lex_.fail(tail, "end of line after Frame Time", show(tail.text));
+  header.frame_word = t;
+  header.time_token = time_token;
+  header.frame_time = frame_time;
+}
 
-  motion.fps = bvh_fps(frame_time);
-  motion.header_lines.assign(1, std::string(time_token.text));
-  motion.frame_count = static_cast<int>(frames);
-
-  const std::size_t channels = static_cast<std::size_t>(skeleton_.channel_count());
-  if (channels == 0)
-    lex_.fail_message(t, "the hierarchy declares no channels, so the motion has no values");
-
-  // Reserve what the claim needs, but never more than the remaining text could hold
-  // (each value takes at least 2 bytes), so a corrupt Frames cannot exhaust memory.
-  const std::size_t claimed = static_cast<std::size_t>(frames) * channels;
-  motion.values.clear();
-  motion.values.reserve(std::min(claimed, text_.size() / 2 + channels));
-
-  const int first_motion_line = time_token.line + 1;
+// One line of `channels` finite values per frame, into motion.values.
+void BvhParser::read_frame_lines(Motion& motion, const MotionHeader& header, std::size_t channels) {
+  const long long frames = header.frames;
+  const int frames_line = header.frames_line;
+  const int first_motion_line = header.time_token.line + 1;
   const std::string expected_count = "expected " + std::to_string(channels) + " values";
   std::string_view token;
   for (long long f = 0; f < frames; ++f) {
@@ -456,6 +488,13 @@ void BvhParser::parse_motion(Motion& motion) {
                        expected_count + ", found " + std::to_string(n) + " (frame " +
                            std::to_string(f + 1) + "; one line per frame)");
   }
+}
+
+// After the last frame: blank lines only.
+void BvhParser::reject_lines_after_frames(const MotionHeader& header) {
+  const long long frames = header.frames;
+  const int frames_line = header.frames_line;
+  std::string_view token;
   while (reader_.next_line()) {
     if (is_blank(reader_.line())) continue;
     reader_.next_token(token);
