@@ -23,6 +23,21 @@ bool has_rotation(const Bone& b) {
     if (is_rotation(c)) return true;
   return false;
 }
+
+// Rest pose (rotations 0, constant translations at their value): every rotation is the
+// identity, so rest vectors are local.
+Pose rest_pose(const Skeleton& s, const std::vector<int>& first_value, const ConstantChannels& constants) {
+  const int n = static_cast<int>(s.bones.size());
+  std::vector<double> rest_values = rest_frame(s);
+  for (int k = 0; k < n; ++k)
+    for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i) {
+      const int c = first_value[k] + static_cast<int>(i);
+      if (!is_rotation(s.bones[k].dofs[i]) && constants.is_fixed(c)) rest_values[c] = constants.value[c];
+    }
+  Pose rest;
+  ForwardKinematics(s).compute(rest_values.data(), rest);
+  return rest;
+}
 }  // namespace
 
 bool ConstantChannels::any() const { return std::find(fixed.begin(), fixed.end(), 1) != fixed.end(); }
@@ -96,16 +111,7 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
       next_marker += 2;
     }
   }
-  // Rest pose (rotations 0, constant translations at their value): every rotation is the
-  // identity, so rest vectors are local.
-  std::vector<double> rest_values = rest_frame(s);
-  for (int k = 0; k < n; ++k)
-    for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i) {
-      const int c = first_value_[k] + static_cast<int>(i);
-      if (!is_rotation(s.bones[k].dofs[i]) && constants_.is_fixed(c)) rest_values[c] = constants_.value[c];
-    }
-  Pose rest;
-  ForwardKinematics(s).compute(rest_values.data(), rest);
+  const Pose rest = rest_pose(s, first_value_, constants_);
   // ASF: whether the end of bone b stays put relative to the start of r (its mover): no
   // changing `l` on the way, nor a changing translation below r.
   auto asf_rigid_end = [&](int b, int r) {
