@@ -322,30 +322,30 @@ TEST(BvhTest, WriterRejectsModelsBvhCannotHold) {
     m.skeleton = s;
     return m;
   };
-  EXPECT_THROW(write_bvh(Motion{}), std::invalid_argument);
+  EXPECT_THROW(write_bvh(Motion{}), ContractViolation);
   EXPECT_THROW(write_bvh(with([](Motion& m, Skeleton&) { m.values.pop_back(); })),
-               std::invalid_argument);
-  EXPECT_THROW(write_bvh(with([](Motion& m, Skeleton&) { m.fps = 0; })), std::invalid_argument);
+               ContractViolation);
+  EXPECT_THROW(write_bvh(with([](Motion& m, Skeleton&) { m.fps = 0; })), ContractViolation);
   EXPECT_THROW(write_bvh(with([](Motion&, Skeleton& s) { s.bones[2].name = "abdomen"; })),
-               std::invalid_argument);
+               FormatLimitError);
   EXPECT_THROW(write_bvh(with([](Motion&, Skeleton& s) { s.bones[2].name = "two  spaces"; })),
-               std::invalid_argument);
+               FormatLimitError);
   EXPECT_THROW(write_bvh(with([](Motion&, Skeleton& s) { s.bones[1].name = "a{b"; })),
-               std::invalid_argument);
+               FormatLimitError);
   EXPECT_THROW(write_bvh(with([](Motion&, Skeleton& s) { s.bones[1].parent = -1; })),
-               std::invalid_argument);
+               ContractViolation);
   EXPECT_THROW(write_bvh(with([](Motion& m, Skeleton& s) {
                  s.bones[3].dofs = {C::Rx};  // End Site with a channel
                  m.values.resize(m.values.size() + 4);
                })),
-               std::invalid_argument);
+               ContractViolation);
   EXPECT_THROW(write_bvh(with([](Motion&, Skeleton& s) {
                  Bone b;
                  b.name = "under_end";
                  b.parent = 3;  // a child of an End Site
                  s.bones.push_back(b);
                })),
-               std::invalid_argument);
+               ContractViolation);
   EXPECT_NO_THROW(write_bvh(good));
 }
 

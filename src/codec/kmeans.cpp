@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mocap/error.hpp"
 #include "blas_threads.hpp"
 
 namespace mocapz::codec {
@@ -171,8 +172,8 @@ void check_finite(const float* data, std::size_t n, int d) {
   });
   for (const std::size_t i : first_bad)
     if (i != std::numeric_limits<std::size_t>::max())
-      throw std::invalid_argument("kmeans: value " + std::to_string(i % d) + " of row " +
-                                  std::to_string(i / d) + " is not finite");
+      contract_violated("kmeans", "finite values (value " + std::to_string(i % d) + " of row " + std::to_string(i / d) +
+                                      " is not)");
 }
 
 // A deterministic random sample of m distinct row indices out of n, increasing (Floyd).
@@ -516,7 +517,7 @@ bool KMeansSettings::is_valid() const {
 
 void assign_nearest(const float* data, std::size_t n, int d, const float* centroids, int k,
                     int* assignment, float* distance) {
-  if (d < 1 || k < 1) throw std::invalid_argument("assign_nearest: need d >= 1 and k >= 1");
+  MOCAPZ_EXPECTS(d >= 1 && k >= 1, "d >= 1 and k >= 1");
   if (n == 0) return;
   use_single_threaded_blas();
   // Shift by the centroids' mean: distances are translation invariant, cancellation is not.
@@ -533,11 +534,11 @@ void assign_nearest(const float* data, std::size_t n, int d, const float* centro
 }
 
 KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSettings& settings) {
-  if (d < 1) throw std::invalid_argument("kmeans: dimension must be >= 1, got " + std::to_string(d));
-  if (!settings.is_valid()) throw std::invalid_argument("kmeans: invalid settings (k >= 1, batch_size >= 1, ...)");
+  MOCAPZ_EXPECTS(d >= 1, "a dimension >= 1");
+  MOCAPZ_EXPECTS(settings.is_valid(), "valid settings (k >= 1, batch_size >= 1, ...)");
   KMeansResult result;
   if (n == 0) return result;
-  if (data == nullptr) throw std::invalid_argument("kmeans: data is null");
+  MOCAPZ_EXPECTS(data != nullptr, "data");
   check_finite(data, n, d);
   use_single_threaded_blas();
 

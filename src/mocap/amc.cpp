@@ -17,7 +17,6 @@ namespace mocapz {
 namespace {
 
 
-std::string quoted(std::string_view s) { return describe_token(s); }
 
 bool parse_frame_number(std::string_view token, long long& value) {
   if (token.empty() || token.front() < '0' || token.front() > '9') return false;
@@ -216,12 +215,12 @@ class AmcFrameReader {
     if (it == bones_.by_name.end()) {
       if (in_.at_line_end())
         in_.fail("frame number " + std::to_string(current_ + 1) + " or a bone line", token);
-      in_.fail_message("unknown bone " + quoted(token) + " (not in skeleton " +
-                       (sk_.name.empty() ? std::string("of the ASF") : quoted(sk_.name)) + ")");
+      in_.fail_message("unknown bone " + describe_token(token) + " (not in skeleton " +
+                       (sk_.name.empty() ? std::string("of the ASF") : describe_token(sk_.name)) + ")");
     }
     const int bone = it->second;
     if (sk_.bones[static_cast<std::size_t>(bone)].dofs.empty())
-      in_.fail_message("bone " + quoted(token) +
+      in_.fail_message("bone " + describe_token(token) +
                        " has no dofs in the ASF, so it must not have an AMC line");
     return bone;
   }
@@ -249,7 +248,7 @@ class AmcFrameReader {
   // Each bone once per frame; the first frame's lines set the predicted order.
   void mark_seen(std::size_t b, std::string_view token) {
     if (seen_frame_[b] == frame_)
-      in_.fail_message("bone " + quoted(token) + " listed twice in frame " +
+      in_.fail_message("bone " + describe_token(token) + " listed twice in frame " +
                        std::to_string(current_) + " (first at line " +
                        std::to_string(seen_line_[b]) + ")");
     seen_frame_[b] = frame_;

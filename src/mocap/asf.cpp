@@ -154,7 +154,7 @@ struct AsfParser {
       while (in.next_token(key)) {
         std::string k = ascii_lower(key);
         auto dup = [&](bool& seen) {
-          if (seen) in.fail_message("unit " + quoted(key) + " given twice in :units");
+          if (seen) in.fail_message("unit " + describe_token(key) + " given twice in :units");
           seen = true;
         };
         if (k == "mass") {
@@ -232,7 +232,7 @@ struct AsfParser {
       in.next_token(key);
       std::string k = ascii_lower(key);
       auto dup = [&](bool& seen) {
-        if (seen) in.fail_message(quoted(key) + " given twice in :root");
+        if (seen) in.fail_message(describe_token(key) + " given twice in :root");
         seen = true;
       };
       if (k == "order") {
@@ -340,7 +340,7 @@ struct AsfParser {
     Bone& b = d.b;
     std::string k = ascii_lower(key);
     auto dup = [&](bool& seen) {
-      if (seen) in.fail_message(quoted(key) + " given twice in " + d.owner());
+      if (seen) in.fail_message(describe_token(key) + " given twice in " + d.owner());
       seen = true;
     };
     if (k == "end") {
@@ -397,7 +397,7 @@ struct AsfParser {
     auto it = index.find(std::string(name));
     if (it != index.end())
       fail_at(in.line_number(), col,
-              "duplicate bone name " + quoted(name) + " (first defined at line " +
+              "duplicate bone name " + describe_token(name) + " (first defined at line " +
                   std::to_string(sources[it->second].name_line) + ")");
     d.b.name = std::string(name);
     d.src.name_line = in.line_number();
@@ -469,7 +469,7 @@ struct AsfParser {
     auto lookup = [&](std::string_view name) {
       auto it = index.find(std::string(name));
       if (it == index.end())
-        in.fail_message("unknown bone " + quoted(name) +
+        in.fail_message("unknown bone " + describe_token(name) +
                         " in :hierarchy (not defined in :bonedata)");
       return it->second;
     };
@@ -491,13 +491,13 @@ struct AsfParser {
       while (in.next_token(child_name)) {
         int child = lookup(child_name);
         ++children;
-        if (child == 0) in.fail_message("bone 'root' cannot be a child (of " + quoted(first) + ")");
+        if (child == 0) in.fail_message("bone 'root' cannot be a child (of " + describe_token(first) + ")");
         Bone& c = sk.bones[static_cast<std::size_t>(child)];
         if (c.parent != -2)
-          in.fail_message("bone " + quoted(child_name) + " has two parents: " +
-                          quoted(sk.bones[static_cast<std::size_t>(c.parent)].name) +
+          in.fail_message("bone " + describe_token(child_name) + " has two parents: " +
+                          describe_token(sk.bones[static_cast<std::size_t>(c.parent)].name) +
                           " (line " + std::to_string(attach_line[static_cast<std::size_t>(child)]) +
-                          ") and " + quoted(first));
+                          ") and " + describe_token(first));
         // A cycle: the child is the parent itself or one of its ancestors.
         // (the message is built only for a real cycle: building it on every walk was cubic)
         for (int a = parent; a >= 0; a = sk.bones[static_cast<std::size_t>(a)].parent) {
@@ -512,14 +512,14 @@ struct AsfParser {
         c.parent = parent;
         attach_line[static_cast<std::size_t>(child)] = in.line_number();
       }
-      if (children == 0) in.fail("at least one child of " + quoted(first), child_name);
+      if (children == 0) in.fail("at least one child of " + describe_token(first), child_name);
     }
     // Every bone must hang from the root (cycles are caught above, so following parents ends
     // either at the root or at a bone that was never attached).
     for (std::size_t i = 1; i < n; ++i) {
       if (sk.bones[i].parent == -2)
         fail_at(in.line_number(), 1,
-                "bone " + quoted(sk.bones[i].name) + " (defined at line " +
+                "bone " + describe_token(sk.bones[i].name) + " (defined at line " +
                     std::to_string(sources[i].name_line) + ") is never attached to the hierarchy");
     }
   }

@@ -7,15 +7,6 @@
 
 namespace mocapz::asf_tokens {
 
-std::string quoted(std::string_view s) {
-  std::string out;  // appended, not "'" + s + "'": GCC 12 warns (-Wrestrict) on that here
-  out.reserve(s.size() + 2);
-  out += '\'';
-  out += s;
-  out += '\'';
-  return out;
-}
-
 std::string number_text(double v) {
   char buf[64];
   auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
@@ -38,7 +29,7 @@ std::vector<Channel> read_dofs(TextReader& in, const std::string& owner) {
   while (in.next_token(token)) {
     Channel c = parse_channel(in, token, owner);
     if (std::find(dofs.begin(), dofs.end(), c) != dofs.end())
-      in.fail_message("dof " + quoted(token) + " listed twice for " + owner);
+      in.fail_message("dof " + describe_token(token) + " listed twice for " + owner);
     dofs.push_back(c);
   }
   if (dofs.empty()) in.fail("at least one dof name (tx ty tz rx ry rz l) for " + owner, token);

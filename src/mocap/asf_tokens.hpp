@@ -13,7 +13,6 @@
 
 namespace mocapz::asf_tokens {
 
-std::string quoted(std::string_view s);
 std::string number_text(double v);
 // Reads the remaining tokens of the line as dof names (at least one, no repeats).
 std::vector<Channel> read_dofs(TextReader& in, const std::string& owner);

@@ -34,7 +34,6 @@ bool is_blank(std::string_view s) {
   return true;
 }
 
-std::string show(std::string_view s) { return describe_token(s); }
 
 // A token with where it was found. Empty text = end of the line, or of the file when `eof`.
 struct Token {
@@ -46,7 +45,7 @@ struct Token {
 
 std::string found(const Token& t) {
   if (t.text.empty()) return t.eof ? "end of file" : "end of line";
-  return show(t.text);
+  return describe_token(t.text);
 }
 
 // Statement tokens across lines on top of TextReader, with one token of push-back taken from
@@ -195,10 +194,10 @@ int BvhParser::open_joint(const Token& keyword, int parent) {
     name += ' ';
     name += t.text;
   }
-  std::string what = std::string(keyword.text) + " " + show(name);
+  std::string what = std::string(keyword.text) + " " + describe_token(name);
   auto [it, inserted] = joint_lines_.emplace(name, keyword.line);
   if (!inserted)
-    lex_.fail_message(first, "duplicate joint name " + show(name) + " (first at line " +
+    lex_.fail_message(first, "duplicate joint name " + describe_token(name) + " (first at line " +
                                  std::to_string(it->second) + "): joint names must be unique");
   if (!brace) read_open_brace(what);
   Bone bone;
@@ -238,14 +237,14 @@ void BvhParser::read_offset(Bone& bone) {
     if (!parse_double(t.text, v) || !std::isfinite(v)) {
       // A brace or keyword right after fewer than 3 numbers, or a bad number.
       lex_.fail(t, std::string("OFFSET ") + kAxis[i] + " (a finite number; OFFSET takes 3 numbers)",
-                show(t.text));
+                describe_token(t.text));
     }
     bone.offset[i] = v;
   }
   Token t = lex_.next_on_line();
   double v = 0;
   if (!t.text.empty() && parse_double(t.text, v))
-    lex_.fail(t, "end of OFFSET after 3 numbers", show(t.text) + " (a 4th number)");
+    lex_.fail(t, "end of OFFSET after 3 numbers", describe_token(t.text) + " (a 4th number)");
   lex_.push_back(t);
 }
 
@@ -269,9 +268,9 @@ void BvhParser::read_channels(Bone& bone) {
       lex_.fail(t,
                 "a channel name (Xposition, Yposition, Zposition, Xrotation, Yrotation or "
                 "Zrotation)",
-                "unknown channel " + show(t.text));
+                "unknown channel " + describe_token(t.text));
     for (Channel d : bone.dofs)
-      if (d == c) lex_.fail_message(t, "channel " + show(t.text) + " listed twice in CHANNELS");
+      if (d == c) lex_.fail_message(t, "channel " + describe_token(t.text) + " listed twice in CHANNELS");
     bone.dofs.push_back(c);
   }
   Token t = lex_.next_on_line();
@@ -279,7 +278,7 @@ void BvhParser::read_channels(Bone& bone) {
   if (!t.text.empty() && parse_channel(t.text, extra))
     lex_.fail(t, "CHANNELS " + std::to_string(count) + " to list " + std::to_string(count) +
                      " channel names",
-              "more: " + show(t.text));
+              "more: " + describe_token(t.text));
   lex_.push_back(t);
 }
 
@@ -294,7 +293,7 @@ void BvhParser::parse_hierarchy() {
     Block& top = stack_.back();
     Bone& bone = skeleton_.bones[top.bone];
     std::string what = top.end_site ? std::string("End Site (line ") + std::to_string(top.open_line) + ")"
-                                    : show(bone.name);
+                                    : describe_token(bone.name);
     t = statement();
     if (top.phase == Block::NeedOffset) {
       if (!iequals(t.text, "OFFSET")) expected(t, "OFFSET of " + what);
@@ -376,7 +375,7 @@ void BvhParser::fail_value(int line, int column, std::size_t index, std::string_
   throw_expected(reader_.path(), line, column,
                  "a finite number for value " + std::to_string(index + 1) + " of " +
                      std::to_string(skeleton_.channel_count()) + " (" + channel + ")",
-                 show(token));
+                 describe_token(token));
 }
 
 void BvhParser::parse_motion(Motion& motion) {
@@ -420,12 +419,12 @@ void BvhParser::read_frame_count(MotionHeader& header) {
       lex_.fail(frames_token, "Frames (a non-negative integer)", found(frames_token));
     if (frames > INT_MAX)
       lex_.fail(frames_token, "Frames (at most " + std::to_string(INT_MAX) + ")",
-                show(frames_token.text));
+                describe_token(frames_token.text));
   }
   header.frames = frames;
   header.frames_line = t.line;
   Token tail = lex_.next_on_line();
-  if (!tail.text.empty()) lex_.fail(tail, "end of line after the frame count", show(tail.text));
+  if (!tail.text.empty()) lex_.fail(tail, "end of line after the frame count", describe_token(tail.text));
 }
 
 // "Frame Time: T", seconds per frame.
@@ -440,7 +439,7 @@ void BvhParser::read_frame_time(MotionHeader& header) {
       !std::isfinite(frame_time) || frame_time <= 0 || !std::isfinite(1.0 / frame_time))
     lex_.fail(time_token, "Frame Time (a positive finite number of seconds)", found(time_token));
   Token tail = lex_.next_on_line();
-  if (!tail.text.empty()) lex_.fail(tail, "end of line after Frame Time", show(tail.text));
+  if (!tail.text.empty()) lex_.fail(tail, "end of line after Frame Time", describe_token(tail.text));
   header.frame_word = t;
   header.time_token = time_token;
   header.frame_time = frame_time;

@@ -8,6 +8,7 @@
 #include <unordered_set>
 
 #include "mocap/bvh.hpp"
+#include "mocap/error.hpp"
 #include "mocap/text_reader.hpp"
 
 namespace mocapz {
@@ -47,13 +48,13 @@ std::string frame_time_text(const Motion& motion) {
 void check_name(const Bone& b) {
   if (b.name.empty() || trim(b.name).empty() || b.name.front() == ' ' || b.name.back() == ' ' ||
       b.name.find("  ") != std::string::npos)
-    throw std::invalid_argument("write_bvh: joint name " + describe_token(b.name) +
-                                " cannot be written to BVH (empty or with leading, trailing or "
-                                "repeated spaces)");
+    throw FormatLimitError("write_bvh: joint name " + describe_token(b.name) +
+                           " cannot be written to BVH (empty or with leading, trailing or "
+                           "repeated spaces)");
   for (char c : b.name)
     if (static_cast<unsigned char>(c) < 0x20 || c == '{' || c == '}')
-      throw std::invalid_argument("write_bvh: joint name " + describe_token(b.name) +
-                                  " contains a control character or a brace");
+      throw FormatLimitError("write_bvh: joint name " + describe_token(b.name) +
+                             " contains a control character or a brace");
 }
 
 // The bones as a BVH tree, checked: one root, bones[0]; End Sites as leaves without
@@ -70,27 +71,27 @@ JointTree checked_tree(const Skeleton& sk) {
   for (int i = 0; i < n; ++i) {
     const Bone& b = sk.bones[i];
     if ((i == 0) != (b.parent < 0))
-      throw std::invalid_argument("write_bvh: bones[0] must be the only root");
+      contract_violated("write_bvh", "bones[0] must be the only root");
     if (i > 0) {
-      if (b.parent >= n) throw std::invalid_argument("write_bvh: bad parent index");
+      if (b.parent >= n) contract_violated("write_bvh", "bad parent index");
       if (sk.bones[b.parent].end_site)
-        throw std::invalid_argument("write_bvh: an End Site cannot have children");
+        contract_violated("write_bvh", "an End Site cannot have children");
       children[b.parent].push_back(i);
     }
     if (b.end_site) {
-      if (i == 0) throw std::invalid_argument("write_bvh: the root cannot be an End Site");
-      if (!b.dofs.empty()) throw std::invalid_argument("write_bvh: an End Site has no channels");
+      if (i == 0) contract_violated("write_bvh", "the root cannot be an End Site");
+      if (!b.dofs.empty()) contract_violated("write_bvh", "an End Site has no channels");
       continue;
     }
     check_name(b);
     if (!names.insert(b.name).second)
-      throw std::invalid_argument("write_bvh: duplicate joint name " + describe_token(b.name));
-    if (b.dofs.size() > 6) throw std::invalid_argument("write_bvh: more than 6 channels");
+      throw FormatLimitError("write_bvh: duplicate joint name " + describe_token(b.name));
+    if (b.dofs.size() > 6) throw FormatLimitError("write_bvh: more than 6 channels");
   }
   for (int i = 0; i < n; ++i)
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(sk.bones[i].offset[k]))
-        throw std::invalid_argument("write_bvh: non-finite offset");
+        contract_violated("write_bvh", "non-finite offset");
   return {std::move(children), names.size()};
 }
 
@@ -209,15 +210,15 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
 
 std::string write_bvh(const Motion& motion) {
   if (!motion.skeleton || motion.skeleton->bones.empty())
-    throw std::invalid_argument("write_bvh: the motion has no skeleton");
+    contract_violated("write_bvh", "the motion has no skeleton");
   const Skeleton& sk = *motion.skeleton;
   const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
-  if (channels == 0) throw std::invalid_argument("write_bvh: the skeleton has no channels");
+  if (channels == 0) contract_violated("write_bvh", "the skeleton has no channels");
   if (motion.frame_count < 0 ||
       motion.values.size() != static_cast<std::size_t>(motion.frame_count) * channels)
-    throw std::invalid_argument("write_bvh: values size is not frame_count x channel_count");
+    contract_violated("write_bvh", "values size is not frame_count x channel_count");
   if (!(motion.fps > 0) || !std::isfinite(motion.fps) || !std::isfinite(1.0 / motion.fps))
-    throw std::invalid_argument("write_bvh: fps must be positive and finite");
+    contract_violated("write_bvh", "fps must be positive and finite");
   const JointTree tree = checked_tree(sk);
 
   std::string out;
@@ -225,7 +226,7 @@ std::string write_bvh(const Motion& motion) {
   out += "HIERARCHY\n";
   const std::vector<int> order = write_joints(out, sk, tree.children);
   if (static_cast<int>(order.size()) != static_cast<int>(tree.joints))
-    throw std::invalid_argument("write_bvh: bones are not one tree");
+    contract_violated("write_bvh", "bones are not one tree");
   write_motion(out, motion, order);
   return out;
 }

@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "codec/kmeans.hpp"
+#include "mocap/error.hpp"
 #include "codec_test_data.hpp"
 
 namespace mocapz::codec {
@@ -91,15 +92,15 @@ TEST(KMeans, RejectsBadArguments) {
   std::vector<float> data(20, 1.0f);
   KMeansSettings s;
   s.k = 0;
-  EXPECT_THROW(kmeans(data.data(), 10, 2, s), std::invalid_argument);
+  EXPECT_THROW(kmeans(data.data(), 10, 2, s), mocapz::ContractViolation);
   s.k = 2;
-  EXPECT_THROW(kmeans(data.data(), 10, 0, s), std::invalid_argument);
-  EXPECT_THROW(kmeans(nullptr, 10, 2, s), std::invalid_argument);
+  EXPECT_THROW(kmeans(data.data(), 10, 0, s), mocapz::ContractViolation);
+  EXPECT_THROW(kmeans(nullptr, 10, 2, s), mocapz::ContractViolation);
   data[7] = std::numeric_limits<float>::quiet_NaN();
   try {
     kmeans(data.data(), 10, 2, s);
     FAIL() << "NaN accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const mocapz::ContractViolation& e) {
     EXPECT_NE(std::string(e.what()).find("row 3"), std::string::npos) << e.what();
   }
 }
