@@ -84,9 +84,10 @@ MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offs
   // changes, an ASF `l` that changes, an ASF tx ty tz that changes.
   std::vector<char> variable_translation(n, 0), variable_length(n, 0), variable_start(n, 0);
   int next_marker = point_count_;
+  const std::vector<BoneRest> rests = bone_rests(s);
   for (int k = 0; k < n; ++k) {
     const Bone& b = s.bones[k];
-    vector_cm_[k] = bone_rest(s, k).vector_cm;
+    vector_cm_[k] = rests[k].vector_cm;
     translates_[k] = (k == 0 || !asf) && has_translation(b);  // ASF below the root: start_point_
     int rotations = 0, fixed_rotations = 0;
     for (std::size_t i = 0; i < b.dofs.size(); ++i) {

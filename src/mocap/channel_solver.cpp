@@ -11,15 +11,11 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     : format_(skeleton.format),
       channel_count_(skeleton.channel_count()),
       cm_per_unit_(skeleton.cm_per_unit) {
-  const std::vector<int> offsets = skeleton.channel_offsets();
-  const std::vector<int> start = start_points(skeleton);
-  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
+  std::vector<BoneRest> rests = bone_rests(skeleton);
+  for (std::size_t k = 0; k < rests.size(); ++k) {
     const Bone& b = skeleton.bones[k];
     BoneSolve s;
-    static_cast<BoneRest&>(s) = bone_rest(skeleton, static_cast<int>(k));
-    s.parent = b.parent;
-    s.first_value = offsets[k];
-    s.dofs = b.dofs;
+    static_cast<BoneRest&>(s) = std::move(rests[k]);
     for (std::size_t i = 0; i < b.dofs.size(); ++i)
       if (is_rotation(b.dofs[i])) s.rotation_slots.push_back(static_cast<int>(i));
     // ASF applies listed rotations about fixed axes: matrix order is the reverse.
@@ -28,7 +24,6 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton)
     s.asf_start = format_ == SkeletonFormat::Asf && k != 0;
     for (std::size_t i = 0; i < b.dofs.size(); ++i)
       if (is_length(b.dofs[i])) s.length_slot = static_cast<int>(i);
-    s.start_point = start[k];
     bones_.push_back(std::move(s));
   }
 }

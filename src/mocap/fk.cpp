@@ -77,9 +77,13 @@ std::string joint_point_name(const Skeleton& s, int point) {
   return "point " + std::to_string(point);
 }
 
+namespace {
+
 BoneRest bone_rest(const Skeleton& skeleton, int k) {
   const Bone& b = skeleton.bones[k];
   BoneRest r;
+  r.parent = b.parent;
+  r.dofs = b.dofs;
   if (skeleton.format == SkeletonFormat::Asf) {
     const std::vector<int> axes = asf_axis_order_to_matrix_axes(b.axis_order);
     // axis_deg is (ax, ay, az); the order string says which is applied first.
@@ -100,23 +104,32 @@ BoneRest bone_rest(const Skeleton& skeleton, int k) {
   return r;
 }
 
+}  // namespace
+
+std::vector<BoneRest> bone_rests(const Skeleton& skeleton) {
+  const std::vector<int> offsets = skeleton.channel_offsets();
+  const std::vector<int> start = start_points(skeleton);
+  std::vector<BoneRest> rests;
+  rests.reserve(skeleton.bones.size());
+  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
+    rests.push_back(bone_rest(skeleton, static_cast<int>(k)));
+    rests.back().first_value = offsets[k];
+    rests.back().start_point = start[k];
+  }
+  return rests;
+}
+
 ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
     : format_(skeleton.format),
       cm_per_unit_(skeleton.cm_per_unit) {
-  const std::vector<int> offsets = skeleton.channel_offsets();
-  const std::vector<int> start = start_points(skeleton);
   point_count_ = joint_point_count(skeleton);
-  bones_.reserve(skeleton.bones.size());
-  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
-    const Bone& b = skeleton.bones[k];
+  std::vector<BoneRest> rests = bone_rests(skeleton);
+  bones_.reserve(rests.size());
+  for (std::size_t k = 0; k < rests.size(); ++k) {
     BoneFk fk;
-    static_cast<BoneRest&>(fk) = bone_rest(skeleton, static_cast<int>(k));
-    fk.parent = b.parent;
-    fk.first_value = offsets[k];
-    fk.dofs = b.dofs;
-    fk.start_point = start[k];
-    fk.translates_start = start[k] >= 0;
-    fk.stretches = skeleton.format == SkeletonFormat::Asf && has_length(b);
+    static_cast<BoneRest&>(fk) = std::move(rests[k]);
+    fk.translates_start = fk.start_point >= 0;
+    fk.stretches = skeleton.format == SkeletonFormat::Asf && has_length(skeleton.bones[k]);
     bones_.push_back(std::move(fk));
   }
 }

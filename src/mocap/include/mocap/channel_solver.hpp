@@ -56,15 +56,11 @@ class ChannelSolver {
   void continue_angles(const double* previous, double* run, int count) const;
 
  private:
-  struct BoneSolve : BoneRest {       // pre, post, vector_cm, base_cm, length_dir_cm
-    int parent;
-    int first_value;
-    std::vector<Channel> dofs;
+  struct BoneSolve : BoneRest {
     std::vector<int> rotation_slots;  // dof indices of rotations, in matrix order
     std::vector<int> matrix_axes;     // their axes, in matrix order
     bool asf_start = false;           // ASF below the root: translations move its start, in C
     int length_slot = -1;             // dof index of ASF `l`, or -1
-    int start_point = -1;             // Pose::position index of its start, or -1
   };
   SkeletonFormat format_;
   int channel_count_;

@@ -43,8 +43,13 @@ struct BoneRest {
   Eigen::Vector3d vector_cm;
   Eigen::Vector3d base_cm = Eigen::Vector3d::Zero();
   Eigen::Vector3d length_dir_cm = Eigen::Vector3d::Zero();
+  int parent = -1;
+  int first_value = 0;       // its first channel in a frame
+  std::vector<Channel> dofs;
+  int start_point = -1;      // its start's index in Pose::position, or -1
 };
-BoneRest bone_rest(const Skeleton& skeleton, int bone);
+// Every bone's, in skeleton order.
+std::vector<BoneRest> bone_rests(const Skeleton& skeleton);
 
 class ForwardKinematics {
  public:
@@ -59,13 +64,9 @@ class ForwardKinematics {
   int point_count() const { return point_count_; }
 
  private:
-  struct BoneFk : BoneRest {              // pre, post, vector_cm, base_cm, length_dir_cm
-    int parent;
-    int first_value;                       // into the frame
-    std::vector<Channel> dofs;
-    bool translates_start = false;         // ASF below the root: has tx ty tz
-    bool stretches = false;                // ASF: has `l`
-    int start_point = -1;                  // its start's index in Pose::position, or -1
+  struct BoneFk : BoneRest {
+    bool translates_start = false;  // ASF below the root: has tx ty tz
+    bool stretches = false;         // ASF: has `l`
   };
   SkeletonFormat format_;
   double cm_per_unit_;
