@@ -45,10 +45,16 @@ mocapz_precompile_headers(mocapz_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geome
 mocapz_no_precompiled_headers(random_motion.cpp asf_layouts.cpp test_layouts.cpp)
 gtest_discover_tests(mocapz_tests DISCOVERY_TIMEOUT 60)
 
-# The CLI end to end: exit codes and messages as a user sees them.
+# The CLI end to end: exit codes and messages as a user sees them. The determinism check
+# repeats 24 compressions, 4 under the sanitizers (they are 5-10x slower and find no races).
+if(MOCAPZ_SANITIZE)
+  set(cli_repeats 4)
+else()
+  set(cli_repeats 24)
+endif()
 add_test(NAME cli.end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mocapz> ${MOCAPZ_SHARED_DATA}
-          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_work)
+          ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_work ${cli_repeats})
 add_subdirectory(codec)
 add_subdirectory(layering)  # the include rules (docs/STRUCTURE.md)
 

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The CLI as a user meets it: output, messages and exit codes (see README "Exit codes").
-#   cli_test.sh MOCAPZ SHARED_DATA FIXTURES WORK
+#   cli_test.sh MOCAPZ SHARED_DATA FIXTURES WORK [REPEATS]
+# REPEATS: compressions at 2 threads compared for determinism (24; fewer under the
+# sanitizers, which make each run slow and do not look for races).
 set -u
-mocapz=$1 data=$2 fixtures=$3 work=$4
+mocapz=$1 data=$2 fixtures=$3 work=$4 repeats=${5:-24}
 rm -rf "$work"; mkdir -p "$work"
 passed=0 failed=0
 check() {  # check NAME EXPECTED_CODE CMD...  (stdout+stderr in $work/out)
@@ -76,11 +78,11 @@ if [ -d "$data/cmu" ]; then
   # A race shows up only now and then (OpenBLAS's serial build differed in 1 run of 10):
   # 24 more runs at 2 threads must all give the same bytes (catches a 1-in-10 race 92 % of the time).
   differing=0
-  for run in $(seq 24); do
+  for run in $(seq "$repeats"); do
     "$mocapz" compress "$sub" -o "$work/a3.mcz.h5" --threads 2 >/dev/null 2>&1
     cmp -s "$work/a1.mcz.h5" "$work/a3.mcz.h5" || differing=$((differing + 1))
   done
-  if [ "$differing" = 0 ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL $differing of 24 runs at 2 threads differ"; fi
+  if [ "$differing" = 0 ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL $differing of $repeats runs at 2 threads differ"; fi
   check "verify against originals" 0 "$mocapz" verify "$work/a1.mcz.h5" --against "$sub"
   contains "verify clean" "verify: 5 motions, 0 problem(s)"
   check "info on archive" 0 "$mocapz" info "$work/a1.mcz.h5"

@@ -41,8 +41,9 @@ std::vector<std::vector<std::uint8_t>> all_streams(const EncodedDatabase& db) {
 
 TEST(Codec, EveryCmuMotionDecodesWithinTheToleranceThroughItsBytes) {
   MOCAPZ_REQUIRE_SHARED_DATA();
-  const std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu");
+  std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu");
   ASSERT_EQ(motions.size(), 36u);
+  motions = test::data_subset(std::move(motions));
   const CodecSettings settings;  // defaults: max joint error <= 1 cm
   EncodeReport report;
   const EncodedDatabase db = encode_database(motions, settings, &report);

@@ -37,7 +37,7 @@ std::vector<MotionSource> pick(MotionFormat format, std::size_t limit) {
 TEST(Convert, AmcToBvhKeepsJointPositionsThroughText) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   SkeletonCache cache;
-  for (const MotionSource& s : pick(MotionFormat::Amc, 36)) {
+  for (const MotionSource& s : test::data_subset(pick(MotionFormat::Amc, 36))) {
     const Motion amc = load_motion(s, {}, cache);
     const Conversion c = amc_to_bvh(amc);
     EXPECT_LT(max_point_error(amc, c.motion, c.point_of_source_bone), 1e-6) << s.name;

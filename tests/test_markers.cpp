@@ -31,7 +31,7 @@ TEST(Markers, AllCmuSubjectsShareOneTopology) {
 TEST(Markers, RoundTripThroughMarkersIsExactOnEverySharedMotion) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   SkeletonCache cache;
-  for (const MotionSource& s : discover_motions({test::shared_data_dir()}).sources) {
+  for (const MotionSource& s : test::data_subset(discover_motions({test::shared_data_dir()}).sources)) {
     const Motion m = load_motion(s, {}, cache);
     const codec::MarkerLayout layout(m.skeleton, 8.0);
     ForwardKinematics fk(*m.skeleton);

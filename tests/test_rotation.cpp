@@ -5,6 +5,7 @@
 #include <random>
 
 #include "mocap/rotation.hpp"
+#include "test_support.hpp"
 
 using namespace mocapz;
 
@@ -136,7 +137,7 @@ TEST(Rotation, TwoAxisProjectionBeatsAGridSearchForEveryAxisPair) {
   // best point of a 0.5° grid over both angles (so it is the global minimiser, to the grid).
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> angle(-170, 170), off(-40, 40);
-  for (int trial = 0; trial < 60; ++trial) {
+  for (int trial = 0; trial < 60; trial += static_cast<int>(test::kDataStride) == 1 ? 1 : 5) {  // every pair either way
     const int i = trial % 3, j = (i + 1 + (trial / 3) % 2) % 3, k = 3 - i - j;
     const int three[3] = {i, j, k};
     const double in[3] = {angle(rng), 0.5 * angle(rng), off(rng)};

@@ -91,7 +91,7 @@ TEST(SharedData, CmuSkeletonUnitsAndHeights) {
 TEST(SharedData, RoundTripIsExactForEveryMotion) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   SkeletonCache cache;
-  for (const MotionSource& s : shared_motions().sources) {
+  for (const MotionSource& s : test::data_subset(shared_motions().sources)) {
     const Motion a = load_motion(s, {}, cache);
     const Motion b = reread(a, s.format);
     ASSERT_EQ(a.frame_count, b.frame_count) << s.name;

@@ -2,8 +2,10 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "pipeline/job_config.hpp"
 
@@ -11,6 +13,29 @@ namespace mocapz::test {
 
 inline std::string shared_data_dir() { return MOCAPZ_SHARED_DATA; }
 inline std::string fixtures_dir() { return MOCAPZ_FIXTURES; }
+
+// The tests that run over every shared motion take every kDataStride-th one in a sanitizer
+// build: ASan and UBSan check the code paths, which every motion takes alike, and they make
+// those tests 5-10x slower; the release build runs them on all the data (docs/RELIABILITY.md).
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
+inline constexpr std::size_t kDataStride = 4;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+inline constexpr std::size_t kDataStride = 4;
+#else
+inline constexpr std::size_t kDataStride = 1;
+#endif
+#else
+inline constexpr std::size_t kDataStride = 1;
+#endif
+
+// Every kDataStride-th item of `all` (all of them in a release build).
+template <class T>
+std::vector<T> data_subset(std::vector<T> all) {
+  std::vector<T> kept;
+  for (std::size_t i = 0; i < all.size(); i += kDataStride) kept.push_back(std::move(all[i]));
+  return kept;
+}
 
 // The message of the ConfigError `apply()` throws, or "" when it throws none. Any other
 // exception is not caught: it fails the test.

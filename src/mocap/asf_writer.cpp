@@ -14,6 +14,22 @@ void append_angle(std::string& out, bool rad, double deg) {
   append_number(out, rad ? deg_to_rad_exact(deg) : deg);
 }
 
+// " x y z": a position or direction as written.
+void append_vector(std::string& out, const Eigen::Vector3d& v) {
+  for (int i = 0; i < 3; ++i) {
+    out += ' ';
+    append_number(out, v[i]);
+  }
+}
+
+// " ax ay az": axis angles in the file's unit.
+void append_angles(std::string& out, bool rad, const Eigen::Vector3d& deg) {
+  for (int i = 0; i < 3; ++i) {
+    out += ' ';
+    append_angle(out, rad, deg[i]);
+  }
+}
+
 // The header comments and the :version, :name, :units and :documentation sections.
 void write_preamble(std::string& out, const Skeleton& sk) {
   const bool rad = sk.asf_angle_radians;
@@ -53,15 +69,9 @@ void write_root(std::string& out, const Skeleton& sk) {
   out += "\n   axis ";
   out += root.axis_order;
   out += "\n   position";
-  for (int i = 0; i < 3; ++i) {
-    out += ' ';
-    append_number(out, sk.root_position[i]);
-  }
+  append_vector(out, sk.root_position);
   out += "\n   orientation";
-  for (int i = 0; i < 3; ++i) {
-    out += ' ';
-    append_angle(out, sk.asf_angle_radians, root.axis_deg[i]);
-  }
+  append_angles(out, sk.asf_angle_radians, root.axis_deg);
 }
 
 // A bone's limits, one pair per line; the pairs of rotation dofs are angles.
@@ -89,17 +99,11 @@ void write_bone(std::string& out, const Bone& b, bool rad) {
   out += "\n     name ";
   out += b.name;
   out += "\n     direction";
-  for (int k = 0; k < 3; ++k) {
-    out += ' ';
-    append_number(out, b.direction[k]);
-  }
+  append_vector(out, b.direction);
   out += "\n     length ";
   append_number(out, b.length);
   out += "\n     axis";
-  for (int k = 0; k < 3; ++k) {
-    out += ' ';
-    append_angle(out, rad, b.axis_deg[k]);
-  }
+  append_angles(out, rad, b.axis_deg);
   out += ' ';
   out += b.axis_order;
   out += '\n';
