@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -91,7 +92,26 @@ std::string config_text_error(const std::string& text, const std::string& path, 
   return validate(config).empty() ? "" : path + ": " + validate(config);
 }
 
+// The user's text in a message: control bytes as \xNN, so that what() is the whole message
+// and prints as one line.
+std::string with_control_bytes_shown(const std::string& message) {
+  std::string shown;
+  for (const char ch : message) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      shown += hex;
+    } else {
+      shown += ch;
+    }
+  }
+  return shown;
+}
+
 }  // namespace
+
+ConfigError::ConfigError(const std::string& message) : std::runtime_error(with_control_bytes_shown(message)) {}
 
 void apply_setting(const std::string& key_value, JobConfig& config) {
   const auto eq = key_value.find('=');

@@ -49,3 +49,10 @@ TEST(JobConfig, Messages) {
   EXPECT_EQ(test::config_error([&] { pipeline::apply_setting("clip_frames", c); }), "--set clip_frames: expected key=value");
   EXPECT_EQ(test::config_error([&] { pipeline::apply_setting("clip_frames=x", c); }), "--set clip_frames=x: clip_frames = 'x': expected an integer");
 }
+
+TEST(JobConfig, AControlByteInASettingIsShownNotCutOff) {
+  // fuzz_config: a NUL in a --set argument ended the message at the NUL (what() is a C string).
+  pipeline::JobConfig c;
+  const std::string error = test::config_error([&] { pipeline::apply_setting(std::string("anl\0\"erce_cm", 12), c); });
+  EXPECT_EQ(error, "--set anl\\x00\"erce_cm: expected key=value");
+}

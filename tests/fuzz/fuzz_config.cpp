@@ -127,7 +127,11 @@ void fuzz_set(std::string_view lines) {
     pos = end + 1;
     const std::string error = config_error([&] { mocapz::pipeline::apply_setting(argument, config); });
     if (!error.empty()) {
-      FUZZ_CHECK(starts_with(error, "--set " + argument) && error.size() > 6 + argument.size(),
+      // (Control bytes are shown as \xNN: then only the prefix is the argument's.)
+      const bool plain = std::none_of(argument.begin(), argument.end(),
+                                      [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; });
+      FUZZ_CHECK(plain ? starts_with(error, "--set " + argument) && error.size() > 6 + argument.size()
+                       : starts_with(error, "--set "),
                  "--set error does not name the argument: '" + error + "'");
       note("rejected", error.c_str());
       return;

@@ -27,3 +27,10 @@ foreach(row IN LISTS layering_probes)
       PASS_REGULAR_EXPRESSION "${pattern}: No such file|'${pattern}' file not found")
   endif()
 endforeach()
+
+# No function of src/ or pipeline/ over 100 lines (docs/STRUCTURE.md "Function length").
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering.function_lengths
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/function_lengths.py 100)
+endif()

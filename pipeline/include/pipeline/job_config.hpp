@@ -18,10 +18,11 @@ struct JobConfig {
 };
 
 // A config file, sweep config or `--set` that cannot be applied. The message names where
-// (the file, or "--set key=value"), the key, and what was expected.
+// (the file, or "--set key=value"), the key, and what was expected; control bytes of the
+// user's text in it are shown as \xNN (a NUL would end what() early).
 class ConfigError : public std::runtime_error {
  public:
-  using std::runtime_error::runtime_error;
+  explicit ConfigError(const std::string& message);
 };
 
 // Applies a config file on top of `config`. Keys "description" and "_..." are comments.
