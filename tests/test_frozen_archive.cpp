@@ -8,6 +8,13 @@
 // two 23-frame excerpts (07_01 AMC, 02_01 BVH; tests/fuzz/make_corpus.sh) at efb8d82,
 // format_version 1; format1_two_motions/ holds what `mocapz extract --all` wrote from it at
 // eae326e (the AMC and BVH texts carry every value as the shortest exact decimal).
+//
+// tests/fixtures/archive/format2_three_motions.mcz.h5: format_version 2, written and
+// extracted on 2026-12-18 (issue 16's code) from three inputs that use what version 2 added:
+// 07_01's first 30 frames (AMC; constant channels stored once in the stream),
+// tests/fixtures/bvh/stretching_abdomen.bvh (position channels below the root that change)
+// and tests/fixtures/asf_amc/mini.amc with a Latin-1 comment line first ("# capture: J\xfcrgen,
+// studio \xb2", stored as bytes_hex) beside a copy of mini.asf.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,9 +31,6 @@ using namespace mocapz;
 
 namespace {
 
-const std::string kArchive = test::fixtures_dir() + "/archive/format1_two_motions.mcz.h5";
-const std::string kExpected = test::fixtures_dir() + "/archive/format1_two_motions/";
-
 // Largest |a - b| over two motions' values (same frames and channels, or +inf).
 double max_difference(const Motion& a, const Motion& b) {
   if (a.frame_count != b.frame_count || a.values.size() != b.values.size()) return INFINITY;
@@ -35,23 +39,48 @@ double max_difference(const Motion& a, const Motion& b) {
   return worst;
 }
 
+// Every motion of a frozen archive decodes to the values extract wrote from it then.
+void expect_decodes_as_when_written(const std::string& name, std::int64_t version) {
+  const std::string path = test::fixtures_dir() + "/archive/" + name + ".mcz.h5";
+  const std::string expected_dir = test::fixtures_dir() + "/archive/" + name + "/";
+  {
+    archive::Handle f = archive::open_file(path);
+    ASSERT_EQ(archive::get_integer_attribute(f.get(), "format_version"), version);
+  }
+  archive::ArchiveReader reader(path);
+  for (int i = 0; i < reader.motion_count(); ++i) {
+    const Motion decoded = reader.decode_motion(i);
+    const std::string file = reader.names()[i].substr(reader.names()[i].rfind('/') + 1);
+    const Motion expected = reader.format(i) == MotionFormat::Amc
+                                ? read_amc(expected_dir + file + ".amc", decoded.skeleton, decoded.fps)
+                                : read_bvh(expected_dir + file + ".bvh");
+    // Rounding noise (libm's last bit, ~1e-13) passes; a changed method (a Newton step more
+    // or less, another projection: ~1e-6 and up) does not. Degrees, and cm for translations.
+    EXPECT_LT(max_difference(decoded, expected), 1e-9) << name << ": " << reader.names()[i];
+  }
+}
+
 }  // namespace
 
 TEST(FrozenArchive, FormatVersion1DecodesAsWhenItWasWritten) {
-  {
-    archive::Handle f = archive::open_file(kArchive);
-    ASSERT_EQ(archive::get_integer_attribute(f.get(), "format_version"), 1);
-  }
-  archive::ArchiveReader reader(kArchive);
+  archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format1_two_motions.mcz.h5");
   ASSERT_EQ(reader.motion_count(), 2);
-  for (int i = 0; i < reader.motion_count(); ++i) {
-    const Motion decoded = reader.decode_motion(i);
-    const std::string name = reader.names()[i].substr(reader.names()[i].rfind('/') + 1);
-    const Motion expected = reader.format(i) == MotionFormat::Amc
-                                ? read_amc(kExpected + name + ".amc", decoded.skeleton, decoded.fps)
-                                : read_bvh(kExpected + name + ".bvh");
-    // Rounding noise (libm's last bit, ~1e-13) passes; a changed method (a Newton step more
-    // or less, another projection: ~1e-6 and up) does not. Degrees, and cm for translations.
-    EXPECT_LT(max_difference(decoded, expected), 1e-9) << reader.names()[i];
-  }
+  expect_decodes_as_when_written("format1_two_motions", 1);
+}
+
+TEST(FrozenArchive, FormatVersion2DecodesAsWhenItWasWritten) {
+  archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format2_three_motions.mcz.h5");
+  ASSERT_EQ(reader.motion_count(), 3);
+  // What version 2 added is really in it: a Latin-1 header line, byte for byte, and a BVH
+  // joint below the root with position channels.
+  const int mini = reader.find("mini_latin1"), bvh = reader.find("stretching_abdomen");
+  ASSERT_GE(mini, 0);
+  ASSERT_GE(bvh, 0);
+  EXPECT_EQ(reader.decode_motion(mini).header_lines.at(0), "# capture: J\xfcrgen, studio \xb2");
+  const Motion stretching = reader.decode_motion(bvh);
+  bool translates_below_root = false;
+  for (std::size_t k = 1; k < stretching.skeleton->bones.size(); ++k)
+    for (const Channel c : stretching.skeleton->bones[k].dofs) translates_below_root |= is_translation(c);
+  EXPECT_TRUE(translates_below_root);
+  expect_decodes_as_when_written("format2_three_motions", 2);
 }
