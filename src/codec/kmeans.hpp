@@ -81,7 +81,7 @@ struct KMeansResult {
 // ends with at least one member (possibly duplicating another centroid when the data has
 // fewer than k distinct rows).
 //
-// N == 0 gives an empty result (k = 0). Throws std::invalid_argument when d < 1,
+// N == 0 gives an empty result (k = 0). ContractViolation when d < 1,
 // settings are invalid (!settings.is_valid()), data is null with N > 0, or a value is
 // not finite.
 KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSettings& settings);

@@ -45,8 +45,8 @@ struct PcaModel {
 
 // Fits rows `rows` (indices into the N×D matrix; duplicates allowed, order irrelevant to the
 // result up to rounding) of `data`. max_components < 0 keeps all min(n, D) components.
-// Throws std::invalid_argument when d < 1, rows is empty, data is null, max_components == 0,
-// or a value of a listed row is not finite; std::runtime_error if LAPACK reports a failure.
+// ContractViolation when d < 1, rows is empty, data is null, max_components == 0, or a
+// value of a listed row is not finite; std::runtime_error if LAPACK reports a failure.
 PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
                  int max_components = -1, PcaMethod method = PcaMethod::automatic);
 
@@ -59,11 +59,11 @@ PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
 PcaModel fit_pca_choosing(const float* data, int d, const std::vector<std::size_t>& rows,
                           const std::function<int(const std::vector<double>&)>& choose);
 
-// coeffs[j] = component_j · (x − mean) for j < p. x has D values. Throws
-// std::invalid_argument unless 0 <= p <= model.rank.
+// coeffs[j] = component_j · (x − mean) for j < p. x has D values. ContractViolation
+// unless 0 <= p <= model.rank.
 void project(const PcaModel& model, const float* x, int p, double* coeffs);
 
-// x = mean + Σ_{j<p} coeffs[j] · component_j (D values). Throws std::invalid_argument unless
+// x = mean + Σ_{j<p} coeffs[j] · component_j (D values). ContractViolation unless
 // 0 <= p <= model.rank.
 void reconstruct(const PcaModel& model, const double* coeffs, int p, double* x);
 

@@ -1,11 +1,11 @@
 // Fuzz target for the BVH reader (see docs/RELIABILITY.md, "Fuzzing").
 // Properties, for any input bytes:
 //  1. parse_bvh either returns a motion or throws mocapz::InputError: no crash, hang, leak,
-//     UB, or other exception type (std::invalid_argument is for bad options only, and the
+//     UB, or other exception type (ContractViolation is for bad options only, and the
 //     options here are the defaults);
 //  2. when it parses, the model is well formed (bones[0] is the only root, parents come
 //     first, End Sites have no dofs, values = frame_count x channel_count, all finite);
-//  3. write_bvh accepts it (no std::invalid_argument for a model the reader produced), and
+//  3. write_bvh accepts it (no exception for a model the reader produced), and
 //     write_bvh -> parse_bvh gives the same bone structure (names, parents, channels,
 //     offsets, End Sites), the same fps and Frame Time text and bit-identical values;
 //  4. the writer is deterministic and a fixed point (writing the re-read motion gives the

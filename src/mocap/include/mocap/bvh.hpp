@@ -46,8 +46,8 @@ BvhUnitGuess guess_bvh_unit(const Skeleton& skeleton, const double* first_frame 
 // writes it back when it still gives motion.fps, so a rewrite is lossless.
 // Accepts LF, CRLF and mixed line ends, tabs, a UTF-8 BOM, '{' on the keyword's line,
 // joints with `CHANNELS 0`, translation channels on any joint and any channel order.
-// Throws InputError for any malformed input (never guesses); std::invalid_argument for a
-// bad `options.cm_per_unit`.
+// Throws InputError for any malformed input (never guesses); ContractViolation for a bad
+// `options.cm_per_unit`.
 Motion parse_bvh(std::string_view text, const std::string& path, const BvhOptions& options = {});
 Motion read_bvh(const std::string& path, const BvhOptions& options = {});
 
@@ -57,8 +57,9 @@ Motion read_bvh(const std::string& path, const BvhOptions& options = {});
 // order) and each frame's values in that order. Frame Time: header_lines[0] when it matches
 // fps (see above), else the shortest decimal that reads back to exactly `fps` (integer
 // rates always do; a rate like 29.97 may come back 1 ulp off, as not every double is 1/t).
-// Throws std::invalid_argument for a model BVH cannot express (no channels, several roots,
-// duplicate or unwritable names, children or channels on an End Site, values size mismatch).
+// FormatLimitError for names BVH cannot hold (empty, unwritable or duplicate) and more than
+// 6 channels; ContractViolation for a model that is not one (no channels, several roots,
+// children or channels on an End Site, values size mismatch).
 std::string write_bvh(const Motion& motion);
 
 // The frame rate of a BVH `Frame Time`: 1 / frame_time, snapped to the nearest integer
