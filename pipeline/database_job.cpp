@@ -69,8 +69,9 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
     p.bytes = text.size();
     p.sha256 = archive::sha256_hex(text);
     p.fingerprint = archive::fingerprint(text);
+    const SkeletonCache::Entry* asf = source.format == MotionFormat::Amc ? &skeleton_of(source, asfs) : nullptr;
+    p.motion = parse_motion(text, source, load, asf ? asf->skeleton : nullptr);
     if (source.format == MotionFormat::Bvh) {
-      p.motion = parse_motion(text, source, load, nullptr);
       p.skeleton_text = archive::bvh_hierarchy_text(text);
       p.skeleton_name = fs::path(source.motion_path).stem().string();
       if (load.bvh_auto_unit) {
@@ -83,9 +84,7 @@ Parsed parse_source(const MotionSource& source, const LoadSettings& all, Skeleto
         p.note = source.motion_path + ": " + note;
       }
     } else {
-      const SkeletonCache::Entry& asf = skeleton_of(source, asfs);
-      p.motion = parse_motion(text, source, load, asf.skeleton);
-      p.skeleton_text = asf.text;
+      p.skeleton_text = asf->text;
       p.skeleton_name = fs::path(source.skeleton_path).stem().string();
     }
     // The codec's PCA holds a D x D covariance per cluster, D = rows per clip x 3 x markers

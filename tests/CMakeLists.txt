@@ -36,7 +36,8 @@ target_include_directories(mocapz_tests PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_I
 target_compile_definitions(mocapz_tests PRIVATE
   MOCAPZ_SHARED_DATA="${MOCAPZ_SHARED_DATA}"
   MOCAPZ_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
-  MOCAPZ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  MOCAPZ_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  MOCAPZ_SANITIZED=$<BOOL:${MOCAPZ_SANITIZE}>)
 mocapz_precompile_headers(mocapz_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geometry> <nlohmann/json.hpp> <hdf5.h>
                           <filesystem>)
 # random_motion.cpp and asf_layouts.cpp include none of them; test_layouts.cpp with them

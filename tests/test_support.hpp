@@ -15,19 +15,10 @@ inline std::string shared_data_dir() { return MOCAPZ_SHARED_DATA; }
 inline std::string fixtures_dir() { return MOCAPZ_FIXTURES; }
 
 // The tests that run over every shared motion take every kDataStride-th one in a sanitizer
-// build: ASan and UBSan check the code paths, which every motion takes alike, and they make
-// those tests 5-10x slower; the release build runs them on all the data (docs/RELIABILITY.md).
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_UNDEFINED__)
-inline constexpr std::size_t kDataStride = 4;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
-inline constexpr std::size_t kDataStride = 4;
-#else
-inline constexpr std::size_t kDataStride = 1;
-#endif
-#else
-inline constexpr std::size_t kDataStride = 1;
-#endif
+// build (-DMOCAPZ_SANITIZE=ON, which tests/CMakeLists.txt passes on as MOCAPZ_SANITIZED):
+// ASan and UBSan check the code paths, which every motion takes alike, and they make those
+// tests 5-10x slower; the release build runs them on all the data (docs/RELIABILITY.md).
+inline constexpr std::size_t kDataStride = MOCAPZ_SANITIZED ? 4 : 1;
 
 // Every kDataStride-th item of `all` (all of them in a release build).
 template <class T>
