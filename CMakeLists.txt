@@ -20,6 +20,9 @@ option(MOCAPZ_BUILD_TESTS "Build the test suite" ON)
 option(MOCAPZ_BUILD_BENCH "Build the benchmarks" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No fused multiply-add contraction: the decoder of format 3 promises the same bits on every
+# machine and instruction set (docs/FORMAT.md).
+add_compile_options(-ffp-contract=off)
 if(MOCAPZ_WERROR)
   add_compile_options(-Werror)
 endif()

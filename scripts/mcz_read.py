@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1 or 2, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1, 2 or 3, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
@@ -34,7 +34,8 @@ import sys
 import h5py
 import numpy as np
 
-KNOWN_VERSIONS = (1, 2)
+KNOWN_VERSIONS = (1, 2, 3)
+DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
 MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits
 COEFFICIENT_CONTEXTS = 64
@@ -230,11 +231,37 @@ def _read_constants(dec, bones):
     return constants
 
 
+def _read_run_branches(dec, fmt, bones, constants, frames):
+    """Format 3: per decode run and bone with free rotation channels, the branch its run takes
+    (streams.cpp code_run_branches), as {(run, bone): (flip, {channel: whole turns})} for the
+    runs that have one."""
+    some_ctx, flip_ctx, turn_ctx = [1024], [1024], _context()
+    runs = (frames + DECODE_RUN_FRAMES - 1) // DECODE_RUN_FRAMES
+    branches, first = {}, 0
+    for k, (_, _, dofs) in enumerate(bones):
+        channels = [first + i for i, d in enumerate(dofs) if d[0] == "r"]
+        names = [d for d in dofs if d[0] == "r"]
+        first += len(dofs)
+        if fmt == "asf":
+            channels.reverse()  # matrix order
+        free = [c for c in channels if c not in constants]
+        if not free:
+            continue
+        may_flip = len(channels) == 3 and len(set(names)) == 3 and len(free) == 3
+        for run in range(runs):
+            if not dec.bit(some_ctx, 0):
+                continue
+            flip = bool(dec.bit(flip_ctx, 0)) if may_flip else False
+            branches[(run, k)] = (flip, {c: dec.integer(turn_ctx) for c in free})
+    return branches
+
+
 def read_motion(f, name, codebook=None):
     """Decodes a motion's stream (streams.cpp code_motion then code_fixups). Returns a dict:
     clusters [clips], anchors [clips × 3] (x_cm, z_cm, yaw_deg), coefficients (per clip a
     float array, cm), fixups [(frame, bone, [integer deltas per dof])], constants (format 2:
-    {channel: value or "usual"}), the row's fields, and
+    {channel: value or "usual"}), run_branches (format 3: see _read_run_branches), the row's
+    fields, and
     stream_bytes / stream_read (equal for a well-formed stream)."""
     row = _find(f, name)
     settings = read_settings(f)
@@ -258,6 +285,9 @@ def read_motion(f, name, codebook=None):
         clusters.append(cid)
         anchor_q.append(previous)
         coefficients.append(np.array(q, dtype=np.float64) * cb["coefficient_step_cm"])
+    run_branches = {}
+    if int(f.attrs["format_version"]) >= 3:
+        run_branches = _read_run_branches(dec, cb["format"], cb["bones"], constants, row["frames"])
     # Fix-ups, frame by frame, each probability chosen by what the previous frame had.
     bones = cb["bones"]
     offsets = np.concatenate([[0], np.cumsum([len(d) for _, _, d in bones])]).astype(int)
@@ -281,7 +311,8 @@ def read_motion(f, name, codebook=None):
         last, last_any = here, any_fixed
     anchors = np.array(anchor_q, dtype=np.float64).reshape(-1, 3)
     anchors *= [settings["anchor_step_cm"], settings["anchor_step_cm"], settings["anchor_yaw_step_deg"]]
-    return dict(row, clip_frames=cb["clip_frames"], constants=constants, fixup_refinement=refinement, clusters=np.array(clusters), anchors=anchors,
+    return dict(row, clip_frames=cb["clip_frames"], constants=constants, fixup_refinement=refinement,
+                run_branches=run_branches, clusters=np.array(clusters), anchors=anchors,
                 coefficients=coefficients, fixups=fixups, stream_bytes=int(off[1] - off[0]),
                 stream_read=dec.pos)
 

@@ -38,6 +38,7 @@ add_library(mocapz_codec
   codec/model.cpp
   codec/fixups.cpp
   codec/decoder.cpp
+  codec/decoder_tracked.cpp
   codec/encoder.cpp
   codec/streams.cpp
 )

@@ -144,41 +144,49 @@ TEST(ErrorMetric, RmsP99AndMaxOfKnownErrors) {
   EXPECT_GT(nan.stats().max_cm, 1e100);  // a NaN decode is never hidden
 }
 
-TEST(Codec, DecodedAnglesStayContinuousAcrossDecodeRuns) {
-  // Frames are solved in independent runs of kDecodeRunFrames and then joined: the first
-  // frame of each run must already be the branch and turn nearest to the frame before (what
-  // a decoder hinted by that frame would give), and no join may jump more than the motion
-  // does elsewhere. 09_06 (a run) and subject 135's martial arts turn through ±180° and pass
-  // near gimbal lock (where the originals themselves flip by ~180°).
+TEST(Codec, DecodeRunsStartOnTheOriginalsBranchAndStayContinuous) {
+  // Format 3 decodes runs of kDecodeRunFrames on their own, each turned onto its stored branch:
+  // the first frame must be the branch and turns nearest to the original's, every other frame
+  // (run starts included) the branch nearest to the frame before, and no join may jump more
+  // than the decoded motion does inside a run. 09_06 (a run) and subject 135's martial arts turn through ±180° and pass near
+  // gimbal lock (where the originals themselves flip by ~180°).
   MOCAPZ_REQUIRE_SHARED_DATA();
   std::vector<NamedMotion> motions = load_folder(test::shared_data_dir() + "/cmu", "/135_0");
   for (NamedMotion& m : load_folder(test::shared_data_dir() + "/cmu", "/09_06")) motions.push_back(std::move(m));
   ASSERT_GE(motions.size(), 5u);
   const CodecSettings settings;
   const EncodedDatabase db = encode_database(motions, settings);
-  int joins = 0;
+  int joins = 0, stored = 0;
+  auto is_identity = [](const std::vector<EulerContinuation>& b) {
+    for (const EulerContinuation& e : b)
+      if (e.flip || e.turns[0] != 0 || e.turns[1] != 0 || e.turns[2] != 0) return false;
+    return true;
+  };
   for (std::size_t i = 0; i < motions.size(); ++i) {
-    const std::vector<double> v = decode_channels(settings, db.codebooks[db.motions[i].codebook], db.motions[i]);
-    const ChannelSolver solver(*motions[i].motion.skeleton);
-    const int channels = motions[i].motion.channel_count();
-    const int frames = motions[i].motion.frame_count;
+    const Motion& original = motions[i].motion;
+    const EncodedMotion& encoded = db.motions[i];
+    const std::vector<double> v = decode_channels(settings, db.codebooks[encoded.codebook], encoded);
+    const ChannelSolver solver(*original.skeleton, AngleMath::Portable);
+    const std::uint8_t* fixed = encoded.constants.any() ? encoded.constants.fixed.data() : nullptr;
+    const int channels = original.channel_count();
+    std::vector<EulerContinuation> branch(solver.bone_count());
+    for (const EulerContinuation& e : encoded.run_branches) stored += e.flip || e.turns[0] != 0 || e.turns[1] != 0 || e.turns[2] != 0;
     double worst_join = 0, worst_inside = 0;
-    for (int f = 1; f < frames; ++f) {
-      const double* previous = v.data() + std::size_t(f - 1) * channels;
+    for (int f = 0; f < original.frame_count; ++f) {
       const double* frame = v.data() + std::size_t(f) * channels;
+      const double* previous = frame - channels;
+      solver.nearest_branches(f == 0 ? original.frame(0) : previous, frame, fixed, branch.data());
+      ASSERT_TRUE(is_identity(branch)) << motions[i].name << " frame " << f;
+      if (f == 0) continue;
       double step = 0;
       for (int c = 0; c < channels; ++c) step = std::max(step, std::abs(frame[c] - previous[c]));
-      if (f % kDecodeRunFrames != 0) {
+      if (f % kDecodeRunFrames == 0)
+        ++joins, worst_join = std::max(worst_join, step);
+      else
         worst_inside = std::max(worst_inside, step);
-        continue;
-      }
-      ++joins;
-      worst_join = std::max(worst_join, step);
-      std::vector<double> joined(frame, frame + channels);
-      solver.continue_angles(previous, joined.data(), 1);
-      for (int c = 0; c < channels; ++c) ASSERT_EQ(joined[c], frame[c]) << motions[i].name << " frame " << f << " channel " << c;
     }
     EXPECT_LE(worst_join, worst_inside) << motions[i].name;
   }
   EXPECT_GT(joins, 50);
+  EXPECT_GT(stored, 0);  // some runs are off the canonical branch: the test sees them
 }

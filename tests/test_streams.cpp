@@ -34,11 +34,13 @@ struct MicroMotion {
   }
 };
 
-// The layout of docs/FORMAT.md ("Motion streams"), written by hand so that it can say what
+// Stream version 2's layout (docs/FORMAT.md, "Motion streams"; version 3 adds run branches
+// after the clips, which these tests of anchors and fix-ups do not need), written by hand so that it can say what
 // the encoder never would: per channel a constant flag (none here), the fix-up refinement
 // (0), per clip a cluster id
 // and anchor differences, then per frame a has-fix-ups flag and, when set, per bone with
 // dofs a fixed flag and its value differences.
+constexpr int kHandWrittenVersion = 2;
 struct StreamWriter {
   RangeEncoder enc;
   StreamWriter() {
@@ -84,7 +86,7 @@ TEST(Streams, AnchorsSummingPastInt32AreCorruptNotOverflow) {
   s.motion.frame_count = clips * 7 + 1;
   ASSERT_EQ(clip_count(s.motion.frame_count, 8), clips);
   try {
-    read_motion_stream(bytes, s.codebook, s.motion);
+    read_motion_stream(bytes, s.codebook, s.motion, kHandWrittenVersion);
     FAIL() << "accepted";
   } catch (const CorruptStreamError& e) {
     EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
@@ -94,7 +96,7 @@ TEST(Streams, AnchorsSummingPastInt32AreCorruptNotOverflow) {
   for (int c = 0; c < 256; ++c) ok.clip(kLargest);
   for (int f = 0; f < 256 * 7 + 1; ++f) ok.enc.encode_bit(ok.frame_has_fixups[0], 0);
   s.motion.frame_count = 256 * 7 + 1;
-  read_motion_stream(ok.enc.finish(), s.codebook, s.motion);
+  read_motion_stream(ok.enc.finish(), s.codebook, s.motion, kHandWrittenVersion);
   EXPECT_EQ(s.motion.anchor_q[3 * 255], 256 * kLargest);
 }
 
@@ -110,11 +112,11 @@ TEST(Streams, FixupValuesSummingPastInt32AreCorruptNotOverflow) {
   for (int c = 0; c < 300; ++c) big.clip(0);
   for (int f = 0; f < long_frames; ++f) big.frame_fixing_ltibia(f > 0, kLargest);
   s.motion.frame_count = frames;
-  read_motion_stream(w.enc.finish(), s.codebook, s.motion);
+  read_motion_stream(w.enc.finish(), s.codebook, s.motion, kHandWrittenVersion);
   ASSERT_EQ(s.motion.fixups.size(), std::size_t(frames));
   EXPECT_EQ(s.motion.fixups.back().delta[0], frames * kLargest);
   s.motion.frame_count = long_frames;
-  EXPECT_THROW(read_motion_stream(big.enc.finish(), s.codebook, s.motion), CorruptStreamError);
+  EXPECT_THROW(read_motion_stream(big.enc.finish(), s.codebook, s.motion, kHandWrittenVersion), CorruptStreamError);
 }
 
 TEST(Streams, AFrameCountTheBytesCannotBackAllocatesNothing) {

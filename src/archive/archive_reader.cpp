@@ -249,7 +249,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
         source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);
     for (const std::int16_t q : basis)
       if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
-    m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits);
+    m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits, static_cast<int>(format_version_));
   }
 }
 
@@ -295,11 +295,15 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   return m;
 }
 
-Motion ArchiveReader::decode_motion(int i) {
+Motion ArchiveReader::decode_motion(int i) { return decode_motion(i, {0, frames(i)}); }
+
+Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
+  MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
+                 "a window within the motion");
   const codec::EncodedMotion m = read_motion(i);
   Motion out;
   try {
-    out = codec::decode_motion(settings_, codebook(m.codebook), m);
+    out = codec::decode_motion(settings_, codebook(m.codebook), m, window);
   } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": cannot decode: " + e.what());
   }

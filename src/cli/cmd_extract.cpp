@@ -79,16 +79,17 @@ int run_extract(const ExtractOptions& o) {
     }
   }
   for (int i : wanted) {
-    Motion motion = reader.decode_motion(i);
+    codec::FrameWindow window{0, reader.frames(i)};
     if (!o.frames.empty()) {
       int first = 0, last = 0;
-      if (!parse_frames(o.frames, motion.frame_count, first, last)) {
+      if (!parse_frames(o.frames, reader.frames(i), first, last)) {
         std::fprintf(stderr, "mocapz: error: --frames %s: expected A:B with 0 <= A < B <= %d for %s\n", o.frames.c_str(),
-                     motion.frame_count, reader.names()[i].c_str());
+                     reader.frames(i), reader.names()[i].c_str());
         return exit_code::kUsage;
       }
-      motion = slice_frames(motion, first, last);
+      window = {first, last - first};
     }
+    const Motion motion = reader.decode_motion(i, window);
     const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
     if (into_folder)
       write_motion_file(motion, *folder, reader.names()[i] + (reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh"), asf);

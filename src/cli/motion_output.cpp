@@ -15,15 +15,6 @@
 namespace fs = std::filesystem;
 
 namespace mocapz::cli {
-Motion slice_frames(const Motion& m, int first, int last) {
-  Motion out = m;
-  const int channels = m.channel_count();
-  out.frame_count = last - first;
-  out.values.assign(m.values.begin() + std::size_t(first) * channels, m.values.begin() + std::size_t(last) * channels);
-  out.first_frame_number = m.first_frame_number + first;
-  return out;
-}
-
 void write_motion_file(const Motion& motion, const OutputFolder& folder, const std::string& relative,
                        const std::string& original_asf_text) {
   const std::string ext = lower_extension(relative);

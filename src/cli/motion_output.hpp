@@ -21,7 +21,4 @@ void write_motion_file(const Motion& motion, const OutputFolder& folder, const s
 // The same for a path the user gave: written in its folder, under its file name.
 void write_motion_file(const Motion& motion, const std::string& path, const std::string& original_asf_text);
 
-// Frames [first, last) of a motion.
-Motion slice_frames(const Motion& motion, int first, int last);
-
 }  // namespace mocapz::cli

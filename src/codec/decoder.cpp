@@ -1,14 +1,19 @@
+// The decoder of format 3 (docs/FORMAT.md): runs of kDecodeRunFrames frames, each decoded on its
+// own from the clips that cover it — their vectors, marker samples, every frame's bone solve
+// (SolveRules::Portable) and Euler continuity within the run — then turned onto the run's stored
+// branch. Nothing here depends on libm, the thread count or how a loop is vectorised, so the
+// numbers are the same bits on every machine; a frame window decodes only its runs.
 #include "codec/decoder.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <stdexcept>
 
 #include "codec/clips.hpp"
 #include "mocap/error.hpp"
 #include "bezier.hpp"
+#include "decode_shape.hpp"
 #include "fixups.hpp"
 
 namespace mocapz::codec {
@@ -18,122 +23,243 @@ ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motio
   return {a[0] * settings.anchor_step_cm, a[1] * settings.anchor_step_cm, a[2] * settings.anchor_yaw_step_deg};
 }
 
+DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules) {
+  if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
+    throw CorruptStreamError("decode: constant channels do not match the skeleton");
+  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}};
+  s.markers = s.layout.marker_count();
+  s.frames = motion.frame_count;
+  s.clips = motion.clip_count();
+  s.channels = motion.skeleton->channel_count();
+  if (s.clips != clip_count(s.frames, codebook.clip_frames) || motion.anchor_q.size() != 3u * s.clips)
+    throw CorruptStreamError("decode: clip records do not match the frame count");
+  s.first_coefficient.assign(s.clips + 1, 0);
+  for (int c = 0; c < s.clips; ++c) {
+    const int cluster = motion.cluster[c];
+    if (cluster < 0 || cluster >= static_cast<int>(codebook.clusters.size()))
+      throw CorruptStreamError("decode: cluster id out of range");
+    s.first_coefficient[c + 1] = s.first_coefficient[c] + codebook.clusters[cluster].components;
+  }
+  if (s.first_coefficient[s.clips] > motion.coefficients.size())
+    throw CorruptStreamError("decode: fewer coefficients than the clips need");
+  const std::size_t branches = std::size_t((s.frames + kDecodeRunFrames - 1) / kDecodeRunFrames) * s.layout.bone_count();
+  if (rules == SolveRules::Portable && !motion.run_branches.empty() && motion.run_branches.size() != branches)
+    throw CorruptStreamError("decode: run branches do not match the frame count");
+  return s;
+}
+
 namespace {
 
-// Scratch space of add_clip_markers, reused from clip to clip.
-struct ClipScratch {
-  Eigen::VectorXf coefficients, xf;
-  Eigen::VectorXd x;
-  Eigen::MatrixXd samples;
+constexpr int kClipBatch = 4;  // clips of one cluster per pass over the basis
+
+// out[c] = mean + Σ_j basis_j · weights[c][j] for `Count` clips of one cluster, in float. Each
+// element is its mean plus the products in component order, one rounding per × and per + (no
+// fused multiply-add: CMake sets -ffp-contract=off), so vectorising over the elements or the
+// clips cannot change a bit. Each basis panel is read once, front to back, for all the clips.
+template <int Count>
+void clip_vectors(const ClusterModel& cl, int D, const float* const* weights, float* const* out) {
+  constexpr int R = ClusterModel::kPanelRows;
+  using Block = Eigen::Array<float, R, 1>;  // element-wise: one or two SIMD registers
+  const int p = cl.components;
+  for (int d0 = 0; d0 < D; d0 += R) {
+    Block acc[Count];
+    Block mean = Block::Zero();
+    for (int i = 0; i < R && d0 + i < D; ++i) mean[i] = cl.mean[d0 + i];
+    for (int c = 0; c < Count; ++c) acc[c] = mean;
+    const float* panel = cl.panels.data() + std::size_t(d0 / R) * p * R;
+    for (int j = 0; j < p; ++j) {
+      const Block b = Eigen::Map<const Block>(panel + std::size_t(j) * R);
+      for (int c = 0; c < Count; ++c) acc[c] = acc[c] + b * weights[c][j];
+    }
+    for (int c = 0; c < Count; ++c)
+      for (int i = 0; i < R && d0 + i < D; ++i) out[c][d0 + i] = acc[c][i];
+  }
+}
+
+// Scratch space of one task, reused from run to run: no allocation per frame or clip.
+struct RunScratch {
+  std::vector<float> weights, vectors;  // per covering clip: coefficients × step; its clip vector
+  std::vector<Eigen::Vector3d> sum;     // per frame of the run × marker
+  std::vector<Eigen::Vector3d> frame_markers;
+  MarkerLayout::Tracker solve;
+  std::vector<EulerContinuation> branches;
 };
 
-// Adds clip c's decoded marker samples (relative to its anchor) to the frames it covers.
-void add_clip_markers(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                      const BezierFit& bezier, int c, std::size_t first_coefficient, int markers, Eigen::Vector3d* sum,
-                      ClipScratch& s) {
-  const int L = codebook.clip_frames;
-  const int D = codebook.rows_per_clip() * 3 * markers;  // codebook.dimension() builds a layout
-  const ClusterModel& cl = codebook.clusters[motion.cluster[c]];
-  // x = mean + basis · coefficients, one vectorised matrix-vector product in float (the
-  // encoder runs this same code, so its fix-ups see exactly these numbers).
-  const Eigen::Map<const Eigen::MatrixXf> basis(cl.basis.data(), D, cl.components);
-  s.coefficients.resize(cl.components);
-  for (int j = 0; j < cl.components; ++j)
-    s.coefficients[j] = static_cast<float>(motion.coefficients[first_coefficient + j] * codebook.coefficient_step_cm);
-  s.xf = Eigen::Map<const Eigen::VectorXf>(cl.mean.data(), D);
-  s.xf.noalias() += basis * s.coefficients;
-  s.x = s.xf.cast<double>();
-  // x holds control point after control point, each marker after marker (x, y, z).
-  const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> control(
-      s.x.data(), codebook.rows_per_clip(), 3 * markers);
-  if (codebook.bezier)
-    s.samples.noalias() = bezier.basis() * control;
-  else
-    s.samples = control;
-  const ClipAnchor anchor = clip_anchor(settings, motion, c);
-  const Eigen::Matrix3d turn = yaw_rotation(anchor.yaw_deg);  // from_anchor, once per clip
-  const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
-  const int first = clip_first_frame(c, L);
-  for (int i = 0; i < L && first + i < motion.frame_count; ++i) {
-    Eigen::Vector3d* out = sum + std::size_t(first + i) * markers;
-    for (int m = 0; m < markers; ++m) out[m] += turn * s.samples.block<1, 3>(i, 3 * m).transpose() + origin;
+// The marker sums of the run's frames [begin, end) from the clips that cover them.
+void run_markers(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                 const DecodeShape& shape, const BezierFit& bezier, int begin, int end, RunScratch& s) {
+  const int L = codebook.clip_frames, rows = codebook.rows_per_clip(), markers = shape.markers;
+  const int D = rows * 3 * markers;
+  const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
+  const int n = last_clip - first_clip + 1;
+  std::size_t components = 0;
+  for (int c = first_clip; c <= last_clip; ++c) components = std::max<std::size_t>(components, codebook.clusters[motion.cluster[c]].components);
+  s.weights.resize(std::size_t(n) * components);
+  s.vectors.resize(std::size_t(n) * D);
+  for (int i = 0; i < n; ++i) {
+    const int c = first_clip + i;
+    for (int j = 0; j < codebook.clusters[motion.cluster[c]].components; ++j)
+      s.weights[i * components + j] =
+          static_cast<float>(motion.coefficients[shape.first_coefficient[c] + j] * codebook.coefficient_step_cm);
   }
+  for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster
+    const ClusterModel& cl = codebook.clusters[motion.cluster[first_clip + i]];
+    const float* w[kClipBatch];
+    float* out[kClipBatch];
+    int count = 0;
+    while (count < kClipBatch && i + count < n && motion.cluster[first_clip + i + count] == motion.cluster[first_clip + i]) {
+      w[count] = s.weights.data() + (i + count) * components;
+      out[count] = s.vectors.data() + std::size_t(i + count) * D;
+      ++count;
+    }
+    switch (count) {
+      case 4: clip_vectors<4>(cl, D, w, out); break;
+      case 3: clip_vectors<3>(cl, D, w, out); break;
+      case 2: clip_vectors<2>(cl, D, w, out); break;
+      default: clip_vectors<1>(cl, D, w, out); break;
+    }
+    i += count;
+  }
+  s.sum.assign(std::size_t(end - begin) * markers, Eigen::Vector3d::Zero());
+  const Eigen::MatrixXd& bernstein = bezier.basis();
+  for (int i = 0; i < n; ++i) {
+    const int c = first_clip + i;
+    // The vector holds control point after control point (or frame after frame without
+    // Bezier), each marker after marker (x, y, z).
+    const float* x = s.vectors.data() + std::size_t(i) * D;
+    const ClipAnchor anchor = clip_anchor(settings, motion, c);
+    const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);  // from_anchor
+    const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
+    const int first = clip_first_frame(c, L);
+    for (int t = std::max(0, begin - first); t < L && first + t < end; ++t) {
+      Eigen::Vector3d* out = s.sum.data() + std::size_t(first + t - begin) * markers;
+      for (int m = 0; m < markers; ++m) {
+        Eigen::Vector3d p;
+        for (int a = 0; a < 3; ++a) {
+          const int e = 3 * m + a, stride = 3 * markers;
+          p[a] = codebook.bezier ? ((bernstein(t, 0) * double(x[e]) + bernstein(t, 1) * double(x[stride + e])) +
+                                    bernstein(t, 2) * double(x[2 * stride + e])) +
+                                       bernstein(t, 3) * double(x[3 * stride + e])
+                                 : double(x[t * stride + e]);
+        }
+        out[m] += turn * p + origin;
+      }
+    }
+  }
+}
+
+// Run `run`'s channels into `out` ((end − begin) frames × channels), before fix-ups.
+void decode_run(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                const DecodeShape& shape, const BezierFit& bezier, int run, double* out, RunScratch& s) {
+  const int L = codebook.clip_frames, markers = shape.markers, channels = shape.channels;
+  const int begin = run * kDecodeRunFrames, end = std::min(shape.frames, begin + kDecodeRunFrames);
+  run_markers(settings, codebook, motion, shape, bezier, begin, end, s);
+  const ChannelSolver& solver = shape.layout.solver();
+  const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
+  s.frame_markers.resize(markers);
+  s.branches.resize(solver.bone_count());
+  for (int f = begin; f < end; ++f) {
+    const int covering = (f > 0 && f % (L - 1) == 0 && f / (L - 1) < shape.clips) ? 2 : 1;  // clips sharing frame f
+    const double weight = 1.0 / covering;
+    const Eigen::Vector3d* sum = s.sum.data() + std::size_t(f - begin) * markers;
+    for (int m = 0; m < markers; ++m) s.frame_markers[m] = sum[m] * weight;
+    double* frame = out + std::size_t(f - begin) * channels;
+    shape.layout.channels_from_markers(s.frame_markers.data(), frame, nullptr, &s.solve);
+    if (f > begin) {  // continuous with the frame before
+      solver.nearest_branches(frame - channels, frame, fixed, s.branches.data());
+      solver.apply_branches(s.branches.data(), frame, 1);
+    }
+  }
+  if (!motion.run_branches.empty())
+    solver.apply_branches(motion.run_branches.data() + std::size_t(run) * solver.bone_count(), out, end - begin);
+}
+
+// Runs [first_run, end_run) into `values` (from frame first_run · kDecodeRunFrames on).
+void decode_runs(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                 const DecodeShape& shape, int first_run, int end_run, double* values) {
+  const BezierFit bezier(codebook.clip_frames);
+  tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), [&](const tbb::blocked_range<int>& r) {
+    RunScratch scratch;
+    for (int run = r.begin(); run < r.end(); ++run)
+      decode_run(settings, codebook, motion, shape, bezier, run,
+                 values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
+  });
+}
+
+SolveRules rules_of(const EncodedMotion& motion) {
+  return motion.stream_version >= 3 ? SolveRules::Portable : SolveRules::Tracked;
 }
 
 }  // namespace
 
 std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook,
                                     const EncodedMotion& motion) {
-  const int L = codebook.clip_frames;
-  if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
-    throw CorruptStreamError("decode: constant channels do not match the skeleton");
-  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm, &motion.constants);
-  const int markers = layout.marker_count();
-  const int frames = motion.frame_count;
-  const int clips = motion.clip_count();
-  if (clips != clip_count(frames, L) || motion.anchor_q.size() != 3u * clips)
-    throw CorruptStreamError("decode: clip records do not match the frame count");
-  std::vector<std::size_t> first_coefficient(clips + 1, 0);
-  for (int c = 0; c < clips; ++c) {
-    const int cluster = motion.cluster[c];
-    if (cluster < 0 || cluster >= static_cast<int>(codebook.clusters.size()))
-      throw CorruptStreamError("decode: cluster id out of range");
-    first_coefficient[c + 1] = first_coefficient[c] + codebook.clusters[cluster].components;
+  return decode_channels(settings, codebook, motion, {0, motion.frame_count});
+}
+
+std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                                    FrameWindow window) {
+  MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= motion.frame_count,
+                 "a window within the motion");
+  const DecodeShape shape = decode_shape(codebook, motion, rules_of(motion));
+  const std::size_t channels = shape.channels;
+  if (window.count == 0) return {};
+  if (shape.layout.rules() == SolveRules::Tracked) {  // formats 1–2: the whole motion, then the window
+    std::vector<double> all = decode_tracked_channels(settings, codebook, motion, shape);
+    if (window.first == 0 && window.count == motion.frame_count) return all;
+    return std::vector<double>(all.begin() + window.first * channels, all.begin() + (window.first + window.count) * channels);
   }
-  if (first_coefficient[clips] > motion.coefficients.size())
-    throw CorruptStreamError("decode: fewer coefficients than the clips need");
-  const BezierFit bezier(L);
+  const int first_run = window.first / kDecodeRunFrames;
+  const int end_run = (window.first + window.count - 1) / kDecodeRunFrames + 1;
+  const int decoded_first = first_run * kDecodeRunFrames;
+  const int decoded_end = std::min(motion.frame_count, end_run * kDecodeRunFrames);
+  std::vector<double> values(std::size_t(decoded_end - decoded_first) * channels, 0.0);
+  decode_runs(settings, codebook, motion, shape, first_run, end_run, values.data());
+  if (decoded_first == window.first && decoded_end == window.first + window.count) return values;
+  const std::size_t skip = std::size_t(window.first - decoded_first) * channels;
+  return std::vector<double>(values.begin() + skip, values.begin() + skip + std::size_t(window.count) * channels);
+}
 
-  // Marker sums per frame: a boundary frame gets both clips' values, averaged. Clips of one
-  // parity never share a frame, so each parity runs in parallel (and a + b = b + a: the
-  // sums do not depend on the order).
-  std::vector<Eigen::Vector3d> sum(std::size_t(frames) * markers, Eigen::Vector3d::Zero());
-  for (int parity = 0; parity < 2; ++parity)
-    tbb::parallel_for(tbb::blocked_range<int>(0, (clips + 1 - parity) / 2, 8), [&](const tbb::blocked_range<int>& r) {
-      ClipScratch scratch;
-      for (int half = r.begin(); half < r.end(); ++half) {
-        const int c = 2 * half + parity;
-        add_clip_markers(settings, codebook, motion, bezier, c, first_coefficient[c], markers, sum.data(), scratch);
-      }
-    });
-
-  // Markers → channels in independent runs of frames (the tracker and the Euler hint start
-  // afresh at each), in parallel; then each run is made continuous with the one before.
-  const int channels = motion.skeleton->channel_count();
-  std::vector<double> values(std::size_t(frames) * channels, 0.0);
-  const int runs = (frames + kDecodeRunFrames - 1) / kDecodeRunFrames;
-  tbb::parallel_for(0, runs, [&](int run) {
-    std::vector<Eigen::Vector3d> frame_markers(markers);
-    MarkerLayout::Tracker tracker;  // frames in order: each bone's rotation starts from the last
-    const int begin = run * kDecodeRunFrames, end = std::min(frames, begin + kDecodeRunFrames);
-    for (int f = begin; f < end; ++f) {
-      const int covering = (f > 0 && f % (L - 1) == 0 && f / (L - 1) < clips) ? 2 : 1;  // clips sharing frame f
-      const double weight = 1.0 / covering;
-      for (int m = 0; m < markers; ++m) frame_markers[m] = sum[std::size_t(f) * markers + m] * weight;
-      layout.channels_from_markers(frame_markers.data(), values.data() + std::size_t(f) * channels,
-                                   f > begin ? values.data() + std::size_t(f - 1) * channels : nullptr, &tracker);
-    }
-  });
-  for (int run = 1; run < runs; ++run) {
-    const int begin = run * kDecodeRunFrames, end = std::min(frames, begin + kDecodeRunFrames);
-    layout.solver().continue_angles(values.data() + std::size_t(begin - 1) * channels,
-                                    values.data() + std::size_t(begin) * channels, end - begin);
+std::vector<double> decode_channels_choosing_branches(const CodecSettings& settings, const Codebook& codebook,
+                                                      EncodedMotion& motion, const Motion& original) {
+  MOCAPZ_EXPECTS(motion.stream_version >= 3, "a motion of stream version 3 or later");
+  motion.run_branches.clear();
+  std::vector<double> values = decode_channels(settings, codebook, motion);
+  const ChannelSolver solver(*motion.skeleton, AngleMath::Portable);
+  const int bones = solver.bone_count(), channels = original.channel_count();
+  const int runs = (motion.frame_count + kDecodeRunFrames - 1) / kDecodeRunFrames;
+  const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
+  motion.run_branches.assign(std::size_t(runs) * bones, EulerContinuation{});
+  for (int run = 0; run < runs; ++run) {
+    const int begin = run * kDecodeRunFrames, end = std::min(motion.frame_count, begin + kDecodeRunFrames);
+    EulerContinuation* branch = motion.run_branches.data() + std::size_t(run) * bones;
+    double* first = values.data() + std::size_t(begin) * channels;
+    // The first run starts nearest the original, every other one continues the run before.
+    solver.nearest_branches(run == 0 ? original.frame(0) : first - channels, first, fixed, branch);
+    for (int k = 0; k < bones; ++k)
+      for (double& t : branch[k].turns)
+        if (!(std::abs(t) <= kMaxRunTurns)) t = 0;  // an angle of millions of degrees: left where decoded
+    solver.apply_branches(branch, first, end - begin);
   }
   return values;
 }
 
 Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion) {
+  return decode_motion(settings, codebook, motion, {0, motion.frame_count});
+}
+
+Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                     FrameWindow window) {
   Motion out;
   out.skeleton = motion.skeleton;
   out.fps = motion.fps;
-  out.frame_count = motion.frame_count;
+  out.frame_count = window.count;
   out.header_lines = motion.header_lines;
   out.amc_line_order = motion.amc_line_order;
-  out.first_frame_number = motion.first_frame_number;
-  out.values = decode_channels(settings, codebook, motion);
+  out.first_frame_number = motion.first_frame_number + window.first;
+  out.values = decode_channels(settings, codebook, motion, window);
   apply_fixups(motion.fixups, fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), out.channel_count(),
-               out.values.data(),
-               motion.skeleton->channel_offsets());
+               out.values.data(), motion.skeleton->channel_offsets(), window.first, window.count);
   return out;
 }
 

@@ -195,7 +195,7 @@ long long fix_motion(const Motion& motion, const CodecSettings& settings, const 
 // tolerance, and the error achieved.
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                     EncodedMotion& encoded, EncodeReport& report) {
-  const std::vector<double> decoded = decode_channels(settings, codebook, encoded);
+  const std::vector<double> decoded = decode_channels_choosing_branches(settings, codebook, encoded, motion);
   ErrorAccumulator error;
   // Finer fix-up steps only for a motion the plain ones cannot bring within the tolerance.
   long long over = fix_motion(motion, settings, decoded, encoded, 0, error);

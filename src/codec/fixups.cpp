@@ -1,6 +1,7 @@
 #include "fixups.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <numbers>
 
@@ -91,8 +92,17 @@ std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings
 
 void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& steps, int channel_count,
                   double* values, const std::vector<int>& offsets) {
-  for (const FixUp& f : fixups) {
-    double* v = values + std::size_t(f.frame) * channel_count + offsets[f.bone];
+  apply_fixups(fixups, steps, channel_count, values, offsets, 0, std::numeric_limits<int>::max());
+}
+
+void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& steps, int channel_count,
+                  double* values, const std::vector<int>& offsets, int first_frame, int frame_count) {
+  // Fix-ups are in frame order: the window's are one stretch of them.
+  auto begin = std::lower_bound(fixups.begin(), fixups.end(), first_frame,
+                                [](const FixUp& f, int frame) { return f.frame < frame; });
+  for (auto it = begin; it != fixups.end() && it->frame - first_frame < frame_count; ++it) {
+    const FixUp& f = *it;
+    double* v = values + std::size_t(f.frame - first_frame) * channel_count + offsets[f.bone];
     for (std::size_t i = 0; i < f.delta.size(); ++i) v[i] = v[i] + f.delta[i] * steps[offsets[f.bone] + i];
   }
 }

@@ -24,6 +24,9 @@ constexpr int kMaxFixupRefinement = 6;
 // Skeleton::channel_offsets().
 void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& steps, int channel_count,
                   double* values, const std::vector<int>& offsets);
+// The same for a window of frames: `values` holds frames [first_frame, first_frame + frame_count).
+void apply_fixups(const std::vector<FixUp>& fixups, const std::vector<double>& steps, int channel_count,
+                  double* values, const std::vector<int>& offsets, int first_frame, int frame_count);
 
 // Encoder side: finds fix-ups for one frame so that every joint point of `decoded` is within
 // the tolerance of `original` (the original pose's FK), adding them to `decoded` in place

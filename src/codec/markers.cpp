@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "mocap/rotation.hpp"
@@ -38,6 +39,24 @@ Pose rest_pose(const Skeleton& s, const std::vector<int>& first_value, const Con
   ForwardKinematics(s).compute(rest_values.data(), rest);
   return rest;
 }
+// The rotation whose x axis points along `x` and whose y axis is `y` made orthogonal to it
+// (Gram–Schmidt): exact when both markers are, and a start from which one or two Newton steps
+// reach the Kabsch fit. Degenerate axes give the identity (refine_rotation then fails and
+// the caller takes the polar decomposition).
+Eigen::Quaterniond axis_frame(const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+  const double xx = x.squaredNorm();
+  if (!(xx > 0)) return Eigen::Quaterniond::Identity();
+  const Eigen::Vector3d ex = x / std::sqrt(xx);
+  const Eigen::Vector3d yo = y - ex.dot(y) * ex;
+  const double yy = yo.squaredNorm();
+  if (!(yy > 1e-12 * xx)) return Eigen::Quaterniond::Identity();
+  const Eigen::Vector3d ey = yo / std::sqrt(yy);
+  Eigen::Matrix3d m;
+  m.col(0) = ex;
+  m.col(1) = ey;
+  m.col(2) = ex.cross(ey);
+  return Eigen::Quaterniond(m);
+}
 }  // namespace
 
 bool ConstantChannels::any() const { return std::find(fixed.begin(), fixed.end(), 1) != fixed.end(); }
@@ -65,8 +84,12 @@ int MarkerLayout::pivot_point(int bone) const {
   return start_point_[bone] >= 0 ? start_point_[bone] : skeleton_->bones[bone].parent;
 }
 
-MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants)
-    : skeleton_(std::move(skeleton)), offset_cm_(offset_cm), solver_(*skeleton_) {
+MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants,
+                           SolveRules rules)
+    : skeleton_(std::move(skeleton)),
+      offset_cm_(offset_cm),
+      rules_(rules),
+      solver_(*skeleton_, rules == SolveRules::Portable ? AngleMath::Portable : AngleMath::Libm) {
   const Skeleton& s = *skeleton_;
   const int n = static_cast<int>(s.bones.size());
   const bool asf = s.format == SkeletonFormat::Asf;
@@ -176,6 +199,31 @@ void MarkerLayout::markers_from_pose(const Pose& pose, Eigen::Vector3d* markers)
   }
 }
 
+namespace {
+// SolveRules::Tracked: Newton from the last frame's rotation turned on by the last frame's
+// turn (constant angular velocity: the first step is then small), else the polar factor.
+Eigen::Matrix3d tracked_rotation(const Eigen::Matrix3d& h, int k, MarkerLayout::Tracker& t, bool tracking) {
+  const Eigen::Quaterniond last = t.rotation[k];
+  t.rotation[k] = last * t.turn[k];
+  if (!(t.valid[k] && refine_rotation(h, t.rotation[k]))) {
+    t.rotation[k] = Eigen::Quaterniond(nearest_rotation(h));
+    t.turn[k] = Eigen::Quaterniond::Identity();
+  } else {
+    t.turn[k] = last.conjugate() * t.rotation[k];
+  }
+  t.valid[k] = tracking;
+  return t.rotation[k].toRotationMatrix();
+}
+
+// SolveRules::Portable: Newton from the frame of the bone's own axis markers (relative to
+// its pivot), else the polar factor.
+Eigen::Matrix3d own_frame_rotation(const Eigen::Matrix3d& h, const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+  Eigen::Quaterniond q = axis_frame(x, y);
+  if (!refine_rotation(h, q)) return nearest_rotation(h, AngleMath::Portable);
+  return q.toRotationMatrix();
+}
+}  // namespace
+
 void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint,
                                          Tracker* tracker) const {
   const Skeleton& s = *skeleton_;
@@ -219,20 +267,14 @@ void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double*
       // a bone's points all lie in its xy plane, so the fast iterations apply.
       const Eigen::Vector3d z = (markers[axis_marker_[k]] - pivot).cross(markers[axis_marker_[k] + 1] - pivot) / offset_cm_;
       h.col(2) += (0.05 * offset_cm_) * z;  // light: the points lead
-      // Start from the last frame's rotation turned on by the last frame's turn (constant
-      // angular velocity): the first Newton step is then small.
-      const Eigen::Quaterniond last = t.rotation[k];
-      t.rotation[k] = last * t.turn[k];
-      if (!(t.valid[k] && refine_rotation(h, t.rotation[k]))) {
-        t.rotation[k] = Eigen::Quaterniond(nearest_rotation(h));
-        t.turn[k] = Eigen::Quaterniond::Identity();
-      } else {
-        t.turn[k] = last.conjugate() * t.rotation[k];
-      }
-      t.valid[k] = tracker != nullptr;
-      const Eigen::Matrix3d wanted = t.rotation[k].toRotationMatrix();
+      const Eigen::Matrix3d wanted = rules_ == SolveRules::Portable
+                                         ? own_frame_rotation(h, markers[axis_marker_[k]] - pivot,
+                                                              markers[axis_marker_[k] + 1] - pivot)
+                                         : tracked_rotation(h, k, t, tracker != nullptr);
       // Constant channels keep their stored values; the others are solved around them.
-      rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, hint, some_rotation_fixed_[k] ? fixed : nullptr);
+      // Portable rules solve without the hint: the decoder makes the angles continuous.
+      rotation[k] = solver_.solve_bone_rotation(k, parent, wanted, frame, rules_ == SolveRules::Portable ? nullptr : hint,
+                                                some_rotation_fixed_[k] ? fixed : nullptr);
     } else {
       rotation[k] = parent;
     }

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "codec/clips.hpp"
+#include "codec/decoder.hpp"
 #include "mocap/error.hpp"
 #include "entropy.hpp"
 #include "fixups.hpp"
@@ -187,6 +188,61 @@ void code_constants(Coder& code, const Skeleton& s, ConstantChannels& constants)
   if (!Coder::kWriting && !constants.any()) constants = {};
 }
 
+// The rotation channels of bone k in matrix order (ChannelSolver's: ASF lists them reversed).
+std::vector<int> rotation_channels_in_matrix_order(const Skeleton& s, int k, int first_channel) {
+  std::vector<int> channels;
+  for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i)
+    if (is_rotation(s.bones[k].dofs[i])) channels.push_back(first_channel + static_cast<int>(i));
+  if (s.format == SkeletonFormat::Asf) std::reverse(channels.begin(), channels.end());
+  return channels;
+}
+
+constexpr std::int64_t kMaxTurns = static_cast<std::int64_t>(kMaxRunTurns);
+
+// Stream 3: each decode run's branch per bone with free rotation channels — mostly none, one
+// adaptive bit each —, then a flip bit (three distinct free axes) and whole turns per free angle.
+template <typename Coder>
+void code_run_branches(Coder& code, const Skeleton& s, const ConstantChannels& constants, int frame_count,
+                       std::vector<EulerContinuation>& branches) {
+  const int bones = static_cast<int>(s.bones.size());
+  const int runs = (frame_count + kDecodeRunFrames - 1) / kDecodeRunFrames;
+  if (Coder::kWriting) {
+    MOCAPZ_EXPECTS(branches.size() == std::size_t(runs) * bones, "a branch per run and bone");
+  } else {
+    branches.assign(std::size_t(runs) * bones, EulerContinuation{});
+  }
+  const std::vector<int> offsets = s.channel_offsets();
+  std::uint16_t some_p = 1024, flip_p = 1024;  // 1024: even odds
+  IntegerContext turn_ctx;
+  for (int k = 0; k < bones; ++k) {
+    const std::vector<int> channels = rotation_channels_in_matrix_order(s, k, offsets[k]);
+    const std::size_t n = channels.size();
+    bool any_fixed = false, any_free = false;
+    for (int c : channels) (constants.is_fixed(c) ? any_fixed : any_free) = true;
+    if (!any_free) continue;
+    bool distinct = n == 3;
+    for (std::size_t a = 0; a < n && distinct; ++a)
+      for (std::size_t b = a + 1; b < n; ++b) distinct = distinct && s.bones[k].dofs[channels[a] - offsets[k]] != s.bones[k].dofs[channels[b] - offsets[k]];
+    const bool may_flip = distinct && !any_fixed;
+    for (int r = 0; r < runs; ++r) {
+      EulerContinuation& e = branches[std::size_t(r) * bones + k];
+      int some = e.flip || e.turns[0] != 0 || e.turns[1] != 0 || e.turns[2] != 0;
+      code.bit(some_p, some);
+      if (!some) continue;
+      int flip = e.flip;
+      if (may_flip) code.bit(flip_p, flip);
+      e.flip = flip != 0;
+      for (std::size_t q = 0; q < n; ++q) {
+        if (constants.is_fixed(channels[q])) continue;
+        std::int64_t turns = static_cast<std::int64_t>(e.turns[q]);
+        code(turn_ctx, turns);
+        if (turns < -kMaxTurns || turns > kMaxTurns) throw CorruptStreamError("corrupt motion stream: run branch");
+        e.turns[q] = static_cast<double>(turns);
+      }
+    }
+  }
+}
+
 // Writes or reads (the same walk) a motion's constant channels, clip records and fix-ups.
 template <typename Coder>
 void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int stream_version) {
@@ -234,6 +290,7 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int st
     cursor += p;
   }
   m.coefficients.resize(cursor);
+  if (stream_version >= 3) code_run_branches(code, *m.skeleton, m.constants, m.frame_count, m.run_branches);
   code_fixups(code, ctx, *m.skeleton, m.frame_count, m.fixups);
 }
 
@@ -268,6 +325,7 @@ std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const
   EncodedMotion copy = motion;  // the shared walk assigns what it codes
   MOCAPZ_EXPECTS(!copy.constants.any() || copy.constants.fixed.size() == std::size_t(copy.skeleton->channel_count()),
                  "constant channels of the motion's skeleton");
+  MOCAPZ_EXPECTS(copy.stream_version == kLatestStreamVersion, "a motion encoded by these rules");
   code_motion(w, codebook, copy, kLatestStreamVersion);
   return w.enc.finish();
 }
@@ -282,6 +340,8 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   motion.anchor_q.clear();
   motion.coefficients.clear();
   motion.fixups.clear();
+  motion.run_branches.clear();
+  motion.stream_version = stream_version;
   code_motion(r, codebook, motion, stream_version);
 }
 

@@ -7,8 +7,9 @@
 
 namespace mocapz {
 
-ChannelSolver::ChannelSolver(const Skeleton& skeleton)
-    : format_(skeleton.format),
+ChannelSolver::ChannelSolver(const Skeleton& skeleton, AngleMath math)
+    : math_(math),
+      format_(skeleton.format),
       channel_count_(skeleton.channel_count()),
       cm_per_unit_(skeleton.cm_per_unit) {
   std::vector<BoneRest> rests = bone_rests(skeleton);
@@ -34,33 +35,33 @@ namespace {
 double near(double degrees, double hint) { return degrees + 360.0 * std::round((hint - degrees) / 360.0); }
 
 // Angle (degrees) about `axis` that turns u's part across the axis onto v's.
-double turn_between(const Eigen::Vector3d& u, const Eigen::Vector3d& v, int axis) {
+double turn_between(const Eigen::Vector3d& u, const Eigen::Vector3d& v, int axis, AngleMath math) {
   const int j = (axis + 1) % 3, k = (axis + 2) % 3;
-  return (std::atan2(v[k], v[j]) - std::atan2(u[k], u[j])) * kDegPerRad;
+  return (atan2_with(math, v[k], v[j]) - atan2_with(math, u[k], u[j])) * kDegPerRad;
 }
 
 // Euler angles of M = E(angles) in matrix order with some angles fixed (their values given):
 // the free ones solved around them. Peels fixed rotations off either end; a fixed middle of
 // three (A·B·C, B known) takes A's angle from where M sends C's axis, then C's.
 void solve_with_fixed(const Eigen::Matrix3d& m, std::span<const int> axes, std::span<double> angles,
-                      const bool* fixed, std::span<const double> hint) {
+                      const bool* fixed, std::span<const double> hint, AngleMath math) {
   std::size_t first = 0, last = axes.size();  // the free angles are within [first, last)
   Eigen::Matrix3d rest = m;
-  while (first < last && fixed[first]) rest = axis_rotation(axes[first], angles[first]).transpose() * rest, ++first;
-  while (last > first && fixed[last - 1]) rest = rest * axis_rotation(axes[last - 1], angles[last - 1]).transpose(), --last;
+  while (first < last && fixed[first]) rest = axis_rotation(axes[first], angles[first], math).transpose() * rest, ++first;
+  while (last > first && fixed[last - 1]) rest = rest * axis_rotation(axes[last - 1], angles[last - 1], math).transpose(), --last;
   const std::size_t n = last - first;
   if (n == 0) return;
   if (!(n == 3 && fixed[first + 1])) {  // the ends are free: nothing fixed in between
     matrix_to_euler(rest, axes.subspan(first, n), angles.subspan(first, n),
-                    hint.empty() ? std::span<const double>() : hint.subspan(first, n));
+                    hint.empty() ? std::span<const double>() : hint.subspan(first, n), math);
     return;
   }
   // n == 3 with the middle fixed: rest = A(α)·B·C(γ).
   const int a = axes[first], b = axes[first + 1], c = axes[first + 2];
-  const Eigen::Matrix3d B = axis_rotation(b, angles[first + 1]);
+  const Eigen::Matrix3d B = axis_rotation(b, angles[first + 1], math);
   const Eigen::Vector3d ec = Eigen::Vector3d::Unit(c);
-  double alpha = turn_between(B * ec, rest * ec, a);
-  double gamma = project_to_axis((axis_rotation(a, alpha) * B).transpose() * rest, c);
+  double alpha = turn_between(B * ec, rest * ec, a, math);
+  double gamma = project_to_axis((axis_rotation(a, alpha, math) * B).transpose() * rest, c, math);
   if (!hint.empty()) alpha = near(alpha, hint[first]), gamma = near(gamma, hint[first + 2]);
   angles[first] = alpha;
   angles[first + 2] = gamma;
@@ -87,9 +88,9 @@ Eigen::Matrix3d ChannelSolver::solve_bone_rotation(int bone, const Eigen::Matrix
   const std::span<const int> axes(b.matrix_axes.data(), n);
   const std::span<const double> hint_span = hint ? std::span<const double>(hints, n) : std::span<const double>();
   if (any_held)
-    solve_with_fixed(wanted, axes, std::span<double>(angles, n), held, hint_span);
+    solve_with_fixed(wanted, axes, std::span<double>(angles, n), held, hint_span, math_);
   else
-    matrix_to_euler(wanted, axes, std::span<double>(angles, n), hint_span);
+    matrix_to_euler(wanted, axes, std::span<double>(angles, n), hint_span, math_);
   for (std::size_t q = 0; q < n; ++q) frame[b.first_value + b.rotation_slots[q]] = angles[q];
   // Three distinct axes represent any rotation exactly: what is realised is what was wanted.
   if (!any_held && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) return wanted_world;
@@ -135,7 +136,8 @@ Eigen::Matrix3d ChannelSolver::realised_rotation(int bone, const Eigen::Matrix3d
   double angles[3];
   for (std::size_t q = 0; q < n; ++q) angles[q] = frame[b.first_value + b.rotation_slots[q]];
   return parent_world * b.pre *
-         euler_to_matrix(std::span<const int>(b.matrix_axes.data(), n), std::span<const double>(angles, n)) * b.post;
+         euler_to_matrix(std::span<const int>(b.matrix_axes.data(), n), std::span<const double>(angles, n), math_) *
+             b.post;
 }
 
 void ChannelSolver::continue_angles(const double* previous, double* run, int count) const {
@@ -153,6 +155,45 @@ void ChannelSolver::continue_angles(const double* previous, double* run, int cou
         euler_continuation(std::span<const double>(first, n), std::span<const double>(hint, n), three);
     for (int f = 0; f < count; ++f) {
       double* v = run + std::size_t(f) * channel_count_ + b.first_value;
+      double angles[3];
+      for (std::size_t q = 0; q < n; ++q) angles[q] = v[b.rotation_slots[q]];
+      apply_continuation(c, std::span<double>(angles, n));
+      for (std::size_t q = 0; q < n; ++q) v[b.rotation_slots[q]] = angles[q];
+    }
+  }
+}
+
+void ChannelSolver::nearest_branches(const double* reference, const double* frame, const std::uint8_t* fixed,
+                                     EulerContinuation* per_bone) const {
+  for (std::size_t k = 0; k < bones_.size(); ++k) {
+    const BoneSolve& b = bones_[k];
+    const std::size_t n = b.matrix_axes.size();
+    per_bone[k] = {};
+    if (n == 0) continue;
+    const std::vector<int>& axes = b.matrix_axes;
+    double angles[3], hint[3];
+    bool any_fixed = false;
+    for (std::size_t q = 0; q < n; ++q) {
+      const int c = b.first_value + b.rotation_slots[q];
+      angles[q] = frame[c];
+      hint[q] = reference[c];
+      any_fixed = any_fixed || (fixed && fixed[c]);
+    }
+    const bool three = !any_fixed && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
+    per_bone[k] = euler_continuation(std::span<const double>(angles, n), std::span<const double>(hint, n), three);
+    for (std::size_t q = 0; q < n; ++q)
+      if (fixed && fixed[b.first_value + b.rotation_slots[q]]) per_bone[k].turns[q] = 0;
+  }
+}
+
+void ChannelSolver::apply_branches(const EulerContinuation* per_bone, double* frames, int count) const {
+  for (std::size_t k = 0; k < bones_.size(); ++k) {
+    const BoneSolve& b = bones_[k];
+    const EulerContinuation& c = per_bone[k];
+    const std::size_t n = b.matrix_axes.size();
+    if (n == 0 || (!c.flip && c.turns[0] == 0 && c.turns[1] == 0 && c.turns[2] == 0)) continue;
+    for (int f = 0; f < count; ++f) {
+      double* v = frames + std::size_t(f) * channel_count_ + b.first_value;
       double angles[3];
       for (std::size_t q = 0; q < n; ++q) angles[q] = v[b.rotation_slots[q]];
       apply_continuation(c, std::span<double>(angles, n));

@@ -7,8 +7,19 @@
 #include <cmath>
 #include <numbers>
 
+#include "portable_trig.hpp"
+
 namespace mocapz {
 namespace {
+
+// The three functions the conversions need, from libm or the portable polynomials.
+double atan2_of(AngleMath math, double y, double x) { return atan2_with(math, y, x); }
+double asin_of(AngleMath math, double s) { return math == AngleMath::Portable ? portable::asin(s) : std::asin(s); }
+void sincos_of_radians(AngleMath math, double radians, double& s, double& c) {
+  if (math == AngleMath::Portable) return portable::sincos_degrees(radians * kDegPerRad, s, c);
+  s = std::sin(radians);
+  c = std::cos(radians);
+}
 
 // Brings `angle` within 180° of `reference` by whole turns.
 double nearest_turn(double angle, double reference) {
@@ -17,9 +28,18 @@ double nearest_turn(double angle, double reference) {
 }
 }  // namespace
 
-Eigen::Matrix3d axis_rotation(int axis, double degrees) {
-  const double r = degrees * kRadPerDeg;
-  const double c = std::cos(r), s = std::sin(r);
+double atan2_with(AngleMath math, double y, double x) {
+  return math == AngleMath::Portable ? portable::atan2(y, x) : std::atan2(y, x);
+}
+
+Eigen::Matrix3d axis_rotation(int axis, double degrees, AngleMath math) {
+  double c, s;
+  if (math == AngleMath::Portable) {
+    portable::sincos_degrees(degrees, s, c);
+  } else {
+    const double r = degrees * kRadPerDeg;
+    c = std::cos(r), s = std::sin(r);
+  }
   Eigen::Matrix3d m;
   switch (axis) {
     case 0: m << 1, 0, 0, 0, c, -s, 0, s, c; break;
@@ -29,33 +49,33 @@ Eigen::Matrix3d axis_rotation(int axis, double degrees) {
   return m;
 }
 
-Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const double> degrees) {
+Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const double> degrees, AngleMath math) {
   assert(axes.size() == degrees.size());
   Eigen::Matrix3d m = Eigen::Matrix3d::Identity();
-  for (std::size_t i = 0; i < axes.size(); ++i) m = m * axis_rotation(axes[i], degrees[i]);
+  for (std::size_t i = 0; i < axes.size(); ++i) m = m * axis_rotation(axes[i], degrees[i], math);
   return m;
 }
 
-double project_to_axis(const Eigen::Matrix3d& M, int axis) {
+double project_to_axis(const Eigen::Matrix3d& M, int axis, AngleMath math) {
   const int j = (axis + 1) % 3, k = (axis + 2) % 3;
-  return std::atan2(M(k, j) - M(j, k), M(j, j) + M(k, k)) * kDegPerRad;
+  return atan2_of(math, M(k, j) - M(j, k), M(j, j) + M(k, k)) * kDegPerRad;
 }
 
 namespace {
 // R = R_i(a)·R_j(b)·R_k(c) with i,j,k distinct.
-void decompose_three(const Eigen::Matrix3d& R, int i, int j, int k, double out[3]) {
+void decompose_three(const Eigen::Matrix3d& R, int i, int j, int k, double out[3], AngleMath math) {
   const bool cyclic = (j == (i + 1) % 3);
   const double s = cyclic ? 1.0 : -1.0;
   const double sb = std::clamp(s * R(i, k), -1.0, 1.0);
-  const double b = std::asin(sb);
+  const double b = asin_of(math, sb);
   double a, c;
   if (std::abs(sb) < 1.0 - 1e-12) {
-    a = std::atan2(-s * R(j, k), R(k, k));
-    c = std::atan2(-s * R(i, j), R(i, i));
+    a = atan2_of(math, -s * R(j, k), R(k, k));
+    c = atan2_of(math, -s * R(i, j), R(i, i));
   } else {
     // Gimbal lock: only a±c is determined; put it all in a.
     c = 0.0;
-    a = std::atan2(s * R(k, j), R(j, j));
+    a = atan2_of(math, s * R(k, j), R(j, j));
   }
   out[0] = a * kDegPerRad;
   out[1] = b * kDegPerRad;
@@ -69,7 +89,7 @@ namespace {
 // axis projector, C = I − P, S the cross-product matrix), the objective is u(a)ᵀ·K·u(b)
 // with K_pq = ⟨A_p, M·B_qᵀ⟩: 9 numbers, then each step is two sin/cos pairs. Returns false
 // if the Hessian is not negative definite or it does not converge (the caller falls back).
-bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, double& b_deg) {
+bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, double& b_deg, AngleMath math) {
   auto parts = [](int axis, Eigen::Matrix3d out[3]) {
     out[0] = Eigen::Matrix3d::Zero();
     out[0](axis, axis) = 1.0;
@@ -89,7 +109,9 @@ bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, 
   }
   double a = a_deg * kRadPerDeg, b = b_deg * kRadPerDeg;
   for (int iteration = 0; iteration < 12; ++iteration) {
-    const double ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
+    double ca, sa, cb, sb;
+    sincos_of_radians(math, a, sa, ca);
+    sincos_of_radians(math, b, sb, cb);
     const Eigen::Vector3d u(1, ca, sa), du(0, -sa, ca), ddu(0, -ca, -sa);
     const Eigen::Vector3d v(1, cb, sb), dv(0, -sb, cb), ddv(0, -cb, -sb);
     const Eigen::Vector3d kv = K * v, kdv = K * dv;
@@ -146,15 +168,15 @@ void apply_continuation(const EulerContinuation& c, std::span<double> degrees) {
 }
 
 void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
-                     std::span<const double> hint) {
+                     std::span<const double> hint, AngleMath math) {
   assert(axes.size() == degrees.size());
   const std::size_t n = axes.size();
   if (n == 0) return;
   if (n == 1) {
-    degrees[0] = project_to_axis(R, axes[0]);
+    degrees[0] = project_to_axis(R, axes[0], math);
   } else if (n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2]) {
     double a[3];
-    decompose_three(R, axes[0], axes[1], axes[2], a);
+    decompose_three(R, axes[0], axes[1], axes[2], a, math);
     for (int q = 0; q < 3; ++q) degrees[q] = a[q];
     if (!hint.empty()) apply_continuation(euler_continuation(degrees, hint, true), degrees);
     return;
@@ -166,8 +188,8 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
       // Start from the exact three-axis decomposition with the missing axis last, then
       // Newton; coordinate descent only if Newton does not settle.
       double a[3];
-      decompose_three(R, axes[0], axes[1], 3 - axes[0] - axes[1], a);
-      if (project_to_two_axes(R, axes[0], axes[1], a[0], a[1])) {
+      decompose_three(R, axes[0], axes[1], 3 - axes[0] - axes[1], a, math);
+      if (project_to_two_axes(R, axes[0], axes[1], a[0], a[1], math)) {
         degrees[0] = a[0];
         degrees[1] = a[1];
         if (!hint.empty())
@@ -183,9 +205,9 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
       double moved = 0;
       for (std::size_t q = 0; q < n; ++q) {
         Eigen::Matrix3d left = Eigen::Matrix3d::Identity(), right = Eigen::Matrix3d::Identity();
-        for (std::size_t p = 0; p < q; ++p) left = left * axis_rotation(axes[p], angle[p]);
-        for (std::size_t p = q + 1; p < n; ++p) right = right * axis_rotation(axes[p], angle[p]);
-        const double updated = project_to_axis(left.transpose() * R * right.transpose(), axes[q]);
+        for (std::size_t p = 0; p < q; ++p) left = left * axis_rotation(axes[p], angle[p], math);
+        for (std::size_t p = q + 1; p < n; ++p) right = right * axis_rotation(axes[p], angle[p], math);
+        const double updated = project_to_axis(left.transpose() * R * right.transpose(), axes[q], math);
         moved = std::max(moved, std::abs(updated - angle[q]));
         angle[q] = updated;
       }
@@ -197,14 +219,18 @@ void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::s
     for (std::size_t q = 0; q < n; ++q) degrees[q] = nearest_turn(degrees[q], hint[q]);
 }
 
-Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m) {
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m, AngleMath math) {
   const double scale = m.norm();
   if (scale > 0 && m.determinant() > 1e-9 * scale * scale * scale) {
     Eigen::Matrix3d x = m / scale;
     for (int iteration = 0; iteration < 30; ++iteration) {
       // Determinant scaling speeds the first steps; near convergence it is 1 anyway.
-      const double gamma = iteration < 4 ? std::cbrt(1.0 / std::abs(x.determinant())) : 1.0;
-      const Eigen::Matrix3d next = 0.5 * (gamma * x + x.inverse().transpose() / gamma);
+      // Portable: Higham's Frobenius-norm scaling instead (a square root, not libm's cbrt).
+      const Eigen::Matrix3d inverse_t = x.inverse().transpose();
+      const double gamma = iteration >= 4                  ? 1.0
+                           : math == AngleMath::Portable ? std::sqrt(std::sqrt(inverse_t.squaredNorm() / x.squaredNorm()))
+                                                          : std::cbrt(1.0 / std::abs(x.determinant()));
+      const Eigen::Matrix3d next = 0.5 * (gamma * x + inverse_t / gamma);
       const double change = (next - x).squaredNorm();
       x = next;
       if (change < 1e-20) break;  // quadratic convergence: x is now exact to ~1e-20

@@ -12,6 +12,7 @@
 #include "archive/archive_error.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/model.hpp"
+#include "codec/decoder.hpp"
 #include "mocap/motion_io.hpp"
 
 namespace mocapz::archive {
@@ -19,7 +20,7 @@ namespace mocapz::archive {
 // Never reused: a reader refuses versions it does not know. 2: constant channels stored once
 // per motion (the stream's first part), BVH position channels below the root, header lines
 // that are not UTF-8 kept as bytes (docs/FORMAT.md). A reader reads every version up to it.
-constexpr std::int64_t kFormatVersion = 2;
+constexpr std::int64_t kFormatVersion = 3;
 constexpr const char* kFormatName = "mocapz";
 
 struct SkeletonRecord {
@@ -98,6 +99,9 @@ class ArchiveReader {
   // Only this motion's bytes, its codebook and its skeleton are read (then cached).
   codec::EncodedMotion read_motion(int motion);
   Motion decode_motion(int motion);
+  // Frames [window.first, window.first + window.count) only (format 3 decodes only the runs
+  // that hold them); the same numbers as those frames of the whole decode.
+  Motion decode_motion(int motion, codec::FrameWindow window);
   // The codebook `motion` decodes with (read once, then cached); only the clusters of the
   // motions read so far (read_motion) have their mean and basis loaded.
   const codec::Codebook& codebook_of(int motion) { return codebook(codebook_.at(motion)); }

@@ -11,16 +11,39 @@
 namespace mocapz::codec {
 
 // Markers are turned into channels in runs of this many frames, each run on its own (in
-// parallel) and then made continuous with the one before (ChannelSolver::continue_angles).
-// Part of what defines the decoded numbers: the encoder's fix-ups are computed against them.
+// parallel). Format 3: each run then takes its stored branch (EncodedMotion::run_branches), so
+// any run decodes without the others; formats 1–2: each run is made continuous with the one
+// before (ChannelSolver::continue_angles). Part of what defines the decoded numbers: the
+// encoder's fix-ups are computed against them.
 inline constexpr int kDecodeRunFrames = 64;
+// The most whole turns a run branch adds to an angle (streams check it on reading).
+inline constexpr double kMaxRunTurns = 1e9;
+
+// Frames [first, first + count) of a motion.
+struct FrameWindow {
+  int first = 0;
+  int count = 0;
+};
 
 // Channel values (frame_count × channels) before fix-ups: what the encoder corrects.
 std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook,
                                     const EncodedMotion& motion);
+// The same numbers for a window only (window.count × channels): format 3 decodes only the
+// runs that hold it, formats 1–2 the whole motion.
+std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                                    FrameWindow window);
+// The encoder's decode (stream version 3 on): chooses motion.run_branches — the first run's
+// branch nearest to `original`'s first frame, every other run's continuing the run before, so
+// the decoded angles are continuous as if decoded in one piece — and returns what
+// decode_channels will then return.
+std::vector<double> decode_channels_choosing_branches(const CodecSettings& settings, const Codebook& codebook,
+                                                      EncodedMotion& motion, const Motion& original);
 
-// The whole decode, fix-ups included, as a Motion on the subject's skeleton.
+// The whole decode, fix-ups included, as a Motion on the subject's skeleton; or a window of it
+// (frame numbers continue from the motion's).
 Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion);
+Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                     FrameWindow window);
 
 // The dequantised anchor of clip c.
 ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motion, int clip);

@@ -39,11 +39,26 @@ ConstantChannels find_constant_channels(const Motion& motion);
 // subjects do); the key names it.
 std::string topology_key(const Skeleton& skeleton);
 
+// How channels_from_markers turns markers into channels: part of what an archive's
+// format_version fixes, since the encoder's fix-ups are computed against these numbers
+// (docs/FORMAT.md).
+enum class SolveRules {
+  // Formats 1–2: each bone's rotation refined from the last frame's (a Tracker carries it),
+  // libm trigonometry.
+  Tracked,
+  // Format 3: every frame on its own — each bone's rotation refined from the frame made by
+  // its own two axis markers —, portable trigonometry (the same bits on every machine),
+  // Euler angles canonical (the decoder makes them continuous afterwards).
+  Portable,
+};
+
 class MarkerLayout {
  public:
   // `constants` (the motion's, or null: none) only changes how markers are decoded; the
   // markers themselves are the same for every motion of the topology.
-  MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants = nullptr);
+  MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants = nullptr,
+               SolveRules rules = SolveRules::Portable);
+  SolveRules rules() const { return rules_; }
 
   int marker_count() const { return point_count_ + 2 * static_cast<int>(rotating_.size()); }
   int bone_count() const { return static_cast<int>(skeleton_->bones.size()); }
@@ -73,8 +88,10 @@ class MarkerLayout {
   // rotation channels are all constant is not fitted. `hint` (the previous frame, or null)
   // keeps Euler angles continuous. Exact when the markers are exact.
   //
-  // `tracker` (optional, one per motion, frames in order) carries each bone's rotation to the
-  // next frame, where a few Newton steps from it replace the full polar decomposition.
+  // SolveRules::Tracked: `tracker` (optional, one per motion, frames in order) carries each
+  // bone's rotation to the next frame, where a few Newton steps from it replace the full polar
+  // decomposition. SolveRules::Portable: the Newton steps start from the rotation the bone's
+  // axis markers span (x, then y made orthogonal to it); `tracker` is scratch space only.
   struct Tracker {
     std::vector<Eigen::Quaterniond> rotation;  // per bone: the last frame's fitted rotation
     std::vector<Eigen::Quaterniond> turn;      // per bone: its turn over the last frame
@@ -94,6 +111,7 @@ class MarkerLayout {
 
   std::shared_ptr<const Skeleton> skeleton_;
   double offset_cm_;
+  SolveRules rules_;
   ChannelSolver solver_;
   ConstantChannels constants_;
   int point_count_ = 0;

@@ -10,22 +10,36 @@
 
 #include "codec/markers.hpp"
 #include "codec/settings.hpp"
+#include "mocap/rotation.hpp"
 #include "mocap/skeleton.hpp"
 
 namespace mocapz::codec {
+
+// Motion stream layouts (streams.hpp), which also fix the decode rules (docs/FORMAT.md):
+// 1 = clips, fix-ups; 2 = constant channels first; 3 = run branches after the clips, and
+// markers decoded by SolveRules::Portable (every frame on its own, the same bits on every
+// machine). Streams are written in the latest.
+constexpr int kLatestStreamVersion = 3;
 
 struct ClusterModel {
   int components = 0;                 // p: coefficients per clip of this cluster
   std::vector<std::int32_t> mean_q;   // D, in units of Codebook::mean_step_cm
   std::vector<std::int32_t> basis_q;  // D × p, component after component, in 2^-(basis_bits-1)
-  // Dequantised (derived from the above on load; what the decoder multiplies with).
+  // Dequantised (derived from the above on load; what the decoder multiplies with), the basis
+  // laid out for the decoder of the stream version: column after column (formats 1–2), or
+  // panels of kPanelRows rows, each component after component (format 3: the decoder reads a
+  // panel front to back for every clip of a batch).
+  static constexpr int kPanelRows = 8;
   std::vector<float> mean;
-  std::vector<float> basis;
+  std::vector<float> basis;   // D × p, column-major (formats 1–2)
+  std::vector<float> panels;  // ⌈D / kPanelRows⌉ panels of p × kPanelRows, zero-padded (format 3)
+  // The encoder's: both layouts (it projects clips on the columns, decodes from the panels).
   void dequantize(double mean_step_cm, int basis_bits);
-  // The dequantised mean and basis straight from stored values, leaving mean_q and basis_q
-  // empty (a reader needs only the floats: half the memory to touch on extract).
+  // The dequantised mean and the basis in the layout of `stream_version`'s decoder straight
+  // from stored values, leaving mean_q and basis_q empty (a reader needs only the floats:
+  // half the memory to touch on extract).
   void load_dequantized(const std::int32_t* mean_q, const std::int16_t* basis_q, int dimension, double mean_step_cm,
-                        int basis_bits);
+                        int basis_bits, int stream_version);
 };
 
 struct Codebook {
@@ -67,6 +81,11 @@ struct EncodedMotion {
   std::vector<FixUp> fixups;               // by frame, then bone
   ConstantChannels constants;              // channels stored once (markers.hpp)
   int fixup_refinement = 0;                // fix-up steps halved this many times (fixups.hpp)
+  int stream_version = kLatestStreamVersion;  // its layout and decode rules (above)
+  // Stream 3: per decode run (decoder.hpp) × bone, the branch and whole turns that make the
+  // run, decoded on its own, continue the run before (the first run: start nearest to the
+  // original): runs decode independently, and the angles are continuous across them.
+  std::vector<EulerContinuation> run_branches;
   // What an AMC rewrite needs besides the values (lines before frame 1, bone line order).
   std::vector<std::string> header_lines;
   std::vector<int> amc_line_order;

@@ -9,12 +9,11 @@
 
 namespace mocapz::codec {
 
-// Stream layouts: 1 = clips, fix-ups; 2 = constant channels, clips, fix-ups. Streams are
-// written in the latest; a reader takes the one its archive's format_version names.
-constexpr int kLatestStreamVersion = 2;
+// Stream layouts: model.hpp's kLatestStreamVersion. A reader takes the one its archive's
+// format_version names.
 
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook);
-// Fills constants, cluster, anchor_q, coefficients and fixups; frame_count, skeleton and
+// Fills constants, cluster, anchor_q, coefficients, run_branches, fixups and stream_version; frame_count, skeleton and
 // codebook must already be set. Throws std::runtime_error on a corrupt stream.
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
                         int stream_version = kLatestStreamVersion);

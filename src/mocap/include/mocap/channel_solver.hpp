@@ -8,13 +8,15 @@
 #include <vector>
 
 #include "mocap/fk.hpp"
+#include "mocap/rotation.hpp"
 #include "mocap/skeleton.hpp"
 
 namespace mocapz {
 
 class ChannelSolver {
  public:
-  explicit ChannelSolver(const Skeleton& skeleton);
+  // `math`: the trigonometry of its Euler conversions (rotation.hpp).
+  explicit ChannelSolver(const Skeleton& skeleton, AngleMath math = AngleMath::Libm);
 
   // target.rotation: the wanted world rotation of every bone (ASF G_k, BVH W_j).
   // target.position: the wanted world point of every bone (cm); used for the root's and any
@@ -55,6 +57,15 @@ class ChannelSolver {
   // whole turns that bring the run's first frame nearest to `previous`, every frame alike.
   void continue_angles(const double* previous, double* run, int count) const;
 
+  // Per bone (per_bone[bone_count]): the branch and whole turns that bring its rotation angles
+  // in `frame` nearest to `reference` (the frame before, or the original motion's); channels
+  // flagged in `fixed` (or null) are left as they are, and a bone with one never flips.
+  void nearest_branches(const double* reference, const double* frame, const std::uint8_t* fixed,
+                        EulerContinuation* per_bone) const;
+  // Applies per_bone's branches to `count` consecutive frames.
+  void apply_branches(const EulerContinuation* per_bone, double* frames, int count) const;
+  int bone_count() const { return static_cast<int>(bones_.size()); }
+
  private:
   struct BoneSolve : BoneRest {
     std::vector<int> rotation_slots;  // dof indices of rotations, in matrix order
@@ -62,6 +73,7 @@ class ChannelSolver {
     bool asf_start = false;           // ASF below the root: translations move its start, in C
     int length_slot = -1;             // dof index of ASF `l`, or -1
   };
+  AngleMath math_;
   SkeletonFormat format_;
   int channel_count_;
   double cm_per_unit_;

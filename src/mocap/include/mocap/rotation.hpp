@@ -17,10 +17,18 @@ namespace mocapz {
 inline constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
-Eigen::Matrix3d axis_rotation(int axis, double degrees);  // axis 0=x 1=y 2=z
+// Where the trigonometry of the conversions below comes from: libm (everything outside the
+// decoder, and the decoder of archive formats 1–2, whose numbers it defined) or the portable
+// polynomials of mocap/portable_trig.hpp (the decoder of format 3: the same bits on every
+// machine, docs/FORMAT.md).
+enum class AngleMath { Libm, Portable };
+double atan2_with(AngleMath math, double y, double x);  // radians
+
+Eigen::Matrix3d axis_rotation(int axis, double degrees, AngleMath math = AngleMath::Libm);  // axis 0=x 1=y 2=z
 
 // R = R_{axes[0]}(deg[0]) · R_{axes[1]}(deg[1]) · ... (matrix order).
-Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const double> degrees);
+Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const double> degrees,
+                                AngleMath math = AngleMath::Libm);
 
 // Angles (degrees) with euler_to_matrix(axes, angles) closest to R. Three distinct axes:
 // exact inverse (angles in (-180,180], middle in [-90,90]). One or two axes: the
@@ -28,7 +36,7 @@ Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const doubl
 // `hint` (optional, same size as axes) picks the solution branch nearest to it, so a
 // decoded track does not jump by 360°.
 void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
-                     std::span<const double> hint = {});
+                     std::span<const double> hint = {}, AngleMath math = AngleMath::Libm);
 
 // How to write decoded Euler angles nearest to `hint` (e.g. the previous frame's): for three
 // distinct axes possibly the other branch (a+180, 180−b, c+180), then whole turns per angle.
@@ -42,12 +50,12 @@ EulerContinuation euler_continuation(std::span<const double> degrees, std::span<
 void apply_continuation(const EulerContinuation& c, std::span<double> degrees);
 
 // The angle θ (degrees) minimising ||M - R_axis(θ)||_F: the projection onto one axis.
-double project_to_axis(const Eigen::Matrix3d& M, int axis);
+double project_to_axis(const Eigen::Matrix3d& M, int axis, AngleMath math = AngleMath::Libm);
 
 // The rotation R maximising trace(Rᵀ·M) (the orthogonal polar factor of M, det-corrected):
-// what Kabsch needs. Newton iteration with determinant scaling when det(M) > 0 (a few 3×3
-// inverses), the SVD otherwise.
-Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m);
+// what Kabsch needs. Newton iteration with determinant scaling (portable: Frobenius-norm
+// scaling) when det(M) > 0 (a few 3×3 inverses), the SVD otherwise.
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m, AngleMath math = AngleMath::Libm);
 
 // The same maximiser, found from a nearby rotation `q` (e.g. the previous frame's): Newton
 // steps on the rotation group (a 3×3 solve each, no inverse, no trigonometry), usually 2–3

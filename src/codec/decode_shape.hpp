@@ -1,0 +1,25 @@
+// What both decoders (decoder.cpp: format 3; decoder_tracked.cpp: formats 1–2) need of a
+// motion before decoding it, checked once: its marker layout and where each clip's
+// coefficients start. A corrupt record throws CorruptStreamError here, not mid-decode.
+#pragma once
+#include <cstddef>
+#include <vector>
+
+#include "codec/markers.hpp"
+#include "codec/model.hpp"
+#include "codec/settings.hpp"
+
+namespace mocapz::codec {
+
+struct DecodeShape {
+  MarkerLayout layout;
+  int markers = 0, frames = 0, clips = 0, channels = 0;
+  std::vector<std::size_t> first_coefficient;  // per clip, and one past the last
+};
+DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules);
+
+// Formats 1–2 (SolveRules::Tracked): the whole motion, exactly as those versions decoded it.
+std::vector<double> decode_tracked_channels(const CodecSettings& settings, const Codebook& codebook,
+                                            const EncodedMotion& motion, const DecodeShape& shape);
+
+}  // namespace mocapz::codec

@@ -1,0 +1,107 @@
+// Format 3's decoder (docs/FORMAT.md): a frame window decodes only the runs that hold it and
+// gives the very numbers of the whole decode; the portable trigonometry it uses instead of libm
+// is as accurate as portable_trig.hpp says.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <numbers>
+#include <random>
+
+#include "codec/decoder.hpp"
+#include "codec/encoder.hpp"
+#include "mocap/motion_io.hpp"
+#include "mocap/portable_trig.hpp"
+#include "test_support.hpp"
+
+using namespace mocapz;
+using namespace mocapz::codec;
+
+namespace {
+
+// Units in the last place between `got` and `want` (long double), in units of want's ulp.
+double ulps(double got, long double want) {
+  const double w = static_cast<double>(want);
+  const double ulp = std::nextafter(std::fabs(w), INFINITY) - std::fabs(w);
+  return static_cast<double>(std::fabs(static_cast<long double>(got) - want) / ulp);
+}
+
+NamedMotion load(const std::string& path) {
+  const Discovery d = discover_motions({path});
+  SkeletonCache cache;
+  EXPECT_EQ(d.sources.size(), 1u) << path;
+  return {d.sources.at(0).name, load_motion(d.sources.at(0), {}, cache)};
+}
+
+}  // namespace
+
+TEST(PortableTrig, Atan2WithinTwoUlpAsinThree) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-30, 30);
+  double worst_atan2 = 0, worst_asin = 0;
+  for (int i = 0; i < 1'000'000; ++i) {
+    const double y = std::ldexp(unit(rng), exponent(rng)), x = std::ldexp(unit(rng), exponent(rng));
+    worst_atan2 = std::max(worst_atan2, ulps(portable::atan2(y, x), std::atan2(static_cast<long double>(y), static_cast<long double>(x))));
+    const double s = unit(rng);
+    worst_asin = std::max(worst_asin, ulps(portable::asin(s), std::asin(static_cast<long double>(s))));
+  }
+  EXPECT_LE(worst_atan2, 2.0);
+  EXPECT_LE(worst_asin, 3.0);
+  EXPECT_EQ(portable::atan2(0.0, 0.0), 0.0);
+  EXPECT_EQ(portable::atan2(0.0, -1.0), std::numbers::pi);
+  EXPECT_EQ(portable::atan2(-1.0, 0.0), -std::numbers::pi / 2);
+  EXPECT_EQ(portable::asin(1.0), std::numbers::pi / 2);
+}
+
+TEST(PortableTrig, SinCosOfDegreesWithin2e16AndExactAtQuarterTurns) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> degrees(-2000.0, 2000.0);
+  double worst = 0;
+  for (int i = 0; i < 1'000'000; ++i) {
+    const double d = degrees(rng);
+    double s, c;
+    portable::sincos_degrees(d, s, c);
+    // The reference reduces in degrees too (exactly), so only the polynomials are measured.
+    const long double r = (static_cast<long double>(d) - 360.0L * std::nearbyint(d / 360.0)) * std::numbers::pi_v<long double> / 180.0L;
+    worst = std::max({worst, static_cast<double>(std::fabs(s - std::sin(r))), static_cast<double>(std::fabs(c - std::cos(r)))});
+  }
+  EXPECT_LE(worst, 2e-16);
+  for (int q = -8; q <= 8; ++q) {
+    double s, c;
+    portable::sincos_degrees(90.0 * q, s, c);
+    const int m = ((q % 4) + 4) % 4;
+    EXPECT_EQ(s, m == 1 ? 1.0 : m == 3 ? -1.0 : 0.0) << q;
+    EXPECT_EQ(c, m == 0 ? 1.0 : m == 2 ? -1.0 : 0.0) << q;
+  }
+}
+
+TEST(DecodeWindow, AnyWindowIsTheWholeDecodesFramesBitForBit) {
+  // CMU martial arts (AMC, 4,000 frames, fix-ups, turns through ±180°) and a CMU BVH: windows inside one run, across run and clip
+  // boundaries, at both ends, single frames and the whole motion.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  std::vector<NamedMotion> motions;
+  motions.push_back(load(test::shared_data_dir() + "/cmu/135/135_06.amc"));
+  motions.push_back(load(test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"));
+  const CodecSettings settings;
+  const EncodedDatabase db = encode_database(motions, settings);
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    const EncodedMotion& m = db.motions[i];
+    const Codebook& cb = db.codebooks[m.codebook];
+    ASSERT_EQ(m.stream_version, kLatestStreamVersion);
+    const Motion whole = decode_motion(settings, cb, m);
+    const int frames = whole.frame_count, channels = whole.channel_count();
+    ASSERT_GT(frames, 3 * kDecodeRunFrames) << motions[i].name;
+    const FrameWindow windows[] = {{0, 1},       {0, frames},  {frames - 1, 1}, {5, 10},  {kDecodeRunFrames - 3, 7},
+                                   {kDecodeRunFrames, 1}, {100, 100}, {frames - 70, 70}, {11, 12}, {22, 1}};
+    for (const FrameWindow w : windows) {
+      const Motion part = decode_motion(settings, cb, m, w);
+      ASSERT_EQ(part.frame_count, w.count);
+      EXPECT_EQ(part.first_frame_number, whole.first_frame_number + w.first);
+      ASSERT_EQ(part.values.size(), std::size_t(w.count) * channels);
+      EXPECT_EQ(0, std::memcmp(part.values.data(), whole.values.data() + std::size_t(w.first) * channels,
+                               part.values.size() * sizeof(double)))
+          << motions[i].name << " frames " << w.first << "+" << w.count;
+    }
+  }
+}
