@@ -15,6 +15,11 @@
 // tests/fixtures/bvh/stretching_abdomen.bvh (position channels below the root that change)
 // and tests/fixtures/asf_amc/mini.amc with a Latin-1 comment line first ("# capture: J\xfcrgen,
 // studio \xb2", stored as bytes_hex) beside a copy of mini.asf.
+//
+// tests/fixtures/archive/format3_three_motions.mcz.h5: format_version 3, written and extracted
+// on 2026-12-18 (issue 17's first part) from what format2_three_motions/ holds (each AMC in a
+// folder of its own with its ASF). Format 3 promises the same bits on every machine, so its
+// decode must match exactly (the texts hold shortest round-trip decimals).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -40,7 +45,7 @@ double max_difference(const Motion& a, const Motion& b) {
 }
 
 // Every motion of a frozen archive decodes to the values extract wrote from it then.
-void expect_decodes_as_when_written(const std::string& name, std::int64_t version) {
+void expect_decodes_as_when_written(const std::string& name, std::int64_t version, double tolerance = 1e-9) {
   const std::string path = test::fixtures_dir() + "/archive/" + name + ".mcz.h5";
   const std::string expected_dir = test::fixtures_dir() + "/archive/" + name + "/";
   {
@@ -56,7 +61,7 @@ void expect_decodes_as_when_written(const std::string& name, std::int64_t versio
                                 : read_bvh(expected_dir + file + ".bvh");
     // Rounding noise (libm's last bit, ~1e-13) passes; a changed method (a Newton step more
     // or less, another projection: ~1e-6 and up) does not. Degrees, and cm for translations.
-    EXPECT_LT(max_difference(decoded, expected), 1e-9) << name << ": " << reader.names()[i];
+    EXPECT_LE(max_difference(decoded, expected), tolerance) << name << ": " << reader.names()[i];
   }
 }
 
@@ -83,4 +88,10 @@ TEST(FrozenArchive, FormatVersion2DecodesAsWhenItWasWritten) {
     for (const Channel c : stretching.skeleton->bones[k].dofs) translates_below_root |= is_translation(c);
   EXPECT_TRUE(translates_below_root);
   expect_decodes_as_when_written("format2_three_motions", 2);
+}
+
+TEST(FrozenArchive, FormatVersion3DecodesBitForBitAsWhenItWasWritten) {
+  archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format3_three_motions.mcz.h5");
+  ASSERT_EQ(reader.motion_count(), 3);
+  expect_decodes_as_when_written("format3_three_motions", 3, 0.0);
 }
