@@ -37,6 +37,7 @@ add_library(mocapz_codec
   codec/settings.cpp
   codec/model.cpp
   codec/fixups.cpp
+  codec/basis_product.cpp
   codec/decoder.cpp
   codec/decoder_tracked.cpp
   codec/encoder.cpp

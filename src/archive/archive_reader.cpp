@@ -243,7 +243,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
   for (const std::int32_t c : clusters) {
     if (c < 0 || c >= static_cast<int>(cb.clusters.size())) throw ArchiveError(path_ + ": cluster id out of range");
     codec::ClusterModel& m = cb.clusters[c];
-    if (!m.mean.empty()) continue;  // loaded already
+    if (m.loaded()) continue;
     const std::vector<std::int32_t> mean = source_->read_range<std::int32_t>(group + "/mean_q", std::uint64_t(c) * D, D);
     const std::vector<std::int16_t> basis =
         source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);

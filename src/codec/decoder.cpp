@@ -9,6 +9,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "codec/clips.hpp"
 #include "mocap/error.hpp"
@@ -38,7 +39,13 @@ DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, 
     const int cluster = motion.cluster[c];
     if (cluster < 0 || cluster >= static_cast<int>(codebook.clusters.size()))
       throw CorruptStreamError("decode: cluster id out of range");
-    s.first_coefficient[c + 1] = s.first_coefficient[c] + codebook.clusters[cluster].components;
+    const ClusterModel& cl = codebook.clusters[cluster];
+    s.first_coefficient[c + 1] = s.first_coefficient[c] + cl.components;
+    const std::size_t D = std::size_t(codebook.rows_per_clip()) * 3 * s.markers;
+    const bool loaded = rules == SolveRules::Portable
+                            ? cl.mean_q.size() == D && std::size_t(cl.panels.dimension()) == D && cl.panels.components() == cl.components
+                            : cl.mean.size() == D && cl.basis.size() == D * cl.components;
+    if (!loaded) throw CorruptStreamError("decode: the clip's cluster has no mean and basis of the codebook's dimension");
   }
   if (s.first_coefficient[s.clips] > motion.coefficients.size())
     throw CorruptStreamError("decode: fewer coefficients than the clips need");
@@ -50,35 +57,13 @@ DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, 
 
 namespace {
 
-constexpr int kClipBatch = 4;  // clips of one cluster per pass over the basis
-
-// out[c] = mean + Σ_j basis_j · weights[c][j] for `Count` clips of one cluster, in float. Each
-// element is its mean plus the products in component order, one rounding per × and per + (no
-// fused multiply-add: CMake sets -ffp-contract=off), so vectorising over the elements or the
-// clips cannot change a bit. Each basis panel is read once, front to back, for all the clips.
-template <int Count>
-void clip_vectors(const ClusterModel& cl, int D, const float* const* weights, float* const* out) {
-  constexpr int R = ClusterModel::kPanelRows;
-  using Block = Eigen::Array<float, R, 1>;  // element-wise: one or two SIMD registers
-  const int p = cl.components;
-  for (int d0 = 0; d0 < D; d0 += R) {
-    Block acc[Count];
-    Block mean = Block::Zero();
-    for (int i = 0; i < R && d0 + i < D; ++i) mean[i] = cl.mean[d0 + i];
-    for (int c = 0; c < Count; ++c) acc[c] = mean;
-    const float* panel = cl.panels.data() + std::size_t(d0 / R) * p * R;
-    for (int j = 0; j < p; ++j) {
-      const Block b = Eigen::Map<const Block>(panel + std::size_t(j) * R);
-      for (int c = 0; c < Count; ++c) acc[c] = acc[c] + b * weights[c][j];
-    }
-    for (int c = 0; c < Count; ++c)
-      for (int i = 0; i < R && d0 + i < D; ++i) out[c][d0 + i] = acc[c][i];
-  }
-}
+constexpr int kClipBatch = 4;  // clips of one cluster per pass over the basis (BasisPanels::multiply)
 
 // Scratch space of one task, reused from run to run: no allocation per frame or clip.
 struct RunScratch {
-  std::vector<float> weights, vectors;  // per covering clip: coefficients × step; its clip vector
+  std::vector<std::int64_t> sums;       // per covering clip: Σ basis_q · coefficient_q, exact
+  std::vector<std::int32_t> packed;     // BasisPanels::multiply's
+  std::vector<double> vector, sample;   // one clip's vector (mean + scale · sums); one frame's sample
   std::vector<Eigen::Vector3d> sum;     // per frame of the run × marker
   std::vector<Eigen::Vector3d> frame_markers;
   MarkerLayout::Tracker solve;
@@ -92,56 +77,48 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
   const int D = rows * 3 * markers;
   const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
   const int n = last_clip - first_clip + 1;
-  std::size_t components = 0;
-  for (int c = first_clip; c <= last_clip; ++c) components = std::max<std::size_t>(components, codebook.clusters[motion.cluster[c]].components);
-  s.weights.resize(std::size_t(n) * components);
-  s.vectors.resize(std::size_t(n) * D);
-  for (int i = 0; i < n; ++i) {
-    const int c = first_clip + i;
-    for (int j = 0; j < codebook.clusters[motion.cluster[c]].components; ++j)
-      s.weights[i * components + j] =
-          static_cast<float>(motion.coefficients[shape.first_coefficient[c] + j] * codebook.coefficient_step_cm);
-  }
+  s.sums.resize(std::size_t(n) * D);
   for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster
     const ClusterModel& cl = codebook.clusters[motion.cluster[first_clip + i]];
-    const float* w[kClipBatch];
-    float* out[kClipBatch];
+    const std::int32_t* q[kClipBatch];
+    std::int64_t* out[kClipBatch];
     int count = 0;
     while (count < kClipBatch && i + count < n && motion.cluster[first_clip + i + count] == motion.cluster[first_clip + i]) {
-      w[count] = s.weights.data() + (i + count) * components;
-      out[count] = s.vectors.data() + std::size_t(i + count) * D;
+      q[count] = motion.coefficients.data() + shape.first_coefficient[first_clip + i + count];
+      out[count] = s.sums.data() + std::size_t(i + count) * D;
       ++count;
     }
-    switch (count) {
-      case 4: clip_vectors<4>(cl, D, w, out); break;
-      case 3: clip_vectors<3>(cl, D, w, out); break;
-      case 2: clip_vectors<2>(cl, D, w, out); break;
-      default: clip_vectors<1>(cl, D, w, out); break;
-    }
+    cl.panels.multiply(q, count, out, s.packed);
     i += count;
   }
   s.sum.assign(std::size_t(end - begin) * markers, Eigen::Vector3d::Zero());
   const Eigen::MatrixXd& bernstein = bezier.basis();
+  const double scale = std::ldexp(1.0, -(codebook.basis_bits - 1)) * codebook.coefficient_step_cm;
   for (int i = 0; i < n; ++i) {
     const int c = first_clip + i;
     // The vector holds control point after control point (or frame after frame without
-    // Bezier), each marker after marker (x, y, z).
-    const float* x = s.vectors.data() + std::size_t(i) * D;
+    // Bezier), each marker after marker (x, y, z): element e is mean + scale · sum.
+    const ClusterModel& cl = codebook.clusters[motion.cluster[c]];
+    const std::int64_t* sum = s.sums.data() + std::size_t(i) * D;
+    s.vector.resize(D);
+    for (int e = 0; e < D; ++e) s.vector[e] = double(cl.mean_q[e]) * codebook.mean_step_cm + double(sum[e]) * scale;
     const ClipAnchor anchor = clip_anchor(settings, motion, c);
     const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);  // from_anchor
     const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
-    const int first = clip_first_frame(c, L);
+    const int first = clip_first_frame(c, L), stride = 3 * markers;
+    s.sample.resize(stride);
     for (int t = std::max(0, begin - first); t < L && first + t < end; ++t) {
+      const double* x = s.vector.data();
+      if (codebook.bezier) {
+        const double b0 = bernstein(t, 0), b1 = bernstein(t, 1), b2 = bernstein(t, 2), b3 = bernstein(t, 3);
+        for (int e = 0; e < stride; ++e)
+          s.sample[e] = ((b0 * x[e] + b1 * x[stride + e]) + b2 * x[2 * stride + e]) + b3 * x[3 * stride + e];
+      } else {
+        std::copy_n(x + t * stride, stride, s.sample.data());
+      }
       Eigen::Vector3d* out = s.sum.data() + std::size_t(first + t - begin) * markers;
       for (int m = 0; m < markers; ++m) {
-        Eigen::Vector3d p;
-        for (int a = 0; a < 3; ++a) {
-          const int e = 3 * m + a, stride = 3 * markers;
-          p[a] = codebook.bezier ? ((bernstein(t, 0) * double(x[e]) + bernstein(t, 1) * double(x[stride + e])) +
-                                    bernstein(t, 2) * double(x[2 * stride + e])) +
-                                       bernstein(t, 3) * double(x[3 * stride + e])
-                                 : double(x[t * stride + e]);
-        }
+        const Eigen::Vector3d p(s.sample[3 * m], s.sample[3 * m + 1], s.sample[3 * m + 2]);
         out[m] += turn * p + origin;
       }
     }

@@ -11,43 +11,29 @@ void scale_into(const Q* q, std::size_t n, double step, std::vector<float>& out)
   for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<float>(q[i] * step);
 }
 
-// The column-major D × p basis `q` dequantised into panels (model.hpp).
-template <typename Q>
-void scale_into_panels(const Q* q, std::size_t D, int p, double step, std::vector<float>& out) {
-  constexpr int R = ClusterModel::kPanelRows;
-  const std::size_t panels = (D + R - 1) / R;
-  out.assign(panels * p * R, 0.0f);
-  for (int j = 0; j < p; ++j)
-    for (std::size_t d = 0; d < D; ++d)
-      out[(d / R * p + j) * R + d % R] = static_cast<float>(q[std::size_t(j) * D + d] * step);
-}
-
-template <typename Q>
-void scale_basis(const Q* q, std::size_t D, int p, double step, int stream_version, ClusterModel& m) {
-  if (stream_version >= 3) {
-    m.basis.clear();
-    scale_into_panels(q, D, p, step, m.panels);
-  } else {
-    m.panels.clear();
-    scale_into(q, D * p, step, m.basis);
-  }
-}
 }  // namespace
 
 void ClusterModel::dequantize(double mean_step_cm, int basis_bits) {
-  const double step = std::ldexp(1.0, -(basis_bits - 1));
   scale_into(mean_q.data(), mean_q.size(), mean_step_cm, mean);
-  scale_into(basis_q.data(), basis_q.size(), step, basis);
-  scale_into_panels(basis_q.data(), mean_q.size(), components, step, panels);
+  scale_into(basis_q.data(), basis_q.size(), std::ldexp(1.0, -(basis_bits - 1)), basis);
+  const std::vector<std::int16_t> narrow(basis_q.begin(), basis_q.end());  // within ±2^(basis_bits−1)
+  panels = BasisPanels(narrow.data(), static_cast<int>(mean_q.size()), components);
 }
 
 void ClusterModel::load_dequantized(const std::int32_t* stored_mean, const std::int16_t* stored_basis, int dimension,
                                     double mean_step_cm, int basis_bits, int stream_version) {
-  mean_q.clear();
   basis_q.clear();
+  if (stream_version >= 3) {
+    mean_q.assign(stored_mean, stored_mean + dimension);
+    mean.clear();
+    basis.clear();
+    panels = BasisPanels(stored_basis, dimension, components);
+    return;
+  }
+  mean_q.clear();
+  panels = {};
   scale_into(stored_mean, std::size_t(dimension), mean_step_cm, mean);
-  scale_basis(stored_basis, std::size_t(dimension), components, std::ldexp(1.0, -(basis_bits - 1)), stream_version,
-              *this);
+  scale_into(stored_basis, std::size_t(dimension) * components, std::ldexp(1.0, -(basis_bits - 1)), basis);
 }
 
 int Codebook::marker_count() const { return MarkerLayout(reference, marker_offset_cm).marker_count(); }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "codec/basis_product.hpp"
 #include "codec/markers.hpp"
 #include "codec/settings.hpp"
 #include "mocap/rotation.hpp"
@@ -25,19 +26,19 @@ struct ClusterModel {
   int components = 0;                 // p: coefficients per clip of this cluster
   std::vector<std::int32_t> mean_q;   // D, in units of Codebook::mean_step_cm
   std::vector<std::int32_t> basis_q;  // D × p, component after component, in 2^-(basis_bits-1)
-  // Dequantised (derived from the above on load; what the decoder multiplies with), the basis
-  // laid out for the decoder of the stream version: column after column (formats 1–2), or
-  // panels of kPanelRows rows, each component after component (format 3: the decoder reads a
-  // panel front to back for every clip of a batch).
-  static constexpr int kPanelRows = 8;
+  // What the decoder multiplies with, derived from the above on load, in the form the
+  // decoder of the stream version takes: formats 1–2 the dequantised floats (basis column
+  // after column); format 3 mean_q as it is and the int16 basis in panels (basis_product.hpp:
+  // an exact integer product, no float copy).
   std::vector<float> mean;
-  std::vector<float> basis;   // D × p, column-major (formats 1–2)
-  std::vector<float> panels;  // ⌈D / kPanelRows⌉ panels of p × kPanelRows, zero-padded (format 3)
-  // The encoder's: both layouts (it projects clips on the columns, decodes from the panels).
+  std::vector<float> basis;  // D × p, column-major (formats 1–2, and the encoder's projection)
+  BasisPanels panels;        // format 3
+  bool loaded() const { return !mean.empty() || panels.dimension() > 0; }  // either form
+  // The encoder's: the floats (it projects clips on the columns) and the panels (it decodes).
   void dequantize(double mean_step_cm, int basis_bits);
-  // The dequantised mean and the basis in the layout of `stream_version`'s decoder straight
-  // from stored values, leaving mean_q and basis_q empty (a reader needs only the floats:
-  // half the memory to touch on extract).
+  // From stored values for `stream_version`'s decoder: formats 1–2 the floats, leaving mean_q
+  // and basis_q empty (a reader needs only them: half the memory to touch on extract);
+  // format 3 mean_q and the panels.
   void load_dequantized(const std::int32_t* mean_q, const std::int16_t* basis_q, int dimension, double mean_step_cm,
                         int basis_bits, int stream_version);
 };

@@ -1,0 +1,161 @@
+#include "codec/basis_product.hpp"
+
+#include <algorithm>
+#include <cstdlib>
+#include <limits>
+
+#if defined(__x86_64__) || defined(_M_X64)
+#include <immintrin.h>
+#define MOCAPZ_X86 1
+#endif
+
+namespace mocapz::codec {
+
+SimdTarget best_simd_target() {
+#ifdef MOCAPZ_X86
+  static const SimdTarget best = __builtin_cpu_supports("avx2") ? SimdTarget::Avx2 : SimdTarget::Sse2;
+  return best;
+#else
+  return SimdTarget::Scalar;
+#endif
+}
+
+const char* simd_target_name(SimdTarget target) {
+  switch (target) {
+    case SimdTarget::Avx2: return "avx2";
+    case SimdTarget::Sse2: return "sse2";
+    default: return "scalar";
+  }
+}
+
+std::vector<SimdTarget> available_simd_targets() {
+  std::vector<SimdTarget> out{SimdTarget::Scalar};
+#ifdef MOCAPZ_X86
+  out.push_back(SimdTarget::Sse2);
+  if (best_simd_target() == SimdTarget::Avx2) out.push_back(SimdTarget::Avx2);
+#endif
+  return out;
+}
+
+BasisPanels::BasisPanels(const std::int16_t* basis_q, int dimension, int components)
+    : dimension_(dimension), components_(components), pairs_((components + 1) / 2) {
+  constexpr int R = kPanelRows;
+  const int panels = (dimension + R - 1) / R;
+  data_.assign(std::size_t(panels) * pairs_ * R * 2, 0);
+  for (int j = 0; j < components; ++j)
+    for (int d = 0; d < dimension; ++d) {
+      const std::int16_t b = basis_q[std::size_t(j) * dimension + d];
+      largest_ = std::max(largest_, std::abs(int(b)));
+      data_[((std::size_t(d / R) * pairs_ + j / 2) * R + d % R) * 2 + j % 2] = b;
+    }
+}
+
+namespace {
+
+constexpr int R = BasisPanels::kPanelRows;
+
+// Per clip, its coefficients as int16 pairs packed in an int32 (low: even component), the form
+// pmaddwd takes; odd counts padded with 0.
+void pack_pairs(const std::int32_t* q, int components, std::int32_t* packed) {
+  for (int k = 0; k < (components + 1) / 2; ++k) {
+    const std::uint16_t lo = static_cast<std::uint16_t>(q[2 * k]);
+    const std::uint16_t hi = 2 * k + 1 < components ? static_cast<std::uint16_t>(q[2 * k + 1]) : 0;
+    packed[k] = static_cast<std::int32_t>(lo | (std::uint32_t(hi) << 16));
+  }
+}
+
+// One panel, `count` clips, int32 sums: acc[c][i] for the panel's R rows.
+void panel_scalar(const std::int16_t* panel, int pairs, const std::int32_t* const* packed, int count,
+                  std::int32_t (*acc)[R]) {
+  for (int c = 0; c < count; ++c) {
+    for (int i = 0; i < R; ++i) acc[c][i] = 0;
+    for (int k = 0; k < pairs; ++k) {
+      const std::int32_t lo = static_cast<std::int16_t>(packed[c][k] & 0xffff), hi = static_cast<std::int16_t>(packed[c][k] >> 16);
+      const std::int16_t* b = panel + std::size_t(k) * R * 2;
+      for (int i = 0; i < R; ++i) acc[c][i] += b[2 * i] * lo + b[2 * i + 1] * hi;
+    }
+  }
+}
+
+#ifdef MOCAPZ_X86
+void panel_sse2(const std::int16_t* panel, int pairs, const std::int32_t* const* packed, int count,
+                std::int32_t (*acc)[R]) {
+  __m128i a[4][2];
+  for (int c = 0; c < 4; ++c) a[c][0] = a[c][1] = _mm_setzero_si128();
+  for (int k = 0; k < pairs; ++k) {
+    const __m128i* b = reinterpret_cast<const __m128i*>(panel + std::size_t(k) * R * 2);
+    const __m128i b0 = _mm_loadu_si128(b), b1 = _mm_loadu_si128(b + 1);
+    for (int c = 0; c < count; ++c) {
+      const __m128i w = _mm_set1_epi32(packed[c][k]);
+      a[c][0] = _mm_add_epi32(a[c][0], _mm_madd_epi16(b0, w));
+      a[c][1] = _mm_add_epi32(a[c][1], _mm_madd_epi16(b1, w));
+    }
+  }
+  for (int c = 0; c < count; ++c) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc[c]), a[c][0]);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(acc[c] + 4), a[c][1]);
+  }
+}
+
+__attribute__((target("avx2"))) void panel_avx2(const std::int16_t* panel, int pairs,
+                                                const std::int32_t* const* packed, int count, std::int32_t (*acc)[R]) {
+  __m256i a[4];
+  for (int c = 0; c < 4; ++c) a[c] = _mm256_setzero_si256();
+  for (int k = 0; k < pairs; ++k) {
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(panel + std::size_t(k) * R * 2));
+    for (int c = 0; c < count; ++c) a[c] = _mm256_add_epi32(a[c], _mm256_madd_epi16(b, _mm256_set1_epi32(packed[c][k])));
+  }
+  for (int c = 0; c < count; ++c) _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[c]), a[c]);
+}
+#endif
+
+}  // namespace
+
+void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, std::int64_t* const* out,
+                           std::vector<std::int32_t>& scratch, SimdTarget target) const {
+  // int32 sums are exact when Σ|q|·max|b| < 2^31 (each pmaddwd pair included): then every
+  // target and order gives the same integers. Clips beyond that (never seen: coefficients of a
+  // few thousand steps) take the int64 loop, which gives them too.
+  bool narrow = count <= 4;
+  std::vector<std::int32_t>& packed_storage = scratch;
+  packed_storage.resize(std::size_t(std::max(count, 0)) * std::max(pairs_, 1));
+  const std::int32_t* packed[4] = {};
+  for (int c = 0; c < count && narrow; ++c) {
+    std::int64_t total = 0;
+    for (int j = 0; j < components_; ++j) {
+      const std::int32_t q = coefficients[c][j];
+      narrow = narrow && q >= std::numeric_limits<std::int16_t>::min() && q <= std::numeric_limits<std::int16_t>::max();
+      total += std::abs(std::int64_t(q));
+    }
+    narrow = narrow && total * largest_ < (std::int64_t(1) << 31);
+    if (narrow) {
+      pack_pairs(coefficients[c], components_, packed_storage.data() + std::size_t(c) * pairs_);
+      packed[c] = packed_storage.data() + std::size_t(c) * pairs_;
+    }
+  }
+  if (!narrow) {
+    for (int c = 0; c < count; ++c)
+      for (int d = 0; d < dimension_; ++d) {
+        std::int64_t sum = 0;
+        for (int j = 0; j < components_; ++j)
+          sum += std::int64_t(data_[((std::size_t(d / R) * pairs_ + j / 2) * R + d % R) * 2 + j % 2]) * coefficients[c][j];
+        out[c][d] = sum;
+      }
+    return;
+  }
+  std::int32_t acc[4][R];
+  for (int d0 = 0; d0 < dimension_; d0 += R) {
+    const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * pairs_ * R * 2;
+    switch (target) {
+#ifdef MOCAPZ_X86
+      case SimdTarget::Avx2: panel_avx2(panel, pairs_, packed, count, acc); break;
+      case SimdTarget::Sse2: panel_sse2(panel, pairs_, packed, count, acc); break;
+#endif
+      default: panel_scalar(panel, pairs_, packed, count, acc); break;
+    }
+    for (int c = 0; c < count; ++c)
+      for (int i = 0; i < R && d0 + i < dimension_; ++i) out[c][d0 + i] = acc[c][i];
+  }
+}
+
+}  // namespace mocapz::codec

@@ -1,0 +1,41 @@
+// The format-3 decoder's basis product in integers (docs/FORMAT.md): a clip vector is
+// mean + scale · Σⱼ basis_qⱼ · coefficient_qⱼ with the sum taken exactly, so no SIMD width,
+// order or instruction set can change a bit. The int16 basis is multiplied as stored (no
+// float copy: half the memory a float basis takes), two components per multiply-add
+// (pmaddwd), in panels of kPanelRows rows.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace mocapz::codec {
+
+// The SIMD code the product runs on: the best the CPU has (chosen once at run time), or one
+// forced by a test. Every target gives the same integers.
+enum class SimdTarget { Scalar, Sse2, Avx2 };
+SimdTarget best_simd_target();
+const char* simd_target_name(SimdTarget target);
+// Targets this machine can run, Scalar first.
+std::vector<SimdTarget> available_simd_targets();
+
+class BasisPanels {
+ public:
+  static constexpr int kPanelRows = 8;
+  BasisPanels() = default;
+  // `basis_q`: D × p int16 values, column after column.
+  BasisPanels(const std::int16_t* basis_q, int dimension, int components);
+  int dimension() const { return dimension_; }
+  int components() const { return components_; }
+  std::size_t bytes() const { return data_.size() * sizeof(std::int16_t); }
+
+  // out[c][d] = Σⱼ basis_q[d][j] · coefficients[c][j] for `count` ≤ 4 clips, exactly (int64
+  // where int32 could overflow). `scratch` is reused from call to call (no allocation per clip).
+  void multiply(const std::int32_t* const* coefficients, int count, std::int64_t* const* out,
+                std::vector<std::int32_t>& scratch, SimdTarget target = best_simd_target()) const;
+
+ private:
+  int dimension_ = 0, components_ = 0, pairs_ = 0;
+  int largest_ = 0;                  // max |basis_q|
+  std::vector<std::int16_t> data_;   // per panel, per component pair, per row: (b[2k], b[2k+1])
+};
+
+}  // namespace mocapz::codec
