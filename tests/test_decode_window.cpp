@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 
+#include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "mocap/motion_io.hpp"
@@ -102,6 +103,68 @@ TEST(DecodeWindow, AnyWindowIsTheWholeDecodesFramesBitForBit) {
       EXPECT_EQ(0, std::memcmp(part.values.data(), whole.values.data() + std::size_t(w.first) * channels,
                                part.values.size() * sizeof(double)))
           << motions[i].name << " frames " << w.first << "+" << w.count;
+    }
+  }
+}
+
+TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
+  // The basis product is exact integers (basis_product.hpp): forcing each target this machine
+  // has must give the same decode, bit for bit, for an AMC and a BVH motion.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  std::vector<NamedMotion> motions;
+  motions.push_back(load(test::shared_data_dir() + "/cmu/07/07_01.amc"));
+  motions.push_back(load(test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"));
+  const CodecSettings settings;
+  const EncodedDatabase db = encode_database(motions, settings);
+  const std::vector<SimdTarget> targets = available_simd_targets();
+  ASSERT_GE(targets.size(), 1u);
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    const EncodedMotion& m = db.motions[i];
+    std::vector<double> reference;
+    for (const SimdTarget target : targets) {
+      const ForcedSimdTarget forced(target);
+      const std::vector<double> v = decode_channels(settings, db.codebooks[m.codebook], m);
+      if (reference.empty()) {
+        reference = v;
+        continue;
+      }
+      ASSERT_EQ(v.size(), reference.size());
+      EXPECT_EQ(0, std::memcmp(v.data(), reference.data(), v.size() * sizeof(double)))
+          << motions[i].name << " on " << simd_target_name(target);
+    }
+  }
+}
+
+TEST(DecodeSimd, BasisProductIsExactOnEveryTargetIncludingWideSums) {
+  // Random int16 bases and coefficients, against int64 sums; coefficients past int16 (the
+  // int64 path) too.
+  std::mt19937 rng(5);
+  for (const int components : {1, 2, 7, 64, 213}) {
+    const int D = 61;  // not a multiple of the panel height
+    std::uniform_int_distribution<int> basis_value(-2048, 2047);
+    std::vector<std::int16_t> basis(std::size_t(D) * components);
+    for (std::int16_t& b : basis) b = static_cast<std::int16_t>(basis_value(rng));
+    const BasisPanels panels(basis.data(), D, components);
+    for (const int limit : {300, 40000}) {
+      std::uniform_int_distribution<int> coefficient(-limit, limit);
+      std::vector<std::vector<std::int32_t>> q(4, std::vector<std::int32_t>(components));
+      for (auto& clip : q)
+        for (std::int32_t& v : clip) v = coefficient(rng);
+      std::vector<std::vector<std::int64_t>> want(4, std::vector<std::int64_t>(D, 0));
+      for (int c = 0; c < 4; ++c)
+        for (int d = 0; d < D; ++d)
+          for (int j = 0; j < components; ++j) want[c][d] += std::int64_t(basis[std::size_t(j) * D + d]) * q[c][j];
+      for (const SimdTarget target : available_simd_targets()) {
+        const ForcedSimdTarget forced(target);
+        std::vector<std::vector<std::int64_t>> got(4, std::vector<std::int64_t>(D, -1));
+        const std::int32_t* in[4] = {q[0].data(), q[1].data(), q[2].data(), q[3].data()};
+        std::int64_t* out[4] = {got[0].data(), got[1].data(), got[2].data(), got[3].data()};
+        std::vector<std::int32_t> scratch;
+        for (int count = 1; count <= 4; ++count) {
+          panels.multiply(in, count, out, scratch);
+          for (int c = 0; c < count; ++c) EXPECT_EQ(got[c], want[c]) << simd_target_name(target) << " p=" << components << " limit " << limit;
+        }
+      }
     }
   }
 }

@@ -1,6 +1,7 @@
 #include "codec/basis_product.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdlib>
 #include <limits>
 
@@ -19,6 +20,18 @@ SimdTarget best_simd_target() {
   return SimdTarget::Scalar;
 #endif
 }
+
+namespace {
+std::atomic<int> forced_target{-1};
+}  // namespace
+
+SimdTarget active_simd_target() {
+  const int forced = forced_target.load(std::memory_order_relaxed);
+  return forced < 0 ? best_simd_target() : static_cast<SimdTarget>(forced);
+}
+
+ForcedSimdTarget::ForcedSimdTarget(SimdTarget target) { forced_target.store(static_cast<int>(target)); }
+ForcedSimdTarget::~ForcedSimdTarget() { forced_target.store(-1); }
 
 const char* simd_target_name(SimdTarget target) {
   switch (target) {
@@ -112,7 +125,8 @@ __attribute__((target("avx2"))) void panel_avx2(const std::int16_t* panel, int p
 }  // namespace
 
 void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, std::int64_t* const* out,
-                           std::vector<std::int32_t>& scratch, SimdTarget target) const {
+                           std::vector<std::int32_t>& scratch) const {
+  const SimdTarget target = active_simd_target();
   // int32 sums are exact when Σ|q|·max|b| < 2^31 (each pmaddwd pair included): then every
   // target and order gives the same integers. Clips beyond that (never seen: coefficients of a
   // few thousand steps) take the int64 loop, which gives them too.

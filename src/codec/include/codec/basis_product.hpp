@@ -13,6 +13,16 @@ namespace mocapz::codec {
 // forced by a test. Every target gives the same integers.
 enum class SimdTarget { Scalar, Sse2, Avx2 };
 SimdTarget best_simd_target();
+// The target products run on: best_simd_target() unless a ForcedSimdTarget is alive.
+SimdTarget active_simd_target();
+// For tests and benches: every product in the process runs on `target` while this lives.
+class ForcedSimdTarget {
+ public:
+  explicit ForcedSimdTarget(SimdTarget target);
+  ~ForcedSimdTarget();
+  ForcedSimdTarget(const ForcedSimdTarget&) = delete;
+  ForcedSimdTarget& operator=(const ForcedSimdTarget&) = delete;
+};
 const char* simd_target_name(SimdTarget target);
 // Targets this machine can run, Scalar first.
 std::vector<SimdTarget> available_simd_targets();
@@ -30,7 +40,7 @@ class BasisPanels {
   // out[c][d] = Σⱼ basis_q[d][j] · coefficients[c][j] for `count` ≤ 4 clips, exactly (int64
   // where int32 could overflow). `scratch` is reused from call to call (no allocation per clip).
   void multiply(const std::int32_t* const* coefficients, int count, std::int64_t* const* out,
-                std::vector<std::int32_t>& scratch, SimdTarget target = best_simd_target()) const;
+                std::vector<std::int32_t>& scratch) const;
 
  private:
   int dimension_ = 0, components_ = 0, pairs_ = 0;
