@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "archive/archive.hpp"
+#include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/fixups.hpp"
 
@@ -62,10 +63,11 @@ int main(int argc, char** argv) {
     }
   }
   const double n = double(frames) * repeats;
-  std::printf("| archive | motions | frames | repeats | channels µs/frame | total µs/frame | decode frames/s (1 core) |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|\n");
-  std::printf("| %s | %zu | %lld | %d | %.2f | %.2f | %.0f |\n", argv[1], motions.size(), frames, repeats,
-              1e6 * channels_s / n, 1e6 * total_s / n, n / total_s);
+  std::printf("| archive | format | SIMD | motions | frames | repeats | channels µs/frame | total µs/frame | decode frames/s (1 core) |\n");
+  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s | %lld | %s | %zu | %lld | %d | %.2f | %.2f | %.0f |\n", argv[1],
+              static_cast<long long>(reader.format_version()), codec::simd_target_name(codec::active_simd_target()),
+              motions.size(), frames, repeats, 1e6 * channels_s / n, 1e6 * total_s / n, n / total_s);
 
   // One extract, split by phase; the median of 9 runs of each.
   std::vector<int> order(motions.size());
@@ -87,5 +89,26 @@ int main(int argc, char** argv) {
   std::printf("\n| extract of | frames | open ms | read ms | decode ms | total ms |\n|---|---:|---:|---:|---:|---:|\n");
   std::printf("| %s | %d | %.2f | %.2f | %.2f | %.2f |\n", motions[pick].name.c_str(), motions[pick].frame_count,
               median(open_ms), median(read_ms), median(decode_ms), median(open_ms) + median(read_ms) + median(decode_ms));
+
+  // A window of 100 frames from the middle of the longest motion, from a reader kept open
+  // (`extract --frames`; format 3 decodes only the runs that hold it), on one core.
+  const int longest = order.back();
+  const codec::FrameWindow window{std::max(0, motions[longest].frame_count / 2 - 50),
+                                  std::min(100, motions[longest].frame_count)};
+  std::vector<double> window_ms, whole_ms;
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    for (int r = 0; r < 9; ++r) {
+      auto t = Clock::now();
+      const Motion part = reader.decode_motion(longest, window);
+      window_ms.push_back(ms_since(t));
+      t = Clock::now();
+      const Motion whole = reader.decode_motion(longest);
+      whole_ms.push_back(ms_since(t));
+    }
+  }
+  std::printf("\n| window of | motion frames | window | window ms (1 core) | whole motion ms (1 core) |\n|---|---:|---|---:|---:|\n");
+  std::printf("| %s | %d | %d:%d | %.2f | %.2f |\n", motions[longest].name.c_str(), motions[longest].frame_count,
+              window.first, window.first + window.count, median(window_ms), median(whole_ms));
   return 0;
 }
