@@ -207,7 +207,7 @@ TEST(Archive, ReadingOneMotionLoadsOnlyTheClustersItUses) {
     const Motion decoded = reader.decode_motion(i);
     const std::set<int> used(db.motions[i].cluster.begin(), db.motions[i].cluster.end());
     const codec::Codebook& cb = reader.codebook_of(i);
-    for (int c = 0; c < 12; ++c) EXPECT_EQ(!cb.clusters[c].mean.empty(), used.count(c) == 1) << "motion " << i << " cluster " << c;
+    for (int c = 0; c < 12; ++c) EXPECT_EQ(cb.clusters[c].loaded(), used.count(c) == 1) << "motion " << i << " cluster " << c;
     partial += used.size() < 12 ? 1 : 0;
     const Motion expected = codec::decode_motion(db.settings, db.codebooks[0], db.motions[i]);
     EXPECT_EQ(decoded.values, expected.values) << db.motions[i].name;

@@ -34,6 +34,22 @@ NamedMotion load(const std::string& path) {
   return {d.sources.at(0).name, load_motion(d.sources.at(0), {}, cache)};
 }
 
+// An AMC (relative to the shared data's cmu/) and a BVH (cmu-bvh/) encoded together.
+struct AmcAndBvh {
+  std::vector<NamedMotion> motions;
+  CodecSettings settings;
+  EncodedDatabase db;
+  AmcAndBvh(const std::string& amc, const std::string& bvh) {
+    // Appended, not `a + "lit" + b`: GCC 12's -Warray-bounds misfires on that here.
+    for (const auto& [folder, file] : {std::pair{"/cmu/", &amc}, std::pair{"/cmu-bvh/", &bvh}}) {
+      std::string path = test::shared_data_dir();
+      path.append(folder).append(*file);
+      motions.push_back(load(path));
+    }
+    db = encode_database(motions, settings);
+  }
+};
+
 }  // namespace
 
 TEST(PortableTrig, Atan2WithinTwoUlpAsinThree) {
@@ -81,11 +97,8 @@ TEST(DecodeWindow, AnyWindowIsTheWholeDecodesFramesBitForBit) {
   // CMU martial arts (AMC, 4,000 frames, fix-ups, turns through ±180°) and a CMU BVH: windows inside one run, across run and clip
   // boundaries, at both ends, single frames and the whole motion.
   MOCAPZ_REQUIRE_SHARED_DATA();
-  std::vector<NamedMotion> motions;
-  motions.push_back(load(test::shared_data_dir() + "/cmu/135/135_06.amc"));
-  motions.push_back(load(test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"));
-  const CodecSettings settings;
-  const EncodedDatabase db = encode_database(motions, settings);
+  const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
+  const auto& [motions, settings, db] = both;
   for (std::size_t i = 0; i < motions.size(); ++i) {
     const EncodedMotion& m = db.motions[i];
     const Codebook& cb = db.codebooks[m.codebook];
@@ -111,11 +124,8 @@ TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
   // The basis product is exact integers (basis_product.hpp): forcing each target this machine
   // has must give the same decode, bit for bit, for an AMC and a BVH motion.
   MOCAPZ_REQUIRE_SHARED_DATA();
-  std::vector<NamedMotion> motions;
-  motions.push_back(load(test::shared_data_dir() + "/cmu/07/07_01.amc"));
-  motions.push_back(load(test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"));
-  const CodecSettings settings;
-  const EncodedDatabase db = encode_database(motions, settings);
+  const AmcAndBvh both("07/07_01.amc", "02/02_01.bvh");
+  const auto& [motions, settings, db] = both;
   const std::vector<SimdTarget> targets = available_simd_targets();
   ASSERT_GE(targets.size(), 1u);
   for (std::size_t i = 0; i < motions.size(); ++i) {

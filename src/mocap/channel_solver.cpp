@@ -141,26 +141,9 @@ Eigen::Matrix3d ChannelSolver::realised_rotation(int bone, const Eigen::Matrix3d
 }
 
 void ChannelSolver::continue_angles(const double* previous, double* run, int count) const {
-  for (const BoneSolve& b : bones_) {
-    const std::size_t n = b.matrix_axes.size();
-    if (n == 0) continue;
-    const std::vector<int>& axes = b.matrix_axes;
-    const bool three = n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
-    double first[3], hint[3];
-    for (std::size_t q = 0; q < n; ++q) {
-      first[q] = run[b.first_value + b.rotation_slots[q]];
-      hint[q] = previous[b.first_value + b.rotation_slots[q]];
-    }
-    const EulerContinuation c =
-        euler_continuation(std::span<const double>(first, n), std::span<const double>(hint, n), three);
-    for (int f = 0; f < count; ++f) {
-      double* v = run + std::size_t(f) * channel_count_ + b.first_value;
-      double angles[3];
-      for (std::size_t q = 0; q < n; ++q) angles[q] = v[b.rotation_slots[q]];
-      apply_continuation(c, std::span<double>(angles, n));
-      for (std::size_t q = 0; q < n; ++q) v[b.rotation_slots[q]] = angles[q];
-    }
-  }
+  std::vector<EulerContinuation> branches(bones_.size());
+  nearest_branches(previous, run, nullptr, branches.data());
+  apply_branches(branches.data(), run, count);
 }
 
 void ChannelSolver::nearest_branches(const double* reference, const double* frame, const std::uint8_t* fixed,
