@@ -95,11 +95,14 @@ int main(int argc, char** argv) {
   const int longest = order.back();
   const codec::FrameWindow window{std::max(0, motions[longest].frame_count / 2 - 50),
                                   std::min(100, motions[longest].frame_count)};
-  std::vector<double> window_ms, whole_ms;
+  std::vector<double> window_ms, whole_ms, stream_ms;
   {
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
     for (int r = 0; r < 9; ++r) {
       auto t = Clock::now();
+      const codec::EncodedMotion record = reader.read_motion(longest);  // what both include
+      stream_ms.push_back(ms_since(t));
+      t = Clock::now();
       const Motion part = reader.decode_motion(longest, window);
       window_ms.push_back(ms_since(t));
       t = Clock::now();
@@ -107,8 +110,8 @@ int main(int argc, char** argv) {
       whole_ms.push_back(ms_since(t));
     }
   }
-  std::printf("\n| window of | motion frames | window | window ms (1 core) | whole motion ms (1 core) |\n|---|---:|---|---:|---:|\n");
-  std::printf("| %s | %d | %d:%d | %.2f | %.2f |\n", motions[longest].name.c_str(), motions[longest].frame_count,
-              window.first, window.first + window.count, median(window_ms), median(whole_ms));
+  std::printf("\n| window of | motion frames | window | window ms (1 core) | whole motion ms (1 core) | of which reading the record ms |\n|---|---:|---|---:|---:|---:|\n");
+  std::printf("| %s | %d | %d:%d | %.2f | %.2f | %.2f |\n", motions[longest].name.c_str(), motions[longest].frame_count,
+              window.first, window.first + window.count, median(window_ms), median(whole_ms), median(stream_ms));
   return 0;
 }
