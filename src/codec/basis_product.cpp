@@ -128,8 +128,8 @@ void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, s
                            std::vector<std::int32_t>& scratch) const {
   const SimdTarget target = active_simd_target();
   // int32 sums are exact when Σ|q|·max|b| < 2^31 (each pmaddwd pair included): then every
-  // target and order gives the same integers. Clips beyond that (never seen: coefficients of a
-  // few thousand steps) take the int64 loop, which gives them too.
+  // target and order gives the same integers. Clips beyond that take the int64 loop, which
+  // gives them too (on the shared data, every 5th motion: Σ|q|·max|b| ≤ 1.2e7, |q| ≤ 2,354).
   bool narrow = count <= 4;
   std::vector<std::int32_t>& packed_storage = scratch;
   packed_storage.resize(std::size_t(std::max(count, 0)) * std::max(pairs_, 1));
