@@ -46,7 +46,12 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 if [ ! -f "$build/CMakeCache.txt" ]; then
   CC="${CC:-clang}" CXX="${CXX:-clang++}" cmake -S tests/fuzz -B "$build" "${generator[@]}" >/dev/null
 fi
-cmake --build "$build" -j"${MOCAPZ_FUZZ_BUILD_JOBS:-2}" >/dev/null
+# Quiet when it builds; the compiler's and linker's messages when it does not.
+if ! cmake --build "$build" -j"${MOCAPZ_FUZZ_BUILD_JOBS:-2}" >"$build/build.log" 2>&1; then
+  grep -E -B2 -A8 "error|FAILED" "$build/build.log" | head -80
+  echo "fuzz.sh: the fuzz build failed (whole log: $build/build.log)" >&2
+  exit 1
+fi
 
 mkdir -p "$build/artifacts" "$build/logs"
 work="$(mktemp -d "${TMPDIR:-/tmp}/mocapz-fuzz.XXXXXX")"

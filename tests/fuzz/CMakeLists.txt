@@ -119,7 +119,10 @@ target_compile_options(mocapz_archive_fuzz PRIVATE
     -g ${MOCAPZ_FUZZ_OPT} -fno-omit-frame-pointer
     -fsanitize=fuzzer-no-link,${MOCAPZ_FUZZ_SANITIZERS}
     -fno-sanitize-recover=undefined)
-add_library(mocapz_archive_math_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES} ${MOCAPZ_SRC}/codec/decoder.cpp)
+# The decoder: format 3's (decoder.cpp with its integer basis product) and formats 1–2's.
+set(MOCAPZ_DECODER_SOURCES ${MOCAPZ_SRC}/codec/decoder.cpp ${MOCAPZ_SRC}/codec/decoder_tracked.cpp
+    ${MOCAPZ_SRC}/codec/basis_product.cpp)
+add_library(mocapz_archive_math_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES} ${MOCAPZ_DECODER_SOURCES})
 target_compile_options(mocapz_archive_math_fuzz PRIVATE
     -g -O2 -fno-omit-frame-pointer
     -fsanitize=${MOCAPZ_FUZZ_SANITIZERS}
@@ -135,7 +138,7 @@ endforeach()
 # by what the stream says, keeps ASan + UBSan.
 add_library(mocapz_stream_geometry_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES})
 target_compile_options(mocapz_stream_geometry_fuzz PRIVATE -g -O2)
-add_library(mocapz_stream_decoder_fuzz OBJECT ${MOCAPZ_SRC}/codec/decoder.cpp)
+add_library(mocapz_stream_decoder_fuzz OBJECT ${MOCAPZ_DECODER_SOURCES})
 target_compile_options(mocapz_stream_decoder_fuzz PRIVATE
     -g -O2 -fno-omit-frame-pointer -fsanitize=${MOCAPZ_FUZZ_SANITIZERS} -fno-sanitize-recover=undefined)
 foreach(lib mocapz_stream_geometry_fuzz mocapz_stream_decoder_fuzz)

@@ -113,7 +113,7 @@ const Seed& seed() {
         sm.stream = archive::read_range<std::uint8_t>(motions.get(), "stream", offsets[i], offsets[i + 1] - offsets[i]);
         // The setup check: this codebook and these bytes decode to what the reader decodes.
         codec::EncodedMotion m = sm.templ;
-        codec::read_motion_stream(sm.stream, *sm.codebook, m);
+        codec::read_motion_stream(sm.stream, *sm.codebook, m, sm.templ.stream_version);
         const mocapz::Motion mine = codec::decode_motion(s.settings, *sm.codebook, m);
         const mocapz::Motion theirs = reader.decode_motion(i);
         FUZZ_CHECK(mine.values.size() == theirs.values.size(), "setup: seed motion decodes to another size");
@@ -141,8 +141,12 @@ const Seed& seed() {
 
 bool same_records(const codec::EncodedMotion& a, const codec::EncodedMotion& b) {
   if (a.cluster != b.cluster || a.anchor_q != b.anchor_q || a.coefficients != b.coefficients ||
-      a.fixups.size() != b.fixups.size())
+      a.fixups.size() != b.fixups.size() || a.run_branches.size() != b.run_branches.size())
     return false;
+  for (std::size_t i = 0; i < a.run_branches.size(); ++i) {
+    const mocapz::EulerContinuation &x = a.run_branches[i], &y = b.run_branches[i];
+    if (x.flip != y.flip || x.turns[0] != y.turns[0] || x.turns[1] != y.turns[1] || x.turns[2] != y.turns[2]) return false;
+  }
   for (std::size_t i = 0; i < a.fixups.size(); ++i)
     if (a.fixups[i].frame != b.fixups[i].frame || a.fixups[i].bone != b.fixups[i].bone || a.fixups[i].delta != b.fixups[i].delta)
       return false;
@@ -197,7 +201,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<std::uint8_t> bytes(data + std::min(at, size), data + size);
   const codec::Codebook& cb = *sm.codebook;
   try {
-    codec::read_motion_stream(bytes, cb, m);
+    codec::read_motion_stream(bytes, cb, m, sm.templ.stream_version);  // the seed's format
   } catch (const mocapz::CorruptStreamError& e) {
     note("rejected", e.what());
     return 0;
