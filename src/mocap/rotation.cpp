@@ -12,8 +12,7 @@
 namespace mocapz {
 namespace {
 
-// The three functions the conversions need, from libm or the portable polynomials.
-double atan2_of(AngleMath math, double y, double x) { return atan2_with(math, y, x); }
+// asin and sin/cos from libm or the portable polynomials (atan2: atan2_with, rotation.hpp).
 double asin_of(AngleMath math, double s) { return math == AngleMath::Portable ? portable::asin(s) : std::asin(s); }
 void sincos_of_radians(AngleMath math, double radians, double& s, double& c) {
   if (math == AngleMath::Portable) return portable::sincos_degrees(radians * kDegPerRad, s, c);
@@ -58,7 +57,7 @@ Eigen::Matrix3d euler_to_matrix(std::span<const int> axes, std::span<const doubl
 
 double project_to_axis(const Eigen::Matrix3d& M, int axis, AngleMath math) {
   const int j = (axis + 1) % 3, k = (axis + 2) % 3;
-  return atan2_of(math, M(k, j) - M(j, k), M(j, j) + M(k, k)) * kDegPerRad;
+  return atan2_with(math, M(k, j) - M(j, k), M(j, j) + M(k, k)) * kDegPerRad;
 }
 
 namespace {
@@ -70,12 +69,12 @@ void decompose_three(const Eigen::Matrix3d& R, int i, int j, int k, double out[3
   const double b = asin_of(math, sb);
   double a, c;
   if (std::abs(sb) < 1.0 - 1e-12) {
-    a = atan2_of(math, -s * R(j, k), R(k, k));
-    c = atan2_of(math, -s * R(i, j), R(i, i));
+    a = atan2_with(math, -s * R(j, k), R(k, k));
+    c = atan2_with(math, -s * R(i, j), R(i, i));
   } else {
     // Gimbal lock: only a±c is determined; put it all in a.
     c = 0.0;
-    a = atan2_of(math, s * R(k, j), R(j, j));
+    a = atan2_with(math, s * R(k, j), R(j, j));
   }
   out[0] = a * kDegPerRad;
   out[1] = b * kDegPerRad;
