@@ -8,6 +8,7 @@
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/streams.hpp"
+#include "mocap/bvh.hpp"
 #include "mocap/channel_solver.hpp"
 #include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
@@ -189,4 +190,17 @@ TEST(Codec, DecodeRunsStartOnTheOriginalsBranchAndStayContinuous) {
   }
   EXPECT_GT(joins, 50);
   EXPECT_GT(stored, 0);  // some runs are off the canonical branch: the test sees them
+}
+
+TEST(Codec, AJointOutOfRangeIsAFormatLimitNamingFramesNotAnInternalError) {
+  // tests/fixtures/bvh/unusual.bvh (a parser fixture) puts its root 10^300 cm up in its last
+  // frame: the clip stage must refuse the motion (the job then reports it and goes on), where
+  // the infinities used to reach K-means' contract check (exit 1, the whole job lost).
+  const Motion m = read_bvh(test::fixtures_dir() + "/bvh/unusual.bvh");
+  try {
+    (void)build_clip_block(m, CodecSettings{});
+    FAIL() << "accepted";
+  } catch (const FormatLimitError& e) {
+    EXPECT_NE(std::string(e.what()).find("frames 0..2"), std::string::npos) << e.what();
+  }
 }

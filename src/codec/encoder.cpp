@@ -89,6 +89,14 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
       const int x = layout.axis_marker(k), ax = layout.axis_marker(anchor_bone);
       if (x >= 0 && ax >= 0 && unread[x] && unread[x + 1]) samples.middleCols(3 * x, 6) = samples.middleCols(3 * ax, 6);
     }
+    // Points relative to their clip's anchor within the same range (a joint 10^300 cm up, say,
+    // would reach K-means as infinities): refused here, naming the motion, not mid-fit.
+    if (!(samples.allFinite() && samples.cwiseAbs().maxCoeff() < kFarthest * settings.anchor_step_cm))
+      throw FormatLimitError("a joint is more than " + std::to_string(std::lround(kFarthest * settings.anchor_step_cm / 100)) +
+                             " m from its body (or not a finite number) in frames " +
+                             std::to_string(clip_first_frame(c, L)) + ".." +
+                             std::to_string(std::min(motion.frame_count, clip_first_frame(c, L) + L) - 1) +
+                             ", more than an archive codes at anchor_step_cm=" + std::to_string(settings.anchor_step_cm));
     const Eigen::MatrixXd control = codebook.bezier ? bezier.fit(samples) : samples;
     float* row = rows + std::size_t(c) * codebook.rows_per_clip() * 3 * markers;  // one dimension() is a layout
     for (int j = 0; j < codebook.rows_per_clip(); ++j)
