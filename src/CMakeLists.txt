@@ -30,6 +30,7 @@ add_subdirectory(codec)  # mocapz_codec_core: K-means and PCA (BLAS/LAPACK)
 # codec: markers, clips, Bezier, settings, entropy coding, fix-ups, encoder, decoder. Depends on mocap.
 add_library(mocapz_codec
   codec/markers.cpp
+  codec/markers_lanes.cpp
   codec/clips.cpp
   codec/bezier.cpp
   codec/error_metric.cpp
@@ -43,6 +44,9 @@ add_library(mocapz_codec
   codec/encoder.cpp
   codec/streams.cpp
 )
+# The lane decoder's square roots: errno is never read, and without it each lane's root is one
+# instruction (with it, a call into libm for every negative argument of an unselected branch).
+set_source_files_properties(codec/markers_lanes.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno SKIP_PRECOMPILE_HEADERS ON)
 target_include_directories(mocapz_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/codec/include)
 target_link_libraries(mocapz_codec PUBLIC mocapz_mocap mocapz_codec_core TBB::tbb)
 mocapz_precompile_headers(mocapz_codec <Eigen/Core> <Eigen/Geometry>)

@@ -139,6 +139,10 @@ TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
         continue;
       }
       ASSERT_EQ(v.size(), reference.size());
+      for (std::size_t j = 0, shown = 0; j < v.size() && shown < 8; ++j)
+        if (std::memcmp(&v[j], &reference[j], sizeof(double)) != 0)
+          ++shown, ADD_FAILURE() << "value " << j << " (frame " << j / m.skeleton->channel_count() << ", channel "
+                                 << j % m.skeleton->channel_count() << "): " << v[j] << " vs " << reference[j];
       EXPECT_EQ(0, std::memcmp(v.data(), reference.data(), v.size() * sizeof(double)))
           << motions[i].name << " on " << simd_target_name(target);
     }

@@ -65,8 +65,9 @@ struct RunScratch {
   std::vector<std::int32_t> packed;     // BasisPanels::multiply's
   std::vector<double> vector, sample;   // one clip's vector (mean + scale · sums); one frame's sample
   std::vector<Eigen::Vector3d> sum;     // per frame of the run × marker
-  std::vector<Eigen::Vector3d> frame_markers;
-  MarkerLayout::Tracker solve;
+  std::vector<MarkerLayout::LaneVector> lane_markers;  // kLanes frames' markers, a frame per lane
+  MarkerLayout::LaneScratch solve;
+  std::vector<double> spare;            // the channels of lanes past the run's end
   std::vector<EulerContinuation> branches;
 };
 
@@ -133,19 +134,29 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
   run_markers(settings, codebook, motion, shape, bezier, begin, end, s);
   const ChannelSolver& solver = shape.layout.solver();
   const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
-  s.frame_markers.resize(markers);
-  s.branches.resize(solver.bone_count());
-  for (int f = begin; f < end; ++f) {
-    const int covering = (f > 0 && f % (L - 1) == 0 && f / (L - 1) < shape.clips) ? 2 : 1;  // clips sharing frame f
-    const double weight = 1.0 / covering;
-    const Eigen::Vector3d* sum = s.sum.data() + std::size_t(f - begin) * markers;
-    for (int m = 0; m < markers; ++m) s.frame_markers[m] = sum[m] * weight;
-    double* frame = out + std::size_t(f - begin) * channels;
-    shape.layout.channels_from_markers(s.frame_markers.data(), frame, nullptr, &s.solve);
-    if (f > begin) {  // continuous with the frame before
-      solver.nearest_branches(frame - channels, frame, fixed, s.branches.data());
-      solver.apply_branches(s.branches.data(), frame, 1);
+  s.lane_markers.resize(markers);
+  s.spare.assign(channels, 0.0);
+  for (int f0 = begin; f0 < end; f0 += kLanes) {  // frames are solved on their own: kLanes at once
+    double* rows[kLanes];
+    for (int l = 0; l < kLanes; ++l) {
+      const int f = std::min(f0 + l, end - 1);  // lanes past the end repeat the last frame
+      const int covering = (f > 0 && f % (L - 1) == 0 && f / (L - 1) < shape.clips) ? 2 : 1;  // clips sharing frame f
+      const double weight = 1.0 / covering;
+      const Eigen::Vector3d* sum = s.sum.data() + std::size_t(f - begin) * markers;
+      for (int m = 0; m < markers; ++m) {
+        s.lane_markers[m].x.set(l, sum[m].x() * weight);
+        s.lane_markers[m].y.set(l, sum[m].y() * weight);
+        s.lane_markers[m].z.set(l, sum[m].z() * weight);
+      }
+      rows[l] = f0 + l < end ? out + std::size_t(f0 + l - begin) * channels : s.spare.data();
     }
+    shape.layout.channels_from_lane_markers(s.lane_markers.data(), rows, s.solve);
+  }
+  s.branches.resize(solver.bone_count());
+  for (int f = begin + 1; f < end; ++f) {  // each frame continuous with the one before
+    double* frame = out + std::size_t(f - begin) * channels;
+    solver.nearest_branches(frame - channels, frame, fixed, s.branches.data());
+    solver.apply_branches(s.branches.data(), frame, 1);
   }
   if (!motion.run_branches.empty())
     solver.apply_branches(motion.run_branches.data() + std::size_t(run) * solver.bone_count(), out, end - begin);

@@ -215,14 +215,14 @@ Eigen::Matrix3d tracked_rotation(const Eigen::Matrix3d& h, int k, MarkerLayout::
   return t.rotation[k].toRotationMatrix();
 }
 
-// SolveRules::Portable: Newton from the frame of the bone's own axis markers (relative to
-// its pivot), else the polar factor.
-Eigen::Matrix3d own_frame_rotation(const Eigen::Matrix3d& h, const Eigen::Vector3d& x, const Eigen::Vector3d& y) {
+}  // namespace
+
+Eigen::Matrix3d MarkerLayout::own_frame_rotation(const Eigen::Matrix3d& h, const Eigen::Vector3d& x,
+                                                 const Eigen::Vector3d& y) {
   Eigen::Quaterniond q = axis_frame(x, y);
   if (!refine_rotation(h, q)) return nearest_rotation(h, AngleMath::Portable);
   return q.toRotationMatrix();
 }
-}  // namespace
 
 void MarkerLayout::channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint,
                                          Tracker* tracker) const {

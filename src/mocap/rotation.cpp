@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "portable_trig.hpp"
+#include "mocap/portable_trig.hpp"
 
 namespace mocapz {
 namespace {

@@ -60,6 +60,7 @@ set(MOCAPZ_GEOMETRY_SOURCES  # per-frame geometry: Eigen code that branches on n
     ${MOCAPZ_SRC}/mocap/channel_solver.cpp
     ${MOCAPZ_SRC}/mocap/convert.cpp
     ${MOCAPZ_SRC}/codec/markers.cpp
+    ${MOCAPZ_SRC}/codec/markers_lanes.cpp
     ${MOCAPZ_SRC}/codec/clips.cpp
     ${MOCAPZ_SRC}/codec/bezier.cpp
     ${MOCAPZ_SRC}/codec/error_metric.cpp)

@@ -19,6 +19,7 @@
 
 #include "mocap/channel_solver.hpp"
 #include "mocap/fk.hpp"
+#include "mocap/lane_math.hpp"
 #include "mocap/skeleton.hpp"
 
 namespace mocapz::codec {
@@ -102,12 +103,33 @@ class MarkerLayout {
   void channels_from_markers(const Eigen::Vector3d* markers, double* frame, const double* hint = nullptr,
                              Tracker* tracker = nullptr) const;
 
+  // SolveRules::Portable for kLanes frames at once (src/codec/markers_lanes.cpp): lane l of
+  // markers[m] is marker m of the frame whose channels go to frames[l] (kLanes rows, each
+  // skeleton.channel_count() values; a lane left unused points at scratch). Exactly the bits of
+  // channels_from_markers on each frame, on every SimdTarget (codec/basis_product.hpp; Scalar:
+  // channels_from_markers frame by frame).
+  using LaneVector = lane_math::Vec3<Lanes>;
+  using LaneMatrix = lane_math::Mat3<Lanes>;
+  struct LaneScratch {
+    std::vector<LaneMatrix> rotation;  // per bone: realised world rotations
+    std::vector<LaneVector> point;     // per joint point: realised points
+    std::vector<Eigen::Vector3d> frame_markers;  // one lane's markers (the Scalar target)
+  };
+  void channels_from_lane_markers(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
+
  private:
   struct Target {
     int marker;             // index into the markers
     Eigen::Vector3d local;  // the same point in the bone's frame at rest, from its pivot, cm
   };
   int pivot_point(int bone) const;  // the joint point this bone turns about
+  // SolveRules::Portable: the rotation fitted to h, by Newton from the frame of the bone's
+  // axis markers x and y (relative to its pivot), else the polar factor.
+  static Eigen::Matrix3d own_frame_rotation(const Eigen::Matrix3d& h, const Eigen::Vector3d& x, const Eigen::Vector3d& y);
+  // channels_from_lane_markers's body, compiled once per SimdTarget.
+  void solve_lanes(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
+  void solve_lanes_sse2(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
+  void solve_lanes_avx2(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
 
   std::shared_ptr<const Skeleton> skeleton_;
   double offset_cm_;

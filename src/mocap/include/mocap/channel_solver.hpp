@@ -66,13 +66,18 @@ class ChannelSolver {
   void apply_branches(const EulerContinuation* per_bone, double* frames, int count) const;
   int bone_count() const { return static_cast<int>(bones_.size()); }
 
- private:
+ // What solving a bone needs (the lane decoder, codec/markers.hpp, repeats these steps).
   struct BoneSolve : BoneRest {
     std::vector<int> rotation_slots;  // dof indices of rotations, in matrix order
     std::vector<int> matrix_axes;     // their axes, in matrix order
     bool asf_start = false;           // ASF below the root: translations move its start, in C
     int length_slot = -1;             // dof index of ASF `l`, or -1
   };
+  const BoneSolve& bone(int k) const { return bones_[k]; }
+  double cm_per_unit() const { return cm_per_unit_; }
+  AngleMath math() const { return math_; }
+
+ private:
   AngleMath math_;
   SkeletonFormat format_;
   int channel_count_;
