@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -68,6 +69,30 @@ int main(int argc, char** argv) {
   std::printf("| %s | %lld | %s | %zu | %lld | %d | %.2f | %.2f | %.0f |\n", argv[1],
               static_cast<long long>(reader.format_version()), codec::simd_target_name(codec::active_simd_target()),
               motions.size(), frames, repeats, 1e6 * channels_s / n, 1e6 * total_s / n, n / total_s);
+
+  // Every SIMD target this machine has, forced in turn: its speed (one pass), and whether it
+  // decodes every motion to the Scalar target's bits (the decoder's promise, docs/FORMAT.md).
+  std::printf("\n| SIMD target | channels µs/frame (1 core) | same bits as scalar, motions |\n|---|---:|---:|\n");
+  {
+    tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    std::vector<std::vector<double>> reference(motions.size());
+    for (const codec::SimdTarget target : codec::available_simd_targets()) {
+      const codec::ForcedSimdTarget forced(target);
+      double seconds = 0;
+      std::size_t same = 0;
+      for (std::size_t i = 0; i < motions.size(); ++i) {
+        const auto t = Clock::now();
+        std::vector<double> v = codec::decode_channels(settings, reader.codebook_of(static_cast<int>(i)), motions[i]);
+        seconds += std::chrono::duration<double>(Clock::now() - t).count();
+        if (reference[i].empty()) reference[i] = std::move(v);
+        else if (v.size() == reference[i].size() && std::memcmp(v.data(), reference[i].data(), v.size() * sizeof(double)) == 0) ++same;
+        else std::fprintf(stderr, "%s: %s decodes other bits than scalar\n", motions[i].name.c_str(), codec::simd_target_name(target));
+      }
+      const bool first = target == codec::SimdTarget::Scalar;
+      std::printf("| %s | %.2f | %s |\n", codec::simd_target_name(target), 1e6 * seconds / double(frames),
+                  first ? "(the reference)" : (std::to_string(same) + " of " + std::to_string(motions.size())).c_str());
+    }
+  }
 
   // One extract, split by phase; the median of 9 runs of each.
   std::vector<int> order(motions.size());
