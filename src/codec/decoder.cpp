@@ -68,7 +68,6 @@ struct RunScratch {
   std::vector<MarkerLayout::LaneVector> lane_markers;  // kLanes frames' markers, a frame per lane
   MarkerLayout::LaneScratch solve;
   std::vector<double> spare;            // the channels of lanes past the run's end
-  std::vector<EulerContinuation> branches;
 };
 
 // The marker sums of the run's frames [begin, end) from the clips that cover them.
@@ -152,12 +151,7 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
     }
     shape.layout.channels_from_lane_markers(s.lane_markers.data(), rows, s.solve);
   }
-  s.branches.resize(solver.bone_count());
-  for (int f = begin + 1; f < end; ++f) {  // each frame continuous with the one before
-    double* frame = out + std::size_t(f - begin) * channels;
-    solver.nearest_branches(frame - channels, frame, fixed, s.branches.data());
-    solver.apply_branches(s.branches.data(), frame, 1);
-  }
+  solver.make_continuous(out, end - begin, fixed);  // each frame continuous with the one before
   if (!motion.run_branches.empty())
     solver.apply_branches(motion.run_branches.data() + std::size_t(run) * solver.bone_count(), out, end - begin);
 }

@@ -263,9 +263,10 @@ void MarkerLayout::solve_lanes(const LaneVector* markers, double* const* frames,
   for (std::size_t c = 0; c < constants_.fixed.size(); ++c)
     if (constants_.fixed[c]) scatter(frames, static_cast<int>(c), constants_.value[c]);
   const LaneSteps steps{solver_, frames, constants_.fixed.empty() ? nullptr : constants_.fixed.data()};
+  const LM root_parent = identity();
   for (int k = 0; k < bone_count(); ++k) {  // channels_from_markers's steps, in its order
     const Bone& b = s.bones[k];
-    const LM parent = b.parent < 0 ? identity() : rotation[b.parent];
+    const LM& parent = b.parent < 0 ? root_parent : rotation[b.parent];  // a reference: 288 bytes
     if (k == 0 || translates_[k]) {
       point[k] = steps.translation(k, parent, k == 0 ? LV{0.0, 0.0, 0.0} : point[b.parent], markers[k]);
     } else if (!asf) {

@@ -169,6 +169,37 @@ void ChannelSolver::nearest_branches(const double* reference, const double* fram
   }
 }
 
+void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_t* fixed) const {
+  for (const BoneSolve& b : bones_) {
+    const std::size_t n = b.matrix_axes.size();
+    if (n == 0) continue;
+    const std::vector<int>& axes = b.matrix_axes;
+    int slot[3];
+    bool any_fixed = false, held[3] = {false, false, false};
+    for (std::size_t q = 0; q < n; ++q) {
+      slot[q] = b.first_value + b.rotation_slots[q];
+      held[q] = fixed && fixed[slot[q]];
+      any_fixed = any_fixed || held[q];
+    }
+    const bool three = !any_fixed && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
+    double hint[3];
+    for (std::size_t q = 0; q < n; ++q) hint[q] = frames[slot[q]];
+    for (int f = 1; f < count; ++f) {
+      double* v = frames + std::size_t(f) * channel_count_;
+      double angles[3];
+      for (std::size_t q = 0; q < n; ++q) angles[q] = v[slot[q]];
+      EulerContinuation c = euler_continuation(std::span<const double>(angles, n), std::span<const double>(hint, n), three);
+      for (std::size_t q = 0; q < n; ++q)
+        if (held[q]) c.turns[q] = 0;
+      if (c.flip || c.turns[0] != 0 || c.turns[1] != 0 || c.turns[2] != 0) {
+        apply_continuation(c, std::span<double>(angles, n));
+        for (std::size_t q = 0; q < n; ++q) v[slot[q]] = angles[q];
+      }
+      for (std::size_t q = 0; q < n; ++q) hint[q] = angles[q];
+    }
+  }
+}
+
 void ChannelSolver::apply_branches(const EulerContinuation* per_bone, double* frames, int count) const {
   for (std::size_t k = 0; k < bones_.size(); ++k) {
     const BoneSolve& b = bones_[k];

@@ -20,11 +20,6 @@ void sincos_of_radians(AngleMath math, double radians, double& s, double& c) {
   c = std::cos(radians);
 }
 
-// Brings `angle` within 180° of `reference` by whole turns.
-double nearest_turn(double angle, double reference) {
-  const double d = reference - angle;
-  return std::abs(d) < 180.0 ? angle : angle + 360.0 * std::round(d / 360.0);
-}
 }  // namespace
 
 double atan2_with(AngleMath math, double y, double x) {
@@ -131,40 +126,6 @@ bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, 
   return false;
 }
 }  // namespace
-
-EulerContinuation euler_continuation(std::span<const double> degrees, std::span<const double> hint, bool three_distinct) {
-  EulerContinuation c;
-  const std::size_t n = degrees.size();
-  double angle[3] = {0, 0, 0};
-  for (std::size_t q = 0; q < n; ++q) angle[q] = degrees[q];
-  if (three_distinct && n == 3) {
-    // The other branch (a+180, 180-b, c+180) may sit nearer the hint.
-    const double alt[3] = {degrees[0] + 180.0, 180.0 - degrees[1], degrees[2] + 180.0};
-    double d0 = 0, d1 = 0;
-    for (int q = 0; q < 3; ++q) {
-      d0 += std::abs(nearest_turn(degrees[q], hint[q]) - hint[q]);
-      d1 += std::abs(nearest_turn(alt[q], hint[q]) - hint[q]);
-    }
-    c.flip = d1 < d0;
-    if (c.flip)
-      for (int q = 0; q < 3; ++q) angle[q] = alt[q];
-  }
-  for (std::size_t q = 0; q < n; ++q) {
-    const double d = hint[q] - angle[q];
-    c.turns[q] = std::abs(d) < 180.0 ? 0.0 : std::round(d / 360.0);  // as nearest_turn
-  }
-  return c;
-}
-
-void apply_continuation(const EulerContinuation& c, std::span<double> degrees) {
-  if (c.flip && degrees.size() == 3) {
-    degrees[0] += 180.0;
-    degrees[1] = 180.0 - degrees[1];
-    degrees[2] += 180.0;
-  }
-  for (std::size_t q = 0; q < degrees.size(); ++q)
-    if (c.turns[q] != 0.0) degrees[q] += 360.0 * c.turns[q];
-}
 
 void matrix_to_euler(const Eigen::Matrix3d& R, std::span<const int> axes, std::span<double> degrees,
                      std::span<const double> hint, AngleMath math) {

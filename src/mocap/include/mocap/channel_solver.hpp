@@ -62,6 +62,9 @@ class ChannelSolver {
   // flagged in `fixed` (or null) are left as they are, and a bone with one never flips.
   void nearest_branches(const double* reference, const double* frame, const std::uint8_t* fixed,
                         EulerContinuation* per_bone) const;
+  // Frames 1..count−1 of `frames` each made continuous with the one before (as nearest_branches
+  // then apply_branches, frame after frame, but bone by bone: the bones are independent).
+  void make_continuous(double* frames, int count, const std::uint8_t* fixed) const;
   // Applies per_bone's branches to `count` consecutive frames.
   void apply_branches(const EulerContinuation* per_bone, double* frames, int count) const;
   int bone_count() const { return static_cast<int>(bones_.size()); }

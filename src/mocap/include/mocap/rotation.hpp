@@ -7,6 +7,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <numbers>
 #include <span>
 #include <vector>
@@ -46,8 +47,45 @@ struct EulerContinuation {
   bool flip = false;
   double turns[3] = {0, 0, 0};  // whole turns (360°) added to each angle, after the flip
 };
-EulerContinuation euler_continuation(std::span<const double> degrees, std::span<const double> hint, bool three_distinct);
-void apply_continuation(const EulerContinuation& c, std::span<double> degrees);
+// Brings `angle` within 180° of `reference` by whole turns.
+inline double nearest_turn(double angle, double reference) {
+  const double d = reference - angle;
+  return std::abs(d) < 180.0 ? angle : angle + 360.0 * std::round(d / 360.0);
+}
+// Inline: the decoder runs them for every bone of every frame.
+inline EulerContinuation euler_continuation(std::span<const double> degrees, std::span<const double> hint, bool three_distinct) {
+  EulerContinuation c;
+  const std::size_t n = degrees.size();
+  double angle[3] = {0, 0, 0};
+  for (std::size_t q = 0; q < n; ++q) angle[q] = degrees[q];
+  if (three_distinct && n == 3) {
+    // The other branch (a+180, 180-b, c+180) may sit nearer the hint.
+    const double alt[3] = {degrees[0] + 180.0, 180.0 - degrees[1], degrees[2] + 180.0};
+    double d0 = 0, d1 = 0;
+    for (int q = 0; q < 3; ++q) {
+      d0 += std::abs(nearest_turn(degrees[q], hint[q]) - hint[q]);
+      d1 += std::abs(nearest_turn(alt[q], hint[q]) - hint[q]);
+    }
+    c.flip = d1 < d0;
+    if (c.flip)
+      for (int q = 0; q < 3; ++q) angle[q] = alt[q];
+  }
+  for (std::size_t q = 0; q < n; ++q) {
+    const double d = hint[q] - angle[q];
+    c.turns[q] = std::abs(d) < 180.0 ? 0.0 : std::round(d / 360.0);  // as nearest_turn
+  }
+  return c;
+}
+
+inline void apply_continuation(const EulerContinuation& c, std::span<double> degrees) {
+  if (c.flip && degrees.size() == 3) {
+    degrees[0] += 180.0;
+    degrees[1] = 180.0 - degrees[1];
+    degrees[2] += 180.0;
+  }
+  for (std::size_t q = 0; q < degrees.size(); ++q)
+    if (c.turns[q] != 0.0) degrees[q] += 360.0 * c.turns[q];
+}
 
 // The angle θ (degrees) minimising ||M - R_axis(θ)||_F: the projection onto one axis.
 double project_to_axis(const Eigen::Matrix3d& M, int axis, AngleMath math = AngleMath::Libm);
