@@ -12,6 +12,7 @@
 #include "codec/markers.hpp"
 #include "mocap/error.hpp"
 #include "mocap/portable_trig.hpp"
+#include "mocap/refine_rotation.hpp"
 #include "mocap/rotation.hpp"
 
 namespace mocapz::codec {
@@ -86,18 +87,9 @@ void decompose_three_lanes(const LM& R, int i, int j, int k, Lanes out[3]) {
 // rotation.cpp's project_to_two_axes: Newton on (a, b), degrees in and out; `ok` the lanes that
 // converged (the others go to the scalar code).
 LaneMask project_to_two_axes_lanes(const LM& M, int i, int j, Lanes& a_deg, Lanes& b_deg) {
-  auto parts = [](int axis, Eigen::Matrix3d out[3]) {
-    out[0] = Eigen::Matrix3d::Zero();
-    out[0](axis, axis) = 1.0;
-    out[1] = Eigen::Matrix3d::Identity() - out[0];
-    out[2] = Eigen::Matrix3d::Zero();
-    const int j1 = (axis + 1) % 3, k1 = (axis + 2) % 3;
-    out[2](k1, j1) = 1.0;
-    out[2](j1, k1) = -1.0;
-  };
   Eigen::Matrix3d A[3], B[3];
-  parts(i, A);
-  parts(j, B);
+  axis_rotation_parts(i, A);
+  axis_rotation_parts(j, B);
   LM K;
   for (int q = 0; q < 3; ++q) {
     const LM mb = lane_math::times_transposed(M, broadcast(B[q]));
@@ -129,31 +121,6 @@ LaneMask project_to_two_axes_lanes(const LM& M, int i, int j, Lanes& a_deg, Lane
   return ok;
 }
 
-// refine_rotation (rotation.cpp) on every lane: true lanes converged, q their rotation.
-LaneMask refine_rotation_lanes(const LM& m, Quat<Lanes>& q, LaneMask active) {
-  LaneMask ok = LaneMask::none();
-  for (int iteration = 0; iteration < 8 && any(active); ++iteration) {
-    const LM y = lane_math::transposed_times(lane_math::rotation_matrix(q), m);
-    const Lanes t = lane_math::trace(y);
-    const Lanes g0 = y(2, 1) - y(1, 2), g1 = y(0, 2) - y(2, 0), g2 = y(1, 0) - y(0, 1);
-    const Lanes b00 = t - y(0, 0), b11 = t - y(1, 1), b22 = t - y(2, 2);
-    const Lanes b01 = -0.5 * (y(0, 1) + y(1, 0)), b02 = -0.5 * (y(0, 2) + y(2, 0)), b12 = -0.5 * (y(1, 2) + y(2, 1));
-    const Lanes a00 = b11 * b22 - b12 * b12, a01 = b02 * b12 - b01 * b22, a02 = b01 * b12 - b02 * b11;
-    const Lanes a11 = b00 * b22 - b02 * b02, a12 = b01 * b02 - b00 * b12, a22 = b00 * b11 - b01 * b01;
-    const Lanes det = b00 * a00 + b01 * a01 + b02 * a02;
-    active = active && t > Lanes(0.0) && b00 > 1e-6 * t && a22 > 1e-12 * t * t && det > 1e-18 * t * t * t;
-    const Lanes inv = 1.0 / det;
-    const Lanes w0 = (a00 * g0 + a01 * g1 + a02 * g2) * inv, w1 = (a01 * g0 + a11 * g1 + a12 * g2) * inv,
-                w2 = (a02 * g0 + a12 * g1 + a22 * g2) * inv;
-    const Quat<Lanes> next = lane_math::normalized(q * Quat<Lanes>{0.5 * w0, 0.5 * w1, 0.5 * w2, 1.0});
-    q = {select(active, next.x, q.x), select(active, next.y, q.y), select(active, next.z, q.z), select(active, next.w, q.w)};
-    const LaneMask done = active && (w0 * w0 + w1 * w1 + w2 * w2 < Lanes(1e-6));
-    ok = ok || done;
-    active = active && !done;
-  }
-  return ok;
-}
-
 // The rotation fitted to h (Kabsch matrix) on every lane: own_frame_rotation's axis frame
 // (markers.cpp's axis_frame) refined by Newton. `refined`: the lanes it holds; the others
 // need the scalar function.
@@ -166,7 +133,7 @@ LM fitted_rotation(const LM& h, const LV& x, const LV& y, LaneMask& refined) {
   const LV ey = yo / sqrt(yy), ez = cross(ex, ey);
   const LM axes_frame{{{ex.x, ey.x, ez.x}, {ex.y, ey.y, ez.y}, {ex.z, ey.z, ez.z}}};
   Quat<Lanes> q = lane_math::quaternion_of(axes_frame);
-  refined = refine_rotation_lanes(h, q, framed);
+  refined = refine_rotation_steps(h, q, framed);
   return lane_math::rotation_matrix(q);
 }
 

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "mocap/portable_trig.hpp"
+#include "mocap/refine_rotation.hpp"
 
 namespace mocapz {
 namespace {
@@ -77,6 +78,16 @@ void decompose_three(const Eigen::Matrix3d& R, int i, int j, int k, double out[3
 }
 }  // namespace
 
+void axis_rotation_parts(int axis, Eigen::Matrix3d parts[3]) {
+  parts[0] = Eigen::Matrix3d::Zero();
+  parts[0](axis, axis) = 1.0;
+  parts[1] = Eigen::Matrix3d::Identity() - parts[0];
+  parts[2] = Eigen::Matrix3d::Zero();
+  const int j1 = (axis + 1) % 3, k1 = (axis + 2) % 3;
+  parts[2](k1, j1) = 1.0;
+  parts[2](j1, k1) = -1.0;
+}
+
 namespace {
 // The angles (a, b), degrees, maximising tr((R_i(a)·R_j(b))ᵀ·M), i ≠ j, by Newton from
 // (a, b). With u(a) = (1, cos a, sin a) and R_i(a) = P_i + cos a·C_i + sin a·S_i (P the
@@ -84,18 +95,9 @@ namespace {
 // with K_pq = ⟨A_p, M·B_qᵀ⟩: 9 numbers, then each step is two sin/cos pairs. Returns false
 // if the Hessian is not negative definite or it does not converge (the caller falls back).
 bool project_to_two_axes(const Eigen::Matrix3d& M, int i, int j, double& a_deg, double& b_deg, AngleMath math) {
-  auto parts = [](int axis, Eigen::Matrix3d out[3]) {
-    out[0] = Eigen::Matrix3d::Zero();
-    out[0](axis, axis) = 1.0;
-    out[1] = Eigen::Matrix3d::Identity() - out[0];
-    out[2] = Eigen::Matrix3d::Zero();
-    const int j1 = (axis + 1) % 3, k1 = (axis + 2) % 3;
-    out[2](k1, j1) = 1.0;
-    out[2](j1, k1) = -1.0;
-  };
   Eigen::Matrix3d A[3], B[3];
-  parts(i, A);
-  parts(j, B);
+  axis_rotation_parts(i, A);
+  axis_rotation_parts(j, B);
   Eigen::Matrix3d K;
   for (int q = 0; q < 3; ++q) {
     const Eigen::Matrix3d mb = M * B[q].transpose();
@@ -204,32 +206,13 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m, AngleMath math) {
 }
 
 bool refine_rotation(const Eigen::Matrix3d& m, Eigen::Quaterniond& q) {
-  // f(R·exp[w]) = tr(Y) + g·w − ½ wᵀ·B·w + O(|w|³) with Y = Rᵀ·M, g = vee(Y − Yᵀ) and
-  // B = tr(Y)·I − sym(Y): the Newton step is w = B⁻¹·g, valid while B is positive definite
-  // (always at the maximum of a full-rank M). The step is applied as the quaternion
-  // (1, w/2) normalised: a rotation by 2·atan(|w|/2), exact to O(|w|³), so convergence
-  // stays quadratic.
-  for (int iteration = 0; iteration < 8; ++iteration) {
-    const Eigen::Matrix3d y = q.toRotationMatrix().transpose() * m;
-    const double t = y.trace();
-    const double g0 = y(2, 1) - y(1, 2), g1 = y(0, 2) - y(2, 0), g2 = y(1, 0) - y(0, 1);
-    // B is symmetric: six entries, and its adjugate (B⁻¹ = adj(B) / det B).
-    const double b00 = t - y(0, 0), b11 = t - y(1, 1), b22 = t - y(2, 2);
-    const double b01 = -0.5 * (y(0, 1) + y(1, 0)), b02 = -0.5 * (y(0, 2) + y(2, 0)), b12 = -0.5 * (y(1, 2) + y(2, 1));
-    const double a00 = b11 * b22 - b12 * b12, a01 = b02 * b12 - b01 * b22, a02 = b01 * b12 - b02 * b11;
-    const double a11 = b00 * b22 - b02 * b02, a12 = b01 * b02 - b00 * b12, a22 = b00 * b11 - b01 * b01;
-    const double det = b00 * a00 + b01 * a01 + b02 * a02;
-    // Positive definite by its leading minors (Sylvester), relative to the scale of M.
-    if (!(t > 0) || !(b00 > 1e-6 * t) || !(a22 > 1e-12 * t * t) || !(det > 1e-18 * t * t * t)) return false;
-    const double inv = 1.0 / det;
-    const double w0 = (a00 * g0 + a01 * g1 + a02 * g2) * inv, w1 = (a01 * g0 + a11 * g1 + a12 * g2) * inv,
-                 w2 = (a02 * g0 + a12 * g1 + a22 * g2) * inv;
-    q = (q * Eigen::Quaterniond(1.0, 0.5 * w0, 0.5 * w1, 0.5 * w2)).normalized();
-    // |w| < 1e-3 rad: quadratic convergence leaves ~1e-6 rad, 1e-5 cm on a 12 cm lever (the
-    // encoder runs this same code, so its fix-ups see exactly these numbers).
-    if (w0 * w0 + w1 * w1 + w2 * w2 < 1e-6) return true;
-  }
-  return false;
+  lane_math::Mat3<double> lm;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) lm(r, c) = m(r, c);
+  lane_math::Quat<double> lq{q.x(), q.y(), q.z(), q.w()};
+  const bool converged = refine_rotation_steps(lm, lq, true);
+  q = Eigen::Quaterniond(lq.w, lq.x, lq.y, lq.z);
+  return converged;
 }
 
 double deg_to_rad_exact(double deg) {

@@ -87,6 +87,10 @@ inline void apply_continuation(const EulerContinuation& c, std::span<double> deg
     if (c.turns[q] != 0.0) degrees[q] += 360.0 * c.turns[q];
 }
 
+// R_axis(a) = P + cos a·C + sin a·S: the axis projector P, C = I − P and the cross-product
+// matrix S, in parts[0..2] (the two-axis Euler projection's building blocks).
+void axis_rotation_parts(int axis, Eigen::Matrix3d parts[3]);
+
 // The angle θ (degrees) minimising ||M - R_axis(θ)||_F: the projection onto one axis.
 double project_to_axis(const Eigen::Matrix3d& M, int axis, AngleMath math = AngleMath::Libm);
 
