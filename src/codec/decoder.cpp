@@ -1,6 +1,7 @@
 // The decoder of format 3 (docs/FORMAT.md): runs of kDecodeRunFrames frames, each decoded on its
 // own from the clips that cover it — their vectors, marker samples, every frame's bone solve
-// (SolveRules::Portable) and Euler continuity within the run — then turned onto the run's stored
+// (SolveRules::Portable, kLanes frames at once: MarkerLayout::channels_from_lane_markers) and
+// Euler continuity within the run — then turned onto the run's stored
 // branch. Nothing here depends on libm, the thread count or how a loop is vectorised, so the
 // numbers are the same bits on every machine; a frame window decodes only its runs.
 #include "codec/decoder.hpp"
