@@ -78,7 +78,6 @@ class ChannelSolver {
   };
   const BoneSolve& bone(int k) const { return bones_[k]; }
   double cm_per_unit() const { return cm_per_unit_; }
-  AngleMath math() const { return math_; }
 
  private:
   AngleMath math_;
