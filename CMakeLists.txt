@@ -68,6 +68,8 @@ else()
   find_package(LAPACK REQUIRED)
   find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 endif()
+set(MOCAPZ_HDF5_LINK ${HDF5_C_LIBRARIES})
+set(MOCAPZ_LAPACK_LINK ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
 
 # Precompiled headers: the third-party headers most sources of a target include (Eigen,
 # nlohmann-json, GoogleTest, HDF5) parsed once per target instead of once per source, with
@@ -85,11 +87,52 @@ function(mocapz_no_precompiled_headers)
   set_source_files_properties(${ARGN} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 endfunction()
 
+# The Python module (src/python, docs/PYTHON.md) needs pybind11 (Debian: pybind11-dev) and
+# links the libraries into a shared object, so they are compiled position-independent;
+# -fno-semantic-interposition keeps their calls as direct (and inlinable) as in the program.
+# Not in the sanitizer build: an ASan module needs its runtime preloaded into the interpreter.
+option(MOCAPZ_PYTHON "Build the mocapz Python module" ON)
+if(MOCAPZ_PYTHON AND NOT MOCAPZ_SANITIZE)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, whose pybind11 and numpy these are
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(Python 3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+  if(pybind11_FOUND AND Python_FOUND)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    add_compile_options(-fno-semantic-interposition)
+    if(MOCAPZ_STATIC_LIBS)
+      # Debian's libhdf5.a is not position-independent: a target with the property
+      # MOCAPZ_SHARED_DEPS (the module) links the shared HDF5, OpenBLAS and LAPACKE instead.
+      list(GET HDF5_C_LIBRARIES 0 hdf5_static)
+      get_filename_component(hdf5_dir "${hdf5_static}" DIRECTORY)
+      find_library(HDF5_SHARED_LIBRARY NAMES libhdf5.so HINTS ${hdf5_dir} NO_DEFAULT_PATH REQUIRED)
+      find_library(OPENBLAS_SHARED_LIBRARY NAMES libopenblas.so REQUIRED
+                   HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread)
+      find_library(LAPACKE_SHARED_LIBRARY NAMES liblapacke.so REQUIRED)
+      set(shared "$<BOOL:$<TARGET_PROPERTY:MOCAPZ_SHARED_DEPS>>")
+      string(REPLACE ";" "$<SEMICOLON>" hdf5_static "${MOCAPZ_HDF5_LINK}")
+      string(REPLACE ";" "$<SEMICOLON>" lapack_static "${MOCAPZ_LAPACK_LINK}")
+      set(MOCAPZ_HDF5_LINK "$<IF:${shared},${HDF5_SHARED_LIBRARY},${hdf5_static}>")
+      set(MOCAPZ_LAPACK_LINK "$<IF:${shared},${LAPACKE_SHARED_LIBRARY}$<SEMICOLON>${OPENBLAS_SHARED_LIBRARY},${lapack_static}>")
+    endif()
+  else()
+    message(WARNING "pybind11 or Python development files not found: the Python module is not built")
+    set(MOCAPZ_PYTHON OFF)
+  endif()
+else()
+  set(MOCAPZ_PYTHON OFF)
+endif()
+
 # Where the shared CMU data lives (tests and benchmarks read it in place).
 set(MOCAPZ_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Folder with the shared CMU motions")
 
 add_subdirectory(src)
 add_subdirectory(pipeline)
+if(MOCAPZ_PYTHON)
+  add_subdirectory(src/python)
+endif()
 if(MOCAPZ_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

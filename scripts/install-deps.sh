@@ -11,5 +11,6 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   libopenblas-dev libopenblas-pthread-dev liblapacke-dev \
   libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev \
   clang libclang-rt-14-dev \
-  xz-utils zstd gzip python3 python3-h5py python3-numpy >/dev/null
+  xz-utils zstd gzip python3 python3-h5py python3-numpy \
+  python3-dev pybind11-dev python3-pybind11 python3-pytest >/dev/null
 echo "install-deps: done"

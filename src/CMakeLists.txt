@@ -66,7 +66,7 @@ add_library(mocapz_archive
 # HDF5 is the archive's own business: its headers are visible only here.
 target_include_directories(mocapz_archive PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/archive/include)
 target_include_directories(mocapz_archive PRIVATE ${HDF5_INCLUDE_DIRS})
-target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json PRIVATE ${HDF5_C_LIBRARIES})
+target_link_libraries(mocapz_archive PUBLIC mocapz_codec nlohmann_json::nlohmann_json PRIVATE ${MOCAPZ_HDF5_LINK})
 mocapz_precompile_headers(mocapz_archive <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <filesystem>)
 mocapz_no_precompiled_headers(archive/hdf5.cpp archive/hdf5_source.cpp archive/sha256.cpp archive/stored_name.cpp)
 

@@ -78,3 +78,12 @@ add_test(NAME cli.untrusted_archives
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/untrusted_archive_test.sh $<TARGET_FILE:mocapz>
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/untrusted_work)
 set_tests_properties(cli.untrusted_archives PROPERTIES SKIP_REGULAR_EXPRESSION "SKIPPED: no h5py" TIMEOUT 120)
+
+# The Python module (src/python, docs/PYTHON.md) with pytest, against the CLI, on the bundled
+# sample: needs nothing beside the repository.
+if(MOCAPZ_PYTHON)
+  add_test(NAME python.module
+    COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python.module PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOCAPZ_EXE=$<TARGET_FILE:mocapz>")
+endif()

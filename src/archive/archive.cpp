@@ -15,6 +15,7 @@
 #include "mocap/error.hpp"
 #include "hdf5.hpp"
 #include "json_text.hpp"
+#include "source.hpp"
 
 namespace fs = std::filesystem;
 
@@ -155,7 +156,13 @@ std::string bvh_hierarchy_text(const std::string& text) {
   return text;
 }
 
+std::recursive_mutex& hdf5_mutex() {
+  static std::recursive_mutex mutex;
+  return mutex;
+}
+
 bool is_archive(const std::string& path) {
+  const Hdf5Lock lock(hdf5_mutex());
   quiet_hdf5_errors();
   const htri_t r = H5Fis_hdf5(path.c_str());
   H5Eclear2(H5E_DEFAULT);
@@ -163,6 +170,7 @@ bool is_archive(const std::string& path) {
 }
 
 std::string hdf5_library_version() {
+  const Hdf5Lock lock(hdf5_mutex());
   unsigned major = 0, minor = 0, release = 0;
   H5get_libversion(&major, &minor, &release);
   return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(release);
@@ -177,6 +185,7 @@ std::string temporary_path_for(const std::string& path) {
 }
 
 void write_archive(const std::string& path, const ArchiveContents& contents) {
+  const Hdf5Lock lock(hdf5_mutex());
   const codec::EncodedDatabase& db = contents.database;
   MOCAPZ_EXPECTS(contents.motions.size() == db.motions.size(), "one motion record per encoded motion");
   // The reference skeleton of each codebook: the skeleton of its first motion.

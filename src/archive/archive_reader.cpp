@@ -27,6 +27,7 @@ constexpr std::uint64_t kFramesPerStreamByte = 364;
 
 ArchiveReader::ArchiveReader(const std::string& path, std::uint64_t memory_limit)
     : path_(path), memory_limit_(memory_limit) {
+  const Hdf5Lock lock(hdf5_mutex());
   try {
     source_ = open_hdf5_source(path);
   } catch (const ArchiveError& e) {
@@ -38,6 +39,7 @@ ArchiveReader::ArchiveReader(const std::string& path, std::uint64_t memory_limit
 
 ArchiveReader::ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::string& name, std::uint64_t memory_limit)
     : source_(std::move(source)), path_(name), memory_limit_(memory_limit) {
+  const Hdf5Lock lock(hdf5_mutex());
   source_->set_memory_limit(memory_limit_);
   read_index();
 }
@@ -122,7 +124,10 @@ void ArchiveReader::read_index() {
   }
 }
 
-ArchiveReader::~ArchiveReader() = default;
+ArchiveReader::~ArchiveReader() {
+  const Hdf5Lock lock(hdf5_mutex());
+  source_.reset();
+}
 
 int ArchiveReader::find(const std::string& name) const {
   int found = -1;
@@ -138,6 +143,7 @@ int ArchiveReader::find(const std::string& name) const {
 }
 
 codec::ErrorStats ArchiveReader::stored_error(int motion) {
+  const Hdf5Lock lock(hdf5_mutex());
   if (errors_.empty()) {  // all at once: a few bytes per motion, and `info` lists them all
     const std::vector<double> rms = source_->read_vector<double>("motions/error_rms_cm");
     const std::vector<double> p99 = source_->read_vector<double>("motions/error_p99_cm");
@@ -149,7 +155,20 @@ codec::ErrorStats ArchiveReader::stored_error(int motion) {
   return errors_.at(motion);
 }
 
-std::string ArchiveReader::skeleton_text(int motion) const { return skeleton_text_of(skeleton_.at(motion)); }
+std::string ArchiveReader::skeleton_text(int motion) const {
+  const Hdf5Lock lock(hdf5_mutex());
+  return skeleton_text_of(skeleton_.at(motion));
+}
+
+std::shared_ptr<const Skeleton> ArchiveReader::skeleton_of(int motion) {
+  const Hdf5Lock lock(hdf5_mutex());
+  return skeleton(skeleton_.at(motion));
+}
+
+const codec::Codebook& ArchiveReader::codebook_of(int motion) {
+  const Hdf5Lock lock(hdf5_mutex());
+  return codebook(codebook_.at(motion));
+}
 
 std::string ArchiveReader::skeleton_text_of(int index) const {
   const std::uint64_t count = source_->length("skeletons/text_offset");
@@ -255,6 +274,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
 
 codec::EncodedMotion ArchiveReader::read_motion(int i) {
   MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
+  const Hdf5Lock lock(hdf5_mutex());
   codec::EncodedMotion m;
   m.name = names_[i];
   m.skeleton = skeleton(skeleton_[i]);
@@ -301,9 +321,12 @@ Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
   MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
                  "a window within the motion");
   const codec::EncodedMotion m = read_motion(i);
+  // Outside the lock: the clusters this motion uses were loaded by read_motion, and loading
+  // others (another thread's read_motion) touches only theirs.
+  const codec::Codebook& cb = codebook_of(i);
   Motion out;
   try {
-    out = codec::decode_motion(settings_, codebook(m.codebook), m, window);
+    out = codec::decode_motion(settings_, cb, m, window);
   } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": cannot decode: " + e.what());
   }
@@ -315,6 +338,7 @@ Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
 }
 
 nlohmann::json ArchiveReader::manifest() {
+  const Hdf5Lock lock(hdf5_mutex());
   nlohmann::json manifest;
   const std::uint64_t bytes = source_->length("manifest");
   // A JSON value takes up to ~48 bytes per byte of text (`[[[[...`): bounded before parsing.
@@ -332,6 +356,7 @@ nlohmann::json ArchiveReader::manifest() {
 }
 
 PartSizes ArchiveReader::part_sizes() {
+  const Hdf5Lock lock(hdf5_mutex());
   ArchiveSource& f = *source_;
   PartSizes s;
   for (int i = 0; f.exists("codebooks/" + std::to_string(i)); ++i)
@@ -349,6 +374,7 @@ PartSizes ArchiveReader::part_sizes() {
 }
 
 void ArchiveReader::check_all_datasets() {
+  const Hdf5Lock lock(hdf5_mutex());
   ArchiveSource& f = *source_;
   f.read_text("manifest");
   f.read_vector<std::uint8_t>("motions/stream");

@@ -176,9 +176,9 @@ Handle open_file(const std::string& path) {
   quiet_hdf5_errors();
   if (H5Fis_hdf5(path.c_str()) <= 0) {
     H5Eclear2(H5E_DEFAULT);
-    throw ArchiveError(path + ": not an HDF5 file (or unreadable)");
+    throw ArchiveError("not an HDF5 file (or unreadable)");  // the caller names the file
   }
-  return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open " + path));
+  return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open the file"));
 }
 
 Handle create_group(hid_t parent, const std::string& name) {

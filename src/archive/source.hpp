@@ -6,12 +6,18 @@
 #pragma once
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
 #include "hdf5.hpp"
 
 namespace mocapz::archive {
+
+// Debian's HDF5 is built without its thread-safety option: every call into the library, from
+// any reader or writer of the process, holds this lock (recursive: entry points nest).
+std::recursive_mutex& hdf5_mutex();
+using Hdf5Lock = std::lock_guard<std::recursive_mutex>;
 
 // The element types the archive stores (and the reader asks for).
 enum class Element { U8, I16, I32, U64, F64 };

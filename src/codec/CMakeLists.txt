@@ -1,5 +1,5 @@
 # codec core: global K-means and per-cluster PCA over clip vectors (docs/METHOD.md §4.4, §4.5).
-# Needs (found by the parent): Eigen3, TBB, BLAS, LAPACK, LAPACKE_INCLUDE_DIR, LAPACKE_LIBRARY.
+# Needs (found by the parent): Eigen3, TBB, LAPACKE_INCLUDE_DIR, MOCAPZ_LAPACK_LINK (BLAS, LAPACK, LAPACKE).
 add_library(mocapz_codec_core STATIC
   blas_threads.cpp
   kmeans.cpp
@@ -9,4 +9,4 @@ add_library(mocapz_codec_core STATIC
 target_include_directories(mocapz_codec_core PRIVATE ${LAPACKE_INCLUDE_DIR})
 target_link_libraries(mocapz_codec_core PUBLIC
   mocapz_mocap  # its error types (mocap/error.hpp)
-  Eigen3::Eigen TBB::tbb ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
+  Eigen3::Eigen TBB::tbb ${MOCAPZ_LAPACK_LINK})

@@ -70,6 +70,8 @@ class ArchiveSource;  // archive/source.hpp
 // would need more is refused with a message before it allocates (docs/SECURITY.md).
 constexpr std::uint64_t kDefaultMemoryLimit = std::uint64_t(4) << 30;
 
+// Safe to use from several threads at once: reads take a process-wide lock (HDF5's), decoding
+// runs outside it.
 class ArchiveReader {
  public:
   // Opens and checks the format name and version; reads the small index datasets.
@@ -95,6 +97,8 @@ class ArchiveReader {
   codec::ErrorStats stored_error(int motion);  // what the encoder measured (read once)
   // The original text of the motion's skeleton (the ASF file, or the BVH hierarchy).
   std::string skeleton_text(int motion) const;
+  // The motion's skeleton, parsed (once, then shared).
+  std::shared_ptr<const Skeleton> skeleton_of(int motion);
 
   // Only this motion's bytes, its codebook and its skeleton are read (then cached).
   codec::EncodedMotion read_motion(int motion);
@@ -104,7 +108,7 @@ class ArchiveReader {
   Motion decode_motion(int motion, codec::FrameWindow window);
   // The codebook `motion` decodes with (read once, then cached); only the clusters of the
   // motions read so far (read_motion) have their mean and basis loaded.
-  const codec::Codebook& codebook_of(int motion) { return codebook(codebook_.at(motion)); }
+  const codec::Codebook& codebook_of(int motion);
 
   nlohmann::json manifest();
   PartSizes part_sizes();
