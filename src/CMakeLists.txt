@@ -80,6 +80,8 @@ add_executable(mocapz
   cli/cmd_verify.cpp
   cli/cmd_info_archive.cpp
   cli/cmd_sweep.cpp
+  cli/cmd_view.cpp
+  cli/view_page.cpp
   cli/interrupt.cpp
   cli/motion_output.cpp
   cli/output_folder.cpp
@@ -98,7 +100,7 @@ if(MOCAPZ_UNITY_CLI)
   set_source_files_properties(cli/main.cpp cli/cmd_info.cpp cli/cmd_info_archive.cpp cli/cmd_convert.cpp
                               cli/threads.cpp PROPERTIES UNITY_GROUP cli_a)
   set_source_files_properties(cli/cmd_compress.cpp cli/cmd_extract.cpp cli/cmd_verify.cpp cli/cmd_sweep.cpp
-                              cli/version.cpp PROPERTIES UNITY_GROUP cli_b)
+                              cli/cmd_view.cpp cli/version.cpp PROPERTIES UNITY_GROUP cli_b)
 endif()
 # `mocapz --version` says how HDF5 and OpenBLAS are linked (cli/version.cpp).
 if(MOCAPZ_STATIC_LIBS)
@@ -106,3 +108,31 @@ if(MOCAPZ_STATIC_LIBS)
 else()
   target_compile_definitions(mocapz PRIVATE MOCAPZ_STATIC_LIBS=0)
 endif()
+
+# The viewer page of `mocapz view` (src/viewer, docs/VIEWER.md): three.js and the viewer,
+# installed from the npm registry and bundled by esbuild into one script at build time, then
+# linked into the program (.incbin): the page it writes fetches nothing. Without node and
+# npm (or in the sanitizer build) the program is built without it and says so.
+option(MOCAPZ_VIEWER "Build the viewer page into mocapz view (needs node and npm)" ON)
+find_program(MOCAPZ_NPM npm)
+find_program(MOCAPZ_NODE node)
+set(viewer_dir ${CMAKE_BINARY_DIR}/viewer)
+if(MOCAPZ_VIEWER AND MOCAPZ_NPM AND MOCAPZ_NODE AND NOT MOCAPZ_SANITIZE)
+  file(GLOB viewer_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/viewer/*.js ${CMAKE_CURRENT_SOURCE_DIR}/viewer/*.html
+       ${CMAKE_CURRENT_SOURCE_DIR}/viewer/*.json ${CMAKE_CURRENT_SOURCE_DIR}/viewer/build.sh)
+  set(viewer_template ${viewer_dir}/page.html)
+  set(viewer_bundle ${viewer_dir}/viewer.bundle.js)
+  add_custom_command(OUTPUT ${viewer_template} ${viewer_bundle}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/build.sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer ${viewer_dir}
+    DEPENDS ${viewer_sources} COMMENT "Bundling the viewer page (npm ci, esbuild)" VERBATIM)
+  set(MOCAPZ_HAS_VIEWER ON PARENT_SCOPE)
+else()
+  file(WRITE ${viewer_dir}/none "")
+  set(viewer_template ${viewer_dir}/none)
+  set(viewer_bundle ${viewer_dir}/none)
+  set(MOCAPZ_HAS_VIEWER OFF PARENT_SCOPE)
+endif()
+configure_file(cli/viewer_assets.cpp.in ${viewer_dir}/viewer_assets.cpp @ONLY)
+target_sources(mocapz PRIVATE ${viewer_dir}/viewer_assets.cpp ${viewer_template} ${viewer_bundle})
+set_source_files_properties(${viewer_dir}/viewer_assets.cpp PROPERTIES
+  OBJECT_DEPENDS "${viewer_template};${viewer_bundle}" SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON)

@@ -87,3 +87,11 @@ if(MOCAPZ_PYTHON)
   set_tests_properties(python.module PROPERTIES TIMEOUT 300
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOCAPZ_EXE=$<TARGET_FILE:mocapz>")
 endif()
+
+# The viewer page (src/viewer, docs/VIEWER.md) in headless Chromium (Debian's chromium).
+if(MOCAPZ_HAS_VIEWER)
+  add_test(NAME viewer.page
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/viewer_test.sh $<TARGET_FILE:mocapz> ${CMAKE_CURRENT_SOURCE_DIR}/fixtures/sample
+            ${CMAKE_CURRENT_BINARY_DIR}/viewer_work ${CMAKE_BINARY_DIR}/viewer/node_modules)
+  set_tests_properties(viewer.page PROPERTIES TIMEOUT 300 SKIP_REGULAR_EXPRESSION "SKIPPED: no chromium")
+endif()

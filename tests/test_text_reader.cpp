@@ -1,4 +1,7 @@
 #include <gtest/gtest.h>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "mocap/error.hpp"
 #include "mocap/text_reader.hpp"
@@ -55,5 +58,24 @@ TEST(TextReader, MissingTokenNamesEndOfLine) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_STREQ(e.what(), "f.amc:1:9: expected z, found end of line");
+  }
+}
+
+TEST(TextReader, SignificantDigitsOfAFile) {
+  EXPECT_EQ(significant_digits_of("1\nroot 9.37216 17.8693 -17.3198\nrclavicle 6.33626e-015 1.59028e-014\n"), 6);
+  EXPECT_EQ(significant_digits_of("0.000123 -0.5 12.25"), 4);   // leading zeros do not count
+  EXPECT_EQ(significant_digits_of("1 2 3"), 1);
+  EXPECT_EQ(significant_digits_of("0.1000000000000000055511151231257827"), 0);  // not a double's: exact
+  // Only the last 64 KB (the frames, not a header of long offsets) is read.
+  EXPECT_EQ(significant_digits_of("OFFSET 1.23456789012\n" + std::string(70000, ' ') + "1.5 2.25"), 3);
+}
+
+TEST(TextReader, NumbersWithSignificantDigits) {
+  for (const auto& [value, digits, text] : std::vector<std::tuple<double, int, std::string>>{
+           {9.372161234, 6, "9.37216"}, {6.33626e-15, 6, "6.33626e-15"}, {-180.0, 6, "-180"}, {0.1, 0, "0.1"},
+           {1.0 / 3.0, 0, "0.3333333333333333"}, {123456.7, 3, "1.23e+05"}}) {
+    std::string out;
+    append_number(out, value, digits);
+    EXPECT_EQ(out, text) << value << " " << digits;
   }
 }

@@ -108,7 +108,9 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
     sources.push_back(r.source_path);
     nlohmann::json header = nlohmann::json::array();
     for (const std::string& line : m.header_lines) header.push_back(json_text(line));
-    layouts.push_back(nlohmann::json{{"header", header}, {"line_order", m.amc_line_order}}.dump());
+    nlohmann::json layout{{"header", header}, {"line_order", m.amc_line_order}};
+    if (m.significant_digits > 0) layout["significant_digits"] = m.significant_digits;
+    layouts.push_back(layout.dump());
     format.push_back(static_cast<std::int32_t>(r.format));
     skeleton.push_back(r.skeleton);
     codebook.push_back(m.codebook);

@@ -295,6 +295,12 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
         throw ArchiveError("line_order: " + v.dump() + " is not a bone index (0 to " + std::to_string(bones - 1) + ")");
       m.amc_line_order.push_back(static_cast<int>(v.get<std::int64_t>()));
     }
+    // Optional: older format-3 archives lack it (their motions are written as exact numbers).
+    if (const auto digits = layout.find("significant_digits"); digits != layout.end()) {
+      if (!digits->is_number_integer() || digits->get<std::int64_t>() < 1 || digits->get<std::int64_t>() > 17)
+        throw ArchiveError("significant_digits: " + digits->dump() + " is not a digit count (1 to 17)");
+      m.significant_digits = static_cast<int>(digits->get<std::int64_t>());
+    }
   } catch (const nlohmann::json::exception& e) {  // not JSON, or not the layout's shape
     throw ArchiveError(path_ + ": /motions/layout[" + std::to_string(i) + "]: " + e.what());
   } catch (const ArchiveError& e) {

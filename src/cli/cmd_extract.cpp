@@ -1,13 +1,17 @@
 // `mocapz extract db.mcz.h5 --motion NAME [--frames A:B] -o out.amc|out.bvh|out.csv`: decodes
 // only the motions asked for (their bytes, codebook and skeleton), writes each in the format
 // its name says. `--all -o DIR/` writes every motion in its original format.
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <ios>
 #include <memory>
 
 #include "archive/archive.hpp"
 #include "mocap/error.hpp"
+#include "mocap/fk.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "motion_output.hpp"
@@ -18,7 +22,7 @@ namespace mocapz::cli {
 namespace {
 
 struct ExtractOptions {
-  std::string archive, output, frames;
+  std::string archive, output, frames, precision = "source";
   std::vector<std::string> motions;
   bool all = false;
   int threads = 0;
@@ -42,6 +46,32 @@ bool parse_frames(const std::string& text, int frames, int& first, int& last) {
   return 0 <= first && first < last && last <= frames;
 }
 
+// `--precision`: "source" (-1: the source file's significant digits), "exact" (0: shortest
+// exact text) or 1..17 digits; -2 when it is none of them.
+int parse_precision(const std::string& text) {
+  if (text == "source") return -1;
+  if (text == "exact") return 0;
+  int digits = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), digits);
+  return r.ec == std::errc() && r.ptr == text.data() + text.size() && digits >= 1 && digits <= 17 ? digits : -2;
+}
+
+// How far (cm) writing `m`'s numbers with its significant digits moves any joint: its values
+// rounded as the writers round them, through FK. The rounding here is arithmetic (a decimal
+// text and back costs 5x more): it may differ from the text's by an ulp, far below the slack.
+double rounding_error_cm(const Motion& m) {
+  Motion rounded = m;
+  for (double& v : rounded.values) {
+    if (v == 0 || !std::isfinite(v)) continue;
+    const double scale = std::pow(10.0, m.significant_digits - 1 - std::floor(std::log10(std::abs(v))));
+    v = std::nearbyint(v * scale) / scale;
+  }
+  const std::vector<Eigen::Vector3d> a = joint_positions(m), b = joint_positions(rounded);
+  double most = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) most = std::max(most, (a[i] - b[i]).norm());
+  return most + 1e-9;
+}
+
 int run_extract(const ExtractOptions& o) {
   if (o.all && !o.motions.empty()) {
     std::fprintf(stderr, "mocapz: error: give --motion or --all, not both\n");
@@ -51,9 +81,18 @@ int run_extract(const ExtractOptions& o) {
     std::fprintf(stderr, "mocapz: error: expected --motion NAME (or --all)\n");
     return exit_code::kUsage;
   }
-  if ((o.all || o.motions.size() > 1) && !fs::is_directory(o.output)) {
-    std::fprintf(stderr, "mocapz: error: -o %s: several motions need an existing folder\n", o.output.c_str());
+  const int precision = parse_precision(o.precision);
+  if (precision == -2) {
+    std::fprintf(stderr, "mocapz: error: --precision %s: expected source, exact or a digit count from 1 to 17\n",
+                 o.precision.c_str());
     return exit_code::kUsage;
+  }
+  // A folder: several motions, or a name ending in '/'; made (with its parents) if missing.
+  if ((o.all || o.motions.size() > 1 || o.output.ends_with('/')) && !fs::is_directory(o.output)) {
+    std::error_code error;
+    fs::create_directories(o.output, error);
+    if (error || !fs::is_directory(o.output))
+      throw std::ios_base::failure(o.output + ": cannot create the folder" + (error ? ": " + error.message() : ""));
   }
   const auto limit = limit_threads(o.threads);
   const auto start = std::chrono::steady_clock::now();
@@ -89,7 +128,18 @@ int run_extract(const ExtractOptions& o) {
       }
       window = {first, last - first};
     }
-    const Motion motion = reader.decode_motion(i, window);
+    Motion motion = reader.decode_motion(i, window);
+    if (precision >= 0) motion.significant_digits = precision;
+    // The tolerance holds for the file too: where rounding could take a joint past it (the
+    // stored error plus the rounding's, a bound), the numbers are written exact instead. An
+    // ASF in radians rounds other numbers than these: written exact.
+    const double tolerance = reader.settings().tolerance_cm;
+    if (motion.significant_digits > 0 &&
+        (motion.skeleton->asf_angle_radians || reader.stored_error(i).max_cm + rounding_error_cm(motion) > tolerance)) {
+      std::fprintf(stderr, "mocapz: %s: written with exact numbers (%d significant digits could take a joint past the %.6g cm tolerance)\n",
+                   reader.names()[i].c_str(), motion.significant_digits, tolerance);
+      motion.significant_digits = 0;
+    }
     const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
     if (into_folder)
       write_motion_file(motion, *folder, reader.names()[i] + (reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh"), asf);
@@ -109,7 +159,10 @@ Action add_extract(CLI::App& app) {
   app.add_option("--motion", o->motions, "Motion to extract (its name, or the part after the last '/'); repeatable");
   app.add_flag("--all", o->all, "Every motion, into the folder given by -o");
   app.add_option("--frames", o->frames, "Frames A:B only (0-based, B exclusive)");
-  app.add_option("-o,--output", o->output, "Output .amc (+ .asf), .bvh or .csv; a folder for several")->required();
+  app.add_option("-o,--output", o->output, "Output .amc (+ .asf), .bvh or .csv; a folder (made if missing) for several, or DIR/")
+      ->required();
+  app.add_option("--precision", o->precision,
+                 "Numbers of AMC/BVH output: source (the source file's significant digits, default), exact, or 1-17 digits");
   add_threads_option(app, o->threads);
   add_max_memory_option(app, o->max_memory);
   return [o] { return run_extract(*o); };

@@ -16,6 +16,7 @@ Action add_compress(CLI::App& app);
 Action add_extract(CLI::App& app);
 Action add_verify(CLI::App& app);
 Action add_sweep(CLI::App& app);
+Action add_view(CLI::App& app);
 
 // `--threads N` (0: every core); the limit holds while the returned object lives (threads.cpp).
 void add_threads_option(CLI::App& app, int& threads);

@@ -58,6 +58,7 @@ int main(int argc, char** argv) {
   add("extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract);
   add("verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify);
   add("sweep", "Run a grid of settings and write a results table and a rate-distortion plot", mocapz::cli::add_sweep);
+  add("view", "Write a web page that plays a decoded motion, its joints coloured by their error", mocapz::cli::add_view);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -240,6 +240,7 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
   out.header_lines = motion.header_lines;
   out.amc_line_order = motion.amc_line_order;
   out.first_frame_number = motion.first_frame_number + window.first;
+  out.significant_digits = motion.significant_digits;
   out.values = decode_channels(settings, codebook, motion, window);
   apply_fixups(motion.fixups, fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), out.channel_count(),
                out.values.data(), motion.skeleton->channel_offsets(), window.first, window.count);

@@ -279,6 +279,7 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
     e.header_lines = m.header_lines;
     e.amc_line_order = m.amc_line_order;
     e.first_frame_number = m.first_frame_number;
+    e.significant_digits = m.significant_digits;
     e.cluster.assign(clip_count(m.frame_count, settings.clip_frames), 0);
     e.anchor_q = std::move(blocks[i].anchor_q);
     e.constants = std::move(blocks[i].constants);

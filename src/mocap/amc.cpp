@@ -398,7 +398,7 @@ std::string write_amc(const Motion& motion) {
       for (std::size_t i = 0; i < b.dofs.size(); ++i) {
         out += ' ';
         double v = row[off + i];
-        append_number(out, radians && rotation[off + i] ? deg_to_rad_exact(v) : v);
+        append_number(out, radians && rotation[off + i] ? deg_to_rad_exact(v) : v, motion.significant_digits);
       }
       out += '\n';
     }

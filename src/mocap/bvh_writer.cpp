@@ -189,9 +189,11 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
   for (int f = 0; f < motion.frame_count; ++f) {
     const double* row = motion.frame(f);
     bool first = true;
+    const int digits = motion.significant_digits;
     auto put = [&](double v) {
       if (!first) out += ' ';
       first = false;
+      if (digits > 0) return append_number(out, v, digits);
       auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
       (void)ec;
       out.append(buf, ptr);

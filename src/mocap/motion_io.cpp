@@ -148,13 +148,17 @@ LoadSettings LoadSettings::for_input(const std::string& name, const std::string&
 
 Motion parse_motion(const std::string& text, const MotionSource& source, const LoadSettings& settings,
                     std::shared_ptr<const Skeleton> asf) {
+  Motion motion;
   if (source.format == MotionFormat::Bvh) {
     BvhOptions options;
     options.cm_per_unit = settings.bvh_cm_per_unit;
     options.guess_unit = settings.bvh_auto_unit;
-    return parse_bvh(text, source.motion_path, options);
+    motion = parse_bvh(text, source.motion_path, options);
+  } else {
+    motion = parse_amc(text, source.motion_path, std::move(asf), settings.amc_fps);
   }
-  return parse_amc(text, source.motion_path, std::move(asf), settings.amc_fps);
+  motion.significant_digits = significant_digits_of(text);
+  return motion;
 }
 
 Motion load_motion(const MotionSource& source, const LoadSettings& all, SkeletonCache& cache) {

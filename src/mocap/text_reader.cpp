@@ -147,4 +147,38 @@ void append_number(std::string& out, double v) {
   out.append(buf, result.ptr);
 }
 
+void append_number(std::string& out, double v, int significant_digits) {
+  if (significant_digits <= 0) return append_number(out, v);
+  char buf[64];
+  const auto result = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, significant_digits);
+  out.append(buf, result.ptr);
+}
+
+int significant_digits_of(std::string_view text) {
+  constexpr std::size_t kSample = 64 * 1024;
+  if (text.size() > kSample) text = text.substr(text.size() - kSample);
+  int most = 0;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    // A number's mantissa: digits with at most one point, up to an exponent or its end.
+    if (!std::isdigit(static_cast<unsigned char>(text[i])) && text[i] != '.') {
+      ++i;
+      continue;
+    }
+    int digits = 0;
+    bool leading = true;
+    for (; i < text.size() && (std::isdigit(static_cast<unsigned char>(text[i])) || text[i] == '.'); ++i) {
+      if (text[i] == '.') continue;
+      if (leading && text[i] == '0') continue;  // 0.00123 has 3
+      leading = false;
+      ++digits;
+    }
+    most = std::max(most, digits);
+    while (i < text.size() && (text[i] == 'e' || text[i] == 'E' || text[i] == '+' || text[i] == '-' ||
+                               std::isdigit(static_cast<unsigned char>(text[i]))))
+      ++i;  // the exponent's digits are not significant ones
+  }
+  return most > 17 ? 0 : most;
+}
+
 }  // namespace mocapz

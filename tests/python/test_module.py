@@ -235,3 +235,23 @@ def test_training_example_runs_and_learns(compressed):
     errors = [float(e) for e in re.findall(r"error of the model before it ([0-9.]+) cm", r.stdout)]
     assert len(errors) == 2 and errors[1] < 0.8 * errors[0], r.stdout
     assert re.search(r"data alone .* = [0-9,]+ frames/s", r.stdout)
+
+
+def test_extract_writes_files_like_the_originals(archive, cli, tmp_path):
+    folder = tmp_path / "made" / "by" / "extract"  # -o DIR/ makes it
+    cli("extract", archive.path, "--all", "-o", str(folder) + "/")
+    for m in archive:
+        ext = "." + m.format
+        written, original = folder / (m.name + ext), os.path.join(SAMPLE, m.name + ext)
+        ratio = os.path.getsize(written) / os.path.getsize(original)
+        assert 0.8 < ratio < 1.1, (m.name, ratio)  # the source's 6 significant digits, not 17
+        asf = None if m.format == "bvh" else str(written)[:-4] + ".asf"
+        error = np.linalg.norm(mocapz.read(written, asf=asf).positions().astype(np.float64)
+                               - mocapz.read(original).positions(), axis=2).max()
+        assert error <= 1.0 + 1e-4, (m.name, error)  # float32 positions: 1e-4 of slack
+    exact = tmp_path / "exact.bvh"
+    cli("extract", archive.path, "--motion", "02_01", "-o", exact, "--precision", "exact")
+    assert np.array_equal(mocapz.read(exact).channels()[0], archive.channels("02_01")[0])
+    assert os.path.getsize(exact) > 1.3 * os.path.getsize(folder / "cmu-bvh" / "02" / "02_01.bvh")
+    r = cli("extract", archive.path, "--motion", "02_01", "-o", tmp_path / "x.bvh", "--precision", "40", check=False)
+    assert r.returncode == 2 and "--precision 40: expected source, exact or a digit count" in r.stderr

@@ -91,6 +91,7 @@ struct EncodedMotion {
   std::vector<std::string> header_lines;
   std::vector<int> amc_line_order;
   int first_frame_number = 1;
+  int significant_digits = 0;  // of its source file's numbers (skeleton.hpp Motion); 0 unknown
   int clip_count() const { return static_cast<int>(cluster.size()); }
 };
 

@@ -87,6 +87,9 @@ struct Motion {
   std::vector<std::string> header_lines;
   std::vector<int> amc_line_order;  // AMC: bone indices in the order lines appear per frame
   int first_frame_number = 1;
+  // The most significant digits a number of the source file had (0: unknown). The AMC and
+  // BVH writers write that many, so a decoded file is about the size of its original.
+  int significant_digits = 0;
 
   int channel_count() const { return skeleton ? skeleton->channel_count() : 0; }
   const double* frame(int f) const { return values.data() + std::size_t(f) * channel_count(); }

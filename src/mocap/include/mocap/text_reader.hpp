@@ -72,5 +72,12 @@ bool parse_double(std::string_view token, double& value);
 // Appends the shortest text that parses back to exactly `v` ("inf", "-inf" for infinities):
 // what every writer uses, so written files read back bit for bit.
 void append_number(std::string& out, double v);
+// With `significant_digits` > 0: that many significant digits, as printf's %g writes them
+// ("9.37216", "6.33626e-15"); 0: the shortest exact text, as above.
+void append_number(std::string& out, double v, int significant_digits);
+
+// The most significant digits any number has in the last 64 KB of `text` (a motion file's
+// frames), or 0 when a number there has more than 17 (it cannot be an exact double's).
+int significant_digits_of(std::string_view text);
 
 }  // namespace mocapz
