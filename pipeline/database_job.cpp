@@ -122,7 +122,7 @@ nlohmann::json error_json(const codec::ErrorStats& e) {
   return {{"rms_cm", e.rms_cm}, {"p99_cm", e.p99_cm}, {"max_cm", e.max_cm}};
 }
 
-using Progress = std::function<void(const std::string&, std::size_t, std::size_t)>;
+using Progress = std::function<void(const JobProgress&)>;
 
 // The inputs as found, less those whose name cannot be stored; every problem is a failure.
 Discovery discover_inputs(const JobOptions& options, ParsedInputs& result) {
@@ -152,6 +152,7 @@ void parse_inputs(const Discovery& found, const JobOptions& options, bool build_
   SkeletonCache asfs;
   tbb::flow::graph g;
   std::size_t done = 0;
+  long long frames = 0;
   tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
     parsed[i] = parse_source(found.sources[i], options.load, asfs);
     if (build_clips_and_drop_values && parsed[i].motion) {
@@ -165,7 +166,10 @@ void parse_inputs(const Discovery& found, const JobOptions& options, bool build_
     }
     return i;
   });
-  tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial, [&](std::size_t) { progress("parse", ++done, n); });
+  tbb::flow::function_node<std::size_t> gather(g, tbb::flow::serial, [&](std::size_t i) {
+    if (parsed[i].motion) frames += parsed[i].motion->frame_count;
+    progress({"parse", ++done, n, frames, 0});
+  });
   tbb::flow::make_edge(parse, gather);
   for (std::size_t i = 0; i < n; ++i) parse.try_put(i);
   g.wait_for_all();
@@ -218,8 +222,8 @@ void gather_input(const MotionSource& s, Parsed& p, codec::ClipBlock* block, Par
 
 ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_values) {
   ParsedInputs result;
-  const Progress progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
-    if (options.progress) options.progress(stage, done, total);
+  const Progress progress = [&](const JobProgress& p) {
+    if (options.progress) options.progress(p);
   };
   auto t = Clock::now();
   const Discovery found = discover_inputs(options, result);
@@ -243,12 +247,10 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
 
 namespace {
 // The database-wide stages through `encode`, then the manifest.
-JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
-                      const std::function<codec::EncodedDatabase(codec::EncodeReport&)>& encode) {
+// `encode` runs the codec's stages with the report and progress callback it is given.
+using EncodeCall = std::function<codec::EncodedDatabase(codec::EncodeReport&, const codec::EncodeProgress&)>;
+JobResult encode_with(const ParsedInputs& in, const JobOptions& options, const EncodeCall& encode) {
   JobResult result;
-  auto progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
-    if (options.progress) options.progress(stage, done, total);
-  };
   result.failures = in.failures;
   result.notes = in.notes;
   result.input_bytes = in.input_bytes;
@@ -263,13 +265,18 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
 
   // The database-wide stages.
   codec::EncodeReport report;
-  progress("encode", 0, motions.size());
-  contents.database = encode(report);
+  codec::EncodeProgress encode_progress;
+  if (options.progress) {
+    options.progress({"model", 0, 0, 0, 0});  // K-means and PCA: reported as begun (no count)
+    encode_progress = [&](std::size_t done, long long frames) {
+      options.progress({"encode", done, motions.size(), frames, in.frames});
+    };
+  }
+  contents.database = encode(report, encode_progress);
   result.times.clips = report.seconds_prepare;
   result.times.kmeans = report.seconds_kmeans;
   result.times.pca = report.seconds_pca;
   result.times.encode = report.seconds_encode;
-  progress("encode", motions.size(), motions.size());
 
   // Errors (docs/METHOD.md §6.1) come from the fix-up stage, which ends on exactly the values the
   // decoder returns (tests/test_archive.cpp checks the archive decodes to them bit for bit).
@@ -323,9 +330,10 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options,
 }  // namespace
 
 JobResult encode_inputs(const ParsedInputs& in, const JobOptions& options, const codec::PreparedClips* prepared) {
-  return encode_with(in, options, [&](codec::EncodeReport& report) {
-    return prepared ? codec::encode_prepared(in.motions, *prepared, options.codec, &report)
-                    : codec::encode_database(in.motions, options.codec, &report);
+  return encode_with(in, options, [&](codec::EncodeReport& report, const codec::EncodeProgress& progress) {
+    if (prepared) return codec::encode_prepared(in.motions, *prepared, options.codec, &report, {}, progress);
+    return codec::encode_prepared(in.motions, codec::prepare_clips(in.motions, options.codec), options.codec, &report, {},
+                                  progress);
   });
 }
 
@@ -349,9 +357,9 @@ JobResult run_database_job(const JobOptions& options) {
   // The clip vectors themselves are freed once every coefficient exists, before fix-ups.
   ParsedInputs inputs = read_inputs(options, true);
   codec::PreparedClips clips = codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec);
-  return encode_with(inputs, options, [&](codec::EncodeReport& report) {
+  return encode_with(inputs, options, [&](codec::EncodeReport& report, const codec::EncodeProgress& progress) {
     return codec::encode_prepared(inputs.motions, std::move(clips), options.codec, &report,
-                                  [&](std::size_t i) { return reload_motion(inputs, i, options.load); });
+                                  [&](std::size_t i) { return reload_motion(inputs, i, options.load); }, progress);
   });
 }
 

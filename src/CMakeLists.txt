@@ -82,6 +82,7 @@ add_executable(mocapz
   cli/cmd_sweep.cpp
   cli/cmd_view.cpp
   cli/view_page.cpp
+  cli/progress.cpp
   cli/interrupt.cpp
   cli/motion_output.cpp
   cli/output_folder.cpp

@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "interrupt.hpp"
+#include "progress.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,25 +24,13 @@ struct CompressOptions {
   std::vector<std::string> inputs, sets;
   std::string output, config, asf;
   int threads = 0;
-  bool strict = false;
+  bool strict = false, quiet = false;
 };
 
 double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;
-}
-
-// Progress on stderr: a rewritten line on a terminal, plain lines (one per stage) otherwise.
-void report_progress(const std::string& stage, std::size_t done, std::size_t total) {
-  static std::string last_stage;
-  const bool tty = ::isatty(2) != 0;
-  if (tty) {
-    std::fprintf(stderr, "\r%-8s %zu/%zu%s", stage.c_str(), done, total, done == total ? "\n" : "");
-  } else if (stage != last_stage || done == total) {
-    if (done == total || stage != last_stage) std::fprintf(stderr, "mocapz: %s %zu/%zu\n", stage.c_str(), done, total);
-  }
-  last_stage = stage;
 }
 
 int run_compress(const CompressOptions& o) {
@@ -68,8 +57,12 @@ int run_compress(const CompressOptions& o) {
   job.asf_override = o.asf;
   job.load = config.load;
   job.codec = config.codec;
-  job.progress = report_progress;
-  pipeline::JobResult result = pipeline::run_database_job(job);
+  pipeline::JobResult result;
+  {
+    ProgressLine progress(o.quiet);  // ended before the summary
+    job.progress = [&](const pipeline::JobProgress& p) { progress.update(p); };
+    result = pipeline::run_database_job(job);
+  }
 
   for (const std::string& note : result.notes) std::fprintf(stderr, "mocapz: %s\n", note.c_str());
   for (const pipeline::InputFailure& f : result.failures) std::fprintf(stderr, "mocapz: failed: %s\n", f.message.c_str());
@@ -137,6 +130,7 @@ Action add_compress(CLI::App& app) {
   add_threads_option(app, o->threads);
   app.add_option("--asf", o->asf, "Skeleton for every AMC (default: <subject>.asf beside it)");
   app.add_flag("--strict", o->strict, "Fail without writing an archive if any input fails");
+  app.add_flag("-q,--quiet", o->quiet, "No progress line");
   return [o] { return run_compress(*o); };
 }
 

@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "motion_output.hpp"
+#include "progress.hpp"
 
 namespace fs = std::filesystem;
 
@@ -24,7 +25,7 @@ namespace {
 struct ExtractOptions {
   std::string archive, output, frames, precision = "source";
   std::vector<std::string> motions;
-  bool all = false;
+  bool all = false, quiet = false;
   int threads = 0;
   std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
@@ -117,7 +118,14 @@ int run_extract(const ExtractOptions& o) {
       wanted.push_back(i);
     }
   }
+  // A line of progress for several motions only (one is done before it could say anything).
+  ProgressLine progress(o.quiet || wanted.size() < 2);
+  long long frames_total = 0, frames_done = 0;
+  for (int i : wanted) frames_total += reader.frames(i);
+  std::size_t done = 0;
   for (int i : wanted) {
+    progress.update({"extract", done++, wanted.size(), frames_done, frames_total});
+    frames_done += reader.frames(i);
     codec::FrameWindow window{0, reader.frames(i)};
     if (!o.frames.empty()) {
       int first = 0, last = 0;
@@ -146,6 +154,7 @@ int run_extract(const ExtractOptions& o) {
     else
       write_motion_file(motion, o.output, asf);
   }
+  progress.update({"extract", wanted.size(), wanted.size(), frames_total, frames_total});
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "mocapz: extracted %zu motion(s) in %.1f ms\n", wanted.size(), ms);
   return exit_code::kOk;
@@ -165,6 +174,7 @@ Action add_extract(CLI::App& app) {
                  "Numbers of AMC/BVH output: source (the source file's significant digits, default), exact, or 1-17 digits");
   add_threads_option(app, o->threads);
   add_max_memory_option(app, o->max_memory);
+  app.add_flag("-q,--quiet", o->quiet, "No progress line");
   return [o] { return run_extract(*o); };
 }
 

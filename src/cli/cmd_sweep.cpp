@@ -8,6 +8,7 @@
 #include "pipeline/sweep.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
+#include "progress.hpp"
 
 namespace mocapz::cli {
 namespace {
@@ -15,6 +16,7 @@ namespace {
 struct SweepOptions {
   std::string config, output;
   int threads = 0;
+  bool quiet = false;
 };
 
 int run_sweep_command(const SweepOptions& o) {
@@ -27,12 +29,14 @@ int run_sweep_command(const SweepOptions& o) {
     return exit_code::kOutput;
   }
   const auto limit = limit_threads(o.threads);
-  const bool tty = ::isatty(2) != 0;
   const std::string scratch = (std::filesystem::path(o.output) / ".sweep-point.mcz.h5").string();
-  const pipeline::SweepRun run = pipeline::run_sweep(plan, scratch, [&](std::size_t done, std::size_t total) {
-    std::fprintf(stderr, tty ? "\rsweep %zu/%zu points" : "sweep %zu/%zu points\n", done, total);
-    if (tty && done == total) std::fprintf(stderr, "\n");
-  });
+  pipeline::SweepRun run;
+  {
+    ProgressLine progress(o.quiet);
+    run = pipeline::run_sweep(plan, scratch, [&](std::size_t done, std::size_t total) {
+      progress.update({"sweep", done, total, 0, 0});
+    });
+  }
   if (run.motions == 0) {
     std::fprintf(stderr, "mocapz: error: no motion could be read from the sweep's inputs\n");
     return exit_code::kInput;
@@ -73,6 +77,7 @@ Action add_sweep(CLI::App& app) {
   app.add_option("config", o->config, "Sweep config (see configs/sweep-default.json)")->required();
   app.add_option("-o,--output", o->output, "Folder for results.csv, results.json and rd.svg")->required();
   add_threads_option(app, o->threads);
+  app.add_flag("-q,--quiet", o->quiet, "No progress line");
   return [o] { return run_sweep_command(*o); };
 }
 

@@ -2,6 +2,7 @@
 // every motion, and with --against measures each against its original (docs/METHOD.md §6.1).
 #include <tbb/parallel_for.h>
 
+#include <atomic>
 #include <cstdio>
 #include <map>
 #include <mutex>
@@ -13,6 +14,7 @@
 #include "mocap/motion_io.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
+#include "progress.hpp"
 
 namespace mocapz::cli {
 namespace {
@@ -21,6 +23,7 @@ struct VerifyOptions {
   std::string archive, against;
   double fps = 0, bvh_cm_per_unit = 0;  // 0: what the archive recorded for each motion
   int threads = 0;
+  bool quiet = false;
   std::uint64_t max_memory = archive::kDefaultMemoryLimit;
 };
 
@@ -54,7 +57,12 @@ int run_verify(const VerifyOptions& o) {
   // The decoded motions are kept for --against only, and then within --max-memory in all
   // (each decode is checked on its own by the reader).
   std::uint64_t kept = 0;
+  ProgressLine progress(o.quiet);
+  long long frames_total = 0, frames_done = 0;
+  for (int i = 0; i < n; ++i) frames_total += reader.frames(i);
   for (int i = 0; i < n; ++i) {  // HDF5 reads are serial; decoding is the cheap part
+    progress.update({"decode", std::size_t(i), std::size_t(n), frames_done, frames_total});
+    frames_done += reader.frames(i);
     try {
       Motion m = reader.decode_motion(i);
       if (o.against.empty()) continue;
@@ -69,10 +77,14 @@ int run_verify(const VerifyOptions& o) {
       failure[i] = e.what();
     }
   }
+  progress.update({"decode", std::size_t(n), std::size_t(n), frames_total, frames_total});
   std::vector<codec::ErrorStats> measured(n);
   SkeletonCache cache;
-  tbb::parallel_for(0, n, [&](int i) {
-    if (!failure[i].empty() || o.against.empty()) return;
+  std::atomic<std::size_t> compared{0};
+  std::atomic<long long> frames_compared{0};
+  // Each motion against its original (the failure or the error it measures).
+  const auto compare = [&](int i) {
+    if (!failure[i].empty()) return;
     auto it = originals.find(reader.names()[i]);
     if (it == originals.end()) {
       failure[i] = "no original named " + reader.names()[i] + " under " + o.against;
@@ -95,7 +107,13 @@ int run_verify(const VerifyOptions& o) {
     } catch (const InputError& e) {
       failure[i] = e.what();
     }
+  };
+  tbb::parallel_for(0, n, [&](int i) {
+    if (o.against.empty()) return;
+    compare(i);
+    progress.update({"compare", ++compared, std::size_t(n), frames_compared += reader.frames(i), frames_total});
   });
+  progress.finish();
   codec::ErrorAccumulator total;
   std::printf("%-28s %7s %12s %12s  %s\n", "motion", "frames", "stored max", "measured max", "status");
   for (int i = 0; i < n; ++i) {
@@ -129,6 +147,7 @@ Action add_verify(CLI::App& app) {
                  "Centimetres per BVH unit of the originals (default: each motion's, as compressed)");
   add_threads_option(app, o->threads);
   add_max_memory_option(app, o->max_memory);
+  app.add_flag("-q,--quiet", o->quiet, "No progress line");
   return [o] { return run_verify(*o); };
 }
 

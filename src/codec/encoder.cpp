@@ -2,6 +2,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include <mutex>
+
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
@@ -335,7 +337,7 @@ namespace {
 // (before the fix-up stage, the other big consumer of memory).
 EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                               std::vector<ClipMatrix>* release, const CodecSettings& settings, EncodeReport* report_out,
-                              const MotionReloader& reload) {
+                              const MotionReloader& reload, const EncodeProgress& progress) {
   if (clip_settings_key(prepared.database.settings) != clip_settings_key(settings) ||
       prepared.database.motions.size() != motions.size())
     contract_violated(__func__, "clips prepared for these settings and motions");
@@ -372,12 +374,20 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   });
   if (release) std::vector<ClipMatrix>().swap(*release);
   std::vector<EncodeReport> local(motions.size());
+  std::mutex progress_mutex;  // the counts and the callback, one motion at a time
+  std::size_t motions_done = 0;
+  long long frames_done = 0;
+  if (progress) progress(0, 0);
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     EncodedMotion& e = db.motions[i];
     const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
     MOCAPZ_EXPECTS(!dropped || reload, "a reloader for motions whose values were dropped");
     const Motion reloaded = dropped ? reload(i) : Motion{};
     correct_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings, e, local[i]);
+    if (progress) {
+      const std::lock_guard lock(progress_mutex);
+      progress(++motions_done, frames_done += e.frame_count);
+    }
   });
   for (const EncodeReport& r : local) {
     report.motion_error.push_back(r.motion_error.at(0));
@@ -394,13 +404,15 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
 }  // namespace
 
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
-                                const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload) {
-  return encode_stages(motions, prepared, nullptr, settings, report, reload);
+                                const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload,
+                                const EncodeProgress& progress) {
+  return encode_stages(motions, prepared, nullptr, settings, report, reload, progress);
 }
 
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, PreparedClips&& prepared,
-                                const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload) {
-  return encode_stages(motions, prepared, &prepared.matrices, settings, report, reload);
+                                const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload,
+                                const EncodeProgress& progress) {
+  return encode_stages(motions, prepared, &prepared.matrices, settings, report, reload, progress);
 }
 
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,

@@ -78,11 +78,11 @@ void bind_compress(py::module_& m) {
         // is raised when the job returns (before anything is written).
         std::optional<py::error_already_set> callback_error;
         if (!progress.is_none())
-          job.progress = [&](const std::string& stage, std::size_t done, std::size_t total) {
+          job.progress = [&](const pipeline::JobProgress& p) {
             py::gil_scoped_acquire gil;
             if (callback_error) return;
             try {
-              progress(stage, done, total);
+              progress(p.stage, p.done, p.total, p.frames_done, p.frames_total);
             } catch (py::error_already_set& e) {
               callback_error = std::move(e);
             }
@@ -121,7 +121,7 @@ void bind_compress(py::module_& m) {
       py::arg("progress") = py::none(), py::arg("asf") = py::none(), py::arg("strict") = false,
       "Compresses every motion under `inputs` (files and folders) into the archive `output`, as "
       "`mocapz compress`. config: a JSON settings file; **settings: any setting of configs/default.json "
-      "(tolerance_cm=0.5, amc_fps=60, ...), applied after it. progress(stage, done, total) is called as the "
+      "(tolerance_cm=0.5, amc_fps=60, ...), applied after it. progress(stage, done, total, frames_done, frames_total) is called as the "
       "job advances. Inputs that fail are skipped, listed in the result's 'failed' and warned about "
       "(strict=True raises instead). Returns a summary dict (motions, ratio, error, ...).");
 }

@@ -31,11 +31,14 @@ def test_compress_reports_progress_and_accounts_for_every_input(compressed):
     assert summary["ratio"] > 10
     assert summary["error"]["max_cm"] <= 1.0
     stages = [c[0] for c in calls]
-    assert "parse" in stages and "encode" in stages
-    for stage in set(stages):
-        done = [d for s, d, t in calls if s == stage]
-        total = {t for s, d, t in calls if s == stage}
-        assert len(total) == 1 and done == sorted(done) and done[-1] == total.pop()
+    assert stages[0] == "parse" and "model" in stages and stages[-1] == "encode"
+    for stage in ["parse", "encode"]:
+        done = [c[1] for c in calls if c[0] == stage]
+        total = {c[2] for c in calls if c[0] == stage}
+        frames = [c[3] for c in calls if c[0] == stage]
+        assert total == {7} and done == sorted(done) and done[-1] == 7
+        assert frames == sorted(frames) and frames[-1] == 316 + 517 + 141 + 434 + 344 + 174 + 343
+    assert all(c[4] == 2269 for c in calls if c[0] == "encode")
 
 
 def test_compress_matches_the_cli_byte_for_byte_in_streams(compressed, cli, tmp_path):
@@ -69,7 +72,7 @@ def test_compress_settings_config_and_bad_inputs(tmp_path):
 
 
 def test_progress_callback_exception_is_raised_and_nothing_written(tmp_path):
-    def stop(stage, done, total):
+    def stop(stage, done, total, frames_done, frames_total):
         raise RuntimeError("stop here")
 
     with pytest.raises(RuntimeError, match="stop here"):

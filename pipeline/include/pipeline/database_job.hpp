@@ -17,13 +17,21 @@
 
 namespace mocapz::pipeline {
 
+// Where a job is: its stage ("parse", "model" (K-means and PCA, reported once as begun), "encode" (fix-ups and
+// errors)), motions done of the stage's total, and their frames (0 when a stage has no count).
+struct JobProgress {
+  std::string stage;
+  std::size_t done = 0, total = 0;
+  long long frames_done = 0, frames_total = 0;
+};
+
 struct JobOptions {
   std::vector<std::string> inputs;  // files and folders
   std::string asf_override;         // skeleton for every AMC (else found beside it)
   LoadSettings load;
   codec::CodecSettings codec;
-  // Called from the job's thread with a stage name and progress (done of total).
-  std::function<void(const std::string& stage, std::size_t done, std::size_t total)> progress;
+  // Called as every stage advances, one call at a time (not always from the caller's thread).
+  std::function<void(const JobProgress&)> progress;
 };
 
 struct InputFailure {

@@ -71,13 +71,16 @@ std::string clip_settings_key(const CodecSettings& settings);
 // values were dropped after stage 1 (to bound memory) is brought back by `reload(i)`, one
 // at a time per running task.
 using MotionReloader = std::function<Motion(std::size_t motion)>;
+// Called as motions finish their last stage (fix-ups and errors, the long one): how many, and
+// their frames; first with (0, 0) when it starts. From worker threads, one call at a time.
+using EncodeProgress = std::function<void(std::size_t motions_done, long long frames_done)>;
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                                 const CodecSettings& settings, EncodeReport* report = nullptr,
-                                const MotionReloader& reload = {});
+                                const MotionReloader& reload = {}, const EncodeProgress& progress = {});
 // The same, consuming the clips: their vectors are freed once every coefficient exists.
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, PreparedClips&& prepared,
                                 const CodecSettings& settings, EncodeReport* report = nullptr,
-                                const MotionReloader& reload = {});
+                                const MotionReloader& reload = {}, const EncodeProgress& progress = {});
 
 // All stages over all motions (parallel with oneTBB; identical output at any thread count).
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
