@@ -52,7 +52,8 @@ std::string ProgressLine::format(const pipeline::JobProgress& p, double elapsed_
   // The rate and ETA of the stage: by frames when it counts them, else by its steps.
   const double done = p.frames_total > 0 ? double(p.frames_done) : double(p.done);
   const double total = p.frames_total > 0 ? double(p.frames_total) : double(p.total);
-  if (stage_s > 0.2 && done > 0) {
+  const bool finished = p.total > 0 && p.done == p.total;  // a short stage's rate: at its end
+  if ((stage_s > 0.2 || (finished && stage_s > 0)) && done > 0) {
     if (p.frames_done > 0) line.append("  ").append(count(double(p.frames_done) / stage_s)).append(" frames/s");
     if (total > done) line.append("  ETA ").append(seconds((total - done) / (done / stage_s)));
   }

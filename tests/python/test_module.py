@@ -258,3 +258,16 @@ def test_extract_writes_files_like_the_originals(archive, cli, tmp_path):
     assert os.path.getsize(exact) > 1.3 * os.path.getsize(folder / "cmu-bvh" / "02" / "02_01.bvh")
     r = cli("extract", archive.path, "--motion", "02_01", "-o", tmp_path / "x.bvh", "--precision", "40", check=False)
     assert r.returncode == 2 and "--precision 40: expected source, exact or a digit count" in r.stderr
+
+
+def test_cli_progress_lines_and_quiet(cli, tmp_path):
+    r = cli("compress", SAMPLE, "-o", tmp_path / "a.mcz.h5")
+    lines = [l for l in r.stderr.splitlines() if l.startswith("mocapz: ")]
+    stages = [l.split()[1] for l in lines]
+    assert stages[0] == "parse" and "model" in stages and stages[-1] == "encode", r.stderr
+    assert "7/7 motions  2269/2269 frames" in lines[-1] and "frames/s" in lines[-1], lines[-1]
+    assert not any(l.startswith("mocapz: ") for l in cli("compress", SAMPLE, "-o", tmp_path / "b.mcz.h5", "--quiet").stderr.splitlines())
+    r = cli("verify", tmp_path / "a.mcz.h5", "--against", SAMPLE)
+    assert "mocapz: compare 7/7 motions  2269/2269 frames" in r.stderr, r.stderr
+    r = cli("extract", tmp_path / "a.mcz.h5", "--all", "-o", str(tmp_path / "x") + "/")
+    assert "mocapz: extract 7/7 motions  2269/2269 frames" in r.stderr, r.stderr
