@@ -119,6 +119,30 @@ TEST(Streams, FixupValuesSummingPastInt32AreCorruptNotOverflow) {
   EXPECT_THROW(read_motion_stream(big.enc.finish(), s.codebook, s.motion, kHandWrittenVersion), CorruptStreamError);
 }
 
+TEST(Streams, ConstantsOfAnyMagnitudeWriteAndReadBack) {
+  // Found by tests/fuzz (regressions/stream/constant_mantissa_past_uint64.bin): a constant whose
+  // shortest text is fixed notation of 21 digits overflowed the decimal's mantissa, and the
+  // writer refused the stream the reader had accepted.
+  for (const double v : {1.2345678901234568e20, -9.87654321e25, 1e22, 1e300, 5e-324, 0.1, -123.456, 1200.0}) {
+    MicroMotion s;
+    s.motion.frame_count = 8;  // one clip, one decode run
+    s.motion.cluster = {0};
+    s.motion.anchor_q = {0, 0, 0};
+    s.motion.run_branches.assign(s.motion.skeleton->bones.size(), {});
+    const int channels = s.motion.skeleton->channel_count();
+    s.motion.constants = {std::vector<std::uint8_t>(channels, 0), std::vector<double>(channels, 0.0)};
+    s.motion.constants.fixed[1] = 1;
+    s.motion.constants.value[1] = v;
+    const std::vector<std::uint8_t> bytes = write_motion_stream(s.motion, s.codebook);
+    EncodedMotion back;
+    back.skeleton = s.motion.skeleton;
+    back.frame_count = 8;
+    read_motion_stream(bytes, s.codebook, back);
+    ASSERT_TRUE(back.constants.is_fixed(1)) << v;
+    EXPECT_EQ(back.constants.value[1], v);
+  }
+}
+
 TEST(Streams, AFrameCountTheBytesCannotBackAllocatesNothing) {
   // 2^30 frames (the archive reader's limit) from 10 bytes: "truncated", at once. The reader
   // used to size the clip arrays from the frame count first: 2.4 GB for this.

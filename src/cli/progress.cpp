@@ -26,9 +26,29 @@ std::string seconds(double s) {
 
 }  // namespace
 
-ProgressLine::ProgressLine(bool quiet) : quiet_(quiet), terminal_(::isatty(2) != 0) {}
+ProgressLine::ProgressLine(bool quiet) : quiet_(quiet), terminal_(::isatty(2) != 0) {
+  if (quiet_ || !terminal_) return;
+  ticker_ = std::thread([this] {
+    std::unique_lock lock(mutex_);
+    while (!stopping_) {
+      wake_.wait_for(lock, std::chrono::seconds(1));
+      const Clock::time_point now = Clock::now();
+      if (!stopping_ && line_open_ && now - last_print_ >= std::chrono::seconds(1)) print(now);
+    }
+  });
+}
 
-ProgressLine::~ProgressLine() { finish(); }
+ProgressLine::~ProgressLine() {
+  if (ticker_.joinable()) {
+    {
+      const std::lock_guard lock(mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    ticker_.join();
+  }
+  finish();
+}
 
 void ProgressLine::finish() {
   const std::lock_guard lock(mutex_);
@@ -64,17 +84,18 @@ void ProgressLine::update(const pipeline::JobProgress& p) {
   if (quiet_) return;
   const std::lock_guard lock(mutex_);
   const Clock::time_point now = Clock::now();
-  const bool new_stage = p.stage != stage_;
-  if (new_stage) {
-    stage_ = p.stage;
-    stage_start_ = now;
-  }
+  const bool new_stage = p.stage != last_.stage;
+  if (new_stage) stage_start_ = now;
+  last_ = p;
   const bool stage_done = p.total > 0 && p.done == p.total;
   const auto since_print = now - last_print_;
-  if (!(new_stage || stage_done || since_print > (terminal_ ? std::chrono::milliseconds(100) : std::chrono::seconds(10))))
-    return;
+  if (new_stage || stage_done || since_print > (terminal_ ? std::chrono::milliseconds(100) : std::chrono::seconds(10)))
+    print(now);
+}
+
+void ProgressLine::print(Clock::time_point now) {
   last_print_ = now;
-  const std::string line = format(p, std::chrono::duration<double>(now - start_).count(),
+  const std::string line = format(last_, std::chrono::duration<double>(now - start_).count(),
                                   std::chrono::duration<double>(now - stage_start_).count());
   if (terminal_) {
     std::fprintf(stderr, "\r%s\x1b[K", line.c_str());  // rewritten in place, the rest of the old line cleared

@@ -98,7 +98,9 @@ double usual_constant(const Skeleton& s, int bone, Channel c) {
 
 // A double as the shortest decimal that reads back to it (std::to_chars, then from_chars:
 // both exact), ±mantissa·10^exponent: what text files hold, so a constant from a file costs a
-// few bytes ("-12.3456": 21 bits of mantissa), not the 64 bits of the double.
+// few bytes ("-12.3456": 21 bits of mantissa), not the 64 bits of the double. Scientific
+// form: at most 17 digits (the shortest fixed form of 1.2345678901234568e20 has 21, past
+// uint64); the same mantissa and exponent as the fixed form's wherever that one fits.
 struct Decimal {
   int negative = 0;
   std::uint64_t mantissa = 0;  // < 10^17, no trailing zeros
@@ -107,7 +109,7 @@ struct Decimal {
 
 Decimal shortest_decimal(double v) {
   char text[64];
-  char* const end = std::to_chars(text, text + sizeof text - 1, v).ptr;
+  char* const end = std::to_chars(text, text + sizeof text - 1, v, std::chars_format::scientific).ptr;
   *end = '\0';  // strtol below reads to it
   Decimal d;
   const char* p = text;
