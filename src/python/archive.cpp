@@ -26,7 +26,7 @@ class PyArchive {
   }
 
   archive::ArchiveReader& reader() const {
-    if (!reader_) throw py::value_error(path_ + ": the archive is closed");
+    if (!reader_) throw py::value_error(printable(path_) + ": the archive is closed");
     return *reader_;
   }
   const std::string& path() const { return path_; }
@@ -41,14 +41,15 @@ class PyArchive {
       int i = motion.cast<int>();
       if (i < 0) i += r.motion_count();
       if (i < 0 || i >= r.motion_count())
-        throw py::index_error(path_ + ": motion index " + py::str(motion).cast<std::string>() + " out of range (" +
+        throw py::index_error(printable(path_) + ": motion index " + py::str(motion).cast<std::string>() + " out of range (" +
                               std::to_string(r.motion_count()) + " motions)");
       return i;
     }
-    const std::string name = motion.cast<std::string>();
+    const std::string name = bytes_of(motion);
     const int i = r.find(name);
     if (i < 0)
-      throw py::key_error(path_ + ": no motion named '" + name + "' (or the name is ambiguous; Archive.motions lists them)");
+      throw py::key_error(printable(path_ + ": no motion named '" + name +
+                                    "' (or the name is ambiguous; Archive.motions lists them)"));
     return i;
   }
 
@@ -97,17 +98,19 @@ py::object json_to_python(const nlohmann::json& j) {
 void bind_motion_info(py::module_& m) {
   py::class_<MotionInfo>(m, "MotionInfo", "What the archive's index says of one motion (nothing decoded)")
       .def_readonly("index", &MotionInfo::index)
-      .def_readonly("name", &MotionInfo::name)
+      .def_property_readonly("name", [](const MotionInfo& i) { return text(i.name); })
       .def_readonly("frames", &MotionInfo::frames)
       .def_readonly("fps", &MotionInfo::fps)
       .def_property_readonly("seconds", [](const MotionInfo& i) { return i.fps > 0 ? i.frames / i.fps : 0.0; })
-      .def_readonly("skeleton", &MotionInfo::skeleton, "The skeleton's name (Archive.skeleton(motion) gives it all)")
+      .def_property_readonly("skeleton", [](const MotionInfo& i) { return text(i.skeleton); },
+                             "The skeleton's name (Archive.skeleton(motion) gives it all)")
       .def_readonly("format", &MotionInfo::format, "The source format: 'amc' or 'bvh'")
-      .def_readonly("source", &MotionInfo::source, "The input file it was compressed from")
+      .def_property_readonly("source", [](const MotionInfo& i) { return text(i.source); },
+                             "The input file it was compressed from")
       .def_property_readonly("error", [](const MotionInfo& i) { return error_dict(i.error); },
                              "The joint error the encoder measured: rms_cm, p99_cm, max_cm")
       .def("__repr__", [](const MotionInfo& i) {
-        return "<mocapz.MotionInfo '" + i.name + "': " + std::to_string(i.frames) + " frames, " + i.format + ">";
+        return "<mocapz.MotionInfo '" + printable(i.name) + "': " + std::to_string(i.frames) + " frames, " + i.format + ">";
       });
 }
 
@@ -116,9 +119,9 @@ void bind_motion_info(py::module_& m) {
 void bind_archive(py::module_& m) {
   bind_motion_info(m);
   py::class_<PyArchive>(m, "Archive", "A mocapz archive open for reading; safe to decode from several threads")
-      .def_property_readonly("path", &PyArchive::path)
+      .def_property_readonly("path", [](const PyArchive& a) { return text(a.path()); })
       .def_property_readonly("format_version", [](const PyArchive& a) { return a.reader().format_version(); })
-      .def_property_readonly("names", [](const PyArchive& a) { return a.reader().names(); })
+      .def_property_readonly("names", [](const PyArchive& a) { return texts(a.reader().names()); })
       .def_property_readonly("motions", [](const PyArchive& a) {
         std::vector<MotionInfo> all;
         for (int i = 0; i < a.reader().motion_count(); ++i) all.push_back(a.info(i));
@@ -134,7 +137,7 @@ void bind_archive(py::module_& m) {
       })
       .def("__len__", [](const PyArchive& a) { return a.reader().motion_count(); })
       .def("__getitem__", [](const PyArchive& a, const py::object& motion) { return a.info(a.index_of(motion)); })
-      .def("__contains__", [](const PyArchive& a, const std::string& name) { return a.reader().find(name) >= 0; })
+      .def("__contains__", [](const PyArchive& a, const py::object& name) { return a.reader().find(bytes_of(name)) >= 0; })
       .def("__iter__", [](const PyArchive& a) {
         std::vector<MotionInfo> all;
         for (int i = 0; i < a.reader().motion_count(); ++i) all.push_back(a.info(i));
@@ -177,11 +180,11 @@ void bind_archive(py::module_& m) {
       .def("__enter__", [](py::object self) { return self; })
       .def("__exit__", [](PyArchive& a, const py::args&) { a.close(); })
       .def("__repr__", [](const PyArchive& a) {
-        return "<mocapz.Archive '" + a.path() + "': " + std::to_string(a.reader().motion_count()) + " motions>";
+        return "<mocapz.Archive '" + printable(a.path()) + "': " + std::to_string(a.reader().motion_count()) + " motions>";
       });
 
   m.def("open", [](const py::object& path, std::uint64_t max_memory) {
-    return PyArchive(py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>(), max_memory);
+    return PyArchive(bytes_of(path), max_memory);
   }, py::arg("path"), py::arg("max_memory") = archive::kDefaultMemoryLimit,
      "Opens an archive (checks its format and version, reads its index). max_memory: the most one read or "
      "decode may allocate, in bytes, as `mocapz extract --max-memory`. Raises mocapz.ArchiveError.");

@@ -28,12 +28,34 @@ FrameSelection select_frames(const py::object& frames, int frame_count) {
   return s;
 }
 
-std::vector<std::string> channel_names(const Skeleton& skeleton) {
-  std::vector<std::string> names;
+py::list channel_names(const Skeleton& skeleton) {
+  py::list names;
   const bool bvh = skeleton.format == SkeletonFormat::Bvh;
   for (const Bone& b : skeleton.bones)
-    for (Channel c : b.dofs) names.push_back(b.name + "." + (bvh ? channel_name_bvh(c) : channel_name_asf(c)));
+    for (Channel c : b.dofs) names.append(text(b.name + "." + (bvh ? channel_name_bvh(c) : channel_name_asf(c))));
   return names;
+}
+
+py::str text(const std::string& bytes) {
+  PyObject* s = PyUnicode_DecodeFSDefaultAndSize(bytes.data(), static_cast<Py_ssize_t>(bytes.size()));
+  if (!s) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(s);
+}
+
+py::list texts(const std::vector<std::string>& bytes) {
+  py::list out;
+  for (const std::string& b : bytes) out.append(text(b));
+  return out;
+}
+
+std::string printable(const std::string& bytes) {
+  PyObject* s = PyUnicode_DecodeUTF8(bytes.data(), static_cast<Py_ssize_t>(bytes.size()), "replace");
+  if (!s) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(s).cast<std::string>();
+}
+
+std::string bytes_of(const py::handle& name_or_path) {
+  return py::module_::import("os").attr("fsencode")(name_or_path).cast<std::string>();
 }
 
 py::array_t<float> channel_array(const Motion& motion, const FrameSelection& s) {
@@ -109,20 +131,20 @@ void bind_skeleton(py::module_& m) {
                            "A motion's skeleton. Joints are its joint points: every bone's point (ASF: the bone's end; "
                            "BVH: the joint, End Sites included), then the start of each ASF bone below the root that "
                            "translates, in the order of positions() arrays.")
-      .def_property_readonly("name", [](const SkeletonView& v) { return v.skeleton->name; })
+      .def_property_readonly("name", [](const SkeletonView& v) { return text(v.skeleton->name); })
       .def_property_readonly("format", [](const SkeletonView& v) {
         return v.skeleton->format == SkeletonFormat::Asf ? "asf" : "bvh";
       })
       .def_property_readonly("cm_per_unit", [](const SkeletonView& v) { return v.skeleton->cm_per_unit; },
                              "Centimetres per length unit of the file")
       .def_property_readonly("bones", [](const SkeletonView& v) {
-        std::vector<std::string> names;
-        for (const Bone& b : v.skeleton->bones) names.push_back(b.name);
+        py::list names;
+        for (const Bone& b : v.skeleton->bones) names.append(text(b.name));
         return names;
       })
       .def_property_readonly("joints", [](const SkeletonView& v) {
-        std::vector<std::string> names;
-        for (int j = 0; j < joint_point_count(*v.skeleton); ++j) names.push_back(joint_point_name(*v.skeleton, j));
+        py::list names;
+        for (int j = 0; j < joint_point_count(*v.skeleton); ++j) names.append(text(joint_point_name(*v.skeleton, j)));
         return names;
       })
       .def_property_readonly("parents", [](const SkeletonView& v) { return joint_parents(*v.skeleton); },
@@ -134,7 +156,7 @@ void bind_skeleton(py::module_& m) {
       .def_property_readonly("channel_names", [](const SkeletonView& v) { return channel_names(*v.skeleton); })
       .def("__len__", [](const SkeletonView& v) { return joint_point_count(*v.skeleton); })
       .def("__repr__", [](const SkeletonView& v) {
-        return "<mocapz.Skeleton '" + v.skeleton->name + "': " + std::to_string(v.skeleton->bones.size()) + " bones, " +
+        return "<mocapz.Skeleton '" + printable(v.skeleton->name) + "': " + std::to_string(v.skeleton->bones.size()) + " bones, " +
                std::to_string(joint_point_count(*v.skeleton)) + " joints>";
       });
 }

@@ -23,7 +23,16 @@ struct FrameSelection {
 FrameSelection select_frames(const py::object& frames, int frame_count);
 
 // "lfemur.rx" / "Hips.Xrotation": one name per value of a frame, in frame order.
-std::vector<std::string> channel_names(const Skeleton& skeleton);
+py::list channel_names(const Skeleton& skeleton);
+
+// Names and paths from files as Python str: bytes that are not UTF-8 (a Latin-1 file name)
+// become lone surrogates, os.fsdecode's rule, so they go back through os.fsencode intact.
+py::str text(const std::string& bytes);
+py::list texts(const std::vector<std::string>& bytes);
+// Bytes for a message or repr (UTF-8, bytes that are not shown as U+FFFD).
+std::string printable(const std::string& bytes);
+// A path (str, bytes or os.PathLike) or a name (str or bytes) as the bytes it stands for.
+std::string bytes_of(const py::handle& name_or_path);
 // (selected frames × channels) float32 of `motion`'s frames as `selection` picks them.
 py::array_t<float> channel_array(const Motion& motion, const FrameSelection& selection);
 // (selected frames × joint points × 3) float32, cm; FK runs without the GIL.

@@ -16,19 +16,19 @@ namespace fs = std::filesystem;
 namespace mocapz::python {
 namespace {
 
-std::string path_text(const py::handle& p) { return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>(); }
 
 std::vector<std::string> input_paths(const py::object& inputs) {
-  if (py::isinstance<py::str>(inputs) || py::hasattr(inputs, "__fspath__")) return {path_text(inputs)};
+  if (py::isinstance<py::str>(inputs) || py::isinstance<py::bytes>(inputs) || py::hasattr(inputs, "__fspath__"))
+    return {bytes_of(inputs)};
   std::vector<std::string> paths;
-  for (const py::handle& p : inputs) paths.push_back(path_text(p));
+  for (const py::handle& p : inputs) paths.push_back(bytes_of(p));
   return paths;
 }
 
 // The config file, then the keyword settings (as one JSON object: types as Python gave them).
 pipeline::JobConfig job_config(const py::object& config, const py::dict& settings) {
   pipeline::JobConfig job;
-  if (!config.is_none()) pipeline::apply_config_file(path_text(config), job);
+  if (!config.is_none()) pipeline::apply_config_file(bytes_of(config), job);
   if (!settings.empty()) {
     const std::string text = py::module_::import("json").attr("dumps")(settings).cast<std::string>();
     pipeline::apply_config_text(text, "compress() settings", job);
@@ -41,9 +41,9 @@ py::dict summary(const pipeline::JobResult& r, const std::string& output) {
   py::dict d;
   d["motions"] = r.contents.database.motions.size();
   py::list failed;
-  for (const pipeline::InputFailure& f : r.failures) failed.append(py::make_tuple(f.path, f.message));
+  for (const pipeline::InputFailure& f : r.failures) failed.append(py::make_tuple(text(f.path), text(f.message)));
   d["failed"] = failed;
-  d["notes"] = r.notes;
+  d["notes"] = texts(r.notes);
   d["frames"] = r.frames;
   d["seconds_of_motion"] = r.seconds_of_motion;
   d["input_bytes"] = r.input_bytes;
@@ -65,13 +65,13 @@ void bind_compress(py::module_& m) {
       "compress",
       [](const py::object& inputs, const py::object& output, const py::object& config, const py::object& threads,
          const py::object& progress, const py::object& asf, bool strict, const py::kwargs& settings) {
-        const std::string out = path_text(output);
+        const std::string out = bytes_of(output);
         const pipeline::JobConfig job_settings = job_config(config, settings);
         const fs::path folder = fs::path(out).parent_path().empty() ? fs::path(".") : fs::path(out).parent_path();
         if (!fs::is_directory(folder)) throw std::ios_base::failure(out + ": cannot write here (folder " + folder.string() + " missing)");
         pipeline::JobOptions job;
         job.inputs = input_paths(inputs);
-        if (!asf.is_none()) job.asf_override = path_text(asf);
+        if (!asf.is_none()) job.asf_override = bytes_of(asf);
         job.load = job_settings.load;
         job.codec = job_settings.codec;
         // The callback runs with the GIL taken; its first exception stops further calls and
@@ -114,7 +114,7 @@ void bind_compress(py::module_& m) {
         py::dict d = summary(result, out);
         if (!result.failures.empty())
           py::module_::import("warnings").attr("warn")(std::to_string(result.failures.size()) + " input(s) failed: " +
-                                                       result.failures[0].message);
+                                                       printable(result.failures[0].message));
         return d;
       },
       py::arg("inputs"), py::arg("output"), py::arg("config") = py::none(), py::arg("threads") = py::none(),

@@ -18,6 +18,9 @@ PyObject* new_error(py::module_& m, const char* name, PyObject* bases, const cha
   return type;
 }
 
+// The message as str: a file's name in it that is not UTF-8 shows as U+FFFD, not a second error.
+void set_error(PyObject* type, const char* what) { PyErr_SetString(type, printable(what).c_str()); }
+
 void bind_errors(py::module_& m) {
   static PyObject* base = new_error(m, "Error", PyExc_Exception, "Every error mocapz raises");
   const auto both = [&](PyObject* builtin) { return py::make_tuple(py::handle(base), py::handle(builtin)).release().ptr(); };
@@ -32,15 +35,15 @@ void bind_errors(py::module_& m) {
     try {
       if (error) std::rethrow_exception(error);
     } catch (const InputError& e) {
-      PyErr_SetString(input, e.what());
+      set_error(input, e.what());
     } catch (const archive::ArchiveError& e) {
-      PyErr_SetString(archive, e.what());
+      set_error(archive, e.what());
     } catch (const pipeline::ConfigError& e) {
-      PyErr_SetString(config, e.what());
+      set_error(config, e.what());
     } catch (const FormatLimitError& e) {
-      PyErr_SetString(limit, e.what());
+      set_error(limit, e.what());
     } catch (const std::ios_base::failure& e) {
-      PyErr_SetString(output, e.what());
+      set_error(output, e.what());
     }
   });
 }

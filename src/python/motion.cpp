@@ -43,7 +43,7 @@ MotionView read_motion_file(const std::string& path, const std::string& asf, dou
 
 void bind_motion(py::module_& m) {
   py::class_<MotionView>(m, "Motion", "One motion's channels in memory (read from a file, or decoded from an archive)")
-      .def_readonly("name", &MotionView::name)
+      .def_property_readonly("name", [](const MotionView& v) { return text(v.name); })
       .def_property_readonly("format", [](const MotionView& v) { return format_name(v.format); })
       .def_property_readonly("frames", [](const MotionView& v) { return v.motion->frame_count; })
       .def_property_readonly("fps", [](const MotionView& v) { return v.motion->fps; })
@@ -59,17 +59,14 @@ void bind_motion(py::module_& m) {
            "(frames × joints × 3) float32: joint positions in cm, joints as skeleton.joints")
       .def("__len__", [](const MotionView& v) { return v.motion->frame_count; })
       .def("__repr__", [](const MotionView& v) {
-        return "<mocapz.Motion '" + v.name + "': " + std::to_string(v.motion->frame_count) + " frames at " +
+        return "<mocapz.Motion '" + printable(v.name) + "': " + std::to_string(v.motion->frame_count) + " frames at " +
                py::str(py::float_(v.motion->fps)).cast<std::string>() + " fps>";
       });
 
   m.def(
       "read",
       [](const py::object& path, const py::object& asf, double fps, double cm_per_unit, bool auto_unit) {
-        const auto text = [](const py::object& p) {
-          return p.is_none() ? std::string() : py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
-        };
-        return read_motion_file(text(path), text(asf), fps, cm_per_unit, auto_unit);
+        return read_motion_file(bytes_of(path), asf.is_none() ? std::string() : bytes_of(asf), fps, cm_per_unit, auto_unit);
       },
       py::arg("path"), py::arg("asf") = py::none(), py::arg("fps") = 0.0, py::arg("cm_per_unit") = 0.0,
       py::arg("auto_unit") = false,

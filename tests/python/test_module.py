@@ -271,3 +271,22 @@ def test_cli_progress_lines_and_quiet(cli, tmp_path):
     assert "mocapz: compare 7/7 motions  2269/2269 frames" in r.stderr, r.stderr
     r = cli("extract", tmp_path / "a.mcz.h5", "--all", "-o", str(tmp_path / "x") + "/")
     assert "mocapz: extract 7/7 motions  2269/2269 frames" in r.stderr, r.stderr
+
+
+def test_names_that_are_not_utf8(tmp_path):
+    # A Latin-1 file name: its motion's name comes back as os.fsdecode gives it (lone
+    # surrogates) and finds the motion again; messages show the byte as U+FFFD.
+    folder = tmp_path / "latin1"
+    folder.mkdir()
+    name = os.fsdecode(b"caf\xe9")
+    with open(os.path.join(os.fsencode(folder), b"caf\xe9.bvh"), "wb") as f:
+        f.write(open(BVH, "rb").read())
+    mocapz.compress(folder, tmp_path / "l.mcz.h5")
+    with mocapz.open(tmp_path / "l.mcz.h5") as a:
+        assert a.names == [name] and [m.name for m in a] == [name]
+        assert a[name].source.endswith(name + ".bvh")
+        assert a.positions(name).shape[0] == 344 and name in a
+        assert a.positions(os.fsencode(name)).shape[0] == 344
+        with pytest.raises(KeyError, match="no motion named 'caf\ufffd2'"):
+            a.positions(os.fsdecode(b"caf\xe92"))
+    assert mocapz.read(os.path.join(os.fsencode(folder), b"caf\xe9.bvh")).name == name
