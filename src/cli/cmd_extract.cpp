@@ -12,6 +12,7 @@
 #include "archive/archive.hpp"
 #include "mocap/error.hpp"
 #include "mocap/fk.hpp"
+#include "mocap/motion_io.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "motion_output.hpp"
@@ -138,11 +139,14 @@ int run_extract(const ExtractOptions& o) {
     }
     Motion motion = reader.decode_motion(i, window);
     if (precision >= 0) motion.significant_digits = precision;
-    // The tolerance holds for the file too: where rounding could take a joint past it (the
-    // stored error plus the rounding's, a bound), the numbers are written exact instead. An
-    // ASF in radians rounds other numbers than these: written exact.
+    const std::string own_ext = reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh";
+    const std::string relative = into_folder ? reader.names()[i] + own_ext : fs::path(o.output).filename().string();
+    // The digits are used only for a file of the motion's own format (CSV has its own, a
+    // conversion its exact numbers). The tolerance holds for that file too: where rounding
+    // could take a joint past it (the stored error plus the rounding's, a bound), the numbers
+    // are written exact instead. An ASF in radians rounds other numbers than these: exact.
     const double tolerance = reader.settings().tolerance_cm;
-    if (motion.significant_digits > 0 &&
+    if (motion.significant_digits > 0 && lower_extension(relative) == own_ext &&
         (motion.skeleton->asf_angle_radians || reader.stored_error(i).max_cm + rounding_error_cm(motion) > tolerance)) {
       std::fprintf(stderr, "mocapz: %s: written with exact numbers (%d significant digits could take a joint past the %.6g cm tolerance)\n",
                    reader.names()[i].c_str(), motion.significant_digits, tolerance);
@@ -150,7 +154,7 @@ int run_extract(const ExtractOptions& o) {
     }
     const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
     if (into_folder)
-      write_motion_file(motion, *folder, reader.names()[i] + (reader.format(i) == MotionFormat::Amc ? ".amc" : ".bvh"), asf);
+      write_motion_file(motion, *folder, relative, asf);
     else
       write_motion_file(motion, o.output, asf);
   }

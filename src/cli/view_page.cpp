@@ -35,13 +35,7 @@ nlohmann::ordered_json skeleton_json(const Skeleton& s) {
                      {"base_cm", vector_json(r.base_cm)}, {"length_dir_cm", vector_json(r.length_dir_cm)},
                      {"start_point", r.start_point}});
   }
-  // Each joint point's parent: a bone's point hangs from its start point when it has one.
-  const std::vector<int> start = start_points(s);
-  std::vector<int> parent(joint_point_count(s), -1);
-  for (std::size_t k = 0; k < s.bones.size(); ++k) {
-    parent[k] = start[k] >= 0 ? start[k] : s.bones[k].parent;
-    if (start[k] >= 0) parent[start[k]] = s.bones[k].parent;
-  }
+  const std::vector<int> parent = joint_point_parents(s);
   nlohmann::ordered_json points = nlohmann::ordered_json::array();
   for (std::size_t p = 0; p < parent.size(); ++p)
     points.push_back({{"name", joint_point_name(s, static_cast<int>(p))}, {"parent", parent[p]}});

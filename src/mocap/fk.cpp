@@ -77,6 +77,16 @@ std::string joint_point_name(const Skeleton& s, int point) {
   return "point " + std::to_string(point);
 }
 
+std::vector<int> joint_point_parents(const Skeleton& s) {
+  const std::vector<int> start = start_points(s);
+  std::vector<int> parent(joint_point_count(s), -1);
+  for (std::size_t k = 0; k < s.bones.size(); ++k) {
+    parent[k] = start[k] >= 0 ? start[k] : s.bones[k].parent;
+    if (start[k] >= 0) parent[start[k]] = s.bones[k].parent;
+  }
+  return parent;
+}
+
 namespace {
 
 BoneRest bone_rest(const Skeleton& skeleton, int k) {

@@ -92,16 +92,10 @@ struct SkeletonView {
   std::shared_ptr<const Skeleton> skeleton;
 };
 
-// Each joint point's parent point: a bone's point hangs from its start point when it has one
-// (ASF bones that translate), else from its parent bone's point.
 py::array_t<std::int32_t> joint_parents(const Skeleton& s) {
-  const std::vector<int> start = start_points(s);
-  py::array_t<std::int32_t> out(joint_point_count(s));
-  std::int32_t* p = out.mutable_data();
-  for (std::size_t k = 0; k < s.bones.size(); ++k) {
-    p[k] = start[k] >= 0 ? start[k] : s.bones[k].parent;
-    if (start[k] >= 0) p[start[k]] = s.bones[k].parent;
-  }
+  const std::vector<int> parents = joint_point_parents(s);
+  py::array_t<std::int32_t> out(static_cast<py::ssize_t>(parents.size()));
+  std::copy(parents.begin(), parents.end(), out.mutable_data());
   return out;
 }
 

@@ -25,6 +25,9 @@ namespace mocapz {
 int joint_point_count(const Skeleton& skeleton);
 std::vector<int> start_points(const Skeleton& skeleton);  // per bone: its start point, or -1
 std::string joint_point_name(const Skeleton& skeleton, int point);  // "lhumerus", "lhumerus start"
+// Per joint point, the point a bone line is drawn to (-1 for the root): a bone's point hangs
+// from its start point when it has one, else from its parent bone's point.
+std::vector<int> joint_point_parents(const Skeleton& skeleton);
 
 struct Pose {
   std::vector<Eigen::Matrix3d> rotation;  // per bone: world rotation (ASF G_k, BVH W_j)
