@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1, 2 or 3, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1 to 4, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
@@ -34,11 +34,13 @@ import sys
 import h5py
 import numpy as np
 
-KNOWN_VERSIONS = (1, 2, 3)
+KNOWN_VERSIONS = (1, 2, 3, 4)
 DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
 MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits
-COEFFICIENT_CONTEXTS = 64
+COEFFICIENT_CONTEXTS = 64  # formats 1–3
+COMPONENT_CONTEXTS = 256  # format 4, apart for predicted components
+BASIS_ROW_CONTEXTS = 4  # basis_coding.cpp
 
 
 def _text(value):
@@ -114,10 +116,39 @@ def read_codebook(f, t):
     comps = g["components"][:].astype(int)
     cb["components"] = comps
     cb["means"] = (g["mean_q"][:].reshape(len(comps), D) * cb["mean_step_cm"]).astype(np.float32)
-    basis = (g["basis_q"][:] * 2.0 ** -(cb["basis_bits"] - 1)).astype(np.float32)
+    scale = 2.0 ** -(cb["basis_bits"] - 1)
+    if "basis_stream" in g:  # format 4: range-coded, per component its shift and prediction flag
+        first = np.concatenate([[0], np.cumsum(comps)])
+        shifts, predicted = g["basis_shift"][:].astype(int), g["coefficient_predicted"][:].astype(int)
+        offsets, stream = g["basis_stream_offset"][:].astype(int), g["basis_stream"][:]
+        rows = 4 if cb["bezier"] else cb["clip_frames"]
+        cb["predicted"] = [predicted[first[c]:first[c + 1]] for c in range(len(comps))]
+        cb["bases"] = [(_read_basis(stream[offsets[c]:offsets[c + 1]], comps[c], D, rows,
+                                    shifts[first[c]:first[c + 1]]) * scale).astype(np.float32)
+                       for c in range(len(comps))]
+        return cb
+    basis = (g["basis_q"][:] * scale).astype(np.float32)
     ends = np.concatenate([[0], np.cumsum(comps * D)])
     cb["bases"] = [basis[ends[c]:ends[c + 1]].reshape(comps[c], D) for c in range(len(comps))]
+    cb["predicted"] = [np.zeros(p, dtype=int) for p in comps]
     return cb
+
+
+def _read_basis(data, p, D, rows, shifts):
+    """src/codec/basis_coding.cpp read_basis_stream: per component, row 0 of its rows × (D/rows)
+    entries as they are, every later row as the change from the row above, a context per row
+    index (the last for rows 3 and on); entries are the values times 2^shift."""
+    dec, width = RangeDecoder(data), D // rows
+    ctx = [_context() for _ in range(BASIS_ROW_CONTEXTS)]
+    out = np.zeros((p, D), dtype=np.int64)
+    for j in range(p):
+        above = [0] * width
+        for r in range(rows):
+            c = ctx[min(r, BASIS_ROW_CONTEXTS - 1)]
+            row = [above[i] + dec.integer(c) for i in range(width)]
+            out[j, r * width:(r + 1) * width] = np.array(row, dtype=np.int64) << int(shifts[j])
+            above = row
+    return out
 
 
 def _context():
@@ -275,13 +306,24 @@ def read_motion(f, name, codebook=None):
         refinement = dec.integer(_context())  # fix-up steps halved this many times
     cluster_ctx, anchor_ctx = _context(), [_context() for _ in range(3)]
     coefficient_ctx = [_context() for _ in range(COEFFICIENT_CONTEXTS)]
-    clusters, anchor_q, coefficients, previous = [], [], [], [0, 0, 0]
+    component_ctx = [[_context() for _ in range(COMPONENT_CONTEXTS)] for _ in range(2)]  # format 4
+    fmt = int(f.attrs["format_version"])
+    clusters, anchor_q, coefficients, previous, last_q = [], [], [], [0, 0, 0], None
     for _ in range(clips):
         cid = dec.integer(cluster_ctx)
         if not 0 <= cid < len(cb["components"]):
             raise ValueError(f"corrupt motion stream: cluster id {cid}")
         previous = [previous[q] + dec.integer(anchor_ctx[q]) for q in range(3)]
-        q = [dec.integer(coefficient_ctx[min(j, COEFFICIENT_CONTEXTS - 1)]) for j in range(cb["components"][cid])]
+        p = cb["components"][cid]
+        if fmt >= 4:  # a predicted component after a clip of the same cluster: the change from its value
+            same = bool(clusters) and clusters[-1] == cid
+            q = []
+            for j in range(p):
+                kind = 1 if same and cb["predicted"][cid][j] else 0
+                q.append((last_q[j] if kind else 0) + dec.integer(component_ctx[kind][min(j, COMPONENT_CONTEXTS - 1)]))
+        else:
+            q = [dec.integer(coefficient_ctx[min(j, COEFFICIENT_CONTEXTS - 1)]) for j in range(p)]
+        last_q = q
         clusters.append(cid)
         anchor_q.append(previous)
         coefficients.append(np.array(q, dtype=np.float64) * cb["coefficient_step_cm"])

@@ -23,6 +23,7 @@ add_executable(mocapz_tests
   test_job_config.cpp
   test_settings.cpp
   test_streams.cpp
+  test_format4.cpp
   test_layouts.cpp
   test_text_bytes.cpp
   bvh_layouts.cpp

@@ -130,11 +130,13 @@ if [ -d "$data/cmu" ]; then
   check "missing output folder" 5 "$mocapz" compress "$sub" -o "$work/no/such/dir/x.mcz.h5"
 
   # Corruption is reported, never decoded silently.
+  # Into the motion streams' first chunk (HDF5 leaves unused, unread space between objects:
+  # the file's middle byte need not be data).
   cp "$work/a1.mcz.h5" "$work/c.mcz.h5"
-  size=$(stat -c %s "$work/c.mcz.h5")
-  printf '\xff\xfe\xfd\xfc' | dd of="$work/c.mcz.h5" bs=1 seek=$((size / 2)) conv=notrunc status=none
+  at=$(/usr/bin/python3 -c 'import sys, h5py; print(h5py.File(sys.argv[1], "r")["motions/stream"].id.get_chunk_info(0).byte_offset)' "$work/c.mcz.h5")
+  printf '\xff\xfe\xfd\xfc' | dd of="$work/c.mcz.h5" bs=1 seek=$((at + 100)) conv=notrunc status=none
   check "flipped bytes fail verify" 6 "$mocapz" verify "$work/c.mcz.h5"
-  head -c $((size / 2)) "$work/a1.mcz.h5" > "$work/t.mcz.h5"
+  head -c $(($(stat -c %s "$work/a1.mcz.h5") / 2)) "$work/a1.mcz.h5" > "$work/t.mcz.h5"
   check "truncated archive" 6 "$mocapz" info "$work/t.mcz.h5"
   check "not an archive" 6 "$mocapz" verify "$sub/cmu/07/07.asf"
 

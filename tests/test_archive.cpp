@@ -123,7 +123,8 @@ TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   const Built& b = built();
   const std::string damaged = b.path + ".damaged.h5";
-  for (const char* what : {"delete-offsets", "short-offsets", "delete-basis"}) {
+  for (const char* what : {"delete-offsets", "short-offsets", "delete-basis", "delete-basis-offsets", "delete-shifts",
+                           "short-predicted"}) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
       archive::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
@@ -135,7 +136,14 @@ TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
         archive::Handle g(H5Gopen2(f.get(), "motions", H5P_DEFAULT));
         archive::write_vector<std::uint64_t>(g.get(), "stream_offset", {0, 10});
       }
-      if (w == "delete-basis") H5Ldelete(f.get(), "codebooks/0/basis_q", H5P_DEFAULT);
+      if (w == "delete-basis") H5Ldelete(f.get(), "codebooks/0/basis_stream", H5P_DEFAULT);
+      if (w == "delete-basis-offsets") H5Ldelete(f.get(), "codebooks/0/basis_stream_offset", H5P_DEFAULT);
+      if (w == "delete-shifts") H5Ldelete(f.get(), "codebooks/0/basis_shift", H5P_DEFAULT);
+      if (w == "short-predicted") {
+        H5Ldelete(f.get(), "codebooks/0/coefficient_predicted", H5P_DEFAULT);
+        archive::Handle g(H5Gopen2(f.get(), "codebooks/0", H5P_DEFAULT));
+        archive::write_vector<std::uint8_t>(g.get(), "coefficient_predicted", {0, 1});
+      }
     }
     EXPECT_THROW(
         {

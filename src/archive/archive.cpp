@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "archive/version.hpp"
+#include "codec/basis_coding.hpp"
 #include "codec/decoder.hpp"
 #include "codec/markers.hpp"
 #include "codec/streams.hpp"
@@ -73,19 +74,33 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     set_attribute(c.get(), "coefficient_step_cm", cb.coefficient_step_cm);
     set_attribute(c.get(), "dimension", static_cast<std::int64_t>(cb.dimension()));
     std::vector<std::int32_t> components, mean;
-    std::vector<std::int16_t> basis;
+    std::vector<std::uint8_t> shifts, predicted, basis;
+    std::vector<std::uint64_t> basis_offset{0};
+    const int D = cb.dimension();
     for (const codec::ClusterModel& m : cb.clusters) {
       components.push_back(m.components);
       mean.insert(mean.end(), m.mean_q.begin(), m.mean_q.end());
-      for (std::int32_t q : m.basis_q) basis.push_back(static_cast<std::int16_t>(q));  // |q| < 2^15 (basis_bits <= 16)
+      MOCAPZ_EXPECTS(m.basis_shift.size() == std::size_t(m.components), "a basis shift per component");
+      shifts.insert(shifts.end(), m.basis_shift.begin(), m.basis_shift.end());
+      for (int j = 0; j < m.components; ++j) predicted.push_back(m.predicted.empty() ? 0 : m.predicted.at(j));
+      const std::vector<std::uint8_t> bytes = codec::write_basis_stream(m, D, cb.rows_per_clip());
+      basis.insert(basis.end(), bytes.begin(), bytes.end());
+      basis_offset.push_back(basis.size());
     }
     write_vector(c.get(), "components", components);
     write_vector(c.get(), "mean_q", mean);
-    write_vector(c.get(), "basis_q", basis);
+    write_vector(c.get(), "basis_shift", shifts);
+    write_vector(c.get(), "coefficient_predicted", predicted);
+    write_vector(c.get(), "basis_stream", basis, Storage{false, 16384});  // range-coded: deflate finds nothing
+    write_vector(c.get(), "basis_stream_offset", basis_offset);
     describe(c.get(), "components", "p_c: principal components kept, per cluster");
     describe(c.get(), "mean_q", "cluster means, clusters × dimension, in units of the mean_step_cm attribute");
-    describe(c.get(), "basis_q",
-             "bases: for each cluster its p_c components × dimension, in units of 2^-(basis_bits-1)");
+    describe(c.get(), "basis_shift", "per component of every cluster: its basis entries are multiples of 2^basis_shift");
+    describe(c.get(), "coefficient_predicted",
+             "per component of every cluster: 1 = its coefficient is coded as the change from the previous clip's");
+    describe(c.get(), "basis_stream",
+             "bases, range-coded (docs/FORMAT.md): cluster c's p_c components × dimension in units of 2^-(basis_bits-1) are "
+             "basis_stream[basis_stream_offset[c]:basis_stream_offset[c+1]]");
   }
 }
 

@@ -1,11 +1,13 @@
 // ArchiveReader: the index at open, then each motion's bytes, skeleton and codebook
 // clusters on demand (docs/FORMAT.md), all through an ArchiveSource.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 #include "archive/archive.hpp"
 #include "archive/stored_name.hpp"
+#include "codec/basis_coding.hpp"
 #include "codec/decoder.hpp"
 #include "codec/streams.hpp"
 #include "mocap/asf.hpp"
@@ -73,6 +75,7 @@ void ArchiveReader::read_index() {
       throw ArchiveError("format_version " + std::to_string(version) + " is not one this mocapz reads (1.." +
                          std::to_string(kFormatVersion) + ")");
     format_version_ = version;
+    if (version < 4) settings_.basis_rms_fraction = 0;  // every basis entry at basis_bits then
     std::istringstream lines(f.string_attribute(".", "settings"));
     for (std::string line; std::getline(lines, line);) {
       const auto eq = line.find('=');
@@ -238,19 +241,51 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   const std::vector<std::int32_t> components = f.read_vector<std::int32_t>(group + "/components");
   const std::int64_t D = f.integer_attribute(group, "dimension");
   if (D != cb->dimension()) throw ArchiveError(path_ + ": /" + group + ": dimension does not match its skeleton's markers");
-  // Only the component counts now; each cluster's mean and basis when a motion needs it.
-  std::vector<std::uint64_t>& offsets = basis_offset_[index];
-  offsets.assign(1, 0);
+  // Only the component counts (and format 4's per-component flags) now; each cluster's mean
+  // and basis when a motion needs it.
+  std::vector<std::uint64_t> first_component{0};
   for (std::int32_t p : components) {
     if (p < 0 || p > D) throw ArchiveError(path_ + ": /" + group + "/components: out of range");
-    offsets.push_back(offsets.back() + static_cast<std::uint64_t>(p) * D);
+    first_component.push_back(first_component.back() + static_cast<std::uint64_t>(p));
   }
-  if (f.length(group + "/mean_q") != components.size() * D || f.length(group + "/basis_q") != offsets.back())
-    throw ArchiveError(path_ + ": /" + group + ": mean_q or basis_q has the wrong length");
+  if (f.length(group + "/mean_q") != components.size() * D)
+    throw ArchiveError(path_ + ": /" + group + ": mean_q has the wrong length");
   cb->clusters.resize(components.size());
   for (std::size_t c = 0; c < components.size(); ++c) cb->clusters[c].components = components[c];
+  std::vector<std::uint64_t>& offsets = basis_offset_[index];
+  if (format_version_ >= 4) {
+    read_component_flags(group, *cb, first_component.back());
+    offsets = f.read_vector<std::uint64_t>(group + "/basis_stream_offset");
+    const std::uint64_t bytes = f.length(group + "/basis_stream");
+    if (offsets.size() != components.size() + 1 || offsets.front() != 0 || offsets.back() != bytes ||
+        !std::is_sorted(offsets.begin(), offsets.end()))
+      throw ArchiveError(path_ + ": /" + group + "/basis_stream_offset: not the clusters' offsets into basis_stream");
+  } else {
+    offsets.assign(1, 0);
+    for (std::int32_t p : components) offsets.push_back(offsets.back() + static_cast<std::uint64_t>(p) * D);
+    if (f.length(group + "/basis_q") != offsets.back())
+      throw ArchiveError(path_ + ": /" + group + ": basis_q has the wrong length");
+  }
   codebooks_[index] = cb;
   return *cb;
+}
+
+// Format 4: basis_shift and coefficient_predicted, one per component of every cluster.
+void ArchiveReader::read_component_flags(const std::string& group, codec::Codebook& cb, std::uint64_t total) {
+  ArchiveSource& f = *source_;
+  const std::vector<std::uint8_t> shifts = f.read_vector<std::uint8_t>(group + "/basis_shift");
+  const std::vector<std::uint8_t> predicted = f.read_vector<std::uint8_t>(group + "/coefficient_predicted");
+  if (shifts.size() != total || predicted.size() != total)
+    throw ArchiveError(path_ + ": /" + group + ": basis_shift or coefficient_predicted has the wrong length");
+  std::size_t next = 0;
+  for (codec::ClusterModel& m : cb.clusters) {
+    for (int j = 0; j < m.components; ++j, ++next) {
+      if (shifts[next] > cb.basis_bits - 2) throw ArchiveError(path_ + ": /" + group + "/basis_shift: value out of range");
+      if (predicted[next] > 1) throw ArchiveError(path_ + ": /" + group + "/coefficient_predicted: not 0 or 1");
+    }
+    m.basis_shift.assign(shifts.begin() + (next - m.components), shifts.begin() + next);
+    m.predicted.assign(predicted.begin() + (next - m.components), predicted.begin() + next);
+  }
 }
 
 void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& clusters) {
@@ -264,10 +299,21 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
     codec::ClusterModel& m = cb.clusters[c];
     if (m.loaded()) continue;
     const std::vector<std::int32_t> mean = source_->read_range<std::int32_t>(group + "/mean_q", std::uint64_t(c) * D, D);
-    const std::vector<std::int16_t> basis =
-        source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);
-    for (const std::int16_t q : basis)
-      if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+    std::vector<std::int16_t> basis;
+    if (format_version_ >= 4) {
+      const std::vector<std::uint8_t> bytes =
+          source_->read_range<std::uint8_t>(group + "/basis_stream", offsets[c], offsets[c + 1] - offsets[c]);
+      try {
+        basis = codec::read_basis_stream(bytes.data(), bytes.size(), m.components, D, cb.rows_per_clip(),
+                                         m.basis_shift.data(), cb.basis_bits);
+      } catch (const CorruptStreamError& e) {
+        throw ArchiveError(path_ + ": /" + group + "/basis_stream, cluster " + std::to_string(c) + ": " + e.what());
+      }
+    } else {
+      basis = source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);
+      for (const std::int16_t q : basis)
+        if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+    }
     m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits, static_cast<int>(format_version_));
   }
 }
@@ -366,8 +412,10 @@ PartSizes ArchiveReader::part_sizes() {
   ArchiveSource& f = *source_;
   PartSizes s;
   for (int i = 0; f.exists("codebooks/" + std::to_string(i)); ++i)
-    for (const char* d : {"components", "mean_q", "basis_q"})
-      s.codebooks += f.storage_bytes("codebooks/" + std::to_string(i) + "/" + d);
+    for (const char* d : {"components", "mean_q", "basis_q", "basis_shift", "coefficient_predicted", "basis_stream",
+                          "basis_stream_offset"})
+      if (f.exists("codebooks/" + std::to_string(i) + "/" + d))  // formats 1–3 or 4
+        s.codebooks += f.storage_bytes("codebooks/" + std::to_string(i) + "/" + d);
   s.motion_streams = f.storage_bytes("motions/stream");
   for (const char* d : {"stream_offset", "name", "source", "layout", "format", "skeleton", "codebook", "frames",
                         "first_frame_number", "fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})

@@ -9,6 +9,7 @@
 #endif
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -106,6 +107,29 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
   }
 }
 
+// Per component, the low bits of its basis entries that may be dropped. Rounding component j
+// to steps h_j adds about σ_j·h_j/√12 to each coordinate of a clip vector (σ_j² its variance);
+// with h_j = H/σ_j every component adds the same, p of them H·√(p/12), which
+// basis_rms_fraction × tolerance bounds. h_j is 2^(shift−basis_bits+1), rounded down.
+std::vector<std::uint8_t> basis_shifts(const std::vector<double>& variance, int p, const CodecSettings& settings) {
+  std::vector<std::uint8_t> shifts(p, 0);
+  if (settings.basis_rms_fraction <= 0 || p == 0) return shifts;
+  const double H = settings.basis_rms_fraction * settings.tolerance_cm * std::sqrt(12.0 / p);
+  for (int j = 0; j < p; ++j) {
+    const double sigma = std::sqrt(std::max(variance[j], 0.0));
+    if (!(sigma > 0)) {
+      shifts[j] = static_cast<std::uint8_t>(settings.basis_bits - 2);
+      continue;
+    }
+    const double units = H / sigma * std::ldexp(1.0, settings.basis_bits - 1);  // h_j in basis units
+    int exponent = 0;
+    std::frexp(units, &exponent);  // units = m·2^exponent, m in [0.5, 1): floor(log2) exactly
+    const int shift = units >= 1 ? exponent - 1 : 0;
+    shifts[j] = static_cast<std::uint8_t>(std::clamp(shift, 0, settings.basis_bits - 2));
+  }
+  return shifts;
+}
+
 // Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised).
 std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
                               EncodeReport& report) {
@@ -143,10 +167,16 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
     model.components = p;
     model.mean_q.resize(D);
     for (int i = 0; i < D; ++i) model.mean_q[i] = quantize(pca.mean[i], settings.mean_step_cm);
+    model.basis_shift = basis_shifts(pca.variance, p, settings);
     model.basis_q.resize(std::size_t(p) * D);
-    for (std::size_t i = 0; i < model.basis_q.size(); ++i)
-      model.basis_q[i] = std::clamp(static_cast<std::int32_t>(std::lround(pca.basis[i] * basis_scale)), -basis_limit,
-                                    basis_limit);
+    for (int j = 0; j < p; ++j) {
+      // Entries rounded to multiples of 2^shift (whole units when the shift is 0).
+      const double unit = std::ldexp(1.0, model.basis_shift[j]);
+      const std::int32_t limit = basis_limit >> model.basis_shift[j];
+      for (std::size_t i = std::size_t(j) * D; i < std::size_t(j + 1) * D; ++i)
+        model.basis_q[i] = std::clamp(static_cast<std::int32_t>(std::lround(pca.basis[i] * basis_scale / unit)), -limit,
+                                      limit) << model.basis_shift[j];
+    }
     model.dequantize(settings.mean_step_cm, settings.basis_bits);
   });
   for (const ClusterModel& m : codebook.clusters) report.components.push_back(m.components);
@@ -167,7 +197,46 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
     const Eigen::Map<const Eigen::MatrixXf> basis(cl.basis.data(), D, cl.components);
     centred = Eigen::Map<const Eigen::VectorXf>(rows + std::size_t(c) * D, D) - Eigen::Map<const Eigen::VectorXf>(cl.mean.data(), D);
     dots.noalias() = basis.transpose() * centred;
-    for (int j = 0; j < cl.components; ++j) encoded.coefficients.push_back(quantize(dots[j], codebook.coefficient_step_cm));
+    // Within what the stream codes, also as a change from the previous clip's (entropy.hpp:
+    // below 2^23); only a clip far outside its cluster gets here, and the fix-ups mend it.
+    constexpr std::int32_t kLimit = (1 << 22) - 1;
+    for (int j = 0; j < cl.components; ++j)
+      encoded.coefficients.push_back(std::clamp(quantize(dots[j], codebook.coefficient_step_cm), -kLimit, kLimit));
+  }
+}
+
+// Stream 4's coding choice per component of each cluster: predicted (coded as the change from
+// the previous clip's, when that clip has the same cluster) where that is cheaper over the
+// whole database, by the length of the codes (Exp-Golomb: 2·bit_width + 1 bits; integers, so
+// the choice is the same at any thread count).
+void choose_predictions(EncodedDatabase& db) {
+  for (std::size_t t = 0; t < db.codebooks.size(); ++t) {
+    std::vector<std::vector<long long>> plain(db.codebooks[t].clusters.size()), change(plain.size());
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+      plain[k].assign(db.codebooks[t].clusters[k].components, 0);
+      change[k] = plain[k];
+    }
+    for (const EncodedMotion& m : db.motions) {
+      if (m.codebook != static_cast<int>(t)) continue;
+      std::size_t cursor = 0;
+      for (int c = 0; c < m.clip_count(); ++c) {
+        const int k = m.cluster[c];
+        const int p = db.codebooks[t].clusters[k].components;
+        const bool after_same = c > 0 && m.cluster[c - 1] == k;
+        for (int j = 0; j < p; ++j) {
+          const std::int64_t v = m.coefficients[cursor + j];
+          const std::int64_t d = after_same ? v - m.coefficients[cursor - p + j] : v;
+          plain[k][j] += 2 * std::bit_width(static_cast<std::uint64_t>(v < 0 ? -v : v)) + 1;
+          change[k][j] += 2 * std::bit_width(static_cast<std::uint64_t>(d < 0 ? -d : d)) + 1;
+        }
+        cursor += p;
+      }
+    }
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+      ClusterModel& model = db.codebooks[t].clusters[k];
+      model.predicted.assign(model.components, 0);
+      for (int j = 0; j < model.components; ++j) model.predicted[j] = change[k][j] < plain[k][j] ? 1 : 0;
+    }
   }
 }
 
@@ -373,6 +442,7 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     project_clips(db.codebooks[e.codebook], matrix.rows.data() + first_row[i] * matrix.dimension, a, e);
   });
   if (release) std::vector<ClipMatrix>().swap(*release);
+  choose_predictions(db);
   std::vector<EncodeReport> local(motions.size());
   std::mutex progress_mutex;  // the counts and the callback, one motion at a time
   std::size_t motions_done = 0;

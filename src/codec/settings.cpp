@@ -23,6 +23,8 @@ constexpr SettingSpec kSpecs[] = {
     {"coefficient_step_fraction", &S::coefficient_step_fraction, true, 0, 10, true, false,
      "quantisation step of PCA coefficients, x tolerance"},
     {"basis_bits", &S::basis_bits, true, 6, 16, false, false, "bits per PCA basis entry"},
+    {"basis_rms_fraction", &S::basis_rms_fraction, true, 0, 1, false, false,
+     "RMS a clip vector's coordinate may gain from rounding the basis, x tolerance; each component keeps the bits its variance needs (0: all basis_bits)"},
     {"mean_step_cm", &S::mean_step_cm, true, 0, 1, true, false, "quantisation step of cluster means, cm"},
     {"anchor_step_cm", &S::anchor_step_cm, true, 0, 1, true, true,
      "quantisation of each clip's root ground position, cm"},

@@ -20,7 +20,8 @@
 namespace mocapz::codec {
 namespace {
 
-constexpr int kComponentContexts = 64;  // coefficient j uses context min(j, 63)
+constexpr int kComponentContexts = 64;  // streams 1–3: coefficient j uses context min(j, 63)
+constexpr int kComponentContexts4 = 256;  // stream 4: min(j, 255), apart for predicted ones
 
 // A prediction plus a coded difference. The writer codes differences of int32 values, so a
 // sum outside int32 only comes from a corrupt stream (and would be signed overflow).
@@ -35,6 +36,7 @@ std::int32_t add_difference(std::int32_t prediction, std::int64_t difference) {
 struct MotionContexts {
   IntegerContext cluster, anchor[3];
   std::vector<IntegerContext> coefficient = std::vector<IntegerContext>(kComponentContexts);
+  std::vector<IntegerContext> component[2];  // stream 4: [predicted][component]
   // Fix-ups are coded frame by frame and condition on the previous frame: errors last
   // several frames, so "this bone was fixed a frame ago" predicts both the flag and the
   // values (coded as the change from the previous frame's).
@@ -245,6 +247,27 @@ void code_run_branches(Coder& code, const Skeleton& s, const ConstantChannels& c
   }
 }
 
+// Stream 4: one clip's coefficients (at `cursor`). A component its cluster marks predicted is
+// coded as the change from the previous clip's when that clip has the same cluster
+// (consecutive clips are close in PCA space: docs/CODEC.md); each component has its own
+// context, apart for the two kinds.
+template <typename Coder>
+void code_coefficients(Coder& code, MotionContexts& ctx, const ClusterModel& model, bool after_same_cluster,
+                       std::vector<std::int32_t>& coefficients, std::size_t cursor) {
+  const int p = model.components;
+  MOCAPZ_EXPECTS(model.predicted.empty() || model.predicted.size() == std::size_t(p),
+                 "a prediction flag per component (none: nothing predicted)");
+  for (auto& contexts : ctx.component)
+    if (contexts.empty()) contexts.resize(kComponentContexts4);
+  for (int j = 0; j < p; ++j) {
+    const int kind = after_same_cluster && !model.predicted.empty() && model.predicted[j] ? 1 : 0;
+    const std::int32_t prediction = kind ? coefficients[cursor - p + j] : 0;
+    std::int64_t v = std::int64_t(coefficients[cursor + j]) - prediction;
+    code(ctx.component[kind][std::min(j, kComponentContexts4 - 1)], v);
+    coefficients[cursor + j] = add_difference(prediction, v);
+  }
+}
+
 // Writes or reads (the same walk) a motion's constant channels, clip records and fix-ups.
 template <typename Coder>
 void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int stream_version) {
@@ -282,12 +305,17 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int st
       m.anchor_q[3 * c + q] = add_difference(previous[q], delta);
       previous[q] = m.anchor_q[3 * c + q];
     }
-    const int p = codebook.clusters[m.cluster[c]].components;
+    const ClusterModel& model = codebook.clusters[m.cluster[c]];
+    const int p = model.components;
     if (m.coefficients.size() < cursor + p) m.coefficients.resize(cursor + p);
-    for (int j = 0; j < p; ++j) {
-      std::int64_t v = m.coefficients[cursor + j];
-      code(ctx.coefficient[std::min(j, kComponentContexts - 1)], v);
-      m.coefficients[cursor + j] = static_cast<std::int32_t>(v);
+    if (stream_version >= 4) {
+      code_coefficients(code, ctx, model, c > 0 && m.cluster[c - 1] == m.cluster[c], m.coefficients, cursor);
+    } else {
+      for (int j = 0; j < p; ++j) {
+        std::int64_t v = m.coefficients[cursor + j];
+        code(ctx.coefficient[std::min(j, kComponentContexts - 1)], v);
+        m.coefficients[cursor + j] = static_cast<std::int32_t>(v);
+      }
     }
     cursor += p;
   }

@@ -19,8 +19,10 @@ namespace mocapz::archive {
 
 // Never reused: a reader refuses versions it does not know. 2: constant channels stored once
 // per motion (the stream's first part), BVH position channels below the root, header lines
-// that are not UTF-8 kept as bytes (docs/FORMAT.md). A reader reads every version up to it.
-constexpr std::int64_t kFormatVersion = 3;
+// that are not UTF-8 kept as bytes (docs/FORMAT.md); 3: the portable decoder and run branches;
+// 4: range-coded bases with per-component shifts, coefficients predicted across clips. A
+// reader reads every version up to it.
+constexpr std::int64_t kFormatVersion = 4;
 constexpr const char* kFormatName = "mocapz";
 
 struct SkeletonRecord {
@@ -136,7 +138,10 @@ class ArchiveReader {
   std::string skeleton_text_of(int index) const;
   const codec::Codebook& codebook(int index);  // component counts; clusters load on demand
   void load_clusters(int index, const std::vector<std::int32_t>& clusters);
-  std::map<int, std::vector<std::uint64_t>> basis_offset_;  // per codebook: first basis value per cluster
+  void read_component_flags(const std::string& group, codec::Codebook& cb, std::uint64_t total);
+  // Per codebook, per cluster: where its basis starts (formats 1–3 the first value in basis_q,
+  // format 4 the first byte in basis_stream), and one past the last cluster's.
+  std::map<int, std::vector<std::uint64_t>> basis_offset_;
 };
 
 }  // namespace mocapz::archive

@@ -19,13 +19,19 @@ namespace mocapz::codec {
 // Motion stream layouts (streams.hpp), which also fix the decode rules (docs/FORMAT.md):
 // 1 = clips, fix-ups; 2 = constant channels first; 3 = run branches after the clips, and
 // markers decoded by SolveRules::Portable (every frame on its own, the same bits on every
-// machine). Streams are written in the latest.
-constexpr int kLatestStreamVersion = 3;
+// machine); 4 = coefficients of a component marked `predicted` coded as the change from the
+// previous clip's (same cluster), one context per component. Streams are written in the latest.
+constexpr int kLatestStreamVersion = 4;
 
 struct ClusterModel {
   int components = 0;                 // p: coefficients per clip of this cluster
   std::vector<std::int32_t> mean_q;   // D, in units of Codebook::mean_step_cm
   std::vector<std::int32_t> basis_q;  // D × p, component after component, in 2^-(basis_bits-1)
+  // Format 4, per component: its basis entries are multiples of 2^basis_shift (the low bits a
+  // component of small variance does not need: docs/CODEC.md), and whether its coefficient
+  // is coded as the change from the previous clip's (streams.cpp). Empty before format 4.
+  std::vector<std::uint8_t> basis_shift;
+  std::vector<std::uint8_t> predicted;
   // What the decoder multiplies with, derived from the above on load, in the form the
   // decoder of the stream version takes: formats 1–2 the dequantised floats (basis column
   // after column); format 3 mean_q as it is and the int16 basis in panels (basis_product.hpp:

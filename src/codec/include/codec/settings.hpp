@@ -36,6 +36,10 @@ struct CodecSettings {
   // Bits per basis entry (entries are in [−1, 1]; measured: 10 doubles the fix-ups, 14 costs
   // more codebook than it saves).
   int basis_bits = 12;
+  // Format 4: the RMS per clip-vector coordinate that rounding the basis may add, as a
+  // fraction of the tolerance; each component keeps only the bits its variance needs for
+  // that (docs/CODEC.md "The codebook"). 0 keeps every component at basis_bits.
+  double basis_rms_fraction = 0.015;
   // Quantisation of the cluster means, cm.
   double mean_step_cm = 0.01;
   // Clip anchors: ground position step (cm) and heading step (degrees); their error is then

@@ -1,0 +1,27 @@
+// Format 4's codebook bases as range-coded bytes (docs/FORMAT.md "Codebooks"), one stream per
+// cluster so a reader decodes only the clusters its motions use.
+//
+// A basis component j is D entries that are multiples of 2^shift_j (the encoder drops the low
+// bits a component of small variance does not need: docs/CODEC.md). They are laid out as
+// rows_per_clip rows (the clip's control points or frames) of 3·markers values; a component
+// varies smoothly from row to row, so row 0 is coded as it is and every later row as the
+// change from the row before, each row index with its own adaptive context.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "codec/model.hpp"
+
+namespace mocapz::codec {
+
+// The cluster's basis_q (component after component) with its basis_shift; ContractViolation
+// when an entry is not a multiple of its component's 2^shift.
+std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip);
+
+// The entries back (basis_q's layout, in units of 2^-(basis_bits-1)), each checked to lie
+// strictly within ±2^(basis_bits-1); CorruptStreamError on a truncated or corrupt stream.
+std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components,
+                                            int dimension, int rows_per_clip, const std::uint8_t* shifts,
+                                            int basis_bits);
+
+}  // namespace mocapz::codec
