@@ -30,9 +30,10 @@ struct CodecSettings {
   // cluster's clip vectors is at most this fraction of the tolerance (measured: 0.15 spends
   // more on components than fix-ups save; 0.5 the reverse).
   double pca_rms_fraction = 0.3;
-  // Quantisation step of PCA coefficients as a fraction of the tolerance (measured best of
-  // 0.25, 0.5, 0.7).
-  double coefficient_step_fraction = 0.7;
+  // Quantisation step of PCA coefficients as a fraction of the tolerance (format 4 on
+  // ../shared/data/cmu at 1 cm: 0.7 → 881 KB, 1.0 → 847, 1.3 → 836, 1.5 → 835, 2.0 → 853;
+  // 1.3 beat 0.7 at 0.1, 0.5 and 2 cm too: docs/CODEC.md).
+  double coefficient_step_fraction = 1.3;
   // Bits per basis entry (entries are in [−1, 1]; measured: 10 doubles the fix-ups, 14 costs
   // more codebook than it saves).
   int basis_bits = 12;
