@@ -14,7 +14,8 @@ The raw arrays need no mocapz code at all:
     stream = m["stream"][off[i]:off[i + 1]]            # its range-coded clips and fix-ups
     cb = f["codebooks"][str(m["codebook"][i])]          # its codebook (one per skeleton topology)
     mean = cb["mean_q"][:].reshape(len(cb["components"]), -1) * cb.attrs["mean_step_cm"]  # C × D, cm
-    basis = cb["basis_q"][:] * 2.0 ** -(cb.attrs["basis_bits"] - 1)  # each cluster's p_c × D, concatenated
+    # formats 1–3: cb["basis_q"][:] * 2.0 ** -(cb.attrs["basis_bits"] - 1), each cluster's p_c × D;
+    # format 4 range-codes them (basis_stream): read_codebook below decodes them
 
 Decoding the stream (the range coder of src/codec/entropy.cpp and the walk of
 src/codec/streams.cpp) is what the rest of this file does:
