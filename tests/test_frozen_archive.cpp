@@ -20,6 +20,11 @@
 // on 2026-12-18 (issue 17's first part) from what format2_three_motions/ holds (each AMC in a
 // folder of its own with its ASF). Format 3 promises the same bits on every machine, so its
 // decode must match exactly (the texts hold shortest round-trip decimals).
+//
+// tests/fixtures/archive/format4_three_motions.mcz.h5: format_version 4, written and extracted
+// (`--precision exact`) on 2026-12-20 (issue 13's first part) with `--set clusters=2` from
+// the first 150 frames of 07_01 and the other two inputs above: 07_01's clips switch between
+// two clusters, both with predicted coefficients and shifted basis components.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -94,4 +99,17 @@ TEST(FrozenArchive, FormatVersion3DecodesBitForBitAsWhenItWasWritten) {
   archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format3_three_motions.mcz.h5");
   ASSERT_EQ(reader.motion_count(), 3);
   expect_decodes_as_when_written("format3_three_motions", 3, 0.0);
+}
+
+TEST(FrozenArchive, FormatVersion4DecodesBitForBitAsWhenItWasWritten) {
+  archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format4_three_motions.mcz.h5");
+  ASSERT_EQ(reader.motion_count(), 3);
+  // What version 4 added is really in it: shifted basis components, predicted coefficients and
+  // a motion whose clips change cluster.
+  archive::Handle f = archive::open_file(test::fixtures_dir() + "/archive/format4_three_motions.mcz.h5");
+  const std::vector<std::uint8_t> shifts = archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/basis_shift");
+  const std::vector<std::uint8_t> predicted = archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/coefficient_predicted");
+  EXPECT_GT(*std::max_element(shifts.begin(), shifts.end()), 0);
+  EXPECT_GT(std::count(predicted.begin(), predicted.end(), 1), 1);
+  expect_decodes_as_when_written("format4_three_motions", 4, 0.0);
 }
