@@ -218,10 +218,11 @@ def test_two_threads_decode_at_once(archive):
     assert failures == []
 
 
-def test_older_formats_still_read():
+def test_every_frozen_format_reads():
     for path in sorted(glob.glob(os.path.join(FIXTURES, "archive", "format*_*.mcz.h5"))):
         with mocapz.open(path) as a:
-            assert a.format_version in (1, 2, 3)
+            # The file name says the version it froze.
+            assert a.format_version == int(os.path.basename(path)[len("format"):].split("_")[0])
             for m in a:
                 assert a.positions(m.name).shape[0] == m.frames
 
