@@ -402,10 +402,12 @@ def motion_markers(codebook, motion):
 
 def root_trajectory(f, codebook, motion):
     """frames × 3 root position, cm: marker 0 (the root's point) plus the root's translation
-    fix-ups. A translation step is (1 − fixup_trigger_fraction) · tolerance_cm / 4 in cm
+    fix-ups. A translation step is fixup_step_fraction · tolerance_cm in cm (formats 1–3: (1 − fixup_trigger_fraction) · tolerance_cm / 4)
     (fixups.cpp fixup_steps), so this is the decoded root exactly, without any skeleton."""
     s = read_settings(f)
-    step_cm = (1 - s["fixup_trigger_fraction"]) * s["tolerance_cm"] / 4 / 2 ** motion.get("fixup_refinement", 0)
+    fraction = s.get("fixup_step_fraction", 0)  # format 4; formats 1–3 a quarter of the slack
+    step_cm = fraction * s["tolerance_cm"] if fraction > 0 else (1 - s["fixup_trigger_fraction"]) * s["tolerance_cm"] / 4
+    step_cm /= 2 ** motion.get("fixup_refinement", 0)
     root = motion_markers(codebook, motion)[:, 0].copy()
     for frame, bone, deltas in motion["fixups"]:
         if bone == 0:

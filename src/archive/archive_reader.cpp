@@ -75,7 +75,10 @@ void ArchiveReader::read_index() {
       throw ArchiveError("format_version " + std::to_string(version) + " is not one this mocapz reads (1.." +
                          std::to_string(kFormatVersion) + ")");
     format_version_ = version;
-    if (version < 4) settings_.basis_rms_fraction = 0;  // every basis entry at basis_bits then
+    if (version < 4) {  // settings that did not exist: what those versions did
+      settings_.basis_rms_fraction = 0;   // every basis entry at basis_bits
+      settings_.fixup_step_fraction = 0;  // fix-up steps a quarter of the slack
+    }
     std::istringstream lines(f.string_attribute(".", "settings"));
     for (std::string line; std::getline(lines, line);) {
       const auto eq = line.find('=');

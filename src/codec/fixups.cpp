@@ -53,7 +53,10 @@ std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed 
 }  // namespace
 
 std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings, int refinement) {
-  const double slack_cm = (1.0 - settings.fixup_trigger_fraction) * settings.tolerance_cm;
+  // Formats 1–3 (fixup_step_fraction 0): a quarter of the slack (1 − trigger) · tolerance.
+  const double step_cm = settings.fixup_step_fraction > 0
+                             ? settings.fixup_step_fraction * settings.tolerance_cm
+                             : (1.0 - settings.fixup_trigger_fraction) * settings.tolerance_cm / 4.0;
   // The bone whose rotation moves each point: ASF as responsible_bones; BVH the nearest
   // strict ancestor that turns (a joint with position channels is turned by its parent too).
   std::vector<int> turner = responsible_bones(s);
@@ -80,10 +83,10 @@ std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings
   for (std::size_t k = 0; k < s.bones.size(); ++k) {
     for (Channel c : s.bones[k].dofs) {
       if (is_rotation(c)) {
-        const double deg = (slack_cm / 4.0) / (lever[k] * std::numbers::pi / 180.0);
+        const double deg = step_cm / (lever[k] * std::numbers::pi / 180.0);
         steps.push_back(std::clamp(deg, 1e-4, 5.0) * finer);
       } else {
-        steps.push_back((slack_cm / 4.0) / s.cm_per_unit * finer);
+        steps.push_back(step_cm / s.cm_per_unit * finer);
       }
     }
   }

@@ -2,8 +2,8 @@
 // glitches, so a sparse stream of exact corrections is what makes a guaranteed max error
 // affordable. A fix-up adds whole quantisation steps to one bone's channels in one frame.
 // Steps come from the skeleton and the settings alone (the decoder recomputes them):
-// a rotation step moves the bone's farthest direct point by at most a quarter of the
-// slack (1 − trigger)·tolerance, a translation step likewise.
+// a rotation step moves the bone's farthest direct point by fixup_step_fraction·tolerance
+// (formats 1–3: a quarter of the slack (1 − trigger)·tolerance), a translation step likewise.
 #pragma once
 #include <vector>
 

@@ -32,6 +32,8 @@ constexpr SettingSpec kSpecs[] = {
      "quantisation of each clip's heading, degrees"},
     {"fixup_trigger_fraction", &S::fixup_trigger_fraction, true, 0, 0.99, true, false,
      "a joint off by more than this x tolerance gets an exact correction"},
+    {"fixup_step_fraction", &S::fixup_step_fraction, true, 0, 10, false, false,
+     "a fix-up step moves a bone's farthest point by this x tolerance (0: (1 - trigger) / 4, as formats 1-3)"},
     {"seed", &S::seed, false, 0, 0, false, false, "seed of the K-means sampling and seeding"},
     {"bezier", &S::bezier, true, 0, 1, false, true,
      "1: clip vectors are cubic Bezier control points; 0: raw clip frames (the reference paper's plain method)"},

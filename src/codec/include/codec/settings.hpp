@@ -47,9 +47,16 @@ struct CodecSettings {
   // far below any tolerance.
   double anchor_step_cm = 0.01;
   double anchor_yaw_step_deg = 0.001;
-  // A joint off by more than this fraction of the tolerance gets a fix-up (measured: fewer
-  // fix-ups than 0.75; the rest of the slack absorbs their quantisation).
-  double fixup_trigger_fraction = 0.85;
+  // A joint off by more than this fraction of the tolerance gets a fix-up (format 4 with its
+  // fix-up steps, cmu at 1 cm: 0.75 → 754 KB, 0.85 → 723, 0.92 → 705, 0.95 → 701, 0.98 → 697;
+  // 0.95 leaves the AMC/BVH writer's rounding some room: docs/CODEC.md "Fix-up steps").
+  double fixup_trigger_fraction = 0.95;
+  // Format 4: a fix-up step moves the bone's farthest direct point by this fraction of the
+  // tolerance (a translation step likewise); 0: a quarter of the slack (1 − trigger), the rule
+  // of formats 1–3. Coarser steps cost fewer bits per correction; a motion they cannot bring
+  // within the tolerance is fixed again at halved steps (cmu at 1 cm, trigger 0.85: formats
+  // 1–3's 0.0375 → 832 KB, 0.075 → 788, 0.15 → 748, 0.3 → 723, 0.6 → 721, 1.2 → 732).
+  double fixup_step_fraction = 0.3;
   // Seed of every random choice (K-means sampling and seeding).
   std::uint64_t seed = 1;
   // The reference paper's plain method, for comparison (bench/run_baselines.sh):
