@@ -88,17 +88,42 @@ bool valid_lossless(const std::string& method) {
   return true;
 }
 
-}  // namespace
-
-void load_sweep_plan(const std::string& path, SweepPlan& plan) {
+nlohmann::json read_json_file(const std::string& path, const std::string& what) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open sweep config");
-  nlohmann::json j;
+  if (!in) throw ConfigError(path + ": cannot open " + what);
   try {
-    j = nlohmann::json::parse(in);
+    return nlohmann::json::parse(in);
   } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for 1e309
     throw ConfigError(path + ": not valid JSON: " + e.what());
   }
+}
+
+// A reference series file (sweep.hpp ReferenceSeries); `where` names the config that lists it.
+ReferenceSeries read_reference(const std::string& path, const std::string& where) {
+  const nlohmann::json j = read_json_file(path, "reference series (" + where + ")");
+  ReferenceSeries r;
+  r.file = path;
+  if (!j.is_object() || !j.contains("name") || !j["name"].is_string() || !j.contains("measured") ||
+      !j["measured"].is_string() || !j.contains("points") || !j["points"].is_array() || j["points"].empty())
+    throw ConfigError(path + ": expected {\"name\": \"...\", \"measured\": \"...\", \"points\": [{\"max_cm\", "
+                      "\"bytes_per_second_of_motion\"}, ...]}");
+  r.name = j["name"].get<std::string>();
+  r.measured = j["measured"].get<std::string>();
+  for (const auto& p : j["points"]) {
+    const std::string at = path + ": point " + std::to_string(r.max_cm.size() + 1);
+    for (const char* k : {"max_cm", "bytes_per_second_of_motion"})
+      if (!p.is_object() || !p.contains(k) || !p[k].is_number() || !(p[k].get<double>() > 0))
+        throw ConfigError(at + ": '" + k + "' must be a number > 0");
+    r.max_cm.push_back(p["max_cm"].get<double>());
+    r.bytes_per_second.push_back(p["bytes_per_second_of_motion"].get<double>());
+  }
+  return r;
+}
+
+}  // namespace
+
+void load_sweep_plan(const std::string& path, SweepPlan& plan) {
+  const nlohmann::json j = read_json_file(path, "sweep config");
   if (!j.is_object()) throw ConfigError(path + ": expected a JSON object");
   JobConfig base;
   for (const auto& [key, value] : j.items()) {
@@ -119,8 +144,15 @@ void load_sweep_plan(const std::string& path, SweepPlan& plan) {
           throw ConfigError(path + ": 'lossless': " + value_text(v) + " is not one of gzip, xz, zstd, bzip2 (with flags like -9) or float32");
         plan.lossless.push_back(v.get<std::string>());
       }
+    } else if (key == "references") {
+      if (!value.is_array()) throw ConfigError(path + ": 'references': expected a list of files like configs/reference-acl-cmu.json");
+      for (const auto& v : value) {
+        if (!v.is_string()) throw ConfigError(path + ": 'references': expected strings");
+        plan.references.push_back(read_reference(v.get<std::string>(), path));
+      }
     } else if (key != "grid" && key != "series" && key.rfind("_", 0) != 0) {
-      throw ConfigError(path + ": unknown key '" + key + "' (expected description, inputs, base, grid, series, lossless)");
+      throw ConfigError(path + ": unknown key '" + key +
+                        "' (expected description, inputs, base, grid, series, lossless, references)");
     }
   }
   plan.load = base.load;

@@ -45,6 +45,12 @@ void write_csv(const fs::path& file, const SweepPlan& plan, const SweepRun& run)
         << r.bytes_per_second << ',' << r.rms_cm << ',' << r.p99_cm << ',' << r.max_cm << ',' << r.fixups << ','
         << r.compress_s << ',' << r.decode_frames_per_s << ',' << r.peak_mb << ',' << (r.clips_reused ? 1 : 0) << '\n';
   }
+  for (const ReferenceSeries& ref : plan.references)  // measured elsewhere: rate and max error only
+    for (std::size_t i = 0; i < ref.max_cm.size(); ++i) {
+      csv << '"' << ref.name << " (measured elsewhere)\"";
+      for (std::size_t k = 0; k < keys.size(); ++k) csv << ',';
+      csv << ",,,,," << ref.bytes_per_second[i] << ",,," << ref.max_cm[i] << ",,,,,\n";
+    }
   for (const LosslessResult& b : run.lossless) {
     if (!b.error.empty() || b.bytes == 0) continue;
     csv << '"' << b.method << '"';
@@ -74,11 +80,19 @@ void write_json(const fs::path& file, const SweepPlan& plan, const SweepRun& run
     else entry["ratio_vs_text"] = static_cast<double>(run.input_bytes) / static_cast<double>(b.bytes);
     lossless.push_back(entry);
   }
+  nlohmann::json references = nlohmann::json::array();
+  for (const ReferenceSeries& ref : plan.references) {
+    nlohmann::json points = nlohmann::json::array();
+    for (std::size_t i = 0; i < ref.max_cm.size(); ++i)
+      points.push_back({{"max_cm", ref.max_cm[i]}, {"bytes_per_second_of_motion", ref.bytes_per_second[i]}});
+    references.push_back({{"name", ref.name}, {"measured", ref.measured}, {"file", ref.file}, {"points", points}});
+  }
   std::ofstream(file) << nlohmann::json{{"description", plan.description}, {"inputs", plan.inputs},
                                         {"motions", run.motions},         {"input_bytes", run.input_bytes},
                                         {"seconds_of_motion", run.seconds_of_motion},
                                         {"reused", {{"parse_s_once", run.parse_s}, {"clip_builds", run.clip_builds}}},
-                                        {"points", points},               {"lossless", lossless}}
+                                        {"points", points},               {"lossless", lossless},
+                                        {"references", references}}
                              .dump(1)
                       << "\n";
 }
@@ -111,6 +125,15 @@ void write_plot(const fs::path& file, const SweepPlan& plan, const SweepRun& run
     max_curve.colour = rms_curve.colour = static_cast<int>(c);
     series.push_back(max_curve);
     series.push_back(rms_curve);
+  }
+  for (std::size_t i = 0; i < plan.references.size(); ++i) {  // max error only: what a reference gives
+    const ReferenceSeries& ref = plan.references[i];
+    PlotSeries curve;
+    curve.label = ref.name + " (measured elsewhere), max";
+    curve.x = ref.max_cm;
+    for (const double b : ref.bytes_per_second) curve.y.push_back(b / 1000.0);
+    curve.colour = static_cast<int>(order.size() + i);
+    series.push_back(curve);
   }
   std::vector<PlotLine> lines;
   for (const LosslessResult& b : run.lossless)

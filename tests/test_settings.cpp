@@ -141,14 +141,64 @@ TEST(Settings, EveryShippedConfigLoads) {
     if (entry.path().extension() != ".json") continue;
     SCOPED_TRACE(name);
     ++seen;
+    if (name.rfind("reference-", 0) == 0) continue;  // read through the sweeps that list them
     if (name.rfind("sweep-", 0) == 0) {
+      // Their paths (inputs, references) are relative to the project root, where mocapz runs.
+      const std::filesystem::path here = std::filesystem::current_path();
+      std::filesystem::current_path(MOCAPZ_SOURCE_DIR);
       pipeline::SweepPlan plan;
       EXPECT_EQ(test::config_error([&] { pipeline::load_sweep_plan(path, plan); }), "");
+      std::filesystem::current_path(here);
       EXPECT_FALSE(plan.series.empty());
+      if (name == "sweep-default.json") {
+        EXPECT_EQ(plan.references.size(), 1u);
+      }
     } else {
       pipeline::JobConfig config;
       EXPECT_EQ(test::config_error([&] { pipeline::apply_config_file(path, config); }), "");
     }
   }
   EXPECT_GE(seen, 5);
+}
+
+TEST(Sweep, ReferenceSeriesAreCheckedAndReachEveryResult) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "mocapz_sweep_reference_test";
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& file, const std::string& text) {
+    std::ofstream((dir / file).string()) << text;
+    return (dir / file).string();
+  };
+  const std::string good = write("ref.json", R"({"name": "other codec", "measured": "elsewhere, on the same files",
+      "points": [{"max_cm": 0.5, "bytes_per_second_of_motion": 4000}, {"max_cm": 1.5, "bytes_per_second_of_motion": 3000}]})");
+  const std::string sweep = write("sweep.json", R"({"inputs": ["x"], "grid": {"tolerance_cm": [1]}, "references": [")" +
+                                                    good + R"("]})");
+  pipeline::SweepPlan plan;
+  ASSERT_EQ(test::config_error([&] { pipeline::load_sweep_plan(sweep, plan); }), "");
+  ASSERT_EQ(plan.references.size(), 1u);
+  EXPECT_EQ(plan.references[0].name, "other codec");
+  EXPECT_EQ(plan.references[0].max_cm, (std::vector<double>{0.5, 1.5}));
+  EXPECT_EQ(plan.references[0].bytes_per_second, (std::vector<double>{4000, 3000}));
+  pipeline::SweepRun run;
+  run.seconds_of_motion = 10;
+  pipeline::write_sweep_results((dir / "out").string(), plan, run);
+  auto read = [&](const std::string& file) {
+    std::ifstream in((dir / "out" / file).string());
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const nlohmann::json results = nlohmann::json::parse(read("results.json"));
+  EXPECT_EQ(results.at("references").at(0).at("points").at(1).at("bytes_per_second_of_motion"), 3000);
+  EXPECT_EQ(results.at("references").at(0).at("measured"), "elsewhere, on the same files");
+  EXPECT_NE(read("rd.svg").find("other codec (measured elsewhere), max"), std::string::npos);
+  EXPECT_NE(read("results.csv").find("\"other codec (measured elsewhere)\""), std::string::npos);
+  // Each mistake names the reference file and what was expected.
+  for (const std::string& bad : {std::string(R"({"name": "x", "points": [{"max_cm": 1, "bytes_per_second_of_motion": 1}]})"),
+                                 std::string(R"({"name": "x", "measured": "m", "points": [{"max_cm": -1, "bytes_per_second_of_motion": 1}]})"),
+                                 std::string(R"({"name": "x", "measured": "m", "points": []})"), std::string("not json")}) {
+    const std::string file = write("bad.json", bad);
+    write("sweep.json", R"({"inputs": ["x"], "grid": {"tolerance_cm": [1]}, "references": [")" + file + R"("]})");
+    pipeline::SweepPlan p;
+    const std::string error = test::config_error([&] { pipeline::load_sweep_plan((dir / "sweep.json").string(), p); });
+    EXPECT_NE(error.find(file), std::string::npos) << bad << " -> " << error;
+  }
+  std::filesystem::remove_all(dir);
 }

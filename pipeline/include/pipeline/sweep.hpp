@@ -26,18 +26,29 @@ struct SweepSeries {
 // Most points a sweep config may ask for, over all its series (each is a compression).
 inline constexpr std::size_t kMaxSweepPoints = 1000;
 
+// Points measured elsewhere (another codec on the same inputs: configs/reference-*.json), drawn
+// beside the sweep's own and copied into its results, never measured by it. The file:
+//   {"name", "measured": "who, how, on what", "points": [{"max_cm", "bytes_per_second_of_motion"}]}
+struct ReferenceSeries {
+  std::string file, name, measured;
+  std::vector<double> max_cm, bytes_per_second;
+};
+
 struct SweepPlan {
   std::string description;
   std::vector<std::string> inputs;
   LoadSettings load;                  // input settings: one for every series
   std::vector<SweepSeries> series;
   std::vector<std::string> lossless;  // "gzip -9", "xz -9", "zstd -19", "bzip2 -9", "float32"
+  std::vector<ReferenceSeries> references;
 };
 
 // Reads a sweep config:
 //   {"description", "inputs": [...], "base": {settings}, "grid": {key: [values]},
-//    "series": [{"name", "base": {settings}, "grid": {...}, "curve": key}], "lossless": [...]}
+//    "series": [{"name", "base": {settings}, "grid": {...}, "curve": key}], "lossless": [...],
+//    "references": ["configs/reference-acl-cmu.json", ...]}
 // "grid" at the top is the series "mocapz"; "series" adds more (at least one of the two).
+// Paths (inputs, references) are relative to where mocapz runs.
 // Every key is checked as in a config file. Throws ConfigError naming the file and key.
 void load_sweep_plan(const std::string& path, SweepPlan& plan);
 
