@@ -41,7 +41,7 @@ MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits
 COEFFICIENT_CONTEXTS = 64  # formats 1–3
 COMPONENT_CONTEXTS = 256  # format 4, apart for predicted components
-BASIS_ROW_CONTEXTS = 4  # basis_coding.cpp
+BASIS_ROW_CONTEXTS = 9  # basis_coding.cpp: row 0; later rows by the size of the value above
 
 
 def _text(value):
@@ -135,18 +135,66 @@ def read_codebook(f, t):
     return cb
 
 
+BASIS_CLASSES = 17  # basis_coding.cpp: class n = bit_width(|v|) of a coded value, 1..17
+BASIS_SYMBOLS = 1 + 2 * BASIS_CLASSES  # 0; +class; −class
+BASIS_MAX_CODE = 12
+
+
+def _basis_context(row, above):
+    """basis_coding.cpp context_of: row 0, else 1 + min(7, bit_width(|value above|))."""
+    return 0 if row == 0 else 1 + min(7, int(abs(int(above))).bit_length())
+
+
 def _read_basis(data, p, D, rows, shifts):
-    """src/codec/basis_coding.cpp read_basis_stream: per component, row 0 of its rows × (D/rows)
-    entries as they are, every later row as the change from the row above, a context per row
-    index (the last for rows 3 and on); entries are the values times 2^shift."""
-    dec, width = RangeDecoder(data), D // rows
-    ctx = [_context() for _ in range(BASIS_ROW_CONTEXTS)]
+    """src/codec/basis_coding.cpp read_basis_stream: a static prefix code, MSB first. Header:
+    per context (BASIS_ROW_CONTEXTS) the code length of each symbol, a nibble each (18 bytes);
+    canonical codes (shorter first, then by symbol). Then per component, per row, per entry:
+    a symbol (0, or ±class n) and n−1 extra bits below the leading one; row 0's value is the
+    coded one, a later row's the row above plus it; entries are the values times 2^shift."""
+    bits = np.unpackbits(np.frombuffer(bytes(data), dtype=np.uint8))
+    bits = np.concatenate([bits, np.zeros(64, dtype=np.uint8)])
+    def window(width):  # window(w)[i] = the w bits from bit i, as an integer
+        out = np.zeros(len(bits) - 32, dtype=np.int64)
+        for k in range(width):
+            out = (out << 1) | bits[k:k + len(out)]
+        return out
+    w4, w12, w16 = window(4), window(BASIS_MAX_CODE), window(16)
+    pos, tables = 0, []
+    for _ in range(BASIS_ROW_CONTEXTS):
+        lengths = []
+        for _ in range(2 * ((BASIS_SYMBOLS + 1) // 2)):
+            lengths.append(int(w4[pos]))
+            pos += 4
+        lengths = lengths[:BASIS_SYMBOLS]
+        table, code = [None] * (1 << BASIS_MAX_CODE), 0
+        for length in range(1, BASIS_MAX_CODE + 1):
+            for sym in range(BASIS_SYMBOLS):
+                if lengths[sym] == length:
+                    free = BASIS_MAX_CODE - length
+                    for k in range(1 << free):
+                        table[(code << free) + k] = (sym, length)
+                    code += 1
+            code <<= 1
+        tables.append(table)
     out = np.zeros((p, D), dtype=np.int64)
+    width = D // rows
     for j in range(p):
         above = [0] * width
         for r in range(rows):
-            c = ctx[min(r, BASIS_ROW_CONTEXTS - 1)]
-            row = [above[i] + dec.integer(c) for i in range(width)]
+            row = []
+            for i in range(width):
+                entry = tables[_basis_context(r, above[i])][int(w12[pos])]
+                if entry is None:
+                    raise ValueError("corrupt basis stream: no such code")
+                sym, length = entry
+                pos += length
+                value = 0
+                if sym:
+                    n = sym - BASIS_CLASSES if sym > BASIS_CLASSES else sym
+                    m = (1 << (n - 1)) | (int(w16[pos]) >> (17 - n) if n > 1 else 0)
+                    pos += n - 1
+                    value = -m if sym > BASIS_CLASSES else m
+                row.append((above[i] if r else 0) + value)
             out[j, r * width:(r + 1) * width] = np.array(row, dtype=np.int64) << int(shifts[j])
             above = row
     return out

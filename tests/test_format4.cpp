@@ -82,6 +82,13 @@ TEST(BasisCoding, TruncatedOrOutOfRangeIsCorruptNeverTrusted) {
   const std::vector<std::uint8_t> bytes = write_basis_stream(m, rows * width, rows);
   const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + bytes.size() / 2);
   EXPECT_THROW(read_back(cut, m, rows * width, rows, bits), CorruptStreamError);
+  // Code lengths that are no prefix code (four codes of one bit), or a code that none is.
+  std::vector<std::uint8_t> not_prefix = bytes;
+  not_prefix[0] = not_prefix[1] = 0x11;
+  EXPECT_THROW(read_back(not_prefix, m, rows * width, rows, bits), CorruptStreamError);
+  std::vector<std::uint8_t> lengths_too_long = bytes;
+  lengths_too_long[0] = 0xF0;  // symbol 0's code 15 bits long: past the decoder's 12
+  EXPECT_THROW(read_back(lengths_too_long, m, rows * width, rows, bits), CorruptStreamError);
   // The same values read with larger shifts leave the basis range.
   ClusterModel wider = m;
   for (auto& s : wider.basis_shift) s = static_cast<std::uint8_t>(bits - 2);

@@ -91,7 +91,7 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     write_vector(c.get(), "mean_q", mean);
     write_vector(c.get(), "basis_shift", shifts);
     write_vector(c.get(), "coefficient_predicted", predicted);
-    write_vector(c.get(), "basis_stream", basis, Storage{false, 16384});  // range-coded: deflate finds nothing
+    write_vector(c.get(), "basis_stream", basis, Storage{false, 16384});  // entropy-coded: deflate finds nothing
     write_vector(c.get(), "basis_stream_offset", basis_offset);
     describe(c.get(), "components", "p_c: principal components kept, per cluster");
     describe(c.get(), "mean_q", "cluster means, clusters × dimension, in units of the mean_step_cm attribute");
@@ -99,7 +99,7 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     describe(c.get(), "coefficient_predicted",
              "per component of every cluster: 1 = its coefficient is coded as the change from the previous clip's");
     describe(c.get(), "basis_stream",
-             "bases, range-coded (docs/FORMAT.md): cluster c's p_c components × dimension in units of 2^-(basis_bits-1) are "
+             "bases, entropy-coded (docs/FORMAT.md): cluster c's p_c components × dimension in units of 2^-(basis_bits-1) are "
              "basis_stream[basis_stream_offset[c]:basis_stream_offset[c+1]]");
   }
 }

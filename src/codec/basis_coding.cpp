@@ -1,36 +1,191 @@
 #include "codec/basis_coding.hpp"
 
+#include <algorithm>
 #include <array>
-#include <limits>
+#include <bit>
+#include <cstring>
+#include <queue>
 
-#include "entropy.hpp"
 #include "mocap/error.hpp"
 
 namespace mocapz::codec {
 namespace {
-constexpr int kRowContexts = 4;  // row 0, 1, 2, 3 and later
-}  // namespace
 
-std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip) {
-  const int p = model.components;
-  MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
-  MOCAPZ_EXPECTS(model.basis_q.size() == std::size_t(p) * dimension && model.basis_shift.size() == std::size_t(p),
-                 "a basis and a shift per component");
-  const int width = dimension / rows_per_clip;
-  RangeEncoder enc;
-  std::array<IntegerContext, kRowContexts> ctx;
-  for (int j = 0; j < p; ++j) {
-    const int shift = model.basis_shift[j];
-    const std::int32_t* b = model.basis_q.data() + std::size_t(j) * dimension;
-    for (int r = 0; r < rows_per_clip; ++r)
+// Why not the motion streams' adaptive range coder: a reader decodes a whole basis (227 k
+// entries for cmu's one cluster) before its first clip, and bit by bit that took ≈ 13 ms of
+// every extract; a static prefix code read through one table lookup takes well under 1 ms
+// for a few % more bytes (docs/CODEC.md "Format 4").
+constexpr int kRowContexts = 9;   // row 0; later rows by the size of the value above
+int context_of(int row, std::int64_t above) {
+  return row == 0 ? 0 : 1 + std::min(7, static_cast<int>(std::bit_width(static_cast<std::uint64_t>(above < 0 ? -above : above))));
+}
+constexpr int kClasses = 17;      // |v| < 2^17: class n = bit_width(|v|), 1..17
+constexpr int kSymbols = 1 + 2 * kClasses;  // 0; +class 1..17; −class 1..17
+constexpr int kMaxCodeLength = 12;          // the decoder's table: 2^12 entries
+constexpr int kHeaderBytes = (kSymbols + 1) / 2;  // code lengths, a nibble each
+
+int symbol_of(std::int64_t v, int& extra_bits, std::uint32_t& extra) {
+  if (v == 0) return extra_bits = 0, 0;
+  const std::uint64_t m = static_cast<std::uint64_t>(v < 0 ? -v : v);
+  const int n = std::bit_width(m);
+  extra_bits = n - 1;
+  extra = static_cast<std::uint32_t>(m & ((std::uint64_t(1) << (n - 1)) - 1));
+  return v > 0 ? n : kClasses + n;
+}
+
+// Code lengths (≤ kMaxCodeLength) of a Huffman code for these counts; absent symbols 0.
+// Counts are halved (present ones kept ≥ 1) until the longest code fits: deterministic.
+std::array<std::uint8_t, kSymbols> code_lengths(std::array<std::uint64_t, kSymbols> counts) {
+  std::array<std::uint8_t, kSymbols> lengths{};
+  for (;;) {
+    std::vector<int> present;
+    for (int s = 0; s < kSymbols; ++s)
+      if (counts[s] > 0) present.push_back(s);
+    lengths.fill(0);
+    if (present.size() == 1) lengths[present[0]] = 1;
+    if (present.size() <= 1) return lengths;
+    // Nodes: leaves first, then merges; ties broken by node index (deterministic).
+    std::vector<std::uint64_t> weight;
+    std::vector<int> parent;
+    using Item = std::pair<std::uint64_t, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+    for (int s : present) {
+      queue.push({counts[s], static_cast<int>(weight.size())});
+      weight.push_back(counts[s]);
+      parent.push_back(-1);
+    }
+    while (queue.size() > 1) {
+      const Item a = queue.top();
+      queue.pop();
+      const Item b = queue.top();
+      queue.pop();
+      const int node = static_cast<int>(weight.size());
+      weight.push_back(a.first + b.first);
+      parent.push_back(-1);
+      parent[a.second] = parent[b.second] = node;
+      queue.push({a.first + b.first, node});
+    }
+    int longest = 0;
+    for (std::size_t i = 0; i < present.size(); ++i) {
+      int depth = 0;
+      for (int k = static_cast<int>(i); parent[k] >= 0; k = parent[k]) ++depth;
+      lengths[present[i]] = static_cast<std::uint8_t>(depth);
+      longest = std::max(longest, depth);
+    }
+    if (longest <= kMaxCodeLength) return lengths;
+    for (std::uint64_t& c : counts)
+      if (c > 0) c = std::max<std::uint64_t>(1, c / 2);
+  }
+}
+
+// Canonical codes from lengths (shorter first, then by symbol); false when the lengths are no
+// prefix code (their Kraft sum exceeds 1): a corrupt header.
+bool canonical_codes(const std::array<std::uint8_t, kSymbols>& lengths, std::array<std::uint32_t, kSymbols>& codes) {
+  std::uint32_t code = 0;
+  std::uint64_t kraft = 0;
+  for (int length = 1; length <= kMaxCodeLength; ++length) {
+    for (int s = 0; s < kSymbols; ++s)
+      if (lengths[s] == length) {
+        codes[s] = code++;
+        kraft += std::uint64_t(1) << (kMaxCodeLength - length);
+      }
+    code <<= 1;
+  }
+  return kraft <= (std::uint64_t(1) << kMaxCodeLength);
+}
+
+class BitWriter {
+ public:
+  void put(std::uint32_t bits, int count) {  // MSB first
+    for (int i = count - 1; i >= 0; --i) {
+      current_ = static_cast<std::uint8_t>(current_ << 1 | ((bits >> i) & 1u));
+      if (++filled_ == 8) out_.push_back(current_), current_ = 0, filled_ = 0;
+    }
+  }
+  std::vector<std::uint8_t> finish() {
+    if (filled_ > 0) out_.push_back(static_cast<std::uint8_t>(current_ << (8 - filled_)));
+    return std::move(out_);
+  }
+
+ private:
+  std::vector<std::uint8_t> out_;
+  std::uint8_t current_ = 0;
+  int filled_ = 0;
+};
+
+// Reads MSB-first bits through one unaligned 64-bit load per entry (the bytes are copied
+// with 8 zero bytes after them, so the load never leaves the buffer): ≥ 57 bits in view.
+class BitReader {
+ public:
+  BitReader(const std::uint8_t* data, std::size_t size) : bytes_(data, data + size), size_bits_(8 * std::uint64_t(size)) {
+    bytes_.resize(size + 8, 0);
+  }
+  // The next bits, left-aligned (zeros past the end); valid while !overrun().
+  std::uint64_t window() const {
+    std::uint64_t v;
+    std::memcpy(&v, bytes_.data() + (position_ >> 3), sizeof v);
+    return __builtin_bswap64(v) << (position_ & 7);
+  }
+  std::uint32_t take(int count) {  // 1..32 bits
+    const std::uint32_t v = static_cast<std::uint32_t>(window() >> (64 - count));
+    consume(count);
+    return v;
+  }
+  void consume(int count) { position_ += static_cast<std::uint64_t>(count); }
+  // Past the end: every later window() would leave the buffer, so callers stop at once.
+  bool overrun() const { return position_ > size_bits_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+  std::uint64_t size_bits_, position_ = 0;
+};
+
+// The value an entry is coded as: the row's value, or its change from the row above.
+template <typename Visit>
+void walk_entries(const ClusterModel& m, int dimension, int rows, Visit&& visit) {
+  const int width = dimension / rows;
+  for (int j = 0; j < m.components; ++j) {
+    const int shift = m.basis_shift[j];
+    const std::int32_t* b = m.basis_q.data() + std::size_t(j) * dimension;
+    for (int r = 0; r < rows; ++r)
       for (int i = 0; i < width; ++i) {
         const std::int32_t v = b[r * width + i];
         MOCAPZ_EXPECTS(v % (std::int32_t(1) << shift) == 0, "basis entries that are multiples of 2^shift");
         const std::int32_t above = r > 0 ? b[(r - 1) * width + i] >> shift : 0;
-        enc.encode_integer(ctx[std::min(r, kRowContexts - 1)], (v >> shift) - above);
+        visit(context_of(r, above), std::int64_t(v >> shift) - above);
       }
   }
-  return enc.finish();
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip) {
+  MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
+  MOCAPZ_EXPECTS(model.basis_q.size() == std::size_t(model.components) * dimension &&
+                     model.basis_shift.size() == std::size_t(model.components),
+                 "a basis and a shift per component");
+  std::array<std::array<std::uint64_t, kSymbols>, kRowContexts> counts{};
+  walk_entries(model, dimension, rows_per_clip, [&](int ctx, std::int64_t v) {
+    int extra_bits = 0;
+    std::uint32_t extra = 0;
+    ++counts[ctx][symbol_of(v, extra_bits, extra)];
+  });
+  std::array<std::array<std::uint8_t, kSymbols>, kRowContexts> lengths;
+  std::array<std::array<std::uint32_t, kSymbols>, kRowContexts> codes{};
+  BitWriter out;
+  for (int c = 0; c < kRowContexts; ++c) {
+    lengths[c] = code_lengths(counts[c]);
+    canonical_codes(lengths[c], codes[c]);
+    for (int s = 0; s < 2 * kHeaderBytes; ++s) out.put(s < kSymbols ? lengths[c][s] : 0, 4);
+  }
+  walk_entries(model, dimension, rows_per_clip, [&](int ctx, std::int64_t v) {
+    int extra_bits = 0;
+    std::uint32_t extra = 0;
+    const int s = symbol_of(v, extra_bits, extra);
+    out.put(codes[ctx][s], lengths[ctx][s]);
+    out.put(extra, extra_bits);
+  });
+  return out.finish();
 }
 
 std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components,
@@ -39,24 +194,59 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
   MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
   const int width = dimension / rows_per_clip;
   const std::int64_t limit = std::int64_t(1) << (basis_bits - 1);
-  RangeDecoder dec(bytes, size);
-  std::array<IntegerContext, kRowContexts> ctx;
+  BitReader in(bytes, size);
+  // Per context: for every 12-bit window, what the code that starts it says — its length
+  // (bits 0–3; 0: no code does, a corrupt stream if met), its extra bits e (4–8), sign (9)
+  // and whether the value is not 0 (10) — so an entry decodes without a branch on its value.
+  std::vector<std::uint16_t> table(std::size_t(kRowContexts) << kMaxCodeLength, 0);
+  for (int c = 0; c < kRowContexts; ++c) {
+    std::array<std::uint8_t, kSymbols> lengths{};
+    for (int s = 0; s < 2 * kHeaderBytes; ++s) {
+      const std::uint32_t length = in.take(4);
+      if (in.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
+      if (s < kSymbols) lengths[s] = static_cast<std::uint8_t>(length);
+      if (length > kMaxCodeLength) throw CorruptStreamError("corrupt basis stream: code length out of range");
+    }
+    std::array<std::uint32_t, kSymbols> codes{};
+    if (!canonical_codes(lengths, codes)) throw CorruptStreamError("corrupt basis stream: not a prefix code");
+    std::uint16_t* t = table.data() + (std::size_t(c) << kMaxCodeLength);
+    for (int s = 0; s < kSymbols; ++s) {
+      if (lengths[s] == 0) continue;
+      const int n = s > kClasses ? s - kClasses : s;  // class; 0 for the value 0
+      const std::uint16_t what = static_cast<std::uint16_t>(lengths[s] | (n > 0 ? n - 1 : 0) << 4 |
+                                                            (s > kClasses ? 1 : 0) << 9 | (s != 0 ? 1 : 0) << 10);
+      const int free_bits = kMaxCodeLength - lengths[s];
+      const std::uint32_t first = codes[s] << free_bits;
+      for (std::uint32_t k = 0; k < (1u << free_bits); ++k) t[first + k] = what;
+    }
+  }
   std::vector<std::int16_t> out(std::size_t(components) * dimension);
   std::vector<std::int64_t> row(width);  // the previous row's values, unshifted
   for (int j = 0; j < components; ++j) {
     const int shift = shifts[j];
     if (shift >= basis_bits - 1) throw CorruptStreamError("corrupt basis stream: shift out of range");
     std::int16_t* b = out.data() + std::size_t(j) * dimension;
-    for (int r = 0; r < rows_per_clip; ++r)
+    for (int r = 0; r < rows_per_clip; ++r) {
       for (int i = 0; i < width; ++i) {
-        const std::int64_t v = (r > 0 ? row[i] : 0) + dec.decode_integer(ctx[std::min(r, kRowContexts - 1)]);
-        if (dec.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
-        // |v| < 2^23 per step and at most 64 rows: no overflow before the check.
-        const std::int64_t entry = v * (std::int64_t(1) << shift);
-        if (entry <= -limit || entry >= limit) throw CorruptStreamError("corrupt basis stream: entry out of range");
+        const std::uint16_t* t = table.data() + (std::size_t(context_of(r, row[i])) << kMaxCodeLength);
+        // One window holds the code (≤ 12 bits) and its extra bits (≤ 16).
+        const std::uint64_t w = in.window();
+        const std::uint16_t what = t[w >> (64 - kMaxCodeLength)];
+        const int length = what & 15, e = (what >> 4) & 31;
+        if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
+        const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
+        const std::int64_t m = static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
+        const std::int64_t negative = (what >> 9) & 1;
+        const std::int64_t d = (m ^ -negative) + negative;
+        in.consume(length + e);
+        if (in.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
+        const std::int64_t v = (r > 0 ? row[i] : 0) + d;  // |d| < 2^17 and |row| < 2^15: no overflow
+        const std::int64_t value = v * (std::int64_t(1) << shift);
+        if (value <= -limit || value >= limit) throw CorruptStreamError("corrupt basis stream: entry out of range");
         row[i] = v;
-        b[r * width + i] = static_cast<std::int16_t>(entry);
+        b[r * width + i] = static_cast<std::int16_t>(value);
       }
+    }
   }
   return out;
 }

@@ -1,11 +1,12 @@
-// Format 4's codebook bases as range-coded bytes (docs/FORMAT.md "Codebooks"), one stream per
-// cluster so a reader decodes only the clusters its motions use.
+// Format 4's codebook bases as entropy-coded bytes (docs/FORMAT.md "/codebooks"), one stream
+// per cluster so a reader decodes only the clusters its motions use.
 //
 // A basis component j is D entries that are multiples of 2^shift_j (the encoder drops the low
 // bits a component of small variance does not need: docs/CODEC.md). They are laid out as
 // rows_per_clip rows (the clip's control points or frames) of 3·markers values; a component
 // varies smoothly from row to row, so row 0 is coded as it is and every later row as the
-// change from the row before, each row index with its own adaptive context.
+// change from the row before, in a static prefix code (Huffman, per context: row 0, or the size
+// of the value above) that decodes with one table lookup per entry.
 #pragma once
 #include <cstdint>
 #include <vector>
