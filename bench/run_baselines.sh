@@ -34,10 +34,16 @@ print(f"| {method} | {size} | {text/size:.1f}:1 | {values*4/size:.1f}:1 | {size/
 PY
 }
 # timed CMD...: runs CMD, leaves its wall time (s) in $work/elapsed
-timed() { local s; s=$(date +%s.%N); "$@"; python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$s" "$(date +%s.%N)" > "$work/elapsed"; }
+timed() {
+  local s rc=0
+  s=$(date +%s.%N)
+  "$@" || rc=$?
+  python3 -c "import sys; print(f'{float(sys.argv[2]) - float(sys.argv[1]):.2f}')" "$s" "$(date +%s.%N)" > "$work/elapsed"
+  return $rc
+}
 
 # Decode frames/s (one core) of $work/a.mcz.h5, from bench_decode's table.
-decode_rate() { build/bench/bench_decode "$work/a.mcz.h5" 1 | awk -F'|' 'NR == 3 {gsub(/ /, "", $8); print $8}'; }
+decode_rate() { build/bench/bench_decode "$work/a.mcz.h5" 1 | awk -F'|' 'NR == 3 {gsub(/ /, "", $(NF-1)); print $(NF-1)}'; }  # its last column
 
 {
   echo "| method | bytes | ratio vs text | ratio vs float32 | KB per s of motion | RMS cm | max cm | compress s | decode frames/s |"
@@ -52,9 +58,13 @@ decode_rate() { build/bench/bench_decode "$work/a.mcz.h5" 1 | awk -F'|' 'NR == 3
   done
   # The reference paper's plain method: K-means + PCA on raw clip frames, a fixed number of
   # components, no corrections (its error is whatever PCA leaves).
+  # Without fix-ups its motions are over the tolerance: compress says so and exits 7 (the
+  # archive is written), which is what this row measures.
   for p in 16 64; do
+    status=0
     timed "$mocapz" compress "$folder" -o "$work/a.mcz.h5" --set bezier=0 --set fixups=0 --set clip_frames=8 \
-      --set fixed_components=$p > "$work/summary" 2>/dev/null
+      --set fixed_components=$p > "$work/summary" 2>/dev/null || status=$?
+    [ "$status" -eq 0 ] || [ "$status" -eq 7 ] || { echo "compress failed (exit $status)" >&2; exit 1; }
     read -r rms mx < <(awk -F'|' '/^\| [0-9]/ {gsub(/ /, "", $9); gsub(/ /, "", $11); print $9, $11}' "$work/summary")
     row "paper's plain method, $p components" "$(stat -c %s "$work/a.mcz.h5")" "$(cat "$work/elapsed")" "$(decode_rate)" "$rms" "$mx"
   done
