@@ -27,13 +27,14 @@ struct CodecSettings {
   // clusters once codebook bytes are counted.
   int clusters = 1;
   // Per cluster, keep the fewest principal components whose reconstruction RMS over the
-  // cluster's clip vectors is at most this fraction of the tolerance (measured: 0.15 spends
-  // more on components than fix-ups save; 0.5 the reverse).
-  double pca_rms_fraction = 0.3;
-  // Quantisation step of PCA coefficients as a fraction of the tolerance (format 4 on
-  // ../shared/data/cmu at 1 cm: 0.7 → 881 KB, 1.0 → 847, 1.3 → 836, 1.5 → 835, 2.0 → 853;
-  // 1.3 beat 0.7 at 0.1, 0.5 and 2 cm too: docs/CODEC.md).
-  double coefficient_step_fraction = 1.3;
+  // cluster's clip vectors is at most this fraction of the tolerance. With the next setting
+  // chosen together, on format 4 with its fix-up steps (docs/CODEC.md "Format 4"; bytes at
+  // 1 cm, ../shared/data/cmu + cmu-bvh): 0.3 & 1.3 → 707 + 1,033 KB; 0.35 & 1.5 → 676 +
+  // 1,018; 0.4 & 1.7 → 656 + 1,028; 0.5 & 2.0 → 641 + 1,095 (the two sets' best differ).
+  double pca_rms_fraction = 0.4;
+  // Quantisation step of PCA coefficients as a fraction of the tolerance (above; 0.4 & 1.7
+  // also beat 0.3 & 1.3 at 0.1, 0.5 and 2 cm on cmu).
+  double coefficient_step_fraction = 1.7;
   // Bits per basis entry (entries are in [−1, 1]; measured: 10 doubles the fix-ups, 14 costs
   // more codebook than it saves).
   int basis_bits = 12;
