@@ -19,6 +19,7 @@ build/src/mocapz compress ../shared/data -o "$speed_archive" > /dev/null 2>&1
   build/bench/bench_decode "$speed_archive" 3 | sed "s|$speed_archive|shared-data archive|"; } > "$out/speed.md"
 rm -f "$speed_archive"
 { stamp "build/bench/bench_layouts"; build/bench/bench_layouts; } > "$out/layouts.md"
+bash bench/run_scaling.sh ../shared/data "1 2 4 8" > /dev/null
 bash bench/run_baselines.sh ../shared/data/cmu "0.1 0.5 1 2" > /dev/null
 build/src/mocapz sweep configs/sweep-default.json -o "$out/sweep-default" > "$work_txt"
 { stamp "build/src/mocapz sweep configs/sweep-default.json -o bench/results/sweep-default"; grep '^|' "$work_txt"; } > "$out/sweep.md"

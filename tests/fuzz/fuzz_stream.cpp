@@ -38,6 +38,7 @@
 #include "archive/hdf5.hpp"
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
+#include "codec/basis_coding.hpp"
 #include "codec/streams.hpp"
 #include "fuzz_support.hpp"
 #include "mocap/amc.hpp"
@@ -79,15 +80,32 @@ std::shared_ptr<codec::Codebook> load_codebook(hid_t file, int index, std::share
   cb->coefficient_step_cm = archive::get_double_attribute(g.get(), "coefficient_step_cm");
   const auto components = archive::read_vector<std::int32_t>(g.get(), "components");
   const auto mean = archive::read_vector<std::int32_t>(g.get(), "mean_q");
-  const auto basis = archive::read_vector<std::int16_t>(g.get(), "basis_q");
   const std::size_t D = static_cast<std::size_t>(cb->dimension());
-  std::size_t at = 0;
+  // Format 4: per component its shift and prediction flag, each cluster's basis coded
+  // (codec/basis_coding.hpp); formats 1–3: basis_q as it is.
+  const bool coded = H5Lexists(g.get(), "basis_stream", H5P_DEFAULT) > 0;
+  const auto basis = coded ? std::vector<std::int16_t>() : archive::read_vector<std::int16_t>(g.get(), "basis_q");
+  const auto shifts = coded ? archive::read_vector<std::uint8_t>(g.get(), "basis_shift") : std::vector<std::uint8_t>();
+  const auto predicted = coded ? archive::read_vector<std::uint8_t>(g.get(), "coefficient_predicted") : std::vector<std::uint8_t>();
+  const auto stream = coded ? archive::read_vector<std::uint8_t>(g.get(), "basis_stream") : std::vector<std::uint8_t>();
+  const auto offsets = coded ? archive::read_vector<std::uint64_t>(g.get(), "basis_stream_offset") : std::vector<std::uint64_t>();
+  std::size_t at = 0, first = 0;
   for (std::size_t c = 0; c < components.size(); ++c) {
     codec::ClusterModel m;
     m.components = components[c];
     m.mean_q.assign(mean.begin() + c * D, mean.begin() + (c + 1) * D);
-    m.basis_q.assign(basis.begin() + at, basis.begin() + at + std::size_t(m.components) * D);
-    at += std::size_t(m.components) * D;
+    if (coded) {
+      m.basis_shift.assign(shifts.begin() + first, shifts.begin() + first + m.components);
+      m.predicted.assign(predicted.begin() + first, predicted.begin() + first + m.components);
+      first += m.components;
+      const std::vector<std::int16_t> b =
+          codec::read_basis_stream(stream.data() + offsets[c], offsets[c + 1] - offsets[c], m.components,
+                                   static_cast<int>(D), cb->rows_per_clip(), m.basis_shift.data(), cb->basis_bits);
+      m.basis_q.assign(b.begin(), b.end());
+    } else {
+      m.basis_q.assign(basis.begin() + at, basis.begin() + at + std::size_t(m.components) * D);
+      at += std::size_t(m.components) * D;
+    }
     m.dequantize(cb->mean_step_cm, cb->basis_bits);
     cb->clusters.push_back(std::move(m));
   }
