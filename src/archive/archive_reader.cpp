@@ -258,6 +258,8 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   std::vector<std::uint64_t>& offsets = basis_offset_[index];
   if (format_version_ >= 4) {
     read_component_flags(group, *cb, first_component.back());
+    if (f.length(group + "/basis_stream_offset") != components.size() + 1)
+      throw ArchiveError(path_ + ": /" + group + "/basis_stream_offset: not one offset per cluster and one more");
     offsets = f.read_vector<std::uint64_t>(group + "/basis_stream_offset");
     const std::uint64_t bytes = f.length(group + "/basis_stream");
     if (offsets.size() != components.size() + 1 || offsets.front() != 0 || offsets.back() != bytes ||
@@ -276,10 +278,11 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
 // Format 4: basis_shift and coefficient_predicted, one per component of every cluster.
 void ArchiveReader::read_component_flags(const std::string& group, codec::Codebook& cb, std::uint64_t total) {
   ArchiveSource& f = *source_;
+  // Lengths first: what a file says is never trusted to size an allocation.
+  if (f.length(group + "/basis_shift") != total || f.length(group + "/coefficient_predicted") != total)
+    throw ArchiveError(path_ + ": /" + group + ": basis_shift or coefficient_predicted has the wrong length");
   const std::vector<std::uint8_t> shifts = f.read_vector<std::uint8_t>(group + "/basis_shift");
   const std::vector<std::uint8_t> predicted = f.read_vector<std::uint8_t>(group + "/coefficient_predicted");
-  if (shifts.size() != total || predicted.size() != total)
-    throw ArchiveError(path_ + ": /" + group + ": basis_shift or coefficient_predicted has the wrong length");
   std::size_t next = 0;
   for (codec::ClusterModel& m : cb.clusters) {
     for (int j = 0; j < m.components; ++j, ++next) {
