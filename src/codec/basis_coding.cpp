@@ -44,14 +44,12 @@ std::array<std::uint8_t, kSymbols> code_lengths(std::array<std::uint64_t, kSymbo
     lengths.fill(0);
     if (present.size() == 1) lengths[present[0]] = 1;
     if (present.size() <= 1) return lengths;
-    // Nodes: leaves first, then merges; ties broken by node index (deterministic).
-    std::vector<std::uint64_t> weight;
+    // Nodes (weight, index): leaves first, then merges; ties broken by index (deterministic).
     std::vector<int> parent;
     using Item = std::pair<std::uint64_t, int>;
     std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
     for (int s : present) {
-      queue.push({counts[s], static_cast<int>(weight.size())});
-      weight.push_back(counts[s]);
+      queue.push({counts[s], static_cast<int>(parent.size())});
       parent.push_back(-1);
     }
     while (queue.size() > 1) {
@@ -59,8 +57,7 @@ std::array<std::uint8_t, kSymbols> code_lengths(std::array<std::uint64_t, kSymbo
       queue.pop();
       const Item b = queue.top();
       queue.pop();
-      const int node = static_cast<int>(weight.size());
-      weight.push_back(a.first + b.first);
+      const int node = static_cast<int>(parent.size());
       parent.push_back(-1);
       parent[a.second] = parent[b.second] = node;
       queue.push({a.first + b.first, node});
