@@ -135,27 +135,34 @@ FixUpFinder::FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings
     }
   }
   start_point_ = start;
+  fk_.resize(pose_);
+  locals_.resize(n);
+  stale_.assign(n, 1);
+  moved_.assign(n, 0);
+  errors_.assign(pose_.position.size(), 0.0);
 }
 
-double FixUpFinder::worst_error(const double* values, const Pose& original, std::vector<double>* per_bone) {
-  // Incremental: a correction of bone k leaves every bone before k where it was.
-  fk_.compute_from(values, pose_, fresh_);
-  fresh_ = static_cast<int>(pose_.position.size());
-  double worst = 0;
-  if (per_bone) per_bone->resize(pose_.position.size());
-  for (std::size_t b = 0; b < pose_.position.size(); ++b) {
-    const double e = (pose_.position[b] - original.position[b]).norm();
-    if (per_bone) (*per_bone)[b] = e;
-    worst = std::max(worst, e);
+double FixUpFinder::worst_error(const double* values, const Pose& original) {
+  // Incremental: only stale bones get their channels' transform again, only they and their
+  // descendants are placed again, only the points those place are measured again.
+  const int n = fk_.bone_count();
+  for (int k = 0; k < n; ++k) {
+    const int parent = skeleton_.bones[k].parent;
+    moved_[k] = stale_[k] || (parent >= 0 && moved_[parent]);
+    if (!moved_[k]) continue;
+    if (stale_[k]) fk_.local(k, values, locals_[k]);
+    stale_[k] = 0;
+    fk_.place(k, locals_[k], pose_);
+    errors_[k] = (pose_.position[k] - original.position[k]).norm();
+    if (const int s = start_point_[k]; s >= 0) errors_[s] = (pose_.position[s] - original.position[s]).norm();
   }
-  return worst;
+  return *std::max_element(errors_.begin(), errors_.end());
 }
 
 void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
                                std::vector<std::int32_t>& delta) {
   const Bone& bone = skeleton_.bones[k];
-  fk_.compute_from(values, pose_, fresh_);
-  fresh_ = static_cast<int>(pose_.position.size());
+  worst_error(values, original);
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   // Without constants the solver takes its unconstrained path (the common case, per call).
@@ -179,15 +186,18 @@ void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, 
     delta[i] = step_count(trial[c] - base[c], steps_[c]);
     values[c] = base[c] + delta[i] * steps_[c];  // exactly what apply_fixups computes
   }
-  fresh_ = std::min(fresh_, k);
+  stale_[k] = 1;
 }
 
 bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
                             std::vector<double>* final_errors, const double* original_values) {
-  std::vector<double> local;
-  std::vector<double>& errors = final_errors ? *final_errors : local;
-  fresh_ = 0;  // new values
-  if (worst_error(decoded, original, &errors) <= trigger_cm_) return true;
+  const std::vector<double>& errors = errors_;
+  const auto finish = [&](bool ok) {
+    if (final_errors) *final_errors = errors_;
+    return ok;
+  };
+  mark_all_stale();  // new values
+  if (worst_error(decoded, original) <= trigger_cm_) return finish(true);
   const int n = static_cast<int>(skeleton_.bones.size());
   const std::vector<double> base(decoded, decoded + skeleton_.channel_count());
   std::vector<std::vector<std::int32_t>> delta(n);
@@ -208,18 +218,18 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
     for (int k = 0; k < n; ++k) {
       if (!marked[k] || !has_dofs(skeleton_.bones[k])) continue;
       // An ancestor's correction may already have brought this bone's points in.
-      worst_error(decoded, original, &errors);
+      worst_error(decoded, original);
       const bool still_bad = std::any_of(moved_points_[k].begin(), moved_points_[k].end(),
                                          [&](int b) { return errors[b] > trigger_cm_; });
       if (still_bad) correct_bone(k, original, base.data(), decoded, delta[k]);
     }
-    worst_error(decoded, original, &errors);
+    worst_error(decoded, original);
   }
   // Last resort: every bone, root to leaves.
   if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
     for (int k = 0; k < n; ++k)
       if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
-    worst_error(decoded, original, &errors);
+    worst_error(decoded, original);
   }
   // Then the original channels, quantised to the fix-up steps (FK-checked below like all),
   // when that is better.
@@ -236,19 +246,19 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
         decoded[c] = base[c] + delta[k][i] * steps_[c];
       }
     }
-    fresh_ = 0;
-    if (worst_error(decoded, original, &errors) >= corrected_worst) {
+    mark_all_stale();
+    if (worst_error(decoded, original) >= corrected_worst) {
       std::copy(corrected.begin(), corrected.end(), decoded);
       delta = corrected_delta;
-      fresh_ = 0;
-      worst_error(decoded, original, &errors);
+      mark_all_stale();
+      worst_error(decoded, original);
     }
   }
   for (int k = 0; k < n; ++k) {
     if (std::any_of(delta[k].begin(), delta[k].end(), [](std::int32_t d) { return d != 0; }))
       out.push_back({frame, k, delta[k]});
   }
-  return *std::max_element(errors.begin(), errors.end()) <= tolerance_cm_;
+  return finish(*std::max_element(errors.begin(), errors.end()) <= tolerance_cm_);
 }
 
 }  // namespace mocapz::codec

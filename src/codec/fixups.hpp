@@ -45,7 +45,8 @@ class FixUpFinder {
   const std::vector<double>& steps() const { return steps_; }
 
  private:
-  double worst_error(const double* values, const Pose& original, std::vector<double>* per_bone);
+  // The largest of errors_ after bringing pose_ up to `values`.
+  double worst_error(const double* values, const Pose& original);
   void correct_bone(int bone, const Pose& original, const double* base, double* values,
                     std::vector<std::int32_t>& delta);
 
@@ -60,8 +61,15 @@ class FixUpFinder {
   std::vector<std::vector<int>> moved_points_;  // per bone: every joint point its channels move
   std::vector<int> start_point_;  // per bone: its start point (ASF bones that translate), or -1
   double tolerance_cm_, trigger_cm_;
+  // The FK of the current values, kept bone by bone: a correction changes one bone's
+  // channels, so only its own sin/cos and its subtree are recomputed (exactly the numbers a
+  // full FK gives: the same operations on the same inputs).
   Pose pose_;
-  int fresh_ = 0;  // pose_ is the FK of the current values for bones before this one
+  std::vector<ForwardKinematics::Local> locals_;  // per bone
+  std::vector<std::uint8_t> stale_;   // per bone: its channels changed since pose_ was made
+  std::vector<std::uint8_t> moved_;   // per bone, scratch: placed again in this update
+  std::vector<double> errors_;        // per joint point: distance to the original, cm
+  void mark_all_stale() { std::fill(stale_.begin(), stale_.end(), 1); }
 };
 
 }  // namespace mocapz::codec

@@ -144,36 +144,46 @@ ForwardKinematics::ForwardKinematics(const Skeleton& skeleton)
   }
 }
 
-void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_bone) const {
-  const std::size_t n = bones_.size();
-  pose.rotation.resize(n);
-  pose.position.resize(static_cast<std::size_t>(point_count_));
-  for (std::size_t k = static_cast<std::size_t>(first_bone); k < n; ++k) {
-    const BoneFk& b = bones_[k];
-    Eigen::Matrix3d local;
-    Eigen::Vector3d translation;
-    double stretch;
-    apply_channels(format_ == SkeletonFormat::Asf, b.dofs, frame + b.first_value, cm_per_unit_,
-                   local, translation, stretch);
-    const Eigen::Matrix3d parent_rotation =
-        b.parent < 0 ? Eigen::Matrix3d::Identity() : pose.rotation[b.parent];
-    const Eigen::Vector3d parent_position =
-        b.parent < 0 ? Eigen::Vector3d::Zero() : pose.position[b.parent];
-    if (format_ == SkeletonFormat::Asf) {
-      pose.rotation[k] = parent_rotation * b.pre * local * b.post;
-      if (b.parent < 0) {
-        pose.position[k] = b.base_cm + translation;
-        continue;
-      }
-      Eigen::Vector3d start = parent_position;
-      if (b.translates_start) pose.position[b.start_point] = start = parent_position + parent_rotation * (b.pre * translation);
-      pose.position[k] = b.stretches ? Eigen::Vector3d(start + pose.rotation[k] * (b.vector_cm + stretch * b.length_dir_cm))
-                                     : Eigen::Vector3d(start + pose.rotation[k] * b.vector_cm);
-    } else {
-      pose.rotation[k] = parent_rotation * local;
-      pose.position[k] = parent_position + parent_rotation * (b.base_cm + translation);
+void ForwardKinematics::local(int bone, const double* frame, Local& out) const {
+  const BoneFk& b = bones_[static_cast<std::size_t>(bone)];
+  apply_channels(format_ == SkeletonFormat::Asf, b.dofs, frame + b.first_value, cm_per_unit_, out.rotation,
+                 out.translation, out.stretch);
+}
+
+void ForwardKinematics::place(int bone, const Local& local, Pose& pose) const {
+  const std::size_t k = static_cast<std::size_t>(bone);
+  const BoneFk& b = bones_[k];
+  const Eigen::Matrix3d parent_rotation = b.parent < 0 ? Eigen::Matrix3d::Identity() : pose.rotation[b.parent];
+  const Eigen::Vector3d parent_position = b.parent < 0 ? Eigen::Vector3d::Zero() : pose.position[b.parent];
+  if (format_ == SkeletonFormat::Asf) {
+    pose.rotation[k] = parent_rotation * b.pre * local.rotation * b.post;
+    if (b.parent < 0) {
+      pose.position[k] = b.base_cm + local.translation;
+      return;
     }
+    Eigen::Vector3d start = parent_position;
+    if (b.translates_start)
+      pose.position[b.start_point] = start = parent_position + parent_rotation * (b.pre * local.translation);
+    pose.position[k] = b.stretches ? Eigen::Vector3d(start + pose.rotation[k] * (b.vector_cm + local.stretch * b.length_dir_cm))
+                                   : Eigen::Vector3d(start + pose.rotation[k] * b.vector_cm);
+  } else {
+    pose.rotation[k] = parent_rotation * local.rotation;
+    pose.position[k] = parent_position + parent_rotation * (b.base_cm + local.translation);
   }
+}
+
+void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_bone) const {
+  resize(pose);
+  Local local_transform;
+  for (int k = first_bone; k < bone_count(); ++k) {
+    local(k, frame, local_transform);
+    place(k, local_transform, pose);
+  }
+}
+
+void ForwardKinematics::resize(Pose& pose) const {
+  pose.rotation.resize(bones_.size());
+  pose.position.resize(static_cast<std::size_t>(point_count_));
 }
 
 std::vector<double> rest_frame(const Skeleton& s) {

@@ -63,6 +63,18 @@ class ForwardKinematics {
   // Only bones first_bone.. (parents come before children, so those are every bone a change
   // to first_bone's channels moves); `pose` must already hold the bones before it.
   void compute_from(const double* frame, Pose& pose, int first_bone) const;
+  // The two halves of a bone's step, for callers that change one bone's channels at a time
+  // (the encoder's fix-ups, docs/PIPELINE.md): what its own channels give (rotation about its
+  // axes, translation cm, `l`), and the bone placed under its parent from that (`pose` holds
+  // the parent already, and is resize()d). compute_from is exactly local + place per bone.
+  struct Local {
+    Eigen::Matrix3d rotation;
+    Eigen::Vector3d translation;
+    double stretch = 0;
+  };
+  void local(int bone, const double* frame, Local& out) const;
+  void place(int bone, const Local& local, Pose& pose) const;
+  void resize(Pose& pose) const;
   int bone_count() const { return static_cast<int>(bones_.size()); }
   int point_count() const { return point_count_; }
 
