@@ -296,10 +296,20 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options, const E
     skeletons.push_back({{"name", s.name}, {"format", s.format == SkeletonFormat::Asf ? "asf" : "bvh"},
                          {"cm_per_unit", s.cm_per_unit}, {"bytes", s.text.size()}});
   nlohmann::json codebooks = nlohmann::json::array();
-  for (const codec::Codebook& c : contents.database.codebooks) {
+  for (std::size_t t = 0; t < contents.database.codebooks.size(); ++t) {
+    const codec::Codebook& c = contents.database.codebooks[t];
     std::vector<int> components;
     for (const codec::ClusterModel& m : c.clusters) components.push_back(m.components);
     codebooks.push_back({{"clusters", c.clusters.size()}, {"components", components}, {"dimension", c.dimension()}});
+    if (t < report.component_choice.size() && report.component_choice[t].tried) {
+      const codec::ComponentChoice& k = report.component_choice[t];
+      codebooks.back()["component_choice"] = {{"kept", k.none ? "none" : "fitted"},
+                                              {"estimated_bytes_fitted", k.fitted_bytes},
+                                              {"estimated_bytes_none", k.none_bytes},
+                                              {"sample_motions", k.sample_motions},
+                                              {"sample_frames", k.sample_frames},
+                                              {"frames", k.frames}};
+    }
   }
   // No timings or dates: the same inputs and settings must give the same archive bytes
   // (compress prints the timings instead).

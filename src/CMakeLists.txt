@@ -42,6 +42,7 @@ add_library(mocapz_codec
   codec/decoder.cpp
   codec/decoder_tracked.cpp
   codec/encoder.cpp
+  codec/component_choice.cpp
   codec/streams.cpp
   codec/basis_coding.cpp
 )

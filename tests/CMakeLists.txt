@@ -24,6 +24,7 @@ add_executable(mocapz_tests
   test_settings.cpp
   test_streams.cpp
   test_format4.cpp
+  test_component_choice.cpp
   test_layouts.cpp
   test_text_bytes.cpp
   bvh_layouts.cpp

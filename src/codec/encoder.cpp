@@ -18,6 +18,8 @@
 
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
+#include "component_choice.hpp"
+#include "encode_steps.hpp"
 #include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 #include "bezier.hpp"
@@ -184,6 +186,8 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   return clustering.assignment;
 }
 
+}  // namespace
+
 // Stage 4a: coefficients of one motion's clips (its rows) against its clusters.
 void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded) {
   const int D = codebook.dimension();
@@ -240,6 +244,7 @@ void choose_predictions(EncodedDatabase& db) {
   }
 }
 
+namespace {
 // One pass of fix-ups over every frame at the given refinement; the frames left over.
 long long fix_motion(const Motion& motion, const CodecSettings& settings, const std::vector<double>& decoded,
                      EncodedMotion& encoded, int refinement, ErrorAccumulator& error) {
@@ -270,6 +275,8 @@ long long fix_motion(const Motion& motion, const CodecSettings& settings, const 
   return over;
 }
 
+}  // namespace
+
 // Stage 4b: decode (the decoder's own code), fix-ups until every joint is within the
 // tolerance, and the error achieved.
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
@@ -285,8 +292,6 @@ void correct_motion(const Motion& motion, const Codebook& codebook, const CodecS
   report.motion_error.assign(1, error.stats());
   report.total_error = std::move(error);
 }
-
-}  // namespace
 
 std::string clip_settings_key(const CodecSettings& s) {
   std::string key;
@@ -430,8 +435,12 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   for (const EncodeReport& r : fitted) {
     report.seconds_kmeans = std::max(report.seconds_kmeans, r.seconds_kmeans);  // wall time: they overlap
     report.seconds_pca = std::max(report.seconds_pca, r.seconds_pca);
-    report.components.insert(report.components.end(), r.components.begin(), r.components.end());
   }
+  const auto choice_start = std::chrono::steady_clock::now();
+  report.component_choice = choose_components_by_bytes(db, matrices, assignment, first_row, motions, settings, reload);
+  report.seconds_component_choice = seconds_since(choice_start);
+  for (const Codebook& cb : db.codebooks)
+    for (const ClusterModel& m : cb.clusters) report.components.push_back(m.components);
 
   const auto start = std::chrono::steady_clock::now();
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {

@@ -27,6 +27,17 @@ struct ClipMatrix {
   std::size_t row_count() const { return dimension ? rows.size() / dimension : 0; }
 };
 
+// Per topology, what the choice of components by bytes (docs/CODEC.md) saw: the estimated
+// archive bytes of its fitted model and of none (basis + streams, from a sample of its
+// motions), and which it kept.
+struct ComponentChoice {
+  bool tried = false;      // false: the fitted model kept untried (see component_choice.hpp)
+  bool none = false;       // kept: no components
+  long long fitted_bytes = 0, none_bytes = 0;
+  int sample_motions = 0;
+  long long sample_frames = 0, frames = 0;
+};
+
 struct EncodeReport {
   int motions_over_tolerance = 0;  // motions with frames even full fix-ups could not bring in
   long long frames_over_tolerance = 0;  // expected 0: a guarantee checked, not assumed
@@ -36,7 +47,8 @@ struct EncodeReport {
   ErrorAccumulator total_error;  // over every joint of every frame of every motion
   long long fixup_count = 0;
   std::vector<int> components;  // per cluster of every codebook, in order
-  double seconds_prepare = 0, seconds_kmeans = 0, seconds_pca = 0, seconds_encode = 0;
+  std::vector<ComponentChoice> component_choice;  // per codebook
+  double seconds_prepare = 0, seconds_kmeans = 0, seconds_pca = 0, seconds_component_choice = 0, seconds_encode = 0;
 };
 
 // Stage 1 over a whole database: one codebook shell per topology, every motion's anchors and

@@ -1,0 +1,16 @@
+// Steps of the encoder (encoder.cpp) that the choice of components by bytes
+// (component_choice.cpp) runs again on a sample: private to src/codec/.
+#pragma once
+#include "codec/encoder.hpp"
+
+namespace mocapz::codec {
+
+// Stage 4a: one motion's coefficients (its clip rows, their clusters) against the codebook.
+void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded);
+// Stream 4's coding choice per component (predicted or not), over every motion of `db`.
+void choose_predictions(EncodedDatabase& db);
+// Stage 4b: decode, fix-ups until every joint is within the tolerance, the error achieved.
+void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
+                    EncodedMotion& encoded, EncodeReport& report);
+
+}  // namespace mocapz::codec
