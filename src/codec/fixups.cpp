@@ -135,34 +135,60 @@ FixUpFinder::FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings
     }
   }
   start_point_ = start;
+  subtree_.resize(n);
+  for (int b = 0; b < n; ++b)
+    for (int a = b; a >= 0; a = skeleton.bones[a].parent) subtree_[a].push_back(b);
+  point_bone_.resize(joint_point_count(skeleton));
+  for (int b = 0; b < n; ++b) {
+    point_bone_[b] = b;
+    if (start[b] >= 0) point_bone_[start[b]] = b;
+  }
+  dirty_.assign(n, 1);
   fk_.resize(pose_);
   locals_.resize(n);
   stale_.assign(n, 1);
-  moved_.assign(n, 0);
   errors_.assign(pose_.position.size(), 0.0);
 }
 
-double FixUpFinder::worst_error(const double* values, const Pose& original) {
-  // Incremental: only stale bones get their channels' transform again, only they and their
-  // descendants are placed again, only the points those place are measured again.
-  const int n = fk_.bone_count();
-  for (int k = 0; k < n; ++k) {
-    const int parent = skeleton_.bones[k].parent;
-    moved_[k] = stale_[k] || (parent >= 0 && moved_[parent]);
-    if (!moved_[k]) continue;
-    if (stale_[k]) fk_.local(k, values, locals_[k]);
-    stale_[k] = 0;
-    fk_.place(k, locals_[k], pose_);
-    errors_[k] = (pose_.position[k] - original.position[k]).norm();
-    if (const int s = start_point_[k]; s >= 0) errors_[s] = (pose_.position[s] - original.position[s]).norm();
-  }
+void FixUpFinder::mark_changed(int bone) {
+  stale_[bone] = 1;
+  for (int b : subtree_[bone]) dirty_[b] = 1;
+}
+
+void FixUpFinder::mark_all_stale() {
+  std::fill(stale_.begin(), stale_.end(), 1);
+  std::fill(dirty_.begin(), dirty_.end(), 1);
+}
+
+void FixUpFinder::place(int k) {
+  if (stale_[k]) fk_.local(k, values_, locals_[k]);
+  stale_[k] = dirty_[k] = 0;
+  fk_.place(k, locals_[k], pose_);
+  errors_[k] = (pose_.position[k] - original_->position[k]).norm();
+  if (const int s = start_point_[k]; s >= 0) errors_[s] = (pose_.position[s] - original_->position[s]).norm();
+}
+
+void FixUpFinder::ensure_placed(int k) {
+  if (!dirty_[k]) return;
+  if (const int parent = skeleton_.bones[k].parent; parent >= 0) ensure_placed(parent);
+  place(k);
+}
+
+double FixUpFinder::point_error(int point) {
+  ensure_placed(point_bone_[point]);
+  return errors_[point];
+}
+
+double FixUpFinder::worst_error() {
+  for (int k = 0; k < fk_.bone_count(); ++k)  // parents first: each finds its parent placed
+    if (dirty_[k]) place(k);
   return *std::max_element(errors_.begin(), errors_.end());
 }
 
 void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
                                std::vector<std::int32_t>& delta) {
   const Bone& bone = skeleton_.bones[k];
-  worst_error(values, original);
+  if (bone.parent >= 0) ensure_placed(bone.parent);  // all the solve reads of the pose
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   // Without constants the solver takes its unconstrained path (the common case, per call).
@@ -186,7 +212,7 @@ void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, 
     delta[i] = step_count(trial[c] - base[c], steps_[c]);
     values[c] = base[c] + delta[i] * steps_[c];  // exactly what apply_fixups computes
   }
-  stale_[k] = 1;
+  mark_changed(k);
 }
 
 bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
@@ -196,8 +222,10 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
     if (final_errors) *final_errors = errors_;
     return ok;
   };
+  values_ = decoded;
+  original_ = &original;
   mark_all_stale();  // new values
-  if (worst_error(decoded, original) <= trigger_cm_) return finish(true);
+  if (worst_error() <= trigger_cm_) return finish(true);
   const int n = static_cast<int>(skeleton_.bones.size());
   const std::vector<double> base(decoded, decoded + skeleton_.channel_count());
   std::vector<std::vector<std::int32_t>> delta(n);
@@ -217,19 +245,19 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
     if (!any) break;
     for (int k = 0; k < n; ++k) {
       if (!marked[k] || !has_dofs(skeleton_.bones[k])) continue;
-      // An ancestor's correction may already have brought this bone's points in.
-      worst_error(decoded, original);
+      // An ancestor's correction may already have brought this bone's points in (placed
+      // only as far as it takes to find one still out).
       const bool still_bad = std::any_of(moved_points_[k].begin(), moved_points_[k].end(),
-                                         [&](int b) { return errors[b] > trigger_cm_; });
+                                         [&](int p) { return point_error(p) > trigger_cm_; });
       if (still_bad) correct_bone(k, original, base.data(), decoded, delta[k]);
     }
-    worst_error(decoded, original);
+    worst_error();
   }
   // Last resort: every bone, root to leaves.
   if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
     for (int k = 0; k < n; ++k)
       if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
-    worst_error(decoded, original);
+    worst_error();
   }
   // Then the original channels, quantised to the fix-up steps (FK-checked below like all),
   // when that is better.
@@ -247,11 +275,11 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
       }
     }
     mark_all_stale();
-    if (worst_error(decoded, original) >= corrected_worst) {
+    if (worst_error() >= corrected_worst) {
       std::copy(corrected.begin(), corrected.end(), decoded);
       delta = corrected_delta;
       mark_all_stale();
-      worst_error(decoded, original);
+      worst_error();
     }
   }
   for (int k = 0; k < n; ++k) {

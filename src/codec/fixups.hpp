@@ -45,8 +45,14 @@ class FixUpFinder {
   const std::vector<double>& steps() const { return steps_; }
 
  private:
-  // The largest of errors_ after bringing pose_ up to `values`.
-  double worst_error(const double* values, const Pose& original);
+  // pose_ and errors_ follow values_ lazily: a bone is placed again only when something
+  // reads it (exactly the numbers a full FK gives: the same operations on the same inputs).
+  void mark_changed(int bone);  // its channels changed: its subtree is out of date
+  void mark_all_stale();
+  void place(int bone);          // its parent placed already
+  void ensure_placed(int bone);  // and its ancestors, as needed
+  double point_error(int point);  // cm, up to date
+  double worst_error();           // every point brought up to date
   void correct_bone(int bone, const Pose& original, const double* base, double* values,
                     std::vector<std::int32_t>& delta);
 
@@ -62,14 +68,16 @@ class FixUpFinder {
   std::vector<int> start_point_;  // per bone: its start point (ASF bones that translate), or -1
   double tolerance_cm_, trigger_cm_;
   // The FK of the current values, kept bone by bone: a correction changes one bone's
-  // channels, so only its own sin/cos and its subtree are recomputed (exactly the numbers a
-  // full FK gives: the same operations on the same inputs).
+  // channels, so only its own sin/cos and its subtree are recomputed, and those only when read.
+  const double* values_ = nullptr;   // the frame being fixed
+  const Pose* original_ = nullptr;   // its original pose
   Pose pose_;
   std::vector<ForwardKinematics::Local> locals_;  // per bone
-  std::vector<std::uint8_t> stale_;   // per bone: its channels changed since pose_ was made
-  std::vector<std::uint8_t> moved_;   // per bone, scratch: placed again in this update
-  std::vector<double> errors_;        // per joint point: distance to the original, cm
-  void mark_all_stale() { std::fill(stale_.begin(), stale_.end(), 1); }
+  std::vector<std::uint8_t> stale_;  // per bone: its channels changed since locals_ was made
+  std::vector<std::uint8_t> dirty_;  // per bone: its pose_ and point errors are out of date
+  std::vector<std::vector<int>> subtree_;  // per bone: itself and its descendants, in order
+  std::vector<int> point_bone_;      // per joint point: the bone that places it
+  std::vector<double> errors_;       // per joint point: distance to the original, cm
 };
 
 }  // namespace mocapz::codec
