@@ -133,3 +133,22 @@ TEST(ComponentChoice, OffByDefaultAndWithFixedComponents) {
   EXPECT_FALSE(report.component_choice.at(0).tried);
   EXPECT_EQ(components(db.codebooks[0]), 5);
 }
+
+// Without components every bone of every frame is corrected, and the rounding of a chain
+// piles up at its end (fingers, wrists, toes) a few percent past the tolerance; the finder
+// aims and steps those points in (fixups.cpp) rather than leaving the frame out, which would
+// refine the steps of the whole motion. Measured: 5 of these 6 walks refined before, 1 after.
+TEST(ComponentChoice, ChainEndsAreBroughtInAtThePlainSteps) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const std::vector<NamedMotion> motions = load("/cmu/07", 6);
+  CodecSettings settings;
+  settings.components_by_bytes = 1;
+  settings.fixup_step_fraction = 0.5;
+  EncodeReport report;
+  const EncodedDatabase db = encode_database(motions, settings, &report);
+  ASSERT_TRUE(report.component_choice.at(0).none);
+  int refined = 0;
+  for (const EncodedMotion& m : db.motions) refined += m.fixup_refinement > 0;
+  EXPECT_LE(refined, 1);
+  EXPECT_LE(max_decoded_error(motions, db), settings.tolerance_cm);
+}

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Geometry>
+
 namespace mocapz::codec {
 namespace {
 
@@ -48,6 +50,29 @@ std::vector<int> responsible_bones(const Skeleton& s, const std::uint8_t* fixed 
     r[start[b]] = translation_changes(s, static_cast<int>(b), offsets, fixed) ? static_cast<int>(b) : r[s.bones[b].parent];
   }
   return r;
+}
+
+constexpr int kAimLevels = 3;
+constexpr int kSearchRounds = 16;
+constexpr int kSearchLevels = 5;
+
+bool rotates(const Bone& b) { return std::any_of(b.dofs.begin(), b.dofs.end(), is_rotation); }
+
+// Per joint point, the nearest bone whose rotation turns it: ASF a bone's end its own bone or
+// an ancestor, a start point (and BVH, every joint) a strict ancestor; -1 if none turns.
+std::vector<int> turning_bones(const Skeleton& s) {
+  const std::vector<int> start = start_points(s);
+  std::vector<int> turner(static_cast<std::size_t>(joint_point_count(s)), -1);
+  auto nearest = [&](int k) {
+    while (k >= 0 && !rotates(s.bones[k])) k = s.bones[k].parent;
+    return k;
+  };
+  for (std::size_t b = 0; b < s.bones.size(); ++b) {
+    const int parent = s.bones[b].parent;
+    turner[b] = s.format == SkeletonFormat::Asf ? nearest(static_cast<int>(b)) : nearest(parent);
+    if (start[b] >= 0) turner[start[b]] = nearest(parent);
+  }
+  return turner;
 }
 
 }  // namespace
@@ -144,6 +169,12 @@ FixUpFinder::FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings
     if (start[b] >= 0) point_bone_[start[b]] = b;
   }
   dirty_.assign(n, 1);
+  turner_ = turning_bones(skeleton);
+  // The point each bone turns about (as fixup_steps' levers): BVH its joint, an ASF bone its
+  // start (the root: its point).
+  pivot_.resize(n);
+  for (int k = 0; k < n; ++k)
+    pivot_[k] = skeleton.format == SkeletonFormat::Bvh || k == 0 ? k : start[k] >= 0 ? start[k] : skeleton.bones[k].parent;
   fk_.resize(pose_);
   locals_.resize(n);
   stale_.assign(n, 1);
@@ -186,14 +217,14 @@ double FixUpFinder::worst_error() {
 }
 
 void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, double* values,
-                               std::vector<std::int32_t>& delta) {
+                               std::vector<std::int32_t>& delta, const Eigen::Matrix3d& target) {
   const Bone& bone = skeleton_.bones[k];
   if (bone.parent >= 0) ensure_placed(bone.parent);  // all the solve reads of the pose
   std::vector<double> trial(values, values + skeleton_.channel_count());
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   // Without constants the solver takes its unconstrained path (the common case, per call).
   const Eigen::Matrix3d turned =
-      solver_.solve_bone_rotation(k, parent, original.rotation[k], trial.data(), values, any_fixed_ ? fixed_.data() : nullptr);
+      solver_.solve_bone_rotation(k, parent, target, trial.data(), values, any_fixed_ ? fixed_.data() : nullptr);
   const Eigen::Vector3d parent_point = bone.parent < 0 ? Eigen::Vector3d::Zero() : pose_.position[bone.parent];
   if (bone.parent < 0 || (skeleton_.format == SkeletonFormat::Bvh && has_translation(bone))) {
     // Its translation: its point onto the original's, under its parent as decoded now.
@@ -213,6 +244,76 @@ void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, 
     values[c] = base[c] + delta[i] * steps_[c];  // exactly what apply_fixups computes
   }
   mark_changed(k);
+}
+
+void FixUpFinder::aim_at_bad_points(const Pose& original, const double* base, double* values,
+                                    std::vector<std::vector<std::int32_t>>& delta) {
+  // A point still out after every bone matched the original's rotations is where its
+  // ancestors' rounding piled up along the chain (fingers, toes, the head): its turning bone
+  // is turned by the smallest rotation that puts the point onto the original's from where
+  // the bone's pivot is now. Kept only when the worst error improves.
+  const double before = worst_error();
+  const std::vector<double> kept(values, values + skeleton_.channel_count());
+  const std::vector<std::vector<std::int32_t>> kept_delta = delta;
+  for (int b = 0; b < static_cast<int>(errors_.size()); ++b) {
+    // A bone with fewer than three rotation dofs may not turn the way needed (CMU's wrists
+    // twist only, its fingers bend about one axis): then the next turning bone up, up to
+    // kAimLevels of them, until the point is in.
+    int k = turner_[b];
+    for (int level = 0; level < kAimLevels && k >= 0 && point_error(b) > trigger_cm_; ++level) {
+      const int pivot = pivot_[k];
+      ensure_placed(point_bone_[pivot]);
+      const Eigen::Vector3d from = original.position[b] - original.position[pivot];
+      const Eigen::Vector3d to = original.position[b] - pose_.position[pivot];
+      if (from.norm() > 1e-6 && to.norm() > 1e-6) {
+        const Eigen::Matrix3d turn = Eigen::Quaterniond::FromTwoVectors(from, to).toRotationMatrix();
+        correct_bone(k, original, base, values, delta[k], turn * original.rotation[k]);
+      }
+      k = k == 0 ? -1 : turner_[pivot];
+    }
+  }
+  if (worst_error() < before) return;
+  std::copy(kept.begin(), kept.end(), values);
+  delta = kept_delta;
+  mark_all_stale();
+  worst_error();
+}
+
+void FixUpFinder::step_search(const double* base, double* values, std::vector<std::vector<std::int32_t>>& delta) {
+  // What is left is a point out by a few percent: the rounding of its chain. One step up or
+  // down on one channel of the bones that turn the worst point, the move that lowers the
+  // worst error most, while one does (a frame left out makes its whole motion use finer
+  // steps: formats carry one refinement per motion).
+  for (int round = 0; round < kSearchRounds; ++round) {
+    const double worst = worst_error();
+    if (worst <= tolerance_cm_) return;
+    const int b = static_cast<int>(std::max_element(errors_.begin(), errors_.end()) - errors_.begin());
+    double best = worst;
+    int best_bone = -1, best_channel = 0, best_move = 0;
+    for (int k = turner_[b], level = 0; k >= 0 && level < kSearchLevels; ++level, k = k == 0 ? -1 : turner_[pivot_[k]]) {
+      delta[k].resize(skeleton_.bones[k].dofs.size(), 0);
+      for (std::size_t i = 0; i < delta[k].size(); ++i) {
+        const int c = offsets_[k] + static_cast<int>(i);
+        if (fixed_[c]) continue;
+        for (const int move : {-1, 1}) {
+          values[c] = base[c] + (delta[k][i] + move) * steps_[c];
+          mark_changed(k);
+          if (const double e = worst_error(); e < best) {
+            best = e;
+            best_bone = k, best_channel = static_cast<int>(i), best_move = move;
+          }
+          values[c] = base[c] + delta[k][i] * steps_[c];
+          mark_changed(k);
+        }
+      }
+    }
+    if (best_bone < 0) return;
+    const int c = offsets_[best_bone] + best_channel;
+    delta[best_bone][best_channel] += best_move;
+    values[c] = base[c] + delta[best_bone][best_channel] * steps_[c];
+    mark_changed(best_bone);
+  }
+  worst_error();
 }
 
 bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
@@ -249,16 +350,19 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
       // only as far as it takes to find one still out).
       const bool still_bad = std::any_of(moved_points_[k].begin(), moved_points_[k].end(),
                                          [&](int p) { return point_error(p) > trigger_cm_; });
-      if (still_bad) correct_bone(k, original, base.data(), decoded, delta[k]);
+      if (still_bad) correct_bone(k, original, base.data(), decoded, delta[k], original.rotation[k]);
     }
     worst_error();
   }
   // Last resort: every bone, root to leaves.
   if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
     for (int k = 0; k < n; ++k)
-      if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k]);
+      if (has_dofs(skeleton_.bones[k])) correct_bone(k, original, base.data(), decoded, delta[k], original.rotation[k]);
     worst_error();
   }
+  // Then aim what is still out.
+  if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) aim_at_bad_points(original, base.data(), decoded, delta);
+  if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) step_search(base.data(), decoded, delta);
   // Then the original channels, quantised to the fix-up steps (FK-checked below like all),
   // when that is better.
   if (original_values && *std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {

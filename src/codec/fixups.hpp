@@ -53,8 +53,13 @@ class FixUpFinder {
   void ensure_placed(int bone);  // and its ancestors, as needed
   double point_error(int point);  // cm, up to date
   double worst_error();           // every point brought up to date
+  // Solves `bone` to turn as `target` (world) and its translation/length onto the original's
+  // under its parent as decoded now; the change, in whole steps, into `values` and `delta`.
   void correct_bone(int bone, const Pose& original, const double* base, double* values,
-                    std::vector<std::int32_t>& delta);
+                    std::vector<std::int32_t>& delta, const Eigen::Matrix3d& target);
+  void step_search(const double* base, double* values, std::vector<std::vector<std::int32_t>>& delta);
+  void aim_at_bad_points(const Pose& original, const double* base, double* values,
+                         std::vector<std::vector<std::int32_t>>& delta);
 
   const Skeleton& skeleton_;
   ForwardKinematics fk_;
@@ -77,6 +82,8 @@ class FixUpFinder {
   std::vector<std::uint8_t> dirty_;  // per bone: its pose_ and point errors are out of date
   std::vector<std::vector<int>> subtree_;  // per bone: itself and its descendants, in order
   std::vector<int> point_bone_;      // per joint point: the bone that places it
+  std::vector<int> turner_;          // per joint point: the nearest bone whose rotation turns it
+  std::vector<int> pivot_;           // per bone: the point it turns about
   std::vector<double> errors_;       // per joint point: distance to the original, cm
 };
 
