@@ -3,8 +3,8 @@
 // time in ≈ 2,000 page faults (docs/PIPELINE.md, "Process start"). A heap backed by
 // transparent huge pages takes one fault per 2 MiB instead. glibc can do this itself
 // (GLIBC_TUNABLES=glibc.malloc.hugetlb=1), but only when told before the process starts, so
-// the same is done here by hand: one heap for every thread, grown once by kHeapReserve and
-// advised as huge-page memory; big buffers come from it instead of a fresh mmap each.
+// the same is done here by hand: the main heap grown once by kHeapReserve and advised as
+// huge-page memory; big buffers come from it instead of a fresh mmap each.
 // Memory beyond what the program touches is reserved address space, not used memory.
 #include "heap.hpp"
 
@@ -12,8 +12,10 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <thread>
 
 namespace mocapz::cli {
 namespace {
@@ -28,8 +30,13 @@ void* volatile below_huge_pages = nullptr;  // see the end of back_heap_with_hug
 }  // namespace
 
 void back_heap_with_huge_pages() {
-  // Under ASan/TSan malloc is the sanitizer's: mallopt fails and nothing changes.
-  if (mallopt(M_ARENA_MAX, 1) == 0) return;  // worker threads share the main (advised) heap
+  // Under ASan/TSan malloc is the sanitizer's: mallopt fails and nothing changes. One arena
+  // per hardware thread: with one for all, the encoder's threads queued on its lock (the
+  // fix-up search allocates per frame) and compress of the shared data took 3.9 s instead of
+  // 1.3 in its encode stage without components (docs/PIPELINE.md). The main thread's arena
+  // is the advised one; a worker's gets 4 KiB pages.
+  const int arenas = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (mallopt(M_ARENA_MAX, arenas) == 0) return;
   mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
   mallopt(M_TRIM_THRESHOLD, kTrimThreshold);
   mallopt(M_TOP_PAD, kHeapReserve);
