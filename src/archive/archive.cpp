@@ -1,5 +1,7 @@
 #include "archive/archive.hpp"
 
+#include <tbb/parallel_for.h>
+
 #include <unistd.h>
 
 #include <cmath>
@@ -113,11 +115,16 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
   std::vector<std::string> names, sources, layouts;
   std::vector<std::int32_t> format, skeleton, codebook, frames, first_frame;
   std::vector<double> fps, rms, p99, max;
+  // Each motion's stream on its own (in parallel), laid end to end in motion order.
+  std::vector<std::vector<std::uint8_t>> streams(db.motions.size());
+  tbb::parallel_for(std::size_t(0), db.motions.size(), [&](std::size_t i) {
+    streams[i] = codec::write_motion_stream(db.motions[i], db.codebooks[db.motions[i].codebook]);
+  });
   for (std::size_t i = 0; i < db.motions.size(); ++i) {
     const codec::EncodedMotion& m = db.motions[i];
     const MotionRecord& r = contents.motions[i];
-    const std::vector<std::uint8_t> bytes = codec::write_motion_stream(m, db.codebooks[m.codebook]);
-    stream.insert(stream.end(), bytes.begin(), bytes.end());
+    stream.insert(stream.end(), streams[i].begin(), streams[i].end());
+    std::vector<std::uint8_t>().swap(streams[i]);
     offset.push_back(stream.size());
     names.push_back(m.name);
     sources.push_back(r.source_path);
