@@ -3,6 +3,8 @@
 // random access needs only the motion asked for, and damage is reported, not decoded.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -51,6 +53,15 @@ TEST(Sha256, KnownVectorsAndTheSharedDataChecksums) {
   EXPECT_EQ(archive::sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_EQ(archive::sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
   EXPECT_EQ(archive::sha256_hex(std::string(1000, 'a')), "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3");
+  // The SHA-extensions path (where the CPU has it) and the plain code: every length around
+  // the block and padding boundaries, and many blocks at once.
+  std::mt19937 rng(7);
+  for (std::size_t n : {0, 1, 55, 56, 63, 64, 65, 119, 120, 127, 128, 129, 1000, 100003}) {
+    std::string text(n, '\0');
+    for (char& c : text) c = static_cast<char>(rng());
+    EXPECT_EQ(archive::sha256_hex(text), archive::sha256_hex(text, true)) << n;
+  }
+  EXPECT_EQ(archive::sha256_hex("abc", true), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   MOCAPZ_REQUIRE_SHARED_DATA();
   std::ifstream sums(test::shared_data_dir() + "/cmu/SHA256SUMS");
   int checked = 0;

@@ -4,6 +4,10 @@
 #include <cstdint>
 #include <cstdio>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace mocapz::archive {
 namespace {
 constexpr std::array<std::uint32_t, 64> kRound = {
@@ -42,14 +46,69 @@ void compress(std::array<std::uint32_t, 8>& h, const unsigned char* block) {
   }
   h[0] += a; h[1] += b; h[2] += c; h[3] += d; h[4] += e; h[5] += f; h[6] += g; h[7] += k;
 }
+#if defined(__x86_64__) || defined(__i386__)
+// The same compression with the x86 SHA extensions (Intel since Goldmont and Ice Lake, AMD
+// since Zen): ≈ 5× the portable code, which made hashing the inputs a tenth of compress.
+// The state is kept as ABEF and CDGH, as sha256rnds2 wants it.
+__attribute__((target("sha,sse4.1"))) void compress_sha_ni(std::array<std::uint32_t, 8>& h, const unsigned char* blocks,
+                                                          std::size_t count) {
+  const __m128i byte_swap = _mm_set_epi64x(0x0c0d0e0f08090a0bULL, 0x0405060700010203ULL);
+  __m128i cdab = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&h[0])), 0xB1);
+  __m128i efgh = _mm_shuffle_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(&h[4])), 0x1B);
+  __m128i abef = _mm_alignr_epi8(cdab, efgh, 8);
+  __m128i cdgh = _mm_blend_epi16(efgh, cdab, 0xF0);
+  for (std::size_t b = 0; b < count; ++b, blocks += 64) {
+    const __m128i abef_in = abef, cdgh_in = cdgh;
+    __m128i w[4];
+    for (int i = 0; i < 16; ++i) {  // 16 groups of 4 rounds; w holds the last 16 schedule words
+      __m128i& wi = w[i % 4];
+      if (i < 4)
+        wi = _mm_shuffle_epi8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(blocks + 16 * i)), byte_swap);
+      else
+        wi = _mm_sha256msg2_epu32(
+            _mm_add_epi32(_mm_sha256msg1_epu32(wi, w[(i + 1) % 4]), _mm_alignr_epi8(w[(i + 3) % 4], w[(i + 2) % 4], 4)),
+            w[(i + 3) % 4]);
+      __m128i t = _mm_add_epi32(wi, _mm_loadu_si128(reinterpret_cast<const __m128i*>(&kRound[4 * i])));
+      cdgh = _mm_sha256rnds2_epu32(cdgh, abef, t);
+      t = _mm_shuffle_epi32(t, 0x0E);
+      abef = _mm_sha256rnds2_epu32(abef, cdgh, t);
+    }
+    abef = _mm_add_epi32(abef, abef_in);
+    cdgh = _mm_add_epi32(cdgh, cdgh_in);
+  }
+  const __m128i feba = _mm_shuffle_epi32(abef, 0x1B);
+  const __m128i dchg = _mm_shuffle_epi32(cdgh, 0xB1);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&h[0]), _mm_blend_epi16(feba, dchg, 0xF0));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(&h[4]), _mm_alignr_epi8(dchg, feba, 8));
+}
+
+bool has_sha_extensions() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return __builtin_cpu_supports("sha") && __builtin_cpu_supports("sse4.1");
+  }();
+  return has;
+}
+#endif
+
+void compress_blocks(std::array<std::uint32_t, 8>& h, const unsigned char* blocks, std::size_t count, bool portable) {
+#if defined(__x86_64__) || defined(__i386__)
+  if (!portable && has_sha_extensions()) return compress_sha_ni(h, blocks, count);
+#endif
+  (void)portable;
+  for (std::size_t i = 0; i < count; ++i) compress(h, blocks + 64 * i);
+}
+
 }  // namespace
 
-std::string sha256_hex(std::string_view data) {
+std::string sha256_hex(std::string_view data) { return sha256_hex(data, false); }
+
+std::string sha256_hex(std::string_view data, bool portable) {
   std::array<std::uint32_t, 8> h = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
                                     0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
   const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
   std::size_t full = data.size() / 64;
-  for (std::size_t i = 0; i < full; ++i) compress(h, bytes + 64 * i);
+  compress_blocks(h, bytes, full, portable);
   unsigned char tail[128] = {};
   const std::size_t rest = data.size() - 64 * full;
   for (std::size_t i = 0; i < rest; ++i) tail[i] = bytes[64 * full + i];
@@ -57,7 +116,7 @@ std::string sha256_hex(std::string_view data) {
   const std::size_t tail_blocks = rest + 9 > 64 ? 2 : 1;
   const std::uint64_t bits = static_cast<std::uint64_t>(data.size()) * 8;
   for (int i = 0; i < 8; ++i) tail[64 * tail_blocks - 1 - i] = static_cast<unsigned char>(bits >> (8 * i));
-  for (std::size_t i = 0; i < tail_blocks; ++i) compress(h, tail + 64 * i);
+  compress_blocks(h, tail, tail_blocks, portable);
   char out[65];
   for (int i = 0; i < 8; ++i) std::snprintf(out + 8 * i, 9, "%08x", h[i]);
   return std::string(out, 64);

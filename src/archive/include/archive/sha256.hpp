@@ -6,6 +6,9 @@
 
 namespace mocapz::archive {
 
+// Lower-case hex. With the x86 SHA extensions where the CPU has them; `portable` forces the
+// plain code (tests compare the two).
 std::string sha256_hex(std::string_view data);
+std::string sha256_hex(std::string_view data, bool portable);
 
 }  // namespace mocapz::archive
