@@ -164,8 +164,9 @@ int main(int argc, char** argv) {
               cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)",
               cli.empty() ? "n/a" : (std::to_string(median(cli_ms)).substr(0, 5)).c_str(), median(bytes),
               100.0 * median(bytes) / file);
-  std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups+errors %.2f\n",
-              st.parse, st.clips, st.kmeans, st.pca, st.encode);
+  std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, components by bytes %.2f, "
+              "encode+fix-ups+errors %.2f\n",
+              st.parse, st.clips, st.kmeans, st.pca, st.component_choice, st.encode);
   std::remove(path.c_str());
   return 0;
 }

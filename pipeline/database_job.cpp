@@ -276,6 +276,7 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options, const E
   result.times.clips = report.seconds_prepare;
   result.times.kmeans = report.seconds_kmeans;
   result.times.pca = report.seconds_pca;
+  result.times.component_choice = report.seconds_component_choice;
   result.times.encode = report.seconds_encode;
 
   // Errors (docs/METHOD.md §6.1) come from the fix-up stage, which ends on exactly the values the

@@ -108,8 +108,10 @@ int run_compress(const CompressOptions& o) {
               result.failures.size(), result.seconds_of_motion / 3600.0, result.input_bytes / 1e6, archive_bytes,
               result.input_bytes / archive_bytes, archive_bytes / 1e3 / result.seconds_of_motion, result.error.rms_cm,
               result.error.p99_cm, result.error.max_cm, total_s, peak_rss_mb());
-  std::printf("stages (s): discover %.2f, parse %.2f, clips %.2f, k-means %.2f, pca %.2f, encode+fix-ups+errors %.2f, write %.2f\n",
-              t.discover, t.parse, t.clips, t.kmeans, t.pca, t.encode, write_s);
+  std::printf("stages (s): discover %.2f, parse %.2f, clips %.2f, k-means %.2f, pca %.2f, ", t.discover, t.parse, t.clips,
+              t.kmeans, t.pca);
+  if (t.component_choice > 0) std::printf("components by bytes %.2f, ", t.component_choice);
+  std::printf("encode+fix-ups+errors %.2f, write %.2f\n", t.encode, write_s);
   std::printf("wrote %s\n", o.output.c_str());
   if (!result.over_tolerance.empty()) {
     std::fprintf(stderr, "mocapz: error: %zu motion(s) over the tolerance (named above); the archive holds them as they are\n",

@@ -437,7 +437,8 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     report.seconds_pca = std::max(report.seconds_pca, r.seconds_pca);
   }
   const auto choice_start = std::chrono::steady_clock::now();
-  report.component_choice = choose_components_by_bytes(db, matrices, assignment, first_row, motions, settings, reload);
+  std::vector<Encoded> done;
+  report.component_choice = choose_components_by_bytes(db, matrices, assignment, first_row, motions, settings, reload, &done);
   report.seconds_component_choice = seconds_since(choice_start);
   for (const Codebook& cb : db.codebooks)
     for (const ClusterModel& m : cb.clusters) report.components.push_back(m.components);
@@ -459,10 +460,15 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   if (progress) progress(0, 0);
   tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
     EncodedMotion& e = db.motions[i];
-    const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
-    MOCAPZ_EXPECTS(!dropped || reload, "a reloader for motions whose values were dropped");
-    const Motion reloaded = dropped ? reload(i) : Motion{};
-    correct_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings, e, local[i]);
+    if (done[i].ready) {  // encoded by the choice of components, with the same codebook
+      e = std::move(done[i].motion);
+      local[i] = std::move(done[i].report);
+    } else {
+      const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
+      MOCAPZ_EXPECTS(!dropped || reload, "a reloader for motions whose values were dropped");
+      const Motion reloaded = dropped ? reload(i) : Motion{};
+      correct_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings, e, local[i]);
+    }
     if (progress) {
       const std::lock_guard lock(progress_mutex);
       progress(++motions_done, frames_done += e.frame_count);

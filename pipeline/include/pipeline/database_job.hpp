@@ -40,7 +40,7 @@ struct InputFailure {
 };
 
 struct StageTimes {
-  double discover = 0, parse = 0, clips = 0, kmeans = 0, pca = 0, encode = 0;
+  double discover = 0, parse = 0, clips = 0, kmeans = 0, pca = 0, component_choice = 0, encode = 0;
 };
 
 struct JobResult {
