@@ -82,6 +82,7 @@ void check_follows_the_bytes(const std::vector<NamedMotion>& motions, double loo
   // And the estimate was right: the fitted model's archive, made for real, is bigger.
   CodecSettings fitted;
   fitted.tolerance_cm = 0.1;
+  fitted.components_by_bytes = 0;
   EXPECT_LT(stored_bytes(tight.db), stored_bytes(encode_database(motions, fitted)));
 
   const Encoded loose = encode(motions, loose_cm);
@@ -119,12 +120,15 @@ TEST(ComponentChoice, SameChoiceAndStreamsAtOneAndTwoThreads) {
               write_motion_stream(two.db.motions[i], two.db.codebooks[0]));
 }
 
-TEST(ComponentChoice, OffByDefaultAndWithFixedComponents) {
+TEST(ComponentChoice, OnByDefaultOffWhenAskedAndWithFixedComponents) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   const std::vector<NamedMotion> motions = load("/cmu/07", 1);
   EncodeReport report;
   CodecSettings settings;
   settings.tolerance_cm = 0.1;
+  encode_database(motions, settings, &report);
+  EXPECT_TRUE(report.component_choice.at(0).tried);
+  settings.components_by_bytes = 0;
   encode_database(motions, settings, &report);
   EXPECT_FALSE(report.component_choice.at(0).tried);
   settings.components_by_bytes = 1;

@@ -173,6 +173,7 @@ TEST(Encoder, ChoosesShiftsAndPredictionsTheFormatCarries) {
   ASSERT_GE(motions.size(), 2u);
   CodecSettings settings;
   settings.clusters = 2;
+  settings.components_by_bytes = 0;  // the fitted bases, whatever their bytes say
   const EncodedDatabase db = encode_database(motions, settings);
   int shifted = 0, predicted = 0, components = 0;
   for (const Codebook& cb : db.codebooks)

@@ -100,7 +100,7 @@ TEST(Settings, TheCanonicalTextIsTheOneArchivesHold) {
   EXPECT_EQ(CodecSettings{}.canonical_text(),
             "clip_frames=12\nmarker_offset_cm=12\ntolerance_cm=1\nclusters=1\npca_rms_fraction=0.4\n"
             "coefficient_step_fraction=1.7\nbasis_bits=12\nbasis_rms_fraction=0.015\nmean_step_cm=0.01\nanchor_step_cm=0.01\n"
-            "anchor_yaw_step_deg=0.001\nfixup_trigger_fraction=0.95\nfixup_step_fraction=0.3\ncomponents_by_bytes=0\nseed=1\nbezier=1\nfixed_components=0\nfixups=1\n");
+            "anchor_yaw_step_deg=0.001\nfixup_trigger_fraction=0.95\nfixup_step_fraction=0.4\ncomponents_by_bytes=1\nseed=1\nbezier=1\nfixed_components=0\nfixups=1\n");
 }
 
 TEST(Settings, DefaultConfigFileIsTheTable) {

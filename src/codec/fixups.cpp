@@ -286,7 +286,7 @@ void FixUpFinder::step_search(const double* base, double* values, std::vector<st
   // steps: formats carry one refinement per motion).
   for (int round = 0; round < kSearchRounds; ++round) {
     const double worst = worst_error();
-    if (worst <= tolerance_cm_) return;
+    if (worst <= trigger_cm_) return;
     const int b = static_cast<int>(std::max_element(errors_.begin(), errors_.end()) - errors_.begin());
     double best = worst;
     int best_bone = -1, best_channel = 0, best_move = 0;
@@ -354,6 +354,11 @@ bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, st
     }
     worst_error();
   }
+  // In, but past the trigger: single steps while they bring the worst point back under it
+  // (the slack an AMC/BVH writer's rounding needs: extract keeps the source's digits only
+  // where the stored error plus the rounding's stays within the tolerance).
+  if (const double worst = *std::max_element(errors.begin(), errors.end()); worst > trigger_cm_ && worst <= tolerance_cm_)
+    step_search(base.data(), decoded, delta);
   // Last resort: every bone, root to leaves.
   if (*std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
     for (int k = 0; k < n; ++k)

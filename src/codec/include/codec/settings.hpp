@@ -57,13 +57,13 @@ struct CodecSettings {
   // of formats 1–3. Coarser steps cost fewer bits per correction; a motion they cannot bring
   // within the tolerance is fixed again at halved steps (cmu at 1 cm, trigger 0.85: formats
   // 1–3's 0.0375 → 832 KB, 0.075 → 788, 0.15 → 748, 0.3 → 723, 0.6 → 721, 1.2 → 732).
-  double fixup_step_fraction = 0.3;
+  double fixup_step_fraction = 0.4;
   // 1: per topology, the fitted components (above) or none at all — the cluster means, the
   // fix-ups carrying the motion — whichever gives the smaller archive, estimated by encoding
   // a sample of the topology's motions both ways (docs/CODEC.md "Components chosen by
   // bytes"; none wins at tight tolerances and on small sets, where the basis does not pay
   // for itself). 0: always the fitted components.
-  int components_by_bytes = 0;
+  int components_by_bytes = 1;
   // Seed of every random choice (K-means sampling and seeding).
   std::uint64_t seed = 1;
   // The reference paper's plain method, for comparison (bench/run_baselines.sh):
