@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "mocap/error.hpp"
+
 namespace mocapz::codec {
 
 namespace {
@@ -34,6 +36,17 @@ void ClusterModel::load_dequantized(const std::int32_t* stored_mean, const std::
   panels = {};
   scale_into(stored_mean, std::size_t(dimension), mean_step_cm, mean);
   scale_into(stored_basis, std::size_t(dimension) * components, std::ldexp(1.0, -(basis_bits - 1)), basis);
+}
+
+FixUpDelta::FixUpDelta(const std::vector<std::int32_t>& v) {
+  resize(v.size());
+  std::copy(v.begin(), v.end(), value_);
+}
+
+void FixUpDelta::resize(std::size_t n) {
+  MOCAPZ_EXPECTS(n <= kCapacity, "at most 7 dofs per bone (both parsers refuse more)");
+  for (std::size_t i = size_; i < n; ++i) value_[i] = 0;
+  size_ = static_cast<std::uint8_t>(n);
 }
 
 int Codebook::marker_count() const { return MarkerLayout(reference, marker_offset_cm).marker_count(); }

@@ -3,6 +3,7 @@
 // coefficients) and its fix-ups. Everything here is integers plus the few settings needed to
 // turn them back into numbers, so the archive stores it losslessly.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -69,11 +70,34 @@ struct Codebook {
   int dimension() const { return rows_per_clip() * 3 * marker_count(); }  // not free: builds a layout
 };
 
+// One bone's fix-up values, one per dof, held inline: a database without components has a
+// fix-up for nearly every bone of every frame (millions), and a heap block each doubled the
+// peak memory of compress. A bone has at most 7 dofs (ASF: rx ry rz tx ty tz l, each once;
+// BVH: at most 6 channels, both parsers refuse more).
+class FixUpDelta {
+ public:
+  static constexpr std::size_t kCapacity = 7;
+  FixUpDelta() = default;
+  explicit FixUpDelta(std::size_t n) { resize(n); }
+  FixUpDelta(const std::vector<std::int32_t>& v);  // throws ContractViolation past kCapacity
+  void resize(std::size_t n);                      // new values 0; the same check
+  std::size_t size() const { return size_; }
+  std::int32_t operator[](std::size_t i) const { return value_[i]; }
+  std::int32_t& operator[](std::size_t i) { return value_[i]; }
+  const std::int32_t* begin() const { return value_; }
+  const std::int32_t* end() const { return value_ + size_; }
+  bool operator==(const FixUpDelta& o) const { return std::equal(begin(), end(), o.begin(), o.end()); }
+
+ private:
+  std::int32_t value_[kCapacity] = {};
+  std::uint8_t size_ = 0;
+};
+
 // An exact correction of one bone's channels in one frame, in fix-up steps (see fixups.hpp).
 struct FixUp {
   int frame = 0;
   int bone = 0;
-  std::vector<std::int32_t> delta;  // one per dof of the bone
+  FixUpDelta delta;  // one per dof of the bone
 };
 
 struct EncodedMotion {
