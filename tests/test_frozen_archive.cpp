@@ -25,6 +25,12 @@
 // (`--precision exact`) on 2026-12-20 (issue 13's first part) with `--set clusters=2` from
 // the first 150 frames of 07_01 and the other two inputs above: 07_01's clips switch between
 // two clusters, both with predicted coefficients and shifted basis components.
+//
+// tests/fixtures/archive/format4_no_components.mcz.h5: format_version 4, written and extracted
+// (`--precision exact`) on 2026-12-22 (issue 13's second part) with the default settings from
+// what format4_three_motions/ decodes to (extracted with its skeletons): the choice of
+// components by bytes kept none for 07_01's topology (its estimates are in the manifest), the
+// other two had none to begin with — every clip its cluster's mean, the fix-ups carry it.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -112,4 +118,15 @@ TEST(FrozenArchive, FormatVersion4DecodesBitForBitAsWhenItWasWritten) {
   EXPECT_GT(*std::max_element(shifts.begin(), shifts.end()), 0);
   EXPECT_GT(std::count(predicted.begin(), predicted.end(), 1), 1);
   expect_decodes_as_when_written("format4_three_motions", 4, 0.0);
+}
+
+TEST(FrozenArchive, FormatVersion4WithoutComponentsDecodesBitForBit) {
+  archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format4_no_components.mcz.h5");
+  ASSERT_EQ(reader.motion_count(), 3);
+  archive::Handle f = archive::open_file(test::fixtures_dir() + "/archive/format4_no_components.mcz.h5");
+  for (const char* codebook : {"codebooks/0/components", "codebooks/1/components", "codebooks/2/components"}) {
+    const std::vector<std::int32_t> components = archive::read_vector<std::int32_t>(f.get(), codebook);
+    EXPECT_TRUE(std::all_of(components.begin(), components.end(), [](std::int32_t p) { return p == 0; })) << codebook;
+  }
+  expect_decodes_as_when_written("format4_no_components", 4, 0.0);
 }
