@@ -99,8 +99,12 @@ std::vector<ComponentChoice> choose_components_by_bytes(EncodedDatabase& db, con
     bool any_components = false;
     for (const ClusterModel& m : db.codebooks[t].clusters) any_components = any_components || m.components > 0;
     if (!any_components) continue;  // nothing to strip
-    choices[t].tried = true;
     samples[t] = sample_of(db, static_cast<int>(t), choices[t].frames, choices[t].sample_frames);
+    if (choices[t].sample_frames == 0) {  // no frames to try on (then no clips either): keep it
+      samples[t].clear();
+      continue;
+    }
+    choices[t].tried = true;
     choices[t].sample_motions = static_cast<int>(samples[t].size());
     for (std::size_t s = 0; s < samples[t].size(); ++s) sampled.emplace_back(t, s);
   }
