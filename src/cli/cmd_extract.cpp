@@ -146,11 +146,16 @@ int run_extract(const ExtractOptions& o) {
     // could take a joint past it (the stored error plus the rounding's, a bound), the numbers
     // are written exact instead. An ASF in radians rounds other numbers than these: exact.
     const double tolerance = reader.settings().tolerance_cm;
-    if (motion.significant_digits > 0 && lower_extension(relative) == own_ext &&
-        (motion.skeleton->asf_angle_radians || reader.stored_error(i).max_cm + rounding_error_cm(motion) > tolerance)) {
-      std::fprintf(stderr, "mocapz: %s: written with exact numbers (%d significant digits could take a joint past the %.6g cm tolerance)\n",
-                   reader.names()[i].c_str(), motion.significant_digits, tolerance);
-      motion.significant_digits = 0;
+    if (motion.significant_digits > 0 && lower_extension(relative) == own_ext) {
+      if (motion.skeleton->asf_angle_radians) {
+        std::fprintf(stderr, "mocapz: %s: written with exact numbers (its ASF is in radians: the source's digits would round "
+                     "other numbers than the decoded ones)\n", reader.names()[i].c_str());
+        motion.significant_digits = 0;
+      } else if (reader.stored_error(i).max_cm + rounding_error_cm(motion) > tolerance) {
+        std::fprintf(stderr, "mocapz: %s: written with exact numbers (%d significant digits could take a joint past the %.6g cm "
+                     "tolerance)\n", reader.names()[i].c_str(), motion.significant_digits, tolerance);
+        motion.significant_digits = 0;
+      }
     }
     const std::string asf = reader.format(i) == MotionFormat::Amc ? reader.skeleton_text(i) : "";
     if (into_folder)
