@@ -56,6 +56,12 @@ constexpr int kAimLevels = 3;
 constexpr int kSearchRounds = 16;
 constexpr int kSearchLevels = 5;
 
+// The point bone k turns about: BVH its joint, an ASF bone its start (its start point when
+// it translates, else its parent's end; the root: its own point). `start` is start_points(s).
+int pivot_point(const Skeleton& s, const std::vector<int>& start, int k) {
+  return s.format == SkeletonFormat::Bvh || k == 0 ? k : start[k] >= 0 ? start[k] : s.bones[k].parent;
+}
+
 bool rotates(const Bone& b) { return std::any_of(b.dofs.begin(), b.dofs.end(), is_rotation); }
 
 // Per joint point, the nearest bone whose rotation turns it: ASF a bone's end its own bone or
@@ -100,7 +106,7 @@ std::vector<double> fixup_steps(const Skeleton& s, const CodecSettings& settings
   std::vector<double> lever(s.bones.size(), 1.0);  // cm; at least 1 cm
   for (std::size_t b = 0; b < s.bones.size(); ++b) {
     const int k = turner[b];
-    const int pivot = s.format == SkeletonFormat::Bvh || k == 0 ? k : start[k] >= 0 ? start[k] : s.bones[k].parent;
+    const int pivot = pivot_point(s, start, k);
     lever[k] = std::max(lever[k], (rest.position[b] - rest.position[pivot]).norm());
   }
   std::vector<double> steps;
@@ -170,11 +176,8 @@ FixUpFinder::FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings
   }
   dirty_.assign(n, 1);
   turner_ = turning_bones(skeleton);
-  // The point each bone turns about (as fixup_steps' levers): BVH its joint, an ASF bone its
-  // start (the root: its point).
   pivot_.resize(n);
-  for (int k = 0; k < n; ++k)
-    pivot_[k] = skeleton.format == SkeletonFormat::Bvh || k == 0 ? k : start[k] >= 0 ? start[k] : skeleton.bones[k].parent;
+  for (int k = 0; k < n; ++k) pivot_[k] = pivot_point(skeleton, start, k);
   fk_.resize(pose_);
   locals_.resize(n);
   stale_.assign(n, 1);

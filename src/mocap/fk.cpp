@@ -172,10 +172,10 @@ void ForwardKinematics::place(int bone, const Local& local, Pose& pose) const {
   }
 }
 
-void ForwardKinematics::compute_from(const double* frame, Pose& pose, int first_bone) const {
+void ForwardKinematics::compute(const double* frame, Pose& pose) const {
   resize(pose);
   Local local_transform;
-  for (int k = first_bone; k < bone_count(); ++k) {
+  for (int k = 0; k < bone_count(); ++k) {
     local(k, frame, local_transform);
     place(k, local_transform, pose);
   }

@@ -59,14 +59,11 @@ class ForwardKinematics {
   explicit ForwardKinematics(const Skeleton& skeleton);
 
   // `frame` holds skeleton.channel_count() values in model order.
-  void compute(const double* frame, Pose& pose) const { compute_from(frame, pose, 0); }
-  // Only bones first_bone.. (parents come before children, so those are every bone a change
-  // to first_bone's channels moves); `pose` must already hold the bones before it.
-  void compute_from(const double* frame, Pose& pose, int first_bone) const;
+  void compute(const double* frame, Pose& pose) const;
   // The two halves of a bone's step, for callers that change one bone's channels at a time
   // (the encoder's fix-ups, docs/PIPELINE.md): what its own channels give (rotation about its
   // axes, translation cm, `l`), and the bone placed under its parent from that (`pose` holds
-  // the parent already, and is resize()d). compute_from is exactly local + place per bone.
+  // the parent already, and is resize()d). compute is exactly local + place per bone.
   struct Local {
     Eigen::Matrix3d rotation;
     Eigen::Vector3d translation;
