@@ -4,7 +4,6 @@
 
 #include "codec/basis_coding.hpp"
 #include "codec/streams.hpp"
-#include "mocap/error.hpp"
 #include "encode_steps.hpp"
 
 namespace mocapz::codec {
@@ -116,12 +115,7 @@ std::vector<ComponentChoice> choose_components_by_bytes(EncodedDatabase& db, con
   }
   tbb::parallel_for(std::size_t(0), sampled.size(), [&](std::size_t j) {
     const auto [t, s] = sampled[j];
-    const std::size_t i = samples[t][s];
-    const Motion& m = motions[i].motion;
-    const bool dropped = m.values.empty() && m.frame_count > 0;
-    MOCAPZ_EXPECTS(!dropped || reload, "a reloader for motions whose values were dropped");
-    if (dropped) reloaded[t][s] = reload(i);
-    originals[t][s] = dropped ? &reloaded[t][s] : &m;
+    originals[t][s] = &values_of(motions, samples[t][s], reload, reloaded[t][s]);
   });
   std::vector<Trial> trials;  // per tried topology: fitted, then none
   for (std::size_t t = 0; t < db.codebooks.size(); ++t) {

@@ -9,6 +9,10 @@ namespace mocapz::codec {
 void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded);
 // Stream 4's coding choice per component (predicted or not), over every motion of `db`.
 void choose_predictions(EncodedDatabase& db);
+// Motion i's values: its own, or read again through `reload` when the job dropped them after
+// building its clips (then kept in `storage`).
+const Motion& values_of(const std::vector<NamedMotion>& motions, std::size_t i, const MotionReloader& reload,
+                        Motion& storage);
 // Stage 4b: decode, fix-ups until every joint is within the tolerance, the error achieved.
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                     EncodedMotion& encoded, EncodeReport& report);

@@ -277,6 +277,15 @@ long long fix_motion(const Motion& motion, const CodecSettings& settings, const 
 
 }  // namespace
 
+const Motion& values_of(const std::vector<NamedMotion>& motions, std::size_t i, const MotionReloader& reload,
+                        Motion& storage) {
+  const Motion& m = motions[i].motion;
+  if (!(m.values.empty() && m.frame_count > 0)) return m;
+  MOCAPZ_EXPECTS(static_cast<bool>(reload), "a reloader for motions whose values were dropped");
+  storage = reload(i);
+  return storage;
+}
+
 // Stage 4b: decode (the decoder's own code), fix-ups until every joint is within the
 // tolerance, and the error achieved.
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
@@ -464,10 +473,8 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
       e = std::move(done[i].motion);
       local[i] = std::move(done[i].report);
     } else {
-      const bool dropped = motions[i].motion.values.empty() && motions[i].motion.frame_count > 0;
-      MOCAPZ_EXPECTS(!dropped || reload, "a reloader for motions whose values were dropped");
-      const Motion reloaded = dropped ? reload(i) : Motion{};
-      correct_motion(dropped ? reloaded : motions[i].motion, db.codebooks[e.codebook], settings, e, local[i]);
+      Motion reloaded;
+      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[e.codebook], settings, e, local[i]);
     }
     if (progress) {
       const std::lock_guard lock(progress_mutex);
