@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1 to 4, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1 to 5, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
@@ -35,7 +35,7 @@ import sys
 import h5py
 import numpy as np
 
-KNOWN_VERSIONS = (1, 2, 3, 4)
+KNOWN_VERSIONS = (1, 2, 3, 4, 5)
 DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
 MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits

@@ -17,6 +17,7 @@ add_executable(mocapz_tests
   test_entropy.cpp
   test_codec.cpp
   test_decode_window.cpp
+  test_mean_clips.cpp
   test_lane_math.cpp
   test_archive.cpp
   test_frozen_archive.cpp

@@ -15,6 +15,10 @@ struct DecodeShape {
   MarkerLayout layout;
   int markers = 0, frames = 0, clips = 0, channels = 0;
   std::vector<std::size_t> first_coefficient;  // per clip, and one past the last
+  std::vector<char> mean_only;                 // per clip: every coefficient 0 (its cluster's mean clip)
+  // Format 5: a frame only a mean-only clip covers takes its cluster's mean clip, solved once,
+  // with the root solved again under the clip's anchor (decoder.cpp, docs/FORMAT.md).
+  bool reuses_mean_clips = false;
 };
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules);
 

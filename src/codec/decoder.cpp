@@ -28,7 +28,7 @@ ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motio
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules) {
   if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
     throw CorruptStreamError("decode: constant channels do not match the skeleton");
-  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}};
+  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false};
   s.markers = s.layout.marker_count();
   s.frames = motion.frame_count;
   s.clips = motion.clip_count();
@@ -50,6 +50,11 @@ DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, 
   }
   if (s.first_coefficient[s.clips] > motion.coefficients.size())
     throw CorruptStreamError("decode: fewer coefficients than the clips need");
+  s.mean_only.assign(s.clips, 0);
+  for (int c = 0; c < s.clips; ++c)
+    s.mean_only[c] = std::all_of(motion.coefficients.begin() + s.first_coefficient[c],
+                                 motion.coefficients.begin() + s.first_coefficient[c + 1], [](std::int32_t q) { return q == 0; });
+  s.reuses_mean_clips = motion.stream_version >= 5 && rules == SolveRules::Portable && s.layout.root_takes_rigid_moves();
   const std::size_t branches = std::size_t((s.frames + kDecodeRunFrames - 1) / kDecodeRunFrames) * s.layout.bone_count();
   if (rules == SolveRules::Portable && !motion.run_branches.empty() && motion.run_branches.size() != branches)
     throw CorruptStreamError("decode: run branches do not match the frame count");
@@ -60,18 +65,101 @@ namespace {
 
 constexpr int kClipBatch = 4;  // clips of one cluster per pass over the basis (BasisPanels::multiply)
 
+// The clips frame f's markers come from: `clip` alone at its frame t, or (covering 2, a shared
+// boundary frame) the clip before at its last frame too, the two averaged.
+struct FrameCover {
+  int clip, t, covering;
+};
+FrameCover frame_cover(int f, int clip_frames, int clips) {
+  const int step = clip_frames - 1;
+  const int covering = (f > 0 && f % step == 0 && f / step < clips) ? 2 : 1;
+  const int clip = std::min(f / step, clips - 1);
+  return {clip, f - clip * step, covering};
+}
+
+// Frame t of a clip vector x (mean + basis · coefficients): its markers (3 × markers values,
+// `stride`), through the Bernstein matrix, or frame t itself without Bezier.
+void sample_clip_frame(const Codebook& codebook, const Eigen::MatrixXd& bernstein, const double* x, int t, int stride,
+                       double* sample) {
+  if (!codebook.bezier) {
+    std::copy_n(x + t * stride, stride, sample);
+    return;
+  }
+  const double b0 = bernstein(t, 0), b1 = bernstein(t, 1), b2 = bernstein(t, 2), b3 = bernstein(t, 3);
+  for (int e = 0; e < stride; ++e)
+    sample[e] = ((b0 * x[e] + b1 * x[stride + e]) + b2 * x[2 * stride + e]) + b3 * x[3 * stride + e];
+}
+
+// Format 5: the mean clips of the clusters that the mean-only clips of [first_clip, last_clip]
+// use, solved once in anchor coordinates (the clip as stored). A frame that such a clip
+// covers alone is this clip moved by the clip's anchor; the solve of every bone below the root
+// is relative to its parent, so it is the same but for the root's channels (docs/FORMAT.md).
+struct MeanClipSolves {
+  std::vector<int> slot;                       // per cluster: its block below, or −1
+  std::vector<double> channels;                // per block: clip_frames rows of channels
+  std::vector<Eigen::Matrix3d> root_rotation;  // per block × frame: the root's realised world rotation
+  std::vector<Eigen::Vector3d> root_marker;    // per block × frame: the root's marker
+};
+
+MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& motion, const DecodeShape& shape,
+                                const BezierFit& bezier, int first_clip, int last_clip) {
+  MeanClipSolves m;
+  if (!shape.reuses_mean_clips) return m;
+  m.slot.assign(codebook.clusters.size(), -1);
+  std::vector<int> clusters;
+  for (int c = first_clip; c <= last_clip; ++c)
+    if (shape.mean_only[c] && m.slot[motion.cluster[c]] < 0) {
+      m.slot[motion.cluster[c]] = static_cast<int>(clusters.size());
+      clusters.push_back(motion.cluster[c]);
+    }
+  const int L = codebook.clip_frames, stride = 3 * shape.markers, channels = shape.channels;
+  m.channels.assign(clusters.size() * L * channels, 0.0);
+  m.root_rotation.resize(clusters.size() * L);
+  m.root_marker.resize(clusters.size() * L);
+  std::vector<double> vector(std::size_t(codebook.rows_per_clip()) * stride), sample(stride);
+  std::vector<MarkerLayout::LaneVector> lanes(shape.markers);
+  MarkerLayout::LaneScratch scratch;
+  for (std::size_t i = 0; i < clusters.size(); ++i) {
+    const ClusterModel& cl = codebook.clusters[clusters[i]];
+    for (std::size_t e = 0; e < vector.size(); ++e) vector[e] = double(cl.mean_q[e]) * codebook.mean_step_cm;
+    double* block = m.channels.data() + i * L * channels;
+    for (int t0 = 0; t0 < L; t0 += kLanes) {
+      double* rows[kLanes];
+      for (int l = 0; l < kLanes; ++l) {
+        const int t = std::min(t0 + l, L - 1);  // lanes past the end repeat the last frame
+        sample_clip_frame(codebook, bezier.basis(), vector.data(), t, stride, sample.data());
+        for (int k = 0; k < shape.markers; ++k) {
+          lanes[k].x.set(l, sample[3 * k]);
+          lanes[k].y.set(l, sample[3 * k + 1]);
+          lanes[k].z.set(l, sample[3 * k + 2]);
+        }
+        m.root_marker[i * L + t] = Eigen::Vector3d(sample[0], sample[1], sample[2]);
+        rows[l] = block + std::size_t(t) * channels;
+      }
+      shape.layout.channels_from_lane_markers(lanes.data(), rows, scratch);
+    }
+    for (int t = 0; t < L; ++t)
+      m.root_rotation[i * L + t] =
+          shape.layout.solver().realised_rotation(0, Eigen::Matrix3d::Identity(), block + std::size_t(t) * channels);
+  }
+  return m;
+}
+
 // Scratch space of one task, reused from run to run: no allocation per frame or clip.
 struct RunScratch {
   std::vector<std::int64_t> sums;       // per covering clip: Σ basis_q · coefficient_q, exact
   std::vector<std::int32_t> packed;     // BasisPanels::multiply's
   std::vector<double> vector, sample;   // one clip's vector (mean + scale · sums); one frame's sample
   std::vector<Eigen::Vector3d> sum;     // per frame of the run × marker
+  std::vector<char> reused;             // per frame of the run: from MeanClipSolves
+  std::vector<int> solved;              // the run's other frames
   std::vector<MarkerLayout::LaneVector> lane_markers;  // kLanes frames' markers, a frame per lane
   MarkerLayout::LaneScratch solve;
   std::vector<double> spare;            // the channels of lanes past the run's end
 };
 
-// The marker sums of the run's frames [begin, end) from the clips that cover them.
+// The marker sums of the run's frames [begin, end) from the clips that cover them, but for the
+// frames flagged in s.reused.
 void run_markers(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
                  const DecodeShape& shape, const BezierFit& bezier, int begin, int end, RunScratch& s) {
   const int L = codebook.clip_frames, rows = codebook.rows_per_clip(), markers = shape.markers;
@@ -79,12 +167,18 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
   const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
   const int n = last_clip - first_clip + 1;
   s.sums.resize(std::size_t(n) * D);
-  for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster
+  for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster; a mean-only clip's sums are 0
+    if (shape.mean_only[first_clip + i]) {
+      std::fill_n(s.sums.data() + std::size_t(i) * D, D, 0);
+      ++i;
+      continue;
+    }
     const ClusterModel& cl = codebook.clusters[motion.cluster[first_clip + i]];
     const std::int32_t* q[kClipBatch];
     std::int64_t* out[kClipBatch];
     int count = 0;
-    while (count < kClipBatch && i + count < n && motion.cluster[first_clip + i + count] == motion.cluster[first_clip + i]) {
+    while (count < kClipBatch && i + count < n && !shape.mean_only[first_clip + i + count] &&
+           motion.cluster[first_clip + i + count] == motion.cluster[first_clip + i]) {
       q[count] = motion.coefficients.data() + shape.first_coefficient[first_clip + i + count];
       out[count] = s.sums.data() + std::size_t(i + count) * D;
       ++count;
@@ -93,10 +187,13 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     i += count;
   }
   s.sum.assign(std::size_t(end - begin) * markers, Eigen::Vector3d::Zero());
-  const Eigen::MatrixXd& bernstein = bezier.basis();
   const double scale = std::ldexp(1.0, -(codebook.basis_bits - 1)) * codebook.coefficient_step_cm;
   for (int i = 0; i < n; ++i) {
-    const int c = first_clip + i;
+    const int c = first_clip + i, first = clip_first_frame(c, L), stride = 3 * markers;
+    const int t_begin = std::max(0, begin - first), t_end = std::min(L, end - first);
+    bool wanted = false;
+    for (int t = t_begin; t < t_end; ++t) wanted = wanted || !s.reused[first + t - begin];
+    if (!wanted) continue;
     // The vector holds control point after control point (or frame after frame without
     // Bezier), each marker after marker (x, y, z): element e is mean + scale · sum.
     const ClusterModel& cl = codebook.clusters[motion.cluster[c]];
@@ -106,17 +203,10 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     const ClipAnchor anchor = clip_anchor(settings, motion, c);
     const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);  // from_anchor
     const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
-    const int first = clip_first_frame(c, L), stride = 3 * markers;
     s.sample.resize(stride);
-    for (int t = std::max(0, begin - first); t < L && first + t < end; ++t) {
-      const double* x = s.vector.data();
-      if (codebook.bezier) {
-        const double b0 = bernstein(t, 0), b1 = bernstein(t, 1), b2 = bernstein(t, 2), b3 = bernstein(t, 3);
-        for (int e = 0; e < stride; ++e)
-          s.sample[e] = ((b0 * x[e] + b1 * x[stride + e]) + b2 * x[2 * stride + e]) + b3 * x[3 * stride + e];
-      } else {
-        std::copy_n(x + t * stride, stride, s.sample.data());
-      }
+    for (int t = t_begin; t < t_end; ++t) {
+      if (s.reused[first + t - begin]) continue;
+      sample_clip_frame(codebook, bezier.basis(), s.vector.data(), t, stride, s.sample.data());
       Eigen::Vector3d* out = s.sum.data() + std::size_t(first + t - begin) * markers;
       for (int m = 0; m < markers; ++m) {
         const Eigen::Vector3d p(s.sample[3 * m], s.sample[3 * m + 1], s.sample[3 * m + 2]);
@@ -126,29 +216,57 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
   }
 }
 
+// Frame f from `mean` (its cluster's solved mean clip at the frame's t) with the root's
+// channels solved again for the clip's anchor: translation onto the moved root marker,
+// rotation the mean clip's turned by the anchor's yaw.
+void reuse_mean_clip(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                     const DecodeShape& shape, const MeanClipSolves& mean, FrameCover cover, double* row) {
+  const int L = codebook.clip_frames, block = mean.slot[motion.cluster[cover.clip]] * L + cover.t;
+  std::copy_n(mean.channels.data() + std::size_t(block) * shape.channels, shape.channels, row);
+  const ClipAnchor anchor = clip_anchor(settings, motion, cover.clip);
+  const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);
+  const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
+  const ChannelSolver& solver = shape.layout.solver();
+  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
+  solver.solve_translation(0, identity, Eigen::Vector3d::Zero(), turn * mean.root_marker[block] + origin, row);
+  solver.solve_bone_rotation(0, identity, turn * mean.root_rotation[block], row);
+}
+
 // Run `run`'s channels into `out` ((end − begin) frames × channels), before fix-ups.
 void decode_run(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                const DecodeShape& shape, const BezierFit& bezier, int run, double* out, RunScratch& s) {
+                const DecodeShape& shape, const BezierFit& bezier, const MeanClipSolves& mean, int run, double* out,
+                RunScratch& s) {
   const int L = codebook.clip_frames, markers = shape.markers, channels = shape.channels;
   const int begin = run * kDecodeRunFrames, end = std::min(shape.frames, begin + kDecodeRunFrames);
+  s.reused.assign(end - begin, 0);
+  s.solved.clear();
+  for (int f = begin; f < end; ++f) {
+    const FrameCover cover = frame_cover(f, L, shape.clips);
+    s.reused[f - begin] = shape.reuses_mean_clips && cover.covering == 1 && shape.mean_only[cover.clip];
+    if (!s.reused[f - begin]) s.solved.push_back(f);
+  }
   run_markers(settings, codebook, motion, shape, bezier, begin, end, s);
+  for (int f = begin; f < end; ++f)
+    if (s.reused[f - begin])
+      reuse_mean_clip(settings, codebook, motion, shape, mean, frame_cover(f, L, shape.clips),
+                      out + std::size_t(f - begin) * channels);
   const ChannelSolver& solver = shape.layout.solver();
   const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
   s.lane_markers.resize(markers);
   s.spare.assign(channels, 0.0);
-  for (int f0 = begin; f0 < end; f0 += kLanes) {  // frames are solved on their own: kLanes at once
+  const int solved = static_cast<int>(s.solved.size());
+  for (int i0 = 0; i0 < solved; i0 += kLanes) {  // frames are solved on their own: kLanes at once
     double* rows[kLanes];
     for (int l = 0; l < kLanes; ++l) {
-      const int f = std::min(f0 + l, end - 1);  // lanes past the end repeat the last frame
-      const int covering = (f > 0 && f % (L - 1) == 0 && f / (L - 1) < shape.clips) ? 2 : 1;  // clips sharing frame f
-      const double weight = 1.0 / covering;
+      const int f = s.solved[std::min(i0 + l, solved - 1)];  // lanes past the end repeat the last frame
+      const double weight = 1.0 / frame_cover(f, L, shape.clips).covering;
       const Eigen::Vector3d* sum = s.sum.data() + std::size_t(f - begin) * markers;
       for (int m = 0; m < markers; ++m) {
         s.lane_markers[m].x.set(l, sum[m].x() * weight);
         s.lane_markers[m].y.set(l, sum[m].y() * weight);
         s.lane_markers[m].z.set(l, sum[m].z() * weight);
       }
-      rows[l] = f0 + l < end ? out + std::size_t(f0 + l - begin) * channels : s.spare.data();
+      rows[l] = i0 + l < solved ? out + std::size_t(f - begin) * channels : s.spare.data();
     }
     shape.layout.channels_from_lane_markers(s.lane_markers.data(), rows, s.solve);
   }
@@ -161,10 +279,14 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
 void decode_runs(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
                  const DecodeShape& shape, int first_run, int end_run, double* values) {
   const BezierFit bezier(codebook.clip_frames);
+  const int L = codebook.clip_frames;
+  const int first_frame = first_run * kDecodeRunFrames, last_frame = std::min(shape.frames, end_run * kDecodeRunFrames) - 1;
+  const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bezier, frame_cover(first_frame, L, shape.clips).clip,
+                                               frame_cover(last_frame, L, shape.clips).clip);
   tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), [&](const tbb::blocked_range<int>& r) {
     RunScratch scratch;
     for (int run = r.begin(); run < r.end(); ++run)
-      decode_run(settings, codebook, motion, shape, bezier, run,
+      decode_run(settings, codebook, motion, shape, bezier, mean, run,
                  values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
   });
 }

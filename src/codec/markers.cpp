@@ -84,6 +84,19 @@ int MarkerLayout::pivot_point(int bone) const {
   return start_point_[bone] >= 0 ? start_point_[bone] : skeleton_->bones[bone].parent;
 }
 
+bool MarkerLayout::root_takes_rigid_moves() const {
+  const Bone& root = skeleton_->bones.front();
+  int translations = 0, rotations = 0;  // bit per axis
+  for (std::size_t i = 0; i < root.dofs.size(); ++i) {
+    if (constants_.is_fixed(first_value_[0] + static_cast<int>(i)) || is_length(root.dofs[i])) return false;
+    int& seen = is_rotation(root.dofs[i]) ? rotations : translations;
+    const int bit = 1 << channel_axis(root.dofs[i]);
+    if (seen & bit) return false;
+    seen |= bit;
+  }
+  return translations == 7 && rotations == 7 && axis_marker_[0] >= 0;
+}
+
 MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants,
                            SolveRules rules)
     : skeleton_(std::move(skeleton)),

@@ -20,9 +20,10 @@ namespace mocapz::archive {
 // Never reused: a reader refuses versions it does not know. 2: constant channels stored once
 // per motion (the stream's first part), BVH position channels below the root, header lines
 // that are not UTF-8 kept as bytes (docs/FORMAT.md); 3: the portable decoder and run branches;
-// 4: range-coded bases with per-component shifts, coefficients predicted across clips. A
-// reader reads every version up to it.
-constexpr std::int64_t kFormatVersion = 4;
+// 4: range-coded bases with per-component shifts, coefficients predicted across clips; 5: frames of
+// clips without coefficients decoded from their cluster's mean clip solved once. A reader reads
+// every version up to it.
+constexpr std::int64_t kFormatVersion = 5;
 constexpr const char* kFormatName = "mocapz";
 
 struct SkeletonRecord {

@@ -74,6 +74,10 @@ class MarkerLayout {
   // does not move in every clip and cost principal components (docs/CODEC.md).
   std::vector<char> unread_markers() const;
   int axis_marker(int bone) const { return axis_marker_[bone]; }  // its x marker (y is next), or -1
+  // The root has three translation and three rotation channels on distinct axes, none of them
+  // constant: a rigid move of the whole pose (a clip's anchor) then changes the root's channels
+  // alone, every other bone's being relative to its parent (the format-5 decoder relies on it).
+  bool root_takes_rigid_moves() const;
 
   // FK pose of this skeleton → markers (marker_count points, cm): the joint points first
   // (every bone's point in bone order, then the starts of ASF bones that translate), then

@@ -21,8 +21,10 @@ namespace mocapz::codec {
 // 1 = clips, fix-ups; 2 = constant channels first; 3 = run branches after the clips, and
 // markers decoded by SolveRules::Portable (every frame on its own, the same bits on every
 // machine); 4 = coefficients of a component marked `predicted` coded as the change from the
-// previous clip's (same cluster), one context per component. Streams are written in the latest.
-constexpr int kLatestStreamVersion = 4;
+// previous clip's (same cluster), one context per component; 5 = the same layout, a frame that a
+// clip without coefficients covers alone decoded from its cluster's mean clip solved once (decoder.cpp).
+// Streams are written in the latest.
+constexpr int kLatestStreamVersion = 5;
 
 struct ClusterModel {
   int components = 0;                 // p: coefficients per clip of this cluster
