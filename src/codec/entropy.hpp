@@ -12,6 +12,13 @@
 
 namespace mocapz::codec {
 
+namespace range_coder {
+inline constexpr int kProbabilityBits = 11;
+inline constexpr std::uint32_t kOne = 1u << kProbabilityBits;
+inline constexpr int kAdaptShift = 5;
+inline constexpr std::uint32_t kTop = 1u << 24;
+}  // namespace range_coder
+
 // Probabilities of one family of binary decisions (an integer's context).
 struct IntegerContext {
   static constexpr int kPrefixBits = 24;
@@ -53,5 +60,75 @@ class RangeDecoder {
   std::uint32_t range_ = 0xFFFFFFFFu, code_ = 0;
   bool overrun_ = false;
 };
+
+// The decoder's steps are inline: reading a motion's fix-ups is most of a decode's stream
+// work (docs/PIPELINE.md).
+inline std::uint8_t RangeDecoder::next_byte() {
+  if (pos_ >= size_) {
+    overrun_ = true;
+    return 0;
+  }
+  return data_[pos_++];
+}
+
+inline int RangeDecoder::decode_bit(std::uint16_t& probability) {
+  using namespace range_coder;
+  const std::uint32_t bound = (range_ >> kProbabilityBits) * probability;
+  int bit;
+  if (code_ < bound) {
+    range_ = bound;
+    probability = static_cast<std::uint16_t>(probability + ((kOne - probability) >> kAdaptShift));
+    bit = 0;
+  } else {
+    code_ -= bound;
+    range_ -= bound;
+    probability = static_cast<std::uint16_t>(probability - (probability >> kAdaptShift));
+    bit = 1;
+  }
+  while (range_ < kTop) {
+    range_ <<= 8;
+    code_ = (code_ << 8) | next_byte();
+  }
+  return bit;
+}
+
+inline std::uint32_t RangeDecoder::decode_direct(int bits) {
+  std::uint32_t value = 0;
+  for (int i = 0; i < bits; ++i) {
+    range_ >>= 1;
+    std::uint32_t bit = 0;
+    if (code_ >= range_) {
+      code_ -= range_;
+      bit = 1;
+    }
+    value = (value << 1) | bit;
+    while (range_ < range_coder::kTop) {
+      range_ <<= 8;
+      code_ = (code_ << 8) | next_byte();
+    }
+  }
+  return value;
+}
+
+inline std::int64_t RangeDecoder::decode_integer(IntegerContext& c) {
+  if (decode_bit(c.zero) == 0) return 0;
+  const bool negative = decode_bit(c.sign) == 1;
+  // The encoder writes |v| < 2^(kPrefixBits - 1), so a prefix of kPrefixBits - 1 ones
+  // (|v| >= 2^23) is never written: corrupt, like reading past the end.
+  int n = 0;
+  while (decode_bit(c.prefix[n]) == 1) {
+    if (++n >= IntegerContext::kPrefixBits - 1) {
+      overrun_ = true;
+      return 0;
+    }
+  }
+  std::uint64_t magnitude = 1;
+  if (n > 0) {
+    magnitude = (magnitude << 1) | static_cast<std::uint64_t>(decode_bit(c.suffix[n]));
+    if (n > 1) magnitude = (magnitude << (n - 1)) | decode_direct(n - 1);
+  }
+  const std::int64_t v = static_cast<std::int64_t>(magnitude);
+  return negative ? -v : v;
+}
 
 }  // namespace mocapz::codec

@@ -53,7 +53,7 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
   const std::vector<int> offsets = skeleton.channel_offsets();
   const int n = static_cast<int>(skeleton.bones.size());
   std::vector<FixUp> coded;
-  std::vector<std::vector<std::int32_t>> previous(n), current(n);
+  std::vector<FixUpDelta> previous(n), current(n);  // size 0: the bone had no fix-up
   std::vector<const FixUp*> here(n, nullptr);
   std::size_t next = 0;
   int previous_any = 0;
@@ -65,17 +65,17 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
     }
     int any = std::any_of(here.begin(), here.end(), [](const FixUp* p) { return p != nullptr; }) ? 1 : 0;
     code.bit(ctx.frame_has_fixups[previous_any], any);
-    for (auto& c : current) c.clear();
+    for (auto& c : current) c = FixUpDelta();
     if (any) {
       for (int k = 0; k < n; ++k) {
         const std::size_t dofs = skeleton.bones[k].dofs.size();
         if (dofs == 0) continue;
-        const int had = previous[k].empty() ? 0 : 1;
+        const int had = previous[k].size() == 0 ? 0 : 1;
         int has = here[k] ? 1 : 0;
         code.bit(ctx.bone_fixed[k][had], has);
         if (!has) continue;
-        std::vector<std::int32_t>& d = current[k];
-        d.assign(dofs, 0);
+        FixUpDelta& d = current[k];
+        d.resize(dofs);
         for (std::size_t i = 0; i < dofs; ++i) {
           const std::int32_t prediction = had ? previous[k][i] : 0;
           std::int64_t v = here[k] ? here[k]->delta[i] - prediction : 0;
