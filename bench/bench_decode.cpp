@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "archive/archive.hpp"
+#include "cli/heap.hpp"
 #include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/fixups.hpp"
@@ -34,6 +35,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mocapz::cli::back_heap_with_huge_pages();  // the heap the mocapz command runs on (src/cli/heap.cpp)
   if (argc < 2) {
     std::fprintf(stderr, "usage: bench_decode ARCHIVE [repeats=3]\n");
     return 2;

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "archive/archive.hpp"
+#include "cli/heap.hpp"
 #include "codec/decoder.hpp"
 #include "pipeline/database_job.hpp"
 
@@ -67,6 +68,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  mocapz::cli::back_heap_with_huge_pages();  // the heap the mocapz command runs on (src/cli/heap.cpp)
   const std::string folder = argc > 1 ? argv[1] : "../shared/data";
   const int threads = argc > 2 ? std::atoi(argv[2]) : 2;
   const std::string cli = argc > 3 ? argv[3] : "";

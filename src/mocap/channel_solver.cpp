@@ -188,6 +188,15 @@ void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_
       double* v = frames + std::size_t(f) * channel_count_;
       double angles[3];
       for (std::size_t q = 0; q < n; ++q) angles[q] = v[slot[q]];
+      // Most frames: every angle within 90° in all of the hint, so no whole turn, and the
+      // other branch (two angles 180° off) is at least 270° away: euler_continuation would
+      // change nothing, and is skipped (the same numbers).
+      double near = 0;
+      for (std::size_t q = 0; q < n; ++q) near += std::abs(hint[q] - angles[q]);
+      if (near < 90.0) {
+        for (std::size_t q = 0; q < n; ++q) hint[q] = angles[q];
+        continue;
+      }
       EulerContinuation c = euler_continuation(std::span<const double>(angles, n), std::span<const double>(hint, n), three);
       for (std::size_t q = 0; q < n; ++q)
         if (held[q]) c.turns[q] = 0;
