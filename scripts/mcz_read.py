@@ -402,7 +402,7 @@ def read_motion(f, name, codebook=None):
         last, last_any = here, any_fixed
     anchors = np.array(anchor_q, dtype=np.float64).reshape(-1, 3)
     anchors *= [settings["anchor_step_cm"], settings["anchor_step_cm"], settings["anchor_yaw_step_deg"]]
-    return dict(row, clip_frames=cb["clip_frames"], constants=constants, fixup_refinement=refinement,
+    return dict(row, format_version=fmt, clip_frames=cb["clip_frames"], constants=constants, fixup_refinement=refinement,
                 run_branches=run_branches, clusters=np.array(clusters), anchors=anchors,
                 coefficients=coefficients, fixups=fixups, stream_bytes=int(off[1] - off[0]),
                 stream_read=dec.pos)
@@ -436,14 +436,20 @@ def clip_markers(codebook, motion, c):
 
 def motion_markers(codebook, motion):
     """frames × M × 3 markers of the whole motion: clips placed end to end, a boundary frame
-    shared by two clips the average of both, padding dropped (decoder.cpp)."""
+    shared by two clips the average of both (format 5: the later clip's when neither has a
+    non-zero coefficient), padding dropped (decoder.cpp)."""
     frames, L = motion["frames"], codebook["clip_frames"]
     total = np.zeros((frames, codebook["markers"], 3))
     count = np.zeros(frames)
+    mean_only = [not np.any(motion["coefficients"][c]) for c in range(len(motion["clusters"]))]
     for c in range(len(motion["clusters"])):
         first = c * (L - 1)
         n = min(L, frames - first)
-        total[first:first + n] += clip_markers(codebook, motion, c)[:n]
+        markers = clip_markers(codebook, motion, c)[:n]
+        if motion.get("format_version", 1) >= 5 and c > 0 and mean_only[c] and mean_only[c - 1]:
+            total[first] = 0  # the shared frame is this clip's alone
+            count[first] = 0
+        total[first:first + n] += markers
         count[first:first + n] += 1
     return total / count[:, None, None]
 

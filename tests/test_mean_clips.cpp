@@ -1,16 +1,17 @@
-// Format 5's decoder (docs/FORMAT.md "Format 5"): a frame that a clip without coefficients
-// covers alone is its cluster's mean clip, solved once, with the root solved again under the
-// clip's anchor. That rests on the solve commuting with a rigid move of the whole pose but
-// for the root's channels; checked here against format 4's full solve of every frame, on CMU
-// motions, every exporter layout and random skeletons: the joints must be where the full solve
-// puts them (to rounding), and motions whose root cannot take the move alone must decode to
-// format 4's bits.
+// Format 5's decoder (docs/FORMAT.md "Format 5"): a frame whose covering clips all lack
+// coefficients is its cluster's mean clip (the later clip's, at a shared boundary), solved once,
+// with the root solved again under the clip's anchor. That rests on the solve commuting with a
+// rigid move of the whole pose but for the root's channels; checked here against solving those
+// very markers frame by frame, on CMU motions, every exporter layout and random skeletons: the
+// joints must be where the frame's own solve puts them (to rounding); motions whose root cannot
+// take the move alone are solved frame by frame, from markers by the same rule.
 #include <gtest/gtest.h>
 
-#include <cstring>
 
 #include "asf_layouts.hpp"
 #include "bvh_layouts.hpp"
+#include "codec/bezier.hpp"
+#include "codec/clips.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
@@ -18,6 +19,7 @@
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
+#include "mocap/rotation.hpp"
 #include "random_motion.hpp"
 #include "test_support.hpp"
 
@@ -28,9 +30,40 @@ namespace {
 
 struct Tally {
   int reused = 0;    // motions whose decode took frames from a solved mean clip
-  int unmoved = 0;   // motions whose root cannot take the move: format 4's bits
+  int unmoved = 0;   // motions whose root cannot take the move: every frame solved
   int encoded = 0;
 };
+
+// Per clip: all its coefficients 0.
+std::vector<char> mean_only_clips(const Codebook& cb, const EncodedMotion& m) {
+  std::vector<char> mean_only(m.clip_count(), 1);
+  for (int c = 0, q = 0; c < m.clip_count(); ++c)
+    for (int j = 0; j < cb.clusters[m.cluster[c]].components; ++j) mean_only[c] = mean_only[c] && m.coefficients[q++] == 0;
+  return mean_only;
+}
+
+// Frame f's markers by format 5's rule for a frame whose covering clips are all mean-only:
+// the later clip's mean clip at the frame's t, moved by that clip's anchor.
+std::vector<Eigen::Vector3d> mean_clip_markers(const CodecSettings& settings, const Codebook& cb, const EncodedMotion& m,
+                                               int f, int markers) {
+  const int L = cb.clip_frames, clip = std::min(f / (L - 1), m.clip_count() - 1), t = f - clip * (L - 1);
+  const ClusterModel& cl = cb.clusters[m.cluster[clip]];
+  const BezierFit bezier(L);
+  const ClipAnchor anchor = clip_anchor(settings, m, clip);
+  const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);
+  std::vector<Eigen::Vector3d> out(markers);
+  for (int k = 0; k < markers; ++k) {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 3; ++a)
+      for (int r = 0; r < (cb.bezier ? 4 : 1); ++r) {
+        const int row = cb.bezier ? r : t;
+        const double weight = cb.bezier ? bezier.basis()(t, r) : 1.0;
+        p[a] += weight * cl.mean_q[std::size_t(row) * 3 * markers + 3 * k + a] * cb.mean_step_cm;
+      }
+    out[k] = turn * p + Eigen::Vector3d(anchor.x_cm, 0, anchor.z_cm);
+  }
+  return out;
+}
 
 void expect_mean_clips_solve_as_every_frame(const std::string& name, const Motion& motion, Tally& tally) {
   const CodecSettings settings;
@@ -45,29 +78,29 @@ void expect_mean_clips_solve_as_every_frame(const std::string& name, const Motio
   const EncodedMotion& m = db.motions[0];
   const Codebook& cb = db.codebooks[m.codebook];
   ASSERT_EQ(m.stream_version, 5);
-  EncodedMotion full = m;  // the same stream decoded by format 4's rules: every frame solved
-  full.stream_version = 4;
-  const Motion reused = decode_motion(settings, cb, m), solved = decode_motion(settings, cb, full);
   const MarkerLayout layout(m.skeleton, cb.marker_offset_cm, &m.constants);
-  int mean_only = 0;
-  for (int c = 0, q = 0; c < m.clip_count(); ++c) {
-    const int p = cb.clusters[m.cluster[c]].components;
-    bool zero = true;
-    for (int j = 0; j < p; ++j) zero = zero && m.coefficients[q + j] == 0;
-    mean_only += zero;
-    q += p;
+  Motion decoded = decode_motion(settings, cb, m);
+  decoded.values = decode_channels(settings, cb, m);  // before fix-ups
+  tally.unmoved += !layout.root_takes_rigid_moves();  // solved frame by frame, the markers by the same rule
+  // Every frame whose clips are all mean-only, solved on its own from its markers.
+  const std::vector<char> mean_only = mean_only_clips(cb, m);
+  const int L = cb.clip_frames, channels = decoded.channel_count();
+  Motion own = decoded;
+  int reused = 0;
+  for (int f = 0; f < m.frame_count; ++f) {
+    const int clip = std::min(f / (L - 1), m.clip_count() - 1);
+    const bool shared = f > 0 && f % (L - 1) == 0 && f / (L - 1) < m.clip_count();
+    if (!mean_only[clip] || (shared && !mean_only[clip - 1])) continue;
+    const std::vector<Eigen::Vector3d> markers = mean_clip_markers(settings, cb, m, f, layout.marker_count());
+    layout.channels_from_markers(markers.data(), own.values.data() + std::size_t(f) * channels);
+    ++reused;
   }
-  if (!layout.root_takes_rigid_moves() || mean_only == 0) {
-    ASSERT_EQ(reused.values.size(), solved.values.size());
-    EXPECT_EQ(0, std::memcmp(reused.values.data(), solved.values.data(), reused.values.size() * sizeof(double))) << name;
-    tally.unmoved += !layout.root_takes_rigid_moves();
-    return;
-  }
+  if (reused == 0) return;
   ErrorAccumulator apart;
-  apart.add_motion(solved, reused);
+  apart.add_motion(own, decoded);
   EXPECT_LE(apart.stats().max_cm, 1e-6) << name << ": frame " << apart.stats().worst_frame << ", point "
                                         << apart.stats().worst_bone;
-  ++tally.reused;
+  tally.reused += layout.root_takes_rigid_moves();
 }
 
 }  // namespace

@@ -16,8 +16,11 @@ struct DecodeShape {
   int markers = 0, frames = 0, clips = 0, channels = 0;
   std::vector<std::size_t> first_coefficient;  // per clip, and one past the last
   std::vector<char> mean_only;                 // per clip: every coefficient 0 (its cluster's mean clip)
-  // Format 5: a frame only a mean-only clip covers takes its cluster's mean clip, solved once,
-  // with the root solved again under the clip's anchor (decoder.cpp, docs/FORMAT.md).
+  // Format 5 (decoder.cpp, docs/FORMAT.md): the frame two mean-only clips share is the later
+  // clip's alone (not their average), and, when the root can take a rigid move alone, a
+  // frame only a mean-only clip covers takes its cluster's mean clip, solved once, with the
+  // root solved again under the clip's anchor.
+  bool later_clip_at_mean_joins = false;
   bool reuses_mean_clips = false;
 };
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules);

@@ -28,7 +28,7 @@ ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motio
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules) {
   if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
     throw CorruptStreamError("decode: constant channels do not match the skeleton");
-  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false};
+  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false, false};
   s.markers = s.layout.marker_count();
   s.frames = motion.frame_count;
   s.clips = motion.clip_count();
@@ -54,6 +54,7 @@ DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, 
   for (int c = 0; c < s.clips; ++c)
     s.mean_only[c] = std::all_of(motion.coefficients.begin() + s.first_coefficient[c],
                                  motion.coefficients.begin() + s.first_coefficient[c + 1], [](std::int32_t q) { return q == 0; });
+  s.later_clip_at_mean_joins = motion.stream_version >= 5;
   s.reuses_mean_clips = motion.stream_version >= 5 && rules == SolveRules::Portable && s.layout.root_takes_rigid_moves();
   const std::size_t branches = std::size_t((s.frames + kDecodeRunFrames - 1) / kDecodeRunFrames) * s.layout.bone_count();
   if (rules == SolveRules::Portable && !motion.run_branches.empty() && motion.run_branches.size() != branches)
@@ -66,15 +67,17 @@ namespace {
 constexpr int kClipBatch = 4;  // clips of one cluster per pass over the basis (BasisPanels::multiply)
 
 // The clips frame f's markers come from: `clip` alone at its frame t, or (covering 2, a shared
-// boundary frame) the clip before at its last frame too, the two averaged.
+// boundary frame) the clip before at its last frame too, the two averaged. Format 5: a shared
+// frame of two mean-only clips is the later clip's alone.
 struct FrameCover {
   int clip, t, covering;
 };
-FrameCover frame_cover(int f, int clip_frames, int clips) {
+FrameCover frame_cover(const DecodeShape& shape, int f, int clip_frames) {
   const int step = clip_frames - 1;
-  const int covering = (f > 0 && f % step == 0 && f / step < clips) ? 2 : 1;
-  const int clip = std::min(f / step, clips - 1);
-  return {clip, f - clip * step, covering};
+  const bool shared = f > 0 && f % step == 0 && f / step < shape.clips;
+  const int clip = std::min(f / step, shape.clips - 1);
+  const bool later_only = shared && shape.later_clip_at_mean_joins && shape.mean_only[clip] && shape.mean_only[clip - 1];
+  return {clip, f - clip * step, shared && !later_only ? 2 : 1};
 }
 
 // Frame t of a clip vector x (mean + basis · coefficients): its markers (3 × markers values,
@@ -186,7 +189,9 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     cl.panels.multiply(q, count, out, s.packed);
     i += count;
   }
-  s.sum.assign(std::size_t(end - begin) * markers, Eigen::Vector3d::Zero());
+  s.sum.resize(std::size_t(end - begin) * markers);  // zeroed below for the frames solved
+  for (int f = begin; f < end; ++f)
+    if (!s.reused[f - begin]) std::fill_n(s.sum.data() + std::size_t(f - begin) * markers, markers, Eigen::Vector3d::Zero());
   const double scale = std::ldexp(1.0, -(codebook.basis_bits - 1)) * codebook.coefficient_step_cm;
   for (int i = 0; i < n; ++i) {
     const int c = first_clip + i, first = clip_first_frame(c, L), stride = 3 * markers;
@@ -205,7 +210,12 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
     s.sample.resize(stride);
     for (int t = t_begin; t < t_end; ++t) {
+      // Not needed: a reused frame, or a join that is the later clip's alone.
       if (s.reused[first + t - begin]) continue;
+      if (t == L - 1) {
+        const FrameCover join = frame_cover(shape, first + t, L);
+        if (join.clip != c && join.covering == 1) continue;
+      }
       sample_clip_frame(codebook, bezier.basis(), s.vector.data(), t, stride, s.sample.data());
       Eigen::Vector3d* out = s.sum.data() + std::size_t(first + t - begin) * markers;
       for (int m = 0; m < markers; ++m) {
@@ -216,20 +226,33 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
   }
 }
 
-// Frame f from `mean` (its cluster's solved mean clip at the frame's t) with the root's
-// channels solved again for the clip's anchor: translation onto the moved root marker,
-// rotation the mean clip's turned by the anchor's yaw.
-void reuse_mean_clip(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                     const DecodeShape& shape, const MeanClipSolves& mean, FrameCover cover, double* row) {
-  const int L = codebook.clip_frames, block = mean.slot[motion.cluster[cover.clip]] * L + cover.t;
-  std::copy_n(mean.channels.data() + std::size_t(block) * shape.channels, shape.channels, row);
-  const ClipAnchor anchor = clip_anchor(settings, motion, cover.clip);
-  const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);
-  const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
+// The reused frames of a run (RunScratch::reused) from `mean`, their cluster's solved mean clip
+// at the frame's t, with the root's channels solved again for the clip's anchor: translation
+// onto the moved root marker, rotation the mean clip's turned by the anchor's yaw.
+void reuse_mean_clips(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                      const DecodeShape& shape, const MeanClipSolves& mean, int begin, int end, const RunScratch& s,
+                      double* out) {
   const ChannelSolver& solver = shape.layout.solver();
   const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
-  solver.solve_translation(0, identity, Eigen::Vector3d::Zero(), turn * mean.root_marker[block] + origin, row);
-  solver.solve_bone_rotation(0, identity, turn * mean.root_rotation[block], row);
+  const int L = codebook.clip_frames;
+  Eigen::Matrix3d turn = identity;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  int turned_clip = -1;
+  for (int f = begin; f < end; ++f) {
+    if (!s.reused[f - begin]) continue;
+    const FrameCover cover = frame_cover(shape, f, L);
+    if (cover.clip != turned_clip) {
+      const ClipAnchor anchor = clip_anchor(settings, motion, cover.clip);
+      turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);
+      origin = Eigen::Vector3d(anchor.x_cm, 0, anchor.z_cm);
+      turned_clip = cover.clip;
+    }
+    const int block = mean.slot[motion.cluster[cover.clip]] * L + cover.t;
+    double* row = out + std::size_t(f - begin) * shape.channels;
+    std::copy_n(mean.channels.data() + std::size_t(block) * shape.channels, shape.channels, row);
+    solver.solve_translation(0, identity, Eigen::Vector3d::Zero(), turn * mean.root_marker[block] + origin, row);
+    solver.solve_bone_rotation(0, identity, turn * mean.root_rotation[block], row);
+  }
 }
 
 // Run `run`'s channels into `out` ((end − begin) frames × channels), before fix-ups.
@@ -241,15 +264,12 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
   s.reused.assign(end - begin, 0);
   s.solved.clear();
   for (int f = begin; f < end; ++f) {
-    const FrameCover cover = frame_cover(f, L, shape.clips);
+    const FrameCover cover = frame_cover(shape, f, L);
     s.reused[f - begin] = shape.reuses_mean_clips && cover.covering == 1 && shape.mean_only[cover.clip];
     if (!s.reused[f - begin]) s.solved.push_back(f);
   }
   run_markers(settings, codebook, motion, shape, bezier, begin, end, s);
-  for (int f = begin; f < end; ++f)
-    if (s.reused[f - begin])
-      reuse_mean_clip(settings, codebook, motion, shape, mean, frame_cover(f, L, shape.clips),
-                      out + std::size_t(f - begin) * channels);
+  reuse_mean_clips(settings, codebook, motion, shape, mean, begin, end, s, out);
   const ChannelSolver& solver = shape.layout.solver();
   const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
   s.lane_markers.resize(markers);
@@ -259,7 +279,7 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
     double* rows[kLanes];
     for (int l = 0; l < kLanes; ++l) {
       const int f = s.solved[std::min(i0 + l, solved - 1)];  // lanes past the end repeat the last frame
-      const double weight = 1.0 / frame_cover(f, L, shape.clips).covering;
+      const double weight = 1.0 / frame_cover(shape, f, L).covering;
       const Eigen::Vector3d* sum = s.sum.data() + std::size_t(f - begin) * markers;
       for (int m = 0; m < markers; ++m) {
         s.lane_markers[m].x.set(l, sum[m].x() * weight);
@@ -281,8 +301,8 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
   const BezierFit bezier(codebook.clip_frames);
   const int L = codebook.clip_frames;
   const int first_frame = first_run * kDecodeRunFrames, last_frame = std::min(shape.frames, end_run * kDecodeRunFrames) - 1;
-  const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bezier, frame_cover(first_frame, L, shape.clips).clip,
-                                               frame_cover(last_frame, L, shape.clips).clip);
+  const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bezier, frame_cover(shape, first_frame, L).clip,
+                                               frame_cover(shape, last_frame, L).clip);
   tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), [&](const tbb::blocked_range<int>& r) {
     RunScratch scratch;
     for (int run = r.begin(); run < r.end(); ++run)
