@@ -6,7 +6,8 @@
 // opening the archive, reading the motion (its codebook, skeleton and stream) and decoding,
 // for the motion of median length, with every core (the decode runs in parallel).
 // Stages: "channels" = coefficients → Bezier → markers → bone rotations → Euler channels;
-// "fix-ups" = applying the stored corrections; "total" = decode_motion (what extract does).
+// "fix-ups" = applying the stored corrections; "total" = decode_motion (what extract does);
+// "streams" = reading the motions' range-coded streams from memory (latest format only).
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -22,6 +23,7 @@
 #include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/fixups.hpp"
+#include "codec/streams.hpp"
 
 using namespace mocapz;
 using Clock = std::chrono::steady_clock;
@@ -65,12 +67,29 @@ int main(int argc, char** argv) {
       total_s += std::chrono::duration<double>(Clock::now() - t).count();
     }
   }
+  // Reading the streams from memory (the range decoder: clips, branches and fix-ups), what
+  // verify and extract add to the decode; the bytes are the archive's (written again here).
+  double streams_s = 0;
+  if (reader.format_version() == archive::kFormatVersion) {
+    std::vector<std::vector<std::uint8_t>> bytes;
+    for (std::size_t i = 0; i < motions.size(); ++i)
+      bytes.push_back(codec::write_motion_stream(motions[i], reader.codebook_of(static_cast<int>(i))));
+    for (int r = 0; r < repeats; ++r)
+      for (std::size_t i = 0; i < motions.size(); ++i) {
+        codec::EncodedMotion m = motions[i];
+        const auto t = Clock::now();
+        codec::read_motion_stream(bytes[i], reader.codebook_of(static_cast<int>(i)), m, m.stream_version);
+        streams_s += std::chrono::duration<double>(Clock::now() - t).count();
+      }
+  }
   const double n = double(frames) * repeats;
-  std::printf("| archive | format | SIMD | motions | frames | repeats | channels µs/frame | total µs/frame | decode frames/s (1 core) |\n");
-  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|\n");
-  std::printf("| %s | %lld | %s | %zu | %lld | %d | %.2f | %.2f | %.0f |\n", argv[1],
+  std::printf("| archive | format | SIMD | motions | frames | repeats | channels µs/frame | total µs/frame | decode frames/s (1 core) | streams µs/frame | streams + decode frames/s |\n");
+  std::printf("|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| %s | %lld | %s | %zu | %lld | %d | %.2f | %.2f | %.0f | %s | %s |\n", argv[1],
               static_cast<long long>(reader.format_version()), codec::simd_target_name(codec::active_simd_target()),
-              motions.size(), frames, repeats, 1e6 * channels_s / n, 1e6 * total_s / n, n / total_s);
+              motions.size(), frames, repeats, 1e6 * channels_s / n, 1e6 * total_s / n, n / total_s,
+              streams_s > 0 ? std::to_string(1e6 * streams_s / n).substr(0, 4).c_str() : "-",
+              streams_s > 0 ? std::to_string(static_cast<long long>(n / (total_s + streams_s))).c_str() : "-");
 
   // Every SIMD target this machine has, forced in turn: its speed (one pass), and whether it
   // decodes every motion to the Scalar target's bits (the decoder's promise, docs/FORMAT.md).

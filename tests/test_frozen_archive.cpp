@@ -31,6 +31,13 @@
 // what format4_three_motions/ decodes to (extracted with its skeletons): the choice of
 // components by bytes kept none for 07_01's topology (its estimates are in the manifest), the
 // other two had none to begin with — every clip its cluster's mean, the fix-ups carry it.
+//
+// tests/fixtures/archive/format5_no_components.mcz.h5: format_version 5, written and extracted
+// (`--precision exact`) on 2026-12-22 (issue 17) with the default settings from what
+// format4_no_components/ decodes to (extracted with its skeletons): every clip without
+// coefficients, so each frame is its cluster's mean clip solved once with the root solved again
+// under the clip's anchor (07_01's ASF root, the BVH's root), and the shared frames of clips
+// the later clip's.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -129,4 +136,10 @@ TEST(FrozenArchive, FormatVersion4WithoutComponentsDecodesBitForBit) {
     EXPECT_TRUE(std::all_of(components.begin(), components.end(), [](std::int32_t p) { return p == 0; })) << codebook;
   }
   expect_decodes_as_when_written("format4_no_components", 4, 0.0);
+}
+
+TEST(FrozenArchive, FormatVersion5DecodesBitForBit) {
+  archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format5_no_components.mcz.h5");
+  ASSERT_EQ(reader.motion_count(), 3);
+  expect_decodes_as_when_written("format5_no_components", 5, 0.0);
 }
