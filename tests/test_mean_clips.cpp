@@ -1,10 +1,11 @@
 // Format 5's decoder (docs/FORMAT.md "Format 5"): a frame whose covering clips all lack
 // coefficients is its cluster's mean clip (the later clip's, at a shared boundary), solved once,
-// with the root solved again under the clip's anchor. That rests on the solve commuting with a
-// rigid move of the whole pose but for the root's channels; checked here against solving those
-// very markers frame by frame, on CMU motions, every exporter layout and random skeletons: the
-// joints must be where the frame's own solve puts them (to rounding); motions whose root cannot
-// take the move alone are solved frame by frame, from markers by the same rule.
+// with the rigid bone (the root, or the hips under a dummy root) solved again under the clip's
+// anchor. That rests on the solve commuting with a rigid move of the whole pose but for that
+// bone's channels; checked here against solving those very markers frame by frame, on CMU
+// motions, every exporter layout and random skeletons: the joints must be where the frame's own
+// solve puts them (to rounding). Motions where no bone takes the move alone are solved frame by
+// frame, from markers by the same rule.
 #include <gtest/gtest.h>
 
 
@@ -30,7 +31,8 @@ namespace {
 
 struct Tally {
   int reused = 0;    // motions whose decode took frames from a solved mean clip
-  int unmoved = 0;   // motions whose root cannot take the move: every frame solved
+  int unmoved = 0;   // motions no bone of which can take the move alone: every frame solved
+  int below_root = 0;  // motions whose rigid bone is below a dummy root
   int encoded = 0;
 };
 
@@ -81,7 +83,7 @@ void expect_mean_clips_solve_as_every_frame(const std::string& name, const Motio
   const MarkerLayout layout(m.skeleton, cb.marker_offset_cm, &m.constants);
   Motion decoded = decode_motion(settings, cb, m);
   decoded.values = decode_channels(settings, cb, m);  // before fix-ups
-  tally.unmoved += !layout.root_takes_rigid_moves();  // solved frame by frame, the markers by the same rule
+  tally.unmoved += layout.rigid_bone() < 0;  // solved frame by frame, the markers by the same rule
   // Every frame whose clips are all mean-only, solved on its own from its markers.
   const std::vector<char> mean_only = mean_only_clips(cb, m);
   const int L = cb.clip_frames, channels = decoded.channel_count();
@@ -100,7 +102,8 @@ void expect_mean_clips_solve_as_every_frame(const std::string& name, const Motio
   apart.add_motion(own, decoded);
   EXPECT_LE(apart.stats().max_cm, 1e-6) << name << ": frame " << apart.stats().worst_frame << ", point "
                                         << apart.stats().worst_bone;
-  tally.reused += layout.root_takes_rigid_moves();
+  tally.reused += layout.rigid_bone() >= 0;
+  tally.below_root += layout.rigid_bone() > 0;
 }
 
 }  // namespace
@@ -135,9 +138,11 @@ TEST(MeanClips, EveryExporterLayoutAndRandomSkeletonDecodesAsTheFullSolve) {
     ++tried;
   }
   EXPECT_EQ(layouts.encoded, tried);
-  // A dummy root, a root that only turns, Mixamo's armature: the root cannot take the move.
-  EXPECT_GE(layouts.unmoved, 2);
-  EXPECT_GE(layouts.reused, tried - 4) << "the other layouts must reuse mean clips, or the test checks little";
+  // A root that only turns, the body's translation on its child: no bone takes the move alone.
+  EXPECT_GE(layouts.unmoved, 1);
+  // A dummy root (MotionBuilder) and Mixamo's armature: the hips take it.
+  EXPECT_GE(layouts.below_root, 2);
+  EXPECT_GE(layouts.reused, tried - 2) << "the other layouts must reuse mean clips, or the test checks little";
   Tally random;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const test::RandomMotion bvh = test::random_bvh(seed);

@@ -19,9 +19,10 @@ struct DecodeShape {
   // Format 5 (decoder.cpp, docs/FORMAT.md): the frame two mean-only clips share is the later
   // clip's alone (not their average), and, when the root can take a rigid move alone, a
   // frame only a mean-only clip covers takes its cluster's mean clip, solved once, with the
-  // root solved again under the clip's anchor.
+  // rigid bone (the root, or the hips under a dummy root) solved again under the clip's anchor.
   bool later_clip_at_mean_joins = false;
   bool reuses_mean_clips = false;
+  int rigid_bone = -1;  // MarkerLayout::rigid_bone, where reuses_mean_clips
 };
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules);
 

@@ -28,7 +28,7 @@ ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motio
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules) {
   if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
     throw CorruptStreamError("decode: constant channels do not match the skeleton");
-  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false, false};
+  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false, false, -1};
   s.markers = s.layout.marker_count();
   s.frames = motion.frame_count;
   s.clips = motion.clip_count();
@@ -55,7 +55,8 @@ DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, 
     s.mean_only[c] = std::all_of(motion.coefficients.begin() + s.first_coefficient[c],
                                  motion.coefficients.begin() + s.first_coefficient[c + 1], [](std::int32_t q) { return q == 0; });
   s.later_clip_at_mean_joins = motion.stream_version >= 5;
-  s.reuses_mean_clips = motion.stream_version >= 5 && rules == SolveRules::Portable && s.layout.root_takes_rigid_moves();
+  s.rigid_bone = motion.stream_version >= 5 && rules == SolveRules::Portable ? s.layout.rigid_bone() : -1;
+  s.reuses_mean_clips = s.rigid_bone >= 0;
   const std::size_t branches = std::size_t((s.frames + kDecodeRunFrames - 1) / kDecodeRunFrames) * s.layout.bone_count();
   if (rules == SolveRules::Portable && !motion.run_branches.empty() && motion.run_branches.size() != branches)
     throw CorruptStreamError("decode: run branches do not match the frame count");
@@ -95,14 +96,39 @@ void sample_clip_frame(const Codebook& codebook, const Eigen::MatrixXd& bernstei
 
 // Format 5: the mean clips of the clusters that the mean-only clips of [first_clip, last_clip]
 // use, solved once in anchor coordinates (the clip as stored). A frame that such a clip
-// covers alone is this clip moved by the clip's anchor; the solve of every bone below the root
-// is relative to its parent, so it is the same but for the root's channels (docs/FORMAT.md).
+// covers alone is this clip moved by the clip's anchor; the solve of every bone below the
+// rigid bone is relative to its parent, so it is the same but for the rigid bone's channels
+// (docs/FORMAT.md).
 struct MeanClipSolves {
-  std::vector<int> slot;                       // per cluster: its block below, or −1
-  std::vector<double> channels;                // per block: clip_frames rows of channels
-  std::vector<Eigen::Matrix3d> root_rotation;  // per block × frame: the root's realised world rotation
-  std::vector<Eigen::Vector3d> root_marker;    // per block × frame: the root's marker
+  std::vector<int> slot;                        // per cluster: its block below, or −1
+  std::vector<double> channels;                 // per block: clip_frames rows of channels
+  std::vector<Eigen::Matrix3d> rigid_rotation;  // per block × frame: the rigid bone's realised world rotation
+  std::vector<Eigen::Vector3d> rigid_marker;    // per block × frame: the marker of its translation
+  // Where the rigid bone's parent is (its ancestors' channels are constant): identity and the
+  // origin for the root.
+  Eigen::Matrix3d parent_rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d parent_point = Eigen::Vector3d::Zero();
 };
+
+// The realised world rotation and point of `bone` in `frame`, bone by bone from the root by
+// the solver's own steps (BVH: a point moved by translation channels, else the offset).
+void realised_bone(const DecodeShape& shape, int bone, const double* frame, Eigen::Matrix3d& rotation,
+                   Eigen::Vector3d& point) {
+  const Skeleton& s = shape.layout.skeleton();
+  const ChannelSolver& solver = shape.layout.solver();
+  std::vector<int> chain;
+  for (int k = bone; k >= 0; k = s.bones[k].parent) chain.insert(chain.begin(), k);
+  const std::vector<std::uint8_t> all(s.channel_count(), 1);  // keep every value of the frame
+  std::vector<double> values(frame, frame + s.channel_count());
+  rotation = Eigen::Matrix3d::Identity();
+  point = Eigen::Vector3d::Zero();
+  for (const int k : chain) {
+    point = k == 0 || has_translation(s.bones[k])
+                ? solver.solve_translation(k, rotation, point, Eigen::Vector3d::Zero(), values.data(), all.data())
+                : Eigen::Vector3d(point + rotation * solver.bone(k).vector_cm);
+    rotation = solver.realised_rotation(k, rotation, frame);
+  }
+}
 
 MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& motion, const DecodeShape& shape,
                                 const BezierFit& bezier, int first_clip, int last_clip) {
@@ -117,8 +143,9 @@ MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& m
     }
   const int L = codebook.clip_frames, stride = 3 * shape.markers, channels = shape.channels;
   m.channels.assign(clusters.size() * L * channels, 0.0);
-  m.root_rotation.resize(clusters.size() * L);
-  m.root_marker.resize(clusters.size() * L);
+  m.rigid_rotation.resize(clusters.size() * L);
+  m.rigid_marker.resize(clusters.size() * L);
+  const int rigid = shape.rigid_bone, marker = shape.layout.translation_marker(rigid);
   std::vector<double> vector(std::size_t(codebook.rows_per_clip()) * stride), sample(stride);
   std::vector<MarkerLayout::LaneVector> lanes(shape.markers);
   MarkerLayout::LaneScratch scratch;
@@ -136,14 +163,18 @@ MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& m
           lanes[k].y.set(l, sample[3 * k + 1]);
           lanes[k].z.set(l, sample[3 * k + 2]);
         }
-        m.root_marker[i * L + t] = Eigen::Vector3d(sample[0], sample[1], sample[2]);
+        m.rigid_marker[i * L + t] = Eigen::Vector3d(sample[3 * marker], sample[3 * marker + 1], sample[3 * marker + 2]);
         rows[l] = block + std::size_t(t) * channels;
       }
       shape.layout.channels_from_lane_markers(lanes.data(), rows, scratch);
     }
+    if (i == 0 && rigid > 0) {
+      const int parent = shape.layout.skeleton().bones[rigid].parent;
+      realised_bone(shape, parent, block, m.parent_rotation, m.parent_point);
+    }
     for (int t = 0; t < L; ++t)
-      m.root_rotation[i * L + t] =
-          shape.layout.solver().realised_rotation(0, Eigen::Matrix3d::Identity(), block + std::size_t(t) * channels);
+      m.rigid_rotation[i * L + t] =
+          shape.layout.solver().realised_rotation(rigid, m.parent_rotation, block + std::size_t(t) * channels);
   }
   return m;
 }
@@ -227,15 +258,14 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
 }
 
 // The reused frames of a run (RunScratch::reused) from `mean`, their cluster's solved mean clip
-// at the frame's t, with the root's channels solved again for the clip's anchor: translation
-// onto the moved root marker, rotation the mean clip's turned by the anchor's yaw.
+// at the frame's t, with the rigid bone's channels solved again for the clip's anchor:
+// translation onto its moved marker, rotation the mean clip's turned by the anchor's yaw.
 void reuse_mean_clips(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
                       const DecodeShape& shape, const MeanClipSolves& mean, int begin, int end, const RunScratch& s,
                       double* out) {
   const ChannelSolver& solver = shape.layout.solver();
-  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
-  const int L = codebook.clip_frames;
-  Eigen::Matrix3d turn = identity;
+  const int L = codebook.clip_frames, rigid = shape.rigid_bone;
+  Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
   Eigen::Vector3d origin = Eigen::Vector3d::Zero();
   int turned_clip = -1;
   for (int f = begin; f < end; ++f) {
@@ -250,8 +280,8 @@ void reuse_mean_clips(const CodecSettings& settings, const Codebook& codebook, c
     const int block = mean.slot[motion.cluster[cover.clip]] * L + cover.t;
     double* row = out + std::size_t(f - begin) * shape.channels;
     std::copy_n(mean.channels.data() + std::size_t(block) * shape.channels, shape.channels, row);
-    solver.solve_translation(0, identity, Eigen::Vector3d::Zero(), turn * mean.root_marker[block] + origin, row);
-    solver.solve_bone_rotation(0, identity, turn * mean.root_rotation[block], row);
+    solver.solve_translation(rigid, mean.parent_rotation, mean.parent_point, turn * mean.rigid_marker[block] + origin, row);
+    solver.solve_bone_rotation(rigid, mean.parent_rotation, turn * mean.rigid_rotation[block], row);
   }
 }
 

@@ -84,17 +84,37 @@ int MarkerLayout::pivot_point(int bone) const {
   return start_point_[bone] >= 0 ? start_point_[bone] : skeleton_->bones[bone].parent;
 }
 
-bool MarkerLayout::root_takes_rigid_moves() const {
-  const Bone& root = skeleton_->bones.front();
-  int translations = 0, rotations = 0;  // bit per axis
-  for (std::size_t i = 0; i < root.dofs.size(); ++i) {
-    if (constants_.is_fixed(first_value_[0] + static_cast<int>(i)) || is_length(root.dofs[i])) return false;
-    int& seen = is_rotation(root.dofs[i]) ? rotations : translations;
-    const int bit = 1 << channel_axis(root.dofs[i]);
-    if (seen & bit) return false;
-    seen |= bit;
+int MarkerLayout::rigid_bone() const {
+  const Skeleton& s = *skeleton_;
+  const int n = bone_count();
+  auto constant = [&](int k) {
+    for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i)
+      if (!constants_.is_fixed(first_value_[k] + static_cast<int>(i))) return false;
+    return true;
+  };
+  int rigid = 0;
+  while (rigid < n && constant(rigid)) ++rigid;
+  if (rigid == n || (rigid > 0 && s.format != SkeletonFormat::Bvh) || axis_marker_[rigid] < 0) return -1;
+  int translations = 0, rotations = 0;  // a bit per axis
+  for (const Channel c : s.bones[rigid].dofs) {
+    if (is_length(c)) return -1;
+    int& seen = is_rotation(c) ? rotations : translations;
+    if (seen & (1 << channel_axis(c))) return -1;
+    seen |= 1 << channel_axis(c);
   }
-  return translations == 7 && rotations == 7 && axis_marker_[0] >= 0;
+  if (translations != 7 || rotations != 7) return -1;
+  for (std::size_t i = 0; i < s.bones[rigid].dofs.size(); ++i)
+    if (constants_.is_fixed(first_value_[rigid] + static_cast<int>(i))) return -1;
+  for (int k = rigid + 1; k < n; ++k) {  // bones outside its subtree: constant
+    int a = k;
+    while (a > rigid) a = s.bones[a].parent;
+    if (a != rigid && !constant(k)) return -1;
+  }
+  return rigid;
+}
+
+int MarkerLayout::translation_marker(int bone) const {
+  return bone == 0 || skeleton_->format == SkeletonFormat::Bvh ? bone : start_point_[bone];
 }
 
 MarkerLayout::MarkerLayout(std::shared_ptr<const Skeleton> skeleton, double offset_cm, const ConstantChannels* constants,

@@ -66,6 +66,7 @@ class MarkerLayout {
   int point_count() const { return point_count_; }  // joint points (fk.hpp): the first markers
   double offset_cm() const { return offset_cm_; }
   const ChannelSolver& solver() const { return solver_; }
+  const Skeleton& skeleton() const { return *skeleton_; }
 
   // Per marker: 1 when channels_from_markers never reads it, given the constants (the point of
   // a bone whose position channels are all constant and that no fitted rotation aims at, the
@@ -74,10 +75,14 @@ class MarkerLayout {
   // does not move in every clip and cost principal components (docs/CODEC.md).
   std::vector<char> unread_markers() const;
   int axis_marker(int bone) const { return axis_marker_[bone]; }  // its x marker (y is next), or -1
-  // The root has three translation and three rotation channels on distinct axes, none of them
-  // constant: a rigid move of the whole pose (a clip's anchor) then changes the root's channels
-  // alone, every other bone's being relative to its parent (the format-5 decoder relies on it).
-  bool root_takes_rigid_moves() const;
+  // The bone whose channels alone take a rigid move of the whole pose (a clip's anchor), or −1:
+  // the first bone with a channel that changes, when it has three translation and three
+  // rotation channels on distinct axes, none constant, and every bone outside its subtree is
+  // constant (the root; BVH: also the hips under a dummy root). Every other bone's channels are
+  // relative to its parent, so they do not change (the format-5 decoder relies on it).
+  int rigid_bone() const;
+  // The marker `bone`'s translation channels put its point on (ChannelSolver::solve_translation).
+  int translation_marker(int bone) const;
 
   // FK pose of this skeleton → markers (marker_count points, cm): the joint points first
   // (every bone's point in bone order, then the starts of ASF bones that translate), then
