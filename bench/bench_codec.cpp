@@ -42,7 +42,7 @@ void print_row(const std::string& folder, const pipeline::JobConfig& config) {
   std::size_t fixup_bytes = 0;
   long long fixups = 0;
   for (const codec::EncodedMotion& m : result.contents.database.motions) {
-    fixup_bytes += codec::fixup_stream_bytes(m);
+    fixup_bytes += codec::fixup_stream_bytes(m, result.contents.database.codebooks[m.codebook]);
     fixups += static_cast<long long>(m.fixups.size());
   }
   archive::ArchiveReader reader(path);

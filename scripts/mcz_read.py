@@ -37,6 +37,7 @@ import numpy as np
 
 KNOWN_VERSIONS = (1, 2, 3, 4, 5)
 DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
+FIXUP_SEGMENT_FRAMES = 1024  # streams.hpp kFixupSegmentFrames (format 5)
 MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits
 COEFFICIENT_CONTEXTS = 64  # formats 1–3
@@ -116,6 +117,8 @@ def read_codebook(f, t):
         raise ValueError(f"codebook {t}: dimension {D} is not 12 × {M} markers")
     comps = g["components"][:].astype(int)
     cb["components"] = comps
+    # Format 5: where each fix-up segment's probabilities start (streams.cpp start_fixups).
+    cb["fixup_priors"] = [int(q) * 16 for q in g["fixup_priors"][:]] if "fixup_priors" in g else None
     cb["means"] = (g["mean_q"][:].reshape(len(comps), D) * cb["mean_step_cm"]).astype(np.float32)
     scale = 2.0 ** -(cb["basis_bits"] - 1)
     if "basis_stream" in g:  # format 4: range-coded, per component its shift and prediction flag
@@ -347,7 +350,20 @@ def read_motion(f, name, codebook=None):
     settings = read_settings(f)
     cb = codebook or read_codebook(f, row["codebook"])
     off = f["motions"]["stream_offset"][row["index"]:row["index"] + 2].astype(int)
-    dec = RangeDecoder(f["motions"]["stream"][off[0]:off[1]].tobytes())
+    stream = f["motions"]["stream"][off[0]:off[1]].tobytes()
+    fmt = int(f.attrs["format_version"])
+    head_start, head_end = 0, len(stream)
+    if fmt >= 5:  # the head's length (LEB128), the head, then the fix-up segments
+        head_len, shift = 0, 0
+        while True:
+            b = stream[head_start]
+            head_start += 1
+            head_len |= (b & 0x7F) << shift
+            shift += 7
+            if not b & 0x80:
+                break
+        head_end = head_start + head_len
+    dec = RangeDecoder(stream[head_start:head_end])
     clips = clip_count(row["frames"], cb["clip_frames"])
     constants, refinement = {}, 0
     if int(f.attrs["format_version"]) >= 2:
@@ -356,7 +372,6 @@ def read_motion(f, name, codebook=None):
     cluster_ctx, anchor_ctx = _context(), [_context() for _ in range(3)]
     coefficient_ctx = [_context() for _ in range(COEFFICIENT_CONTEXTS)]
     component_ctx = [[_context() for _ in range(COMPONENT_CONTEXTS)] for _ in range(2)]  # format 4
-    fmt = int(f.attrs["format_version"])
     clusters, anchor_q, coefficients, previous, last_q = [], [], [], [0, 0, 0], None
     for _ in range(clips):
         cid = dec.integer(cluster_ctx)
@@ -379,33 +394,55 @@ def read_motion(f, name, codebook=None):
     run_branches = {}
     if int(f.attrs["format_version"]) >= 3:
         run_branches = _read_run_branches(dec, cb["format"], cb["bones"], constants, row["frames"])
-    # Fix-ups, frame by frame, each probability chosen by what the previous frame had.
+    # Fix-ups, frame by frame, each probability chosen by what the previous frame had; format
+    # 5 in segments of FIXUP_SEGMENT_FRAMES, each its own range coder starting from the priors.
     bones = cb["bones"]
     offsets = np.concatenate([[0], np.cumsum([len(d) for _, _, d in bones])]).astype(int)
-    frame_ctx = [1024, 1024]
-    bone_ctx = [[1024, 1024] for _ in range(max(1, len(bones)))]
-    value_ctx = [[_context(), _context()] for _ in range(max(1, int(offsets[-1])))]
-    fixups, last, last_any = [], [None] * len(bones), 0
-    for frame in range(row["frames"]):
-        here = [None] * len(bones)
-        any_fixed = dec.bit(frame_ctx, last_any)
-        if any_fixed:
-            for k, (_, _, dofs) in enumerate(bones):
-                if not dofs:
-                    continue
-                had = 0 if last[k] is None else 1
-                if not dec.bit(bone_ctx[k], had):
-                    continue
-                here[k] = [(last[k][i] if had else 0) + dec.integer(value_ctx[offsets[k] + i][had])
-                           for i in range(len(dofs))]
-                fixups.append((frame, k, here[k]))
-        last, last_any = here, any_fixed
+    nb, nc = max(1, len(bones)), max(1, int(offsets[-1]))
+    fixups = []
+
+    def read_fixups(dec, begin, end, priors):
+        pr = priors or [1024] * (2 + 2 * nb + 2 * nc * len(_context()))
+        frame_ctx = pr[0:2]
+        bone_ctx = [pr[2 + 2 * k:4 + 2 * k] for k in range(nb)]
+        w, base = len(_context()), 2 + 2 * nb
+        value_ctx = [[pr[base + (2 * c + h) * w:base + (2 * c + h + 1) * w] for h in range(2)] for c in range(nc)]
+        last, last_any = [None] * len(bones), 0
+        for frame in range(begin, end):
+            here = [None] * len(bones)
+            any_fixed = dec.bit(frame_ctx, last_any)
+            if any_fixed:
+                for k, (_, _, dofs) in enumerate(bones):
+                    if not dofs:
+                        continue
+                    had = 0 if last[k] is None else 1
+                    if not dec.bit(bone_ctx[k], had):
+                        continue
+                    here[k] = [(last[k][i] if had else 0) + dec.integer(value_ctx[offsets[k] + i][had])
+                               for i in range(len(dofs))]
+                    fixups.append((frame, k, here[k]))
+            last, last_any = here, any_fixed
+
+    if fmt >= 5:
+        segments = (row["frames"] + FIXUP_SEGMENT_FRAMES - 1) // FIXUP_SEGMENT_FRAMES
+        length_ctx = _context()
+        lengths = [dec.integer(length_ctx) for _ in range(segments)]
+        start = head_end
+        for s, n in enumerate(lengths):
+            begin = s * FIXUP_SEGMENT_FRAMES
+            read_fixups(RangeDecoder(stream[start:start + n]), begin, min(row["frames"], begin + FIXUP_SEGMENT_FRAMES),
+                        cb["fixup_priors"])
+            start += n
+        stream_read = start
+    else:
+        read_fixups(dec, 0, row["frames"], None)
+        stream_read = dec.pos
     anchors = np.array(anchor_q, dtype=np.float64).reshape(-1, 3)
     anchors *= [settings["anchor_step_cm"], settings["anchor_step_cm"], settings["anchor_yaw_step_deg"]]
     return dict(row, format_version=fmt, clip_frames=cb["clip_frames"], constants=constants, fixup_refinement=refinement,
                 run_branches=run_branches, clusters=np.array(clusters), anchors=anchors,
                 coefficients=coefficients, fixups=fixups, stream_bytes=int(off[1] - off[0]),
-                stream_read=dec.pos)
+                stream_read=stream_read)
 
 
 def yaw_rotation(yaw_deg):

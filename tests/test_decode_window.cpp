@@ -11,6 +11,7 @@
 #include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
+#include "codec/streams.hpp"
 #include "mocap/motion_io.hpp"
 #include "mocap/portable_trig.hpp"
 #include "test_support.hpp"
@@ -117,6 +118,40 @@ TEST(DecodeWindow, AnyWindowIsTheWholeDecodesFramesBitForBit) {
                                part.values.size() * sizeof(double)))
           << motions[i].name << " frames " << w.first << "+" << w.count;
     }
+  }
+}
+
+TEST(DecodeWindow, AWindowReadsOnlyItsFixupSegmentsAndDecodesTheSameBits) {
+  // Format 5's stream: read with a window, only the fix-up segments (kFixupSegmentFrames) that
+  // hold it are decoded, and the window's frames are the whole decode's, bit for bit.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
+  const auto& [motions, settings, db] = both;
+  const EncodedMotion& m = db.motions[0];  // the 4,000-frame AMC
+  const Codebook& cb = db.codebooks[m.codebook];
+  ASSERT_GT(m.frame_count, 3 * kFixupSegmentFrames);
+  ASSERT_FALSE(cb.fixup_priors.empty());
+  const std::vector<std::uint8_t> bytes = write_motion_stream(m, cb);
+  EncodedMotion whole = m;
+  read_motion_stream(bytes, cb, whole);
+  ASSERT_EQ(whole.fixups.size(), m.fixups.size());
+  const Motion all = decode_motion(settings, cb, whole);
+  const int channels = all.channel_count();
+  const FrameWindow windows[] = {{0, 1}, {kFixupSegmentFrames - 50, 100}, {2 * kFixupSegmentFrames + 7, 100},
+                                 {m.frame_count - 100, 100}, {kFixupSegmentFrames, kFixupSegmentFrames}};
+  for (const FrameWindow w : windows) {
+    EncodedMotion part = m;
+    read_motion_stream(bytes, cb, part, kLatestStreamVersion, &w);
+    EXPECT_LT(part.fixups.size(), whole.fixups.size()) << "frames " << w.first << "+" << w.count;
+    for (const FixUp& f : part.fixups) {
+      ASSERT_GE(f.frame, w.first / kFixupSegmentFrames * kFixupSegmentFrames);
+      ASSERT_LT(f.frame, (w.first + w.count + kFixupSegmentFrames - 1) / kFixupSegmentFrames * kFixupSegmentFrames);
+    }
+    const Motion window = decode_motion(settings, cb, part, w);
+    ASSERT_EQ(window.values.size(), std::size_t(w.count) * channels);
+    EXPECT_EQ(0, std::memcmp(window.values.data(), all.values.data() + std::size_t(w.first) * channels,
+                             window.values.size() * sizeof(double)))
+        << "frames " << w.first << "+" << w.count;
   }
 }
 

@@ -37,7 +37,7 @@
 // format4_no_components/ decodes to (extracted with its skeletons): every clip without
 // coefficients, so each frame is its cluster's mean clip solved once with the root solved again
 // under the clip's anchor (07_01's ASF root, the BVH's root), and the shared frames of clips
-// the later clip's.
+// the later clip's; the fix-ups in segments starting from each codebook's fixup_priors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -141,5 +141,7 @@ TEST(FrozenArchive, FormatVersion4WithoutComponentsDecodesBitForBit) {
 TEST(FrozenArchive, FormatVersion5DecodesBitForBit) {
   archive::ArchiveReader reader(test::fixtures_dir() + "/archive/format5_no_components.mcz.h5");
   ASSERT_EQ(reader.motion_count(), 3);
+  archive::Handle f = archive::open_file(test::fixtures_dir() + "/archive/format5_no_components.mcz.h5");
+  EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/fixup_priors").size(), 100u);
   expect_decodes_as_when_written("format5_no_components", 5, 0.0);
 }

@@ -271,6 +271,16 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
     if (f.length(group + "/basis_q") != offsets.back())
       throw ArchiveError(path_ + ": /" + group + ": basis_q has the wrong length");
   }
+  if (format_version_ >= 5 && f.exists(group + "/fixup_priors")) {
+    const std::size_t count = codec::fixup_prior_count(static_cast<int>(cb->reference->bones.size()),
+                                                       cb->reference->channel_count());
+    if (f.length(group + "/fixup_priors") != count)
+      throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not one per fix-up probability of its skeleton");
+    for (const std::uint8_t q : f.read_vector<std::uint8_t>(group + "/fixup_priors")) {
+      if (q < 1 || q > 127) throw ArchiveError(path_ + ": /" + group + "/fixup_priors: value out of range (1 to 127)");
+      cb->fixup_priors.push_back(static_cast<std::uint16_t>(16 * q));
+    }
+  }
   codebooks_[index] = cb;
   return *cb;
 }
@@ -326,6 +336,13 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
 
 codec::EncodedMotion ArchiveReader::read_motion(int i) {
   MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
+  return read_motion(i, {0, frames(i)});
+}
+
+codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window) {
+  MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
+  MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
+                 "a window within the motion");
   const Hdf5Lock lock(hdf5_mutex());
   codec::EncodedMotion m;
   m.name = names_[i];
@@ -365,7 +382,8 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
   const std::vector<std::uint8_t> bytes =
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
-    codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_));
+    const bool whole = window.first == 0 && window.count == m.frame_count;
+    codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_), whole ? nullptr : &window);
   } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
   }
@@ -378,7 +396,7 @@ Motion ArchiveReader::decode_motion(int i) { return decode_motion(i, {0, frames(
 Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
   MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
                  "a window within the motion");
-  const codec::EncodedMotion m = read_motion(i);
+  const codec::EncodedMotion m = read_motion(i, window);
   // Outside the lock: the clusters this motion uses were loaded by read_motion, and loading
   // others (another thread's read_motion) touches only theirs.
   const codec::Codebook& cb = codebook_of(i);

@@ -24,6 +24,7 @@
 #include "mocap/fk.hpp"
 #include "bezier.hpp"
 #include "fixups.hpp"
+#include "codec/streams.hpp"
 #include "kmeans.hpp"
 #include "pca.hpp"
 
@@ -488,6 +489,9 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     report.motions_over_tolerance += r.frames_over_tolerance > 0 ? 1 : 0;
     report.fixup_count += r.fixup_count;
   }
+  // Stage 5: each topology's fix-up priors, learnt over its motions' final fix-ups.
+  for (std::size_t t = 0; t < db.codebooks.size(); ++t)
+    db.codebooks[t].fixup_priors = settings.fixups ? train_fixup_priors(db.motions, static_cast<int>(t)) : std::vector<std::uint16_t>();
   report.seconds_encode = seconds_since(start);
   if (report_out) *report_out = report;
   return db;

@@ -59,16 +59,8 @@ void RangeEncoder::encode_direct(std::uint32_t value, int bits) {
 void RangeEncoder::encode_integer(IntegerContext& c, std::int64_t value) {
   constexpr std::int64_t kLimit = std::int64_t(1) << (IntegerContext::kPrefixBits - 1);
   MOCAPZ_EXPECTS(value > -kLimit && value < kLimit, "an integer within the coder's range");
-  encode_bit(c.zero, value == 0 ? 0 : 1);
-  if (value == 0) return;
-  encode_bit(c.sign, value < 0 ? 1 : 0);
+  const int n = integer_decisions(c, value, [this](std::uint16_t& p, int bit) { encode_bit(p, bit); });
   const std::uint64_t m = static_cast<std::uint64_t>(value < 0 ? -value : value);
-  int n = 0;
-  while ((m >> (n + 1)) != 0) ++n;
-  for (int i = 0; i < n; ++i) encode_bit(c.prefix[i], 1);
-  encode_bit(c.prefix[n], 0);
-  if (n == 0) return;
-  encode_bit(c.suffix[n], static_cast<int>((m >> (n - 1)) & 1u));
   if (n > 1) encode_direct(static_cast<std::uint32_t>(m & ((std::uint64_t(1) << (n - 1)) - 1)), n - 1);
 }
 

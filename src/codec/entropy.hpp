@@ -29,6 +29,23 @@ struct IntegerContext {
   IntegerContext();
 };
 
+// The adaptive decisions that code `value` in `c`, in order: bit(probability, b) for each
+// (zero flag, sign, unary prefix, top suffix bit); the n−1 direct bits that follow are not
+// modelled. encode_integer is these decisions plus the direct bits; the fix-up priors count them.
+template <typename Bit>
+int integer_decisions(IntegerContext& c, std::int64_t value, Bit&& bit) {
+  bit(c.zero, value == 0 ? 0 : 1);
+  if (value == 0) return 0;
+  bit(c.sign, value < 0 ? 1 : 0);
+  const std::uint64_t m = static_cast<std::uint64_t>(value < 0 ? -value : value);
+  int n = 0;
+  while ((m >> (n + 1)) != 0) ++n;
+  for (int i = 0; i < n; ++i) bit(c.prefix[i], 1);
+  bit(c.prefix[n], 0);
+  if (n > 0) bit(c.suffix[n], static_cast<int>((m >> (n - 1)) & 1u));
+  return n;  // the direct bits: n − 1 when n > 1
+}
+
 class RangeEncoder {
  public:
   void encode_bit(std::uint16_t& probability, int bit);

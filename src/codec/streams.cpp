@@ -11,6 +11,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include <tbb/parallel_for.h>
+
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
 #include "mocap/error.hpp"
@@ -45,10 +47,47 @@ struct MotionContexts {
   std::vector<std::array<IntegerContext, 2>> fixup_value;
   MotionContexts(int bones, int channels)
       : bone_fixed(std::max(1, bones), {1024, 1024}), fixup_value(std::max(1, channels)) {}
-};
 
+  // The fix-up contexts as one run of probabilities, in the order of the priors: the frame
+  // flags, the bone flags, then every channel's two integer contexts.
+  static constexpr std::size_t kIntegerSlots = sizeof(IntegerContext) / sizeof(std::uint16_t);
+  std::size_t fixup_slot_count() const { return 2 + 2 * bone_fixed.size() + 2 * kIntegerSlots * fixup_value.size(); }
+  std::uint16_t* integer_slots(std::size_t channel, int had) {
+    return reinterpret_cast<std::uint16_t*>(&fixup_value[channel][had]);
+  }
+  // A fix-up probability's index in that order, or −1 (another context).
+  std::ptrdiff_t fixup_slot(const std::uint16_t* p) {
+    if (p == &frame_has_fixups[0] || p == &frame_has_fixups[1]) return p - frame_has_fixups;
+    const std::uint16_t* bones = bone_fixed.front().data();
+    if (p >= bones && p < bones + 2 * bone_fixed.size()) return 2 + (p - bones);
+    const std::uint16_t* values = integer_slots(0, 0);
+    if (p >= values && p < values + 2 * kIntegerSlots * fixup_value.size())
+      return static_cast<std::ptrdiff_t>(2 + 2 * bone_fixed.size()) + (p - values);
+    return -1;
+  }
+  // Every fix-up probability from `priors` (empty: even odds).
+  void start_fixups(const std::vector<std::uint16_t>& priors) {
+    if (priors.empty()) {
+      frame_has_fixups[0] = frame_has_fixups[1] = 1024;
+      for (auto& b : bone_fixed) b = {1024, 1024};
+      for (auto& v : fixup_value) v = {IntegerContext(), IntegerContext()};
+      return;
+    }
+    MOCAPZ_EXPECTS(priors.size() == fixup_slot_count(), "a prior per fix-up probability");
+    frame_has_fixups[0] = priors[0];
+    frame_has_fixups[1] = priors[1];
+    std::size_t i = 2;
+    for (auto& b : bone_fixed) b = {priors[i], priors[i + 1]}, i += 2;
+    std::copy(priors.begin() + static_cast<std::ptrdiff_t>(i), priors.end(), integer_slots(0, 0));
+  }
+};
+static_assert(sizeof(IntegerContext) == (2 + 2 * IntegerContext::kPrefixBits) * sizeof(std::uint16_t),
+              "IntegerContext is its probabilities and nothing else");
+
+// Frames [begin, end): writing, `fixups` are theirs (sorted by frame and bone); reading, the
+// frames' fix-ups are appended to it.
 template <typename Coder>
-void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int frame_count,
+void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int begin, int end,
                  std::vector<FixUp>& fixups) {
   const std::vector<int> offsets = skeleton.channel_offsets();
   const int n = static_cast<int>(skeleton.bones.size());
@@ -57,7 +96,7 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
   std::vector<const FixUp*> here(n, nullptr);
   std::size_t next = 0;
   int previous_any = 0;
-  for (int f = 0; f < frame_count; ++f) {
+  for (int f = begin; f < end; ++f) {
     std::fill(here.begin(), here.end(), nullptr);
     while (Coder::kWriting && next < fixups.size() && fixups[next].frame == f) {
       here[fixups[next].bone] = &fixups[next];
@@ -88,8 +127,12 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
     std::swap(previous, current);
     previous_any = any;
   }
-  if constexpr (Coder::kWriting) MOCAPZ_EXPECTS(next == fixups.size(), "fix-ups sorted by frame and bone");
-  fixups = std::move(coded);
+  if constexpr (Coder::kWriting) {
+    MOCAPZ_EXPECTS(next == fixups.size(), "fix-ups sorted by frame and bone");
+    fixups = std::move(coded);
+  } else {
+    fixups.insert(fixups.end(), coded.begin(), coded.end());
+  }
 }
 
 // The value a constant channel most often has: a BVH position channel its OFFSET (the rest
@@ -321,7 +364,7 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int st
   }
   m.coefficients.resize(cursor);
   if (stream_version >= 3) code_run_branches(code, *m.skeleton, m.constants, m.frame_count, m.run_branches);
-  code_fixups(code, ctx, *m.skeleton, m.frame_count, m.fixups);
+  if (stream_version <= 4) code_fixups(code, ctx, *m.skeleton, 0, m.frame_count, m.fixups);  // stream 5: segments
 }
 
 struct Writer {
@@ -348,6 +391,66 @@ struct Reader {
   }
 };
 
+
+// Stream 5's counting "coder": walks the fix-ups as the writer does and counts, per fix-up
+// probability, how often its decision was 0 (train_fixup_priors).
+struct Trainer {
+  static constexpr bool kWriting = true;
+  MotionContexts* ctx;
+  std::vector<std::uint64_t>* zeros;
+  std::vector<std::uint64_t>* total;
+  void bit(std::uint16_t& p, int& b) {
+    const std::ptrdiff_t slot = ctx->fixup_slot(&p);
+    if (slot < 0) return;
+    ++(*total)[slot];
+    (*zeros)[slot] += b == 0 ? 1 : 0;
+  }
+  void operator()(IntegerContext& c, std::int64_t& v) {
+    integer_decisions(c, v, [this](std::uint16_t& p, int b) { bit(p, b); });
+  }
+  void direct(std::uint32_t&, int) {}
+};
+
+int fixup_segments(int frames) { return (frames + kFixupSegmentFrames - 1) / kFixupSegmentFrames; }
+
+// The fix-ups of frames [begin, end) (sorted: a contiguous run of `fixups`).
+std::vector<FixUp> fixups_between(const std::vector<FixUp>& fixups, int begin, int end) {
+  auto first = std::lower_bound(fixups.begin(), fixups.end(), begin, [](const FixUp& f, int frame) { return f.frame < frame; });
+  auto last = std::lower_bound(first, fixups.end(), end, [](const FixUp& f, int frame) { return f.frame < frame; });
+  return std::vector<FixUp>(first, last);
+}
+
+// Stream 5's fix-up segments, each its own range-coded bytes.
+std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion& motion, const Codebook& codebook) {
+  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+  std::vector<std::vector<std::uint8_t>> segments;
+  for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
+    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
+    Writer w;
+    ctx.start_fixups(codebook.fixup_priors);
+    std::vector<FixUp> part = fixups_between(motion.fixups, begin, end);
+    code_fixups(w, ctx, *motion.skeleton, begin, end, part);
+    segments.push_back(w.enc.finish());
+  }
+  return segments;
+}
+
+void append_varint(std::vector<std::uint8_t>& out, std::uint64_t v) {
+  for (; v >= 0x80; v >>= 7) out.push_back(static_cast<std::uint8_t>(v | 0x80));
+  out.push_back(static_cast<std::uint8_t>(v));
+}
+
+std::uint64_t read_varint(const std::vector<std::uint8_t>& bytes, std::size_t& pos) {
+  std::uint64_t v = 0;
+  for (int shift = 0; shift < 35; shift += 7) {
+    if (pos >= bytes.size()) throw CorruptStreamError("corrupt stream: truncated");
+    const std::uint8_t b = bytes[pos++];
+    v |= std::uint64_t(b & 0x7F) << shift;
+    if (!(b & 0x80)) return v;
+  }
+  throw CorruptStreamError("corrupt stream: a length of more than 5 bytes");
+}
+
 }  // namespace
 
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook) {
@@ -357,13 +460,24 @@ std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const
                  "constant channels of the motion's skeleton");
   MOCAPZ_EXPECTS(copy.stream_version == kLatestStreamVersion, "a motion encoded by these rules");
   code_motion(w, codebook, copy, kLatestStreamVersion);
-  return w.enc.finish();
+  // Stream 5: the head's length, the head (its last part the segments' lengths), the segments.
+  const std::vector<std::vector<std::uint8_t>> segments = write_fixup_segments(motion, codebook);
+  IntegerContext length_ctx;
+  for (const std::vector<std::uint8_t>& segment : segments) {
+    std::int64_t length = static_cast<std::int64_t>(segment.size());
+    w(length_ctx, length);
+  }
+  const std::vector<std::uint8_t> head = w.enc.finish();
+  std::vector<std::uint8_t> out;
+  append_varint(out, head.size());
+  out.insert(out.end(), head.begin(), head.end());
+  for (const std::vector<std::uint8_t>& segment : segments) out.insert(out.end(), segment.begin(), segment.end());
+  return out;
 }
 
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
-                        int stream_version) {
+                        int stream_version, const FrameWindow* window) {
   MOCAPZ_EXPECTS(stream_version >= 1 && stream_version <= kLatestStreamVersion, "a known stream version");
-  Reader r{RangeDecoder(bytes.data(), bytes.size())};
   motion.constants = {};
   motion.fixup_refinement = 0;
   motion.cluster.clear();
@@ -372,15 +486,81 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   motion.fixups.clear();
   motion.run_branches.clear();
   motion.stream_version = stream_version;
+  if (stream_version <= 4) {
+    Reader r{RangeDecoder(bytes.data(), bytes.size())};
+    code_motion(r, codebook, motion, stream_version);
+    return;
+  }
+  std::size_t pos = 0;
+  const std::uint64_t head_bytes = read_varint(bytes, pos);
+  if (head_bytes > bytes.size() - pos) throw CorruptStreamError("corrupt stream: truncated");
+  Reader r{RangeDecoder(bytes.data() + pos, static_cast<std::size_t>(head_bytes))};
   code_motion(r, codebook, motion, stream_version);
+  const int segments = fixup_segments(motion.frame_count);
+  std::vector<std::size_t> offset{pos + static_cast<std::size_t>(head_bytes)};
+  IntegerContext length_ctx;
+  for (int s = 0; s < segments; ++s) {
+    std::int64_t length = 0;
+    r(length_ctx, length);
+    if (length < 0 || static_cast<std::uint64_t>(length) > bytes.size() - offset.back())
+      throw CorruptStreamError("corrupt stream: a fix-up segment past the end");
+    offset.push_back(offset.back() + static_cast<std::size_t>(length));
+  }
+  if (offset.back() != bytes.size()) throw CorruptStreamError("corrupt stream: bytes after the last fix-up segment");
+  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+  if (!codebook.fixup_priors.empty() && codebook.fixup_priors.size() != ctx.fixup_slot_count())
+    throw CorruptStreamError("corrupt codebook: fix-up priors of another skeleton");
+  for (int s = 0; s < segments; ++s) {
+    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
+    if (window && (end <= window->first || begin >= window->first + window->count)) continue;
+    Reader segment{RangeDecoder(bytes.data() + offset[s], offset[s + 1] - offset[s])};
+    ctx.start_fixups(codebook.fixup_priors);
+    code_fixups(segment, ctx, *motion.skeleton, begin, end, motion.fixups);
+  }
 }
 
-std::size_t fixup_stream_bytes(const EncodedMotion& motion) {
-  Writer w;
-  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
-  std::vector<FixUp> copy = motion.fixups;
-  code_fixups(w, ctx, *motion.skeleton, motion.frame_count, copy);
-  return w.enc.finish().size();
+std::size_t fixup_stream_bytes(const EncodedMotion& motion, const Codebook& codebook) {
+  std::size_t bytes = 0;
+  for (const std::vector<std::uint8_t>& segment : write_fixup_segments(motion, codebook)) bytes += segment.size();
+  return bytes;
+}
+
+std::size_t fixup_prior_count(int bones, int channels) {
+  return MotionContexts(bones, channels).fixup_slot_count();
+}
+
+std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook) {
+  std::vector<std::size_t> members;
+  for (std::size_t i = 0; i < motions.size(); ++i)
+    if (motions[i].codebook == codebook) members.push_back(i);
+  if (members.empty()) return {};
+  const Skeleton& skeleton = *motions[members.front()].skeleton;
+  const int bones = static_cast<int>(skeleton.bones.size()), channels = skeleton.channel_count();
+  const std::size_t slots = fixup_prior_count(bones, channels);
+  // Per motion, in parallel; integer sums, so the order does not matter.
+  std::vector<std::vector<std::uint64_t>> zeros(members.size()), total(members.size());
+  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t j) {
+    const EncodedMotion& m = motions[members[j]];
+    MotionContexts ctx(bones, channels);
+    zeros[j].assign(slots, 0);
+    total[j].assign(slots, 0);
+    Trainer trainer{&ctx, &zeros[j], &total[j]};
+    for (int s = 0; s < fixup_segments(m.frame_count); ++s) {
+      const int begin = s * kFixupSegmentFrames, end = std::min(m.frame_count, begin + kFixupSegmentFrames);
+      std::vector<FixUp> part = fixups_between(m.fixups, begin, end);
+      code_fixups(trainer, ctx, *m.skeleton, begin, end, part);
+    }
+  });
+  std::vector<std::uint16_t> priors(slots, 1024);
+  for (std::size_t k = 0; k < slots; ++k) {
+    std::uint64_t z = 0, n = 0;
+    for (std::size_t j = 0; j < members.size(); ++j) z += zeros[j][k], n += total[j][k];
+    if (n == 0) continue;
+    // P(0) in the coder's 11 bits, to a step of 16, kept off certainty (the coder adapts from it).
+    const std::uint64_t steps = (z * 128 + n / 2) / n;
+    priors[k] = static_cast<std::uint16_t>(16 * std::clamp<std::uint64_t>(steps, 1, 127));
+  }
+  return priors;
 }
 
 }  // namespace mocapz::codec

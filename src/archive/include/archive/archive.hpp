@@ -105,6 +105,9 @@ class ArchiveReader {
 
   // Only this motion's bytes, its codebook and its skeleton are read (then cached).
   codec::EncodedMotion read_motion(int motion);
+  // Format 5: only the fix-ups of the segments that hold `window` (what decode_motion of the
+  // window applies); other formats read them all.
+  codec::EncodedMotion read_motion(int motion, codec::FrameWindow window);
   Motion decode_motion(int motion);
   // Frames [window.first, window.first + window.count) only (format 3 decodes only the runs
   // that hold them); the same numbers as those frames of the whole decode.

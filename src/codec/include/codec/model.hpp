@@ -66,6 +66,9 @@ struct Codebook {
   int basis_bits = 0;
   double coefficient_step_cm = 0;  // coefficient_step_fraction × tolerance_cm
   std::vector<ClusterModel> clusters;
+  // Stream 5: where every fix-up segment's adaptive probabilities start, learnt over the
+  // topology's motions (streams.hpp train_fixup_priors); empty: the coder's even odds.
+  std::vector<std::uint16_t> fixup_priors;
 
   int marker_count() const;
   int rows_per_clip() const { return bezier ? 4 : clip_frames; }  // control points or frames

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "codec/decoder.hpp"
 #include "codec/model.hpp"
 
 namespace mocapz::codec {
@@ -14,11 +15,24 @@ namespace mocapz::codec {
 
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook);
 // Fills constants, cluster, anchor_q, coefficients, run_branches, fixups and stream_version; frame_count, skeleton and
-// codebook must already be set. Throws std::runtime_error on a corrupt stream.
+// codebook must already be set. Throws std::runtime_error on a corrupt stream. With `window`
+// (stream 5), only the fix-up segments that hold frames of it are read: `fixups` then holds
+// theirs alone (a superset of the window's).
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
-                        int stream_version = kLatestStreamVersion);
+                        int stream_version = kLatestStreamVersion, const FrameWindow* window = nullptr);
+
+// Stream 5: the fix-ups are coded in segments of kFixupSegmentFrames frames, each on its own
+// (its own range coder, probabilities starting from the codebook's priors, no prediction from
+// the segment before), so a frame window reads only its segments (docs/FORMAT.md).
+inline constexpr int kFixupSegmentFrames = 1024;
+// The priors of a topology's fix-up contexts: per adaptive decision, the share of zeros over
+// every fix-up of `motions` of codebook `codebook` (whole steps of 16 in 11-bit probability;
+// decisions never made: even odds). Deterministic: integer counts, any thread count.
+std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook);
+// How many priors a topology of `bones` bones and `channels` channels has.
+std::size_t fixup_prior_count(int bones, int channels);
 
 // The fix-ups alone coded the same way (to report how many bytes they take).
-std::size_t fixup_stream_bytes(const EncodedMotion& motion);
+std::size_t fixup_stream_bytes(const EncodedMotion& motion, const Codebook& codebook);
 
 }  // namespace mocapz::codec
