@@ -3,7 +3,9 @@
 // docs/RELIABILITY.md, "Fuzzing"). At start it opens the seed archive
 // (tests/fuzz/seed_archive.mcz.h5) and takes each motion's skeleton, index row and codebook;
 // each input is then
-//   byte 0:     which motion of the seed (low bits); bit 7 set: its own frame count, else
+//   byte 0:     which motion of the seed (bits 0-5); bit 6 set: read as the latest stream
+//               version (format 5's segments; the seed's codebook has no fix-up priors, so
+//               even odds), else as the seed's; bit 7 set: its own frame count, else
 //   bytes 1-2:  the frame count, 1 + (little-endian value mod 160): up to 3 of the
 //               decoder's 64-frame runs (two joins) and 14 clips of 12 (longer motions
 //               only cost time: the decode is most of each input's);
@@ -16,8 +18,8 @@
 //  2. what it returns is consistent: one cluster id in range and one anchor per clip of the
 //     frame count, as many coefficients as the clusters' components, fix-ups in frame and
 //     bone order on bones with dofs, one value per dof;
-//  3. the records written again (write_motion_stream) read back to the same records (the
-//     decoder accepts exactly the integers the encoder writes, |v| < 2^23);
+//  3. the records written again (write_motion_stream, the latest version) read back to the
+//     same records (the decoder accepts exactly the integers the encoder writes, |v| < 2^23);
 //  4. decode_motion of what read_motion_stream accepted does not throw, and gives frames x
 //     channels values; when they are finite (ArchiveReader rejects others) the motion's
 //     writer (write_amc or write_bvh) accepts it.
@@ -208,7 +210,8 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
   const Seed& s = seed();
-  const SeedMotion& sm = s.motions[(data[0] & 0x7f) % s.motions.size()];
+  const SeedMotion& sm = s.motions[(data[0] & 0x3f) % s.motions.size()];
+  const int version = (data[0] & 0x40) ? codec::kLatestStreamVersion : sm.templ.stream_version;
   codec::EncodedMotion m = sm.templ;
   std::size_t at = 1;
   if (!(data[0] & 0x80)) {
@@ -219,7 +222,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::vector<std::uint8_t> bytes(data + std::min(at, size), data + size);
   const codec::Codebook& cb = *sm.codebook;
   try {
-    codec::read_motion_stream(bytes, cb, m, sm.templ.stream_version);  // the seed's format
+    codec::read_motion_stream(bytes, cb, m, version);
   } catch (const mocapz::CorruptStreamError& e) {
     note("rejected", e.what());
     return 0;
@@ -228,7 +231,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   std::vector<std::uint8_t> rewritten;
   try {
-    rewritten = codec::write_motion_stream(m, cb);
+    codec::EncodedMotion latest = m;  // the records as the encoder writes them today
+    latest.stream_version = codec::kLatestStreamVersion;
+    rewritten = codec::write_motion_stream(latest, cb);
   } catch (const mocapz::ContractViolation& e) {
     fail(std::string("the decoder accepted a value the encoder cannot write: ") + e.what());
   }
