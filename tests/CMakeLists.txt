@@ -33,6 +33,7 @@ add_executable(mocapz_tests
   asf_layouts.cpp
   test_property.cpp
   random_motion.cpp
+  layout_motions.cpp
   test_untrusted_archive.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
@@ -48,7 +49,7 @@ mocapz_precompile_headers(mocapz_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geome
 # random_motion.cpp and asf_layouts.cpp include none of them; test_layouts.cpp with them
 # precompiled meets a GCC 12 -Warray-bounds false positive (std::string operator+ inlined
 # into its line 26).
-mocapz_no_precompiled_headers(random_motion.cpp asf_layouts.cpp test_layouts.cpp)
+mocapz_no_precompiled_headers(random_motion.cpp asf_layouts.cpp test_layouts.cpp layout_motions.cpp)
 gtest_discover_tests(mocapz_tests DISCOVERY_TIMEOUT 60)
 
 # The CLI end to end: exit codes and messages as a user sees them. The determinism check

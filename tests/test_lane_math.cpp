@@ -13,17 +13,12 @@
 #include <limits>
 #include <random>
 
-#include "asf_layouts.hpp"
-#include "bvh_layouts.hpp"
 #include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
-#include "mocap/amc.hpp"
-#include "mocap/asf.hpp"
-#include "mocap/bvh.hpp"
+#include "layout_motions.hpp"
 #include "mocap/lane_math.hpp"
 #include "mocap/portable_trig.hpp"
-#include "random_motion.hpp"
 #include "test_support.hpp"
 
 using namespace mocapz;
@@ -145,37 +140,19 @@ void expect_every_target_agrees(const std::string& name, const Motion& motion, i
 }  // namespace
 
 TEST(LaneDecoder, EverySimdTargetSolvesRandomSkeletonsToTheScalarBits) {
-  int decoded = 0, tried = 0;
-  for (std::uint64_t seed = 1; seed <= 30; ++seed, tried += 2) {
-    const test::RandomMotion bvh = test::random_bvh(seed);
-    BvhOptions o;
-    o.cm_per_unit = bvh.cm_per_unit;
-    expect_every_target_agrees("random bvh " + bvh.description, parse_bvh(bvh.text, "random.bvh", o), decoded);
-    const test::RandomMotion amc = test::random_asf_amc(seed);
-    auto skeleton = std::make_shared<const Skeleton>(parse_asf(amc.asf, "random.asf"));
-    expect_every_target_agrees("random asf " + amc.description, parse_amc(amc.text, "random.amc", skeleton, amc.fps),
-                               decoded);
-  }
+  int decoded = 0;
+  const int tried = 60;
+  test::for_each_random_motion(tried / 2, [&](const std::string& name, const Motion& motion) {
+    expect_every_target_agrees(name, motion, decoded);
+  });
   EXPECT_GE(decoded, tried * 9 / 10) << "most motions must encode, or the test checks little";
 }
 
 TEST(LaneDecoder, EverySimdTargetSolvesEveryExportersLayoutToTheScalarBits) {
   MOCAPZ_REQUIRE_SHARED_DATA();
-  int decoded = 0, tried = 0;
-  const Motion bvh_source = test::first_frames(read_bvh(test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"), 150);
-  for (const test::BvhLayout& l : test::bvh_layouts(bvh_source)) {
-    BvhOptions o;
-    o.cm_per_unit = l.cm_per_unit;
-    expect_every_target_agrees(l.name, parse_bvh(l.text, l.name + ".bvh", o), decoded);
-    ++tried;
-  }
-  const std::string dir = test::shared_data_dir() + "/cmu/01";
-  auto cmu = std::make_shared<const Skeleton>(read_asf(dir + "/01.asf"));
-  const Motion amc_source = test::first_frames(read_amc(dir + "/01_01.amc", cmu, 120.0), 150);
-  for (const test::AsfLayout& l : test::asf_layouts(amc_source)) {
-    auto skeleton = std::make_shared<const Skeleton>(parse_asf(l.asf, l.name + ".asf"));
-    expect_every_target_agrees(l.name, parse_amc(l.amc, l.name + "_01.amc", skeleton, 120.0), decoded);
-    ++tried;
-  }
+  int decoded = 0;
+  const int tried = test::for_each_layout_motion([&](const std::string& name, const Motion& motion) {
+    expect_every_target_agrees(name, motion, decoded);
+  });
   EXPECT_EQ(decoded, tried);
 }

@@ -9,19 +9,17 @@
 #include <gtest/gtest.h>
 
 
-#include "asf_layouts.hpp"
-#include "bvh_layouts.hpp"
 #include "codec/bezier.hpp"
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/markers.hpp"
+#include "layout_motions.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/rotation.hpp"
-#include "random_motion.hpp"
 #include "test_support.hpp"
 
 using namespace mocapz;
@@ -121,22 +119,8 @@ TEST(MeanClips, CmuMotionsDecodeTheirMeanOnlyClipsAsTheFullSolve) {
 TEST(MeanClips, EveryExporterLayoutAndRandomSkeletonDecodesAsTheFullSolve) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   Tally layouts;
-  const Motion bvh_source = test::first_frames(read_bvh(test::shared_data_dir() + "/cmu-bvh/02/02_01.bvh"), 150);
-  int tried = 0;
-  for (const test::BvhLayout& l : test::bvh_layouts(bvh_source)) {
-    BvhOptions o;
-    o.cm_per_unit = l.cm_per_unit;
-    expect_mean_clips_solve_as_every_frame(l.name, parse_bvh(l.text, l.name + ".bvh", o), layouts);
-    ++tried;
-  }
-  const std::string dir = test::shared_data_dir() + "/cmu/01";
-  auto cmu = std::make_shared<const Skeleton>(read_asf(dir + "/01.asf"));
-  const Motion amc_source = test::first_frames(read_amc(dir + "/01_01.amc", cmu, 120.0), 150);
-  for (const test::AsfLayout& l : test::asf_layouts(amc_source)) {
-    auto skeleton = std::make_shared<const Skeleton>(parse_asf(l.asf, l.name + ".asf"));
-    expect_mean_clips_solve_as_every_frame(l.name, parse_amc(l.amc, l.name + "_01.amc", skeleton, 120.0), layouts);
-    ++tried;
-  }
+  const int tried = test::for_each_layout_motion(
+      [&](const std::string& name, const Motion& motion) { expect_mean_clips_solve_as_every_frame(name, motion, layouts); });
   EXPECT_EQ(layouts.encoded, tried);
   // A root that only turns, the body's translation on its child: no bone takes the move alone.
   EXPECT_GE(layouts.unmoved, 1);
@@ -144,16 +128,8 @@ TEST(MeanClips, EveryExporterLayoutAndRandomSkeletonDecodesAsTheFullSolve) {
   EXPECT_GE(layouts.below_root, 2);
   EXPECT_GE(layouts.reused, tried - 2) << "the other layouts must reuse mean clips, or the test checks little";
   Tally random;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    const test::RandomMotion bvh = test::random_bvh(seed);
-    BvhOptions o;
-    o.cm_per_unit = bvh.cm_per_unit;
-    expect_mean_clips_solve_as_every_frame("random bvh " + bvh.description, parse_bvh(bvh.text, "random.bvh", o), random);
-    const test::RandomMotion amc = test::random_asf_amc(seed);
-    auto skeleton = std::make_shared<const Skeleton>(parse_asf(amc.asf, "random.asf"));
-    expect_mean_clips_solve_as_every_frame("random asf " + amc.description,
-                                           parse_amc(amc.text, "random.amc", skeleton, amc.fps), random);
-  }
+  test::for_each_random_motion(
+      20, [&](const std::string& name, const Motion& motion) { expect_mean_clips_solve_as_every_frame(name, motion, random); });
   EXPECT_GE(random.reused, 5);
   EXPECT_GE(random.encoded, 36);
 }
