@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +19,7 @@
 #include "archive/hdf5.hpp"
 #include "archive/sha256.hpp"
 #include "codec/decoder.hpp"
+#include "codec/streams.hpp"
 #include "mocap/error.hpp"
 #include "mocap/text_reader.hpp"
 #include "pipeline/database_job.hpp"
@@ -106,6 +108,31 @@ TEST(Archive, DecodesWhatTheJobEncodedAndAccountsForEveryInput) {
   ASSERT_GE(reader.find("02_01"), 0);
   EXPECT_EQ(reader.names()[reader.find("02_01")], "02_01");
   EXPECT_EQ(reader.find("nope"), -1);
+}
+
+TEST(Archive, AWindowOfALongMotionDecodesAsTheWholeMotionsFrames) {
+  // Format 5: ArchiveReader::decode_motion of a window reads only the fix-up segments that
+  // hold it (codec/streams.hpp); its frames must be the whole decode's, bit for bit.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  pipeline::JobOptions job;
+  job.inputs = {test::shared_data_dir() + "/cmu/135/135_06.amc"};
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  const std::string path = (fs::temp_directory_path() / ("test_window_" + std::to_string(::getpid()) + ".mcz.h5")).string();
+  archive::write_archive(path, result.contents);
+  archive::ArchiveReader reader(path);
+  ASSERT_EQ(reader.motion_count(), 1);
+  const Motion whole = reader.decode_motion(0);
+  const int channels = whole.channel_count();
+  ASSERT_GT(whole.frame_count, 3 * codec::kFixupSegmentFrames);
+  for (const codec::FrameWindow w : {codec::FrameWindow{0, 10}, codec::FrameWindow{codec::kFixupSegmentFrames - 5, 10},
+                                     codec::FrameWindow{2500, 100}, codec::FrameWindow{whole.frame_count - 1, 1}}) {
+    EXPECT_LT(reader.read_motion(0, w).fixups.size(), reader.read_motion(0).fixups.size());
+    const Motion part = reader.decode_motion(0, w);
+    ASSERT_EQ(part.values.size(), std::size_t(w.count) * channels);
+    EXPECT_TRUE(std::equal(part.values.begin(), part.values.end(), whole.values.begin() + std::size_t(w.first) * channels))
+        << w.first << "+" << w.count;
+  }
+  std::remove(path.c_str());
 }
 
 TEST(Archive, RejectsWhatIsNotAnArchiveOrIsNewer) {

@@ -50,7 +50,8 @@ void ArchiveReader::check_decode_memory(int i, const codec::EncodedMotion& m, co
   // Per frame: the marker sums (3 doubles per marker), the channels (a double each, twice:
   // the decode and what the writers copy) and, at worst, a fix-up record per bone (~80 bytes).
   const long double frames = frames_[i];
-  const long double per_frame = 24.0L * cb.marker_count() + 16.0L * m.skeleton->channel_count() +
+  const long double markers = dimension_.at(m.codebook) / (3.0L * cb.rows_per_clip());
+  const long double per_frame = 24.0L * markers + 16.0L * m.skeleton->channel_count() +
                                 80.0L * static_cast<long double>(m.skeleton->bones.size());
   const long double need = frames * per_frame;
   if (need > static_cast<long double>(memory_limit_))
@@ -244,6 +245,7 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
   const std::vector<std::int32_t> components = f.read_vector<std::int32_t>(group + "/components");
   const std::int64_t D = f.integer_attribute(group, "dimension");
   if (D != cb->dimension()) throw ArchiveError(path_ + ": /" + group + ": dimension does not match its skeleton's markers");
+  dimension_[index] = static_cast<int>(D);  // dimension() builds a marker layout: not per motion
   // Only the component counts (and format 4's per-component flags) now; each cluster's mean
   // and basis when a motion needs it.
   std::vector<std::uint64_t> first_component{0};
@@ -308,7 +310,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
   codec::Codebook& cb = *codebooks_.at(index);
   const std::string group = "codebooks/" + std::to_string(index);
   const std::vector<std::uint64_t>& offsets = basis_offset_.at(index);
-  const int D = cb.dimension();
+  const int D = dimension_.at(index);
   const std::int32_t basis_limit = 1 << (cb.basis_bits - 1);
   for (const std::int32_t c : clusters) {
     if (c < 0 || c >= static_cast<int>(cb.clusters.size())) throw ArchiveError(path_ + ": cluster id out of range");

@@ -146,6 +146,7 @@ class ArchiveReader {
   // Per codebook, per cluster: where its basis starts (formats 1–3 the first value in basis_q,
   // format 4 the first byte in basis_stream), and one past the last cluster's.
   std::map<int, std::vector<std::uint64_t>> basis_offset_;
+  std::map<int, int> dimension_;  // per loaded codebook: D, checked against its skeleton once
 };
 
 }  // namespace mocapz::archive
