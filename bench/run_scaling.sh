@@ -2,8 +2,8 @@
 # How the archive grows with the database (issue 13 item 1): the shared data in subsets (every
 # 8th, 4th, 2nd motion in name order, all of it, and all of it twice under other names — an
 # upper bound on what repetition in a larger database can give), each compressed for real at
-# several K (clusters per topology), with the bytes by part. Prints one Markdown table and
-# writes it, with machine and command, to bench/results/scaling.md.
+# several K (clusters per topology) and with K chosen by bytes, with the bytes by part. Prints
+# one Markdown table and writes it, with machine and command, to bench/results/scaling.md.
 #   bash bench/run_scaling.sh [folder=../shared/data] ["K values"="1 2 4 8"] [tolerance_cm=1]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -42,9 +42,14 @@ machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | s
   echo "| subset | motions | hours | K | archive bytes | codebooks | motion streams | bytes/s of motion | ratio vs text | max cm |"
   echo "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
   for subset in eighth quarter half all twice; do
-    for k in $ks; do
-      "$mocapz" compress "$work/$subset" -o "$work/a.mcz.h5" -q --set clusters="$k" --set tolerance_cm="$tolerance" \
+    # Each K fixed (clusters_by_bytes=0), then K chosen by bytes among 1, 2, 4, 8, 16 where the
+    # topology has 0.5 × K × dimension clip rows (the default gate, 4, fits K = 1 alone here).
+    for k in $ks chosen; do
+      if [ "$k" = chosen ]; then set_k=(--set clusters=1 --set clusters_by_bytes=0.5); else set_k=(--set clusters="$k" --set clusters_by_bytes=0); fi
+      "$mocapz" compress "$work/$subset" -o "$work/a.mcz.h5" -q "${set_k[@]}" --set tolerance_cm="$tolerance" \
         > "$work/summary"
+      # The K per topology (the codebooks lines of info), for the chosen row.
+      [ "$k" = chosen ] && k="chosen: $("$mocapz" info "$work/a.mcz.h5" | sed -n 's/^  [0-9]*: \([0-9]*\) cluster(s).*/\1/p' | paste -sd/ -)"
       # The summary row: | motions | failed | hours | input MB | bytes | ratio | KB/s | RMS | p99 | max | ...
       read -r motions hours bytes ratio mx < <(awk -F'|' '/^\| [0-9]/ {print $2, $4, $6, $7, $11}' "$work/summary")
       read -r codebooks streams < <("$mocapz" info "$work/a.mcz.h5" |

@@ -304,9 +304,14 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options, const E
     codebooks.push_back({{"clusters", c.clusters.size()}, {"components", components}, {"dimension", c.dimension()}});
     if (t < report.component_choice.size() && report.component_choice[t].tried) {
       const codec::ComponentChoice& k = report.component_choice[t];
+      nlohmann::json models = nlohmann::json::array();
+      for (const codec::ModelEstimate& e : k.models)
+        models.push_back({{"clusters", e.clusters}, {"components", e.none ? "none" : "fitted"}, {"estimated_bytes", e.bytes}});
       codebooks.back()["component_choice"] = {{"kept", k.none ? "none" : "fitted"},
+                                              {"clusters", k.clusters},
                                               {"estimated_bytes_fitted", k.fitted_bytes},
                                               {"estimated_bytes_none", k.none_bytes},
+                                              {"models", models},
                                               {"sample_motions", k.sample_motions},
                                               {"sample_frames", k.sample_frames},
                                               {"frames", k.frames}};

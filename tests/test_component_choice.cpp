@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <set>
+
 #include "codec/basis_coding.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
@@ -155,4 +158,46 @@ TEST(ComponentChoice, ChainEndsAreBroughtInAtThePlainSteps) {
   for (const EncodedMotion& m : db.motions) refined += m.fixup_refinement > 0;
   EXPECT_LE(refined, 1);
   EXPECT_LE(max_decoded_error(motions, db), settings.tolerance_cm);
+}
+
+// K chosen by bytes (setting clusters_by_bytes): on six walks, with the rows-per-dimension
+// gate lowered so that K = 2, 4 and 8 are fitted too, the kept model is the smallest
+// estimate of all those tried, the codebook has that K, every joint decodes within the
+// tolerance, and the choice and streams are the same at one and two threads. At the default
+// gate a set this small fits K = clusters alone.
+TEST(ComponentChoice, ClustersChosenByBytesKeepTheSmallestEstimate) {
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const std::vector<NamedMotion> motions = load("/cmu/07", 6);
+  auto encode_k = [&](int threads, double rows_per_dimension) {
+    CodecSettings settings;
+    settings.tolerance_cm = 1.0;
+    settings.clusters_by_bytes = rows_per_dimension;
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    Encoded e;
+    e.db = encode_database(motions, settings, &e.report);
+    return e;
+  };
+  const Encoded one = encode_k(1, 0.02), two = encode_k(2, 0.02);
+  const ComponentChoice& c = one.report.component_choice.at(0);
+  ASSERT_TRUE(c.tried);
+  std::set<int> tried;
+  for (const ModelEstimate& m : c.models) tried.insert(m.clusters);
+  EXPECT_EQ(tried, (std::set<int>{1, 2, 4, 8}));
+  const auto smallest = std::min_element(c.models.begin(), c.models.end(),
+                                         [](const ModelEstimate& a, const ModelEstimate& b) { return a.bytes < b.bytes; });
+  EXPECT_EQ(c.clusters, smallest->clusters);
+  EXPECT_EQ(c.none, smallest->none);
+  EXPECT_EQ(static_cast<int>(one.db.codebooks[0].clusters.size()), c.clusters);
+  EXPECT_LE(max_decoded_error(motions, one.db), one.db.settings.tolerance_cm);
+  const ComponentChoice& d = two.report.component_choice.at(0);
+  ASSERT_EQ(c.models.size(), d.models.size());
+  for (std::size_t i = 0; i < c.models.size(); ++i) EXPECT_EQ(c.models[i].bytes, d.models[i].bytes) << i;
+  ASSERT_EQ(one.db.motions.size(), two.db.motions.size());
+  for (std::size_t i = 0; i < one.db.motions.size(); ++i) {
+    EXPECT_EQ(one.db.motions[i].cluster, two.db.motions[i].cluster);
+    EXPECT_EQ(write_motion_stream(one.db.motions[i], one.db.codebooks[0]),
+              write_motion_stream(two.db.motions[i], two.db.codebooks[0]));
+  }
+  const Encoded gated = encode_k(2, CodecSettings{}.clusters_by_bytes);
+  for (const ModelEstimate& m : gated.report.component_choice.at(0).models) EXPECT_EQ(m.clusters, 1);
 }

@@ -41,7 +41,7 @@ std::string another_value(const SettingSpec& spec, const CodecSettings& s) {
 TEST(Settings, EveryRowIsNamedOnceAndItsDefaultIsValid) {
   std::set<std::string> names;
   for (const SettingSpec& spec : codec::setting_specs()) EXPECT_TRUE(names.insert(spec.name).second) << spec.name;
-  EXPECT_EQ(names.size(), 18u);
+  EXPECT_EQ(names.size(), 19u);
   EXPECT_EQ(CodecSettings{}.validate(), "");
 }
 
@@ -100,7 +100,7 @@ TEST(Settings, TheCanonicalTextIsTheOneArchivesHold) {
   EXPECT_EQ(CodecSettings{}.canonical_text(),
             "clip_frames=12\nmarker_offset_cm=12\ntolerance_cm=1\nclusters=1\npca_rms_fraction=0.4\n"
             "coefficient_step_fraction=1.7\nbasis_bits=12\nbasis_rms_fraction=0.015\nmean_step_cm=0.01\nanchor_step_cm=0.01\n"
-            "anchor_yaw_step_deg=0.001\nfixup_trigger_fraction=0.95\nfixup_step_fraction=0.4\ncomponents_by_bytes=1\nseed=1\nbezier=1\nfixed_components=0\nfixups=1\n");
+            "anchor_yaw_step_deg=0.001\nfixup_trigger_fraction=0.95\nfixup_step_fraction=0.4\ncomponents_by_bytes=1\nclusters_by_bytes=4\nseed=1\nbezier=1\nfixed_components=0\nfixups=1\n");
 }
 
 TEST(Settings, DefaultConfigFileIsTheTable) {

@@ -26,6 +26,17 @@ void print_codebooks(const nlohmann::json& codebooks) {
                   k->value("estimated_bytes_none", nlohmann::json()).dump().c_str(),
                   k->value("sample_motions", nlohmann::json()).dump().c_str(),
                   k->value("sample_frames", nlohmann::json()).dump().c_str(), k->value("frames", nlohmann::json()).dump().c_str());
+    if (const auto m = c.find("component_choice"); m != c.end() && m->is_object() && m->contains("models") &&
+                                                    (*m)["models"].is_array() && (*m)["models"].size() > 2) {
+      std::printf("; models tried:");  // only when K was chosen too
+      const char* separator = " ";
+      for (const nlohmann::json& e : (*m)["models"])
+        if (e.is_object()) {
+          std::printf("%sK=%s %s %s B", separator, e.value("clusters", nlohmann::json()).dump().c_str(),
+                      e.value("components", std::string("?")).c_str(), e.value("estimated_bytes", nlohmann::json()).dump().c_str());
+          separator = ", ";
+        }
+    }
     std::printf("\n");
   }
 }

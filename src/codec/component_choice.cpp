@@ -2,9 +2,12 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
+
 #include "codec/basis_coding.hpp"
 #include "codec/streams.hpp"
 #include "encode_steps.hpp"
+#include "entropy.hpp"
 
 namespace mocapz::codec {
 namespace {
@@ -48,6 +51,22 @@ long long basis_bytes(const Codebook& cb) {
   return bytes;
 }
 
+// The cluster means' bytes, as the range coder codes them (each entry the change from the
+// same entry one row up): a stand-in for the deflate the archive applies, so that models of
+// different K compare on what their means cost too.
+long long mean_bytes(const Codebook& cb) {
+  constexpr std::int64_t kLimit = (std::int64_t(1) << (IntegerContext::kPrefixBits - 1)) - 1;
+  RangeEncoder out;
+  IntegerContext first_row, later_rows;
+  const std::size_t row = std::size_t(cb.dimension()) / std::size_t(cb.rows_per_clip());
+  for (const ClusterModel& m : cb.clusters)
+    for (std::size_t e = 0; e < m.mean_q.size(); ++e) {
+      const std::int64_t d = e < row ? m.mean_q[e] : std::int64_t(m.mean_q[e]) - m.mean_q[e - row];
+      out.encode_integer(e < row ? first_row : later_rows, std::clamp(d, -kLimit, kLimit));
+    }
+  return static_cast<long long>(out.finish().size());
+}
+
 // One candidate codebook of one topology on its sample: the sample's motions encoded as
 // encode_stages does (coefficients, predictions chosen over the sample, then fix-ups).
 struct Trial {
@@ -79,37 +98,88 @@ Trial make_trial(std::size_t t, const Codebook& codebook, const EncodedDatabase&
   return trial;
 }
 
+// A model to try: candidate K `candidate` with its fitted components, or none.
+struct Model {
+  std::size_t candidate;
+  bool none;
+};
+
+// Per topology the models to try: each candidate K fitted, and without components (not with
+// fixed components or components_by_bytes = 0); none at all with fixups = 0 or when there is
+// only one.
+std::vector<std::vector<Model>> models_to_try(const std::vector<ModelCandidates>& candidates, const CodecSettings& settings) {
+  const bool strip = settings.components_by_bytes != 0 && settings.fixed_components == 0;
+  std::vector<std::vector<Model>> models(candidates.size());
+  for (std::size_t t = 0; t < candidates.size() && settings.fixups != 0; ++t) {
+    for (std::size_t j = 0; j < candidates[t].codebooks.size(); ++j) {
+      models[t].push_back({j, false});
+      bool any_components = false;
+      for (const ClusterModel& m : candidates[t].codebooks[j].clusters) any_components = any_components || m.components > 0;
+      if (strip && any_components) models[t].push_back({j, true});
+    }
+    if (models[t].size() < 2) models[t].clear();  // nothing to choose between
+  }
+  return models;
+}
+
+// Each model's estimate (its basis and means, and its sample's streams scaled to all the
+// topology's frames) into `choice`; returns the smallest's position (ties: the earlier).
+std::size_t keep_smallest(ComponentChoice& choice, const std::vector<Model>& models, const ModelCandidates& candidates,
+                          const Trial* trials) {
+  const double scale = static_cast<double>(choice.frames) / static_cast<double>(choice.sample_frames);
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    long long streams = 0;
+    for (long long b : trials[i].stream_bytes) streams += b;  // integers: the same sum in any order
+    const Codebook& cb = trials[i].db.codebooks[0];
+    const long long bytes = basis_bytes(cb) + mean_bytes(cb) + std::llround(static_cast<double>(streams) * scale);
+    choice.models.push_back({candidates.clusters[models[i].candidate], models[i].none, bytes});
+    if (bytes < choice.models[best].bytes) best = i;
+  }
+  choice.clusters = candidates.clusters[models[best].candidate];
+  choice.none = models[best].none;
+  for (const ModelEstimate& e : choice.models)
+    if (e.clusters == choice.clusters) (e.none ? choice.none_bytes : choice.fitted_bytes) = e.bytes;
+  return best;
+}
+
 }  // namespace
 
-std::vector<ComponentChoice> choose_components_by_bytes(EncodedDatabase& db, const std::vector<ClipMatrix>& matrices,
-                                                        const std::vector<std::vector<int>>& assignment,
-                                                        const std::vector<std::size_t>& first_row,
-                                                        const std::vector<NamedMotion>& motions,
-                                                        const CodecSettings& settings, const MotionReloader& reload,
-                                                        std::vector<Encoded>* done) {
-  std::vector<ComponentChoice> choices(db.codebooks.size());
+std::vector<ComponentChoice> choose_model_by_bytes(EncodedDatabase& db, std::vector<ModelCandidates>& candidates,
+                                                   std::vector<std::vector<int>>& assignment,
+                                                   const std::vector<ClipMatrix>& matrices,
+                                                   const std::vector<std::size_t>& first_row,
+                                                   const std::vector<NamedMotion>& motions, const CodecSettings& settings,
+                                                   const MotionReloader& reload, std::vector<Encoded>* done) {
+  const std::size_t T = db.codebooks.size();
+  std::vector<ComponentChoice> choices(T);
   done->assign(db.motions.size(), {});
-  if (settings.components_by_bytes == 0 || settings.fixed_components > 0 || settings.fixups == 0) return choices;
-  // Every topology's samples, both candidates, as one parallel loop (a topology's sample is
-  // a few motions: alone they would keep a core idle).
-  std::vector<std::vector<std::size_t>> samples(db.codebooks.size());
+  assignment.assign(T, {});
+  for (std::size_t t = 0; t < T; ++t) {  // the first candidate, fitted, unless the choice says otherwise
+    db.codebooks[t] = candidates[t].codebooks.front();
+    assignment[t] = candidates[t].assignments.front();
+    choices[t].clusters = candidates[t].clusters.front();
+  }
+  std::vector<std::vector<Model>> models = models_to_try(candidates, settings);
+  // Every topology's samples, every model, as one parallel loop (a topology's sample is a few
+  // motions: alone they would keep a core idle).
+  std::vector<std::vector<std::size_t>> samples(T);
   std::vector<std::pair<std::size_t, std::size_t>> sampled;  // (topology, position in its sample)
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t) {
-    bool any_components = false;
-    for (const ClusterModel& m : db.codebooks[t].clusters) any_components = any_components || m.components > 0;
-    if (!any_components) continue;  // nothing to strip
+  for (std::size_t t = 0; t < T; ++t) {
+    if (models[t].empty()) continue;
     samples[t] = sample_of(db, static_cast<int>(t), choices[t].frames, choices[t].sample_frames);
-    if (choices[t].sample_frames == 0) {  // no frames to try on (then no clips either): keep it
+    if (choices[t].sample_frames == 0) {  // no frames to try on (then no clips either): keep the first
       samples[t].clear();
+      models[t].clear();
       continue;
     }
     choices[t].tried = true;
     choices[t].sample_motions = static_cast<int>(samples[t].size());
     for (std::size_t s = 0; s < samples[t].size(); ++s) sampled.emplace_back(t, s);
   }
-  std::vector<std::vector<Motion>> reloaded(db.codebooks.size());
-  std::vector<std::vector<const Motion*>> originals(db.codebooks.size());
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t) {
+  std::vector<std::vector<Motion>> reloaded(T);
+  std::vector<std::vector<const Motion*>> originals(T);
+  for (std::size_t t = 0; t < T; ++t) {
     reloaded[t].resize(samples[t].size());
     originals[t].resize(samples[t].size());
   }
@@ -117,12 +187,17 @@ std::vector<ComponentChoice> choose_components_by_bytes(EncodedDatabase& db, con
     const auto [t, s] = sampled[j];
     originals[t][s] = &values_of(motions, samples[t][s], reload, reloaded[t][s]);
   });
-  std::vector<Trial> trials;  // per tried topology: fitted, then none
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t) {
-    if (!choices[t].tried) continue;
-    for (const Codebook& candidate : {db.codebooks[t], without_components(db.codebooks[t])})
-      trials.push_back(make_trial(t, candidate, db, samples[t], matrices[t], assignment[t], first_row, settings));
+  std::vector<Trial> trials;  // per tried topology, its models in order
+  std::vector<std::size_t> first_trial(T + 1, 0);
+  for (std::size_t t = 0; t < T; ++t) {
+    first_trial[t] = trials.size();
+    for (const Model& m : models[t]) {
+      const Codebook& fitted = candidates[t].codebooks[m.candidate];
+      trials.push_back(make_trial(t, m.none ? without_components(fitted) : fitted, db, samples[t], matrices[t],
+                                  candidates[t].assignments[m.candidate], first_row, settings));
+    }
   }
+  first_trial[T] = trials.size();
   std::vector<std::pair<std::size_t, std::size_t>> jobs;  // (trial, sample motion)
   for (std::size_t k = 0; k < trials.size(); ++k)
     for (std::size_t s = 0; s < trials[k].db.motions.size(); ++s) jobs.emplace_back(k, s);
@@ -132,26 +207,20 @@ std::vector<ComponentChoice> choose_components_by_bytes(EncodedDatabase& db, con
     correct_motion(*originals[trial.topology][s], trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
     trial.stream_bytes[s] = static_cast<long long>(write_motion_stream(trial.db.motions[s], trial.db.codebooks[0]).size());
   });
-  for (std::size_t k = 0; k < trials.size(); k += 2) {
-    ComponentChoice& choice = choices[trials[k].topology];
-    const double scale = static_cast<double>(choice.frames) / static_cast<double>(choice.sample_frames);
-    auto estimate = [&](const Trial& trial) {
-      long long streams = 0;
-      for (long long b : trial.stream_bytes) streams += b;  // integers: the same sum in any order
-      return basis_bytes(trial.db.codebooks[0]) + std::llround(static_cast<double>(streams) * scale);
-    };
-    choice.fitted_bytes = estimate(trials[k]);
-    choice.none_bytes = estimate(trials[k + 1]);
-    choice.none = choice.none_bytes < choice.fitted_bytes;
-    Trial& kept = trials[k + (choice.none ? 1 : 0)];
-    if (choice.none) db.codebooks[kept.topology] = kept.db.codebooks[0];
-    // The kept candidate's sample is encoded already: its coefficients and fix-ups are what
+  for (std::size_t t = 0; t < T; ++t) {
+    if (models[t].empty()) continue;
+    const std::size_t best = keep_smallest(choices[t], models[t], candidates[t], trials.data() + first_trial[t]);
+    const Model kept_model = models[t][best];
+    Trial& kept = trials[first_trial[t] + best];
+    db.codebooks[t] = kept.db.codebooks[0];
+    assignment[t] = candidates[t].assignments[kept_model.candidate];
+    // The kept model's sample is encoded already: its coefficients and fix-ups are what
     // encode_stages would compute (predictions only change how the stream codes them).
     for (std::size_t s = 0; s < kept.db.motions.size(); ++s) {
-      Encoded& e = (*done)[samples[kept.topology][s]];
+      Encoded& e = (*done)[samples[t][s]];
       e.ready = true;
       e.motion = std::move(kept.db.motions[s]);
-      e.motion.codebook = static_cast<int>(kept.topology);
+      e.motion.codebook = static_cast<int>(t);
       e.report = std::move(kept.reports[s]);
     }
   }

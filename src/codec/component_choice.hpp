@@ -1,8 +1,9 @@
-// Stage 3b (docs/CODEC.md "Components chosen by bytes"): per topology, the fitted model (each
-// cluster's components from pca_rms_fraction) against none at all — the cluster means, with
-// the fix-ups carrying the motion — by the bytes each gives: the basis it stores plus the
-// streams of a sample of the topology's motions, encoded for real (projection, fix-ups,
-// range coder), scaled to all its frames. Private to src/codec/.
+// Stage 3b (docs/CODEC.md "Components chosen by bytes"): per topology, for each candidate K
+// (setting clusters_by_bytes), the fitted model (each cluster's components from
+// pca_rms_fraction) against none at all — the cluster means, with the fix-ups carrying the
+// motion — by the bytes each gives: the basis and means it stores plus the streams of a
+// sample of the topology's motions, encoded for real (projection, fix-ups, range coder),
+// scaled to all its frames. Private to src/codec/.
 #pragma once
 #include <vector>
 
@@ -10,12 +11,6 @@
 
 namespace mocapz::codec {
 
-// Runs for every codebook of `db` (fitted, clusters assigned by `assignment` per topology,
-// rows laid out as `matrices`, `first_row` per motion) and strips the components of each
-// whose estimate is smaller without them; `done` receives, per motion, the sample motions
-// it encoded with the kept codebook. Deterministic: the sample, the encodes and the sums
-// do not depend on the thread count. Skipped (kept: fitted) with fixed_components or
-// fixups = 0 or components_by_bytes = 0.
 // A motion the choice encoded already, with the codebook it kept (coefficients and fix-ups
 // final; the stream's predictions are chosen later, over the whole database).
 struct Encoded {
@@ -24,11 +19,27 @@ struct Encoded {
   EncodeReport report;
 };
 
-std::vector<ComponentChoice> choose_components_by_bytes(EncodedDatabase& db, const std::vector<ClipMatrix>& matrices,
-                                                        const std::vector<std::vector<int>>& assignment,
-                                                        const std::vector<std::size_t>& first_row,
-                                                        const std::vector<NamedMotion>& motions,
-                                                        const CodecSettings& settings, const MotionReloader& reload,
-                                                        std::vector<Encoded>* done);
+// Per topology, the models fitted for each candidate K (clusters, then 2, 4, … × clusters:
+// encoder.cpp), the first being K = clusters.
+struct ModelCandidates {
+  std::vector<int> clusters;
+  std::vector<Codebook> codebooks;
+  std::vector<std::vector<int>> assignments;  // per candidate: each clip row's cluster
+};
+
+// Keeps, per topology, the candidate K and its fitted components or none whose estimate
+// is smallest (ties: the earlier, i.e. fewer clusters, fitted before none) as db.codebooks[t]
+// and assignment[t].
+// Rows laid out as `matrices`, `first_row` per motion; `done` receives, per motion, the
+// sample motions it encoded with the kept codebook. Deterministic: the sample, the encodes
+// and the sums do not depend on the thread count. "none" is not tried with fixed_components,
+// fixups = 0 or components_by_bytes = 0; with fixups = 0 nothing is tried (the first
+// candidate, fitted, is kept).
+std::vector<ComponentChoice> choose_model_by_bytes(EncodedDatabase& db, std::vector<ModelCandidates>& candidates,
+                                                   std::vector<std::vector<int>>& assignment,
+                                                   const std::vector<ClipMatrix>& matrices,
+                                                   const std::vector<std::size_t>& first_row,
+                                                   const std::vector<NamedMotion>& motions, const CodecSettings& settings,
+                                                   const MotionReloader& reload, std::vector<Encoded>* done);
 
 }  // namespace mocapz::codec

@@ -133,6 +133,18 @@ std::vector<std::uint8_t> basis_shifts(const std::vector<double>& variance, int 
   return shifts;
 }
 
+// The cluster counts a topology of `rows` clip rows of `dimension` tries: `clusters`, then
+// (clusters_by_bytes = R > 0) 2, 4, 8 and 16 times that while rows ≥ R × K × dimension.
+std::vector<int> cluster_candidates(const CodecSettings& settings, std::size_t rows, int dimension) {
+  std::vector<int> k{settings.clusters};
+  if (settings.clusters_by_bytes > 0)
+    for (long long next = 2LL * settings.clusters; next <= 16LL * settings.clusters; next *= 2) {
+      if (static_cast<double>(rows) < settings.clusters_by_bytes * static_cast<double>(next) * dimension) break;
+      k.push_back(static_cast<int>(next));
+    }
+  return k;
+}
+
 // Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised).
 std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
                               EncodeReport& report) {
@@ -435,20 +447,32 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     cb.mean_step_cm = settings.mean_step_cm;
     cb.basis_bits = settings.basis_bits;
   }
-  // Topologies are independent: their codebooks are fitted in parallel (reports merged in
-  // topology order, so the numbers do not depend on the thread count).
-  std::vector<std::vector<int>> assignment(matrices.size());
-  std::vector<EncodeReport> fitted(matrices.size());
-  tbb::parallel_for(std::size_t(0), matrices.size(), [&](std::size_t t) {
-    assignment[t] = fit_codebook(matrices[t], settings, db.codebooks[t], fitted[t]);
-  });
-  for (const EncodeReport& r : fitted) {
-    report.seconds_kmeans = std::max(report.seconds_kmeans, r.seconds_kmeans);  // wall time: they overlap
-    report.seconds_pca = std::max(report.seconds_pca, r.seconds_pca);
+  // Every topology's candidate K (K = clusters, then clusters_by_bytes' larger ones) is fitted,
+  // all in parallel: topologies and candidates are independent.
+  std::vector<ModelCandidates> candidates(matrices.size());
+  std::vector<std::pair<std::size_t, std::size_t>> fits;  // (topology, candidate)
+  for (std::size_t t = 0; t < matrices.size(); ++t) {
+    candidates[t].clusters = cluster_candidates(settings, matrices[t].row_count(), matrices[t].dimension);
+    candidates[t].codebooks.assign(candidates[t].clusters.size(), db.codebooks[t]);
+    candidates[t].assignments.resize(candidates[t].clusters.size());
+    for (std::size_t j = 0; j < candidates[t].clusters.size(); ++j) fits.emplace_back(t, j);
   }
+  std::vector<EncodeReport> fitted(fits.size());
+  const auto fit_start = std::chrono::steady_clock::now();
+  tbb::parallel_for(std::size_t(0), fits.size(), [&](std::size_t f) {
+    const auto [t, j] = fits[f];
+    CodecSettings with_k = settings;
+    with_k.clusters = candidates[t].clusters[j];
+    candidates[t].assignments[j] = fit_codebook(matrices[t], with_k, candidates[t].codebooks[j], fitted[f]);
+  });
+  // Wall time: the fits overlap; K-means the longest one's, PCA the rest.
+  for (const EncodeReport& r : fitted) report.seconds_kmeans = std::max(report.seconds_kmeans, r.seconds_kmeans);
+  report.seconds_pca = std::max(0.0, seconds_since(fit_start) - report.seconds_kmeans);
   const auto choice_start = std::chrono::steady_clock::now();
   std::vector<Encoded> done;
-  report.component_choice = choose_components_by_bytes(db, matrices, assignment, first_row, motions, settings, reload, &done);
+  std::vector<std::vector<int>> assignment;
+  report.component_choice =
+      choose_model_by_bytes(db, candidates, assignment, matrices, first_row, motions, settings, reload, &done);
   report.seconds_component_choice = seconds_since(choice_start);
   for (const Codebook& cb : db.codebooks)
     for (const ClusterModel& m : cb.clusters) report.components.push_back(m.components);

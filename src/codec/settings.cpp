@@ -36,6 +36,8 @@ constexpr SettingSpec kSpecs[] = {
      "a fix-up step moves a bone's farthest point by this x tolerance (0: (1 - trigger) / 4, as formats 1-3)"},
     {"components_by_bytes", &S::components_by_bytes, true, 0, 1, false, false,
      "1: per topology the fitted components or none, whichever a sample encoded both ways says is smaller; 0: the fitted"},
+    {"clusters_by_bytes", &S::clusters_by_bytes, true, 0, 1000, false, false,
+     "0: K = clusters; R > 0: per topology also 2, 4, 8, ... x clusters while it has R x K x dimension clip rows, the K a sample encoded says is smallest"},
     {"seed", &S::seed, false, 0, 0, false, false, "seed of the K-means sampling and seeding"},
     {"bezier", &S::bezier, true, 0, 1, false, true,
      "1: clip vectors are cubic Bezier control points; 0: raw clip frames (the reference paper's plain method)"},

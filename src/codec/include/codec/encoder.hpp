@@ -30,10 +30,20 @@ struct ClipMatrix {
 // Per topology, what the choice of components by bytes (docs/CODEC.md) saw: the estimated
 // archive bytes of its fitted model and of none (basis + streams, from a sample of its
 // motions), and which it kept.
+// One model a topology's choice tried (component_choice.hpp): K clusters, with their fitted
+// components or none, and its estimated bytes.
+struct ModelEstimate {
+  int clusters = 1;
+  bool none = false;
+  long long bytes = 0;
+};
+
 struct ComponentChoice {
   bool tried = false;      // false: the fitted model kept untried (see component_choice.hpp)
   bool none = false;       // kept: no components
-  long long fitted_bytes = 0, none_bytes = 0;
+  int clusters = 1;        // kept: K
+  long long fitted_bytes = 0, none_bytes = 0;  // the estimates at the kept K (none: 0 if not tried)
+  std::vector<ModelEstimate> models;           // every model tried, in the order tried
   int sample_motions = 0;
   long long sample_frames = 0, frames = 0;
 };

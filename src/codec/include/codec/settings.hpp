@@ -64,6 +64,13 @@ struct CodecSettings {
   // bytes"; none wins at tight tolerances and on small sets, where the basis does not pay
   // for itself). 0: always the fitted components.
   int components_by_bytes = 1;
+  // R > 0: per topology, besides `clusters`, 2, 4, 8, … times as many clusters are fitted
+  // (K-means, PCA) while the topology has at least R × K × dimension clip rows — a cluster's
+  // PCA needs rows well past its dimension, and below that K > 1 never paid in the scaling
+  // bench (docs/CODEC.md "Scaling with the database, and K": up to 0.43 h, 4 to 8 × D rows) —
+  // and the K (with its components or none, above) whose sample estimate is smallest is kept.
+  // 0: K = clusters.
+  double clusters_by_bytes = 4;
   // Seed of every random choice (K-means sampling and seeding).
   std::uint64_t seed = 1;
   // The reference paper's plain method, for comparison (bench/run_baselines.sh):
