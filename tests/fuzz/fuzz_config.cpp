@@ -18,8 +18,10 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "fuzz_support.hpp"
+#include "codec/settings.hpp"
 #include "pipeline/job_config.hpp"
 
 using namespace mocapz_fuzz;
@@ -40,18 +42,19 @@ std::string config_error(Apply&& apply) {
 
 constexpr const char* kPath = "fuzz.json";
 
-const char* const kKeys[] = {"clip_frames",    "marker_offset_cm",      "tolerance_cm",     "clusters",
-                             "pca_rms_fraction", "coefficient_step_fraction", "basis_bits", "mean_step_cm",
-                             "anchor_step_cm", "anchor_yaw_step_deg",   "fixup_trigger_fraction", "seed",
-                             "bezier",         "fixed_components",      "fixups",           "amc_fps",
-                             "bvh_cm_per_unit"};
+// Every key a message may name: the codec's settings table and the job's own two.
+std::vector<std::string> keys() {
+  std::vector<std::string> k{"amc_fps", "bvh_cm_per_unit"};
+  for (const mocapz::codec::SettingSpec& spec : mocapz::codec::setting_specs()) k.emplace_back(spec.name);
+  return k;
+}
 
 bool starts_with(const std::string& s, std::string_view prefix) { return s.compare(0, prefix.size(), prefix) == 0; }
 
 // A validate() message names its setting first: "<key> = <value>: expected ..." or "<key>: ...".
 bool names_a_key(const std::string& message) {
-  for (const char* k : kKeys) {
-    const std::string key(k);
+  static const std::vector<std::string> all = keys();
+  for (const std::string& key : all) {
     if (starts_with(message, key) && message.size() > key.size() &&
         (message[key.size()] == ' ' || message[key.size()] == ':'))
       return true;
