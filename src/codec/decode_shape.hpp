@@ -17,12 +17,12 @@ struct DecodeShape {
   std::vector<std::size_t> first_coefficient;  // per clip, and one past the last
   std::vector<char> mean_only;                 // per clip: every coefficient 0 (its cluster's mean clip)
   // Format 5 (decoder.cpp, docs/FORMAT.md): the frame two mean-only clips share is the later
-  // clip's alone (not their average), and, when the root can take a rigid move alone, a
+  // clip's alone (not their average), and, when a bone can take a rigid move alone, a
   // frame only a mean-only clip covers takes its cluster's mean clip, solved once, with the
   // rigid bone (the root, or the hips under a dummy root) solved again under the clip's anchor.
   bool later_clip_at_mean_joins = false;
-  bool reuses_mean_clips = false;
-  int rigid_bone = -1;  // MarkerLayout::rigid_bone, where reuses_mean_clips
+  int rigid_bone = -1;  // format 5's MarkerLayout::rigid_bone (−1: no reuse)
+  bool reuses_mean_clips() const { return rigid_bone >= 0; }
 };
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules);
 

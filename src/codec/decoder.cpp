@@ -28,7 +28,7 @@ ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motio
 DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, SolveRules rules) {
   if (motion.constants.any() && motion.constants.fixed.size() != std::size_t(motion.skeleton->channel_count()))
     throw CorruptStreamError("decode: constant channels do not match the skeleton");
-  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false, false, -1};
+  DecodeShape s{MarkerLayout(motion.skeleton, codebook.marker_offset_cm, &motion.constants, rules), 0, 0, 0, 0, {}, {}, false, -1};
   s.markers = s.layout.marker_count();
   s.frames = motion.frame_count;
   s.clips = motion.clip_count();
@@ -56,7 +56,6 @@ DecodeShape decode_shape(const Codebook& codebook, const EncodedMotion& motion, 
                                  motion.coefficients.begin() + s.first_coefficient[c + 1], [](std::int32_t q) { return q == 0; });
   s.later_clip_at_mean_joins = motion.stream_version >= 5;
   s.rigid_bone = motion.stream_version >= 5 && rules == SolveRules::Portable ? s.layout.rigid_bone() : -1;
-  s.reuses_mean_clips = s.rigid_bone >= 0;
   const std::size_t branches = std::size_t((s.frames + kDecodeRunFrames - 1) / kDecodeRunFrames) * s.layout.bone_count();
   if (rules == SolveRules::Portable && !motion.run_branches.empty() && motion.run_branches.size() != branches)
     throw CorruptStreamError("decode: run branches do not match the frame count");
@@ -133,7 +132,7 @@ void realised_bone(const DecodeShape& shape, int bone, const double* frame, Eige
 MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& motion, const DecodeShape& shape,
                                 const BezierFit& bezier, int first_clip, int last_clip) {
   MeanClipSolves m;
-  if (!shape.reuses_mean_clips) return m;
+  if (!shape.reuses_mean_clips()) return m;
   m.slot.assign(codebook.clusters.size(), -1);
   std::vector<int> clusters;
   for (int c = first_clip; c <= last_clip; ++c)
@@ -295,7 +294,7 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
   s.solved.clear();
   for (int f = begin; f < end; ++f) {
     const FrameCover cover = frame_cover(shape, f, L);
-    s.reused[f - begin] = shape.reuses_mean_clips && cover.covering == 1 && shape.mean_only[cover.clip];
+    s.reused[f - begin] = shape.reuses_mean_clips() && cover.covering == 1 && shape.mean_only[cover.clip];
     if (!s.reused[f - begin]) s.solved.push_back(f);
   }
   run_markers(settings, codebook, motion, shape, bezier, begin, end, s);
