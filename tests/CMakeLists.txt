@@ -28,6 +28,7 @@ add_executable(mocapz_tests
   test_component_choice.cpp
   test_layouts.cpp
   test_text_bytes.cpp
+  test_text_rounding.cpp
   bvh_layouts.cpp
   test_asf_layouts.cpp
   asf_layouts.cpp

@@ -11,8 +11,8 @@
 
 #include "archive/archive.hpp"
 #include "mocap/error.hpp"
-#include "mocap/fk.hpp"
 #include "mocap/motion_io.hpp"
+#include "mocap/text_rounding.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "motion_output.hpp"
@@ -56,22 +56,6 @@ int parse_precision(const std::string& text) {
   int digits = 0;
   const auto r = std::from_chars(text.data(), text.data() + text.size(), digits);
   return r.ec == std::errc() && r.ptr == text.data() + text.size() && digits >= 1 && digits <= 17 ? digits : -2;
-}
-
-// How far (cm) writing `m`'s numbers with its significant digits moves any joint: its values
-// rounded as the writers round them, through FK. The rounding here is arithmetic (a decimal
-// text and back costs 5x more): it may differ from the text's by an ulp, far below the slack.
-double rounding_error_cm(const Motion& m) {
-  Motion rounded = m;
-  for (double& v : rounded.values) {
-    if (v == 0 || !std::isfinite(v)) continue;
-    const double scale = std::pow(10.0, m.significant_digits - 1 - std::floor(std::log10(std::abs(v))));
-    v = std::nearbyint(v * scale) / scale;
-  }
-  const std::vector<Eigen::Vector3d> a = joint_positions(m), b = joint_positions(rounded);
-  double most = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) most = std::max(most, (a[i] - b[i]).norm());
-  return most + 1e-9;
 }
 
 int run_extract(const ExtractOptions& o) {
@@ -143,7 +127,8 @@ int run_extract(const ExtractOptions& o) {
     const std::string relative = into_folder ? reader.names()[i] + own_ext : fs::path(o.output).filename().string();
     // The digits are used only for a file of the motion's own format (CSV has its own, a
     // conversion its exact numbers). The tolerance holds for that file too: where rounding
-    // could take a joint past it (the stored error plus the rounding's, a bound), the numbers
+    // could take a joint past it (the stored error plus the rounding's: its pose-free bound,
+    // and where that leaves too little room the rounding measured through FK), the numbers
     // are written exact instead. An ASF in radians rounds other numbers than these: exact.
     const double tolerance = reader.settings().tolerance_cm;
     if (motion.significant_digits > 0 && lower_extension(relative) == own_ext) {
@@ -151,7 +136,9 @@ int run_extract(const ExtractOptions& o) {
         std::fprintf(stderr, "mocapz: %s: written with exact numbers (its ASF is in radians: the source's digits would round "
                      "other numbers than the decoded ones)\n", reader.names()[i].c_str());
         motion.significant_digits = 0;
-      } else if (reader.stored_error(i).max_cm + rounding_error_cm(motion) > tolerance) {
+      } else if (const double stored = reader.stored_error(i).max_cm;
+                 stored + rounding_bound_cm(motion, motion.significant_digits) > tolerance &&
+                 stored + rounding_error_cm(motion, motion.significant_digits) > tolerance) {
         std::fprintf(stderr, "mocapz: %s: written with exact numbers (%d significant digits could take a joint past the %.6g cm "
                      "tolerance)\n", reader.names()[i].c_str(), motion.significant_digits, tolerance);
         motion.significant_digits = 0;
