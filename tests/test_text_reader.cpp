@@ -1,4 +1,8 @@
 #include <gtest/gtest.h>
+
+#include <charconv>
+#include <cmath>
+#include <random>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -79,3 +83,32 @@ TEST(TextReader, NumbersWithSignificantDigits) {
     EXPECT_EQ(out, text) << value << " " << digits;
   }
 }
+
+// The writers' fast path for significant digits writes what std::to_chars(general) writes:
+// random values over every exponent the fast path takes and past it, and the hard cases
+// (ties and near-ties of short decimals, powers of ten, 9.99…9 rounding up, integers).
+TEST(TextReader, NumbersWithSignificantDigitsAreToCharsText) {
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-26, 20), digit_count(1, 17), short_digits(1, 7);
+  auto expect_same = [](double v, int digits) {
+    char buf[64];
+    const std::string text(buf, std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits).ptr);
+    std::string out;
+    append_number(out, v, digits);
+    ASSERT_EQ(out, text) << v << " at " << digits << " digits";
+  };
+  for (int i = 0; i < 300000; ++i) {
+    ASSERT_NO_FATAL_FAILURE(expect_same(unit(random) * std::pow(10.0, exponent(random)), digit_count(random)));
+    // A short decimal (a tie or a near-tie at one digit fewer) and its neighbours.
+    const int digits = short_digits(random);
+    const double decimal = std::round(unit(random) * std::pow(10.0, digits + 1)) * std::pow(10.0, exponent(random) / 4);
+    for (double v : {decimal, std::nextafter(decimal, 0.0), std::nextafter(decimal, HUGE_VAL)})
+      ASSERT_NO_FATAL_FAILURE(expect_same(v, digits));
+  }
+  for (int digits = 1; digits <= 17; ++digits)
+    for (double v : {1.0, 10.0, 1e-4, 9.9999996, 0.00099999996, 999999.5, 123456.0, 1e15, 0.5, -2.5, 1e-5, 5e-324, 1e300,
+                     0.0, -0.0})
+      ASSERT_NO_FATAL_FAILURE(expect_same(v, digits));
+}
+

@@ -385,23 +385,29 @@ std::string write_amc(const Motion& motion) {
     for (std::size_t i = 0; i < sk.bones[b].dofs.size(); ++i)
       rotation[static_cast<std::size_t>(offsets[b]) + i] = is_rotation(sk.bones[b].dofs[i]);
 
-  char buf[32];
+  std::size_t longest_frame = 32;  // its number and newline
+  for (int bone : order)
+    longest_frame += sk.bones[static_cast<std::size_t>(bone)].name.size() + 1 +
+                     sk.bones[static_cast<std::size_t>(bone)].dofs.size() * (kNumberChars + 1);
   for (int f = 0; f < motion.frame_count; ++f) {
-    auto [p, ec] = std::to_chars(buf, buf + sizeof buf, motion.first_frame_number + f);
-    out.append(buf, p);
-    out += '\n';
+    const std::size_t at = out.size();
+    out.resize(at + longest_frame);
+    char* const begin = out.data() + at;
+    char* p = std::to_chars(begin, begin + 32, motion.first_frame_number + f).ptr;
+    *p++ = '\n';
     const double* row = motion.frame(f);
     for (int bone : order) {
       const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
-      out += b.name;
+      p = std::copy(b.name.begin(), b.name.end(), p);
       const std::size_t off = static_cast<std::size_t>(offsets[static_cast<std::size_t>(bone)]);
       for (std::size_t i = 0; i < b.dofs.size(); ++i) {
-        out += ' ';
-        double v = row[off + i];
-        append_number(out, radians && rotation[off + i] ? deg_to_rad_exact(v) : v, motion.significant_digits);
+        *p++ = ' ';
+        const double v = row[off + i];
+        p = write_number(p, radians && rotation[off + i] ? deg_to_rad_exact(v) : v, motion.significant_digits);
       }
-      out += '\n';
+      *p++ = '\n';
     }
+    out.resize(at + static_cast<std::size_t>(p - begin));
   }
   return out;
 }

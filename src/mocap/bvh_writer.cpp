@@ -185,18 +185,16 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
       next += static_cast<int>(sk.bones[i].dofs.size());
     }
   }
-  char buf[32];
+  const int digits = motion.significant_digits;
   for (int f = 0; f < motion.frame_count; ++f) {
     const double* row = motion.frame(f);
-    bool first = true;
-    const int digits = motion.significant_digits;
+    const std::size_t at = out.size();
+    out.resize(at + channels * (kNumberChars + 1) + 1);
+    char* const begin = out.data() + at;
+    char* p = begin;
     auto put = [&](double v) {
-      if (!first) out += ' ';
-      first = false;
-      if (digits > 0) return append_number(out, v, digits);
-      auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
-      (void)ec;
-      out.append(buf, ptr);
+      if (p != begin) *p++ = ' ';
+      p = write_number(p, v, digits);
     };
     if (identity) {
       for (std::size_t c = 0; c < channels; ++c) put(row[c]);
@@ -204,7 +202,8 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
       for (int i : order)
         for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) put(row[offsets[i] + d]);
     }
-    out += '\n';
+    *p++ = '\n';
+    out.resize(at + static_cast<std::size_t>(p - begin));
   }
 }
 

@@ -1,6 +1,8 @@
 #include "mocap/text_reader.hpp"
 
 #include <charconv>
+#include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -147,11 +149,89 @@ void append_number(std::string& out, double v) {
   out.append(buf, result.ptr);
 }
 
+namespace {
+
+// 10^k, k in [0, 22]: exact doubles.
+constexpr double kExactPowers[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                     1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+// What std::to_chars(general, digits) writes for v, 4x faster, where the answer is certain:
+// 1 <= digits <= 15, v normal, 10^(digits-1-e) exact (e = v's decimal exponent), and
+// v·10^(digits-1-e) not within its own rounding error of a tie. nullptr otherwise (the caller
+// asks to_chars). Writes into `buf` (kNumberChars), returns the end.
+char* general_digits(char* buf, double v, int digits) {
+  if (digits < 1 || digits > 15) return nullptr;
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &v, sizeof bits);
+  const int binary_exponent = static_cast<int>((bits >> 52) & 0x7ff) - 1023;
+  if (binary_exponent == -1023 || binary_exponent == 1024) return nullptr;  // 0, subnormal, inf, NaN
+  const double a = std::abs(v);
+  // floor(binary_exponent·log10 2) (exact for |exponent| < 1650): the decimal exponent or
+  // one less; the scaled value's range says which.
+  int e = (binary_exponent * 78913) >> 18;
+  int k = digits - 1 - e;
+  if (k < 1 || k > 22) return nullptr;
+  const double high = kExactPowers[digits];
+  double x = a * kExactPowers[k];
+  if (x >= high) {
+    x = a * kExactPowers[--k];
+    ++e;
+  }
+  // x < 10^15 < 2^53: its integer part and fraction are exact; the product's rounding is
+  // within x·2^-53 of the true a·10^k, so a fraction that far from 1/2 rounds the same way.
+  auto m = static_cast<std::uint64_t>(x);
+  const double fraction = x - static_cast<double>(m);
+  if (std::abs(fraction - 0.5) <= x * 0x1p-52) return nullptr;
+  m += fraction > 0.5;
+  if (static_cast<double>(m) >= high) m /= 10, ++e;  // 9.9999996 → 10.0000
+  char digit_text[16];
+  for (int i = digits - 1; i >= 0; --i) digit_text[i] = static_cast<char>('0' + m % 10), m /= 10;
+  int kept = digits;  // trailing zeros go (to_chars' general form without '#')
+  char* p = buf;
+  if (v < 0) *p++ = '-';
+  if (e >= -4 && e < digits) {  // fixed
+    if (e < 0) {
+      while (kept > 0 && digit_text[kept - 1] == '0') --kept;
+      *p++ = '0';
+      *p++ = '.';
+      for (int i = -1; i > e; --i) *p++ = '0';
+      for (int i = 0; i < kept; ++i) *p++ = digit_text[i];
+      return p;
+    }
+    while (kept > e + 1 && digit_text[kept - 1] == '0') --kept;
+    for (int i = 0; i <= e; ++i) *p++ = digit_text[i];
+    if (kept > e + 1) {
+      *p++ = '.';
+      for (int i = e + 1; i < kept; ++i) *p++ = digit_text[i];
+    }
+    return p;
+  }
+  while (kept > 1 && digit_text[kept - 1] == '0') --kept;  // scientific
+  *p++ = digit_text[0];
+  if (kept > 1) {
+    *p++ = '.';
+    for (int i = 1; i < kept; ++i) *p++ = digit_text[i];
+  }
+  *p++ = 'e';
+  *p++ = e < 0 ? '-' : '+';
+  const int magnitude = std::abs(e);
+  if (magnitude >= 100) *p++ = static_cast<char>('0' + magnitude / 100);
+  *p++ = static_cast<char>('0' + magnitude / 10 % 10);
+  *p++ = static_cast<char>('0' + magnitude % 10);
+  return p;
+}
+
+}  // namespace
+
+char* write_number(char* p, double v, int significant_digits) {
+  if (significant_digits <= 0) return std::to_chars(p, p + kNumberChars, v).ptr;
+  if (char* end = general_digits(p, v, significant_digits)) return end;
+  return std::to_chars(p, p + kNumberChars, v, std::chars_format::general, significant_digits).ptr;
+}
+
 void append_number(std::string& out, double v, int significant_digits) {
-  if (significant_digits <= 0) return append_number(out, v);
-  char buf[64];
-  const auto result = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, significant_digits);
-  out.append(buf, result.ptr);
+  char buf[kNumberChars];
+  out.append(buf, write_number(buf, v, significant_digits));
 }
 
 int significant_digits_of(std::string_view text) {

@@ -75,6 +75,10 @@ void append_number(std::string& out, double v);
 // With `significant_digits` > 0: that many significant digits, as printf's %g writes them
 // ("9.37216", "6.33626e-15"); 0: the shortest exact text, as above.
 void append_number(std::string& out, double v, int significant_digits);
+// The same text written at `p`, which has room for kNumberChars; returns its end (the writers'
+// rows: one append a row, not one a number).
+inline constexpr int kNumberChars = 32;
+char* write_number(char* p, double v, int significant_digits);
 
 // The most significant digits any number has in the last 64 KB of `text` (a motion file's
 // frames), or 0 when a number there has more than 17 (it cannot be an exact double's).
