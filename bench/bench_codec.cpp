@@ -43,7 +43,7 @@ void print_row(const std::string& folder, const pipeline::JobConfig& config) {
   long long fixups = 0;
   for (const codec::EncodedMotion& m : result.contents.database.motions) {
     fixup_bytes += codec::fixup_stream_bytes(m, result.contents.database.codebooks[m.codebook]);
-    fixups += static_cast<long long>(m.fixups.size());
+    fixups += static_cast<long long>(m.fixup_count());
   }
   archive::ArchiveReader reader(path);
   const archive::PartSizes sizes = reader.part_sizes();

@@ -53,7 +53,7 @@ Row compress_one(const std::vector<std::pair<std::string, std::string>>& files, 
   r.bytes = static_cast<double>(fs::file_size(path));
   r.seconds = original.seconds();
   r.max_cm = error.stats().max_cm;
-  r.fixups = static_cast<long long>(result.contents.database.motions[0].fixups.size());
+  r.fixups = static_cast<long long>(result.contents.database.motions[0].fixup_count());
   return r;
 }
 

@@ -287,7 +287,7 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options, const E
     const codec::EncodedMotion& m = contents.database.motions[i];
     if (!(report.motion_error[i].max_cm <= options.codec.tolerance_cm)) result.over_tolerance.push_back(m.name);
     motion_index.push_back({{"name", m.name}, {"row", i}, {"frames", m.frame_count}, {"fps", m.fps},
-                            {"clips", m.clip_count()}, {"fixups", m.fixups.size()},
+                            {"clips", m.clip_count()}, {"fixups", m.fixup_count()},
                             {"error", error_json(contents.motions[i].error)}});
   }
   result.error = report.total_error.stats();

@@ -45,7 +45,7 @@ SweepResult measure_point(const ParsedInputs& inputs, const JobOptions& options,
   r.rms_cm = job.error.rms_cm;
   r.p99_cm = job.error.p99_cm;
   r.max_cm = job.error.max_cm;
-  for (const codec::EncodedMotion& m : job.contents.database.motions) r.fixups += static_cast<long long>(m.fixups.size());
+  for (const codec::EncodedMotion& m : job.contents.database.motions) r.fixups += static_cast<long long>(m.fixup_count());
   {  // decode speed on one core, over the first few thousand frames
     tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
     const codec::EncodedDatabase& db = job.contents.database;

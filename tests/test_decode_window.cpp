@@ -134,7 +134,7 @@ TEST(DecodeWindow, AWindowReadsOnlyItsFixupSegmentsAndDecodesTheSameBits) {
   const std::vector<std::uint8_t> bytes = write_motion_stream(m, cb);
   EncodedMotion whole = m;
   read_motion_stream(bytes, cb, whole);
-  ASSERT_EQ(whole.fixups.size(), m.fixups.size());
+  ASSERT_EQ(whole.fixups.size(), m.fixup_count());
   const Motion all = decode_motion(settings, cb, whole);
   const int channels = all.channel_count();
   const FrameWindow windows[] = {{0, 1}, {kFixupSegmentFrames - 50, 100}, {2 * kFixupSegmentFrames + 7, 100},

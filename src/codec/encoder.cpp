@@ -488,6 +488,10 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   if (release) std::vector<ClipMatrix>().swap(*release);
   choose_predictions(db);
   std::vector<EncodeReport> local(motions.size());
+  // Each motion's fix-ups counted for the priors and packed as it finishes (streams.hpp):
+  // the whole database's fix-up records are never held at once.
+  std::vector<FixupDecisionCounts> decisions(db.codebooks.size());
+  std::mutex decisions_mutex;
   std::mutex progress_mutex;  // the counts and the callback, one motion at a time
   std::size_t motions_done = 0;
   long long frames_done = 0;
@@ -501,6 +505,12 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
       Motion reloaded;
       correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[e.codebook], settings, e, local[i]);
     }
+    if (settings.fixups) {
+      const FixupDecisionCounts counts = count_fixup_decisions(e);
+      const std::lock_guard lock(decisions_mutex);
+      decisions[e.codebook].add(counts);  // integer sums: the same in any order
+    }
+    pack_fixups(e);
     if (progress) {
       const std::lock_guard lock(progress_mutex);
       progress(++motions_done, frames_done += e.frame_count);
@@ -515,7 +525,7 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   }
   // Stage 5: each topology's fix-up priors, learnt over its motions' final fix-ups.
   for (std::size_t t = 0; t < db.codebooks.size(); ++t)
-    db.codebooks[t].fixup_priors = settings.fixups ? train_fixup_priors(db.motions, static_cast<int>(t)) : std::vector<std::uint16_t>();
+    db.codebooks[t].fixup_priors = decisions[t].zeros.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(decisions[t]);
   report.seconds_encode = seconds_since(start);
   if (report_out) *report_out = report;
   return db;

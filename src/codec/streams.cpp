@@ -423,12 +423,14 @@ std::vector<FixUp> fixups_between(const std::vector<FixUp>& fixups, int begin, i
 // Stream 5's fix-up segments, each its own range-coded bytes.
 std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion& motion, const Codebook& codebook) {
   MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+  const std::vector<FixUp> unpacked = motion.fixups_packed ? fixups_of(motion) : std::vector<FixUp>();
+  const std::vector<FixUp>& fixups = motion.fixups_packed ? unpacked : motion.fixups;
   std::vector<std::vector<std::uint8_t>> segments;
   for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
     const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
     Writer w;
     ctx.start_fixups(codebook.fixup_priors);
-    std::vector<FixUp> part = fixups_between(motion.fixups, begin, end);
+    std::vector<FixUp> part = fixups_between(fixups, begin, end);
     code_fixups(w, ctx, *motion.skeleton, begin, end, part);
     segments.push_back(w.enc.finish());
   }
@@ -484,6 +486,9 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   motion.anchor_q.clear();
   motion.coefficients.clear();
   motion.fixups.clear();
+  motion.fixups_packed = false;
+  motion.packed_fixups.clear();
+  motion.packed_fixup_count = 0;
   motion.run_branches.clear();
   motion.stream_version = stream_version;
   if (stream_version <= 4) {
@@ -529,38 +534,86 @@ std::size_t fixup_prior_count(int bones, int channels) {
   return MotionContexts(bones, channels).fixup_slot_count();
 }
 
-std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook) {
-  std::vector<std::size_t> members;
-  for (std::size_t i = 0; i < motions.size(); ++i)
-    if (motions[i].codebook == codebook) members.push_back(i);
-  if (members.empty()) return {};
-  const Skeleton& skeleton = *motions[members.front()].skeleton;
-  const int bones = static_cast<int>(skeleton.bones.size()), channels = skeleton.channel_count();
+void FixupDecisionCounts::add(const FixupDecisionCounts& other) {
+  if (zeros.empty()) {
+    *this = other;
+    return;
+  }
+  MOCAPZ_EXPECTS(other.zeros.size() == zeros.size(), "counts of one topology");
+  for (std::size_t k = 0; k < zeros.size(); ++k) zeros[k] += other.zeros[k], total[k] += other.total[k];
+}
+
+FixupDecisionCounts count_fixup_decisions(const EncodedMotion& m) {
+  const int bones = static_cast<int>(m.skeleton->bones.size()), channels = m.skeleton->channel_count();
   const std::size_t slots = fixup_prior_count(bones, channels);
-  // Per motion, in parallel; integer sums, so the order does not matter.
-  std::vector<std::vector<std::uint64_t>> zeros(members.size()), total(members.size());
-  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t j) {
-    const EncodedMotion& m = motions[members[j]];
-    MotionContexts ctx(bones, channels);
-    zeros[j].assign(slots, 0);
-    total[j].assign(slots, 0);
-    Trainer trainer{&ctx, &zeros[j], &total[j]};
-    for (int s = 0; s < fixup_segments(m.frame_count); ++s) {
-      const int begin = s * kFixupSegmentFrames, end = std::min(m.frame_count, begin + kFixupSegmentFrames);
-      std::vector<FixUp> part = fixups_between(m.fixups, begin, end);
-      code_fixups(trainer, ctx, *m.skeleton, begin, end, part);
-    }
-  });
-  std::vector<std::uint16_t> priors(slots, 1024);
-  for (std::size_t k = 0; k < slots; ++k) {
-    std::uint64_t z = 0, n = 0;
-    for (std::size_t j = 0; j < members.size(); ++j) z += zeros[j][k], n += total[j][k];
+  FixupDecisionCounts counts{std::vector<std::uint64_t>(slots, 0), std::vector<std::uint64_t>(slots, 0)};
+  const std::vector<FixUp> unpacked = m.fixups_packed ? fixups_of(m) : std::vector<FixUp>();
+  const std::vector<FixUp>& fixups = m.fixups_packed ? unpacked : m.fixups;
+  MotionContexts ctx(bones, channels);
+  Trainer trainer{&ctx, &counts.zeros, &counts.total};
+  for (int s = 0; s < fixup_segments(m.frame_count); ++s) {
+    const int begin = s * kFixupSegmentFrames, end = std::min(m.frame_count, begin + kFixupSegmentFrames);
+    std::vector<FixUp> part = fixups_between(fixups, begin, end);
+    code_fixups(trainer, ctx, *m.skeleton, begin, end, part);
+  }
+  return counts;
+}
+
+std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts) {
+  std::vector<std::uint16_t> priors(counts.zeros.size(), 1024);
+  for (std::size_t k = 0; k < priors.size(); ++k) {
+    const std::uint64_t z = counts.zeros[k], n = counts.total[k];
     if (n == 0) continue;
     // P(0) in the coder's 11 bits, to a step of 16, kept off certainty (the coder adapts from it).
     const std::uint64_t steps = (z * 128 + n / 2) / n;
     priors[k] = static_cast<std::uint16_t>(16 * std::clamp<std::uint64_t>(steps, 1, 127));
   }
   return priors;
+}
+
+std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook) {
+  std::vector<std::size_t> members;
+  for (std::size_t i = 0; i < motions.size(); ++i)
+    if (motions[i].codebook == codebook) members.push_back(i);
+  if (members.empty()) return {};
+  std::vector<FixupDecisionCounts> counts(members.size());
+  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t j) { counts[j] = count_fixup_decisions(motions[members[j]]); });
+  FixupDecisionCounts sum;
+  for (const FixupDecisionCounts& c : counts) sum.add(c);
+  return fixup_priors_from(sum);
+}
+
+void pack_fixups(EncodedMotion& motion) {
+  if (motion.fixups_packed) return;
+  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+  ctx.start_fixups({});
+  Writer w;
+  std::vector<FixUp> fixups = std::move(motion.fixups);
+  motion.packed_fixup_count = fixups.size();
+  code_fixups(w, ctx, *motion.skeleton, 0, motion.frame_count, fixups);
+  motion.packed_fixups = w.enc.finish();
+  motion.fixups = {};
+  motion.fixups_packed = true;
+}
+
+std::vector<FixUp> fixups_of(const EncodedMotion& motion) {
+  if (!motion.fixups_packed) return motion.fixups;
+  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+  ctx.start_fixups({});
+  Reader r{RangeDecoder(motion.packed_fixups.data(), motion.packed_fixups.size())};
+  std::vector<FixUp> fixups;
+  fixups.reserve(motion.packed_fixup_count);
+  code_fixups(r, ctx, *motion.skeleton, 0, motion.frame_count, fixups);
+  MOCAPZ_EXPECTS(fixups.size() == motion.packed_fixup_count, "packed fix-ups read back whole");
+  return fixups;
+}
+
+void unpack_fixups(EncodedMotion& motion) {
+  if (!motion.fixups_packed) return;
+  motion.fixups = fixups_of(motion);
+  motion.fixups_packed = false;
+  motion.packed_fixups = {};
+  motion.packed_fixup_count = 0;
 }
 
 }  // namespace mocapz::codec

@@ -115,6 +115,11 @@ struct EncodedMotion {
   std::vector<std::int32_t> anchor_q;      // per clip: x, z (anchor steps), yaw (yaw steps, unwrapped)
   std::vector<std::int32_t> coefficients;  // per clip, its cluster's p values, in coefficient steps
   std::vector<FixUp> fixups;               // by frame, then bone
+  // The encoder keeps each finished motion's fix-ups packed (streams.hpp pack_fixups: range
+  // coded, a few % of their memory) until they are written; `fixups` is then empty.
+  bool fixups_packed = false;
+  std::vector<std::uint8_t> packed_fixups;
+  std::size_t packed_fixup_count = 0;
   ConstantChannels constants;              // channels stored once (markers.hpp)
   int fixup_refinement = 0;                // fix-up steps halved this many times (fixups.hpp)
   int stream_version = kLatestStreamVersion;  // its layout and decode rules (above)
@@ -128,6 +133,7 @@ struct EncodedMotion {
   int first_frame_number = 1;
   int significant_digits = 0;  // of its source file's numbers (skeleton.hpp Motion); 0 unknown
   int clip_count() const { return static_cast<int>(cluster.size()); }
+  std::size_t fixup_count() const { return fixups_packed ? packed_fixup_count : fixups.size(); }
 };
 
 struct EncodedDatabase {

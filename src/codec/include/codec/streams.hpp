@@ -29,6 +29,22 @@ inline constexpr int kFixupSegmentFrames = 1024;
 // every fix-up of `motions` of codebook `codebook` (whole steps of 16 in 11-bit probability;
 // decisions never made: even odds). Deterministic: integer counts, any thread count.
 std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook);
+// The same in parts, for an encoder that counts each motion as it finishes: per decision
+// (fixup_prior_count of them), how often it was made and how often it was 0.
+struct FixupDecisionCounts {
+  std::vector<std::uint64_t> zeros, total;
+  void add(const FixupDecisionCounts& other);  // integer sums: any order, the same counts
+};
+FixupDecisionCounts count_fixup_decisions(const EncodedMotion& motion);  // packed or not
+std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts);
+
+// A finished motion's fix-ups packed in place: range coded in one run with even priors, so an
+// encoder holds a few bytes a frame instead of a record per fixed bone until the priors are
+// known and the stream is written (docs/PIPELINE.md). fixups_of reads them back (packed or
+// not); unpack_fixups restores `fixups`. Every reader of an EncodedMotion takes either form.
+void pack_fixups(EncodedMotion& motion);
+std::vector<FixUp> fixups_of(const EncodedMotion& motion);
+void unpack_fixups(EncodedMotion& motion);
 // How many priors a topology of `bones` bones and `channels` channels has.
 std::size_t fixup_prior_count(int bones, int channels);
 
