@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "mocap/portable_trig.hpp"
 #include "mocap/rotation.hpp"
 
 namespace mocapz {
@@ -28,7 +29,8 @@ void apply_channels(bool fixed_axes, const std::vector<Channel>& dofs, const dou
     // One axis rotation touches two rows (fixed axes: R·M) or two columns (current axes:
     // M·R): 12 multiplications instead of a full 3×3 product.
     const int a = channel_axis(c), j = (a + 1) % 3, k = (a + 2) % 3;
-    const double r = values[i] * kRadPerDeg, cs = std::cos(r), sn = std::sin(r);
+    double sn = 0, cs = 1;
+    portable::sincos_degrees(values[i], sn, cs);
     if (fixed_axes) {
       const Eigen::RowVector3d rj = rotation.row(j), rk = rotation.row(k);
       rotation.row(j) = cs * rj - sn * rk;

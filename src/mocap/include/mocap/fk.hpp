@@ -11,6 +11,9 @@
 //    a position channel replaced by that channel's value (the OFFSET is then only the rest
 //    pose: Mixamo/MotionBuilder files put 6 channels on every joint). A joint's point is its
 //    position; End Sites are points too.
+//  Sines and cosines from mocap/portable_trig.hpp, not libm: the encoder builds its clips,
+//  measures errors and places fix-ups with this FK, so its numbers (and the archive's bytes)
+//  do not depend on the machine's libm.
 #pragma once
 #include <Eigen/Core>
 #include <string>

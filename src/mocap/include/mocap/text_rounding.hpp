@@ -1,5 +1,6 @@
 // What writing a motion's numbers with a given count of significant digits does to its joints
-// (the AMC and BVH writers write the source file's digits: docs/CODEC.md "Numbers written").
+// (the AMC and BVH writers write the source file's digits; docs/PIPELINE.md, "The extract
+// command and the fix-up stream").
 // `mocapz extract` keeps a file within the archive's tolerance with these: the cheap bound
 // first, the exact FK comparison only when the bound leaves too little room.
 #pragma once
@@ -17,7 +18,7 @@ double largest_rounding(double magnitude, int digits);
 // replaced by its text with `digits` significant digits. No FK: per channel the largest
 // rounding of any of its values, carried to each point by the longest distance from the
 // channel's pivot (rest vectors plus the largest translations and stretches). Rigorous for
-// every skeleton the FK model holds (docs/CODEC.md).
+// every skeleton the FK model holds (the argument: docs/PIPELINE.md, as above).
 double rounding_bound_cm(const Motion& motion, int digits);
 
 // The largest move (cm) itself: every frame through FK as it is and rounded.
