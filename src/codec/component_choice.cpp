@@ -206,6 +206,7 @@ std::vector<ComponentChoice> choose_model_by_bytes(EncodedDatabase& db, std::vec
     Trial& trial = trials[k];
     correct_motion(*originals[trial.topology][s], trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
     trial.stream_bytes[s] = static_cast<long long>(write_motion_stream(trial.db.motions[s], trial.db.codebooks[0]).size());
+    pack_fixups(trial.db.motions[s]);  // every model's sample is held until the choice: packed, a few B a frame
   });
   for (std::size_t t = 0; t < T; ++t) {
     if (models[t].empty()) continue;
