@@ -91,34 +91,43 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
                  std::vector<FixUp>& fixups) {
   const std::vector<int> offsets = skeleton.channel_offsets();
   const int n = static_cast<int>(skeleton.bones.size());
-  std::vector<FixUp> coded;
+  std::vector<int> dofs(n);
+  for (int k = 0; k < n; ++k) dofs[k] = static_cast<int>(skeleton.bones[k].dofs.size());
+  // Writing, the coded records replace `fixups` at the end; reading, they are appended to it.
+  std::vector<FixUp> written;
+  std::vector<FixUp>& coded = Coder::kWriting ? written : fixups;
   std::vector<FixUpDelta> previous(n), current(n);  // size 0: the bone had no fix-up
-  std::vector<const FixUp*> here(n, nullptr);
+  std::vector<const FixUp*> here(Coder::kWriting ? n : 0, nullptr);
   std::size_t next = 0;
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
-    std::fill(here.begin(), here.end(), nullptr);
-    while (Coder::kWriting && next < fixups.size() && fixups[next].frame == f) {
-      here[fixups[next].bone] = &fixups[next];
-      ++next;
+    int any = 0;
+    if constexpr (Coder::kWriting) {
+      std::fill(here.begin(), here.end(), nullptr);
+      while (next < fixups.size() && fixups[next].frame == f) {
+        here[fixups[next].bone] = &fixups[next];
+        ++next;
+      }
+      any = std::any_of(here.begin(), here.end(), [](const FixUp* p) { return p != nullptr; }) ? 1 : 0;
     }
-    int any = std::any_of(here.begin(), here.end(), [](const FixUp* p) { return p != nullptr; }) ? 1 : 0;
     code.bit(ctx.frame_has_fixups[previous_any], any);
-    for (auto& c : current) c = FixUpDelta();
+    for (auto& c : current) c.resize(0);
     if (any) {
       for (int k = 0; k < n; ++k) {
-        const std::size_t dofs = skeleton.bones[k].dofs.size();
-        if (dofs == 0) continue;
+        if (dofs[k] == 0) continue;
         const int had = previous[k].size() == 0 ? 0 : 1;
-        int has = here[k] ? 1 : 0;
+        int has = 0;
+        if constexpr (Coder::kWriting) has = here[k] ? 1 : 0;
         code.bit(ctx.bone_fixed[k][had], has);
         if (!has) continue;
         FixUpDelta& d = current[k];
-        d.resize(dofs);
-        for (std::size_t i = 0; i < dofs; ++i) {
+        d.resize(static_cast<std::size_t>(dofs[k]));
+        auto* value = ctx.fixup_value.data() + offsets[k];
+        for (int i = 0; i < dofs[k]; ++i) {
           const std::int32_t prediction = had ? previous[k][i] : 0;
-          std::int64_t v = here[k] ? here[k]->delta[i] - prediction : 0;
-          code(ctx.fixup_value[offsets[k] + i][had], v);
+          std::int64_t v = 0;
+          if constexpr (Coder::kWriting) v = here[k]->delta[i] - prediction;
+          code(value[i][had], v);
           d[i] = add_difference(prediction, v);
         }
         coded.push_back({f, k, d});
@@ -129,9 +138,7 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
   }
   if constexpr (Coder::kWriting) {
     MOCAPZ_EXPECTS(next == fixups.size(), "fix-ups sorted by frame and bone");
-    fixups = std::move(coded);
-  } else {
-    fixups.insert(fixups.end(), coded.begin(), coded.end());
+    fixups = std::move(written);
   }
 }
 
