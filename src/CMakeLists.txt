@@ -36,6 +36,7 @@ add_library(mocapz_codec
   codec/bezier.cpp
   codec/error_metric.cpp
   codec/entropy.cpp
+  codec/decimal.cpp
   codec/settings.cpp
   codec/model.cpp
   codec/fixups.cpp

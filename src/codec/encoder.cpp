@@ -429,6 +429,45 @@ PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const Codec
 }
 
 namespace {
+// Stage 4 for every motion (the kept model's sample motions come encoded from the choice),
+// then stage 5: each topology's fix-up priors from its motions' final fix-ups. Each motion's
+// fix-ups are counted for the priors and packed as it finishes (streams.hpp), so the whole
+// database's fix-up records are never held at once.
+std::vector<EncodeReport> encode_motions(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
+                                         const MotionReloader& reload, const EncodeProgress& progress,
+                                         std::vector<Encoded>& done, EncodedDatabase& db) {
+  std::vector<EncodeReport> local(motions.size());
+  std::vector<FixupDecisionCounts> decisions(db.codebooks.size());
+  std::mutex decisions_mutex;
+  std::mutex progress_mutex;  // the counts and the callback, one motion at a time
+  std::size_t motions_done = 0;
+  long long frames_done = 0;
+  if (progress) progress(0, 0);
+  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+    EncodedMotion& e = db.motions[i];
+    if (done[i].ready) {  // encoded by the choice of components, with the same codebook
+      e = std::move(done[i].motion);
+      local[i] = std::move(done[i].report);
+    } else {
+      Motion reloaded;
+      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[e.codebook], settings, e, local[i]);
+    }
+    if (settings.fixups) {
+      const FixupDecisionCounts counts = count_fixup_decisions(e);
+      const std::lock_guard lock(decisions_mutex);
+      decisions[e.codebook].add(counts);  // integer sums: the same in any order
+    }
+    pack_fixups(e);
+    if (progress) {
+      const std::lock_guard lock(progress_mutex);
+      progress(++motions_done, frames_done += e.frame_count);
+    }
+  });
+  for (std::size_t t = 0; t < db.codebooks.size(); ++t)
+    db.codebooks[t].fixup_priors = decisions[t].zeros.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(decisions[t]);
+  return local;
+}
+
 // Stages 2–4; with `release`, the clip vectors are freed as soon as every coefficient exists
 // (before the fix-up stage, the other big consumer of memory).
 EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
@@ -487,35 +526,7 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   });
   if (release) std::vector<ClipMatrix>().swap(*release);
   choose_predictions(db);
-  std::vector<EncodeReport> local(motions.size());
-  // Each motion's fix-ups counted for the priors and packed as it finishes (streams.hpp):
-  // the whole database's fix-up records are never held at once.
-  std::vector<FixupDecisionCounts> decisions(db.codebooks.size());
-  std::mutex decisions_mutex;
-  std::mutex progress_mutex;  // the counts and the callback, one motion at a time
-  std::size_t motions_done = 0;
-  long long frames_done = 0;
-  if (progress) progress(0, 0);
-  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
-    EncodedMotion& e = db.motions[i];
-    if (done[i].ready) {  // encoded by the choice of components, with the same codebook
-      e = std::move(done[i].motion);
-      local[i] = std::move(done[i].report);
-    } else {
-      Motion reloaded;
-      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[e.codebook], settings, e, local[i]);
-    }
-    if (settings.fixups) {
-      const FixupDecisionCounts counts = count_fixup_decisions(e);
-      const std::lock_guard lock(decisions_mutex);
-      decisions[e.codebook].add(counts);  // integer sums: the same in any order
-    }
-    pack_fixups(e);
-    if (progress) {
-      const std::lock_guard lock(progress_mutex);
-      progress(++motions_done, frames_done += e.frame_count);
-    }
-  });
+  const std::vector<EncodeReport> local = encode_motions(motions, settings, reload, progress, done, db);
   for (const EncodeReport& r : local) {
     report.motion_error.push_back(r.motion_error.at(0));
     report.total_error.merge(r.total_error);  // in input order: the same sums at any thread count
@@ -523,9 +534,6 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     report.motions_over_tolerance += r.frames_over_tolerance > 0 ? 1 : 0;
     report.fixup_count += r.fixup_count;
   }
-  // Stage 5: each topology's fix-up priors, learnt over its motions' final fix-ups.
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t)
-    db.codebooks[t].fixup_priors = decisions[t].zeros.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(decisions[t]);
   report.seconds_encode = seconds_since(start);
   if (report_out) *report_out = report;
   return db;

@@ -16,6 +16,7 @@
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
 #include "mocap/error.hpp"
+#include "decimal.hpp"
 #include "entropy.hpp"
 #include "fixups.hpp"
 
@@ -146,50 +147,6 @@ void code_fixups(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int
 // pose), anything else 0.
 double usual_constant(const Skeleton& s, int bone, Channel c) {
   return s.format == SkeletonFormat::Bvh && !is_rotation(c) ? s.bones[bone].offset[channel_axis(c)] : 0.0;
-}
-
-// A double as the shortest decimal that reads back to it (std::to_chars, then from_chars:
-// both exact), ±mantissa·10^exponent: what text files hold, so a constant from a file costs a
-// few bytes ("-12.3456": 21 bits of mantissa), not the 64 bits of the double. Scientific
-// form: at most 17 digits (the shortest fixed form of 1.2345678901234568e20 has 21, past
-// uint64); the same mantissa and exponent as the fixed form's wherever that one fits.
-struct Decimal {
-  int negative = 0;
-  std::uint64_t mantissa = 0;  // < 10^17, no trailing zeros
-  std::int64_t exponent = 0;
-};
-
-Decimal shortest_decimal(double v) {
-  char text[64];
-  char* const end = std::to_chars(text, text + sizeof text - 1, v, std::chars_format::scientific).ptr;
-  *end = '\0';  // strtol below reads to it
-  Decimal d;
-  const char* p = text;
-  if (*p == '-') d.negative = 1, ++p;
-  int after_point = 0;
-  bool point = false;
-  for (; p < end && *p != 'e'; ++p) {
-    if (*p == '.') {
-      point = true;
-      continue;
-    }
-    d.mantissa = d.mantissa * 10 + static_cast<std::uint64_t>(*p - '0');
-    after_point += point;
-  }
-  d.exponent = (p < end ? std::strtol(p + 1, nullptr, 10) : 0) - after_point;
-  while (d.mantissa != 0 && d.mantissa % 10 == 0) d.mantissa /= 10, ++d.exponent;
-  if (d.mantissa == 0) d.exponent = 0;
-  return d;
-}
-
-// The double a decimal reads as; false when it is not a finite double (a corrupt stream).
-bool decimal_value(const Decimal& d, double& v) {
-  if (d.mantissa >= 100000000000000000ull || d.exponent < -400 || d.exponent > 400) return false;
-  char text[64];
-  const int n = std::snprintf(text, sizeof text, "%s%llue%lld", d.negative ? "-" : "",
-                              static_cast<unsigned long long>(d.mantissa), static_cast<long long>(d.exponent));
-  const auto r = std::from_chars(text, text + n, v);
-  return r.ec == std::errc() && std::isfinite(v);
 }
 
 // Constant channels: per channel a flag; a constant is its usual value or a decimal.
