@@ -15,14 +15,14 @@ namespace {
 // About one frame in this many of each topology is encoded per candidate.
 constexpr long long kSampleEvery = 8;
 
-// Codebook t's sample: in input order, a motion joins while the sample holds less than
-// 1/kSampleEvery of the frames seen so far (so the first always does, and the sample is
-// spread over the whole set rather than its first subjects).
-std::vector<std::size_t> sample_of(const EncodedDatabase& db, int t, long long& frames, long long& sample_frames) {
+// A topology's sample, from its motions (`members`, in input order): a motion joins while
+// the sample holds less than 1/kSampleEvery of the frames seen so far (so the first always
+// does, and the sample is spread over the whole set rather than its first subjects).
+std::vector<std::size_t> sample_of(const EncodedDatabase& db, const std::vector<std::size_t>& members, long long& frames,
+                                   long long& sample_frames) {
   std::vector<std::size_t> sample;
   frames = sample_frames = 0;
-  for (std::size_t i = 0; i < db.motions.size(); ++i) {
-    if (db.motions[i].codebook != t) continue;
+  for (const std::size_t i : members) {
     frames += db.motions[i].frame_count;
     if (sample_frames * kSampleEvery < frames) {
       sample.push_back(i);
@@ -104,21 +104,20 @@ struct Model {
   bool none;
 };
 
-// Per topology the models to try: each candidate K fitted, and without components (not with
-// fixed components or components_by_bytes = 0); none at all with fixups = 0 or when there is
-// only one.
-std::vector<std::vector<Model>> models_to_try(const std::vector<ModelCandidates>& candidates, const CodecSettings& settings) {
+// The models to try for one topology: each candidate K fitted, and without components (not
+// with fixed components or components_by_bytes = 0); none at all with fixups = 0 or when
+// there is only one.
+std::vector<Model> models_to_try(const ModelCandidates& candidates, const CodecSettings& settings) {
   const bool strip = settings.components_by_bytes != 0 && settings.fixed_components == 0;
-  std::vector<std::vector<Model>> models(candidates.size());
-  for (std::size_t t = 0; t < candidates.size() && settings.fixups != 0; ++t) {
-    for (std::size_t j = 0; j < candidates[t].codebooks.size(); ++j) {
-      models[t].push_back({j, false});
-      bool any_components = false;
-      for (const ClusterModel& m : candidates[t].codebooks[j].clusters) any_components = any_components || m.components > 0;
-      if (strip && any_components) models[t].push_back({j, true});
-    }
-    if (models[t].size() < 2) models[t].clear();  // nothing to choose between
+  std::vector<Model> models;
+  if (settings.fixups == 0) return models;
+  for (std::size_t j = 0; j < candidates.codebooks.size(); ++j) {
+    models.push_back({j, false});
+    bool any_components = false;
+    for (const ClusterModel& m : candidates.codebooks[j].clusters) any_components = any_components || m.components > 0;
+    if (strip && any_components) models.push_back({j, true});
   }
+  if (models.size() < 2) models.clear();  // nothing to choose between
   return models;
 }
 
@@ -145,87 +144,58 @@ std::size_t keep_smallest(ComponentChoice& choice, const std::vector<Model>& mod
 
 }  // namespace
 
-std::vector<ComponentChoice> choose_model_by_bytes(EncodedDatabase& db, std::vector<ModelCandidates>& candidates,
-                                                   std::vector<std::vector<int>>& assignment,
-                                                   const std::vector<ClipMatrix>& matrices,
-                                                   const std::vector<std::size_t>& first_row,
-                                                   const std::vector<NamedMotion>& motions, const CodecSettings& settings,
-                                                   const MotionReloader& reload, std::vector<Encoded>* done) {
-  const std::size_t T = db.codebooks.size();
-  std::vector<ComponentChoice> choices(T);
-  done->assign(db.motions.size(), {});
-  assignment.assign(T, {});
-  for (std::size_t t = 0; t < T; ++t) {  // the first candidate, fitted, unless the choice says otherwise
-    db.codebooks[t] = candidates[t].codebooks.front();
-    assignment[t] = candidates[t].assignments.front();
-    choices[t].clusters = candidates[t].clusters.front();
+ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size_t>& members, EncodedDatabase& db,
+                                      ModelCandidates& candidates, std::vector<int>& assignment, const ClipMatrix& matrix,
+                                      const std::vector<std::size_t>& first_row, const std::vector<NamedMotion>& motions,
+                                      const CodecSettings& settings, const MotionReloader& reload,
+                                      std::vector<Encoded>& done) {
+  ComponentChoice choice;
+  // The first candidate, fitted, unless the choice says otherwise.
+  db.codebooks[t] = candidates.codebooks.front();
+  assignment = candidates.assignments.front();
+  choice.clusters = candidates.clusters.front();
+  const std::vector<Model> models = models_to_try(candidates, settings);
+  if (models.empty()) return choice;
+  const std::vector<std::size_t> sample = sample_of(db, members, choice.frames, choice.sample_frames);
+  if (choice.sample_frames == 0) return choice;  // no frames to try on (then no clips either): keep the first
+  choice.tried = true;
+  choice.sample_motions = static_cast<int>(sample.size());
+  std::vector<Motion> reloaded(sample.size());
+  std::vector<const Motion*> originals(sample.size());
+  tbb::parallel_for(std::size_t(0), sample.size(),
+                    [&](std::size_t s) { originals[s] = &values_of(motions, sample[s], reload, reloaded[s]); });
+  std::vector<Trial> trials;  // its models in order
+  for (const Model& m : models) {
+    const Codebook& fitted = candidates.codebooks[m.candidate];
+    trials.push_back(make_trial(t, m.none ? without_components(fitted) : fitted, db, sample, matrix,
+                                candidates.assignments[m.candidate], first_row, settings));
   }
-  std::vector<std::vector<Model>> models = models_to_try(candidates, settings);
-  // Every topology's samples, every model, as one parallel loop (a topology's sample is a few
-  // motions: alone they would keep a core idle).
-  std::vector<std::vector<std::size_t>> samples(T);
-  std::vector<std::pair<std::size_t, std::size_t>> sampled;  // (topology, position in its sample)
-  for (std::size_t t = 0; t < T; ++t) {
-    if (models[t].empty()) continue;
-    samples[t] = sample_of(db, static_cast<int>(t), choices[t].frames, choices[t].sample_frames);
-    if (choices[t].sample_frames == 0) {  // no frames to try on (then no clips either): keep the first
-      samples[t].clear();
-      models[t].clear();
-      continue;
-    }
-    choices[t].tried = true;
-    choices[t].sample_motions = static_cast<int>(samples[t].size());
-    for (std::size_t s = 0; s < samples[t].size(); ++s) sampled.emplace_back(t, s);
-  }
-  std::vector<std::vector<Motion>> reloaded(T);
-  std::vector<std::vector<const Motion*>> originals(T);
-  for (std::size_t t = 0; t < T; ++t) {
-    reloaded[t].resize(samples[t].size());
-    originals[t].resize(samples[t].size());
-  }
-  tbb::parallel_for(std::size_t(0), sampled.size(), [&](std::size_t j) {
-    const auto [t, s] = sampled[j];
-    originals[t][s] = &values_of(motions, samples[t][s], reload, reloaded[t][s]);
-  });
-  std::vector<Trial> trials;  // per tried topology, its models in order
-  std::vector<std::size_t> first_trial(T + 1, 0);
-  for (std::size_t t = 0; t < T; ++t) {
-    first_trial[t] = trials.size();
-    for (const Model& m : models[t]) {
-      const Codebook& fitted = candidates[t].codebooks[m.candidate];
-      trials.push_back(make_trial(t, m.none ? without_components(fitted) : fitted, db, samples[t], matrices[t],
-                                  candidates[t].assignments[m.candidate], first_row, settings));
-    }
-  }
-  first_trial[T] = trials.size();
+  // Every model's sample motions as one parallel loop (a sample is a few motions: alone they
+  // would keep a core idle).
   std::vector<std::pair<std::size_t, std::size_t>> jobs;  // (trial, sample motion)
   for (std::size_t k = 0; k < trials.size(); ++k)
     for (std::size_t s = 0; s < trials[k].db.motions.size(); ++s) jobs.emplace_back(k, s);
   tbb::parallel_for(std::size_t(0), jobs.size(), [&](std::size_t j) {
     const auto [k, s] = jobs[j];
     Trial& trial = trials[k];
-    correct_motion(*originals[trial.topology][s], trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
+    correct_motion(*originals[s], trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
     trial.stream_bytes[s] = static_cast<long long>(write_motion_stream(trial.db.motions[s], trial.db.codebooks[0]).size());
     pack_fixups(trial.db.motions[s]);  // every model's sample is held until the choice: packed, a few B a frame
   });
-  for (std::size_t t = 0; t < T; ++t) {
-    if (models[t].empty()) continue;
-    const std::size_t best = keep_smallest(choices[t], models[t], candidates[t], trials.data() + first_trial[t]);
-    const Model kept_model = models[t][best];
-    Trial& kept = trials[first_trial[t] + best];
-    db.codebooks[t] = kept.db.codebooks[0];
-    assignment[t] = candidates[t].assignments[kept_model.candidate];
-    // The kept model's sample is encoded already: its coefficients and fix-ups are what
-    // encode_stages would compute (predictions only change how the stream codes them).
-    for (std::size_t s = 0; s < kept.db.motions.size(); ++s) {
-      Encoded& e = (*done)[samples[t][s]];
-      e.ready = true;
-      e.motion = std::move(kept.db.motions[s]);
-      e.motion.codebook = static_cast<int>(t);
-      e.report = std::move(kept.reports[s]);
-    }
+  const std::size_t best = keep_smallest(choice, models, candidates, trials.data());
+  Trial& kept = trials[best];
+  db.codebooks[t] = kept.db.codebooks[0];
+  assignment = candidates.assignments[models[best].candidate];
+  // The kept model's sample is encoded already: its coefficients and fix-ups are what
+  // encode_stages would compute (predictions only change how the stream codes them).
+  for (std::size_t s = 0; s < kept.db.motions.size(); ++s) {
+    Encoded& e = done[sample[s]];
+    e.ready = true;
+    e.motion = std::move(kept.db.motions[s]);
+    e.motion.codebook = static_cast<int>(t);
+    e.report = std::move(kept.reports[s]);
   }
-  return choices;
+  return choice;
 }
 
 }  // namespace mocapz::codec

@@ -27,19 +27,20 @@ struct ModelCandidates {
   std::vector<std::vector<int>> assignments;  // per candidate: each clip row's cluster
 };
 
-// Keeps, per topology, the candidate K and its fitted components or none whose estimate
+// Keeps, for topology t (its motions `members`, in input order), the candidate K and its fitted components or none whose estimate
 // is smallest (ties: the earlier, i.e. fewer clusters, fitted before none) as db.codebooks[t]
-// and assignment[t].
-// Rows laid out as `matrices`, `first_row` per motion; `done` receives, per motion, the
-// sample motions it encoded with the kept codebook. Deterministic: the sample, the encodes
-// and the sums do not depend on the thread count. "none" is not tried with fixed_components,
-// fixups = 0 or components_by_bytes = 0; with fixups = 0 nothing is tried (the first
-// candidate, fitted, is kept).
-std::vector<ComponentChoice> choose_model_by_bytes(EncodedDatabase& db, std::vector<ModelCandidates>& candidates,
-                                                   std::vector<std::vector<int>>& assignment,
-                                                   const std::vector<ClipMatrix>& matrices,
-                                                   const std::vector<std::size_t>& first_row,
-                                                   const std::vector<NamedMotion>& motions, const CodecSettings& settings,
-                                                   const MotionReloader& reload, std::vector<Encoded>* done);
+// and `assignment` (each of its clip rows' cluster).
+// Rows laid out as `matrix`, `first_row` per motion; `done` (one per motion) receives the
+// topology's sample motions encoded with the kept codebook. Deterministic: the sample, the
+// encodes and the sums do not depend on the thread count. Topologies are independent: calls
+// for different t may run at once (each reads and writes only topology t's codebook and
+// motions).
+// "none" is not tried with fixed_components, fixups = 0 or components_by_bytes = 0; with
+// fixups = 0 nothing is tried (the first candidate, fitted, is kept).
+ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size_t>& members, EncodedDatabase& db,
+                                      ModelCandidates& candidates, std::vector<int>& assignment, const ClipMatrix& matrix,
+                                      const std::vector<std::size_t>& first_row, const std::vector<NamedMotion>& motions,
+                                      const CodecSettings& settings, const MotionReloader& reload,
+                                      std::vector<Encoded>& done);
 
 }  // namespace mocapz::codec

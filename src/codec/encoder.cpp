@@ -226,35 +226,39 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
 // the previous clip's, when that clip has the same cluster) where that is cheaper over the
 // whole database, by the length of the codes (Exp-Golomb: 2·bit_width + 1 bits; integers, so
 // the choice is the same at any thread count).
-void choose_predictions(EncodedDatabase& db) {
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t) {
-    std::vector<std::vector<long long>> plain(db.codebooks[t].clusters.size()), change(plain.size());
-    for (std::size_t k = 0; k < plain.size(); ++k) {
-      plain[k].assign(db.codebooks[t].clusters[k].components, 0);
-      change[k] = plain[k];
-    }
-    for (const EncodedMotion& m : db.motions) {
-      if (m.codebook != static_cast<int>(t)) continue;
-      std::size_t cursor = 0;
-      for (int c = 0; c < m.clip_count(); ++c) {
-        const int k = m.cluster[c];
-        const int p = db.codebooks[t].clusters[k].components;
-        const bool after_same = c > 0 && m.cluster[c - 1] == k;
-        for (int j = 0; j < p; ++j) {
-          const std::int64_t v = m.coefficients[cursor + j];
-          const std::int64_t d = after_same ? v - m.coefficients[cursor - p + j] : v;
-          plain[k][j] += 2 * std::bit_width(static_cast<std::uint64_t>(v < 0 ? -v : v)) + 1;
-          change[k][j] += 2 * std::bit_width(static_cast<std::uint64_t>(d < 0 ? -d : d)) + 1;
-        }
-        cursor += p;
+void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<std::size_t>& members) {
+  std::vector<std::vector<long long>> plain(db.codebooks[t].clusters.size()), change(plain.size());
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    plain[k].assign(db.codebooks[t].clusters[k].components, 0);
+    change[k] = plain[k];
+  }
+  for (const std::size_t i : members) {
+    const EncodedMotion& m = db.motions[i];
+    std::size_t cursor = 0;
+    for (int c = 0; c < m.clip_count(); ++c) {
+      const int k = m.cluster[c];
+      const int p = db.codebooks[t].clusters[k].components;
+      const bool after_same = c > 0 && m.cluster[c - 1] == k;
+      for (int j = 0; j < p; ++j) {
+        const std::int64_t v = m.coefficients[cursor + j];
+        const std::int64_t d = after_same ? v - m.coefficients[cursor - p + j] : v;
+        plain[k][j] += 2 * std::bit_width(static_cast<std::uint64_t>(v < 0 ? -v : v)) + 1;
+        change[k][j] += 2 * std::bit_width(static_cast<std::uint64_t>(d < 0 ? -d : d)) + 1;
       }
-    }
-    for (std::size_t k = 0; k < plain.size(); ++k) {
-      ClusterModel& model = db.codebooks[t].clusters[k];
-      model.predicted.assign(model.components, 0);
-      for (int j = 0; j < model.components; ++j) model.predicted[j] = change[k][j] < plain[k][j] ? 1 : 0;
+      cursor += p;
     }
   }
+  for (std::size_t k = 0; k < plain.size(); ++k) {
+    ClusterModel& model = db.codebooks[t].clusters[k];
+    model.predicted.assign(model.components, 0);
+    for (int j = 0; j < model.components; ++j) model.predicted[j] = change[k][j] < plain[k][j] ? 1 : 0;
+  }
+}
+
+void choose_predictions(EncodedDatabase& db) {
+  std::vector<std::vector<std::size_t>> members(db.codebooks.size());
+  for (std::size_t i = 0; i < db.motions.size(); ++i) members[db.motions[i].codebook].push_back(i);
+  for (std::size_t t = 0; t < db.codebooks.size(); ++t) choose_predictions(db, t, members[t]);
 }
 
 namespace {
@@ -429,47 +433,102 @@ PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const Codec
 }
 
 namespace {
-// Stage 4 for every motion (the kept model's sample motions come encoded from the choice),
-// then stage 5: each topology's fix-up priors from its motions' final fix-ups. Each motion's
-// fix-ups are counted for the priors and packed as it finishes (streams.hpp), so the whole
-// database's fix-up records are never held at once.
-std::vector<EncodeReport> encode_motions(const std::vector<NamedMotion>& motions, const CodecSettings& settings,
-                                         const MotionReloader& reload, const EncodeProgress& progress,
-                                         std::vector<Encoded>& done, EncodedDatabase& db) {
-  std::vector<EncodeReport> local(motions.size());
-  std::vector<FixupDecisionCounts> decisions(db.codebooks.size());
+// The progress callback's counts, shared by the topologies' encodes (one motion at a time).
+struct SharedProgress {
+  explicit SharedProgress(const EncodeProgress& r) : report(r) {}
+  const EncodeProgress& report;
+  std::mutex mutex;
+  std::size_t motions = 0;
+  long long frames = 0;
+  void motion_done(int frame_count) {
+    if (!report) return;
+    const std::lock_guard lock(mutex);
+    report(++motions, frames += frame_count);
+  }
+};
+
+// Stage 4 for topology t's motions (`members`; the kept model's sample motions come encoded
+// from the choice), then stage 5: its fix-up priors from its motions' final fix-ups. Each
+// motion's fix-ups are counted for the priors and packed as it finishes (streams.hpp), so the
+// whole database's fix-up records are never held at once.
+void encode_motions(std::size_t t, const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
+                    const CodecSettings& settings, const MotionReloader& reload, SharedProgress& progress,
+                    std::vector<Encoded>& done, EncodedDatabase& db, std::vector<EncodeReport>& local) {
+  FixupDecisionCounts decisions;
   std::mutex decisions_mutex;
-  std::mutex progress_mutex;  // the counts and the callback, one motion at a time
-  std::size_t motions_done = 0;
-  long long frames_done = 0;
-  if (progress) progress(0, 0);
-  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
+  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
+    const std::size_t i = members[m];
     EncodedMotion& e = db.motions[i];
     if (done[i].ready) {  // encoded by the choice of components, with the same codebook
       e = std::move(done[i].motion);
       local[i] = std::move(done[i].report);
     } else {
       Motion reloaded;
-      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[e.codebook], settings, e, local[i]);
+      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[t], settings, e, local[i]);
     }
     if (settings.fixups) {
       const FixupDecisionCounts counts = count_fixup_decisions(e);
       const std::lock_guard lock(decisions_mutex);
-      decisions[e.codebook].add(counts);  // integer sums: the same in any order
+      decisions.add(counts);  // integer sums: the same in any order
     }
     pack_fixups(e);
-    if (progress) {
-      const std::lock_guard lock(progress_mutex);
-      progress(++motions_done, frames_done += e.frame_count);
-    }
+    progress.motion_done(e.frame_count);
   });
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t)
-    db.codebooks[t].fixup_priors = decisions[t].zeros.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(decisions[t]);
-  return local;
+  db.codebooks[t].fixup_priors = decisions.zeros.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(decisions);
 }
 
-// Stages 2–4; with `release`, the clip vectors are freed as soon as every coefficient exists
-// (before the fix-up stage, the other big consumer of memory).
+// How long one topology's stages took (they overlap other topologies').
+struct StageSeconds {
+  double kmeans = 0, pca = 0, choice = 0, encode = 0;
+};
+
+// Stages 2–4 for topology t, start to end: its candidate K fitted (K = clusters, then
+// clusters_by_bytes' larger ones, in parallel), the model kept by bytes, coefficients,
+// predictions, fix-ups. With `release`, its clip vectors are freed as soon as every
+// coefficient exists (before the fix-up stage, the other big consumer of memory).
+StageSeconds encode_topology(std::size_t t, const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
+                             const PreparedClips& prepared, std::vector<ClipMatrix>* release, const CodecSettings& settings,
+                             const MotionReloader& reload, SharedProgress& progress, EncodedDatabase& db,
+                             ComponentChoice& choice, std::vector<Encoded>& done, std::vector<EncodeReport>& local) {
+  StageSeconds seconds;
+  const ClipMatrix& matrix = prepared.matrices[t];
+  ModelCandidates candidates;
+  candidates.clusters = cluster_candidates(settings, matrix.row_count(), matrix.dimension);
+  candidates.codebooks.assign(candidates.clusters.size(), db.codebooks[t]);
+  candidates.assignments.resize(candidates.clusters.size());
+  std::vector<EncodeReport> fitted(candidates.clusters.size());
+  auto start = std::chrono::steady_clock::now();
+  tbb::parallel_for(std::size_t(0), candidates.clusters.size(), [&](std::size_t j) {
+    CodecSettings with_k = settings;
+    with_k.clusters = candidates.clusters[j];
+    candidates.assignments[j] = fit_codebook(matrix, with_k, candidates.codebooks[j], fitted[j]);
+  });
+  // Wall time: the fits overlap; K-means the longest one's, PCA the rest.
+  for (const EncodeReport& r : fitted) seconds.kmeans = std::max(seconds.kmeans, r.seconds_kmeans);
+  seconds.pca = std::max(0.0, seconds_since(start) - seconds.kmeans);
+  start = std::chrono::steady_clock::now();
+  std::vector<int> assignment;
+  choice = choose_model_by_bytes(t, members, db, candidates, assignment, matrix, prepared.first_row, motions, settings,
+                                 reload, done);
+  seconds.choice = seconds_since(start);
+  start = std::chrono::steady_clock::now();
+  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
+    const std::size_t i = members[m];
+    EncodedMotion& e = db.motions[i];
+    const int* a = assignment.data() + prepared.first_row[i];
+    e.cluster.assign(a, a + e.cluster.size());
+    project_clips(db.codebooks[t], matrix.rows.data() + prepared.first_row[i] * matrix.dimension, a, e);
+  });
+  if (release) std::vector<float>().swap((*release)[t].rows);
+  choose_predictions(db, t, members);
+  encode_motions(t, members, motions, settings, reload, progress, done, db, local);
+  seconds.encode = seconds_since(start);
+  return seconds;
+}
+
+// Stages 2–4, every topology's on its own and all at once (a topology's PCA can be long while
+// another's choice and fix-ups fill the other cores); results are by topology and by motion,
+// so the same at any thread count.
 EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                               std::vector<ClipMatrix>* release, const CodecSettings& settings, EncodeReport* report_out,
                               const MotionReloader& reload, const EncodeProgress& progress) {
@@ -480,53 +539,32 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   report.seconds_prepare = prepared.seconds;
   EncodedDatabase db = prepared.database;  // anchors and shells; the rest is this point's
   db.settings = settings;
-  const std::vector<ClipMatrix>& matrices = prepared.matrices;
-  const std::vector<std::size_t>& first_row = prepared.first_row;
   for (Codebook& cb : db.codebooks) {
     cb.mean_step_cm = settings.mean_step_cm;
     cb.basis_bits = settings.basis_bits;
   }
-  // Every topology's candidate K (K = clusters, then clusters_by_bytes' larger ones) is fitted,
-  // all in parallel: topologies and candidates are independent.
-  std::vector<ModelCandidates> candidates(matrices.size());
-  std::vector<std::pair<std::size_t, std::size_t>> fits;  // (topology, candidate)
-  for (std::size_t t = 0; t < matrices.size(); ++t) {
-    candidates[t].clusters = cluster_candidates(settings, matrices[t].row_count(), matrices[t].dimension);
-    candidates[t].codebooks.assign(candidates[t].clusters.size(), db.codebooks[t]);
-    candidates[t].assignments.resize(candidates[t].clusters.size());
-    for (std::size_t j = 0; j < candidates[t].clusters.size(); ++j) fits.emplace_back(t, j);
-  }
-  std::vector<EncodeReport> fitted(fits.size());
-  const auto fit_start = std::chrono::steady_clock::now();
-  tbb::parallel_for(std::size_t(0), fits.size(), [&](std::size_t f) {
-    const auto [t, j] = fits[f];
-    CodecSettings with_k = settings;
-    with_k.clusters = candidates[t].clusters[j];
-    candidates[t].assignments[j] = fit_codebook(matrices[t], with_k, candidates[t].codebooks[j], fitted[f]);
+  const std::size_t T = db.codebooks.size();
+  std::vector<std::vector<std::size_t>> members(T);
+  for (std::size_t i = 0; i < db.motions.size(); ++i) members[db.motions[i].codebook].push_back(i);
+  std::vector<Encoded> done(motions.size());
+  std::vector<EncodeReport> local(motions.size());
+  std::vector<StageSeconds> seconds(T);
+  report.component_choice.resize(T);
+  SharedProgress shared(progress);
+  if (progress) progress(0, 0);
+  tbb::parallel_for(std::size_t(0), T, [&](std::size_t t) {
+    seconds[t] = encode_topology(t, members[t], motions, prepared, release, settings, reload, shared, db,
+                                 report.component_choice[t], done, local);
   });
-  // Wall time: the fits overlap; K-means the longest one's, PCA the rest.
-  for (const EncodeReport& r : fitted) report.seconds_kmeans = std::max(report.seconds_kmeans, r.seconds_kmeans);
-  report.seconds_pca = std::max(0.0, seconds_since(fit_start) - report.seconds_kmeans);
-  const auto choice_start = std::chrono::steady_clock::now();
-  std::vector<Encoded> done;
-  std::vector<std::vector<int>> assignment;
-  report.component_choice =
-      choose_model_by_bytes(db, candidates, assignment, matrices, first_row, motions, settings, reload, &done);
-  report.seconds_component_choice = seconds_since(choice_start);
+  // Each stage's time: the longest topology's (the topologies' stages overlap).
+  for (const StageSeconds& s : seconds) {
+    report.seconds_kmeans = std::max(report.seconds_kmeans, s.kmeans);
+    report.seconds_pca = std::max(report.seconds_pca, s.pca);
+    report.seconds_component_choice = std::max(report.seconds_component_choice, s.choice);
+    report.seconds_encode = std::max(report.seconds_encode, s.encode);
+  }
   for (const Codebook& cb : db.codebooks)
     for (const ClusterModel& m : cb.clusters) report.components.push_back(m.components);
-
-  const auto start = std::chrono::steady_clock::now();
-  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
-    EncodedMotion& e = db.motions[i];
-    const ClipMatrix& matrix = matrices[e.codebook];
-    const int* a = assignment[e.codebook].data() + first_row[i];
-    e.cluster.assign(a, a + e.cluster.size());
-    project_clips(db.codebooks[e.codebook], matrix.rows.data() + first_row[i] * matrix.dimension, a, e);
-  });
-  if (release) std::vector<ClipMatrix>().swap(*release);
-  choose_predictions(db);
-  const std::vector<EncodeReport> local = encode_motions(motions, settings, reload, progress, done, db);
   for (const EncodeReport& r : local) {
     report.motion_error.push_back(r.motion_error.at(0));
     report.total_error.merge(r.total_error);  // in input order: the same sums at any thread count
@@ -534,7 +572,6 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     report.motions_over_tolerance += r.frames_over_tolerance > 0 ? 1 : 0;
     report.fixup_count += r.fixup_count;
   }
-  report.seconds_encode = seconds_since(start);
   if (report_out) *report_out = report;
   return db;
 }

@@ -109,6 +109,7 @@ add_library(mocapz_archive_fuzz OBJECT ${MOCAPZ_TEXT_SOURCES}
     ${MOCAPZ_SRC}/codec/model.cpp
     ${MOCAPZ_SRC}/codec/fixups.cpp
     ${MOCAPZ_SRC}/codec/streams.cpp
+    ${MOCAPZ_SRC}/codec/decimal.cpp
     ${MOCAPZ_SRC}/codec/basis_coding.cpp
     ${MOCAPZ_SRC}/archive/hdf5.cpp
     ${MOCAPZ_SRC}/archive/archive.cpp
