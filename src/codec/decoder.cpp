@@ -333,12 +333,20 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
   const int first_frame = first_run * kDecodeRunFrames, last_frame = std::min(shape.frames, end_run * kDecodeRunFrames) - 1;
   const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bezier, frame_cover(shape, first_frame, L).clip,
                                                frame_cover(shape, last_frame, L).clip);
-  tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), [&](const tbb::blocked_range<int>& r) {
+  auto runs = [&](const tbb::blocked_range<int>& r) {
     RunScratch scratch;
     for (int run = r.begin(); run < r.end(); ++run)
       decode_run(settings, codebook, motion, shape, bezier, mean, run,
                  values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
-  });
+  };
+  // A few runs decode on the calling thread: a one-motion `extract` then starts no worker
+  // thread (≈ 0.5 ms on the VMs measured, more than those runs take). The runs are the same
+  // either way, so are the numbers.
+  constexpr int kSerialRuns = 16;
+  if (end_run - first_run <= kSerialRuns)
+    runs(tbb::blocked_range<int>(first_run, end_run));
+  else
+    tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
 }
 
 SolveRules rules_of(const EncodedMotion& motion) {
