@@ -177,6 +177,9 @@ char* general_digits(char* buf, double v, int digits) {
     x = a * kExactPowers[--k];
     ++e;
   }
+  // (A product rounded up onto 10^digits leaves, one power down, a value rounded just below
+  // 10^(digits-1): to_chars decides that one.)
+  if (x < kExactPowers[digits - 1]) return nullptr;
   // x < 10^15 < 2^53: its integer part and fraction are exact; the product's rounding is
   // within x·2^-53 of the true a·10^k, so a fraction that far from 1/2 rounds the same way.
   auto m = static_cast<std::uint64_t>(x);
