@@ -154,3 +154,54 @@ TEST(Streams, AFrameCountTheBytesCannotBackAllocatesNothing) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
   EXPECT_LT(s.motion.cluster.capacity(), std::size_t(1) << 20);
 }
+
+// The encoder holds each finished motion's fix-ups packed (streams.hpp pack_fixups) until the
+// write: they must read back exactly, and every reader of the motion must see the same
+// fix-ups either way (the segments' bytes, the priors' counts).
+TEST(Streams, PackedFixupsReadBackExactly) {
+  MicroMotion s;
+  EncodedMotion& m = s.motion;
+  m.frame_count = 3000;
+  std::uint64_t state = 12345;
+  auto next = [&state] { return state = state * 6364136223846793005ull + 1442695040888963407ull; };
+  const int bones = static_cast<int>(m.skeleton->bones.size());
+  for (int f = 0; f < m.frame_count; ++f)
+    for (int k = 0; k < bones; ++k) {
+      const std::size_t dofs = m.skeleton->bones[k].dofs.size();
+      if (dofs == 0 || next() % 3 == 0) continue;  // some frames and bones without one
+      FixUp fix{f, k, FixUpDelta(dofs)};
+      for (std::size_t d = 0; d < dofs; ++d) {
+        const std::uint64_t r = next() >> 33;
+        // Mostly small, some zero, now and then one near the coder's limit (2^22).
+        fix.delta[d] = r % 5 == 0 ? 0 : r % 97 == 0 ? static_cast<std::int32_t>((r % 2 ? 1 : -1) * (1 << 22))
+                                                     : static_cast<std::int32_t>(r % 41) - 20;
+      }
+      m.fixups.push_back(fix);
+    }
+  ASSERT_GT(m.fixups.size(), 5000u);
+  const std::vector<FixUp> original = m.fixups;
+  const std::size_t bytes = fixup_stream_bytes(m, s.codebook);
+  const FixupDecisionCounts counts = count_fixup_decisions(m);
+
+  pack_fixups(m);
+  EXPECT_TRUE(m.fixups_packed);
+  EXPECT_TRUE(m.fixups.empty());
+  EXPECT_EQ(m.fixup_count(), original.size());
+  EXPECT_LT(m.packed_fixups.size(), original.size() * sizeof(FixUp) / 10) << "packed: a fraction of the records' memory";
+  const std::vector<FixUp> read = fixups_of(m);
+  ASSERT_EQ(read.size(), original.size());
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    ASSERT_EQ(read[i].frame, original[i].frame) << i;
+    ASSERT_EQ(read[i].bone, original[i].bone) << i;
+    ASSERT_EQ(read[i].delta, original[i].delta) << i;
+  }
+  EXPECT_EQ(fixup_stream_bytes(m, s.codebook), bytes);
+  const FixupDecisionCounts packed_counts = count_fixup_decisions(m);
+  EXPECT_EQ(packed_counts.zeros, counts.zeros);
+  EXPECT_EQ(packed_counts.total, counts.total);
+
+  unpack_fixups(m);
+  EXPECT_FALSE(m.fixups_packed);
+  ASSERT_EQ(m.fixups.size(), original.size());
+  EXPECT_EQ(m.fixups.back().delta, original.back().delta);
+}

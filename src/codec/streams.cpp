@@ -552,9 +552,16 @@ void pack_fixups(EncodedMotion& motion) {
   MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
   ctx.start_fixups({});
   Writer w;
-  std::vector<FixUp> fixups = std::move(motion.fixups);
+  const std::vector<FixUp> fixups = std::move(motion.fixups);
+  motion.packed_fixups.clear();
   motion.packed_fixup_count = fixups.size();
-  code_fixups(w, ctx, *motion.skeleton, 0, motion.frame_count, fixups);
+  // Segment by segment (one coder throughout): the values coded are the stream's own, so
+  // whatever the stream can hold, so can the pack.
+  for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
+    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
+    std::vector<FixUp> part = fixups_between(fixups, begin, end);
+    code_fixups(w, ctx, *motion.skeleton, begin, end, part);
+  }
   motion.packed_fixups = w.enc.finish();
   motion.fixups = {};
   motion.fixups_packed = true;
@@ -567,7 +574,10 @@ std::vector<FixUp> fixups_of(const EncodedMotion& motion) {
   Reader r{RangeDecoder(motion.packed_fixups.data(), motion.packed_fixups.size())};
   std::vector<FixUp> fixups;
   fixups.reserve(motion.packed_fixup_count);
-  code_fixups(r, ctx, *motion.skeleton, 0, motion.frame_count, fixups);
+  for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
+    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
+    code_fixups(r, ctx, *motion.skeleton, begin, end, fixups);
+  }
   MOCAPZ_EXPECTS(fixups.size() == motion.packed_fixup_count, "packed fix-ups read back whole");
   return fixups;
 }

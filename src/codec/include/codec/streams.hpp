@@ -38,7 +38,8 @@ struct FixupDecisionCounts {
 FixupDecisionCounts count_fixup_decisions(const EncodedMotion& motion);  // packed or not
 std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts);
 
-// A finished motion's fix-ups packed in place: range coded in one run with even priors, so an
+// A finished motion's fix-ups packed in place: range coded with even priors, the values the
+// stream's segments code (so whatever a stream holds, a pack does) in one coder, so an
 // encoder holds a few bytes a frame instead of a record per fixed bone until the priors are
 // known and the stream is written (docs/PIPELINE.md). fixups_of reads them back (packed or
 // not); unpack_fixups restores `fixups`. Every reader of an EncodedMotion takes either form.
