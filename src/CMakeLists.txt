@@ -43,6 +43,7 @@ add_library(mocapz_codec
   codec/basis_product.cpp
   codec/decoder.cpp
   codec/decoder_tracked.cpp
+  codec/clip_stage.cpp
   codec/encoder.cpp
   codec/component_choice.cpp
   codec/streams.cpp

@@ -1,9 +1,19 @@
-// Steps of the encoder (encoder.cpp) that the choice of components by bytes
-// (component_choice.cpp) runs again on a sample: private to src/codec/.
+// Steps of the encoder (encoder.cpp, clip_stage.cpp) that the choice of components by bytes
+// (component_choice.cpp) runs again on a sample, and helpers they share: private to src/codec/.
 #pragma once
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+
 #include "codec/encoder.hpp"
 
 namespace mocapz::codec {
+
+inline double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+// A value in whole steps (anchors, means, coefficients).
+inline std::int32_t quantize(double value, double step) { return static_cast<std::int32_t>(std::lround(value / step)); }
 
 // Stage 4a: one motion's coefficients (its clip rows, their clusters) against the codebook.
 void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded);

@@ -4,16 +4,11 @@
 
 #include <mutex>
 
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
-
 #include <algorithm>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <stdexcept>
 
 #include "codec/clips.hpp"
@@ -31,89 +26,6 @@
 namespace mocapz::codec {
 namespace {
 
-double seconds_since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::int32_t quantize(double value, double step) { return static_cast<std::int32_t>(std::lround(value / step)); }
-
-// The joint whose position and heading anchor the clips: the root, or when the root never
-// moves (a dummy root at the origin, as many BVH exporters write) the first joint whose
-// position channels change — where the body's motion is. Any choice decodes the same (the
-// decoder sees only anchors); this one makes clips of such files look like everyone else's.
-int body_root(const Skeleton& s, const ConstantChannels& constants) {
-  const std::vector<int> offsets = s.channel_offsets();
-  for (std::size_t k = 0; k < s.bones.size(); ++k)
-    for (std::size_t i = 0; i < s.bones[k].dofs.size(); ++i)
-      if (is_translation(s.bones[k].dofs[i]) && !constants.is_fixed(offsets[k] + static_cast<int>(i)))
-        return static_cast<int>(k);
-  return 0;
-}
-
-// Stage 1: constant channels, anchors (quantised) and clip vectors of one motion, written
-// into `rows`.
-void build_clips(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
-                 EncodedMotion& encoded, float* rows) {
-  const int L = codebook.clip_frames;
-  encoded.constants = find_constant_channels(motion);
-  const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm, &encoded.constants);
-  const int markers = layout.marker_count();
-  const std::vector<Eigen::Vector3d> world = motion_markers(motion, layout);
-  const std::vector<char> unread = layout.unread_markers();
-  const int clips = clip_count(motion.frame_count, L);
-  const BezierFit bezier(L);
-  ForwardKinematics fk(*motion.skeleton);
-  Pose pose;
-  const int anchor_bone = body_root(*motion.skeleton, encoded.constants);
-  encoded.anchor_q.assign(3 * std::size_t(clips), 0);
-  double previous_yaw = 0;
-  for (int c = 0; c < clips; ++c) {
-    fk.compute(motion.frame(clip_first_frame(c, L)), pose);
-    ClipAnchor a = anchor_of(pose.position[anchor_bone], pose.rotation[anchor_bone]);
-    // Unwrap the heading so consecutive anchors differ by small steps (cheap to code).
-    a.yaw_deg += 360.0 * std::round((previous_yaw - a.yaw_deg) / 360.0);
-    previous_yaw = a.yaw_deg;
-    std::int32_t* q = encoded.anchor_q.data() + 3 * c;
-    // The first anchor is coded from 0: it must stay within what the stream's integers take.
-    constexpr double kFarthest = 1 << 22;  // anchor steps (419 m at the default 0.01 cm)
-    if (!(std::fabs(a.x_cm) < kFarthest * settings.anchor_step_cm && std::fabs(a.z_cm) < kFarthest * settings.anchor_step_cm))
-      throw FormatLimitError("its body is " + std::to_string(std::lround(std::hypot(a.x_cm, a.z_cm) / 100)) +
-                             " m from the origin at frame " + std::to_string(clip_first_frame(c, L)) + ", more than the " +
-                             std::to_string(std::lround(kFarthest * settings.anchor_step_cm / 100)) +
-                             " m an archive codes at anchor_step_cm=" + std::to_string(settings.anchor_step_cm) +
-                             " (a unit mistaken? see bvh_cm_per_unit)");
-    q[0] = quantize(a.x_cm, settings.anchor_step_cm);
-    q[1] = quantize(a.z_cm, settings.anchor_step_cm);
-    q[2] = quantize(a.yaw_deg, settings.anchor_yaw_step_deg);
-    // Closed loop: the clip is expressed against the anchor the decoder will see.
-    const ClipAnchor decoded{q[0] * settings.anchor_step_cm, q[1] * settings.anchor_step_cm,
-                             q[2] * settings.anchor_yaw_step_deg};
-    Eigen::MatrixXd samples = clip_samples(world, markers, motion.frame_count, c, L, decoded);
-    // A dummy root's markers (unread: its channels never change) sit where the body is.
-    for (int k = motion.skeleton->bones[anchor_bone].parent; k >= 0; k = motion.skeleton->bones[k].parent) {
-      if (unread[k]) samples.middleCols(3 * k, 3) = samples.middleCols(3 * anchor_bone, 3);
-      const int x = layout.axis_marker(k), ax = layout.axis_marker(anchor_bone);
-      if (x >= 0 && ax >= 0 && unread[x] && unread[x + 1]) samples.middleCols(3 * x, 6) = samples.middleCols(3 * ax, 6);
-    }
-    // Points relative to their clip's anchor within the same range (a joint 10^300 cm up, say,
-    // would reach K-means as infinities): refused here, naming the motion, not mid-fit.
-    if (!(samples.allFinite() && samples.cwiseAbs().maxCoeff() < kFarthest * settings.anchor_step_cm))
-      throw FormatLimitError("a joint is more than " + std::to_string(std::lround(kFarthest * settings.anchor_step_cm / 100)) +
-                             " m from its body (or not a finite number) in frames " +
-                             std::to_string(clip_first_frame(c, L)) + ".." +
-                             std::to_string(std::min(motion.frame_count, clip_first_frame(c, L) + L) - 1) +
-                             ", more than an archive codes at anchor_step_cm=" + std::to_string(settings.anchor_step_cm));
-    const Eigen::MatrixXd control = codebook.bezier ? bezier.fit(samples) : samples;
-    float* row = rows + std::size_t(c) * codebook.rows_per_clip() * 3 * markers;  // one dimension() is a layout
-    for (int j = 0; j < codebook.rows_per_clip(); ++j)
-      for (int i = 0; i < 3 * markers; ++i) row[j * 3 * markers + i] = static_cast<float>(control(j, i));
-  }
-}
-
-// Per component, the low bits of its basis entries that may be dropped. Rounding component j
-// to steps h_j adds about σ_j·h_j/√12 to each coordinate of a clip vector (σ_j² its variance);
-// with h_j = H/σ_j every component adds the same, p of them H·√(p/12), which
-// basis_rms_fraction × tolerance bounds. h_j is 2^(shift−basis_bits+1), rounded down.
 std::vector<std::uint8_t> basis_shifts(const std::vector<double>& variance, int p, const CodecSettings& settings) {
   std::vector<std::uint8_t> shifts(p, 0);
   if (settings.basis_rms_fraction <= 0 || p == 0) return shifts;
@@ -317,119 +229,6 @@ void correct_motion(const Motion& motion, const Codebook& codebook, const CodecS
   report.fixup_count += static_cast<long long>(encoded.fixups.size());
   report.motion_error.assign(1, error.stats());
   report.total_error = std::move(error);
-}
-
-std::string clip_settings_key(const CodecSettings& s) {
-  std::string key;
-  for (const SettingSpec& spec : setting_specs())
-    if (spec.shapes_clips) key += std::string(spec.name) + '=' + setting_text(s, spec) + ' ';
-  return key;
-}
-
-namespace {
-// A topology's codebook before fitting: what stage 1 needs (layout, clip length, Bezier).
-Codebook codebook_shell(const std::shared_ptr<const Skeleton>& skeleton, const CodecSettings& settings) {
-  Codebook cb;
-  cb.reference = skeleton;
-  cb.topology = topology_key(*skeleton);
-  cb.clip_frames = settings.clip_frames;
-  cb.bezier = settings.bezier != 0;
-  cb.marker_offset_cm = settings.marker_offset_cm;
-  return cb;
-}
-}  // namespace
-
-ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings) {
-  const Codebook shell = codebook_shell(motion.skeleton, settings);
-  EncodedMotion encoded;
-  ClipBlock block;
-  block.rows.resize(std::size_t(clip_count(motion.frame_count, settings.clip_frames)) * shell.dimension());
-  build_clips(motion, shell, settings, encoded, block.rows.data());
-  block.constants = std::move(encoded.constants);
-  block.anchor_q = std::move(encoded.anchor_q);
-  return block;
-}
-
-PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
-                             const CodecSettings& settings) {
-  MOCAPZ_EXPECTS(blocks.size() == motions.size(), "one block per motion");
-  const auto start = std::chrono::steady_clock::now();
-  PreparedClips prepared;
-  EncodedDatabase& db = prepared.database;
-  db.settings = settings;
-  // One codebook per topology, in order of first appearance; the first motion of a topology
-  // lends its skeleton.
-  std::map<std::string, int> codebook_of;
-  std::vector<ClipMatrix>& matrices = prepared.matrices;
-  std::vector<std::size_t> rows_of;  // per codebook: rows so far
-  db.motions.resize(motions.size());
-  prepared.first_row.resize(motions.size());
-  for (std::size_t i = 0; i < motions.size(); ++i) {
-    const Motion& m = motions[i].motion;
-    auto [it, fresh] = codebook_of.emplace(topology_key(*m.skeleton), static_cast<int>(db.codebooks.size()));
-    if (fresh) {
-      db.codebooks.push_back(codebook_shell(m.skeleton, settings));
-      matrices.push_back({db.codebooks.back().dimension(), {}, {}});
-      rows_of.push_back(0);
-    }
-    EncodedMotion& e = db.motions[i];
-    e.name = motions[i].name;
-    e.skeleton = m.skeleton;
-    e.codebook = it->second;
-    e.fps = m.fps;
-    e.frame_count = m.frame_count;
-    e.header_lines = m.header_lines;
-    e.amc_line_order = m.amc_line_order;
-    e.first_frame_number = m.first_frame_number;
-    e.significant_digits = m.significant_digits;
-    e.cluster.assign(clip_count(m.frame_count, settings.clip_frames), 0);
-    e.anchor_q = std::move(blocks[i].anchor_q);
-    e.constants = std::move(blocks[i].constants);
-    ClipMatrix& matrix = matrices[e.codebook];
-    if (blocks[i].rows.size() != e.cluster.size() * std::size_t(matrix.dimension))
-      contract_violated(__func__, "each block made from its motion");
-    prepared.first_row[i] = rows_of[e.codebook];
-    matrix.first_row.push_back(rows_of[e.codebook]);
-    rows_of[e.codebook] += e.cluster.size();
-  }
-  // Reserve (touches no memory), then copy each block in and free it.
-  for (std::size_t t = 0; t < matrices.size(); ++t) matrices[t].rows.reserve(rows_of[t] * matrices[t].dimension);
-  // The blocks came from the heap (glibc raises its mmap threshold as big blocks are freed)
-  // and nothing reuses their space: it is handed back every 32 MB copied, or the blocks
-  // would stay in the peak beside the matrix.
-  std::size_t copied = 0;
-  for (std::size_t i = 0; i < motions.size(); ++i) {
-    std::vector<float>& rows = matrices[db.motions[i].codebook].rows;
-    rows.insert(rows.end(), blocks[i].rows.begin(), blocks[i].rows.end());
-    copied += blocks[i].rows.size() * sizeof(float);
-    std::vector<float>().swap(blocks[i].rows);
-#ifdef __GLIBC__
-    if (copied >= (32u << 20) || i + 1 == motions.size()) {
-      malloc_trim(0);
-      copied = 0;
-    }
-#endif
-  }
-  prepared.seconds = seconds_since(start);
-  return prepared;
-}
-
-PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const CodecSettings& settings) {
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<ClipBlock> blocks(motions.size());
-  std::vector<std::string> too_far(motions.size());  // per motion, so the first in input order is reported
-  tbb::parallel_for(std::size_t(0), motions.size(), [&](std::size_t i) {
-    try {
-      blocks[i] = build_clip_block(motions[i].motion, settings);
-    } catch (const FormatLimitError& e) {
-      too_far[i] = motions[i].name + ": " + e.what();
-    }
-  });
-  for (const std::string& why : too_far)
-    if (!why.empty()) throw FormatLimitError(why);
-  PreparedClips prepared = assemble_clips(motions, std::move(blocks), settings);
-  prepared.seconds = seconds_since(start);
-  return prepared;
 }
 
 namespace {
