@@ -59,7 +59,7 @@ TEST(Codec, EveryCmuMotionDecodesWithinTheToleranceThroughItsBytes) {
     EXPECT_EQ(m.coefficients, db.motions[i].coefficients);
     EXPECT_EQ(m.anchor_q, db.motions[i].anchor_q);
     EXPECT_EQ(m.fixups.size(), db.motions[i].fixup_count());
-    EXPECT_TRUE(db.motions[i].fixups_packed) << "the encoder packs each motion's fix-ups as it finishes";
+    EXPECT_TRUE(db.motions[i].fixups_packed()) << "the encoder packs each motion's fix-ups as it finishes";
     const Motion decoded = decode_motion(settings, codebook, m);
     ErrorAccumulator error;
     error.add_motion(motions[i].motion, decoded);

@@ -184,11 +184,12 @@ TEST(Streams, PackedFixupsReadBackExactly) {
   const FixupDecisionCounts counts = count_fixup_decisions(m);
 
   pack_fixups(m);
-  EXPECT_TRUE(m.fixups_packed);
+  EXPECT_TRUE(m.fixups_packed());
   EXPECT_TRUE(m.fixups.empty());
   EXPECT_EQ(m.fixup_count(), original.size());
   EXPECT_LT(m.packed_fixups.size(), original.size() * sizeof(FixUp) / 10) << "packed: a fraction of the records' memory";
-  const std::vector<FixUp> read = fixups_of(m);
+  std::vector<FixUp> storage;
+  const std::vector<FixUp>& read = fixups_of(m, storage);
   ASSERT_EQ(read.size(), original.size());
   for (std::size_t i = 0; i < read.size(); ++i) {
     ASSERT_EQ(read[i].frame, original[i].frame) << i;
@@ -200,8 +201,4 @@ TEST(Streams, PackedFixupsReadBackExactly) {
   EXPECT_EQ(packed_counts.zeros, counts.zeros);
   EXPECT_EQ(packed_counts.total, counts.total);
 
-  unpack_fixups(m);
-  EXPECT_FALSE(m.fixups_packed);
-  ASSERT_EQ(m.fixups.size(), original.size());
-  EXPECT_EQ(m.fixups.back().delta, original.back().delta);
 }

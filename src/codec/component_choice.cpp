@@ -70,17 +70,15 @@ long long mean_bytes(const Codebook& cb) {
 // One candidate codebook of one topology on its sample: the sample's motions encoded as
 // encode_stages does (coefficients, predictions chosen over the sample, then fix-ups).
 struct Trial {
-  std::size_t topology = 0;
   EncodedDatabase db;  // the candidate as its one codebook, the sample as its motions
   std::vector<long long> stream_bytes;  // per sample motion
   std::vector<EncodeReport> reports;    // per sample motion
 };
 
-Trial make_trial(std::size_t t, const Codebook& codebook, const EncodedDatabase& db, const std::vector<std::size_t>& sample,
+Trial make_trial(const Codebook& codebook, const EncodedDatabase& db, const std::vector<std::size_t>& sample,
                  const ClipMatrix& matrix, const std::vector<int>& assignment, const std::vector<std::size_t>& first_row,
                  const CodecSettings& settings) {
   Trial trial;
-  trial.topology = t;
   trial.db.settings = settings;
   trial.db.codebooks = {codebook};
   trial.db.motions.resize(sample.size());
@@ -167,7 +165,7 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
   std::vector<Trial> trials;  // its models in order
   for (const Model& m : models) {
     const Codebook& fitted = candidates.codebooks[m.candidate];
-    trials.push_back(make_trial(t, m.none ? without_components(fitted) : fitted, db, sample, matrix,
+    trials.push_back(make_trial(m.none ? without_components(fitted) : fitted, db, sample, matrix,
                                 candidates.assignments[m.candidate], first_row, settings));
   }
   // Every model's sample motions as one parallel loop (a sample is a few motions: alone they

@@ -422,8 +422,8 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
   out.first_frame_number = motion.first_frame_number + window.first;
   out.significant_digits = motion.significant_digits;
   out.values = decode_channels(settings, codebook, motion, window);
-  const std::vector<FixUp> unpacked = motion.fixups_packed ? fixups_of(motion) : std::vector<FixUp>();
-  apply_fixups(motion.fixups_packed ? unpacked : motion.fixups, fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), out.channel_count(),
+  std::vector<FixUp> unpacked;
+  apply_fixups(fixups_of(motion, unpacked), fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), out.channel_count(),
                out.values.data(), motion.skeleton->channel_offsets(), window.first, window.count);
   return out;
 }

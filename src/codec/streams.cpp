@@ -377,27 +377,38 @@ struct Trainer {
 
 int fixup_segments(int frames) { return (frames + kFixupSegmentFrames - 1) / kFixupSegmentFrames; }
 
-// The fix-ups of frames [begin, end) (sorted: a contiguous run of `fixups`).
-std::vector<FixUp> fixups_between(const std::vector<FixUp>& fixups, int begin, int end) {
+// body(s, begin, end) for each stream-5 fix-up segment s of a motion: frames [begin, end).
+template <typename Body>
+void for_each_fixup_segment(int frames, Body&& body) {
+  for (int s = 0; s < fixup_segments(frames); ++s) {
+    const int begin = s * kFixupSegmentFrames;
+    body(s, begin, std::min(frames, begin + kFixupSegmentFrames));
+  }
+}
+
+// Writes (or counts) the fix-ups of frames [begin, end) of `fixups` (sorted by frame: those
+// frames' are a contiguous run of it).
+template <typename Coder>
+void code_fixup_frames(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int begin, int end,
+                       const std::vector<FixUp>& fixups) {
   auto first = std::lower_bound(fixups.begin(), fixups.end(), begin, [](const FixUp& f, int frame) { return f.frame < frame; });
   auto last = std::lower_bound(first, fixups.end(), end, [](const FixUp& f, int frame) { return f.frame < frame; });
-  return std::vector<FixUp>(first, last);
+  std::vector<FixUp> part(first, last);  // the walk assigns what it codes
+  code_fixups(code, ctx, skeleton, begin, end, part);
 }
 
 // Stream 5's fix-up segments, each its own range-coded bytes.
 std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion& motion, const Codebook& codebook) {
   MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
-  const std::vector<FixUp> unpacked = motion.fixups_packed ? fixups_of(motion) : std::vector<FixUp>();
-  const std::vector<FixUp>& fixups = motion.fixups_packed ? unpacked : motion.fixups;
+  std::vector<FixUp> unpacked;
+  const std::vector<FixUp>& fixups = fixups_of(motion, unpacked);
   std::vector<std::vector<std::uint8_t>> segments;
-  for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
-    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
+  for_each_fixup_segment(motion.frame_count, [&](int, int begin, int end) {
     Writer w;
     ctx.start_fixups(codebook.fixup_priors);
-    std::vector<FixUp> part = fixups_between(fixups, begin, end);
-    code_fixups(w, ctx, *motion.skeleton, begin, end, part);
+    code_fixup_frames(w, ctx, *motion.skeleton, begin, end, fixups);
     segments.push_back(w.enc.finish());
-  }
+  });
   return segments;
 }
 
@@ -450,7 +461,6 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   motion.anchor_q.clear();
   motion.coefficients.clear();
   motion.fixups.clear();
-  motion.fixups_packed = false;
   motion.packed_fixups.clear();
   motion.packed_fixup_count = 0;
   motion.run_branches.clear();
@@ -479,13 +489,12 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
   if (!codebook.fixup_priors.empty() && codebook.fixup_priors.size() != ctx.fixup_slot_count())
     throw CorruptStreamError("corrupt codebook: fix-up priors of another skeleton");
-  for (int s = 0; s < segments; ++s) {
-    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
-    if (window && (end <= window->first || begin >= window->first + window->count)) continue;
+  for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
+    if (window && (end <= window->first || begin >= window->first + window->count)) return;
     Reader segment{RangeDecoder(bytes.data() + offset[s], offset[s + 1] - offset[s])};
     ctx.start_fixups(codebook.fixup_priors);
     code_fixups(segment, ctx, *motion.skeleton, begin, end, motion.fixups);
-  }
+  });
 }
 
 std::size_t fixup_stream_bytes(const EncodedMotion& motion, const Codebook& codebook) {
@@ -511,15 +520,12 @@ FixupDecisionCounts count_fixup_decisions(const EncodedMotion& m) {
   const int bones = static_cast<int>(m.skeleton->bones.size()), channels = m.skeleton->channel_count();
   const std::size_t slots = fixup_prior_count(bones, channels);
   FixupDecisionCounts counts{std::vector<std::uint64_t>(slots, 0), std::vector<std::uint64_t>(slots, 0)};
-  const std::vector<FixUp> unpacked = m.fixups_packed ? fixups_of(m) : std::vector<FixUp>();
-  const std::vector<FixUp>& fixups = m.fixups_packed ? unpacked : m.fixups;
+  std::vector<FixUp> unpacked;
+  const std::vector<FixUp>& fixups = fixups_of(m, unpacked);
   MotionContexts ctx(bones, channels);
   Trainer trainer{&ctx, &counts.zeros, &counts.total};
-  for (int s = 0; s < fixup_segments(m.frame_count); ++s) {
-    const int begin = s * kFixupSegmentFrames, end = std::min(m.frame_count, begin + kFixupSegmentFrames);
-    std::vector<FixUp> part = fixups_between(fixups, begin, end);
-    code_fixups(trainer, ctx, *m.skeleton, begin, end, part);
-  }
+  for_each_fixup_segment(m.frame_count,
+                         [&](int, int begin, int end) { code_fixup_frames(trainer, ctx, *m.skeleton, begin, end, fixups); });
   return counts;
 }
 
@@ -548,46 +554,31 @@ std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& 
 }
 
 void pack_fixups(EncodedMotion& motion) {
-  if (motion.fixups_packed) return;
+  if (motion.fixups_packed()) return;
   MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
   ctx.start_fixups({});
   Writer w;
-  const std::vector<FixUp> fixups = std::move(motion.fixups);
-  motion.packed_fixups.clear();
-  motion.packed_fixup_count = fixups.size();
   // Segment by segment (one coder throughout): the values coded are the stream's own, so
   // whatever the stream can hold, so can the pack.
-  for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
-    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
-    std::vector<FixUp> part = fixups_between(fixups, begin, end);
-    code_fixups(w, ctx, *motion.skeleton, begin, end, part);
-  }
+  for_each_fixup_segment(motion.frame_count,
+                         [&](int, int begin, int end) { code_fixup_frames(w, ctx, *motion.skeleton, begin, end, motion.fixups); });
+  motion.packed_fixup_count = motion.fixups.size();
   motion.packed_fixups = w.enc.finish();
+  MOCAPZ_EXPECTS(motion.fixups_packed(), "a finished range coder writes bytes");
   motion.fixups = {};
-  motion.fixups_packed = true;
 }
 
-std::vector<FixUp> fixups_of(const EncodedMotion& motion) {
-  if (!motion.fixups_packed) return motion.fixups;
+const std::vector<FixUp>& fixups_of(const EncodedMotion& motion, std::vector<FixUp>& storage) {
+  if (!motion.fixups_packed()) return motion.fixups;
   MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
   ctx.start_fixups({});
   Reader r{RangeDecoder(motion.packed_fixups.data(), motion.packed_fixups.size())};
-  std::vector<FixUp> fixups;
-  fixups.reserve(motion.packed_fixup_count);
-  for (int s = 0; s < fixup_segments(motion.frame_count); ++s) {
-    const int begin = s * kFixupSegmentFrames, end = std::min(motion.frame_count, begin + kFixupSegmentFrames);
-    code_fixups(r, ctx, *motion.skeleton, begin, end, fixups);
-  }
-  MOCAPZ_EXPECTS(fixups.size() == motion.packed_fixup_count, "packed fix-ups read back whole");
-  return fixups;
-}
-
-void unpack_fixups(EncodedMotion& motion) {
-  if (!motion.fixups_packed) return;
-  motion.fixups = fixups_of(motion);
-  motion.fixups_packed = false;
-  motion.packed_fixups = {};
-  motion.packed_fixup_count = 0;
+  storage.clear();
+  storage.reserve(motion.packed_fixup_count);
+  for_each_fixup_segment(motion.frame_count,
+                         [&](int, int begin, int end) { code_fixups(r, ctx, *motion.skeleton, begin, end, storage); });
+  MOCAPZ_EXPECTS(storage.size() == motion.packed_fixup_count, "packed fix-ups read back whole");
+  return storage;
 }
 
 }  // namespace mocapz::codec

@@ -27,9 +27,6 @@ struct ClipMatrix {
   std::size_t row_count() const { return dimension ? rows.size() / dimension : 0; }
 };
 
-// Per topology, what the choice of components by bytes (docs/CODEC.md) saw: the estimated
-// archive bytes of its fitted model and of none (basis + streams, from a sample of its
-// motions), and which it kept.
 // One model a topology's choice tried (component_choice.hpp): K clusters, with their fitted
 // components or none, and its estimated bytes.
 struct ModelEstimate {
@@ -38,6 +35,9 @@ struct ModelEstimate {
   long long bytes = 0;
 };
 
+// Per topology, what the choice of components by bytes (docs/CODEC.md) saw: the estimated
+// archive bytes of its fitted model and of none (basis + streams, from a sample of its
+// motions), and which it kept.
 struct ComponentChoice {
   bool tried = false;      // false: the fitted model kept untried (see component_choice.hpp)
   bool none = false;       // kept: no components

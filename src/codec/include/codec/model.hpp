@@ -117,8 +117,7 @@ struct EncodedMotion {
   std::vector<FixUp> fixups;               // by frame, then bone
   // The encoder keeps each finished motion's fix-ups packed (streams.hpp pack_fixups: range
   // coded, a few % of their memory) until they are written; `fixups` is then empty.
-  bool fixups_packed = false;
-  std::vector<std::uint8_t> packed_fixups;
+  std::vector<std::uint8_t> packed_fixups;  // empty: not packed (a pack is never empty)
   std::size_t packed_fixup_count = 0;
   ConstantChannels constants;              // channels stored once (markers.hpp)
   int fixup_refinement = 0;                // fix-up steps halved this many times (fixups.hpp)
@@ -133,7 +132,8 @@ struct EncodedMotion {
   int first_frame_number = 1;
   int significant_digits = 0;  // of its source file's numbers (skeleton.hpp Motion); 0 unknown
   int clip_count() const { return static_cast<int>(cluster.size()); }
-  std::size_t fixup_count() const { return fixups_packed ? packed_fixup_count : fixups.size(); }
+  bool fixups_packed() const { return !packed_fixups.empty(); }
+  std::size_t fixup_count() const { return fixups_packed() ? packed_fixup_count : fixups.size(); }
 };
 
 struct EncodedDatabase {

@@ -41,11 +41,11 @@ std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts);
 // A finished motion's fix-ups packed in place: range coded with even priors, the values the
 // stream's segments code (so whatever a stream holds, a pack does) in one coder, so an
 // encoder holds a few bytes a frame instead of a record per fixed bone until the priors are
-// known and the stream is written (docs/PIPELINE.md). fixups_of reads them back (packed or
-// not); unpack_fixups restores `fixups`. Every reader of an EncodedMotion takes either form.
+// known and the stream is written (docs/PIPELINE.md). Every reader of an EncodedMotion takes
+// either form through fixups_of: the motion's own records, or the packed ones read into
+// `storage`.
 void pack_fixups(EncodedMotion& motion);
-std::vector<FixUp> fixups_of(const EncodedMotion& motion);
-void unpack_fixups(EncodedMotion& motion);
+const std::vector<FixUp>& fixups_of(const EncodedMotion& motion, std::vector<FixUp>& storage);
 // How many priors a topology of `bones` bones and `channels` channels has.
 std::size_t fixup_prior_count(int bones, int channels);
 
