@@ -11,8 +11,6 @@
 #include <limits>
 #include <stdexcept>
 
-#include <tbb/parallel_for.h>
-
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
 #include "mocap/error.hpp"
@@ -357,7 +355,7 @@ struct Reader {
 
 
 // Stream 5's counting "coder": walks the fix-ups as the writer does and counts, per fix-up
-// probability, how often its decision was 0 (train_fixup_priors).
+// probability, how often its decision was 0 (count_fixup_decisions).
 struct Trainer {
   static constexpr bool kWriting = true;
   MotionContexts* ctx;
@@ -539,18 +537,6 @@ std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts) 
     priors[k] = static_cast<std::uint16_t>(16 * std::clamp<std::uint64_t>(steps, 1, 127));
   }
   return priors;
-}
-
-std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook) {
-  std::vector<std::size_t> members;
-  for (std::size_t i = 0; i < motions.size(); ++i)
-    if (motions[i].codebook == codebook) members.push_back(i);
-  if (members.empty()) return {};
-  std::vector<FixupDecisionCounts> counts(members.size());
-  tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t j) { counts[j] = count_fixup_decisions(motions[members[j]]); });
-  FixupDecisionCounts sum;
-  for (const FixupDecisionCounts& c : counts) sum.add(c);
-  return fixup_priors_from(sum);
 }
 
 void pack_fixups(EncodedMotion& motion) {

@@ -7,6 +7,7 @@
 
 #include "mocap/fk.hpp"
 #include "mocap/rotation.hpp"
+#include "mocap/text_reader.hpp"
 
 namespace mocapz {
 namespace {
@@ -33,8 +34,8 @@ int decimal_exponent(double m) {
 
 double round_significant(double v, int digits) {
   if (v == 0 || !std::isfinite(v)) return v;
-  char text[64];
-  const char* end = std::to_chars(text, text + sizeof text, v, std::chars_format::general, digits).ptr;
+  char text[kNumberChars];
+  const char* end = write_number(text, v, digits);  // what the writers write
   double back = v;
   std::from_chars(text, end, back);
   return back;

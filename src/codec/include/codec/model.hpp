@@ -67,7 +67,7 @@ struct Codebook {
   double coefficient_step_cm = 0;  // coefficient_step_fraction × tolerance_cm
   std::vector<ClusterModel> clusters;
   // Stream 5: where every fix-up segment's adaptive probabilities start, learnt over the
-  // topology's motions (streams.hpp train_fixup_priors); empty: the coder's even odds.
+  // topology's motions (streams.hpp fixup_priors_from); empty: the coder's even odds.
   std::vector<std::uint16_t> fixup_priors;
 
   int marker_count() const;

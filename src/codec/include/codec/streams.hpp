@@ -25,12 +25,11 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
 // (its own range coder, probabilities starting from the codebook's priors, no prediction from
 // the segment before), so a frame window reads only its segments (docs/FORMAT.md).
 inline constexpr int kFixupSegmentFrames = 1024;
-// The priors of a topology's fix-up contexts: per adaptive decision, the share of zeros over
-// every fix-up of `motions` of codebook `codebook` (whole steps of 16 in 11-bit probability;
-// decisions never made: even odds). Deterministic: integer counts, any thread count.
-std::vector<std::uint16_t> train_fixup_priors(const std::vector<EncodedMotion>& motions, int codebook);
-// The same in parts, for an encoder that counts each motion as it finishes: per decision
-// (fixup_prior_count of them), how often it was made and how often it was 0.
+// The priors of a topology's fix-up contexts, learnt by an encoder that counts each motion as
+// it finishes: per adaptive decision (fixup_prior_count of them) how often it was made and how
+// often it was 0, summed over the topology's motions; the priors are each decision's share of
+// zeros (whole steps of 16 in 11-bit probability; decisions never made: even odds).
+// Deterministic: integer counts, added in any order.
 struct FixupDecisionCounts {
   std::vector<std::uint64_t> zeros, total;
   void add(const FixupDecisionCounts& other);  // integer sums: any order, the same counts
