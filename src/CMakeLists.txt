@@ -36,6 +36,8 @@ add_library(mocapz_codec
   codec/bezier.cpp
   codec/error_metric.cpp
   codec/entropy.cpp
+  codec/fixup_coding.cpp
+  codec/rans.cpp
   codec/decimal.cpp
   codec/settings.cpp
   codec/model.cpp

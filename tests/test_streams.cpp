@@ -181,7 +181,7 @@ TEST(Streams, PackedFixupsReadBackExactly) {
   ASSERT_GT(m.fixups.size(), 5000u);
   const std::vector<FixUp> original = m.fixups;
   const std::size_t bytes = fixup_stream_bytes(m, s.codebook);
-  const FixupDecisionCounts counts = count_fixup_decisions(m);
+  const FixupSymbolCounts counts = count_fixup_symbols(m);
 
   pack_fixups(m);
   EXPECT_TRUE(m.fixups_packed());
@@ -197,8 +197,6 @@ TEST(Streams, PackedFixupsReadBackExactly) {
     ASSERT_EQ(read[i].delta, original[i].delta) << i;
   }
   EXPECT_EQ(fixup_stream_bytes(m, s.codebook), bytes);
-  const FixupDecisionCounts packed_counts = count_fixup_decisions(m);
-  EXPECT_EQ(packed_counts.zeros, counts.zeros);
-  EXPECT_EQ(packed_counts.total, counts.total);
+  EXPECT_EQ(count_fixup_symbols(m).counts, counts.counts);
 
 }

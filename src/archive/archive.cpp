@@ -96,12 +96,11 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     write_vector(c.get(), "basis_stream", basis, Storage{false, 16384});  // entropy-coded: deflate finds nothing
     write_vector(c.get(), "basis_stream_offset", basis_offset);
     if (!cb.fixup_priors.empty()) {
-      std::vector<std::uint8_t> priors;
-      for (const std::uint16_t p : cb.fixup_priors) priors.push_back(static_cast<std::uint8_t>(p / 16));
-      write_vector(c.get(), "fixup_priors", priors);
+      // int16, a type every reader of the archive already has: the priors are 0 to 511.
+      write_vector(c.get(), "fixup_priors", std::vector<std::int16_t>(cb.fixup_priors.begin(), cb.fixup_priors.end()));
       describe(c.get(), "fixup_priors",
-               "where each fix-up segment's adaptive probabilities start (docs/FORMAT.md): P(0) × 128, per probability of "
-               "the frame flags, the bone flags, then every channel's two integer contexts");
+               "where each fix-up segment's adaptive distributions start (docs/FORMAT.md): per distribution its "
+               "cumulative shares in 511 steps, the frame flags, every bone's groups, then every channel's changes");
     }
     describe(c.get(), "components", "p_c: principal components kept, per cluster");
     describe(c.get(), "mean_q", "cluster means, clusters × dimension, in units of the mean_step_cm attribute");

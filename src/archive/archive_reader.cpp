@@ -274,14 +274,15 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
       throw ArchiveError(path_ + ": /" + group + ": basis_q has the wrong length");
   }
   if (format_version_ >= 5 && f.exists(group + "/fixup_priors")) {
-    const std::size_t count = codec::fixup_prior_count(static_cast<int>(cb->reference->bones.size()),
-                                                       cb->reference->channel_count());
-    if (f.length(group + "/fixup_priors") != count)
-      throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not one per fix-up probability of its skeleton");
-    for (const std::uint8_t q : f.read_vector<std::uint8_t>(group + "/fixup_priors")) {
-      if (q < 1 || q > 127) throw ArchiveError(path_ + ": /" + group + "/fixup_priors: value out of range (1 to 127)");
-      cb->fixup_priors.push_back(static_cast<std::uint16_t>(16 * q));
+    if (format_version_ == 5) {
+      for (const std::uint8_t q : f.read_vector<std::uint8_t>(group + "/fixup_priors"))
+        cb->fixup_priors.push_back(static_cast<std::uint16_t>(16 * q));  // P(0) × 128, checked below
+    } else {
+      for (const std::int16_t p : f.read_vector<std::int16_t>(group + "/fixup_priors"))
+        cb->fixup_priors.push_back(static_cast<std::uint16_t>(p));  // a negative one becomes > 511: refused below
     }
+    if (!codec::valid_fixup_priors(*cb->reference, cb->fixup_priors, static_cast<int>(format_version_)))
+      throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not priors of its skeleton's fix-up contexts");
   }
   codebooks_[index] = cb;
   return *cb;

@@ -177,8 +177,21 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
     const auto [k, s] = jobs[j];
     Trial& trial = trials[k];
     correct_motion(*originals[s], trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
-    trial.stream_bytes[s] = static_cast<long long>(write_motion_stream(trial.db.motions[s], trial.db.codebooks[0]).size());
     pack_fixups(trial.db.motions[s]);  // every model's sample is held until the choice: packed, a few B a frame
+  });
+  // Each model's streams are measured as the archive would code them: from fix-up priors
+  // learnt on its own sample (even odds would tax the model with more fix-ups, and wrongly).
+  for (Trial& trial : trials) {
+    if (!settings.fixups) break;
+    FixupSymbolCounts counts;
+    for (const EncodedMotion& m : trial.db.motions) counts.add(count_fixup_symbols(m));
+    Codebook& cb = trial.db.codebooks[0];
+    cb.fixup_priors = counts.counts.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(*cb.reference, counts);
+  }
+  tbb::parallel_for(std::size_t(0), jobs.size(), [&](std::size_t j) {
+    const auto [k, s] = jobs[j];
+    Trial& trial = trials[k];
+    trial.stream_bytes[s] = static_cast<long long>(write_motion_stream(trial.db.motions[s], trial.db.codebooks[0]).size());
   });
   const std::size_t best = keep_smallest(choice, models, candidates, trials.data());
   Trial& kept = trials[best];

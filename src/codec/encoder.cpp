@@ -253,8 +253,8 @@ struct SharedProgress {
 void encode_motions(std::size_t t, const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
                     const CodecSettings& settings, const MotionReloader& reload, SharedProgress& progress,
                     std::vector<Encoded>& done, EncodedDatabase& db, std::vector<EncodeReport>& local) {
-  FixupDecisionCounts decisions;
-  std::mutex decisions_mutex;
+  FixupSymbolCounts symbols;
+  std::mutex symbols_mutex;
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
     const std::size_t i = members[m];
     EncodedMotion& e = db.motions[i];
@@ -266,14 +266,15 @@ void encode_motions(std::size_t t, const std::vector<std::size_t>& members, cons
       correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[t], settings, e, local[i]);
     }
     if (settings.fixups) {
-      const FixupDecisionCounts counts = count_fixup_decisions(e);
-      const std::lock_guard lock(decisions_mutex);
-      decisions.add(counts);  // integer sums: the same in any order
+      const FixupSymbolCounts counts = count_fixup_symbols(e);
+      const std::lock_guard lock(symbols_mutex);
+      symbols.add(counts);  // integer sums: the same in any order
     }
     pack_fixups(e);
     progress.motion_done(e.frame_count);
   });
-  db.codebooks[t].fixup_priors = decisions.zeros.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(decisions);
+  db.codebooks[t].fixup_priors =
+      symbols.counts.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(*db.codebooks[t].reference, symbols);
 }
 
 // How long one topology's stages took (they overlap other topologies').

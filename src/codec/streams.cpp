@@ -16,6 +16,7 @@
 #include "mocap/error.hpp"
 #include "decimal.hpp"
 #include "entropy.hpp"
+#include "fixup_coding.hpp"
 #include "fixups.hpp"
 
 namespace mocapz::codec {
@@ -23,15 +24,6 @@ namespace {
 
 constexpr int kComponentContexts = 64;  // streams 1–3: coefficient j uses context min(j, 63)
 constexpr int kComponentContexts4 = 256;  // stream 4: min(j, 255), apart for predicted ones
-
-// A prediction plus a coded difference. The writer codes differences of int32 values, so a
-// sum outside int32 only comes from a corrupt stream (and would be signed overflow).
-std::int32_t add_difference(std::int32_t prediction, std::int64_t difference) {
-  const std::int64_t v = prediction + difference;
-  if (v < std::numeric_limits<std::int32_t>::min() || v > std::numeric_limits<std::int32_t>::max())
-    throw CorruptStreamError("corrupt motion stream: value out of range");
-  return static_cast<std::int32_t>(v);
-}
 
 // Contexts of a motion stream; the same object drives writing and reading.
 struct MotionContexts {
@@ -53,16 +45,6 @@ struct MotionContexts {
   std::size_t fixup_slot_count() const { return 2 + 2 * bone_fixed.size() + 2 * kIntegerSlots * fixup_value.size(); }
   std::uint16_t* integer_slots(std::size_t channel, int had) {
     return reinterpret_cast<std::uint16_t*>(&fixup_value[channel][had]);
-  }
-  // A fix-up probability's index in that order, or −1 (another context).
-  std::ptrdiff_t fixup_slot(const std::uint16_t* p) {
-    if (p == &frame_has_fixups[0] || p == &frame_has_fixups[1]) return p - frame_has_fixups;
-    const std::uint16_t* bones = bone_fixed.front().data();
-    if (p >= bones && p < bones + 2 * bone_fixed.size()) return 2 + (p - bones);
-    const std::uint16_t* values = integer_slots(0, 0);
-    if (p >= values && p < values + 2 * kIntegerSlots * fixup_value.size())
-      return static_cast<std::ptrdiff_t>(2 + 2 * bone_fixed.size()) + (p - values);
-    return -1;
   }
   // Every fix-up probability from `priors` (empty: even odds).
   void start_fixups(const std::vector<std::uint16_t>& priors) {
@@ -326,7 +308,7 @@ void code_motion(Coder& code, const Codebook& codebook, EncodedMotion& m, int st
   }
   m.coefficients.resize(cursor);
   if (stream_version >= 3) code_run_branches(code, *m.skeleton, m.constants, m.frame_count, m.run_branches);
-  if (stream_version <= 4) code_fixups(code, ctx, *m.skeleton, 0, m.frame_count, m.fixups);  // stream 5: segments
+  if (stream_version <= 4) code_fixups(code, ctx, *m.skeleton, 0, m.frame_count, m.fixups);  // streams 5–6: segments
 }
 
 struct Writer {
@@ -354,25 +336,6 @@ struct Reader {
 };
 
 
-// Stream 5's counting "coder": walks the fix-ups as the writer does and counts, per fix-up
-// probability, how often its decision was 0 (count_fixup_decisions).
-struct Trainer {
-  static constexpr bool kWriting = true;
-  MotionContexts* ctx;
-  std::vector<std::uint64_t>* zeros;
-  std::vector<std::uint64_t>* total;
-  void bit(std::uint16_t& p, int& b) {
-    const std::ptrdiff_t slot = ctx->fixup_slot(&p);
-    if (slot < 0) return;
-    ++(*total)[slot];
-    (*zeros)[slot] += b == 0 ? 1 : 0;
-  }
-  void operator()(IntegerContext& c, std::int64_t& v) {
-    integer_decisions(c, v, [this](std::uint16_t& p, int b) { bit(p, b); });
-  }
-  void direct(std::uint32_t&, int) {}
-};
-
 int fixup_segments(int frames) { return (frames + kFixupSegmentFrames - 1) / kFixupSegmentFrames; }
 
 // body(s, begin, end) for each stream-5 fix-up segment s of a motion: frames [begin, end).
@@ -384,28 +347,22 @@ void for_each_fixup_segment(int frames, Body&& body) {
   }
 }
 
-// Writes (or counts) the fix-ups of frames [begin, end) of `fixups` (sorted by frame: those
-// frames' are a contiguous run of it).
-template <typename Coder>
-void code_fixup_frames(Coder& code, MotionContexts& ctx, const Skeleton& skeleton, int begin, int end,
-                       const std::vector<FixUp>& fixups) {
+// The records of frames [begin, end) of `fixups` (sorted by frame: a contiguous run of it).
+std::span<const FixUp> fixups_in(const std::vector<FixUp>& fixups, int begin, int end) {
   auto first = std::lower_bound(fixups.begin(), fixups.end(), begin, [](const FixUp& f, int frame) { return f.frame < frame; });
   auto last = std::lower_bound(first, fixups.end(), end, [](const FixUp& f, int frame) { return f.frame < frame; });
-  std::vector<FixUp> part(first, last);  // the walk assigns what it codes
-  code_fixups(code, ctx, skeleton, begin, end, part);
+  return {first, last};
 }
 
-// Stream 5's fix-up segments, each its own range-coded bytes.
+// The fix-up segments (stream 6), each its own range-coded bytes.
 std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion& motion, const Codebook& codebook) {
-  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+  FixupModel model(*motion.skeleton);
   std::vector<FixUp> unpacked;
   const std::vector<FixUp>& fixups = fixups_of(motion, unpacked);
   std::vector<std::vector<std::uint8_t>> segments;
   for_each_fixup_segment(motion.frame_count, [&](int, int begin, int end) {
-    Writer w;
-    ctx.start_fixups(codebook.fixup_priors);
-    code_fixup_frames(w, ctx, *motion.skeleton, begin, end, fixups);
-    segments.push_back(w.enc.finish());
+    model.start(codebook.fixup_priors);
+    segments.push_back(write_fixups(model, *motion.skeleton, begin, end, fixups_in(fixups, begin, end)));
   });
   return segments;
 }
@@ -484,14 +441,26 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
     offset.push_back(offset.back() + static_cast<std::size_t>(length));
   }
   if (offset.back() != bytes.size()) throw CorruptStreamError("corrupt stream: bytes after the last fix-up segment");
-  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
-  if (!codebook.fixup_priors.empty() && codebook.fixup_priors.size() != ctx.fixup_slot_count())
+  if (!codebook.fixup_priors.empty() && !valid_fixup_priors(*motion.skeleton, codebook.fixup_priors, stream_version))
     throw CorruptStreamError("corrupt codebook: fix-up priors of another skeleton");
+  auto wanted = [window](int begin, int end) {
+    return !window || (end > window->first && begin < window->first + window->count);
+  };
+  if (stream_version == 5) {
+    MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
+    for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
+      if (!wanted(begin, end)) return;
+      Reader segment{RangeDecoder(bytes.data() + offset[s], offset[s + 1] - offset[s])};
+      ctx.start_fixups(codebook.fixup_priors);
+      code_fixups(segment, ctx, *motion.skeleton, begin, end, motion.fixups);
+    });
+    return;
+  }
+  FixupModel model(*motion.skeleton);
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
-    if (window && (end <= window->first || begin >= window->first + window->count)) return;
-    Reader segment{RangeDecoder(bytes.data() + offset[s], offset[s + 1] - offset[s])};
-    ctx.start_fixups(codebook.fixup_priors);
-    code_fixups(segment, ctx, *motion.skeleton, begin, end, motion.fixups);
+    if (!wanted(begin, end)) return;
+    model.start(codebook.fixup_priors);
+    read_fixups(bytes.data() + offset[s], offset[s + 1] - offset[s], model, *motion.skeleton, begin, end, motion.fixups);
   });
 }
 
@@ -501,42 +470,35 @@ std::size_t fixup_stream_bytes(const EncodedMotion& motion, const Codebook& code
   return bytes;
 }
 
-std::size_t fixup_prior_count(int bones, int channels) {
-  return MotionContexts(bones, channels).fixup_slot_count();
+bool valid_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors, int stream_version) {
+  if (stream_version >= 6) return FixupModel(skeleton).valid_priors(priors);
+  const MotionContexts ctx(static_cast<int>(skeleton.bones.size()), skeleton.channel_count());
+  return priors.size() == ctx.fixup_slot_count() &&
+         std::all_of(priors.begin(), priors.end(), [](std::uint16_t p) { return p >= 16 && p <= 2032 && p % 16 == 0; });
 }
 
-void FixupDecisionCounts::add(const FixupDecisionCounts& other) {
-  if (zeros.empty()) {
+void FixupSymbolCounts::add(const FixupSymbolCounts& other) {
+  if (counts.empty()) {
     *this = other;
     return;
   }
-  MOCAPZ_EXPECTS(other.zeros.size() == zeros.size(), "counts of one topology");
-  for (std::size_t k = 0; k < zeros.size(); ++k) zeros[k] += other.zeros[k], total[k] += other.total[k];
+  MOCAPZ_EXPECTS(other.counts.size() == counts.size(), "counts of one topology");
+  for (std::size_t k = 0; k < counts.size(); ++k) counts[k] += other.counts[k];
 }
 
-FixupDecisionCounts count_fixup_decisions(const EncodedMotion& m) {
-  const int bones = static_cast<int>(m.skeleton->bones.size()), channels = m.skeleton->channel_count();
-  const std::size_t slots = fixup_prior_count(bones, channels);
-  FixupDecisionCounts counts{std::vector<std::uint64_t>(slots, 0), std::vector<std::uint64_t>(slots, 0)};
+FixupSymbolCounts count_fixup_symbols(const EncodedMotion& m) {
+  FixupModel model(*m.skeleton);
+  FixupSymbolCounts counts{std::vector<std::uint64_t>(model.symbol_count(), 0)};
   std::vector<FixUp> unpacked;
   const std::vector<FixUp>& fixups = fixups_of(m, unpacked);
-  MotionContexts ctx(bones, channels);
-  Trainer trainer{&ctx, &counts.zeros, &counts.total};
-  for_each_fixup_segment(m.frame_count,
-                         [&](int, int begin, int end) { code_fixup_frames(trainer, ctx, *m.skeleton, begin, end, fixups); });
+  for_each_fixup_segment(m.frame_count, [&](int, int begin, int end) {
+    count_fixups(model, *m.skeleton, begin, end, fixups_in(fixups, begin, end), counts.counts);
+  });
   return counts;
 }
 
-std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts) {
-  std::vector<std::uint16_t> priors(counts.zeros.size(), 1024);
-  for (std::size_t k = 0; k < priors.size(); ++k) {
-    const std::uint64_t z = counts.zeros[k], n = counts.total[k];
-    if (n == 0) continue;
-    // P(0) in the coder's 11 bits, to a step of 16, kept off certainty (the coder adapts from it).
-    const std::uint64_t steps = (z * 128 + n / 2) / n;
-    priors[k] = static_cast<std::uint16_t>(16 * std::clamp<std::uint64_t>(steps, 1, 127));
-  }
-  return priors;
+std::vector<std::uint16_t> fixup_priors_from(const Skeleton& skeleton, const FixupSymbolCounts& counts) {
+  return FixupModel(skeleton).priors_from(counts.counts);
 }
 
 void pack_fixups(EncodedMotion& motion) {
@@ -546,8 +508,11 @@ void pack_fixups(EncodedMotion& motion) {
   Writer w;
   // Segment by segment (one coder throughout): the values coded are the stream's own, so
   // whatever the stream can hold, so can the pack.
-  for_each_fixup_segment(motion.frame_count,
-                         [&](int, int begin, int end) { code_fixup_frames(w, ctx, *motion.skeleton, begin, end, motion.fixups); });
+  for_each_fixup_segment(motion.frame_count, [&](int, int begin, int end) {
+    const std::span<const FixUp> part = fixups_in(motion.fixups, begin, end);
+    std::vector<FixUp> frames(part.begin(), part.end());  // the walk assigns what it codes
+    code_fixups(w, ctx, *motion.skeleton, begin, end, frames);
+  });
   motion.packed_fixup_count = motion.fixups.size();
   motion.packed_fixups = w.enc.finish();
   MOCAPZ_EXPECTS(motion.fixups_packed(), "a finished range coder writes bytes");

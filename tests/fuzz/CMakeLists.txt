@@ -105,6 +105,8 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(mocapz_archive_fuzz OBJECT ${MOCAPZ_TEXT_SOURCES}
     ${MOCAPZ_SRC}/mocap/motion_io.cpp
     ${MOCAPZ_SRC}/codec/entropy.cpp
+    ${MOCAPZ_SRC}/codec/fixup_coding.cpp
+    ${MOCAPZ_SRC}/codec/rans.cpp
     ${MOCAPZ_SRC}/codec/settings.cpp
     ${MOCAPZ_SRC}/codec/model.cpp
     ${MOCAPZ_SRC}/codec/fixups.cpp

@@ -22,9 +22,10 @@ namespace mocapz::codec {
 // markers decoded by SolveRules::Portable (every frame on its own, the same bits on every
 // machine); 4 = coefficients of a component marked `predicted` coded as the change from the
 // previous clip's (same cluster), one context per component; 5 = the same layout, a frame that a
-// clip without coefficients covers alone decoded from its cluster's mean clip solved once (decoder.cpp).
+// clip without coefficients covers alone decoded from its cluster's mean clip solved once (decoder.cpp);
+// 6 = the same decode, the fix-ups coded as symbols of adaptive distributions (fixup_coding.hpp).
 // Streams are written in the latest.
-constexpr int kLatestStreamVersion = 5;
+constexpr int kLatestStreamVersion = 6;
 
 struct ClusterModel {
   int components = 0;                 // p: coefficients per clip of this cluster
@@ -67,7 +68,8 @@ struct Codebook {
   double coefficient_step_cm = 0;  // coefficient_step_fraction × tolerance_cm
   std::vector<ClusterModel> clusters;
   // Stream 5: where every fix-up segment's adaptive probabilities start, learnt over the
-  // topology's motions (streams.hpp fixup_priors_from); empty: the coder's even odds.
+  // topology's motions (streams.hpp fixup_priors_from; their meaning is the stream version's:
+  // 5 P(0) per binary decision, 6 cumulative steps per distribution); empty: even odds.
   std::vector<std::uint16_t> fixup_priors;
 
   int marker_count() const;

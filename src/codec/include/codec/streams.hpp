@@ -16,26 +16,29 @@ namespace mocapz::codec {
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook);
 // Fills constants, cluster, anchor_q, coefficients, run_branches, fixups and stream_version; frame_count, skeleton and
 // codebook must already be set. Throws std::runtime_error on a corrupt stream. With `window`
-// (stream 5), only the fix-up segments that hold frames of it are read: `fixups` then holds
+// (streams 5–6), only the fix-up segments that hold frames of it are read: `fixups` then holds
 // theirs alone (a superset of the window's).
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
                         int stream_version = kLatestStreamVersion, const FrameWindow* window = nullptr);
 
-// Stream 5: the fix-ups are coded in segments of kFixupSegmentFrames frames, each on its own
-// (its own range coder, probabilities starting from the codebook's priors, no prediction from
-// the segment before), so a frame window reads only its segments (docs/FORMAT.md).
+// Streams 5 and 6: the fix-ups are coded in segments of kFixupSegmentFrames frames, each on
+// its own (its own range coder, probabilities starting from the codebook's priors, no
+// prediction from the segment before), so a frame window reads only its segments
+// (docs/FORMAT.md). Stream 6 codes them as symbols of adaptive distributions (fixup_coding.hpp).
 inline constexpr int kFixupSegmentFrames = 1024;
-// The priors of a topology's fix-up contexts, learnt by an encoder that counts each motion as
-// it finishes: per adaptive decision (fixup_prior_count of them) how often it was made and how
-// often it was 0, summed over the topology's motions; the priors are each decision's share of
-// zeros (whole steps of 16 in 11-bit probability; decisions never made: even odds).
-// Deterministic: integer counts, added in any order.
-struct FixupDecisionCounts {
-  std::vector<std::uint64_t> zeros, total;
-  void add(const FixupDecisionCounts& other);  // integer sums: any order, the same counts
+// The priors of a topology's stream-6 fix-up distributions, learnt by an encoder that counts
+// each motion as it finishes: per symbol of every distribution how often it was coded,
+// summed over the topology's motions; the priors are each distribution's cumulative shares
+// (docs/FORMAT.md). Deterministic: integer counts, added in any order.
+struct FixupSymbolCounts {
+  std::vector<std::uint64_t> counts;
+  void add(const FixupSymbolCounts& other);  // integer sums: any order, the same counts
 };
-FixupDecisionCounts count_fixup_decisions(const EncodedMotion& motion);  // packed or not
-std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts);
+FixupSymbolCounts count_fixup_symbols(const EncodedMotion& motion);  // packed or not
+std::vector<std::uint16_t> fixup_priors_from(const Skeleton& skeleton, const FixupSymbolCounts& counts);
+// Whether `priors` are a codebook's fix-up priors for `skeleton` in that stream version (5:
+// one P(0) per binary decision in steps of 16; 6: fixup_coding.hpp's).
+bool valid_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors, int stream_version);
 
 // A finished motion's fix-ups packed in place: range coded with even priors, the values the
 // stream's segments code (so whatever a stream holds, a pack does) in one coder, so an
@@ -45,9 +48,6 @@ std::vector<std::uint16_t> fixup_priors_from(const FixupDecisionCounts& counts);
 // `storage`.
 void pack_fixups(EncodedMotion& motion);
 const std::vector<FixUp>& fixups_of(const EncodedMotion& motion, std::vector<FixUp>& storage);
-// How many priors a topology of `bones` bones and `channels` channels has.
-std::size_t fixup_prior_count(int bones, int channels);
-
 // The fix-ups alone coded the same way (to report how many bytes they take).
 std::size_t fixup_stream_bytes(const EncodedMotion& motion, const Codebook& codebook);
 

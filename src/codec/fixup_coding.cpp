@@ -1,0 +1,236 @@
+#include "fixup_coding.hpp"
+
+#include <bit>
+#include <cstdlib>
+
+
+namespace mocapz::codec {
+
+FixupModel::FixupModel(const Skeleton& skeleton) {
+  auto add = [this](int symbols) {
+    cdf_.emplace_back();
+    cdf_.back().reset(symbols);
+  };
+  add(2);
+  add(2);
+  group_base_.assign(skeleton.bones.size(), {0, 0, 0});
+  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
+    const int dofs = static_cast<int>(skeleton.bones[k].dofs.size());
+    for (int g = 0; g < group_count(dofs); ++g) {
+      group_base_[k][g] = cdf_.size();
+      for (int previous = 0; previous < group_symbols(dofs, g); ++previous) add(group_symbols(dofs, g));
+    }
+  }
+  change_base_ = cdf_.size();
+  for (int c = 0; c < skeleton.channel_count(); ++c)
+    for (int context = 0; context < 4; ++context) add(SymbolCdf::kMaxSymbols);
+  prior_offset_ = symbol_offset_ = {0};
+  for (const SymbolCdf& cdf : cdf_) {
+    prior_offset_.push_back(prior_offset_.back() + cdf.size - 1);
+    symbol_offset_.push_back(symbol_offset_.back() + cdf.size);
+  }
+}
+
+void FixupModel::start(const std::vector<std::uint16_t>& priors) {
+  MOCAPZ_EXPECTS(priors.empty() || priors.size() == prior_count(), "a prior per bound of every distribution");
+  for (std::size_t i = 0; i < cdf_.size(); ++i) {
+    if (priors.empty()) {
+      cdf_[i].reset(cdf_[i].size);
+    } else {
+      cdf_[i].reset(cdf_[i].size, priors.data() + prior_offset_[i]);
+    }
+  }
+}
+
+std::vector<std::uint16_t> FixupModel::priors_from(const std::vector<std::uint64_t>& counts) const {
+  MOCAPZ_EXPECTS(counts.size() == symbol_count(), "a count per symbol of every distribution");
+  std::vector<std::uint16_t> priors;
+  priors.reserve(prior_count());
+  for (std::size_t i = 0; i < cdf_.size(); ++i) {
+    const int n = cdf_[i].size;
+    const std::uint64_t* c = counts.data() + symbol_offset_[i];
+    std::uint64_t total = 0;
+    for (int s = 0; s < n; ++s) total += c[s];
+    std::uint64_t below = 0;
+    for (int j = 1; j < n; ++j) {
+      below += c[j - 1];
+      const std::uint64_t steps = total == 0 ? (std::uint64_t(SymbolCdf::kPriorSteps) * j * 2 + n) / (2 * n)
+                                             : (std::uint64_t(SymbolCdf::kPriorSteps) * below * 2 + total) / (2 * total);
+      priors.push_back(static_cast<std::uint16_t>(steps));
+    }
+  }
+  return priors;
+}
+
+bool FixupModel::valid_priors(const std::vector<std::uint16_t>& priors) const {
+  if (priors.size() != prior_count()) return false;
+  for (std::size_t i = 0; i < cdf_.size(); ++i)
+    for (std::size_t j = prior_offset_[i]; j < prior_offset_[i + 1]; ++j)
+      if (priors[j] > SymbolCdf::kPriorSteps || (j > prior_offset_[i] && priors[j] < priors[j - 1])) return false;
+  return true;
+}
+
+namespace {
+
+// A change's symbol: 2·class + sign, class 0–6 for |v| = 1, 2, 3–4, 5–8, 9–16, 17–32,
+// 33–64 (then class − 1 low bits), class 7 for |v| ≥ 65 (|v| − 65 escape-coded).
+constexpr int kEscapeClass = 7;
+constexpr std::int64_t kEscapeBase = 65;
+int class_of(std::uint64_t m) { return m <= 2 ? static_cast<int>(m) - 1 : m >= kEscapeBase ? kEscapeClass : std::bit_width(m - 1); }
+std::uint64_t class_base(int c) { return c <= 1 ? std::uint64_t(c) + 1 : (std::uint64_t(1) << (c - 1)) + 1; }
+// The context of a channel's next change: its class a frame before (0 none, 1 ±1–2, 2 more).
+std::uint8_t change_context(std::int64_t v) { return v == 0 ? 0 : (v >= -2 && v <= 2) ? 1 : 2; }
+
+struct Writer {
+  static constexpr bool kWriting = true;
+  RansWriter out;
+  void symbol(SymbolCdf& cdf, int& s) { out.symbol(cdf, s); }
+  void bits(std::uint32_t& v, int count) { out.bits(v, count); }
+  void check() {}
+};
+struct Reader {
+  static constexpr bool kWriting = false;
+  RansReader in;
+  void symbol(SymbolCdf& cdf, int& s) { s = in.symbol(cdf); }
+  void bits(std::uint32_t& v, int count) { v = in.bits(count); }
+  // Reading past the end yields zeros (rans.hpp): checked once a frame, before its records are used.
+  void check() {
+    if (in.overrun()) throw CorruptStreamError("corrupt stream: truncated fix-ups");
+  }
+};
+struct Counter {
+  static constexpr bool kWriting = true;
+  const FixupModel* model;
+  std::vector<std::uint64_t>* counts;
+  void symbol(SymbolCdf& cdf, int& s) { ++(*counts)[model->counter(cdf, s)]; }  // the contexts do not depend on adapting
+  void bits(std::uint32_t&, int) {}
+  void check() {}
+};
+
+// One change v ≠ 0 of a channel (the mask said it changes); |v| < 2^32 (two int32s apart).
+template <typename Coder>
+void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
+  std::uint64_t m = static_cast<std::uint64_t>(v < 0 ? -v : v);
+  int symbol = Coder::kWriting ? 2 * class_of(m) + (v < 0 ? 1 : 0) : 0;
+  code.symbol(cdf, symbol);
+  const int c = symbol >> 1;
+  if (c == kEscapeClass) {  // rare: |v| − 65 as its bit length (6 bits), then its bits
+    std::uint32_t rest = static_cast<std::uint32_t>(m - kEscapeBase);
+    std::uint32_t length = static_cast<std::uint32_t>(std::bit_width(rest));
+    code.bits(length, 6);
+    if (length > 32) throw CorruptStreamError("corrupt stream: fix-up change");
+    code.bits(rest, static_cast<int>(length));
+    m = std::uint64_t(rest) + kEscapeBase;
+  } else if (c >= 2) {
+    std::uint32_t low = static_cast<std::uint32_t>(m - class_base(c));
+    code.bits(low, c - 1);
+    m = class_base(c) + low;
+  } else {
+    m = class_base(c);
+  }
+  v = (symbol & 1) ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
+}
+
+// The walk shared by writing, reading (records appended to `out`) and counting.
+template <typename Coder>
+void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int begin, int end,
+                 std::span<const FixUp> in, std::vector<FixUp>* out) {
+  const int n = static_cast<int>(skeleton.bones.size());
+  const std::vector<int> offsets = skeleton.channel_offsets();
+  std::vector<int> dofs(n);
+  for (int k = 0; k < n; ++k) dofs[k] = static_cast<int>(skeleton.bones[k].dofs.size());
+  // A frame ago and now: each bone's group symbols (0: not fixed), values, and each channel's context.
+  std::vector<std::uint8_t> previous_symbol(3 * std::size_t(n), 0), symbol_now(3 * std::size_t(n), 0);
+  std::vector<std::uint8_t> previous_context(skeleton.channel_count(), 0), context_now(previous_context.size(), 0);
+  std::vector<FixUpDelta> previous(n), now(n);
+  std::vector<const FixUp*> here(Coder::kWriting ? n : 0, nullptr);
+  std::size_t next = 0;
+  int previous_any = 0;
+  for (int f = begin; f < end; ++f) {
+    int any = 0;
+    if constexpr (Coder::kWriting) {
+      std::fill(here.begin(), here.end(), nullptr);
+      for (; next < in.size() && in[next].frame == f; ++next) here[in[next].bone] = &in[next], any = 1;
+    }
+    code.symbol(model.frame(previous_any), any);
+    previous_any = any;
+    if (!any) {
+      std::fill(previous_symbol.begin(), previous_symbol.end(), 0);
+      std::fill(previous_context.begin(), previous_context.end(), 0);
+      continue;
+    }
+    for (int k = 0; k < n; ++k) {
+      const int d = dofs[k];
+      if (d == 0) continue;
+      const std::uint8_t* before = &previous_symbol[3 * std::size_t(k)];
+      std::uint8_t* symbols = &symbol_now[3 * std::size_t(k)];
+      const int had = before[0] != 0 ? 1 : 0;
+      std::int64_t change[FixUpDelta::kCapacity] = {};
+      int mask = 0;
+      if constexpr (Coder::kWriting) {
+        for (int q = 0; q < d && here[k]; ++q) {
+          change[q] = std::int64_t(here[k]->delta[q]) - (had ? previous[k][q] : 0);
+          mask |= change[q] != 0 ? 1 << q : 0;
+        }
+      }
+      int first = Coder::kWriting ? (here[k] ? 1 + (mask & 7) : 0) : 0;
+      code.symbol(model.group(k, 0, before[0]), first);
+      symbols[0] = static_cast<std::uint8_t>(first);
+      symbols[1] = symbols[2] = 0;
+      if (first == 0) {
+        for (int q = 0; q < d; ++q) context_now[offsets[k] + q] = 0;
+        continue;
+      }
+      int decoded_mask = first - 1;
+      for (int g = 1; g < FixupModel::group_count(d); ++g) {
+        int part = (mask >> (3 * g)) & 7;
+        code.symbol(model.group(k, g, before[g]), part);
+        symbols[g] = static_cast<std::uint8_t>(part);
+        decoded_mask |= part << (3 * g);
+      }
+      FixUpDelta& values = now[k];
+      values.resize(static_cast<std::size_t>(d));
+      for (int q = 0; q < d; ++q) {
+        const int channel = offsets[k] + q;
+        if (decoded_mask >> q & 1)
+          code_change(code, model.change(channel, had ? 1 + previous_context[channel] : 0), change[q]);
+        else
+          change[q] = 0;
+        context_now[channel] = change_context(change[q]);
+        values[q] = add_difference(had ? previous[k][q] : 0, change[q]);
+      }
+      if (out) out->push_back({f, k, values});
+    }
+    code.check();
+    std::swap(previous_symbol, symbol_now);
+    std::swap(previous_context, context_now);
+    std::swap(previous, now);
+  }
+  code.check();
+  if constexpr (Coder::kWriting) MOCAPZ_EXPECTS(next == in.size(), "fix-ups of the frames, sorted by frame and bone");
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skeleton, int begin, int end,
+                                       std::span<const FixUp> fixups) {
+  Writer w;
+  code_frames(w, model, skeleton, begin, end, fixups, nullptr);
+  return w.out.finish();
+}
+
+void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
+                 int end, std::vector<FixUp>& out) {
+  Reader r{RansReader(data, size)};
+  code_frames(r, model, skeleton, begin, end, {}, &out);
+  if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
+}
+
+void count_fixups(FixupModel& model, const Skeleton& skeleton, int begin, int end, std::span<const FixUp> fixups,
+                  std::vector<std::uint64_t>& counts) {
+  MOCAPZ_EXPECTS(counts.size() == model.symbol_count(), "a count per symbol of every distribution");
+  Counter c{&model, &counts};
+  code_frames(c, model, skeleton, begin, end, fixups, nullptr);
+}
+
+}  // namespace mocapz::codec

@@ -1,0 +1,155 @@
+// Stream 6's entropy coder: adaptive distributions of up to 16 symbols (the AV1 / Daala
+// design) coded with two interleaved rANS states (Duda's asymmetric numeral systems in
+// Giesen's interleaved form). Why not the range coder of entropy.hpp: decoding a symbol is a
+// chain of dependent steps, and rANS's chain (mask, compare, multiply-add) is a third of the
+// range coder's (divide, compare, multiply, carry), while two states let the CPU run two
+// chains at once (docs/PIPELINE.md "The fix-up stream, format 6").
+//
+// Integers only, so the same bytes and symbols on every machine. The reader is safe for
+// untrusted input: reading past the end yields zeros and sets `overrun()`, and a stream that
+// does not end exactly where its states started (`finished()`) is corrupt.
+#pragma once
+#include <bit>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+namespace mocapz::codec {
+
+// An adaptive distribution over `size` symbols (2 to 16): symbol s has the bounds
+// [edge[s], edge[s + 1]) of 2^15, at least kMinFrequency wide; edge[size] = 2^15 and the
+// entries after it 0xFFFF, so a search over the first 16 never counts them. After each symbol
+// every inner bound moves 1/64 of the way towards where that symbol's certainty would put it.
+struct SymbolCdf {
+  static constexpr int kMaxSymbols = 16;
+  static constexpr int kTotalBits = 15;
+  static constexpr int kTotal = 1 << kTotalBits;
+  static constexpr int kMinFrequency = 4;
+  static constexpr int kAdaptShift = 6;
+  // A stored prior p (0 to kPriorSteps) puts a bound kPriorUnit · p above the symbols'
+  // minimum frequencies.
+  static constexpr int kPriorUnit = 64, kPriorSteps = 511;
+
+  std::uint16_t edge[kMaxSymbols + 1] = {};
+  int size = 0;
+
+  void reset(int symbols);                                   // even odds
+  void reset(int symbols, const std::uint16_t* priors);      // symbols − 1 priors, checked
+  // Whether `priors` are symbols − 1 non-decreasing steps of at most kPriorSteps.
+  static bool valid_priors(int symbols, const std::uint16_t* priors);
+  // adapt() as a plain loop over the bounds (what the SSE2 form must equal).
+  void adapt_portable(int symbol);
+
+  // Inner bound i (1 ≤ i < size) moves towards i·kMinFrequency when symbol ≥ i, else towards
+  // kTotal − (size − i)·kMinFrequency; the others stay. Integers only (SSE2 and the portable
+  // loop give the same bounds: tests/test_rans.cpp).
+  void adapt(int symbol);
+  // The number of bounds edge[1 … 15] at or below `slot` (< 2^15): the symbol whose
+  // interval holds it.
+  int find(std::uint32_t slot) const;
+};
+
+#if defined(__SSE2__)
+inline int SymbolCdf::find(std::uint32_t slot) const {
+  const __m128i v = _mm_set1_epi16(static_cast<short>(slot));
+  const __m128i zero = _mm_setzero_si128();
+  // edge ≤ slot (unsigned) ⟺ edge − slot saturates to 0.
+  const __m128i lo = _mm_cmpeq_epi16(_mm_subs_epu16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(edge)), v), zero);
+  const __m128i hi = _mm_cmpeq_epi16(_mm_subs_epu16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(edge + 8)), v), zero);
+  // The bounds increase, so the lanes at or below are a run from lane 0 (edge[0] = 0 is one).
+  return std::countr_one(static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lo, hi)))) - 1;
+}
+
+inline void SymbolCdf::adapt(int symbol) {
+  const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7), index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+  const __m128i s = _mm_set1_epi16(static_cast<short>(symbol)), n = _mm_set1_epi16(static_cast<short>(size));
+  const __m128i above = _mm_set1_epi16(static_cast<short>(kTotal - size * kMinFrequency));
+  auto half = [&](std::uint16_t* e, __m128i index) {
+    const __m128i value = _mm_loadu_si128(reinterpret_cast<const __m128i*>(e));
+    const __m128i floor = _mm_slli_epi16(index, 2);  // i·kMinFrequency
+    const __m128i target = _mm_add_epi16(floor, _mm_and_si128(_mm_cmpgt_epi16(index, s), above));
+    const __m128i step = _mm_srai_epi16(_mm_sub_epi16(target, value), kAdaptShift);
+    const __m128i inner = _mm_and_si128(_mm_cmpgt_epi16(index, _mm_setzero_si128()), _mm_cmpgt_epi16(n, index));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(e), _mm_add_epi16(value, _mm_and_si128(step, inner)));
+  };
+  half(edge, index_lo);
+  half(edge + 8, index_hi);
+}
+#else
+inline int SymbolCdf::find(std::uint32_t slot) const {
+  int s = -1;
+  for (int i = 0; i < kMaxSymbols; ++i) s += edge[i] <= slot ? 1 : 0;
+  return s;
+}
+inline void SymbolCdf::adapt(int symbol) { adapt_portable(symbol); }
+#endif
+
+class RansWriter {
+ public:
+  // Symbols are recorded in order (the distribution adapts now, as the reader's will) and
+  // coded backwards by finish(), as rANS needs.
+  void symbol(SymbolCdf& cdf, int s) {
+    record(cdf.edge[s], static_cast<std::uint32_t>(cdf.edge[s + 1] - cdf.edge[s]));
+    cdf.adapt(s);
+  }
+  void bits(std::uint32_t value, int count);  // equiprobable, any count up to 32
+  std::vector<std::uint8_t> finish();          // the writer is then empty
+
+ private:
+  void record(std::uint32_t start, std::uint32_t frequency) { pending_.push_back(start | frequency << 16); }
+  std::vector<std::uint32_t> pending_;  // start | frequency << 16
+};
+
+class RansReader {
+ public:
+  RansReader(const std::uint8_t* data, std::size_t size);
+  int symbol(SymbolCdf& cdf) {
+    std::uint32_t& x = state_[next_];
+    next_ ^= 1;
+    const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
+    const int s = cdf.find(slot);
+    const std::uint32_t start = cdf.edge[s];
+    x = static_cast<std::uint32_t>(cdf.edge[s + 1] - start) * (x >> SymbolCdf::kTotalBits) + slot - start;
+    renormalize(x);
+    cdf.adapt(s);
+    return s;
+  }
+  std::uint32_t bits(int count);
+  bool overrun() const { return overrun_; }
+  // Whether the stream ended where it should: every word read and both states back at the
+  // start (a corrupt or truncated stream almost never is).
+  bool finished() const;
+
+ private:
+  static constexpr std::uint32_t kLow = 1u << 16;  // states live in [2^16, 2^32)
+  // Branch-free (whether a word is due is a coin flip the predictor would lose): the next
+  // word is read either way and taken only when due.
+  void renormalize(std::uint32_t& x) {
+    const bool due = x < kLow;
+    const bool inside = pos_ + 2 <= size_;
+    const std::uint32_t w = inside ? data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8 : 0;
+    overrun_ |= due && !inside;
+    x = due ? (x << 16) | w : x;
+    pos_ += due && inside ? 2 : 0;
+  }
+  std::uint32_t uniform(int count);  // count ≤ 15
+  std::uint32_t next_word() {
+    if (pos_ + 2 > size_) {
+      overrun_ = true;
+      return 0;
+    }
+    const std::uint32_t w = data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8;
+    pos_ += 2;
+    return w;
+  }
+  const std::uint8_t* data_;
+  std::size_t size_, pos_ = 0;
+  std::uint32_t state_[2] = {0, 0};
+  int next_ = 0;
+  bool overrun_ = false;
+};
+
+}  // namespace mocapz::codec
