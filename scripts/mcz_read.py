@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1 to 5, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1 to 6, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
@@ -18,7 +18,8 @@ The raw arrays need no mocapz code at all:
     # format 4 range-codes them (basis_stream): read_codebook below decodes them
 
 Decoding the stream (the range coder of src/codec/entropy.cpp and the walk of
-src/codec/streams.cpp) is what the rest of this file does:
+src/codec/streams.cpp; format 6's fix-ups in scripts/mcz_rans.py) is what the rest of this
+file does:
 
     python3 scripts/mcz_read.py ARCHIVE [MOTION]
 
@@ -29,15 +30,19 @@ Marker positions are those the codec fits joint angles to (FORMAT.md "Decoding a
 turning them into joint angles (Kabsch per bone) and adding fix-ups is left to mocapz.
 """
 import json
+import os
 import re
 import sys
 
 import h5py
 import numpy as np
 
-KNOWN_VERSIONS = (1, 2, 3, 4, 5)
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import mcz_rans  # noqa: E402  (format 6's fix-ups, beside this file)
+
+KNOWN_VERSIONS = (1, 2, 3, 4, 5, 6)
 DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
-FIXUP_SEGMENT_FRAMES = 1024  # streams.hpp kFixupSegmentFrames (format 5)
+FIXUP_SEGMENT_FRAMES = 1024  # streams.hpp kFixupSegmentFrames (formats 5–6)
 MASK32 = 0xFFFFFFFF
 PREFIX_BITS = 24  # IntegerContext::kPrefixBits
 COEFFICIENT_CONTEXTS = 64  # formats 1–3
@@ -117,8 +122,10 @@ def read_codebook(f, t):
         raise ValueError(f"codebook {t}: dimension {D} is not 12 × {M} markers")
     comps = g["components"][:].astype(int)
     cb["components"] = comps
-    # Format 5: where each fix-up segment's probabilities start (streams.cpp start_fixups).
-    cb["fixup_priors"] = [int(q) * 16 for q in g["fixup_priors"][:]] if "fixup_priors" in g else None
+    # Formats 5–6: where each fix-up segment's probabilities start (format 5: streams.cpp
+    # start_fixups, P(0) × 128; format 6: cumulative steps per distribution, fixup_coding.cpp).
+    scale = 16 if int(f.attrs["format_version"]) == 5 else 1
+    cb["fixup_priors"] = [int(q) * scale for q in g["fixup_priors"][:]] if "fixup_priors" in g else None
     cb["means"] = (g["mean_q"][:].reshape(len(comps), D) * cb["mean_step_cm"]).astype(np.float32)
     scale = 2.0 ** -(cb["basis_bits"] - 1)
     if "basis_stream" in g:  # format 4: range-coded, per component its shift and prediction flag
@@ -430,8 +437,11 @@ def read_motion(f, name, codebook=None):
         start = head_end
         for s, n in enumerate(lengths):
             begin = s * FIXUP_SEGMENT_FRAMES
-            read_fixups(RangeDecoder(stream[start:start + n]), begin, min(row["frames"], begin + FIXUP_SEGMENT_FRAMES),
-                        cb["fixup_priors"])
+            end = min(row["frames"], begin + FIXUP_SEGMENT_FRAMES)
+            if fmt >= 6:
+                mcz_rans.read_segment(stream[start:start + n], bones, offsets, begin, end, cb["fixup_priors"], fixups)
+            else:
+                read_fixups(RangeDecoder(stream[start:start + n]), begin, end, cb["fixup_priors"])
             start += n
         stream_read = start
     else:

@@ -15,6 +15,7 @@ add_executable(mocapz_tests
   test_markers.cpp
   test_clips_bezier.cpp
   test_entropy.cpp
+  test_rans.cpp
   test_codec.cpp
   test_decode_window.cpp
   test_mean_clips.cpp

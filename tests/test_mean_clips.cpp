@@ -77,7 +77,7 @@ void expect_mean_clips_solve_as_every_frame(const std::string& name, const Motio
   ++tally.encoded;
   const EncodedMotion& m = db.motions[0];
   const Codebook& cb = db.codebooks[m.codebook];
-  ASSERT_EQ(m.stream_version, 5);
+  ASSERT_GE(m.stream_version, 5);  // stream 5 brought the rule; 6 keeps it
   const MarkerLayout layout(m.skeleton, cb.marker_offset_cm, &m.constants);
   Motion decoded = decode_motion(settings, cb, m);
   decoded.values = decode_channels(settings, cb, m);  // before fix-ups

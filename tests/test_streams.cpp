@@ -200,3 +200,55 @@ TEST(Streams, PackedFixupsReadBackExactly) {
   EXPECT_EQ(count_fixup_symbols(m).counts, counts.counts);
 
 }
+
+// Stream 6 (src/codec/fixup_coding.cpp): fix-ups of every size — zeros, small changes, and
+// changes across the whole int32 range (the escape class) — on a skeleton with 6-, 3- and
+// 1-dof bones, over three segments, from priors learnt on them: written, read back exactly.
+TEST(Streams, FixupsOfEverySizeReadBackExactlyFromTheirPriors) {
+  MicroMotion s;
+  EncodedMotion& m = s.motion;
+  m.frame_count = 2500;
+  const int clips = clip_count(m.frame_count, s.codebook.clip_frames);
+  m.cluster.assign(clips, 0);
+  m.anchor_q.assign(3 * std::size_t(clips), 0);
+  m.run_branches.assign(std::size_t((m.frame_count + kDecodeRunFrames - 1) / kDecodeRunFrames) * m.skeleton->bones.size(), {});
+  std::uint64_t state = 777;
+  auto next = [&state] { return state = state * 6364136223846793005ull + 1442695040888963407ull; };
+  const int bones = static_cast<int>(m.skeleton->bones.size());
+  std::vector<FixUpDelta> last(bones);
+  for (int f = 0; f < m.frame_count; ++f) {
+    if (f % 300 > 250) continue;  // frames without any
+    for (int k = 0; k < bones; ++k) {
+      const std::size_t dofs = m.skeleton->bones[k].dofs.size();
+      if (dofs == 0 || next() % 4 == 0) continue;
+      FixUp fix{f, k, last[k].size() == dofs ? last[k] : FixUpDelta(dofs)};
+      for (std::size_t d = 0; d < dofs; ++d) {
+        const std::uint64_t r = next() >> 33;
+        if (r % 3 == 0) continue;  // unchanged
+        fix.delta[d] = r % 89 == 0   ? (r % 2 ? std::numeric_limits<std::int32_t>::max() : std::numeric_limits<std::int32_t>::min())
+                       : r % 13 == 0 ? static_cast<std::int32_t>(r % 100000) - 50000
+                                     : fix.delta[d] + static_cast<std::int32_t>(r % 9) - 4;
+      }
+      last[k] = fix.delta;
+      m.fixups.push_back(fix);
+    }
+  }
+  ASSERT_GT(m.fixups.size(), 3000u);
+  s.codebook.fixup_priors = fixup_priors_from(*m.skeleton, count_fixup_symbols(m));
+  ASSERT_TRUE(valid_fixup_priors(*m.skeleton, s.codebook.fixup_priors, kLatestStreamVersion));
+  const std::vector<std::uint8_t> bytes = write_motion_stream(m, s.codebook);
+  EncodedMotion back;
+  back.skeleton = m.skeleton;
+  back.frame_count = m.frame_count;
+  read_motion_stream(bytes, s.codebook, back);
+  ASSERT_EQ(back.fixups.size(), m.fixups.size());
+  for (std::size_t i = 0; i < m.fixups.size(); ++i) {
+    ASSERT_EQ(back.fixups[i].frame, m.fixups[i].frame) << i;
+    ASSERT_EQ(back.fixups[i].bone, m.fixups[i].bone) << i;
+    ASSERT_EQ(back.fixups[i].delta, m.fixups[i].delta) << i;
+  }
+  // Priors of another skeleton (one too few) are refused, not read past.
+  Codebook other = s.codebook;
+  other.fixup_priors.pop_back();
+  EXPECT_THROW(read_motion_stream(bytes, other, back), CorruptStreamError);
+}

@@ -7,9 +7,9 @@
 namespace mocapz::codec {
 
 FixupModel::FixupModel(const Skeleton& skeleton) {
-  auto add = [this](int symbols) {
+  auto add = [this](int symbols) {  // its bounds are set by start()
     cdf_.emplace_back();
-    cdf_.back().reset(symbols);
+    cdf_.back().size = symbols;
   };
   add(2);
   add(2);
@@ -32,12 +32,12 @@ FixupModel::FixupModel(const Skeleton& skeleton) {
 }
 
 void FixupModel::start(const std::vector<std::uint16_t>& priors) {
-  MOCAPZ_EXPECTS(priors.empty() || priors.size() == prior_count(), "a prior per bound of every distribution");
+  if (!priors.empty() && !valid_priors(priors)) throw CorruptStreamError("corrupt codebook: fix-up priors of another skeleton");
   for (std::size_t i = 0; i < cdf_.size(); ++i) {
     if (priors.empty()) {
       cdf_[i].reset(cdf_[i].size);
     } else {
-      cdf_[i].reset(cdf_[i].size, priors.data() + prior_offset_[i]);
+      cdf_[i].reset_valid(cdf_[i].size, priors.data() + prior_offset_[i]);
     }
   }
 }
@@ -77,7 +77,6 @@ namespace {
 constexpr int kEscapeClass = 7;
 constexpr std::int64_t kEscapeBase = 65;
 int class_of(std::uint64_t m) { return m <= 2 ? static_cast<int>(m) - 1 : m >= kEscapeBase ? kEscapeClass : std::bit_width(m - 1); }
-std::uint64_t class_base(int c) { return c <= 1 ? std::uint64_t(c) + 1 : (std::uint64_t(1) << (c - 1)) + 1; }
 // The context of a channel's next change: its class a frame before (0 none, 1 ±1–2, 2 more).
 std::uint8_t change_context(std::int64_t v) { return v == 0 ? 0 : (v >= -2 && v <= 2) ? 1 : 2; }
 
@@ -86,6 +85,7 @@ struct Writer {
   RansWriter out;
   void symbol(SymbolCdf& cdf, int& s) { out.symbol(cdf, s); }
   void bits(std::uint32_t& v, int count) { out.bits(v, count); }
+  void low_bits(std::uint32_t& v, int count) { out.bits(v, count); }
   void check() {}
 };
 struct Reader {
@@ -93,6 +93,7 @@ struct Reader {
   RansReader in;
   void symbol(SymbolCdf& cdf, int& s) { s = in.symbol(cdf); }
   void bits(std::uint32_t& v, int count) { v = in.bits(count); }
+  void low_bits(std::uint32_t& v, int count) { v = in.bits(count); }
   // Reading past the end yields zeros (rans.hpp): checked once a frame, before its records are used.
   void check() {
     if (in.overrun()) throw CorruptStreamError("corrupt stream: truncated fix-ups");
@@ -104,29 +105,33 @@ struct Counter {
   std::vector<std::uint64_t>* counts;
   void symbol(SymbolCdf& cdf, int& s) { ++(*counts)[model->counter(cdf, s)]; }  // the contexts do not depend on adapting
   void bits(std::uint32_t&, int) {}
+  void low_bits(std::uint32_t&, int) {}
   void check() {}
 };
 
+// Per class: its first |v| and how many low bits follow (class 7, the escape: see below).
+constexpr std::uint32_t kClassBase[kEscapeClass + 1] = {1, 2, 3, 5, 9, 17, 33, kEscapeBase};
+constexpr int kClassBits[kEscapeClass + 1] = {0, 0, 1, 2, 3, 4, 5, 0};
+
 // One change v ≠ 0 of a channel (the mask said it changes); |v| < 2^32 (two int32s apart).
+// Classes 0–6 take no branch on which they are (the low bits are read as 0 to 5 bits).
 template <typename Coder>
 void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
   std::uint64_t m = static_cast<std::uint64_t>(v < 0 ? -v : v);
   int symbol = Coder::kWriting ? 2 * class_of(m) + (v < 0 ? 1 : 0) : 0;
   code.symbol(cdf, symbol);
   const int c = symbol >> 1;
-  if (c == kEscapeClass) {  // rare: |v| − 65 as its bit length (6 bits), then its bits
+  if (c == kEscapeClass) [[unlikely]] {  // |v| − 65 as its bit length (6 bits), then its bits
     std::uint32_t rest = static_cast<std::uint32_t>(m - kEscapeBase);
     std::uint32_t length = static_cast<std::uint32_t>(std::bit_width(rest));
     code.bits(length, 6);
     if (length > 32) throw CorruptStreamError("corrupt stream: fix-up change");
     code.bits(rest, static_cast<int>(length));
     m = std::uint64_t(rest) + kEscapeBase;
-  } else if (c >= 2) {
-    std::uint32_t low = static_cast<std::uint32_t>(m - class_base(c));
-    code.bits(low, c - 1);
-    m = class_base(c) + low;
   } else {
-    m = class_base(c);
+    std::uint32_t low = static_cast<std::uint32_t>(m - kClassBase[c]);
+    code.low_bits(low, kClassBits[c]);
+    m = kClassBase[c] + low;
   }
   v = (symbol & 1) ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
 }
@@ -139,9 +144,12 @@ void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int b
   const std::vector<int> offsets = skeleton.channel_offsets();
   std::vector<int> dofs(n);
   for (int k = 0; k < n; ++k) dofs[k] = static_cast<int>(skeleton.bones[k].dofs.size());
-  // A frame ago and now: each bone's group symbols (0: not fixed), values, and each channel's context.
+  // A frame ago and now: each bone's group symbols (0: not fixed), values, and each channel's
+  // context; now: each bone's mask of changing dofs and each channel's change.
   std::vector<std::uint8_t> previous_symbol(3 * std::size_t(n), 0), symbol_now(3 * std::size_t(n), 0);
   std::vector<std::uint8_t> previous_context(skeleton.channel_count(), 0), context_now(previous_context.size(), 0);
+  std::vector<int> mask(n, 0);
+  std::vector<std::int64_t> change(skeleton.channel_count(), 0);
   std::vector<FixUpDelta> previous(n), now(n);
   std::vector<const FixUp*> here(Coder::kWriting ? n : 0, nullptr);
   std::size_t next = 0;
@@ -151,6 +159,15 @@ void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int b
     if constexpr (Coder::kWriting) {
       std::fill(here.begin(), here.end(), nullptr);
       for (; next < in.size() && in[next].frame == f; ++next) here[in[next].bone] = &in[next], any = 1;
+      for (int k = 0; k < n; ++k) {
+        mask[k] = 0;
+        const bool had = previous_symbol[3 * std::size_t(k)] != 0;
+        for (int q = 0; q < dofs[k] && here[k]; ++q) {
+          std::int64_t& v = change[offsets[k] + q];
+          v = std::int64_t(here[k]->delta[q]) - (had ? previous[k][q] : 0);
+          mask[k] |= v != 0 ? 1 << q : 0;
+        }
+      }
     }
     code.symbol(model.frame(previous_any), any);
     previous_any = any;
@@ -164,40 +181,35 @@ void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int b
       if (d == 0) continue;
       const std::uint8_t* before = &previous_symbol[3 * std::size_t(k)];
       std::uint8_t* symbols = &symbol_now[3 * std::size_t(k)];
-      const int had = before[0] != 0 ? 1 : 0;
-      std::int64_t change[FixUpDelta::kCapacity] = {};
-      int mask = 0;
-      if constexpr (Coder::kWriting) {
-        for (int q = 0; q < d && here[k]; ++q) {
-          change[q] = std::int64_t(here[k]->delta[q]) - (had ? previous[k][q] : 0);
-          mask |= change[q] != 0 ? 1 << q : 0;
-        }
-      }
-      int first = Coder::kWriting ? (here[k] ? 1 + (mask & 7) : 0) : 0;
+      int first = Coder::kWriting ? (here[k] ? 1 + (mask[k] & 7) : 0) : 0;
       code.symbol(model.group(k, 0, before[0]), first);
       symbols[0] = static_cast<std::uint8_t>(first);
       symbols[1] = symbols[2] = 0;
+      std::int64_t* changes = change.data() + offsets[k];
+      std::uint8_t* contexts = context_now.data() + offsets[k];
       if (first == 0) {
-        for (int q = 0; q < d; ++q) context_now[offsets[k] + q] = 0;
+        std::fill_n(contexts, d, 0);
         continue;
       }
-      int decoded_mask = first - 1;
+      int whole = first - 1;
       for (int g = 1; g < FixupModel::group_count(d); ++g) {
-        int part = (mask >> (3 * g)) & 7;
+        int part = (mask[k] >> (3 * g)) & 7;
         code.symbol(model.group(k, g, before[g]), part);
         symbols[g] = static_cast<std::uint8_t>(part);
-        decoded_mask |= part << (3 * g);
+        whole |= part << (3 * g);
+      }
+      const bool had = before[0] != 0;
+      for (int q = 0; q < d; ++q) {
+        if (whole >> q & 1)
+          code_change(code, model.change(offsets[k] + q, had ? 1 + previous_context[offsets[k] + q] : 0), changes[q]);
+        else
+          changes[q] = 0;
       }
       FixUpDelta& values = now[k];
       values.resize(static_cast<std::size_t>(d));
       for (int q = 0; q < d; ++q) {
-        const int channel = offsets[k] + q;
-        if (decoded_mask >> q & 1)
-          code_change(code, model.change(channel, had ? 1 + previous_context[channel] : 0), change[q]);
-        else
-          change[q] = 0;
-        context_now[channel] = change_context(change[q]);
-        values[q] = add_difference(had ? previous[k][q] : 0, change[q]);
+        contexts[q] = change_context(changes[q]);
+        values[q] = add_difference(had ? previous[k][q] : 0, changes[q]);
       }
       if (out) out->push_back({f, k, values});
     }

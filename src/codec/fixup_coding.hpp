@@ -38,7 +38,7 @@ class FixupModel {
   std::size_t prior_count() const { return prior_offset_.back(); }    // stored per topology
   std::size_t symbol_count() const { return symbol_offset_.back(); }  // counted per topology
   // Every distribution from `priors` (prior_count() of them; empty: even odds): each segment
-  // starts so.
+  // starts so. CorruptStreamError unless they are valid_priors.
   void start(const std::vector<std::uint16_t>& priors);
 
   // Priors from per-symbol counts (symbol_count() of them): per distribution its cumulative

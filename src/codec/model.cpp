@@ -43,11 +43,7 @@ FixUpDelta::FixUpDelta(const std::vector<std::int32_t>& v) {
   std::copy(v.begin(), v.end(), value_);
 }
 
-void FixUpDelta::resize(std::size_t n) {
-  MOCAPZ_EXPECTS(n <= kCapacity, "at most 7 dofs per bone (both parsers refuse more)");
-  for (std::size_t i = size_; i < n; ++i) value_[i] = 0;
-  size_ = static_cast<std::uint8_t>(n);
-}
+void FixUpDelta::too_many_dofs() { contract_violated("FixUpDelta::resize", "at most 7 dofs per bone (both parsers refuse more)"); }
 
 int Codebook::marker_count() const { return MarkerLayout(reference, marker_offset_cm).marker_count(); }
 

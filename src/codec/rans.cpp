@@ -26,10 +26,18 @@ bool SymbolCdf::valid_priors(int symbols, const std::uint16_t* priors) {
 }
 
 void SymbolCdf::reset(int symbols, const std::uint16_t* priors) {
-  MOCAPZ_EXPECTS(valid_priors(symbols, priors), "priors non-decreasing, each at most 511");
-  reset(symbols);
+  MOCAPZ_EXPECTS(symbols >= 2 && symbols <= kMaxSymbols && valid_priors(symbols, priors),
+                 "2 to 16 symbols, priors non-decreasing, each at most 511");
+  reset_valid(symbols, priors);
+}
+
+void SymbolCdf::reset_valid(int symbols, const std::uint16_t* priors) {
+  size = symbols;
+  edge[0] = 0;
   // The largest bound is (size − 1)·4 + 64·511 ≤ 32764: every symbol keeps ≥ 4 of 2^15.
   for (int i = 1; i < symbols; ++i) edge[i] = static_cast<std::uint16_t>(i * kMinFrequency + kPriorUnit * priors[i - 1]);
+  edge[symbols] = static_cast<std::uint16_t>(kTotal);
+  for (int i = symbols + 1; i <= kMaxSymbols; ++i) edge[i] = 0xFFFF;
 }
 
 void SymbolCdf::adapt_portable(int symbol) {
@@ -76,33 +84,12 @@ std::vector<std::uint8_t> RansWriter::finish() {
 }
 
 RansReader::RansReader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {
-  for (std::uint32_t& x : state_) {
+  for (std::uint32_t* x : {&x_, &y_}) {
     const std::uint32_t low = next_word();
-    x = low | next_word() << 16;
+    *x = low | next_word() << 16;
   }
 }
 
-std::uint32_t RansReader::uniform(int count) {
-  std::uint32_t& x = state_[next_];
-  next_ ^= 1;
-  const int shift = SymbolCdf::kTotalBits - count;
-  const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
-  const std::uint32_t value = slot >> shift;
-  x = (x >> SymbolCdf::kTotalBits << shift) + (slot & ((1u << shift) - 1));
-  renormalize(x);
-  return value;
-}
-
-std::uint32_t RansReader::bits(int count) {
-  std::uint32_t value = 0;
-  for (int left = count; left > 0;) {
-    const int n = std::min(left, kChunkBits);
-    left -= n;
-    value = (value << n) | uniform(n);
-  }
-  return value;
-}
-
-bool RansReader::finished() const { return !overrun_ && pos_ == size_ && state_[0] == kLow && state_[1] == kLow; }
+bool RansReader::finished() const { return !overrun_ && pos_ == size_ && x_ == kLow && y_ == kLow; }
 
 }  // namespace mocapz::codec

@@ -7,7 +7,8 @@
 //
 // Integers only, so the same bytes and symbols on every machine. The reader is safe for
 // untrusted input: reading past the end yields zeros and sets `overrun()`, and a stream that
-// does not end exactly where its states started (`finished()`) is corrupt.
+// does not end exactly where its states started (`finished()`: a truncated or lengthened
+// one) is corrupt. Altered bytes decode as other symbols: the archive's checksums catch them.
 #pragma once
 #include <bit>
 #include <cstddef>
@@ -38,6 +39,7 @@ struct SymbolCdf {
 
   void reset(int symbols);                                   // even odds
   void reset(int symbols, const std::uint16_t* priors);      // symbols − 1 priors, checked
+  void reset_valid(int symbols, const std::uint16_t* priors);  // the same, priors known valid
   // Whether `priors` are symbols − 1 non-decreasing steps of at most kPriorSteps.
   static bool valid_priors(int symbols, const std::uint16_t* priors);
   // adapt() as a plain loop over the bounds (what the SSE2 form must equal).
@@ -64,19 +66,19 @@ inline int SymbolCdf::find(std::uint32_t slot) const {
 }
 
 inline void SymbolCdf::adapt(int symbol) {
-  const __m128i index_lo = _mm_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7), index_hi = _mm_setr_epi16(8, 9, 10, 11, 12, 13, 14, 15);
+  alignas(16) static constexpr std::int16_t kIndex[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
   const __m128i s = _mm_set1_epi16(static_cast<short>(symbol)), n = _mm_set1_epi16(static_cast<short>(size));
   const __m128i above = _mm_set1_epi16(static_cast<short>(kTotal - size * kMinFrequency));
-  auto half = [&](std::uint16_t* e, __m128i index) {
-    const __m128i value = _mm_loadu_si128(reinterpret_cast<const __m128i*>(e));
+  for (int h = 0; h < 2; ++h) {
+    const __m128i index = _mm_load_si128(reinterpret_cast<const __m128i*>(kIndex + 8 * h));
+    __m128i* e = reinterpret_cast<__m128i*>(edge + 8 * h);
+    const __m128i value = _mm_loadu_si128(e);
     const __m128i floor = _mm_slli_epi16(index, 2);  // i·kMinFrequency
     const __m128i target = _mm_add_epi16(floor, _mm_and_si128(_mm_cmpgt_epi16(index, s), above));
     const __m128i step = _mm_srai_epi16(_mm_sub_epi16(target, value), kAdaptShift);
     const __m128i inner = _mm_and_si128(_mm_cmpgt_epi16(index, _mm_setzero_si128()), _mm_cmpgt_epi16(n, index));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(e), _mm_add_epi16(value, _mm_and_si128(step, inner)));
-  };
-  half(edge, index_lo);
-  half(edge + 8, index_hi);
+    _mm_storeu_si128(e, _mm_add_epi16(value, _mm_and_si128(step, inner)));
+  }
 }
 #else
 inline int SymbolCdf::find(std::uint32_t slot) const {
@@ -107,17 +109,41 @@ class RansReader {
  public:
   RansReader(const std::uint8_t* data, std::size_t size);
   int symbol(SymbolCdf& cdf) {
-    std::uint32_t& x = state_[next_];
-    next_ ^= 1;
+    // The state due is always x_; after its symbol the two trade places (no indexed state:
+    // both stay in registers).
+    std::uint32_t x = x_;
+    x_ = y_;
     const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
     const int s = cdf.find(slot);
     const std::uint32_t start = cdf.edge[s];
     x = static_cast<std::uint32_t>(cdf.edge[s + 1] - start) * (x >> SymbolCdf::kTotalBits) + slot - start;
     renormalize(x);
+    y_ = x;
     cdf.adapt(s);
     return s;
   }
-  std::uint32_t bits(int count);
+  // Inline, as symbol() is: a call that takes the reader's address would keep its states in
+  // memory rather than registers, and the two chains would wait on each other's stores.
+  std::uint32_t bits(int count) {
+    std::uint32_t value = 0;
+    for (int left = count; left > 0;) {
+      const int n = left < SymbolCdf::kTotalBits ? left : SymbolCdf::kTotalBits;
+      left -= n;
+      value = (value << n) | uniform(n);
+    }
+    return value;
+  }
+  // 0 to 15 bits; none reads nothing and leaves the states (no branch: the count is data).
+  std::uint32_t low_bits(int count) {
+    const std::uint32_t x = x_, y = y_;
+    const int shift = SymbolCdf::kTotalBits - count;
+    const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
+    std::uint32_t moved = (x >> SymbolCdf::kTotalBits << shift) + (slot & ((1u << shift) - 1));
+    renormalize(moved);  // moved = x when count is 0: no word is due
+    x_ = count > 0 ? y : x;
+    y_ = count > 0 ? moved : y;
+    return slot >> shift;
+  }
   bool overrun() const { return overrun_; }
   // Whether the stream ended where it should: every word read and both states back at the
   // start (a corrupt or truncated stream almost never is).
@@ -135,7 +161,16 @@ class RansReader {
     x = due ? (x << 16) | w : x;
     pos_ += due && inside ? 2 : 0;
   }
-  std::uint32_t uniform(int count);  // count ≤ 15
+  std::uint32_t uniform(int count) {  // count ≤ 15: a symbol of 2^count equal intervals
+    std::uint32_t x = x_;
+    x_ = y_;
+    const int shift = SymbolCdf::kTotalBits - count;
+    const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
+    x = (x >> SymbolCdf::kTotalBits << shift) + (slot & ((1u << shift) - 1));
+    renormalize(x);
+    y_ = x;
+    return slot >> shift;
+  }
   std::uint32_t next_word() {
     if (pos_ + 2 > size_) {
       overrun_ = true;
@@ -147,8 +182,7 @@ class RansReader {
   }
   const std::uint8_t* data_;
   std::size_t size_, pos_ = 0;
-  std::uint32_t state_[2] = {0, 0};
-  int next_ = 0;
+  std::uint32_t x_ = 0, y_ = 0;  // the state due next, then the other
   bool overrun_ = false;
 };
 

@@ -441,12 +441,12 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
     offset.push_back(offset.back() + static_cast<std::size_t>(length));
   }
   if (offset.back() != bytes.size()) throw CorruptStreamError("corrupt stream: bytes after the last fix-up segment");
-  if (!codebook.fixup_priors.empty() && !valid_fixup_priors(*motion.skeleton, codebook.fixup_priors, stream_version))
-    throw CorruptStreamError("corrupt codebook: fix-up priors of another skeleton");
   auto wanted = [window](int begin, int end) {
     return !window || (end > window->first && begin < window->first + window->count);
   };
   if (stream_version == 5) {
+    if (!codebook.fixup_priors.empty() && !valid_fixup_priors(*motion.skeleton, codebook.fixup_priors, stream_version))
+      throw CorruptStreamError("corrupt codebook: fix-up priors of another skeleton");
     MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
     for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
       if (!wanted(begin, end)) return;
@@ -456,7 +456,7 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
     });
     return;
   }
-  FixupModel model(*motion.skeleton);
+  FixupModel model(*motion.skeleton);  // start() refuses priors of another skeleton
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
     if (!wanted(begin, end)) return;
     model.start(codebook.fixup_priors);

@@ -87,7 +87,11 @@ class FixUpDelta {
   FixUpDelta() = default;
   explicit FixUpDelta(std::size_t n) { resize(n); }
   FixUpDelta(const std::vector<std::int32_t>& v);  // throws ContractViolation past kCapacity
-  void resize(std::size_t n);                      // new values 0; the same check
+  void resize(std::size_t n) {  // new values 0; the same check
+    if (n > kCapacity) too_many_dofs();
+    for (std::size_t i = size_; i < n; ++i) value_[i] = 0;
+    size_ = static_cast<std::uint8_t>(n);
+  }
   std::size_t size() const { return size_; }
   std::int32_t operator[](std::size_t i) const { return value_[i]; }
   std::int32_t& operator[](std::size_t i) { return value_[i]; }
@@ -96,6 +100,7 @@ class FixUpDelta {
   bool operator==(const FixUpDelta& o) const { return std::equal(begin(), end(), o.begin(), o.end()); }
 
  private:
+  [[noreturn]] static void too_many_dofs();
   std::int32_t value_[kCapacity] = {};
   std::uint8_t size_ = 0;
 };
