@@ -169,6 +169,41 @@ void ChannelSolver::nearest_branches(const double* reference, const double* fram
   }
 }
 
+namespace {
+
+// One bone's N rotation channels (at `slot`) made continuous over `count` frames. N is a
+// template argument so that the hint lives in registers: with a loop bound known only at
+// run time it lived in memory, and every frame waited on the last one's stores.
+template <std::size_t N>
+void continue_bone(double* frames, int count, std::size_t stride, const int* slot, const bool* held, bool three) {
+  double hint[N];
+  for (std::size_t q = 0; q < N; ++q) hint[q] = frames[slot[q]];
+  for (int f = 1; f < count; ++f) {
+    double* v = frames + std::size_t(f) * stride;
+    double angles[N];
+    for (std::size_t q = 0; q < N; ++q) angles[q] = v[slot[q]];
+    // Most frames: every angle within 90° in all of the hint, so no whole turn, and the
+    // other branch (two angles 180° off) is at least 270° away: euler_continuation would
+    // change nothing, and is skipped (the same numbers).
+    double near = 0;
+    for (std::size_t q = 0; q < N; ++q) near += std::abs(hint[q] - angles[q]);
+    if (near < 90.0) {
+      for (std::size_t q = 0; q < N; ++q) hint[q] = angles[q];
+      continue;
+    }
+    EulerContinuation c = euler_continuation(std::span<const double>(angles, N), std::span<const double>(hint, N), three);
+    for (std::size_t q = 0; q < N; ++q)
+      if (held[q]) c.turns[q] = 0;
+    if (c.flip || c.turns[0] != 0 || c.turns[1] != 0 || c.turns[2] != 0) {
+      apply_continuation(c, std::span<double>(angles, N));
+      for (std::size_t q = 0; q < N; ++q) v[slot[q]] = angles[q];
+    }
+    for (std::size_t q = 0; q < N; ++q) hint[q] = angles[q];
+  }
+}
+
+}  // namespace
+
 void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_t* fixed) const {
   for (const BoneSolve& b : bones_) {
     const std::size_t n = b.matrix_axes.size();
@@ -182,30 +217,10 @@ void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_
       any_fixed = any_fixed || held[q];
     }
     const bool three = !any_fixed && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
-    double hint[3];
-    for (std::size_t q = 0; q < n; ++q) hint[q] = frames[slot[q]];
-    for (int f = 1; f < count; ++f) {
-      double* v = frames + std::size_t(f) * channel_count_;
-      double angles[3];
-      for (std::size_t q = 0; q < n; ++q) angles[q] = v[slot[q]];
-      // Most frames: every angle within 90° in all of the hint, so no whole turn, and the
-      // other branch (two angles 180° off) is at least 270° away: euler_continuation would
-      // change nothing, and is skipped (the same numbers).
-      double near = 0;
-      for (std::size_t q = 0; q < n; ++q) near += std::abs(hint[q] - angles[q]);
-      if (near < 90.0) {
-        for (std::size_t q = 0; q < n; ++q) hint[q] = angles[q];
-        continue;
-      }
-      EulerContinuation c = euler_continuation(std::span<const double>(angles, n), std::span<const double>(hint, n), three);
-      for (std::size_t q = 0; q < n; ++q)
-        if (held[q]) c.turns[q] = 0;
-      if (c.flip || c.turns[0] != 0 || c.turns[1] != 0 || c.turns[2] != 0) {
-        apply_continuation(c, std::span<double>(angles, n));
-        for (std::size_t q = 0; q < n; ++q) v[slot[q]] = angles[q];
-      }
-      for (std::size_t q = 0; q < n; ++q) hint[q] = angles[q];
-    }
+    const std::size_t stride = static_cast<std::size_t>(channel_count_);
+    if (n == 3) continue_bone<3>(frames, count, stride, slot, held, three);
+    else if (n == 2) continue_bone<2>(frames, count, stride, slot, held, three);
+    else continue_bone<1>(frames, count, stride, slot, held, three);
   }
 }
 
