@@ -16,6 +16,3 @@ target_include_directories(bench_decode PRIVATE ${CMAKE_SOURCE_DIR}/src)  # time
 add_executable(bench_layouts bench_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/bvh_layouts.cpp ${CMAKE_SOURCE_DIR}/tests/asf_layouts.cpp)
 target_include_directories(bench_layouts PRIVATE ${CMAKE_SOURCE_DIR}/tests)
 target_link_libraries(bench_layouts PRIVATE mocapz_pipeline mocapz_archive TBB::tbb)
-add_executable(sim_fixups sim_fixups.cpp)
-target_link_libraries(sim_fixups PRIVATE mocapz_archive TBB::tbb)
-target_include_directories(sim_fixups PRIVATE ${CMAKE_SOURCE_DIR}/src)
