@@ -136,39 +136,27 @@ void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
   v = (symbol & 1) ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
 }
 
-// The walk shared by writing, reading (records appended to `out`) and counting.
+// The walk of writing and counting (read_frames is its mirror for reading). Per frame: the
+// flag, then every bone's group symbols, then every fixed bone's changes (docs/FORMAT.md).
 template <typename Coder>
-void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int begin, int end,
-                 std::span<const FixUp> in, std::vector<FixUp>* out) {
+void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int begin, int end, std::span<const FixUp> in) {
   const int n = static_cast<int>(skeleton.bones.size());
   const std::vector<int> offsets = skeleton.channel_offsets();
   std::vector<int> dofs(n);
   for (int k = 0; k < n; ++k) dofs[k] = static_cast<int>(skeleton.bones[k].dofs.size());
-  // A frame ago and now: each bone's group symbols (0: not fixed), values, and each channel's
+  // A frame ago and now: each bone's group symbols (0: not fixed) and record, each channel's
   // context; now: each bone's mask of changing dofs and each channel's change.
   std::vector<std::uint8_t> previous_symbol(3 * std::size_t(n), 0), symbol_now(3 * std::size_t(n), 0);
   std::vector<std::uint8_t> previous_context(skeleton.channel_count(), 0), context_now(previous_context.size(), 0);
   std::vector<int> mask(n, 0);
   std::vector<std::int64_t> change(skeleton.channel_count(), 0);
-  std::vector<FixUpDelta> previous(n), now(n);
-  std::vector<const FixUp*> here(Coder::kWriting ? n : 0, nullptr);
+  std::vector<const FixUp*> previous(n, nullptr), here(n, nullptr);
   std::size_t next = 0;
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
     int any = 0;
-    if constexpr (Coder::kWriting) {
-      std::fill(here.begin(), here.end(), nullptr);
-      for (; next < in.size() && in[next].frame == f; ++next) here[in[next].bone] = &in[next], any = 1;
-      for (int k = 0; k < n; ++k) {
-        mask[k] = 0;
-        const bool had = previous_symbol[3 * std::size_t(k)] != 0;
-        for (int q = 0; q < dofs[k] && here[k]; ++q) {
-          std::int64_t& v = change[offsets[k] + q];
-          v = std::int64_t(here[k]->delta[q]) - (had ? previous[k][q] : 0);
-          mask[k] |= v != 0 ? 1 << q : 0;
-        }
-      }
-    }
+    std::fill(here.begin(), here.end(), nullptr);
+    for (; next < in.size() && in[next].frame == f; ++next) here[in[next].bone] = &in[next], any = 1;
     code.symbol(model.frame(previous_any), any);
     previous_any = any;
     if (!any) {
@@ -176,50 +164,44 @@ void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int b
       std::fill(previous_context.begin(), previous_context.end(), 0);
       continue;
     }
-    for (int k = 0; k < n; ++k) {
-      const int d = dofs[k];
-      if (d == 0) continue;
+    for (int k = 0; k < n; ++k) {  // the groups
+      if (dofs[k] == 0) continue;
       const std::uint8_t* before = &previous_symbol[3 * std::size_t(k)];
       std::uint8_t* symbols = &symbol_now[3 * std::size_t(k)];
-      int first = Coder::kWriting ? (here[k] ? 1 + (mask[k] & 7) : 0) : 0;
+      symbols[0] = symbols[1] = symbols[2] = 0;
+      mask[k] = 0;
+      for (int q = 0; q < dofs[k] && here[k]; ++q) {
+        std::int64_t& v = change[offsets[k] + q];
+        v = std::int64_t(here[k]->delta[q]) - (before[0] != 0 ? previous[k]->delta[q] : 0);
+        mask[k] |= v != 0 ? 1 << q : 0;
+      }
+      int first = here[k] ? 1 + (mask[k] & 7) : 0;
       code.symbol(model.group(k, 0, before[0]), first);
       symbols[0] = static_cast<std::uint8_t>(first);
-      symbols[1] = symbols[2] = 0;
-      std::int64_t* changes = change.data() + offsets[k];
-      std::uint8_t* contexts = context_now.data() + offsets[k];
-      if (first == 0) {
-        std::fill_n(contexts, d, 0);
-        continue;
-      }
-      int whole = first - 1;
-      for (int g = 1; g < FixupModel::group_count(d); ++g) {
+      for (int g = 1; g < FixupModel::group_count(dofs[k]) && first != 0; ++g) {
         int part = (mask[k] >> (3 * g)) & 7;
         code.symbol(model.group(k, g, before[g]), part);
         symbols[g] = static_cast<std::uint8_t>(part);
-        whole |= part << (3 * g);
       }
-      const bool had = before[0] != 0;
-      for (int q = 0; q < d; ++q) {
-        if (whole >> q & 1)
-          code_change(code, model.change(offsets[k] + q, had ? 1 + previous_context[offsets[k] + q] : 0), changes[q]);
-        else
-          changes[q] = 0;
-      }
-      FixUpDelta& values = now[k];
-      values.resize(static_cast<std::size_t>(d));
-      for (int q = 0; q < d; ++q) {
-        contexts[q] = change_context(changes[q]);
-        values[q] = add_difference(had ? previous[k][q] : 0, changes[q]);
-      }
-      if (out) out->push_back({f, k, values});
     }
-    code.check();
+    for (int k = 0; k < n; ++k) {  // the changes
+      if (dofs[k] == 0) continue;
+      std::uint8_t* contexts = context_now.data() + offsets[k];
+      std::fill_n(contexts, dofs[k], 0);
+      if (!here[k]) continue;
+      const bool had = previous_symbol[3 * std::size_t(k)] != 0;
+      for (int q = 0; q < dofs[k]; ++q) {
+        if (!(mask[k] >> q & 1)) continue;
+        std::int64_t& v = change[offsets[k] + q];
+        code_change(code, model.change(offsets[k] + q, had ? 1 + previous_context[offsets[k] + q] : 0), v);
+        contexts[q] = change_context(v);
+      }
+    }
     std::swap(previous_symbol, symbol_now);
     std::swap(previous_context, context_now);
-    std::swap(previous, now);
+    std::swap(previous, here);
   }
-  code.check();
-  if constexpr (Coder::kWriting) MOCAPZ_EXPECTS(next == in.size(), "fix-ups of the frames, sorted by frame and bone");
+  MOCAPZ_EXPECTS(next == in.size(), "fix-ups of the frames, sorted by frame and bone");
 }
 
 }  // namespace
@@ -227,14 +209,92 @@ void code_frames(Coder& code, FixupModel& model, const Skeleton& skeleton, int b
 std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skeleton, int begin, int end,
                                        std::span<const FixUp> fixups) {
   Writer w;
-  code_frames(w, model, skeleton, begin, end, fixups, nullptr);
+  code_frames(w, model, skeleton, begin, end, fixups);
   return w.out.finish();
 }
+
+namespace {
+
+// code_frames' walk for reading, written for the decoder's hot loop: records are made in
+// place in `out` (a bone's prediction is its record of the frame before), no copies.
+void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, std::vector<FixUp>& out) {
+  struct Bone {
+    int bone, dofs, channel, groups;
+    SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
+    SymbolCdf* change;    // its first channel's four
+  };
+  std::vector<Bone> bones;
+  const std::vector<int> offsets = skeleton.channel_offsets();
+  for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
+    const int dofs = static_cast<int>(skeleton.bones[k].dofs.size()), bone = static_cast<int>(k);
+    if (dofs == 0) continue;
+    const int groups = FixupModel::group_count(dofs);
+    bones.push_back({bone, dofs, offsets[k], groups,
+                     {model.groups_of(bone, 0), groups > 1 ? model.groups_of(bone, 1) : nullptr,
+                      groups > 2 ? model.groups_of(bone, 2) : nullptr},
+                     model.changes_of(offsets[k])});
+  }
+  const std::size_t n = bones.size();
+  std::vector<std::uint8_t> symbol_before(3 * n, 0), symbol_now(3 * n, 0);
+  std::vector<std::uint8_t> context_before(skeleton.channel_count(), 0), context_now(context_before.size(), 0);
+  std::vector<std::size_t> record_before(n, 0), record_now(n, 0);  // index in `out` of the bone's last record
+  int previous_any = 0;
+  for (int f = begin; f < end; ++f) {
+    const int any = r.in.symbol(model.frame(previous_any));
+    previous_any = any;
+    if (!any) {
+      std::fill(symbol_before.begin(), symbol_before.end(), 0);
+      std::fill(context_before.begin(), context_before.end(), 0);
+      continue;
+    }
+    for (std::size_t b = 0; b < n; ++b) {  // the groups
+      const Bone& bone = bones[b];
+      const std::uint8_t* before = &symbol_before[3 * b];
+      std::uint8_t* now = &symbol_now[3 * b];
+      const int first = r.in.symbol(bone.group[0][before[0]]);
+      now[0] = static_cast<std::uint8_t>(first);
+      now[1] = now[2] = 0;
+      for (int g = 1; g < bone.groups && first != 0; ++g) now[g] = static_cast<std::uint8_t>(r.in.symbol(bone.group[g][before[g]]));
+    }
+    for (std::size_t b = 0; b < n; ++b) {  // the changes, each fixed bone's record made in place
+      const Bone& bone = bones[b];
+      const std::uint8_t* now = &symbol_now[3 * b];
+      std::uint8_t* contexts = &context_now[bone.channel];
+      if (now[0] == 0) {
+        std::fill_n(contexts, bone.dofs, 0);
+        continue;
+      }
+      int mask = now[0] - 1;
+      for (int g = 1; g < bone.groups; ++g) mask |= now[g] << (3 * g);
+      const bool had = symbol_before[3 * b] != 0;
+      record_now[b] = out.size();
+      FixUp& record = out.emplace_back();
+      record.frame = f;
+      record.bone = bone.bone;
+      record.delta.resize(static_cast<std::size_t>(bone.dofs));
+      const FixUpDelta* predicted = had ? &out[record_before[b]].delta : nullptr;
+      for (int q = 0; q < bone.dofs; ++q) {
+        const int channel = bone.channel + q;
+        std::int64_t v = 0;
+        if (mask >> q & 1) code_change(r, bone.change[4 * q + (had ? 1 + context_before[channel] : 0)], v);
+        contexts[q] = change_context(v);
+        record.delta[q] = add_difference(predicted ? (*predicted)[q] : 0, v);
+      }
+    }
+    r.check();
+    std::swap(symbol_before, symbol_now);
+    std::swap(context_before, context_now);
+    std::swap(record_before, record_now);
+  }
+  r.check();
+}
+
+}  // namespace
 
 void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
                  int end, std::vector<FixUp>& out) {
   Reader r{RansReader(data, size)};
-  code_frames(r, model, skeleton, begin, end, {}, &out);
+  read_frames(r, model, skeleton, begin, end, out);
   if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
 }
 
@@ -242,7 +302,7 @@ void count_fixups(FixupModel& model, const Skeleton& skeleton, int begin, int en
                   std::vector<std::uint64_t>& counts) {
   MOCAPZ_EXPECTS(counts.size() == model.symbol_count(), "a count per symbol of every distribution");
   Counter c{&model, &counts};
-  code_frames(c, model, skeleton, begin, end, fixups, nullptr);
+  code_frames(c, model, skeleton, begin, end, fixups);
 }
 
 }  // namespace mocapz::codec

@@ -52,6 +52,10 @@ class FixupModel {
     return cdf_[group_base_[bone][group] + previous_symbol];
   }
   SymbolCdf& change(int channel, int context) { return cdf_[change_base_ + 4 * channel + context]; }
+  // The same distributions as the reader's hot loop takes them: a bone group's first, a
+  // channel's four.
+  SymbolCdf* groups_of(int bone, int group) { return &cdf_[group_base_[bone][group]]; }
+  SymbolCdf* changes_of(int channel) { return &cdf_[change_base_ + 4 * channel]; }
   // A symbol's counter: its distribution's place in cdf_ and the symbol.
   std::size_t counter(const SymbolCdf& cdf, int symbol) const { return symbol_offset_[&cdf - cdf_.data()] + symbol; }
 
