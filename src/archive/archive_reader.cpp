@@ -382,6 +382,17 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   if (codec::topology_key(*m.skeleton) != cb.topology)
     throw ArchiveError(path_ + ": motion " + m.name + ": its skeleton does not match its codebook's topology");
   check_decode_memory(i, m, cb);
+  // At most one fix-up record per frame read and bone with dofs (within the memory just
+  // checked): reserved once, so reading them never copies them to grow (a copy's fresh pages
+  // were a tenth of `verify`: docs/PIPELINE.md "Format 6").
+  if (format_version_ >= 5 && window.count > 0) {
+    const int segment = codec::kFixupSegmentFrames;
+    const int first = window.first / segment * segment;
+    const int end = std::min(m.frame_count, (window.first + window.count - 1) / segment * segment + segment);
+    const auto moving = std::count_if(m.skeleton->bones.begin(), m.skeleton->bones.end(),
+                                      [](const Bone& b) { return !b.dofs.empty(); });
+    m.fixups.reserve(static_cast<std::size_t>(end - first) * static_cast<std::size_t>(moving));
+  }
   const std::vector<std::uint8_t> bytes =
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
