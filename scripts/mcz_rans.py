@@ -115,17 +115,18 @@ def read_segment(data, bones, offsets, begin, end, priors, fixups):
             before, before_context = {}, {}
             continue
         now, now_context = {}, {}
-        for k in range(len(bones)):
+        for k in range(len(bones)):  # every bone's group symbols, then every fixed bone's changes
             if not dofs[k]:
                 continue
-            had = before.get((k, 0), 0) != 0
-            first = dec.symbol(group_cdf[k, 0][before.get((k, 0), 0)])
-            now[k, 0] = first
-            if first == 0:
-                continue
-            mask = first - 1
-            for g in range(1, len(_groups(dofs[k]))):
+            now[k, 0] = dec.symbol(group_cdf[k, 0][before.get((k, 0), 0)])
+            for g in range(1, len(_groups(dofs[k])) if now[k, 0] else 0):
                 now[k, g] = dec.symbol(group_cdf[k, g][before.get((k, g), 0)])
+        for k in range(len(bones)):
+            if not dofs[k] or now[k, 0] == 0:
+                continue
+            had = before.get((k, 0), 0) != 0
+            mask = now[k, 0] - 1
+            for g in range(1, len(_groups(dofs[k]))):
                 mask |= now[k, g] << (3 * g)
             deltas = []
             for q in range(dofs[k]):
