@@ -272,13 +272,14 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
       record.frame = f;
       record.bone = bone.bone;
       record.delta.resize(static_cast<std::size_t>(bone.dofs));
-      const FixUpDelta* predicted = had ? &out[record_before[b]].delta : nullptr;
-      for (int q = 0; q < bone.dofs; ++q) {
-        const int channel = bone.channel + q;
+      if (had) record.delta = out[record_before[b]].delta;  // the prediction, then the changes added
+      std::fill_n(contexts, bone.dofs, 0);
+      for (unsigned left = static_cast<unsigned>(mask); left != 0; left &= left - 1) {  // the changing dofs only
+        const int q = std::countr_zero(left);
         std::int64_t v = 0;
-        if (mask >> q & 1) code_change(r, bone.change[4 * q + (had ? 1 + context_before[channel] : 0)], v);
+        code_change(r, bone.change[4 * q + (had ? 1 + context_before[bone.channel + q] : 0)], v);
         contexts[q] = change_context(v);
-        record.delta[q] = add_difference(predicted ? (*predicted)[q] : 0, v);
+        record.delta[q] = add_difference(record.delta[q], v);
       }
     }
     r.check();
