@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstdlib>
+#include <cstring>
 
 
 namespace mocapz::codec {
@@ -236,7 +237,10 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
   }
   const std::size_t n = bones.size();
   std::vector<std::uint8_t> symbol_before(3 * n, 0), symbol_now(3 * n, 0);
-  std::vector<std::uint8_t> context_before(skeleton.channel_count(), 0), context_now(context_before.size(), 0);
+  // Each channel's context; a bone clears its own with one 8-byte store (≥ its dofs), which
+  // may reach into the next bones' (written after it) and into 8 bytes of padding.
+  std::vector<std::uint8_t> context_before(skeleton.channel_count() + 8, 0), context_now(context_before.size(), 0);
+  auto clear = [](std::uint8_t* contexts) { std::memset(contexts, 0, 8); };
   std::vector<std::size_t> record_before(n, 0), record_now(n, 0);  // index in `out` of the bone's last record
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
@@ -260,10 +264,8 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
       const Bone& bone = bones[b];
       const std::uint8_t* now = &symbol_now[3 * b];
       std::uint8_t* contexts = &context_now[bone.channel];
-      if (now[0] == 0) {
-        std::fill_n(contexts, bone.dofs, 0);
-        continue;
-      }
+      clear(contexts);
+      if (now[0] == 0) continue;
       int mask = now[0] - 1;
       for (int g = 1; g < bone.groups; ++g) mask |= now[g] << (3 * g);
       const bool had = symbol_before[3 * b] != 0;
@@ -273,7 +275,6 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
       record.bone = bone.bone;
       record.delta.resize(static_cast<std::size_t>(bone.dofs));
       if (had) record.delta = out[record_before[b]].delta;  // the prediction, then the changes added
-      std::fill_n(contexts, bone.dofs, 0);
       for (unsigned left = static_cast<unsigned>(mask); left != 0; left &= left - 1) {  // the changing dofs only
         const int q = std::countr_zero(left);
         std::int64_t v = 0;

@@ -87,9 +87,11 @@ class FixUpDelta {
   FixUpDelta() = default;
   explicit FixUpDelta(std::size_t n) { resize(n); }
   FixUpDelta(const std::vector<std::int32_t>& v);  // throws ContractViolation past kCapacity
-  void resize(std::size_t n) {  // new values 0; the same check
+  // New values 0; the same check. The values past size() are kept 0 (a shrink clears them),
+  // so growing writes nothing: the decoder makes a record per fixed bone and frame.
+  void resize(std::size_t n) {
     if (n > kCapacity) too_many_dofs();
-    for (std::size_t i = size_; i < n; ++i) value_[i] = 0;
+    for (std::size_t i = n; i < size_; ++i) value_[i] = 0;
     size_ = static_cast<std::uint8_t>(n);
   }
   std::size_t size() const { return size_; }
