@@ -133,17 +133,6 @@ class RansReader {
     }
     return value;
   }
-  // 0 to 15 bits; none reads nothing and leaves the states (no branch: the count is data).
-  std::uint32_t low_bits(int count) {
-    const std::uint32_t x = x_, y = y_;
-    const int shift = SymbolCdf::kTotalBits - count;
-    const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
-    std::uint32_t moved = (x >> SymbolCdf::kTotalBits << shift) + (slot & ((1u << shift) - 1));
-    renormalize(moved);  // moved = x when count is 0: no word is due
-    x_ = count > 0 ? y : x;
-    y_ = count > 0 ? moved : y;
-    return slot >> shift;
-  }
   bool overrun() const { return overrun_; }
   // Whether the stream ended where it should: every word read and both states back at the
   // start (a corrupt or truncated stream almost never is).
