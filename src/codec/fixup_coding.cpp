@@ -1,5 +1,7 @@
 #include "fixup_coding.hpp"
 
+#include "codec/streams.hpp"
+
 #include <bit>
 #include <cstdlib>
 #include <cstring>
@@ -298,6 +300,29 @@ void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, 
   Reader r{RansReader(data, size)};
   read_frames(r, model, skeleton, begin, end, out);
   if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
+}
+
+std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skeleton, int frames,
+                                        std::span<const FixUp> fixups) {
+  Writer w;
+  std::size_t first = 0;
+  for (int begin = 0; begin < frames; begin += kFixupSegmentFrames) {
+    const int end = std::min(frames, begin + kFixupSegmentFrames);
+    std::size_t last = first;
+    while (last < fixups.size() && fixups[last].frame < end) ++last;
+    code_frames(w, model, skeleton, begin, end, fixups.subspan(first, last - first));
+    first = last;
+  }
+  MOCAPZ_EXPECTS(first == fixups.size(), "fix-ups of the motion's frames, sorted by frame and bone");
+  return w.out.finish();
+}
+
+void unpack_segments(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int frames,
+                     std::vector<FixUp>& out) {
+  Reader r{RansReader(data, size)};
+  for (int begin = 0; begin < frames; begin += kFixupSegmentFrames)
+    read_frames(r, model, skeleton, begin, std::min(frames, begin + kFixupSegmentFrames), out);
+  MOCAPZ_EXPECTS(r.in.finished(), "a pack read back whole");
 }
 
 void count_fixups(FixupModel& model, const Skeleton& skeleton, int begin, int end, std::span<const FixUp> fixups,

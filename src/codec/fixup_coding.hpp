@@ -79,6 +79,12 @@ std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skelet
 // The same frames read back, appended to `out`; CorruptStreamError on corrupt bytes.
 void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
                  int end, std::vector<FixUp>& out);
+// A motion's fix-ups, every segment's walk in one coder from `model` as it is (the encoder's
+// in-memory pack, streams.hpp pack_fixups), and read back (appended to `out`).
+std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skeleton, int frames,
+                                        std::span<const FixUp> fixups);
+void unpack_segments(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int frames,
+                     std::vector<FixUp>& out);
 // Adds to `counts` (model.symbol_count()) how often each symbol of each distribution is coded.
 void count_fixups(FixupModel& model, const Skeleton& skeleton, int begin, int end, std::span<const FixUp> fixups,
                   std::vector<std::uint64_t>& counts);

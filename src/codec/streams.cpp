@@ -503,31 +503,22 @@ std::vector<std::uint16_t> fixup_priors_from(const Skeleton& skeleton, const Fix
 
 void pack_fixups(EncodedMotion& motion) {
   if (motion.fixups_packed()) return;
-  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
-  ctx.start_fixups({});
-  Writer w;
-  // Segment by segment (one coder throughout): the values coded are the stream's own, so
-  // whatever the stream can hold, so can the pack.
-  for_each_fixup_segment(motion.frame_count, [&](int, int begin, int end) {
-    const std::span<const FixUp> part = fixups_in(motion.fixups, begin, end);
-    std::vector<FixUp> frames(part.begin(), part.end());  // the walk assigns what it codes
-    code_fixups(w, ctx, *motion.skeleton, begin, end, frames);
-  });
+  FixupModel model(*motion.skeleton);
+  model.start({});  // even odds, adapting across the segments
+  motion.packed_fixups = pack_segments(model, *motion.skeleton, motion.frame_count, motion.fixups);
   motion.packed_fixup_count = motion.fixups.size();
-  motion.packed_fixups = w.enc.finish();
-  MOCAPZ_EXPECTS(motion.fixups_packed(), "a finished range coder writes bytes");
+  MOCAPZ_EXPECTS(motion.fixups_packed(), "a finished coder writes bytes");
   motion.fixups = {};
 }
 
 const std::vector<FixUp>& fixups_of(const EncodedMotion& motion, std::vector<FixUp>& storage) {
   if (!motion.fixups_packed()) return motion.fixups;
-  MotionContexts ctx(static_cast<int>(motion.skeleton->bones.size()), motion.skeleton->channel_count());
-  ctx.start_fixups({});
-  Reader r{RangeDecoder(motion.packed_fixups.data(), motion.packed_fixups.size())};
+  FixupModel model(*motion.skeleton);
+  model.start({});
   storage.clear();
   storage.reserve(motion.packed_fixup_count);
-  for_each_fixup_segment(motion.frame_count,
-                         [&](int, int begin, int end) { code_fixups(r, ctx, *motion.skeleton, begin, end, storage); });
+  unpack_segments(motion.packed_fixups.data(), motion.packed_fixups.size(), model, *motion.skeleton, motion.frame_count,
+                  storage);
   MOCAPZ_EXPECTS(storage.size() == motion.packed_fixup_count, "packed fix-ups read back whole");
   return storage;
 }

@@ -40,12 +40,11 @@ std::vector<std::uint16_t> fixup_priors_from(const Skeleton& skeleton, const Fix
 // one P(0) per binary decision in steps of 16; 6: fixup_coding.hpp's).
 bool valid_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors, int stream_version);
 
-// A finished motion's fix-ups packed in place: range coded with even priors, the values the
-// stream's segments code (so whatever a stream holds, a pack does) in one coder, so an
-// encoder holds a few bytes a frame instead of a record per fixed bone until the priors are
-// known and the stream is written (docs/PIPELINE.md). Every reader of an EncodedMotion takes
-// either form through fixups_of: the motion's own records, or the packed ones read into
-// `storage`.
+// A finished motion's fix-ups packed in place: coded as the stream's segments are (format
+// 6's walk, even odds, one coder for all), so an encoder holds a few bytes a frame instead
+// of a record per fixed bone until the priors are known and the stream is written
+// (docs/PIPELINE.md). Every reader of an EncodedMotion takes either form through fixups_of:
+// the motion's own records, or the packed ones read into `storage`.
 void pack_fixups(EncodedMotion& motion);
 const std::vector<FixUp>& fixups_of(const EncodedMotion& motion, std::vector<FixUp>& storage);
 // The fix-ups alone coded the same way (to report how many bytes they take).
