@@ -1,11 +1,10 @@
 #include "fixup_coding.hpp"
 
-#include "codec/streams.hpp"
-
 #include <bit>
 #include <cstdlib>
 #include <cstring>
 
+#include "codec/streams.hpp"
 
 namespace mocapz::codec {
 
@@ -88,15 +87,12 @@ struct Writer {
   RansWriter out;
   void symbol(SymbolCdf& cdf, int& s) { out.symbol(cdf, s); }
   void bits(std::uint32_t& v, int count) { out.bits(v, count); }
-  void low_bits(std::uint32_t& v, int count) { out.bits(v, count); }
-  void check() {}
 };
 struct Reader {
   static constexpr bool kWriting = false;
   RansReader in;
   void symbol(SymbolCdf& cdf, int& s) { s = in.symbol(cdf); }
   void bits(std::uint32_t& v, int count) { v = in.bits(count); }
-  void low_bits(std::uint32_t& v, int count) { v = in.bits(count); }
   // Reading past the end yields zeros (rans.hpp): checked once a frame, before its records are used.
   void check() {
     if (in.overrun()) throw CorruptStreamError("corrupt stream: truncated fix-ups");
@@ -108,8 +104,6 @@ struct Counter {
   std::vector<std::uint64_t>* counts;
   void symbol(SymbolCdf& cdf, int& s) { ++(*counts)[model->counter(cdf, s)]; }  // the contexts do not depend on adapting
   void bits(std::uint32_t&, int) {}
-  void low_bits(std::uint32_t&, int) {}
-  void check() {}
 };
 
 // Per class: its first |v| and how many low bits follow (class 7, the escape: see below).
@@ -117,7 +111,6 @@ constexpr std::uint32_t kClassBase[kEscapeClass + 1] = {1, 2, 3, 5, 9, 17, 33, k
 constexpr int kClassBits[kEscapeClass + 1] = {0, 0, 1, 2, 3, 4, 5, 0};
 
 // One change v ≠ 0 of a channel (the mask said it changes); |v| < 2^32 (two int32s apart).
-// Classes 0–6 take no branch on which they are (the low bits are read as 0 to 5 bits).
 template <typename Coder>
 void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
   std::uint64_t m = static_cast<std::uint64_t>(v < 0 ? -v : v);
@@ -133,7 +126,7 @@ void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
     m = std::uint64_t(rest) + kEscapeBase;
   } else {
     std::uint32_t low = static_cast<std::uint32_t>(m - kClassBase[c]);
-    code.low_bits(low, kClassBits[c]);
+    code.bits(low, kClassBits[c]);
     m = kClassBase[c] + low;
   }
   v = (symbol & 1) ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
