@@ -183,6 +183,9 @@ else
   echo "*** WARNING: $data missing: CLI tests on real data SKIPPED ***"
 fi
 
+# info names the archive's own format version, not the one this build writes.
+check "info of a format-5 archive" 0 "$mocapz" info "$fixtures/archive/format5_no_components.mcz.h5"
+contains "info says format 5" "mocapz archive, format_version 5"
 check "missing input" 3 "$mocapz" info "$work/does-not-exist"
 contains "missing input named" "does-not-exist: no such file or folder"
 check "no subcommand" 2 "$mocapz"

@@ -69,7 +69,7 @@ int run_archive_info(const std::string& path, bool json, std::uint64_t max_memor
     std::cout << out.dump(2) << "\n";
     return exit_code::kOk;
   }
-  std::printf("%s: mocapz archive, format_version %lld\n", path.c_str(), static_cast<long long>(archive::kFormatVersion));
+  std::printf("%s: mocapz archive, format_version %lld\n", path.c_str(), static_cast<long long>(reader.format_version()));
   std::printf("motions %d, frames %lld, %.1f s of motion; max joint error %.3f cm (tolerance %.3g cm)\n",
               reader.motion_count(), frames, seconds, worst, reader.settings().tolerance_cm);
   std::printf("bytes: file %llu = codebooks %llu + motion streams %llu + index %llu + skeletons %llu + manifest %llu + HDF5 structure\n",
