@@ -3,6 +3,7 @@
 // overflow an int. The cases tests/fuzz found (docs/RELIABILITY.md) are kept here.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <limits>
@@ -227,7 +228,9 @@ TEST(Streams, FixupsOfEverySizeReadBackExactlyFromTheirPriors) {
         if (r % 3 == 0) continue;  // unchanged
         fix.delta[d] = r % 89 == 0   ? (r % 2 ? std::numeric_limits<std::int32_t>::max() : std::numeric_limits<std::int32_t>::min())
                        : r % 13 == 0 ? static_cast<std::int32_t>(r % 100000) - 50000
-                                     : fix.delta[d] + static_cast<std::int32_t>(r % 9) - 4;
+                                     : static_cast<std::int32_t>(std::clamp<std::int64_t>(
+                                           std::int64_t(fix.delta[d]) + static_cast<std::int64_t>(r % 9) - 4,
+                                           std::numeric_limits<std::int32_t>::min(), std::numeric_limits<std::int32_t>::max()));
       }
       last[k] = fix.delta;
       m.fixups.push_back(fix);
