@@ -7,7 +7,7 @@ TOTAL_BITS = 15
 TOTAL = 1 << TOTAL_BITS  # SymbolCdf::kTotal
 MIN_FREQUENCY = 4  # SymbolCdf::kMinFrequency
 ADAPT_SHIFT = 6  # SymbolCdf::kAdaptShift
-PRIOR_UNIT = 64  # SymbolCdf::kPriorUnit
+PRIOR_UNIT = 128  # SymbolCdf::kPriorUnit
 STATE_LOW = 1 << 16  # RansReader::kLow
 ESCAPE_CLASS, ESCAPE_BASE = 7, 65  # fixup_coding.cpp
 
@@ -98,10 +98,13 @@ def _change(dec, cdf):
 
 def read_segment(data, bones, offsets, begin, end, priors, fixups):
     """Frames [begin, end) of one segment, appended to fixups as (frame, bone, [deltas])."""
-    supply = iter(priors) if priors is not None else None
+    supply = iter(priors) if priors is not None else None  # each prior's step up from the one before
 
     def cdf(n):
-        return SymbolCdf(n, [next(supply) for _ in range(n - 1)] if supply else None)
+        if not supply:
+            return SymbolCdf(n)
+        steps = [next(supply) for _ in range(n - 1)]
+        return SymbolCdf(n, [sum(steps[:i + 1]) for i in range(n - 1)])
 
     dofs = [len(d) for _, _, d in bones]
     frame_cdf = [cdf(2), cdf(2)]

@@ -105,15 +105,15 @@ TEST(Rans, AdaptationIsThePlainLoopsAndKeepsEverySymbolCodable) {
 }
 
 TEST(Rans, PriorsPlaceTheBoundsAndBadOnesAreRefused) {
-  const std::uint16_t priors[3] = {100, 100, 511};
+  const std::uint16_t priors[3] = {100, 100, SymbolCdf::kPriorSteps};
   ASSERT_TRUE(SymbolCdf::valid_priors(4, priors));
   SymbolCdf c;
   c.reset(4, priors);
-  EXPECT_EQ(c.edge[1], 4 + 64 * 100);
-  EXPECT_EQ(c.edge[2], 8 + 64 * 100);  // an unseen symbol keeps its minimum
-  EXPECT_EQ(c.edge[3], 12 + 64 * 511);
+  EXPECT_EQ(c.edge[1], 4 + SymbolCdf::kPriorUnit * 100);
+  EXPECT_EQ(c.edge[2], 8 + SymbolCdf::kPriorUnit * 100);  // an unseen symbol keeps its minimum
+  EXPECT_EQ(c.edge[3], 12 + SymbolCdf::kPriorUnit * SymbolCdf::kPriorSteps);
   expect_valid(c);
-  const std::uint16_t falling[2] = {200, 100}, too_big[2] = {0, 512};
+  const std::uint16_t falling[2] = {200, 100}, too_big[2] = {0, SymbolCdf::kPriorSteps + 1};
   EXPECT_FALSE(SymbolCdf::valid_priors(3, falling));
   EXPECT_FALSE(SymbolCdf::valid_priors(3, too_big));
 }

@@ -255,3 +255,24 @@ TEST(Streams, FixupsOfEverySizeReadBackExactlyFromTheirPriors) {
   other.fixup_priors.pop_back();
   EXPECT_THROW(read_motion_stream(bytes, other, back), CorruptStreamError);
 }
+
+// Format 6 stores each prior as its step up from the one before (docs/FORMAT.md): the steps
+// read back to the same priors, and steps no encoder writes are refused.
+TEST(Streams, StoredFixupPriorsReadBackAndBadStepsAreRefused) {
+  MicroMotion s;
+  // Priors learnt from some made-up fix-ups of the root (6 dofs).
+  s.motion.frame_count = 64;
+  for (int f = 0; f < 64; ++f) s.motion.fixups.push_back({f, 0, FixUpDelta(std::vector<std::int32_t>{f % 3, 0, -f % 5, 1, 0, f % 7})});
+  const std::vector<std::uint16_t> priors = fixup_priors_from(*s.motion.skeleton, count_fixup_symbols(s.motion));
+  const std::vector<std::int16_t> stored = stored_fixup_priors(*s.motion.skeleton, priors);
+  std::vector<std::uint16_t> back;
+  ASSERT_TRUE(fixup_priors_from_stored(*s.motion.skeleton, stored, back));
+  EXPECT_EQ(back, priors);
+  std::vector<std::int16_t> negative = stored, too_much = stored, short_by_one = stored;
+  negative[1] = -1;
+  too_much[0] = 300;  // more than the 255 steps a distribution has
+  short_by_one.pop_back();
+  EXPECT_FALSE(fixup_priors_from_stored(*s.motion.skeleton, negative, back));
+  EXPECT_FALSE(fixup_priors_from_stored(*s.motion.skeleton, too_much, back));
+  EXPECT_FALSE(fixup_priors_from_stored(*s.motion.skeleton, short_by_one, back));
+}

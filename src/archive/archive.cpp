@@ -96,11 +96,12 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
     write_vector(c.get(), "basis_stream", basis, Storage{false, 16384});  // entropy-coded: deflate finds nothing
     write_vector(c.get(), "basis_stream_offset", basis_offset);
     if (!cb.fixup_priors.empty()) {
-      // int16, a type every reader of the archive already has: the priors are 0 to 511.
-      write_vector(c.get(), "fixup_priors", std::vector<std::int16_t>(cb.fixup_priors.begin(), cb.fixup_priors.end()));
+      // Each prior's step up, 0 to 255: one byte.
+      const std::vector<std::int16_t> steps = codec::stored_fixup_priors(*cb.reference, cb.fixup_priors);
+      write_vector(c.get(), "fixup_priors", std::vector<std::uint8_t>(steps.begin(), steps.end()));
       describe(c.get(), "fixup_priors",
-               "where each fix-up segment's adaptive distributions start (docs/FORMAT.md): per distribution its "
-               "cumulative shares in 511 steps, the frame flags, every bone's groups, then every channel's changes");
+               "where each fix-up segment's adaptive distributions start (docs/FORMAT.md): per distribution the steps "
+               "up of its cumulative shares in 255ths, the frame flags, every bone's groups, then every channel's changes");
     }
     describe(c.get(), "components", "p_c: principal components kept, per cluster");
     describe(c.get(), "mean_q", "cluster means, clusters × dimension, in units of the mean_step_cm attribute");

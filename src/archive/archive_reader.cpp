@@ -278,8 +278,10 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
       for (const std::uint8_t q : f.read_vector<std::uint8_t>(group + "/fixup_priors"))
         cb->fixup_priors.push_back(static_cast<std::uint16_t>(16 * q));  // P(0) × 128, checked below
     } else {
-      for (const std::int16_t p : f.read_vector<std::int16_t>(group + "/fixup_priors"))
-        cb->fixup_priors.push_back(static_cast<std::uint16_t>(p));  // a negative one becomes > 511: refused below
+      const std::vector<std::uint8_t> bytes = f.read_vector<std::uint8_t>(group + "/fixup_priors");
+      if (!codec::fixup_priors_from_stored(*cb->reference, std::vector<std::int16_t>(bytes.begin(), bytes.end()),
+                                           cb->fixup_priors))
+        throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not steps of its skeleton's fix-up priors");
     }
     if (!codec::valid_fixup_priors(*cb->reference, cb->fixup_priors, static_cast<int>(format_version_)))
       throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not priors of its skeleton's fix-up contexts");

@@ -44,6 +44,13 @@ void FixupModel::start(const std::vector<std::uint16_t>& priors) {
   }
 }
 
+namespace {
+// Prior j (1 … n − 1) of even odds over n symbols.
+std::uint16_t even_prior(int j, int n) {
+  return static_cast<std::uint16_t>((std::uint64_t(SymbolCdf::kPriorSteps) * j * 2 + n) / (2 * n));
+}
+}  // namespace
+
 std::vector<std::uint16_t> FixupModel::priors_from(const std::vector<std::uint64_t>& counts) const {
   MOCAPZ_EXPECTS(counts.size() == symbol_count(), "a count per symbol of every distribution");
   std::vector<std::uint16_t> priors;
@@ -56,8 +63,8 @@ std::vector<std::uint16_t> FixupModel::priors_from(const std::vector<std::uint64
     std::uint64_t below = 0;
     for (int j = 1; j < n; ++j) {
       below += c[j - 1];
-      const std::uint64_t steps = total == 0 ? (std::uint64_t(SymbolCdf::kPriorSteps) * j * 2 + n) / (2 * n)
-                                             : (std::uint64_t(SymbolCdf::kPriorSteps) * below * 2 + total) / (2 * total);
+      const std::uint64_t steps = total == 0 ? even_prior(j, n)
+                                                             : (std::uint64_t(SymbolCdf::kPriorSteps) * below * 2 + total) / (2 * total);
       priors.push_back(static_cast<std::uint16_t>(steps));
     }
   }
@@ -69,6 +76,29 @@ bool FixupModel::valid_priors(const std::vector<std::uint16_t>& priors) const {
   for (std::size_t i = 0; i < cdf_.size(); ++i)
     for (std::size_t j = prior_offset_[i]; j < prior_offset_[i + 1]; ++j)
       if (priors[j] > SymbolCdf::kPriorSteps || (j > prior_offset_[i] && priors[j] < priors[j - 1])) return false;
+  return true;
+}
+
+std::vector<std::int16_t> FixupModel::stored_priors(const std::vector<std::uint16_t>& priors) const {
+  MOCAPZ_EXPECTS(valid_priors(priors), "priors of this model");
+  std::vector<std::int16_t> stored(priors.size());
+  for (std::size_t i = 0; i < cdf_.size(); ++i)
+    for (std::size_t j = prior_offset_[i]; j < prior_offset_[i + 1]; ++j)
+      stored[j] = static_cast<std::int16_t>(priors[j] - (j > prior_offset_[i] ? priors[j - 1] : 0));
+  return stored;
+}
+
+bool FixupModel::priors_from_stored(const std::vector<std::int16_t>& stored, std::vector<std::uint16_t>& priors) const {
+  if (stored.size() != prior_count()) return false;
+  priors.assign(stored.size(), 0);
+  for (std::size_t i = 0; i < cdf_.size(); ++i) {
+    int sum = 0;
+    for (std::size_t j = prior_offset_[i]; j < prior_offset_[i + 1]; ++j) {
+      if (stored[j] < 0 || stored[j] > SymbolCdf::kPriorSteps - sum) return false;
+      sum += stored[j];
+      priors[j] = static_cast<std::uint16_t>(sum);
+    }
+  }
   return true;
 }
 

@@ -46,6 +46,11 @@ class FixupModel {
   std::vector<std::uint16_t> priors_from(const std::vector<std::uint64_t>& counts) const;
   // Whether `priors` could come from priors_from (count, range, order).
   bool valid_priors(const std::vector<std::uint16_t>& priors) const;
+  // The priors as an archive stores them: per distribution each one's step up from the one
+  // before (the first's from 0), and back (false unless there is one per prior, none
+  // negative and each distribution's adding up to at most kPriorSteps).
+  std::vector<std::int16_t> stored_priors(const std::vector<std::uint16_t>& priors) const;
+  bool priors_from_stored(const std::vector<std::int16_t>& stored, std::vector<std::uint16_t>& priors) const;
 
   SymbolCdf& frame(int previous_any) { return cdf_[previous_any]; }
   SymbolCdf& group(int bone, int group, int previous_symbol) {

@@ -27,14 +27,14 @@ bool SymbolCdf::valid_priors(int symbols, const std::uint16_t* priors) {
 
 void SymbolCdf::reset(int symbols, const std::uint16_t* priors) {
   MOCAPZ_EXPECTS(symbols >= 2 && symbols <= kMaxSymbols && valid_priors(symbols, priors),
-                 "2 to 16 symbols, priors non-decreasing, each at most 511");
+                 "2 to 16 symbols, priors non-decreasing, each at most kPriorSteps");
   reset_valid(symbols, priors);
 }
 
 void SymbolCdf::reset_valid(int symbols, const std::uint16_t* priors) {
   size = symbols;
   edge[0] = 0;
-  // The largest bound is (size − 1)·4 + 64·511 ≤ 32764: every symbol keeps ≥ 4 of 2^15.
+  // The largest bound is (size − 1)·4 + 128·255 ≤ 32700: every symbol keeps ≥ 4 of 2^15.
   for (int i = 1; i < symbols; ++i) edge[i] = static_cast<std::uint16_t>(i * kMinFrequency + kPriorUnit * priors[i - 1]);
   edge[symbols] = static_cast<std::uint16_t>(kTotal);
   for (int i = symbols + 1; i <= kMaxSymbols; ++i) edge[i] = 0xFFFF;

@@ -32,7 +32,7 @@ struct SymbolCdf {
   static constexpr int kAdaptShift = 6;
   // A stored prior p (0 to kPriorSteps) puts a bound kPriorUnit · p above the symbols'
   // minimum frequencies.
-  static constexpr int kPriorUnit = 64, kPriorSteps = 511;
+  static constexpr int kPriorUnit = 128, kPriorSteps = 255;
 
   std::uint16_t edge[kMaxSymbols + 1] = {};
   int size = 0;

@@ -477,6 +477,15 @@ bool valid_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_
          std::all_of(priors.begin(), priors.end(), [](std::uint16_t p) { return p >= 16 && p <= 2032 && p % 16 == 0; });
 }
 
+std::vector<std::int16_t> stored_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors) {
+  return FixupModel(skeleton).stored_priors(priors);
+}
+
+bool fixup_priors_from_stored(const Skeleton& skeleton, const std::vector<std::int16_t>& stored,
+                              std::vector<std::uint16_t>& priors) {
+  return FixupModel(skeleton).priors_from_stored(stored, priors);
+}
+
 void FixupSymbolCounts::add(const FixupSymbolCounts& other) {
   if (counts.empty()) {
     *this = other;

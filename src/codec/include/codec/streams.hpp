@@ -39,6 +39,11 @@ std::vector<std::uint16_t> fixup_priors_from(const Skeleton& skeleton, const Fix
 // Whether `priors` are a codebook's fix-up priors for `skeleton` in that stream version (5:
 // one P(0) per binary decision in steps of 16; 6: fixup_coding.hpp's).
 bool valid_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors, int stream_version);
+// Stream 6's priors as an archive stores them (each one's step up from the one before in its
+// distribution: docs/FORMAT.md) and back; false for values no encoder stores.
+std::vector<std::int16_t> stored_fixup_priors(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors);
+bool fixup_priors_from_stored(const Skeleton& skeleton, const std::vector<std::int16_t>& stored,
+                              std::vector<std::uint16_t>& priors);
 
 // A finished motion's fix-ups packed in place: coded as the stream's segments are (format
 // 6's walk, even odds, one coder for all), so an encoder holds a few bytes a frame instead
