@@ -274,17 +274,16 @@ const codec::Codebook& ArchiveReader::codebook(int index) {
       throw ArchiveError(path_ + ": /" + group + ": basis_q has the wrong length");
   }
   if (format_version_ >= 5 && f.exists(group + "/fixup_priors")) {
+    const std::vector<std::uint8_t> bytes = f.read_vector<std::uint8_t>(group + "/fixup_priors");
+    bool valid;
     if (format_version_ == 5) {
-      for (const std::uint8_t q : f.read_vector<std::uint8_t>(group + "/fixup_priors"))
-        cb->fixup_priors.push_back(static_cast<std::uint16_t>(16 * q));  // P(0) × 128, checked below
-    } else {
-      const std::vector<std::uint8_t> bytes = f.read_vector<std::uint8_t>(group + "/fixup_priors");
-      if (!codec::fixup_priors_from_stored(*cb->reference, std::vector<std::int16_t>(bytes.begin(), bytes.end()),
-                                           cb->fixup_priors))
-        throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not steps of its skeleton's fix-up priors");
+      for (const std::uint8_t q : bytes) cb->fixup_priors.push_back(static_cast<std::uint16_t>(16 * q));  // P(0) × 128
+      valid = codec::valid_fixup_priors(*cb->reference, cb->fixup_priors, 5);
+    } else {  // the stored steps are checked as they are summed
+      valid = codec::fixup_priors_from_stored(*cb->reference, std::vector<std::int16_t>(bytes.begin(), bytes.end()),
+                                              cb->fixup_priors);
     }
-    if (!codec::valid_fixup_priors(*cb->reference, cb->fixup_priors, static_cast<int>(format_version_)))
-      throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not priors of its skeleton's fix-up contexts");
+    if (!valid) throw ArchiveError(path_ + ": /" + group + "/fixup_priors: not priors of its skeleton's fix-up contexts");
   }
   codebooks_[index] = cb;
   return *cb;

@@ -4,8 +4,6 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "codec/streams.hpp"
-
 namespace mocapz::codec {
 
 FixupModel::FixupModel(const Skeleton& skeleton) {
@@ -328,23 +326,16 @@ void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, 
 std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skeleton, int frames,
                                         std::span<const FixUp> fixups) {
   Writer w;
-  std::size_t first = 0;
-  for (int begin = 0; begin < frames; begin += kFixupSegmentFrames) {
-    const int end = std::min(frames, begin + kFixupSegmentFrames);
-    std::size_t last = first;
-    while (last < fixups.size() && fixups[last].frame < end) ++last;
-    code_frames(w, model, skeleton, begin, end, fixups.subspan(first, last - first));
-    first = last;
-  }
-  MOCAPZ_EXPECTS(first == fixups.size(), "fix-ups of the motion's frames, sorted by frame and bone");
+  for_each_fixup_segment(frames, [&](int, int begin, int end) {
+    code_frames(w, model, skeleton, begin, end, fixups_in(fixups, begin, end));
+  });
   return w.out.finish();
 }
 
 void unpack_segments(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int frames,
                      std::vector<FixUp>& out) {
   Reader r{RansReader(data, size)};
-  for (int begin = 0; begin < frames; begin += kFixupSegmentFrames)
-    read_frames(r, model, skeleton, begin, std::min(frames, begin + kFixupSegmentFrames), out);
+  for_each_fixup_segment(frames, [&](int, int begin, int end) { read_frames(r, model, skeleton, begin, end, out); });
   MOCAPZ_EXPECTS(r.in.finished(), "a pack read back whole");
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "codec/model.hpp"
+#include "codec/streams.hpp"
 #include "rans.hpp"
 #include "mocap/error.hpp"
 
@@ -53,14 +54,11 @@ class FixupModel {
   bool priors_from_stored(const std::vector<std::int16_t>& stored, std::vector<std::uint16_t>& priors) const;
 
   SymbolCdf& frame(int previous_any) { return cdf_[previous_any]; }
-  SymbolCdf& group(int bone, int group, int previous_symbol) {
-    return cdf_[group_base_[bone][group] + previous_symbol];
-  }
-  SymbolCdf& change(int channel, int context) { return cdf_[change_base_ + 4 * channel + context]; }
-  // The same distributions as the reader's hot loop takes them: a bone group's first, a
-  // channel's four.
+  // A bone group's distributions (by its symbol a frame before), a channel's four (by context).
   SymbolCdf* groups_of(int bone, int group) { return &cdf_[group_base_[bone][group]]; }
   SymbolCdf* changes_of(int channel) { return &cdf_[change_base_ + 4 * channel]; }
+  SymbolCdf& group(int bone, int group, int previous_symbol) { return groups_of(bone, group)[previous_symbol]; }
+  SymbolCdf& change(int channel, int context) { return changes_of(channel)[context]; }
   // A symbol's counter: its distribution's place in cdf_ and the symbol.
   std::size_t counter(const SymbolCdf& cdf, int symbol) const { return symbol_offset_[&cdf - cdf_.data()] + symbol; }
 
@@ -76,6 +74,24 @@ class FixupModel {
   std::vector<std::size_t> prior_offset_, symbol_offset_;  // per distribution, then the total
   std::size_t change_base_ = 0;
 };
+
+inline int fixup_segments(int frames) { return (frames + kFixupSegmentFrames - 1) / kFixupSegmentFrames; }
+
+// body(s, begin, end) for each fix-up segment s of a motion (streams 5–6): frames [begin, end).
+template <typename Body>
+void for_each_fixup_segment(int frames, Body&& body) {
+  for (int s = 0; s < fixup_segments(frames); ++s) {
+    const int begin = s * kFixupSegmentFrames;
+    body(s, begin, std::min(frames, begin + kFixupSegmentFrames));
+  }
+}
+
+// The records of frames [begin, end) of `fixups` (sorted by frame: a contiguous run of it).
+inline std::span<const FixUp> fixups_in(std::span<const FixUp> fixups, int begin, int end) {
+  auto first = std::lower_bound(fixups.begin(), fixups.end(), begin, [](const FixUp& f, int frame) { return f.frame < frame; });
+  auto last = std::lower_bound(first, fixups.end(), end, [](const FixUp& f, int frame) { return f.frame < frame; });
+  return {first, last};
+}
 
 // Frames [begin, end) coded from `model` as it is (the caller starts it); `fixups` are those
 // frames' (sorted by frame, then bone).

@@ -336,24 +336,6 @@ struct Reader {
 };
 
 
-int fixup_segments(int frames) { return (frames + kFixupSegmentFrames - 1) / kFixupSegmentFrames; }
-
-// body(s, begin, end) for each stream-5 fix-up segment s of a motion: frames [begin, end).
-template <typename Body>
-void for_each_fixup_segment(int frames, Body&& body) {
-  for (int s = 0; s < fixup_segments(frames); ++s) {
-    const int begin = s * kFixupSegmentFrames;
-    body(s, begin, std::min(frames, begin + kFixupSegmentFrames));
-  }
-}
-
-// The records of frames [begin, end) of `fixups` (sorted by frame: a contiguous run of it).
-std::span<const FixUp> fixups_in(const std::vector<FixUp>& fixups, int begin, int end) {
-  auto first = std::lower_bound(fixups.begin(), fixups.end(), begin, [](const FixUp& f, int frame) { return f.frame < frame; });
-  auto last = std::lower_bound(first, fixups.end(), end, [](const FixUp& f, int frame) { return f.frame < frame; });
-  return {first, last};
-}
-
 // The fix-up segments (stream 6), each its own range-coded bytes.
 std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion& motion, const Codebook& codebook) {
   FixupModel model(*motion.skeleton);
