@@ -69,7 +69,8 @@ struct Codebook {
   std::vector<ClusterModel> clusters;
   // Stream 5: where every fix-up segment's adaptive probabilities start, learnt over the
   // topology's motions (streams.hpp fixup_priors_from; their meaning is the stream version's:
-  // 5 P(0) per binary decision, 6 cumulative steps per distribution); empty: even odds.
+  // 5 P(0) per binary decision, 6 per distribution its cumulative shares in 255ths); empty:
+  // even odds.
   std::vector<std::uint16_t> fixup_priors;
 
   int marker_count() const;
