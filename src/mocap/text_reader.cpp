@@ -1,5 +1,7 @@
 #include "mocap/text_reader.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <charconv>
 #include <cstdint>
 #include <cstring>
@@ -151,6 +153,11 @@ void append_number(std::string& out, double v) {
 
 namespace {
 
+// "00" "01" … "99": a number's digits two at a time.
+constexpr char kDigitPairs[] =
+    "00010203040506070809101112131415161718192021222324252627282930313233343536373839404142434445464748495051525354"
+    "555657585960616263646566676869707172737475767778798081828384858687888990919293949596979899";
+
 // 10^k, k in [0, 22]: exact doubles.
 constexpr double kExactPowers[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
@@ -187,33 +194,55 @@ char* general_digits(char* buf, double v, int digits) {
   if (std::abs(fraction - 0.5) <= x * 0x1p-52) return nullptr;
   m += fraction > 0.5;
   if (static_cast<double>(m) >= high) m /= 10, ++e;  // 9.9999996 → 10.0000
-  char digit_text[16];
-  for (int i = digits - 1; i >= 0; --i) digit_text[i] = static_cast<char>('0' + m % 10), m /= 10;
+  // The digits two at a time (m < 10^15); up to 8 as two independent halves of 4.
+  char digit_buffer[16];
+  const char* digit_text = digit_buffer;
   int kept = digits;  // trailing zeros go (to_chars' general form without '#')
+  if (digits <= 8) {
+    const auto m32 = static_cast<std::uint32_t>(m), high4 = m32 / 10000, low4 = m32 % 10000;
+    std::memcpy(digit_buffer, kDigitPairs + 2 * (high4 / 100), 2);
+    std::memcpy(digit_buffer + 2, kDigitPairs + 2 * (high4 % 100), 2);
+    std::memcpy(digit_buffer + 4, kDigitPairs + 2 * (low4 / 100), 2);
+    std::memcpy(digit_buffer + 6, kDigitPairs + 2 * (low4 % 100), 2);
+    digit_text += 8 - digits;
+    // Trailing '0's without a loop (its exits mispredict): in the 8 digits as one
+    // little-endian word, the last digits are the high bytes; '0' ^ '0' is a zero byte.
+    if constexpr (std::endian::native == std::endian::little) {
+      std::uint64_t word = 0;
+      std::memcpy(&word, digit_buffer, sizeof word);
+      const int zeros = std::countl_zero(word ^ 0x3030303030303030u) / 8;  // 8 only when m = 0 (not here)
+      kept = digits - std::min(zeros, digits - 1);
+    }
+  } else {
+    int left = digits;
+    for (; left >= 2; left -= 2, m /= 100) std::memcpy(digit_buffer + left - 2, kDigitPairs + 2 * (m % 100), 2);
+    if (left == 1) digit_buffer[0] = static_cast<char>('0' + m);
+  }
+  while (kept > 1 && digit_text[kept - 1] == '0') --kept;  // (done above on little-endian machines, ≤ 8 digits)
   char* p = buf;
-  if (v < 0) *p++ = '-';
+  *p = '-';
+  p += v < 0;
   if (e >= -4 && e < digits) {  // fixed
     if (e < 0) {
-      while (kept > 0 && digit_text[kept - 1] == '0') --kept;
-      *p++ = '0';
-      *p++ = '.';
-      for (int i = -1; i > e; --i) *p++ = '0';
-      for (int i = 0; i < kept; ++i) *p++ = digit_text[i];
-      return p;
+      std::memcpy(p, "0.0000", static_cast<std::size_t>(1 - e));  // "0." and −e−1 zeros
+      p += 1 - e;
+      std::memcpy(p, digit_text, static_cast<std::size_t>(kept));
+      return p + kept;
     }
-    while (kept > e + 1 && digit_text[kept - 1] == '0') --kept;
-    for (int i = 0; i <= e; ++i) *p++ = digit_text[i];
+    std::memcpy(p, digit_text, static_cast<std::size_t>(e + 1));
+    p += e + 1;
     if (kept > e + 1) {
       *p++ = '.';
-      for (int i = e + 1; i < kept; ++i) *p++ = digit_text[i];
+      std::memcpy(p, digit_text + e + 1, static_cast<std::size_t>(kept - e - 1));
+      p += kept - e - 1;
     }
     return p;
   }
-  while (kept > 1 && digit_text[kept - 1] == '0') --kept;  // scientific
-  *p++ = digit_text[0];
+  *p++ = digit_text[0];  // scientific
   if (kept > 1) {
     *p++ = '.';
-    for (int i = 1; i < kept; ++i) *p++ = digit_text[i];
+    std::memcpy(p, digit_text + 1, static_cast<std::size_t>(kept - 1));
+    p += kept - 1;
   }
   *p++ = 'e';
   *p++ = e < 0 ? '-' : '+';
