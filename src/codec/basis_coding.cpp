@@ -111,11 +111,12 @@ class BitWriter {
 };
 
 // Reads MSB-first bits through one unaligned 64-bit load per entry (the bytes are copied
-// with 8 zero bytes after them, so the load never leaves the buffer): ≥ 57 bits in view.
+// with 16 zero bytes after them, so neither its load nor BitBuffer's, up to 7 bytes ahead of
+// the position, leaves the buffer): ≥ 57 bits in view.
 class BitReader {
  public:
   BitReader(const std::uint8_t* data, std::size_t size) : bytes_(data, data + size), size_bits_(8 * std::uint64_t(size)) {
-    bytes_.resize(size + 8, 0);
+    bytes_.resize(size + 16, 0);
   }
   // The next bits, left-aligned (zeros past the end); valid while !overrun().
   std::uint64_t window() const {
@@ -131,10 +132,42 @@ class BitReader {
   void consume(int count) { position_ += static_cast<std::uint64_t>(count); }
   // Past the end: every later window() would leave the buffer, so callers stop at once.
   bool overrun() const { return position_ > size_bits_; }
+  const std::uint8_t* data() const { return bytes_.data(); }
+  std::uint64_t size_bits() const { return size_bits_; }
+  std::uint64_t position() const { return position_; }
 
  private:
   std::vector<std::uint8_t> bytes_;
   std::uint64_t size_bits_, position_ = 0;
+};
+
+// The entries' reader: the next bits kept in a register, refilled without a branch (whole
+// bytes up to 56–63 bits in view; the bits below them are the stream's own, so OR-ing them
+// again changes nothing), one refill for two entries: 6.9 → 5.7 ns an entry against
+// BitReader's load and byte swap per entry (a 156-component basis of the ×5 database).
+class BitBuffer {
+ public:
+  explicit BitBuffer(const BitReader& from)
+      : data_(from.data()), size_bits_(from.size_bits()), next_(from.position() >> 3) {
+    refill();
+    consume(static_cast<int>(from.position() & 7));
+  }
+  void refill() {
+    std::uint64_t v;
+    std::memcpy(&v, data_ + next_, sizeof v);  // next_ ≤ size + 7 while !overrun(): in the padding
+    window_ |= __builtin_bswap64(v) >> held_;
+    next_ += (63 - held_) >> 3;
+    held_ |= 56;
+  }
+  std::uint64_t peek() const { return window_; }  // the next bits, left-aligned
+  void consume(int count) { window_ <<= count, held_ -= count; }
+  bool overrun() const { return 8 * next_ - held_ > size_bits_; }
+
+ private:
+  const std::uint8_t* data_;
+  std::uint64_t size_bits_, next_;
+  std::uint64_t window_ = 0;
+  int held_ = 0;  // bits of window_ counted as read ahead
 };
 
 // The value an entry is coded as: the row's value, or its change from the row above.
@@ -185,16 +218,16 @@ std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dime
   return out.finish();
 }
 
-std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components,
-                                            int dimension, int rows_per_clip, const std::uint8_t* shifts,
-                                            int basis_bits) {
+std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
+                                            int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
   MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
   const int width = dimension / rows_per_clip;
   const std::int64_t limit = std::int64_t(1) << (basis_bits - 1);
   BitReader in(bytes, size);
   // Per context: for every 12-bit window, what the code that starts it says — its length
   // (bits 0–3; 0: no code does, a corrupt stream if met), its extra bits e (4–8), sign (9)
-  // and whether the value is not 0 (10) — so an entry decodes without a branch on its value.
+  // whether the value is not 0 (10) and the bits it takes in all (11–15) — so an entry
+  // decodes without a branch on its value.
   std::vector<std::uint16_t> table(std::size_t(kRowContexts) << kMaxCodeLength, 0);
   for (int c = 0; c < kRowContexts; ++c) {
     std::array<std::uint8_t, kSymbols> lengths{};
@@ -210,38 +243,50 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
     for (int s = 0; s < kSymbols; ++s) {
       if (lengths[s] == 0) continue;
       const int n = s > kClasses ? s - kClasses : s;  // class; 0 for the value 0
-      const std::uint16_t what = static_cast<std::uint16_t>(lengths[s] | (n > 0 ? n - 1 : 0) << 4 |
-                                                            (s > kClasses ? 1 : 0) << 9 | (s != 0 ? 1 : 0) << 10);
+      const int extra_bits = n > 0 ? n - 1 : 0;
+      const std::uint16_t what = static_cast<std::uint16_t>(lengths[s] | extra_bits << 4 | (s > kClasses ? 1 : 0) << 9 |
+                                                            (s != 0 ? 1 : 0) << 10 | (lengths[s] + extra_bits) << 11);
       const int free_bits = kMaxCodeLength - lengths[s];
       const std::uint32_t first = codes[s] << free_bits;
       for (std::uint32_t k = 0; k < (1u << free_bits); ++k) t[first + k] = what;
     }
   }
   std::vector<std::int16_t> out(std::size_t(components) * dimension);
-  std::vector<std::int64_t> row(width);  // the previous row's values, unshifted
+  // Per column: the previous row's value (unshifted) and the table of its context; both 0
+  // on a component's first row (no prediction, context 0).
+  std::vector<std::int64_t> row(width);
+  std::vector<std::uint32_t> row_table(width);
+  std::array<std::uint32_t, 129> table_of_above{};  // context_of(1, v) << 12 by min(|v|, 128)
+  for (int v = 0; v <= 128; ++v) table_of_above[v] = static_cast<std::uint32_t>(context_of(1, v)) << kMaxCodeLength;
+  BitBuffer bits(in);
+  std::uint64_t entry = 0;
   for (int j = 0; j < components; ++j) {
     const int shift = shifts[j];
     if (shift >= basis_bits - 1) throw CorruptStreamError("corrupt basis stream: shift out of range");
     std::int16_t* b = out.data() + std::size_t(j) * dimension;
+    std::fill(row.begin(), row.end(), 0);
+    std::fill(row_table.begin(), row_table.end(), 0);
     for (int r = 0; r < rows_per_clip; ++r) {
+      std::int16_t* const b_row = b + std::size_t(r) * width;
       for (int i = 0; i < width; ++i) {
-        const std::uint16_t* t = table.data() + (std::size_t(context_of(r, row[i])) << kMaxCodeLength);
-        // One window holds the code (≤ 12 bits) and its extra bits (≤ 16).
-        const std::uint64_t w = in.window();
-        const std::uint16_t what = t[w >> (64 - kMaxCodeLength)];
+        // ≥ 56 bits in view after a refill: two entries' codes (≤ 12 bits) and extra bits (≤ 16).
+        if ((entry++ & 1) == 0) bits.refill();
+        const std::uint64_t w = bits.peek();
+        const std::uint16_t what = table[row_table[i] + (w >> (64 - kMaxCodeLength))];
         const int length = what & 15, e = (what >> 4) & 31;
         if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
         const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
-        const std::int64_t m = static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
+        const std::int64_t m =
+            static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
         const std::int64_t negative = (what >> 9) & 1;
-        const std::int64_t d = (m ^ -negative) + negative;
-        in.consume(length + e);
-        if (in.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
-        const std::int64_t v = (r > 0 ? row[i] : 0) + d;  // |d| < 2^17 and |row| < 2^15: no overflow
+        bits.consume(what >> 11);
+        if (bits.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
+        const std::int64_t v = row[i] + ((m ^ -negative) + negative);  // |d| < 2^17 and |row| < 2^15: no overflow
         const std::int64_t value = v * (std::int64_t(1) << shift);
         if (value <= -limit || value >= limit) throw CorruptStreamError("corrupt basis stream: entry out of range");
         row[i] = v;
-        b[r * width + i] = static_cast<std::int16_t>(value);
+        row_table[i] = table_of_above[std::min<std::int64_t>(v < 0 ? -v : v, 128)];
+        b_row[i] = static_cast<std::int16_t>(value);
       }
     }
   }
