@@ -103,8 +103,16 @@ int main(int argc, char** argv) {
   // Extract: open the archive, decode one motion (what `mocapz extract` does, minus writing).
   const int motions = static_cast<int>(result.contents.database.motions.size());
   std::vector<double> warm_ms, bytes;
+  // The motions at every tenth of the length distribution (shortest, …, median, …, longest),
+  // so a median is the median motion's: a stride through the database order hit the same
+  // long motion in every copy of a database made of copies.
+  std::vector<int> by_length(static_cast<std::size_t>(motions));
+  for (int i = 0; i < motions; ++i) by_length[i] = i;
+  std::stable_sort(by_length.begin(), by_length.end(), [&](int a, int b) {
+    return result.contents.database.motions[a].frame_count < result.contents.database.motions[b].frame_count;
+  });
   std::vector<int> sample;
-  for (int i = 0; i < motions; i += std::max(1, motions / 10)) sample.push_back(i);
+  for (int tenth = 0; tenth <= 10 && motions > 0; ++tenth) sample.push_back(by_length[(motions - 1) * tenth / 10]);
   for (int repeat = 0; repeat < 3; ++repeat)
     for (int i : sample) {
       const long long before = bytes_read();
@@ -166,6 +174,15 @@ int main(int argc, char** argv) {
               cold ? (std::to_string(median(cold_ms)).substr(0, 5)).c_str() : "n/a (not root)",
               cli.empty() ? "n/a" : (std::to_string(median(cli_ms)).substr(0, 5)).c_str(), median(bytes),
               100.0 * median(bytes) / file);
+  if (!cli_ms.empty()) {  // the command's median per sampled motion, shortest to longest
+    std::printf("\n`mocapz extract` command ms by motion length:");
+    for (std::size_t k = 0; k < sample.size(); ++k) {
+      std::vector<double> runs;
+      for (std::size_t r = k; r < cli_ms.size(); r += sample.size()) runs.push_back(cli_ms[r]);
+      std::printf(" %s (%d frames) %.1f%s", result.contents.database.motions[sample[k]].name.c_str(),
+                  result.contents.database.motions[sample[k]].frame_count, median(runs), k + 1 < sample.size() ? "," : "\n");
+    }
+  }
   std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, components by bytes %.2f, "
               "encode+fix-ups+errors %.2f\n",
               st.parse, st.clips, st.kmeans, st.pca, st.component_choice, st.encode);
