@@ -499,7 +499,7 @@ void pack_fixups(EncodedMotion& motion) {
   motion.packed_fixups = pack_segments(model, *motion.skeleton, motion.frame_count, motion.fixups);
   motion.packed_fixup_count = motion.fixups.size();
   MOCAPZ_EXPECTS(motion.fixups_packed(), "a finished coder writes bytes");
-  motion.fixups = {};
+  std::vector<FixUp>().swap(motion.fixups);  // (`= {}` would keep the capacity: the records stayed in memory)
 }
 
 const std::vector<FixUp>& fixups_of(const EncodedMotion& motion, std::vector<FixUp>& storage) {
