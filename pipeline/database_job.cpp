@@ -145,7 +145,8 @@ Discovery discover_inputs(const JobOptions& options, ParsedInputs& result) {
 // Graph 1: parse every input in parallel (and, when asked, build its clip vectors and drop
 // its values); a serial node counts them in.
 void parse_inputs(const Discovery& found, const JobOptions& options, bool build_clips_and_drop_values,
-                  const Progress& progress, std::vector<Parsed>& parsed, std::vector<codec::ClipBlock>& blocks) {
+                  codec::ScratchFile* scratch, const Progress& progress, std::vector<Parsed>& parsed,
+                  std::vector<codec::ClipBlock>& blocks) {
   const std::size_t n = found.sources.size();
   parsed.assign(n, {});
   blocks.assign(build_clips_and_drop_values ? n : 0, {});
@@ -158,6 +159,7 @@ void parse_inputs(const Discovery& found, const JobOptions& options, bool build_
     if (build_clips_and_drop_values && parsed[i].motion) {
       try {
         blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
+        if (scratch) blocks[i].store(*scratch);
         std::vector<double>().swap(parsed[i].motion->values);
       } catch (const FormatLimitError& e) {  // a motion the archive cannot code: this input fails
         parsed[i].motion.reset();
@@ -230,9 +232,13 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
   result.times.discover = since(t);
 
   t = Clock::now();
+  // Made before any input is read: a folder it cannot be made in fails the job at once.
+  if (build_clips_and_drop_values && options.memory_mb > 0)
+    result.scratch = std::make_shared<codec::ScratchFile>(
+        options.scratch_folder.empty() ? fs::temp_directory_path().string() : options.scratch_folder);
   std::vector<Parsed> parsed;
   std::vector<codec::ClipBlock> blocks;
-  parse_inputs(found, options, build_clips_and_drop_values, progress, parsed, blocks);
+  parse_inputs(found, options, build_clips_and_drop_values, result.scratch.get(), progress, parsed, blocks);
   result.times.parse = since(t);
 
   // In input order: the motions to encode, the skeletons, the manifest's inputs.
@@ -372,7 +378,8 @@ JobResult run_database_job(const JobOptions& options) {
   // needed again only when it is encoded: dropped as soon as its clips exist, read again then.
   // The clip vectors themselves are freed once every coefficient exists, before fix-ups.
   ParsedInputs inputs = read_inputs(options, true);
-  codec::PreparedClips clips = codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec);
+  codec::PreparedClips clips =
+      codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec, std::move(inputs.scratch));
   return encode_with(inputs, options, [&](codec::EncodeReport& report, const codec::EncodeProgress& progress) {
     return codec::encode_prepared(inputs.motions, std::move(clips), options.codec, &report,
                                   [&](std::size_t i) { return reload_motion(inputs, i, options.load); }, progress);

@@ -59,7 +59,19 @@ std::string set_overrides(const nlohmann::json& list, JobConfig& config) {
   return {};
 }
 
+// memory_mb: a whole number of MB, 0 (no bound) or at least kMinMemoryMb.
+std::string set_memory(const std::string& value, JobConfig& config) {
+  long long mb = -1;
+  auto r = std::from_chars(value.data(), value.data() + value.size(), mb);
+  if (r.ec != std::errc() || r.ptr != value.data() + value.size() || !(mb == 0 || (mb >= kMinMemoryMb && mb <= kMaxMemoryMb)))
+    return "memory_mb = '" + value + "': expected 0 (no bound) or a whole number of MB in [" +
+           std::to_string(kMinMemoryMb) + ", " + std::to_string(kMaxMemoryMb) + "]";
+  config.memory_mb = static_cast<std::size_t>(mb);
+  return {};
+}
+
 std::string set_any(const std::string& key, const std::string& value, JobConfig& config) {
+  if (key == "memory_mb") return set_memory(value, config);
   bool known = false;
   std::string error = set_load(key, value, config, known);
   if (known) return error;

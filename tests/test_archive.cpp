@@ -110,6 +110,34 @@ TEST(Archive, DecodesWhatTheJobEncodedAndAccountsForEveryInput) {
   EXPECT_EQ(reader.find("nope"), -1);
 }
 
+TEST(Archive, AMemoryBoundLeavesTheArchiveTheSameBytes) {
+  // memory_mb puts the clip vectors in a scratch file (docs/PIPELINE.md "Memory"): K-means
+  // (K = 3 here), PCA and the encoder then read them from there, to the same bits. Two
+  // topologies (ASF and BVH) and the temporary folder the scratch file goes in.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  std::string bytes[2];
+  for (int bounded = 0; bounded < 2; ++bounded) {
+    pipeline::JobOptions job;
+    job.inputs = {test::shared_data_dir() + "/cmu/07", test::shared_data_dir() + "/cmu-bvh/02"};
+    job.codec.clusters = 3;
+    job.memory_mb = bounded ? 64 : 0;
+    const pipeline::JobResult result = pipeline::run_database_job(job);
+    ASSERT_EQ(result.contents.database.motions.size(), 20u);
+    const std::string path =
+        (fs::temp_directory_path() / ("test_bound_" + std::to_string(::getpid()) + ".mcz.h5")).string();
+    archive::write_archive(path, result.contents);
+    bytes[bounded] = read_file(path);
+    std::remove(path.c_str());
+  }
+  EXPECT_TRUE(bytes[0] == bytes[1]) << "the archive changed with memory_mb";
+  // A scratch folder that cannot hold the file fails the job before any input is read.
+  pipeline::JobOptions job;
+  job.inputs = {test::shared_data_dir() + "/cmu/07"};
+  job.memory_mb = 64;
+  job.scratch_folder = "/nonexistent-mocapz-scratch";
+  EXPECT_THROW(pipeline::run_database_job(job), std::runtime_error);
+}
+
 TEST(Archive, AWindowOfALongMotionDecodesAsTheWholeMotionsFrames) {
   // Format 5: ArchiveReader::decode_motion of a window reads only the fix-up segments that
   // hold it (codec/streams.hpp); its frames must be the whole decode's, bit for bit.

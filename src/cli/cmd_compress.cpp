@@ -57,6 +57,7 @@ int run_compress(const CompressOptions& o) {
   job.asf_override = o.asf;
   job.load = config.load;
   job.codec = config.codec;
+  job.memory_mb = config.memory_mb;
   pipeline::JobResult result;
   {
     ProgressLine progress(o.quiet);  // ended before the summary

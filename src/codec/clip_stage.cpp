@@ -134,9 +134,17 @@ ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings) 
   return block;
 }
 
+void ClipBlock::store(ScratchFile& scratch) {
+  stored_at = scratch.append(rows.data(), rows.size() * sizeof(float));
+  std::vector<float>().swap(rows);
+}
+
 PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
-                             const CodecSettings& settings) {
+                             const CodecSettings& settings, std::shared_ptr<const ScratchFile> scratch) {
   MOCAPZ_EXPECTS(blocks.size() == motions.size(), "one block per motion");
+  MOCAPZ_EXPECTS(std::all_of(blocks.begin(), blocks.end(),
+                             [&](const ClipBlock& b) { return (b.stored_at != ClipBlock::kNotStored) == (scratch != nullptr); }),
+                 "every block stored in the scratch file given, or none and none given");
   const auto start = std::chrono::steady_clock::now();
   PreparedClips prepared;
   EncodedDatabase& db = prepared.database;
@@ -153,7 +161,7 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
     auto [it, fresh] = codebook_of.emplace(topology_key(*m.skeleton), static_cast<int>(db.codebooks.size()));
     if (fresh) {
       db.codebooks.push_back(codebook_shell(m.skeleton, settings));
-      matrices.push_back({db.codebooks.back().dimension(), {}, {}});
+      matrices.push_back({db.codebooks.back().dimension(), {}, {}, {}});
       rows_of.push_back(0);
     }
     EncodedMotion& e = db.motions[i];
@@ -170,11 +178,22 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
     e.anchor_q = std::move(blocks[i].anchor_q);
     e.constants = std::move(blocks[i].constants);
     ClipMatrix& matrix = matrices[e.codebook];
-    if (blocks[i].rows.size() != e.cluster.size() * std::size_t(matrix.dimension))
+    if (!scratch && blocks[i].rows.size() != e.cluster.size() * std::size_t(matrix.dimension))
       contract_violated(__func__, "each block made from its motion");
     prepared.first_row[i] = rows_of[e.codebook];
     matrix.first_row.push_back(rows_of[e.codebook]);
     rows_of[e.codebook] += e.cluster.size();
+  }
+  if (scratch) {  // the rows stay where they are: each topology's, motion after motion
+    std::vector<std::vector<std::uint64_t>> offsets(matrices.size());
+    for (std::size_t i = 0; i < motions.size(); ++i) offsets[db.motions[i].codebook].push_back(blocks[i].stored_at);
+    for (std::size_t t = 0; t < matrices.size(); ++t) {
+      std::vector<std::size_t> first = matrices[t].first_row;
+      first.push_back(rows_of[t]);
+      matrices[t].stored = ClipRows(scratch, std::move(first), std::move(offsets[t]), matrices[t].dimension);
+    }
+    prepared.seconds = seconds_since(start);
+    return prepared;
   }
   // Reserve (touches no memory), then copy each block in and free it.
   for (std::size_t t = 0; t < matrices.size(); ++t) matrices[t].rows.reserve(rows_of[t] * matrices[t].dimension);

@@ -82,13 +82,15 @@ Trial make_trial(const Codebook& codebook, const EncodedDatabase& db, const std:
   trial.db.settings = settings;
   trial.db.codebooks = {codebook};
   trial.db.motions.resize(sample.size());
+  const ClipRows rows = matrix.view();
+  std::vector<float> scratch;
   for (std::size_t s = 0; s < sample.size(); ++s) {
     EncodedMotion& e = trial.db.motions[s];
     e = db.motions[sample[s]];
     e.codebook = 0;
     const int* a = assignment.data() + first_row[sample[s]];
     e.cluster.assign(a, a + e.cluster.size());
-    project_clips(codebook, matrix.rows.data() + first_row[sample[s]] * matrix.dimension, a, e);
+    project_clips(codebook, rows.rows(first_row[sample[s]], e.cluster.size(), scratch), a, e);
   }
   choose_predictions(trial.db);
   trial.stream_bytes.assign(sample.size(), 0);

@@ -1,5 +1,6 @@
 #include "codec/encoder.hpp"
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
 #include <mutex>
@@ -66,7 +67,8 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   KMeansSettings km;
   km.k = settings.clusters;
   km.seed = settings.seed;
-  const KMeansResult clustering = kmeans(clips.rows.data(), n, D, km);
+  const ClipRows rows = clips.view();
+  const KMeansResult clustering = kmeans(rows, km);
   report.seconds_kmeans += seconds_since(start);
 
   start = std::chrono::steady_clock::now();
@@ -80,7 +82,7 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   tbb::parallel_for(0, clustering.k, [&](int c) {
     // The fewest components whose RMS reconstruction error per coordinate meets the target
     // (or the fixed count), chosen from the whole spectrum before any eigenvector is made.
-    const PcaModel pca = fit_pca_choosing(clips.rows.data(), D, members[c], [&](const std::vector<double>& spectrum) {
+    const PcaModel pca = fit_pca_choosing(rows, members[c], [&](const std::vector<double>& spectrum) {
       const int rank = static_cast<int>(spectrum.size());
       if (settings.fixed_components > 0) return std::min(settings.fixed_components, rank);
       const std::vector<double> residual = residual_energy(spectrum, members[c].size());
@@ -312,14 +314,19 @@ StageSeconds encode_topology(std::size_t t, const std::vector<std::size_t>& memb
                                  reload, done);
   seconds.choice = seconds_since(start);
   start = std::chrono::steady_clock::now();
+  const ClipRows rows = matrix.view();
+  tbb::enumerable_thread_specific<std::vector<float>> scratch;
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
     const std::size_t i = members[m];
     EncodedMotion& e = db.motions[i];
     const int* a = assignment.data() + prepared.first_row[i];
     e.cluster.assign(a, a + e.cluster.size());
-    project_clips(db.codebooks[t], matrix.rows.data() + prepared.first_row[i] * matrix.dimension, a, e);
+    project_clips(db.codebooks[t], rows.rows(prepared.first_row[i], e.cluster.size(), scratch.local()), a, e);
   });
-  if (release) std::vector<float>().swap((*release)[t].rows);
+  if (release) {
+    std::vector<float>().swap((*release)[t].rows);
+    (*release)[t].stored = {};
+  }
   choose_predictions(db, t, members);
   encode_motions(t, members, motions, settings, reload, progress, done, db, local);
   seconds.encode = seconds_since(start);

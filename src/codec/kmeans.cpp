@@ -159,14 +159,16 @@ void assign_rows(const Source& source, std::size_t count, int d, const std::vect
   });
 }
 
-void check_finite(const float* data, std::size_t n, int d) {
-  const std::size_t blocks = block_count(n);
+void check_finite(const ClipRows& rows) {
+  const std::size_t n = rows.size(), d = static_cast<std::size_t>(rows.dimension()), blocks = block_count(n);
   std::vector<std::size_t> first_bad(blocks, std::numeric_limits<std::size_t>::max());
+  tbb::enumerable_thread_specific<std::vector<float>> scratch;
   for_each_block(blocks, [&](std::size_t b) {
-    const std::size_t end = std::min(n, (b + 1) * kBlockRows) * d;
-    for (std::size_t i = b * kBlockRows * d; i < end; ++i)
+    const std::size_t count = std::min(n, (b + 1) * kBlockRows) - b * kBlockRows;
+    const float* data = rows.rows(b * kBlockRows, count, scratch.local());
+    for (std::size_t i = 0; i < count * d; ++i)
       if (!std::isfinite(data[i])) {
-        first_bad[b] = i;
+        first_bad[b] = b * kBlockRows * d + i;
         return;
       }
   });
@@ -296,11 +298,11 @@ void reseed_empty(std::vector<int>& assignment, std::vector<float>& distance, st
   }
 }
 
-// Row i of the data (d floats).
+// Row i of the data (d floats): valid until this thread's next row of it (ClipRows::row).
 struct DataRows {
-  const float* data;
+  const ClipRows& rows;
   std::size_t d;
-  const float* operator()(std::size_t i) const { return data + i * d; }
+  const float* operator()(std::size_t i) const { return rows.row(i); }
 };
 
 // One cluster: every row, centred on the exact mean (what the full passes would reach,
@@ -308,18 +310,22 @@ struct DataRows {
 void single_cluster(const DataRows& row, std::size_t n, KMeansResult& result) {
   const std::size_t dd = row.d;
   std::vector<double> centre(dd, 0.0);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = 0; j < dd; ++j) centre[j] += row(i)[j];
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* x = row(i);
+    for (std::size_t j = 0; j < dd; ++j) centre[j] += x[j];
+  }
   for (double& v : centre) v /= static_cast<double>(n);
   result.assignment.assign(n, 0);
   result.cluster_size.assign(1, static_cast<int>(n));
   result.centroids.resize(dd);
   for (std::size_t j = 0; j < dd; ++j) result.centroids[j] = static_cast<float>(centre[j]);
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* x = row(i);
     for (std::size_t j = 0; j < dd; ++j) {
-      const double v = static_cast<double>(row(i)[j]) - result.centroids[j];
+      const double v = static_cast<double>(x[j]) - result.centroids[j];
       result.inertia += v * v;
     }
+  }
 }
 
 // The seeding sample, its mean (the GEMM shift) and spread (the tolerance's unit).
@@ -336,8 +342,10 @@ SeedingSample draw_sample(const DataRows& row, std::size_t n, std::size_t m, Ran
   SeedingSample sample;
   sample.index = sample_rows(n, m, random);
   std::vector<double> mean(dd, 0.0);
-  for (const std::size_t i : sample.index)
-    for (std::size_t j = 0; j < dd; ++j) mean[j] += row(i)[j];
+  for (const std::size_t i : sample.index) {
+    const float* x = row(i);
+    for (std::size_t j = 0; j < dd; ++j) mean[j] += x[j];
+  }
   for (double& v : mean) v /= static_cast<double>(m);
   sample.shift.resize(dd);
   for (std::size_t j = 0; j < dd; ++j) sample.shift[j] = static_cast<float>(mean[j]);
@@ -365,8 +373,7 @@ std::vector<double> seeded_centres(const DataRows& row, const SeedingSample& sam
   const std::vector<std::size_t> seeds = seed_centres(sample.rows, sample.norm2, sample.index.size(),
                                                       static_cast<int>(dd), k, trials, random);
   std::vector<double> centres(static_cast<std::size_t>(k) * dd);
-  for (int c = 0; c < k; ++c)
-    for (std::size_t j = 0; j < dd; ++j) centres[c * dd + j] = row(sample.index[seeds[c]])[j];
+  for (int c = 0; c < k; ++c) std::copy_n(row(sample.index[seeds[c]]), dd, centres.begin() + c * dd);
   return centres;
 }
 
@@ -535,17 +542,24 @@ void assign_nearest(const float* data, std::size_t n, int d, const float* centro
 
 KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSettings& settings) {
   MOCAPZ_EXPECTS(d >= 1, "a dimension >= 1");
+  MOCAPZ_EXPECTS(n == 0 || data != nullptr, "data");
+  return kmeans(ClipRows(data, n, d), settings);
+}
+
+KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings) {
+  const std::size_t n = rows.size();
+  const int d = rows.dimension();
+  MOCAPZ_EXPECTS(d >= 1, "a dimension >= 1");
   MOCAPZ_EXPECTS(settings.is_valid(), "valid settings (k >= 1, batch_size >= 1, ...)");
   KMeansResult result;
   if (n == 0) return result;
-  MOCAPZ_EXPECTS(data != nullptr, "data");
-  check_finite(data, n, d);
+  check_finite(rows);
   use_single_threaded_blas();
 
   const int k = static_cast<int>(std::min<std::size_t>(n, static_cast<std::size_t>(settings.k)));
   result.k = k;
   Random random(settings.seed);
-  const DataRows row{data, static_cast<std::size_t>(d)};
+  const DataRows row{rows, static_cast<std::size_t>(d)};
   if (k == 1) {
     single_cluster(row, n, result);
     return result;
@@ -554,7 +568,7 @@ KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSetting
   const std::size_t m = std::min(n, static_cast<std::size_t>(std::max(settings.seeding_sample, k)));
   SeedingSample sample = draw_sample(row, n, m, random);
   std::vector<double> centres = seeded_centres(row, sample, k, settings, random);
-  sample.rows = {};
+  std::vector<float>().swap(sample.rows);  // freed (`= {}` keeps the capacity)
   result.iterations = minibatch_steps(row, n, k, settings, sample, random, centres);
   const ClusterMembers clusters = full_passes(row, n, k, settings.full_passes, sample.shift, centres, result);
   set_centroids_and_inertia(row, clusters, centres, k, result);

@@ -21,6 +21,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "codec/clip_rows.hpp"
+
 namespace mocapz::codec {
 
 struct KMeansSettings {
@@ -85,6 +87,8 @@ struct KMeansResult {
 // settings are invalid (!settings.is_valid()), data is null with N > 0, or a value is
 // not finite.
 KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSettings& settings);
+// The same over rows wherever they are (codec/clip_rows.hpp): the same result for the same rows.
+KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings);
 
 // Nearest centroid (lowest index on ties) of every row: the same block-wise, deterministic
 // GEMM assignment the final pass uses. `centroids` is k×D row-major. Fills assignment (N)

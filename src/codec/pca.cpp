@@ -38,17 +38,25 @@ void fix_signs(std::vector<double>& basis, int d, int rank) {
   }
 }
 
-void check_arguments(const float* data, int d, const std::vector<std::size_t>& rows) {
+void check_arguments(const ClipRows& data, const std::vector<std::size_t>& rows) {
+  MOCAPZ_EXPECTS(data.dimension() >= 1, "a dimension >= 1");
+  MOCAPZ_EXPECTS(!rows.empty(), "rows to fit");
+  MOCAPZ_EXPECTS(std::all_of(rows.begin(), rows.end(), [&](std::size_t r) { return r < data.size(); }), "rows of the data");
+}
+
+// In memory: the rows listed index an N×d matrix, N at least one past the largest.
+ClipRows rows_in_memory(const float* data, int d, const std::vector<std::size_t>& rows) {
   MOCAPZ_EXPECTS(d >= 1, "a dimension >= 1");
   MOCAPZ_EXPECTS(!rows.empty(), "rows to fit");
   MOCAPZ_EXPECTS(data != nullptr, "data");
+  return ClipRows(data, *std::max_element(rows.begin(), rows.end()) + 1, d);
 }
 
 // The mean of the listed rows (a NaN or infinity anywhere in them reaches it: rejected).
-std::vector<double> row_mean(const float* data, std::size_t dd, const std::vector<std::size_t>& rows) {
+std::vector<double> row_mean(const ClipRows& data, std::size_t dd, const std::vector<std::size_t>& rows) {
   std::vector<double> mean(dd, 0.0);
   for (const std::size_t r : rows) {
-    const float* x = data + r * dd;
+    const float* x = data.row(r);
     for (std::size_t j = 0; j < dd; ++j) mean[j] += x[j];
   }
   for (double& v : mean) v /= static_cast<double>(rows.size());
@@ -59,17 +67,17 @@ std::vector<double> row_mean(const float* data, std::size_t dd, const std::vecto
 }
 
 // Rows [first, first + count) of `rows`, centred, as `count` contiguous double rows.
-void centred_rows(const float* data, std::size_t dd, const std::vector<std::size_t>& rows,
+void centred_rows(const ClipRows& data, std::size_t dd, const std::vector<std::size_t>& rows,
                   const std::vector<double>& mean, std::size_t first, std::size_t count, double* out) {
   for (std::size_t r = 0; r < count; ++r) {
-    const float* x = data + rows[first + r] * dd;
+    const float* x = data.row(rows[first + r]);
     for (std::size_t j = 0; j < dd; ++j) out[r * dd + j] = x[j] - mean[j];
   }
 }
 
 // C = Σ (x − m)(x − m)ᵀ / n, upper triangle, column-major, over fixed blocks of rows: a block
 // of b centred rows, row-major b×d, is the column-major d×b matrix A, so C += A·Aᵀ.
-std::vector<double> covariance_upper(const float* data, int d, const std::vector<std::size_t>& rows,
+std::vector<double> covariance_upper(const ClipRows& data, int d, const std::vector<std::size_t>& rows,
                                      const std::vector<double>& mean) {
   const std::size_t dd = static_cast<std::size_t>(d), n = rows.size();
   std::vector<double> c(dd * dd, 0.0), block(kBlockRows * dd);
@@ -89,7 +97,12 @@ std::vector<double> covariance_upper(const float* data, int d, const std::vector
 
 PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows, int max_components,
                  PcaMethod method) {
-  check_arguments(data, d, rows);
+  return fit_pca(rows_in_memory(data, d, rows), rows, max_components, method);
+}
+
+PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int max_components, PcaMethod method) {
+  check_arguments(data, rows);
+  const int d = data.dimension();
   MOCAPZ_EXPECTS(max_components != 0, "max_components < 0 (all) or >= 1");
   use_single_threaded_blas();
 
@@ -151,10 +164,16 @@ PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
 
 PcaModel fit_pca_choosing(const float* data, int d, const std::vector<std::size_t>& rows,
                           const std::function<int(const std::vector<double>&)>& choose) {
-  check_arguments(data, d, rows);
+  return fit_pca_choosing(rows_in_memory(data, d, rows), rows, choose);
+}
+
+PcaModel fit_pca_choosing(const ClipRows& data, const std::vector<std::size_t>& rows,
+                          const std::function<int(const std::vector<double>&)>& choose) {
+  check_arguments(data, rows);
+  const int d = data.dimension();
   if (rows.size() < static_cast<std::size_t>(d)) {
     // Fewer rows than dimensions: the SVD gives the whole spectrum anyway; keep a prefix.
-    PcaModel model = fit_pca(data, d, rows);
+    PcaModel model = fit_pca(data, rows);
     const int p = choose(model.variance);
     check_p(model, p, "fit_pca_choosing");
     model.rank = p;

@@ -16,6 +16,8 @@
 #include <functional>
 #include <vector>
 
+#include "codec/clip_rows.hpp"
+
 namespace mocapz::codec {
 
 enum class PcaMethod {
@@ -49,6 +51,9 @@ struct PcaModel {
 // value of a listed row is not finite; std::runtime_error if LAPACK reports a failure.
 PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
                  int max_components = -1, PcaMethod method = PcaMethod::automatic);
+// The same over rows wherever they are (codec/clip_rows.hpp); `rows` index them.
+PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int max_components = -1,
+                 PcaMethod method = PcaMethod::automatic);
 
 // As fit_pca, but how many components to keep is chosen from the whole spectrum first:
 // `choose(variances)` receives every eigenvalue (decreasing, min(n, D) of them) and returns
@@ -57,6 +62,8 @@ PcaModel fit_pca(const float* data, int d, const std::vector<std::size_t>& rows,
 // instead of all D, the costly part of dsyevr for all); otherwise fit_pca's SVD, cut to p.
 // The model's rank is p; total_variance is the whole trace.
 PcaModel fit_pca_choosing(const float* data, int d, const std::vector<std::size_t>& rows,
+                          const std::function<int(const std::vector<double>&)>& choose);
+PcaModel fit_pca_choosing(const ClipRows& data, const std::vector<std::size_t>& rows,
                           const std::function<int(const std::vector<double>&)>& choose);
 
 // coeffs[j] = component_j · (x − mean) for j < p. x has D values. ContractViolation

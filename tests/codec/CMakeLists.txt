@@ -4,6 +4,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(mocapz_codec_tests
+  test_clip_rows.cpp
   test_kmeans.cpp
   test_pca.cpp
 )

@@ -32,6 +32,12 @@ struct JobOptions {
   codec::CodecSettings codec;
   // Called as every stage advances, one call at a time (not always from the caller's thread).
   std::function<void(const JobProgress&)> progress;
+  // Memory bound of the job in MB (0: none). With a bound the clip vectors, the data that
+  // grows with the database, live in a scratch file in `scratch_folder` (default: the
+  // system's temporary folder) instead of memory; the archive is the same bytes
+  // (docs/PIPELINE.md "Memory").
+  std::size_t memory_mb = 0;
+  std::string scratch_folder;
 };
 
 struct InputFailure {
@@ -68,6 +74,7 @@ struct ParsedInputs {
   // With read_inputs(options, true): parallel to motions, each motion's clip block, built as
   // soon as it was parsed; its values are then dropped (reload_motion reads them again).
   std::vector<codec::ClipBlock> clip_blocks;
+  std::shared_ptr<codec::ScratchFile> scratch;   // where the blocks' rows are, with options.memory_mb
   nlohmann::json inputs;                         // the manifest's account of every input
   std::vector<InputFailure> failures;
   std::vector<std::string> notes;                // per file, what was guessed (BVH units)

@@ -1,6 +1,7 @@
 // Settings of a database job from a JSON config file and `--set key=value`: every key is
-// a codec setting (codec/settings.hpp) or an input setting (amc_fps, bvh_cm_per_unit, which
-// may be "auto"; in a file also input_overrides, a list of {"match": pattern, ...}).
+// a codec setting (codec/settings.hpp), an input setting (amc_fps, bvh_cm_per_unit, which
+// may be "auto"; in a file also input_overrides, a list of {"match": pattern, ...}) or the
+// job's memory bound (memory_mb).
 // Unknown keys, wrong types and out-of-range values are errors naming the key.
 #pragma once
 #include <nlohmann/json_fwd.hpp>
@@ -15,7 +16,11 @@ namespace mocapz::pipeline {
 struct JobConfig {
   codec::CodecSettings codec;
   LoadSettings load;
+  // memory_mb: the job's memory bound (JobOptions::memory_mb); 0, the default, is none.
+  // Not a codec setting: the archive is the same bytes at any value.
+  std::size_t memory_mb = 0;
 };
+inline constexpr long long kMinMemoryMb = 64, kMaxMemoryMb = 1LL << 30;
 
 // A config file, sweep config or `--set` that cannot be applied. The message names where
 // (the file, or "--set key=value"), the key, and what was expected; control bytes of the

@@ -5,9 +5,11 @@
 // tolerance. Each stage is a function of encoder.cpp; encode_database only calls them in order.
 #pragma once
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "codec/clip_rows.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/model.hpp"
 #include "codec/settings.hpp"
@@ -19,12 +21,16 @@ struct NamedMotion {
   Motion motion;
 };
 
-// Clip vectors of one topology: rows × dimension floats, row-major.
+// Clip vectors of one topology: rows × dimension floats, row-major, in memory (`rows`) or in
+// a scratch file (`stored`, when the job bounds its memory: docs/PIPELINE.md "Memory").
 struct ClipMatrix {
   int dimension = 0;
   std::vector<float> rows;
   std::vector<std::size_t> first_row;  // per motion of this topology
-  std::size_t row_count() const { return dimension ? rows.size() / dimension : 0; }
+  ClipRows stored;                     // the rows when they are in a scratch file (rows empty)
+  std::size_t row_count() const { return stored.in_memory() ? (dimension ? rows.size() / dimension : 0) : stored.size(); }
+  // The rows wherever they are; valid while the matrix lives and is not changed.
+  ClipRows view() const { return stored.in_memory() ? ClipRows(rows.data(), row_count(), dimension) : stored; }
 };
 
 // One model a topology's choice tried (component_choice.hpp): K clusters, with their fitted
@@ -81,11 +87,16 @@ PreparedClips prepare_clips(const std::vector<NamedMotion>& motions, const Codec
 struct ClipBlock {
   ConstantChannels constants;
   std::vector<std::int32_t> anchor_q;  // 3 per clip
-  std::vector<float> rows;             // clips × D
+  std::vector<float> rows;             // clips × D; or empty once stored in a scratch file:
+  std::uint64_t stored_at = kNotStored;  // their offset there
+  static constexpr std::uint64_t kNotStored = ~std::uint64_t(0);
+  // Moves the rows into `scratch` (stored_at their offset; rows freed).
+  void store(ScratchFile& scratch);
 };
 ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings);
+// Blocks stored in `scratch` (all or none of them) make file-backed matrices.
 PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
-                             const CodecSettings& settings);
+                             const CodecSettings& settings, std::shared_ptr<const ScratchFile> scratch = nullptr);
 // The settings stage 1 depends on, as text: equal keys ⇒ the same PreparedClips.
 std::string clip_settings_key(const CodecSettings& settings);
 
