@@ -134,6 +134,12 @@ ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings) 
   return block;
 }
 
+void release_free_memory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
+
 void ClipBlock::store(ScratchFile& scratch) {
   stored_at = scratch.append(rows.data(), rows.size() * sizeof(float));
   std::vector<float>().swap(rows);
@@ -206,12 +212,10 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
     rows.insert(rows.end(), blocks[i].rows.begin(), blocks[i].rows.end());
     copied += blocks[i].rows.size() * sizeof(float);
     std::vector<float>().swap(blocks[i].rows);
-#ifdef __GLIBC__
     if (copied >= (32u << 20) || i + 1 == motions.size()) {
-      malloc_trim(0);
+      release_free_memory();
       copied = 0;
     }
-#endif
   }
   prepared.seconds = seconds_since(start);
   return prepared;

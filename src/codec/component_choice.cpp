@@ -160,27 +160,40 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
   if (choice.sample_frames == 0) return choice;  // no frames to try on (then no clips either): keep the first
   choice.tried = true;
   choice.sample_motions = static_cast<int>(sample.size());
-  std::vector<Motion> reloaded(sample.size());
-  std::vector<const Motion*> originals(sample.size());
-  tbb::parallel_for(std::size_t(0), sample.size(),
-                    [&](std::size_t s) { originals[s] = &values_of(motions, sample[s], reload, reloaded[s]); });
   std::vector<Trial> trials;  // its models in order
   for (const Model& m : models) {
     const Codebook& fitted = candidates.codebooks[m.candidate];
     trials.push_back(make_trial(m.none ? without_components(fitted) : fitted, db, sample, matrix,
                                 candidates.assignments[m.candidate], first_row, settings));
   }
-  // Every model's sample motions as one parallel loop (a sample is a few motions: alone they
-  // would keep a core idle).
+  // A sample motion through one model (every model's sample is held until the choice: packed,
+  // a few B a frame).
+  const auto encode = [&](std::size_t k, std::size_t s, const Motion& original) {
+    Trial& trial = trials[k];
+    correct_motion(original, trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
+    pack_fixups(trial.db.motions[s]);
+  };
   std::vector<std::pair<std::size_t, std::size_t>> jobs;  // (trial, sample motion)
   for (std::size_t k = 0; k < trials.size(); ++k)
-    for (std::size_t s = 0; s < trials[k].db.motions.size(); ++s) jobs.emplace_back(k, s);
-  tbb::parallel_for(std::size_t(0), jobs.size(), [&](std::size_t j) {
-    const auto [k, s] = jobs[j];
-    Trial& trial = trials[k];
-    correct_motion(*originals[s], trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
-    pack_fixups(trial.db.motions[s]);  // every model's sample is held until the choice: packed, a few B a frame
-  });
+    for (std::size_t s = 0; s < sample.size(); ++s) jobs.emplace_back(k, s);
+  if (matrix.view().in_memory()) {
+    // The sample's values read once, then every model's sample motions as one parallel loop
+    // (a sample is a few motions: alone they would keep a core idle).
+    std::vector<Motion> reloaded(sample.size());
+    std::vector<const Motion*> originals(sample.size());
+    tbb::parallel_for(std::size_t(0), sample.size(),
+                      [&](std::size_t s) { originals[s] = &values_of(motions, sample[s], reload, reloaded[s]); });
+    tbb::parallel_for(std::size_t(0), jobs.size(),
+                      [&](std::size_t j) { encode(jobs[j].first, jobs[j].second, *originals[jobs[j].second]); });
+  } else {
+    // A memory bound (the clips in a scratch file): the sample is an eighth of the topology's
+    // frames, so its values are read one motion at a time, each through every model.
+    tbb::parallel_for(std::size_t(0), sample.size(), [&](std::size_t s) {
+      Motion reloaded;
+      const Motion& original = values_of(motions, sample[s], reload, reloaded);
+      for (std::size_t k = 0; k < trials.size(); ++k) encode(k, s, original);
+    });
+  }
   // Each model's streams are measured as the archive would code them: from fix-up priors
   // learnt on its own sample (even odds would tax the model with more fix-ups, and wrongly).
   for (Trial& trial : trials) {

@@ -23,6 +23,9 @@ void choose_predictions(EncodedDatabase& db);
 // building its clips (then kept in `storage`).
 const Motion& values_of(const std::vector<NamedMotion>& motions, std::size_t i, const MotionReloader& reload,
                         Motion& storage);
+// Hands the heap's free pages back to the system (glibc keeps them otherwise): after a stage
+// whose big blocks are gone, so they do not stay in the job's peak.
+void release_free_memory();
 // Stage 4b: decode, fix-ups until every joint is within the tolerance, the error achieved.
 void correct_motion(const Motion& motion, const Codebook& codebook, const CodecSettings& settings,
                     EncodedMotion& encoded, EncodeReport& report);

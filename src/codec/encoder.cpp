@@ -284,31 +284,44 @@ struct StageSeconds {
   double kmeans = 0, pca = 0, choice = 0, encode = 0;
 };
 
-// Stages 2–4 for topology t, start to end: its candidate K fitted (K = clusters, then
-// clusters_by_bytes' larger ones, in parallel), the model kept by bytes, coefficients,
-// predictions, fix-ups. With `release`, its clip vectors are freed as soon as every
-// coefficient exists (before the fix-up stage, the other big consumer of memory).
-StageSeconds encode_topology(std::size_t t, const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
-                             const PreparedClips& prepared, std::vector<ClipMatrix>* release, const CodecSettings& settings,
-                             const MotionReloader& reload, SharedProgress& progress, EncodedDatabase& db,
-                             ComponentChoice& choice, std::vector<Encoded>& done, std::vector<EncodeReport>& local) {
-  StageSeconds seconds;
+// Stages 2–3 for topology t: its candidate K fitted (K = clusters, then clusters_by_bytes'
+// larger ones; in parallel, or one after the other when `one_at_a_time`: each K-means holds
+// its seeding sample, up to seeding_sample × D floats).
+ModelCandidates fit_candidates(std::size_t t, const PreparedClips& prepared, const CodecSettings& settings,
+                               const EncodedDatabase& db, bool one_at_a_time, StageSeconds& seconds) {
   const ClipMatrix& matrix = prepared.matrices[t];
   ModelCandidates candidates;
   candidates.clusters = cluster_candidates(settings, matrix.row_count(), matrix.dimension);
   candidates.codebooks.assign(candidates.clusters.size(), db.codebooks[t]);
   candidates.assignments.resize(candidates.clusters.size());
   std::vector<EncodeReport> fitted(candidates.clusters.size());
-  auto start = std::chrono::steady_clock::now();
-  tbb::parallel_for(std::size_t(0), candidates.clusters.size(), [&](std::size_t j) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto fit = [&](std::size_t j) {
     CodecSettings with_k = settings;
     with_k.clusters = candidates.clusters[j];
     candidates.assignments[j] = fit_codebook(matrix, with_k, candidates.codebooks[j], fitted[j]);
-  });
+  };
+  if (one_at_a_time) {
+    for (std::size_t j = 0; j < candidates.clusters.size(); ++j) fit(j);
+  } else {
+    tbb::parallel_for(std::size_t(0), candidates.clusters.size(), fit);
+  }
   // Wall time: the fits overlap; K-means the longest one's, PCA the rest.
   for (const EncodeReport& r : fitted) seconds.kmeans = std::max(seconds.kmeans, r.seconds_kmeans);
   seconds.pca = std::max(0.0, seconds_since(start) - seconds.kmeans);
-  start = std::chrono::steady_clock::now();
+  return candidates;
+}
+
+// Stage 4 for topology t, from its fitted candidates: the model kept by bytes, coefficients,
+// predictions, fix-ups. With `release`, its clip vectors are freed as soon as every
+// coefficient exists (before the fix-up stage, the other big consumer of memory).
+void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vector<std::size_t>& members,
+                     const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
+                     std::vector<ClipMatrix>* release, const CodecSettings& settings, const MotionReloader& reload,
+                     SharedProgress& progress, EncodedDatabase& db, ComponentChoice& choice, std::vector<Encoded>& done,
+                     std::vector<EncodeReport>& local, StageSeconds& seconds) {
+  const ClipMatrix& matrix = prepared.matrices[t];
+  auto start = std::chrono::steady_clock::now();
   std::vector<int> assignment;
   choice = choose_model_by_bytes(t, members, db, candidates, assignment, matrix, prepared.first_row, motions, settings,
                                  reload, done);
@@ -330,7 +343,6 @@ StageSeconds encode_topology(std::size_t t, const std::vector<std::size_t>& memb
   choose_predictions(db, t, members);
   encode_motions(t, members, motions, settings, reload, progress, done, db, local);
   seconds.encode = seconds_since(start);
-  return seconds;
 }
 
 // Stages 2–4, every topology's on its own and all at once (a topology's PCA can be long while
@@ -359,9 +371,18 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   report.component_choice.resize(T);
   SharedProgress shared(progress);
   if (progress) progress(0, 0);
+  // With the clips in a scratch file (a memory bound), the models are fitted one at a time
+  // before any encoding; otherwise a topology's fits overlap another's encoding.
+  const bool bounded = prepared.in_scratch();
+  std::vector<ModelCandidates> candidates(T);
+  if (bounded) {
+    for (std::size_t t = 0; t < T; ++t) candidates[t] = fit_candidates(t, prepared, settings, db, true, seconds[t]);
+    release_free_memory();
+  }
   tbb::parallel_for(std::size_t(0), T, [&](std::size_t t) {
-    seconds[t] = encode_topology(t, members[t], motions, prepared, release, settings, reload, shared, db,
-                                 report.component_choice[t], done, local);
+    if (!bounded) candidates[t] = fit_candidates(t, prepared, settings, db, false, seconds[t]);
+    encode_topology(t, candidates[t], members[t], motions, prepared, release, settings, reload, shared, db,
+                    report.component_choice[t], done, local, seconds[t]);
   });
   // Each stage's time: the longest topology's (the topologies' stages overlap).
   for (const StageSeconds& s : seconds) {

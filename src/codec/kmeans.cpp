@@ -196,9 +196,11 @@ std::vector<std::size_t> sample_rows(std::size_t n, std::size_t m, Random& rando
   return rows;
 }
 
-// Greedy k-means++ on the shifted sample (m × d floats). Returns k sample indices.
-std::vector<std::size_t> seed_centres(const std::vector<float>& sample, const std::vector<float>& norm2,
-                                      std::size_t m, int d, int k, int trials, Random& random) {
+// Greedy k-means++ on the shifted sample: m rows of d floats, rows [first, first + count)
+// given by sample(first, count, scratch) (held, or gathered again). Returns k sample indices.
+template <class Sample>
+std::vector<std::size_t> seed_centres(const Sample& sample, const std::vector<float>& norm2, std::size_t m, int d, int k,
+                                      int trials, Random& random) {
   std::vector<std::size_t> chosen;
   chosen.reserve(k);
   chosen.push_back(static_cast<std::size_t>(random.below(m)));
@@ -210,15 +212,17 @@ std::vector<std::size_t> seed_centres(const std::vector<float>& sample, const st
     g.k = static_cast<int>(centres.size());
     g.shifted.resize(centres.size() * d);
     g.norm2.resize(centres.size());
+    std::vector<float> one;
     for (std::size_t c = 0; c < centres.size(); ++c) {
-      std::copy_n(sample.data() + centres[c] * d, d, g.shifted.data() + c * d);
+      std::copy_n(sample(centres[c], 1, one), d, g.shifted.data() + c * d);
       g.norm2[c] = norm2[centres[c]];
     }
     out.resize(m * centres.size());
+    tbb::enumerable_thread_specific<std::vector<float>> scratch;
     for_each_block(blocks, [&](std::size_t b) {
       const std::size_t first = b * kBlockRows;
       const std::size_t rows = std::min(kBlockRows, m - first);
-      block_distances(sample.data() + first * d, norm2.data() + first, rows, d, g,
+      block_distances(sample(first, rows, scratch.local()), norm2.data() + first, rows, d, g,
                       out.data() + first * centres.size());
     });
   };
@@ -332,9 +336,24 @@ void single_cluster(const DataRows& row, std::size_t n, KMeansResult& result) {
 struct SeedingSample {
   std::vector<std::size_t> index;  // m increasing row indices
   std::vector<float> shift;        // the sample mean
-  std::vector<float> rows;         // m × d, shifted
+  std::vector<float> rows;         // m × d, shifted; empty when the data is in a scratch file
   std::vector<float> norm2;        // m: the shifted rows' squared norms
   double spread2 = 0.0;            // mean |x − mean|² over the sample (double)
+};
+
+// Rows [first, first + count) of the shifted sample: held, or (data in a scratch file, where
+// holding them would take seeding_sample × D floats) gathered again, to the same floats.
+struct ShiftedSample {
+  const SeedingSample& sample;
+  const DataRows& row;
+  const float* operator()(std::size_t first, std::size_t count, std::vector<float>& scratch) const {
+    const std::size_t dd = row.d;
+    if (!sample.rows.empty()) return sample.rows.data() + first * dd;
+    scratch.resize(count * (dd + 1));
+    gather_shifted([&](std::size_t r) { return row(sample.index[first + r]); }, count, static_cast<int>(dd), sample.shift,
+                   scratch.data(), scratch.data() + count * dd);
+    return scratch.data();
+  }
 };
 
 SeedingSample draw_sample(const DataRows& row, std::size_t n, std::size_t m, Random& random) {
@@ -349,10 +368,19 @@ SeedingSample draw_sample(const DataRows& row, std::size_t n, std::size_t m, Ran
   for (double& v : mean) v /= static_cast<double>(m);
   sample.shift.resize(dd);
   for (std::size_t j = 0; j < dd; ++j) sample.shift[j] = static_cast<float>(mean[j]);
-  sample.rows.resize(m * dd);
   sample.norm2.resize(m);
-  gather_shifted([&](std::size_t r) { return row(sample.index[r]); }, m, static_cast<int>(dd),
-                 sample.shift, sample.rows.data(), sample.norm2.data());
+  if (row.rows.in_memory()) {
+    sample.rows.resize(m * dd);
+    gather_shifted([&](std::size_t r) { return row(sample.index[r]); }, m, static_cast<int>(dd), sample.shift,
+                   sample.rows.data(), sample.norm2.data());
+  } else {
+    std::vector<float> scratch(kBlockRows * dd);
+    for (std::size_t first = 0; first < m; first += kBlockRows) {
+      const std::size_t count = std::min(kBlockRows, m - first);
+      gather_shifted([&](std::size_t r) { return row(sample.index[first + r]); }, count, static_cast<int>(dd),
+                     sample.shift, scratch.data(), sample.norm2.data() + first);
+    }
+  }
   for (const std::size_t i : sample.index) {
     const float* x = row(i);
     for (std::size_t j = 0; j < dd; ++j) {
@@ -370,7 +398,7 @@ std::vector<double> seeded_centres(const DataRows& row, const SeedingSample& sam
   const std::size_t dd = row.d;
   const int trials =
       settings.seeding_trials > 0 ? settings.seeding_trials : 2 + static_cast<int>(std::log(k));
-  const std::vector<std::size_t> seeds = seed_centres(sample.rows, sample.norm2, sample.index.size(),
+  const std::vector<std::size_t> seeds = seed_centres(ShiftedSample{sample, row}, sample.norm2, sample.index.size(),
                                                       static_cast<int>(dd), k, trials, random);
   std::vector<double> centres(static_cast<std::size_t>(k) * dd);
   for (int c = 0; c < k; ++c) std::copy_n(row(sample.index[seeds[c]]), dd, centres.begin() + c * dd);

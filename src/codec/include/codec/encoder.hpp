@@ -75,6 +75,9 @@ struct PreparedClips {
   std::vector<ClipMatrix> matrices;  // per codebook
   std::vector<std::size_t> first_row;  // per motion: its first row in its topology's matrix
   double seconds = 0;
+  // The clip vectors are in a scratch file (a job with a memory bound): the stages then also
+  // fit one model at a time.
+  bool in_scratch() const { return !matrices.empty() && !matrices.front().stored.in_memory(); }
 };
 // Throws FormatLimitError (naming the first such motion) when a motion is beyond the
 // archive's reach (build_clip_block).
