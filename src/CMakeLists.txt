@@ -50,6 +50,7 @@ add_library(mocapz_codec
   codec/component_choice.cpp
   codec/streams.cpp
   codec/basis_coding.cpp
+  codec/spill.cpp
 )
 # The lane decoder's square roots: errno is never read, and without it each lane's root is one
 # instruction (with it, a call into libm for every negative argument of an unselected branch).

@@ -12,6 +12,7 @@
 #include "codec/basis_coding.hpp"
 #include "codec/decoder.hpp"
 #include "codec/markers.hpp"
+#include "codec/spill.hpp"
 #include "codec/streams.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
@@ -126,7 +127,8 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
   // Each motion's stream on its own (in parallel), laid end to end in motion order.
   std::vector<std::vector<std::uint8_t>> streams(db.motions.size());
   tbb::parallel_for(std::size_t(0), db.motions.size(), [&](std::size_t i) {
-    streams[i] = codec::write_motion_stream(db.motions[i], db.codebooks[db.motions[i].codebook]);
+    codec::EncodedMotion storage;  // its arrays, when a memory bound moved them to a scratch file
+    streams[i] = codec::write_motion_stream(codec::arrays_of(db.motions[i], storage), db.codebooks[db.motions[i].codebook]);
   });
   for (std::size_t i = 0; i < db.motions.size(); ++i) {
     const codec::EncodedMotion& m = db.motions[i];

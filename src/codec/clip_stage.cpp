@@ -146,7 +146,7 @@ void ClipBlock::store(ScratchFile& scratch) {
 }
 
 PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
-                             const CodecSettings& settings, std::shared_ptr<const ScratchFile> scratch) {
+                             const CodecSettings& settings, std::shared_ptr<ScratchFile> scratch) {
   MOCAPZ_EXPECTS(blocks.size() == motions.size(), "one block per motion");
   MOCAPZ_EXPECTS(std::all_of(blocks.begin(), blocks.end(),
                              [&](const ClipBlock& b) { return (b.stored_at != ClipBlock::kNotStored) == (scratch != nullptr); }),
@@ -198,6 +198,7 @@ PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vecto
       first.push_back(rows_of[t]);
       matrices[t].stored = ClipRows(scratch, std::move(first), std::move(offsets[t]), matrices[t].dimension);
     }
+    prepared.scratch = std::move(scratch);
     prepared.seconds = seconds_since(start);
     return prepared;
   }

@@ -20,6 +20,7 @@
 #include "mocap/fk.hpp"
 #include "bezier.hpp"
 #include "fixups.hpp"
+#include "codec/spill.hpp"
 #include "codec/streams.hpp"
 #include "kmeans.hpp"
 #include "pca.hpp"
@@ -58,9 +59,10 @@ std::vector<int> cluster_candidates(const CodecSettings& settings, std::size_t r
   return k;
 }
 
-// Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised).
+// Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised; the clusters
+// in parallel, or one after the other when `one_at_a_time`: each holds a D × D covariance).
 std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
-                              EncodeReport& report) {
+                              EncodeReport& report, bool one_at_a_time) {
   const int D = clips.dimension;
   const std::size_t n = clips.row_count();
   auto start = std::chrono::steady_clock::now();
@@ -79,7 +81,7 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
   const double target_rms = settings.pca_rms_fraction * settings.tolerance_cm;
   const double basis_scale = std::ldexp(1.0, settings.basis_bits - 1);
   const std::int32_t basis_limit = static_cast<std::int32_t>(basis_scale) - 1;
-  tbb::parallel_for(0, clustering.k, [&](int c) {
+  const auto fit = [&](int c) {
     // The fewest components whose RMS reconstruction error per coordinate meets the target
     // (or the fixed count), chosen from the whole spectrum before any eigenvector is made.
     const PcaModel pca = fit_pca_choosing(rows, members[c], [&](const std::vector<double>& spectrum) {
@@ -107,7 +109,12 @@ std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& sett
                                       limit) << model.basis_shift[j];
     }
     model.dequantize(settings.mean_step_cm, settings.basis_bits);
-  });
+  };
+  if (one_at_a_time) {
+    for (int c = 0; c < clustering.k; ++c) fit(c);
+  } else {
+    tbb::parallel_for(0, clustering.k, fit);
+  }
   for (const ClusterModel& m : codebook.clusters) report.components.push_back(m.components);
   report.seconds_pca += seconds_since(start);
   return clustering.assignment;
@@ -254,7 +261,8 @@ struct SharedProgress {
 // whole database's fix-up records are never held at once.
 void encode_motions(std::size_t t, const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
                     const CodecSettings& settings, const MotionReloader& reload, SharedProgress& progress,
-                    std::vector<Encoded>& done, EncodedDatabase& db, std::vector<EncodeReport>& local) {
+                    std::vector<Encoded>& done, EncodedDatabase& db, std::vector<EncodeReport>& local,
+                    const std::shared_ptr<ScratchFile>& scratch) {
   FixupSymbolCounts symbols;
   std::mutex symbols_mutex;
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
@@ -273,6 +281,7 @@ void encode_motions(std::size_t t, const std::vector<std::size_t>& members, cons
       symbols.add(counts);  // integer sums: the same in any order
     }
     pack_fixups(e);
+    if (scratch) spill_arrays(e, scratch);
     progress.motion_done(e.frame_count);
   });
   db.codebooks[t].fixup_priors =
@@ -285,8 +294,8 @@ struct StageSeconds {
 };
 
 // Stages 2–3 for topology t: its candidate K fitted (K = clusters, then clusters_by_bytes'
-// larger ones; in parallel, or one after the other when `one_at_a_time`: each K-means holds
-// its seeding sample, up to seeding_sample × D floats).
+// larger ones; in parallel, or one after the other, and their clusters too, when
+// `one_at_a_time`: each fit holds K-means' state and a PCA covariance).
 ModelCandidates fit_candidates(std::size_t t, const PreparedClips& prepared, const CodecSettings& settings,
                                const EncodedDatabase& db, bool one_at_a_time, StageSeconds& seconds) {
   const ClipMatrix& matrix = prepared.matrices[t];
@@ -299,7 +308,7 @@ ModelCandidates fit_candidates(std::size_t t, const PreparedClips& prepared, con
   const auto fit = [&](std::size_t j) {
     CodecSettings with_k = settings;
     with_k.clusters = candidates.clusters[j];
-    candidates.assignments[j] = fit_codebook(matrix, with_k, candidates.codebooks[j], fitted[j]);
+    candidates.assignments[j] = fit_codebook(matrix, with_k, candidates.codebooks[j], fitted[j], one_at_a_time);
   };
   if (one_at_a_time) {
     for (std::size_t j = 0; j < candidates.clusters.size(); ++j) fit(j);
@@ -341,7 +350,7 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
     (*release)[t].stored = {};
   }
   choose_predictions(db, t, members);
-  encode_motions(t, members, motions, settings, reload, progress, done, db, local);
+  encode_motions(t, members, motions, settings, reload, progress, done, db, local, prepared.scratch);
   seconds.encode = seconds_since(start);
 }
 

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "codec/spill.hpp"
 #include "mocap/error.hpp"
 
 namespace mocapz::codec {
@@ -14,6 +15,11 @@ void scale_into(const Q* q, std::size_t n, double step, std::vector<float>& out)
 }
 
 }  // namespace
+
+int EncodedMotion::clip_count() const { return static_cast<int>(spilled ? spilled->clusters : cluster.size()); }
+bool EncodedMotion::fixups_packed() const {
+  return !packed_fixups.empty() || (spilled && spilled->packed_fixup_bytes > 0);
+}
 
 void ClusterModel::dequantize(double mean_step_cm, int basis_bits) {
   scale_into(mean_q.data(), mean_q.size(), mean_step_cm, mean);

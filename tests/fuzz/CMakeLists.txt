@@ -113,6 +113,8 @@ add_library(mocapz_archive_fuzz OBJECT ${MOCAPZ_TEXT_SOURCES}
     ${MOCAPZ_SRC}/codec/streams.cpp
     ${MOCAPZ_SRC}/codec/decimal.cpp
     ${MOCAPZ_SRC}/codec/basis_coding.cpp
+    ${MOCAPZ_SRC}/codec/spill.cpp
+    ${MOCAPZ_SRC}/codec/clip_rows.cpp
     ${MOCAPZ_SRC}/archive/hdf5.cpp
     ${MOCAPZ_SRC}/archive/archive.cpp
     ${MOCAPZ_SRC}/archive/archive_reader.cpp

@@ -75,9 +75,10 @@ struct PreparedClips {
   std::vector<ClipMatrix> matrices;  // per codebook
   std::vector<std::size_t> first_row;  // per motion: its first row in its topology's matrix
   double seconds = 0;
-  // The clip vectors are in a scratch file (a job with a memory bound): the stages then also
-  // fit one model at a time.
-  bool in_scratch() const { return !matrices.empty() && !matrices.front().stored.in_memory(); }
+  // The clip vectors are in this scratch file (a job with a memory bound): the stages then
+  // also fit one model at a time and move each encoded motion's arrays there (spill.hpp).
+  std::shared_ptr<ScratchFile> scratch;
+  bool in_scratch() const { return scratch != nullptr; }
 };
 // Throws FormatLimitError (naming the first such motion) when a motion is beyond the
 // archive's reach (build_clip_block).
@@ -99,7 +100,7 @@ struct ClipBlock {
 ClipBlock build_clip_block(const Motion& motion, const CodecSettings& settings);
 // Blocks stored in `scratch` (all or none of them) make file-backed matrices.
 PreparedClips assemble_clips(const std::vector<NamedMotion>& motions, std::vector<ClipBlock>&& blocks,
-                             const CodecSettings& settings, std::shared_ptr<const ScratchFile> scratch = nullptr);
+                             const CodecSettings& settings, std::shared_ptr<ScratchFile> scratch = nullptr);
 // The settings stage 1 depends on, as text: equal keys ⇒ the same PreparedClips.
 std::string clip_settings_key(const CodecSettings& settings);
 

@@ -115,6 +115,8 @@ struct FixUp {
   FixUpDelta delta;  // one per dof of the bone
 };
 
+struct SpilledArrays;  // where a motion's arrays went under a memory bound (codec/spill.hpp)
+
 struct EncodedMotion {
   std::string name;
   std::shared_ptr<const Skeleton> skeleton;  // the subject's own skeleton
@@ -141,8 +143,12 @@ struct EncodedMotion {
   std::vector<int> amc_line_order;
   int first_frame_number = 1;
   int significant_digits = 0;  // of its source file's numbers (skeleton.hpp Motion); 0 unknown
-  int clip_count() const { return static_cast<int>(cluster.size()); }
-  bool fixups_packed() const { return !packed_fixups.empty(); }
+  // Set when cluster, anchor_q, coefficients, run_branches and packed_fixups were moved to a
+  // scratch file (a job with a memory bound, once the motion is encoded): arrays_of (spill.hpp)
+  // brings them back; clip_count() still counts the clips.
+  std::shared_ptr<const SpilledArrays> spilled;
+  int clip_count() const;
+  bool fixups_packed() const;
   std::size_t fixup_count() const { return fixups_packed() ? packed_fixup_count : fixups.size(); }
 };
 
