@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -142,6 +143,13 @@ Discovery discover_inputs(const JobOptions& options, ParsedInputs& result) {
   return found;
 }
 
+// $TMPDIR, else /tmp (not fs::temp_directory_path: a $TMPDIR that is missing should fail as
+// the scratch folder, named, not as an internal error).
+std::string default_scratch_folder() {
+  const char* folder = std::getenv("TMPDIR");
+  return folder && *folder ? folder : "/tmp";
+}
+
 // Graph 1: parse every input in parallel (and, when asked, build its clip vectors and drop
 // its values); a serial node counts them in.
 void parse_inputs(const Discovery& found, const JobOptions& options, bool build_clips_and_drop_values,
@@ -234,8 +242,8 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
   t = Clock::now();
   // Made before any input is read: a folder it cannot be made in fails the job at once.
   if (build_clips_and_drop_values && options.memory_mb > 0)
-    result.scratch = std::make_shared<codec::ScratchFile>(
-        options.scratch_folder.empty() ? fs::temp_directory_path().string() : options.scratch_folder);
+    result.scratch = std::make_shared<codec::ScratchFile>(options.scratch_folder.empty() ? default_scratch_folder()
+                                                                                         : options.scratch_folder);
   std::vector<Parsed> parsed;
   std::vector<codec::ClipBlock> blocks;
   parse_inputs(found, options, build_clips_and_drop_values, result.scratch.get(), progress, parsed, blocks);

@@ -119,6 +119,14 @@ if [ -d "$data/cmu" ]; then
   rm -f "$sub/cmu/07/07_99.amc" "$sub/bvh/02/empty.bvh"
 
   # Settings errors name the key; a read-only place is an output error.
+  # A memory bound: the clip vectors and encoded arrays in a scratch file, the same archive;
+  # a bound below 64 MB or a scratch folder that cannot hold a file is refused, named.
+  check "compress with a memory bound" 0 "$mocapz" compress "$sub" -o "$work/bounded.mcz.h5" --threads 2 --set memory_mb=64
+  check "a memory bound leaves the archive the same" 0 cmp "$work/a2.mcz.h5" "$work/bounded.mcz.h5"
+  check "memory bound too small" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set memory_mb=10
+  contains "memory bound range named" "memory_mb = '10': expected 0 (no bound) or a whole number of MB"
+  check "scratch folder missing" 5 env TMPDIR="$work/no-such-folder" "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set memory_mb=64
+  contains "scratch folder named" "$work/no-such-folder"
   check "unknown setting" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set bogus=1
   contains "unknown setting named" "unknown setting 'bogus'"
   check "out of range setting" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set clip_frames=2

@@ -114,6 +114,9 @@ int run_compress(const CompressOptions& o) {
   if (t.component_choice > 0) std::printf("components by bytes %.2f, ", t.component_choice);
   std::printf("encode+fix-ups+errors %.2f, write %.2f\n", t.encode, write_s);
   std::printf("wrote %s\n", o.output.c_str());
+  if (config.memory_mb > 0 && peak_rss_mb() > static_cast<double>(config.memory_mb))
+    std::fprintf(stderr, "mocapz: warning: peak memory %.0f MB was over memory_mb = %zu (docs/PIPELINE.md, \"A memory "
+                 "bound\": what still grows with the database)\n", peak_rss_mb(), config.memory_mb);
   if (!result.over_tolerance.empty()) {
     std::fprintf(stderr, "mocapz: error: %zu motion(s) over the tolerance (named above); the archive holds them as they are\n",
                  result.over_tolerance.size());

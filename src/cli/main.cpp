@@ -29,6 +29,8 @@ int exit_code_of(const std::exception_ptr& error) {
     return failed(e, code::kCorrupt);
   } catch (const std::ios_base::failure& e) {  // an output file (cli/output_folder.cpp)
     return failed(e, code::kOutput);
+  } catch (const mocapz::ScratchError& e) {  // the scratch file of a memory bound
+    return failed(e, code::kOutput);
   } catch (const mocapz::pipeline::ConfigError& e) {
     return failed(e, code::kUsage);
   } catch (const mocapz::cli::UsageError& e) {

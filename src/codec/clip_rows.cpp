@@ -31,7 +31,7 @@ ScratchFile::ScratchFile(const std::string& folder) : folder_(folder), lock_(std
     if (fd_ >= 0) ::unlink(name.c_str());
   }
   if (fd_ < 0)
-    throw std::runtime_error("scratch folder " + folder + ": cannot make a temporary file: " + std::strerror(errno));
+    throw ScratchError("scratch folder " + folder + ": cannot make a temporary file: " + std::strerror(errno));
 }
 
 ScratchFile::~ScratchFile() {
@@ -50,7 +50,7 @@ std::uint64_t ScratchFile::append(const void* data, std::size_t bytes) {
     const ssize_t n = ::pwrite(fd_, p + done, bytes - done, static_cast<off_t>(at + done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0)
-      throw std::runtime_error("scratch folder " + folder_ + ": cannot write the clip vectors: " +
+      throw ScratchError("scratch folder " + folder_ + ": cannot write the clip vectors: " +
                                (n < 0 ? std::strerror(errno) : "nothing written") + " (disk full? set scratch_folder)");
     done += static_cast<std::size_t>(n);
   }
@@ -63,7 +63,7 @@ void ScratchFile::read(std::uint64_t offset, void* out, std::size_t bytes) const
     const ssize_t n = ::pread(fd_, p + done, bytes - done, static_cast<off_t>(offset + done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0)
-      throw std::runtime_error("scratch folder " + folder_ + ": cannot read the clip vectors back: " +
+      throw ScratchError("scratch folder " + folder_ + ": cannot read the clip vectors back: " +
                                (n < 0 ? std::strerror(errno) : "the file is shorter than written"));
     done += static_cast<std::size_t>(n);
   }

@@ -14,8 +14,8 @@ namespace mocapz::codec {
 
 // An unlinked temporary file in `folder`: blocks are appended (from any thread) and read
 // back by offset (from any thread). It disappears with the last handle, also when the
-// process is killed. Throws std::runtime_error naming the folder when it cannot be made,
-// written (disk full) or read.
+// process is killed. Throws ScratchError (mocap/error.hpp; `compress` exits 5) naming the
+// folder when it cannot be made, written (disk full) or read.
 class ScratchFile {
  public:
   explicit ScratchFile(const std::string& folder);

@@ -3,6 +3,7 @@
 //   InputError          a file the user gave is malformed or unreadable: names file, line, column
 //   FormatLimitError    valid data that the chosen output (BVH, AMC, the archive) cannot hold
 //   CorruptStreamError  a motion stream or its records that the encoder cannot have written
+//   ScratchError        the job's own scratch file (a memory bound) cannot be made, written or read
 //   ContractViolation   a caller broke a function's documented precondition: a bug
 // The archive adds ArchiveError (archive/archive_error.hpp) for files that are not readable
 // archives; configs add ConfigError (pipeline/job_config.hpp).
@@ -44,6 +45,13 @@ class FormatLimitError : public std::runtime_error {
 // Bytes or records of a motion stream that no encoder run can produce (truncated, out of
 // range, inconsistent with its codebook). The archive reader adds the file and motion name.
 class CorruptStreamError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The scratch file a job with a memory bound keeps its clip vectors in (codec/clip_rows.hpp)
+// cannot be made, written (disk full) or read back. Names the folder; an output error (exit 5).
+class ScratchError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
