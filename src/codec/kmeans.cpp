@@ -26,7 +26,6 @@ namespace {
 // partial result) never depend on the thread count.
 constexpr std::size_t kBlockRows = 256;
 
-
 std::size_t block_count(std::size_t n) { return (n + kBlockRows - 1) / kBlockRows; }
 
 // Runs body(block_index) for every block, in parallel; the simple_partitioner with grain 1
@@ -368,18 +367,15 @@ SeedingSample draw_sample(const DataRows& row, std::size_t n, std::size_t m, Ran
   for (double& v : mean) v /= static_cast<double>(m);
   sample.shift.resize(dd);
   for (std::size_t j = 0; j < dd; ++j) sample.shift[j] = static_cast<float>(mean[j]);
+  // The shifted rows held, or (data in a scratch file) only their norms: ShiftedSample.
+  const bool hold = row.rows.in_memory();
+  sample.rows.resize(hold ? m * dd : 0);
   sample.norm2.resize(m);
-  if (row.rows.in_memory()) {
-    sample.rows.resize(m * dd);
-    gather_shifted([&](std::size_t r) { return row(sample.index[r]); }, m, static_cast<int>(dd), sample.shift,
-                   sample.rows.data(), sample.norm2.data());
-  } else {
-    std::vector<float> scratch(kBlockRows * dd);
-    for (std::size_t first = 0; first < m; first += kBlockRows) {
-      const std::size_t count = std::min(kBlockRows, m - first);
-      gather_shifted([&](std::size_t r) { return row(sample.index[first + r]); }, count, static_cast<int>(dd),
-                     sample.shift, scratch.data(), sample.norm2.data() + first);
-    }
+  std::vector<float> scratch(hold ? 0 : kBlockRows * dd);
+  for (std::size_t first = 0; first < m; first += kBlockRows) {
+    const std::size_t count = std::min(kBlockRows, m - first);
+    gather_shifted([&](std::size_t r) { return row(sample.index[first + r]); }, count, static_cast<int>(dd), sample.shift,
+                   hold ? sample.rows.data() + first * dd : scratch.data(), sample.norm2.data() + first);
   }
   for (const std::size_t i : sample.index) {
     const float* x = row(i);
