@@ -96,8 +96,9 @@ JobResult encode_inputs(const ParsedInputs& inputs, const JobOptions& options,
 // the file is no longer the one first read (its fingerprint differs).
 Motion reload_motion(const ParsedInputs& inputs, std::size_t i, const LoadSettings& load);
 
-// Both. Memory grows with the clip vectors only: each motion's clips are built right after
-// it is parsed and its values dropped, then read again (reload_motion) when it is encoded.
+// Both. Each motion's clips are built right after it is parsed and its values dropped, then
+// read again (reload_motion) when it is encoded; with options.memory_mb the clips and each
+// encoded motion's arrays go to a scratch file (docs/PIPELINE.md "A memory bound").
 // Throws only for programmer errors and for a file changed under the job; bad inputs
 // become failures.
 JobResult run_database_job(const JobOptions& options);
