@@ -201,6 +201,9 @@ void load_sweep_plan(const std::string& path, SweepPlan& plan) {
       JobConfig c = s.base;
       for (std::size_t k = 0; k < s.keys.size(); ++k) apply_setting(s.keys[k] + "=" + p[k], c);
       if (const std::string e = validate(c); !e.empty()) throw ConfigError(path + ": a point of series '" + s.name + "' is invalid: " + e);
+      if (c.memory_mb != 0)  // said, not ignored
+        throw ConfigError(path + ": series '" + s.name + "': memory_mb is a compress setting; a sweep keeps every "
+                          "motion's clips in memory to reuse them across its points");
     }
 }
 

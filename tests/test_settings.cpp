@@ -202,3 +202,25 @@ TEST(Sweep, ReferenceSeriesAreCheckedAndReachEveryResult) {
   }
   std::filesystem::remove_all(dir);
 }
+
+TEST(JobConfig, MemoryBoundIsAJobSettingCheckedAndRefusedBySweeps) {
+  pipeline::JobConfig config;
+  pipeline::apply_setting("memory_mb=256", config);
+  EXPECT_EQ(config.memory_mb, 256u);
+  pipeline::apply_config_text(R"({"memory_mb": 0})", "c.json", config);
+  EXPECT_EQ(config.memory_mb, 0u);
+  EXPECT_EQ(pipeline::settings_json(config.codec).count("memory_mb"), 0u);  // not in the archive's settings
+  for (const std::string bad : {"memory_mb=10", "memory_mb=-1", "memory_mb=1.5", "memory_mb=lots"})
+    EXPECT_NE(test::config_error([&] { pipeline::apply_setting(bad, config); }).find("memory_mb"), std::string::npos) << bad;
+  EXPECT_NE(test::config_error([&] { pipeline::apply_config_text(R"({"memory_mb": 256.5})", "c.json", config); }).find("memory_mb"),
+            std::string::npos);
+  // A sweep keeps every motion's clips in memory: memory_mb there is said, not ignored.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "mocapz_sweep_memory_test";
+  std::filesystem::create_directories(dir);
+  const std::string sweep = (dir / "sweep.json").string();
+  std::ofstream(sweep) << R"({"inputs": ["x"], "base": {"memory_mb": 256}, "grid": {"tolerance_cm": [1]}})";
+  pipeline::SweepPlan plan;
+  EXPECT_NE(test::config_error([&] { pipeline::load_sweep_plan(sweep, plan); }).find("memory_mb is a compress setting"),
+            std::string::npos);
+  std::filesystem::remove_all(dir);
+}

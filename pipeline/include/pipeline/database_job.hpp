@@ -32,10 +32,10 @@ struct JobOptions {
   codec::CodecSettings codec;
   // Called as every stage advances, one call at a time (not always from the caller's thread).
   std::function<void(const JobProgress&)> progress;
-  // Memory bound of the job in MB (0: none). With a bound the clip vectors, the data that
-  // grows with the database, live in a scratch file in `scratch_folder` (default: the
-  // system's temporary folder) instead of memory; the archive is the same bytes
-  // (docs/PIPELINE.md "Memory").
+  // Memory bound of the job in MB (0: none). With a bound the clip vectors and each encoded
+  // motion's arrays live in a scratch file in `scratch_folder` (default: $TMPDIR, else /tmp)
+  // and the models are fitted one at a time; the archive is the same bytes (docs/PIPELINE.md
+  // "A memory bound").
   std::size_t memory_mb = 0;
   std::string scratch_folder;
 };
