@@ -10,18 +10,13 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
-#include <mutex>
 #include <stdexcept>
 
 #include "mocap/error.hpp"
 
 namespace mocapz::codec {
 
-struct ScratchFile::Lock {
-  std::mutex mutex;
-};
-
-ScratchFile::ScratchFile(const std::string& folder) : folder_(folder), lock_(std::make_unique<Lock>()) {
+ScratchFile::ScratchFile(const std::string& folder) : folder_(folder) {
 #ifdef O_TMPFILE
   fd_ = ::open(folder.c_str(), O_TMPFILE | O_RDWR | O_EXCL | O_CLOEXEC, 0600);
 #endif
@@ -41,7 +36,7 @@ ScratchFile::~ScratchFile() {
 std::uint64_t ScratchFile::append(const void* data, std::size_t bytes) {
   std::uint64_t at = 0;
   {
-    const std::lock_guard guard(lock_->mutex);
+    const std::lock_guard guard(mutex_);
     at = end_;
     end_ += bytes;
   }
@@ -50,8 +45,8 @@ std::uint64_t ScratchFile::append(const void* data, std::size_t bytes) {
     const ssize_t n = ::pwrite(fd_, p + done, bytes - done, static_cast<off_t>(at + done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0)
-      throw ScratchError("scratch folder " + folder_ + ": cannot write the clip vectors: " +
-                               (n < 0 ? std::strerror(errno) : "nothing written") + " (disk full? set scratch_folder)");
+      throw ScratchError("scratch folder " + folder_ + ": cannot write to its temporary file: " +
+                         (n < 0 ? std::strerror(errno) : "nothing written") + " (disk full? point TMPDIR elsewhere)");
     done += static_cast<std::size_t>(n);
   }
   return at;
@@ -63,15 +58,10 @@ void ScratchFile::read(std::uint64_t offset, void* out, std::size_t bytes) const
     const ssize_t n = ::pread(fd_, p + done, bytes - done, static_cast<off_t>(offset + done));
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0)
-      throw ScratchError("scratch folder " + folder_ + ": cannot read the clip vectors back: " +
-                               (n < 0 ? std::strerror(errno) : "the file is shorter than written"));
+      throw ScratchError("scratch folder " + folder_ + ": cannot read its temporary file back: " +
+                         (n < 0 ? std::strerror(errno) : "the file is shorter than written"));
     done += static_cast<std::size_t>(n);
   }
-}
-
-std::uint64_t ScratchFile::size() const {
-  const std::lock_guard guard(lock_->mutex);
-  return end_;
 }
 
 // Per thread: the rows last read (a block of them when read in increasing order).

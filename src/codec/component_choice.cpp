@@ -176,7 +176,7 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
   std::vector<std::pair<std::size_t, std::size_t>> jobs;  // (trial, sample motion)
   for (std::size_t k = 0; k < trials.size(); ++k)
     for (std::size_t s = 0; s < sample.size(); ++s) jobs.emplace_back(k, s);
-  if (matrix.view().in_memory()) {
+  if (!matrix.in_scratch()) {
     // The sample's values read once, then every model's sample motions as one parallel loop
     // (a sample is a few motions: alone they would keep a core idle).
     std::vector<Motion> reloaded(sample.size());

@@ -1,5 +1,5 @@
 // The clip vectors of one topology as the database-wide stages read them (docs/PIPELINE.md
-// "Memory"): N rows of D floats, either in memory or in a scratch file that a job with a
+// "A memory bound"): N rows of D floats, either in memory or in a scratch file that a job with a
 // memory bound (memory_mb) writes each motion's rows to as soon as they are made. K-means,
 // PCA and the encoder read rows through ClipRows, so both give the same numbers: the same
 // floats in the same order, only where they come from differs.
@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -24,15 +25,12 @@ class ScratchFile {
   ScratchFile& operator=(const ScratchFile&) = delete;
   std::uint64_t append(const void* data, std::size_t bytes);  // returns the block's offset
   void read(std::uint64_t offset, void* out, std::size_t bytes) const;
-  std::uint64_t size() const;
-  const std::string& folder() const { return folder_; }
 
  private:
   std::string folder_;
   int fd_ = -1;
+  std::mutex mutex_;  // guards end_
   std::uint64_t end_ = 0;
-  struct Lock;
-  std::unique_ptr<Lock> lock_;
 };
 
 // A read-only view of N rows of D floats: row i is what was written as row i, wherever it lives.

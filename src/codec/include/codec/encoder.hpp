@@ -22,15 +22,16 @@ struct NamedMotion {
 };
 
 // Clip vectors of one topology: rows × dimension floats, row-major, in memory (`rows`) or in
-// a scratch file (`stored`, when the job bounds its memory: docs/PIPELINE.md "Memory").
+// a scratch file (`stored`, when the job bounds its memory: docs/PIPELINE.md "A memory bound").
 struct ClipMatrix {
   int dimension = 0;
   std::vector<float> rows;
   std::vector<std::size_t> first_row;  // per motion of this topology
   ClipRows stored;                     // the rows when they are in a scratch file (rows empty)
-  std::size_t row_count() const { return stored.in_memory() ? (dimension ? rows.size() / dimension : 0) : stored.size(); }
+  bool in_scratch() const { return !stored.in_memory(); }
+  std::size_t row_count() const { return in_scratch() ? stored.size() : dimension ? rows.size() / dimension : 0; }
   // The rows wherever they are; valid while the matrix lives and is not changed.
-  ClipRows view() const { return stored.in_memory() ? ClipRows(rows.data(), row_count(), dimension) : stored; }
+  ClipRows view() const { return in_scratch() ? stored : ClipRows(rows.data(), row_count(), dimension); }
 };
 
 // One model a topology's choice tried (component_choice.hpp): K clusters, with their fitted

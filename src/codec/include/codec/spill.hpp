@@ -1,4 +1,4 @@
-// A memory bound's last step (docs/PIPELINE.md "Memory"): once a motion is encoded, the
+// A memory bound's last step (docs/PIPELINE.md "A memory bound"): once a motion is encoded, the
 // arrays that grow with its clips (cluster ids, anchors, coefficients, Euler branches, packed
 // fix-ups) go to the job's scratch file until the archive is written, so the encoded
 // database in memory is a few hundred bytes a motion, not tens of bytes a frame.
