@@ -18,6 +18,9 @@ option(MOCAPZ_BUILD_TESTS "Build the test suite" ON)
 # The benchmarks (bench/): the release build always builds them so they cannot rot; the
 # sanitizer test run (scripts/test.sh --sanitize) leaves them out, it never runs them.
 option(MOCAPZ_BUILD_BENCH "Build the benchmarks" ON)
+# `mpirun -np N mocapz compress …` (docs/PIPELINE.md "Across machines"): Open MPI from Debian
+# (libopenmpi-dev, openmpi-bin). Off by default: the serial program links no MPI.
+option(MOCAPZ_MPI "Build compress for MPI jobs across processes and machines" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # No fused multiply-add contraction: the decoder of format 3 promises the same bits on every

@@ -4,3 +4,11 @@ target_include_directories(mocapz_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(mocapz_pipeline PUBLIC mocapz_archive mocapz_codec TBB::tbb)
 mocapz_precompile_headers(mocapz_pipeline <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <filesystem>)
 mocapz_no_precompiled_headers(svg_plot.cpp)
+
+# The MPI job (pipeline/mpi_job.hpp): only the program links it and MPI.
+if(MOCAPZ_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  add_library(mocapz_mpi mpi_job.cpp)
+  target_link_libraries(mocapz_mpi PUBLIC mocapz_pipeline MPI::MPI_C)
+  target_compile_definitions(mocapz_mpi PUBLIC MOCAPZ_MPI)
+endif()

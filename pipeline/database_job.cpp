@@ -20,6 +20,7 @@
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/markers.hpp"
+#include "codec/share.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
@@ -287,6 +288,11 @@ JobResult encode_with(const ParsedInputs& in, const JobOptions& options, const E
     };
   }
   contents.database = encode(report, encode_progress);
+  if (options.share && !options.share->writes()) {
+    result.writes = false;
+    result.contents = {};
+    return result;
+  }
   result.times.clips = report.seconds_prepare;
   result.times.kmeans = report.seconds_kmeans;
   result.times.pca = report.seconds_pca;
@@ -386,11 +392,13 @@ JobResult run_database_job(const JobOptions& options) {
   // needed again only when it is encoded: dropped as soon as its clips exist, read again then.
   // The clip vectors themselves are freed once every coefficient exists, before fix-ups.
   ParsedInputs inputs = read_inputs(options, true);
+  if (options.inputs_read) options.inputs_read(inputs);
   codec::PreparedClips clips =
       codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec, std::move(inputs.scratch));
   return encode_with(inputs, options, [&](codec::EncodeReport& report, const codec::EncodeProgress& progress) {
     return codec::encode_prepared(inputs.motions, std::move(clips), options.codec, &report,
-                                  [&](std::size_t i) { return reload_motion(inputs, i, options.load); }, progress);
+                                  [&](std::size_t i) { return reload_motion(inputs, i, options.load); }, progress,
+                                  options.share);
   });
 }
 

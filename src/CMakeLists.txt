@@ -51,6 +51,7 @@ add_library(mocapz_codec
   codec/streams.cpp
   codec/basis_coding.cpp
   codec/spill.cpp
+  codec/share.cpp
 )
 # The lane decoder's square roots: errno is never read, and without it each lane's root is one
 # instruction (with it, a call into libm for every negative argument of an unselected branch).
@@ -98,6 +99,9 @@ add_executable(mocapz
   cli/threads.cpp
 )
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+if(MOCAPZ_MPI)
+  target_link_libraries(mocapz PRIVATE mocapz_mpi)
+endif()
 # CLI11 2.1 is header-only (Debian ships no precompiled mode): every source that includes
 # it compiles its validators, formatter and config parser anew, ≈ 8 s at -O3 and 24 s under
 # ASan per source before any of its own code. The ten sources that include it (through

@@ -8,8 +8,12 @@
 #include <filesystem>
 
 #include "archive/archive.hpp"
+#include "codec/share.hpp"
 #include "pipeline/database_job.hpp"
 #include "pipeline/job_config.hpp"
+#ifdef MOCAPZ_MPI
+#include "pipeline/mpi_job.hpp"
+#endif
 #include "commands.hpp"
 #include "exit_codes.hpp"
 #include "interrupt.hpp"
@@ -33,9 +37,9 @@ double peak_rss_mb() {
   return usage.ru_maxrss / 1024.0;
 }
 
-int run_compress(const CompressOptions& o) {
-  pipeline::JobConfig config;  // a ConfigError leaves through main: exit 2
-  if (!o.config.empty()) pipeline::apply_config_file(o.config, config);
+// Settings and the output folder, before any work: 0, or the exit code.
+int check_before_work(const CompressOptions& o, pipeline::JobConfig& config, bool writes) {
+  if (!o.config.empty()) pipeline::apply_config_file(o.config, config);  // a ConfigError leaves through main: exit 2
   for (const std::string& s : o.sets) pipeline::apply_setting(s, config);
   if (const std::string e = pipeline::validate(config); !e.empty()) {
     std::fprintf(stderr, "mocapz: error: %s\n", e.c_str());
@@ -43,28 +47,29 @@ int run_compress(const CompressOptions& o) {
   }
   // Fail before the work, not after it, when the output cannot be written.
   const fs::path out_dir = fs::path(o.output).parent_path().empty() ? fs::path(".") : fs::path(o.output).parent_path();
-  if (!fs::is_directory(out_dir) || ::access(out_dir.c_str(), W_OK) != 0) {
+  if (writes && (!fs::is_directory(out_dir) || ::access(out_dir.c_str(), W_OK) != 0)) {
     std::fprintf(stderr, "mocapz: error: %s: cannot write here (folder %s missing or read-only)\n", o.output.c_str(),
                  out_dir.c_str());
     return exit_code::kOutput;
   }
-  const auto limit = limit_threads(o.threads);
-  install_interrupt_handlers();
+  return 0;
+}
 
-  const auto start = std::chrono::steady_clock::now();
-  pipeline::JobOptions job;
+pipeline::JobResult run_job(const CompressOptions& o, const pipeline::JobConfig& config, pipeline::JobOptions& job) {
   job.inputs = o.inputs;
   job.asf_override = o.asf;
   job.load = config.load;
   job.codec = config.codec;
   job.memory_mb = config.memory_mb;
-  pipeline::JobResult result;
-  {
-    ProgressLine progress(o.quiet);  // ended before the summary
-    job.progress = [&](const pipeline::JobProgress& p) { progress.update(p); };
-    result = pipeline::run_database_job(job);
-  }
+  ProgressLine progress(o.quiet || (job.share && !job.share->writes()));  // ended before the summary
+  job.progress = [&](const pipeline::JobProgress& p) { progress.update(p); };
+  return pipeline::run_database_job(job);
+}
 
+// The archive and the summary; the exit code. `leave_now(code)` ends the process when the
+// library state is past saving (a failed HDF5 write).
+int write_and_report(const CompressOptions& o, const pipeline::JobConfig& config, const pipeline::JobResult& result,
+                     std::chrono::steady_clock::time_point start, void (*leave_now)(int)) {
   for (const std::string& note : result.notes) std::fprintf(stderr, "mocapz: %s\n", note.c_str());
   for (const pipeline::InputFailure& f : result.failures) std::fprintf(stderr, "mocapz: failed: %s\n", f.message.c_str());
   const std::size_t motions = result.contents.database.motions.size();
@@ -97,7 +102,7 @@ int run_compress(const CompressOptions& o) {
     // (seen with HDF5 1.10.8 and a full disk): the temporary file is already removed, so
     // leave without running library exit handlers.
     std::fflush(nullptr);
-    std::_Exit(exit_code::kOutput);
+    leave_now(exit_code::kOutput);
   }
   const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -125,6 +130,52 @@ int run_compress(const CompressOptions& o) {
   return result.failures.empty() ? exit_code::kOk : exit_code::kPartial;
 }
 
+
+[[noreturn]] void exit_at_once(int code) { std::_Exit(code); }
+
+int run_compress(const CompressOptions& o) {
+  pipeline::JobConfig config;
+  if (const int code = check_before_work(o, config, true)) return code;
+  const auto limit = limit_threads(o.threads);
+  install_interrupt_handlers();
+  const auto start = std::chrono::steady_clock::now();
+  pipeline::JobOptions job;
+  const pipeline::JobResult result = run_job(o, config, job);
+  return write_and_report(o, config, result, start, exit_at_once);
+}
+
+#ifdef MOCAPZ_MPI
+pipeline::MpiJob* the_mpi_job = nullptr;
+[[noreturn]] void abort_mpi_job(int code) { the_mpi_job->abort(code); }
+
+// One process of `mpirun -np N mocapz compress …` (pipeline/mpi_job.hpp). Each process checks
+// what it can before the work; any failure after that ends every process at once (MPI_Abort),
+// so no process waits for one that is gone, and no archive is written. At the end every
+// process leaves with the writer's exit code.
+int run_compress_mpi(const CompressOptions& o) {
+  pipeline::MpiJob mpi;
+  the_mpi_job = &mpi;
+  int code = 0;
+  try {
+    pipeline::JobConfig config;
+    code = mpi.worst(check_before_work(o, config, mpi.writes()));
+    if (code != 0) return code;
+    const auto limit = limit_threads(o.threads);
+    install_interrupt_handlers();
+    const auto start = std::chrono::steady_clock::now();
+    pipeline::JobOptions job;
+    job.share = &mpi.share();
+    job.inputs_read = [&](const pipeline::ParsedInputs& in) { pipeline::check_same_inputs(mpi, in); };
+    const pipeline::JobResult result = run_job(o, config, job);
+    if (mpi.writes()) code = write_and_report(o, config, result, start, abort_mpi_job);
+  } catch (const std::exception&) {
+    std::fprintf(stderr, "mocapz: %s failed; the job stops, no archive is written\n", mpi.name().c_str());
+    mpi.abort(report_error(std::current_exception()));
+  }
+  return mpi.writers(code);
+}
+#endif
+
 }  // namespace
 
 Action add_compress(CLI::App& app) {
@@ -137,6 +188,9 @@ Action add_compress(CLI::App& app) {
   app.add_option("--asf", o->asf, "Skeleton for every AMC (default: <subject>.asf beside it)");
   app.add_flag("--strict", o->strict, "Fail without writing an archive if any input fails");
   app.add_flag("-q,--quiet", o->quiet, "No progress line");
+#ifdef MOCAPZ_MPI
+  if (pipeline::launched_by_mpi()) return [o] { return run_compress_mpi(*o); };
+#endif
   return [o] { return run_compress(*o); };
 }
 

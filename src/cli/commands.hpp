@@ -2,6 +2,7 @@
 // the action to run when the subcommand is chosen.
 #pragma once
 #include <CLI/CLI.hpp>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <tbb/global_control.h>
@@ -27,6 +28,9 @@ void add_max_memory_option(CLI::App& app, std::uint64_t& bytes);
 
 // `mocapz --version`: the program and its libraries' versions, as linked (version.cpp).
 std::string version_text();
+
+// The error that left a command, on stderr; its exit code (docs/STRUCTURE.md "Errors"; main.cpp).
+int report_error(const std::exception_ptr& error);
 
 // `info` on an archive (cmd_info_archive.cpp).
 int run_archive_info(const std::string& path, bool json, std::uint64_t max_memory);

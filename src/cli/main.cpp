@@ -18,8 +18,10 @@ int failed(const std::exception& e, int code) {
   return code;
 }
 
+}  // namespace
+
 // docs/STRUCTURE.md "Errors": each error type that leaves a command, and its exit code.
-int exit_code_of(const std::exception_ptr& error) {
+int mocapz::cli::report_error(const std::exception_ptr& error) {
   namespace code = mocapz::exit_code;
   try {
     std::rethrow_exception(error);
@@ -41,8 +43,6 @@ int exit_code_of(const std::exception_ptr& error) {
     return failed(e, code::kInternal);
   }
 }
-
-}  // namespace
 
 int main(int argc, char** argv) {
   mocapz::cli::back_heap_with_huge_pages();
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
   } catch (const std::exception&) {
-    return exit_code_of(std::current_exception());
+    return mocapz::cli::report_error(std::current_exception());
   }
   return mocapz::exit_code::kUsage;
 }

@@ -20,6 +20,7 @@
 #include "mocap/fk.hpp"
 #include "bezier.hpp"
 #include "fixups.hpp"
+#include "codec/share.hpp"
 #include "codec/spill.hpp"
 #include "codec/streams.hpp"
 #include "kmeans.hpp"
@@ -255,25 +256,25 @@ struct SharedProgress {
   }
 };
 
-// Stage 4 for topology t's motions (`members`; the kept model's sample motions come encoded
-// from the choice), then stage 5: its fix-up priors from its motions' final fix-ups. Each
-// motion's fix-ups are counted for the priors and packed as it finishes (streams.hpp), so the
-// whole database's fix-up records are never held at once.
-void encode_motions(std::size_t t, const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
+// Stage 4 for one topology's motions (`members`; the kept model's sample motions come encoded
+// from the choice; in a shared encode only those this process owns), with the counts of their
+// fix-up symbols for stage 5's priors. Each motion's fix-ups are counted and packed as it
+// finishes (streams.hpp), so the whole database's fix-up records are never held at once.
+void encode_motions(const std::vector<std::size_t>& members, const std::vector<NamedMotion>& motions,
                     const CodecSettings& settings, const MotionReloader& reload, SharedProgress& progress,
                     std::vector<Encoded>& done, EncodedDatabase& db, std::vector<EncodeReport>& local,
-                    const std::shared_ptr<ScratchFile>& scratch) {
-  FixupSymbolCounts symbols;
+                    const std::shared_ptr<ScratchFile>& scratch, const EncodeShare* share, FixupSymbolCounts& symbols) {
   std::mutex symbols_mutex;
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
     const std::size_t i = members[m];
+    if (share && !share->owns(i)) return;  // another process encodes it (share.hpp)
     EncodedMotion& e = db.motions[i];
     if (done[i].ready) {  // encoded by the choice of components, with the same codebook
       e = std::move(done[i].motion);
       local[i] = std::move(done[i].report);
     } else {
       Motion reloaded;
-      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[t], settings, e, local[i]);
+      correct_motion(values_of(motions, i, reload, reloaded), db.codebooks[e.codebook], settings, e, local[i]);
     }
     if (settings.fixups) {
       const FixupSymbolCounts counts = count_fixup_symbols(e);
@@ -284,8 +285,6 @@ void encode_motions(std::size_t t, const std::vector<std::size_t>& members, cons
     if (scratch) spill_arrays(e, scratch);
     progress.motion_done(e.frame_count);
   });
-  db.codebooks[t].fixup_priors =
-      symbols.counts.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(*db.codebooks[t].reference, symbols);
 }
 
 // How long one topology's stages took (they overlap other topologies').
@@ -328,7 +327,8 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
                      const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                      std::vector<ClipMatrix>* release, const CodecSettings& settings, const MotionReloader& reload,
                      SharedProgress& progress, EncodedDatabase& db, ComponentChoice& choice, std::vector<Encoded>& done,
-                     std::vector<EncodeReport>& local, StageSeconds& seconds) {
+                     std::vector<EncodeReport>& local, const EncodeShare* share, FixupSymbolCounts& symbols,
+                     StageSeconds& seconds) {
   const ClipMatrix& matrix = prepared.matrices[t];
   auto start = std::chrono::steady_clock::now();
   std::vector<int> assignment;
@@ -350,7 +350,7 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
     (*release)[t].stored = {};
   }
   choose_predictions(db, t, members);
-  encode_motions(t, members, motions, settings, reload, progress, done, db, local, prepared.scratch);
+  encode_motions(members, motions, settings, reload, progress, done, db, local, prepared.scratch, share, symbols);
   seconds.encode = seconds_since(start);
 }
 
@@ -359,7 +359,7 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
 // so the same at any thread count.
 EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                               std::vector<ClipMatrix>* release, const CodecSettings& settings, EncodeReport* report_out,
-                              const MotionReloader& reload, const EncodeProgress& progress) {
+                              const MotionReloader& reload, const EncodeProgress& progress, EncodeShare* share) {
   if (clip_settings_key(prepared.database.settings) != clip_settings_key(settings) ||
       prepared.database.motions.size() != motions.size())
     contract_violated(__func__, "clips prepared for these settings and motions");
@@ -377,6 +377,12 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   std::vector<Encoded> done(motions.size());
   std::vector<EncodeReport> local(motions.size());
   std::vector<StageSeconds> seconds(T);
+  std::vector<FixupSymbolCounts> symbols(T);
+  if (share) {
+    std::vector<int> frames;
+    for (const EncodedMotion& m : db.motions) frames.push_back(m.frame_count);
+    share->split(frames);
+  }
   report.component_choice.resize(T);
   SharedProgress shared(progress);
   if (progress) progress(0, 0);
@@ -391,8 +397,18 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   tbb::parallel_for(std::size_t(0), T, [&](std::size_t t) {
     if (!bounded) candidates[t] = fit_candidates(t, prepared, settings, db, false, seconds[t]);
     encode_topology(t, candidates[t], members[t], motions, prepared, release, settings, reload, shared, db,
-                    report.component_choice[t], done, local, seconds[t]);
+                    report.component_choice[t], done, local, share, symbols[t], seconds[t]);
   });
+  // Stage 5: each topology's fix-up priors from all its motions' fix-ups.
+  if (share) share->sum_counts(symbols);
+  for (std::size_t t = 0; t < T; ++t)
+    db.codebooks[t].fixup_priors = symbols[t].counts.empty()
+                                       ? std::vector<std::uint16_t>()
+                                       : fixup_priors_from(*db.codebooks[t].reference, symbols[t]);
+  if (share) {
+    gather_encoded(*share, db, local, prepared.scratch);
+    if (!share->writes()) return db;  // its motions are the writer's now; nothing to report
+  }
   // Each stage's time: the longest topology's (the topologies' stages overlap).
   for (const StageSeconds& s : seconds) {
     report.seconds_kmeans = std::max(report.seconds_kmeans, s.kmeans);
@@ -417,14 +433,14 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
 
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                                 const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload,
-                                const EncodeProgress& progress) {
-  return encode_stages(motions, prepared, nullptr, settings, report, reload, progress);
+                                const EncodeProgress& progress, EncodeShare* share) {
+  return encode_stages(motions, prepared, nullptr, settings, report, reload, progress, share);
 }
 
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, PreparedClips&& prepared,
                                 const CodecSettings& settings, EncodeReport* report, const MotionReloader& reload,
-                                const EncodeProgress& progress) {
-  return encode_stages(motions, prepared, &prepared.matrices, settings, report, reload, progress);
+                                const EncodeProgress& progress, EncodeShare* share) {
+  return encode_stages(motions, prepared, &prepared.matrices, settings, report, reload, progress, share);
 }
 
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "bytes.hpp"
 #include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 
@@ -33,6 +34,26 @@ void ErrorAccumulator::add_points(const std::vector<Eigen::Vector3d>& original,
 void ErrorAccumulator::add_motion(const Motion& original, const Motion& decoded) {
   MOCAPZ_EXPECTS(original.frame_count == decoded.frame_count, "motions of the same frame count");
   add_points(joint_positions(original), joint_positions(decoded), joint_point_count(*original.skeleton));
+}
+
+void ErrorAccumulator::append_to(std::vector<std::uint8_t>& out) const {
+  bytes::put_sized(out, histogram_);
+  bytes::put_value(out, sum_squared_);
+  bytes::put_value(out, samples_);
+  bytes::put_value(out, max_);
+  bytes::put_value(out, worst_frame_);
+  bytes::put_value(out, worst_bone_);
+}
+
+ErrorAccumulator ErrorAccumulator::read_from(const std::uint8_t*& in, const std::uint8_t* end) {
+  ErrorAccumulator a;
+  bytes::take_sized(in, end, a.histogram_);
+  a.sum_squared_ = bytes::take_value<double>(in, end);
+  a.samples_ = bytes::take_value<std::int64_t>(in, end);
+  a.max_ = bytes::take_value<double>(in, end);
+  a.worst_frame_ = bytes::take_value<int>(in, end);
+  a.worst_bone_ = bytes::take_value<int>(in, end);
+  return a;
 }
 
 void ErrorAccumulator::merge(const ErrorAccumulator& other) {

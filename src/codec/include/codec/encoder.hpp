@@ -16,6 +16,8 @@
 
 namespace mocapz::codec {
 
+class EncodeShare;  // an encode shared by several processes (share.hpp)
+
 struct NamedMotion {
   std::string name;
   Motion motion;
@@ -112,13 +114,17 @@ using MotionReloader = std::function<Motion(std::size_t motion)>;
 // Called as motions finish their last stage (fix-ups and errors, the long one): how many, and
 // their frames; first with (0, 0) when it starts. From worker threads, one call at a time.
 using EncodeProgress = std::function<void(std::size_t motions_done, long long frames_done)>;
+// With a `share`, this process encodes only its share of the motions (share.hpp); the writer
+// returns the whole database, the others a database to be dropped (and no report).
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                                 const CodecSettings& settings, EncodeReport* report = nullptr,
-                                const MotionReloader& reload = {}, const EncodeProgress& progress = {});
+                                const MotionReloader& reload = {}, const EncodeProgress& progress = {},
+                                EncodeShare* share = nullptr);
 // The same, consuming the clips: their vectors are freed once every coefficient exists.
 EncodedDatabase encode_prepared(const std::vector<NamedMotion>& motions, PreparedClips&& prepared,
                                 const CodecSettings& settings, EncodeReport* report = nullptr,
-                                const MotionReloader& reload = {}, const EncodeProgress& progress = {});
+                                const MotionReloader& reload = {}, const EncodeProgress& progress = {},
+                                EncodeShare* share = nullptr);
 
 // All stages over all motions (parallel with oneTBB; identical output at any thread count).
 EncodedDatabase encode_database(const std::vector<NamedMotion>& motions, const CodecSettings& settings,

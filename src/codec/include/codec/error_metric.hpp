@@ -28,6 +28,9 @@ class ErrorAccumulator {
   void add_error(double error_cm, int frame = -1, int bone = -1);
   void merge(const ErrorAccumulator& other);
   ErrorStats stats() const;
+  // As bytes and back, exactly (an MPI job sends each motion's to the process that merges them).
+  void append_to(std::vector<std::uint8_t>& out) const;
+  static ErrorAccumulator read_from(const std::uint8_t*& in, const std::uint8_t* end);
 
  private:
   // p99 from a histogram of 0.001 cm bins (exact to that width, mergeable, deterministic),

@@ -1,0 +1,48 @@
+// The database job across processes with MPI (a build with -DMOCAPZ_MPI=ON; docs/PIPELINE.md
+// "Across machines"): `mpirun -np N mocapz compress …` runs N processes that each read every
+// input and fit the same model, encode about 1/N of the motions' frames each (codec/share.hpp),
+// and send them to process 0, which writes the one archive: the same bytes as one process.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "codec/share.hpp"
+
+namespace mocapz::pipeline {
+
+// Whether an MPI launcher (mpirun, mpiexec, srun) started this process: its environment says so.
+bool launched_by_mpi();
+
+// MPI from construction (MPI_Init) to destruction (MPI_Finalize): one per process.
+class MpiJob {
+ public:
+  MpiJob();
+  ~MpiJob();
+  MpiJob(const MpiJob&) = delete;
+  MpiJob& operator=(const MpiJob&) = delete;
+
+  int rank() const { return share_->process(); }
+  int size() const { return share_->processes(); }
+  bool writes() const { return share_->writes(); }
+  std::string name() const;  // "process R of N on HOST", for messages
+  codec::EncodeShare& share() { return *share_; }
+
+  // Collective: the largest of every process's `code` (0 when all are 0).
+  int worst(int code);
+  // Collective: the writer's `code`, in every process.
+  int writers(int code);
+  // Ends every process of the job at once with `code` (after this one reported why).
+  [[noreturn]] void abort(int code);
+
+ private:
+  std::unique_ptr<codec::EncodeShare> share_;
+};
+
+struct ParsedInputs;
+
+// Collective: throws InputError in every process unless all read the same inputs as the
+// writer (every process must see the same files: a file system they share).
+void check_same_inputs(MpiJob& job, const ParsedInputs& inputs);
+
+}  // namespace mocapz::pipeline

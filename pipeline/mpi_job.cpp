@@ -1,0 +1,149 @@
+// The database job across processes with MPI. See mpi_job.hpp.
+#include "pipeline/mpi_job.hpp"
+
+#include <mpi.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include "archive/sha256.hpp"
+#include "mocap/error.hpp"
+#include "pipeline/database_job.hpp"
+
+namespace mocapz::pipeline {
+namespace {
+
+void check(int status, const char* call) {
+  if (status != MPI_SUCCESS) contract_violated(call, "an MPI call that succeeds");
+}
+
+int world_rank() {
+  int rank = 0;
+  check(MPI_Comm_rank(MPI_COMM_WORLD, &rank), "MPI_Comm_rank");
+  return rank;
+}
+int world_size() {
+  int size = 1;
+  check(MPI_Comm_size(MPI_COMM_WORLD, &size), "MPI_Comm_size");
+  return size;
+}
+
+// Messages in pieces of at most 1 GiB (MPI counts are ints).
+constexpr std::size_t kPiece = std::size_t(1) << 30;
+
+class MpiShare final : public codec::EncodeShare {
+ public:
+  MpiShare() : EncodeShare(world_rank(), world_size()) {}
+
+  // Each topology's counts: the longest length (a process that encoded none of its motions
+  // has none), then the sums: integers, the same in any order and at any process count.
+  void sum_counts(std::vector<codec::FixupSymbolCounts>& per_topology) override {
+    std::vector<std::uint64_t> length(per_topology.size());
+    for (std::size_t t = 0; t < per_topology.size(); ++t) length[t] = per_topology[t].counts.size();
+    std::vector<std::uint64_t> longest(length.size());
+    check(MPI_Allreduce(length.data(), longest.data(), static_cast<int>(length.size()), MPI_UINT64_T, MPI_MAX,
+                        MPI_COMM_WORLD),
+          "MPI_Allreduce");
+    std::vector<std::uint64_t> all;
+    for (std::size_t t = 0; t < per_topology.size(); ++t) {
+      std::vector<std::uint64_t>& c = per_topology[t].counts;
+      MOCAPZ_EXPECTS(c.empty() || c.size() == longest[t], "one topology's counts, one length");
+      c.resize(longest[t], 0);
+      all.insert(all.end(), c.begin(), c.end());
+    }
+    std::vector<std::uint64_t> sum(all.size());
+    for (std::size_t at = 0; at < all.size(); at += kPiece / 8) {
+      const int n = static_cast<int>(std::min(kPiece / 8, all.size() - at));
+      check(MPI_Allreduce(all.data() + at, sum.data() + at, n, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD), "MPI_Allreduce");
+    }
+    std::size_t at = 0;
+    for (codec::FixupSymbolCounts& s : per_topology) {
+      std::copy(sum.begin() + at, sum.begin() + at + s.counts.size(), s.counts.begin());
+      at += s.counts.size();
+    }
+  }
+
+  std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) override {
+    const auto n = static_cast<std::uint64_t>(mine.size());
+    std::vector<std::uint64_t> sizes(writes() ? processes() : 0);
+    check(MPI_Gather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, 0, MPI_COMM_WORLD), "MPI_Gather");
+    std::vector<std::vector<std::uint8_t>> all;
+    if (!writes()) {
+      for (std::size_t at = 0; at < mine.size(); at += kPiece)
+        check(MPI_Send(mine.data() + at, static_cast<int>(std::min(kPiece, mine.size() - at)), MPI_BYTE, 0, 0,
+                       MPI_COMM_WORLD),
+              "MPI_Send");
+      return all;
+    }
+    all.resize(processes());
+    all[0] = std::move(mine);
+    for (int p = 1; p < processes(); ++p) {
+      all[p].resize(sizes[p]);
+      for (std::size_t at = 0; at < all[p].size(); at += kPiece)
+        check(MPI_Recv(all[p].data() + at, static_cast<int>(std::min(kPiece, all[p].size() - at)), MPI_BYTE, p, 0,
+                       MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+              "MPI_Recv");
+    }
+    return all;
+  }
+};
+
+}  // namespace
+
+bool launched_by_mpi() {
+  // Open MPI's mpirun, then PMIx (Open MPI 5, srun --mpi=pmix), PMI (MPICH, srun --mpi=pmi2).
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"})
+    if (std::getenv(name)) return true;
+  return false;
+}
+
+MpiJob::MpiJob() {
+  // The collective steps are made by the thread that runs the job (oneTBB's workers never call MPI).
+  int provided = 0;
+  check(MPI_Init_thread(nullptr, nullptr, MPI_THREAD_FUNNELED, &provided), "MPI_Init_thread");
+  share_ = std::make_unique<MpiShare>();
+}
+
+MpiJob::~MpiJob() { MPI_Finalize(); }
+
+std::string MpiJob::name() const {
+  char host[256] = "?";
+  gethostname(host, sizeof host - 1);
+  return "process " + std::to_string(rank()) + " of " + std::to_string(size()) + " on " + host;
+}
+
+int MpiJob::worst(int code) {
+  int worst = 0;
+  check(MPI_Allreduce(&code, &worst, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD), "MPI_Allreduce");
+  return worst;
+}
+
+int MpiJob::writers(int code) {
+  check(MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  return code;
+}
+
+void MpiJob::abort(int code) {
+  MPI_Abort(MPI_COMM_WORLD, code);
+  std::_Exit(code);  // MPI_Abort does not return; if it did, this process still ends
+}
+
+void check_same_inputs(MpiJob& job, const ParsedInputs& inputs) {
+  // The manifest's list of inputs: each one's path, status and checksum.
+  const std::string mine = archive::sha256_hex(inputs.inputs.dump());
+  std::string writers = mine;
+  check(MPI_Bcast(writers.data(), static_cast<int>(writers.size()), MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  const bool same = writers == mine;
+  if (!same)
+    std::fprintf(stderr, "mocapz: %s read other inputs than process 0 (%zu motions, %zu failed)\n", job.name().c_str(),
+                 inputs.motions.size(), inputs.failures.size());
+  if (job.worst(same ? 0 : 1) != 0)
+    throw InputError("", 0, 0,
+                     "the processes of the job read different inputs: every process must see the same files "
+                     "(run it on a file system they share)");
+}
+
+}  // namespace mocapz::pipeline

@@ -1,0 +1,63 @@
+// An encode shared by several processes (an MPI job: docs/PIPELINE.md "Across machines").
+//
+// Every process runs the database-wide stages (K-means, PCA, the choice of components) on all
+// the clips, so every process holds the same model to the bit; the fix-up stage (decode, fix-ups,
+// errors: most of a large job's time) runs in each process only on the motions it owns —
+// contiguous runs in input order, about equal in frames. Then two collective steps: the fix-up
+// symbol counts (integers) are summed over the processes, and the writer (process 0) receives
+// every motion the others encoded, which it merges in input order. No number depends on which
+// process computed it, so the archive is the same bytes at any process count.
+//
+// The codec knows nothing of MPI: a job gives the encode an EncodeShare whose two collective
+// steps are MPI's (pipeline/mpi_job.hpp).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "codec/encoder.hpp"
+#include "codec/streams.hpp"
+
+namespace mocapz::codec {
+
+class EncodeShare {
+ public:
+  EncodeShare(int process, int processes);
+  virtual ~EncodeShare() = default;
+  int process() const { return process_; }
+  int processes() const { return processes_; }
+  bool writes() const { return process_ == 0; }  // the one process that gets every motion
+  // Which process encodes each motion (split_by_frames); the encode calls it first.
+  void split(const std::vector<int>& frame_counts);
+  bool owns(std::size_t motion) const { return owner_.at(motion) == process_; }
+
+  // Collective: every process's counts summed, in place (each topology's on its own).
+  virtual void sum_counts(std::vector<FixupSymbolCounts>& per_topology) = 0;
+  // Collective: each process's bytes to the writer, which gets them by process (its own
+  // first); the others get nothing back.
+  virtual std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) = 0;
+
+ private:
+  int process_, processes_;
+  std::vector<int> owner_;
+};
+
+// Motion i goes to the process floor(N × (frames before its middle) / total frames): contiguous
+// runs in input order, each about a 1/N share of the frames (a motion is never split).
+std::vector<int> split_by_frames(const std::vector<int>& frame_counts, int processes);
+
+// What the fix-up stage made of one motion (its arrays, packed fix-ups and report), as bytes
+// and back onto the writer's copy of the motion (which has everything else already).
+void pack_encoded(std::size_t motion, const EncodedMotion& encoded, const EncodeReport& report,
+                  std::vector<std::uint8_t>& out);
+// Reads one packed motion from [in, end) into db.motions[i] and reports[i]; returns i.
+std::size_t unpack_encoded(const std::uint8_t*& in, const std::uint8_t* end, EncodedDatabase& db,
+                           std::vector<EncodeReport>& reports);
+
+// The encode's gather step: the motions this process owns to the writer, which unpacks every
+// other process's into `db` and `reports` (and, under a memory bound, moves their arrays to
+// `scratch` as its own encode did).
+void gather_encoded(EncodeShare& share, EncodedDatabase& db, std::vector<EncodeReport>& reports,
+                    const std::shared_ptr<ScratchFile>& scratch);
+
+}  // namespace mocapz::codec
