@@ -11,4 +11,6 @@ if(MOCAPZ_MPI)
   add_library(mocapz_mpi mpi_job.cpp)
   target_link_libraries(mocapz_mpi PUBLIC mocapz_pipeline MPI::MPI_C)
   target_compile_definitions(mocapz_mpi PUBLIC MOCAPZ_MPI)
+  # MPI's C interface only (not the C++ bindings, which Open MPI and MPICH leave to a library).
+  target_compile_definitions(mocapz_mpi PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
 endif()

@@ -141,9 +141,9 @@ void check_same_inputs(MpiJob& job, const ParsedInputs& inputs) {
     std::fprintf(stderr, "mocapz: %s read other inputs than process 0 (%zu motions, %zu failed)\n", job.name().c_str(),
                  inputs.motions.size(), inputs.failures.size());
   if (job.worst(same ? 0 : 1) != 0)
-    throw InputError("", 0, 0,
-                     "the processes of the job read different inputs: every process must see the same files "
-                     "(run it on a file system they share)");
+    throw InputError("the job's inputs", 0, 0,
+                     "its processes read different files: every process must see the same files (run it on a "
+                     "file system they share)");
 }
 
 }  // namespace mocapz::pipeline

@@ -13,6 +13,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   clang libclang-rt-14-dev \
   xz-utils zstd gzip python3 python3-h5py python3-numpy \
   python3-dev pybind11-dev python3-pybind11 python3-pytest \
+  libopenmpi-dev openmpi-bin \
   chromium >/dev/null
 # The viewer page (src/viewer) is bundled with node and npm at build time: Debian's unless the
 # machine has its own (a NodeSource node brings npm, and Debian's npm would conflict with it).

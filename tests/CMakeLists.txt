@@ -37,6 +37,7 @@ add_executable(mocapz_tests
   random_motion.cpp
   layout_motions.cpp
   test_untrusted_archive.cpp
+  test_share.cpp
 )
 target_link_libraries(mocapz_tests PRIVATE mocapz_pipeline mocapz_archive mocapz_codec mocapz_mocap GTest::gtest)
 # White-box: the tests also reach the libraries' private headers ("archive/hdf5.hpp" and the like).
@@ -64,6 +65,13 @@ endif()
 add_test(NAME cli.end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:mocapz> ${MOCAPZ_SHARED_DATA}
           ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/cli_work ${cli_repeats})
+# The MPI job (-DMOCAPZ_MPI=ON): 1, 2 and 3 processes write the serial archive's bytes.
+if(MOCAPZ_MPI)
+  add_test(NAME mpi.same_archive
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh $<TARGET_FILE:mocapz> ${MOCAPZ_SHARED_DATA}
+            ${CMAKE_CURRENT_SOURCE_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/mpi_work)
+  set_tests_properties(mpi.same_archive PROPERTIES TIMEOUT 600)
+endif()
 add_subdirectory(codec)
 add_subdirectory(layering)  # the include rules (docs/STRUCTURE.md)
 
