@@ -38,33 +38,8 @@ class MpiShare final : public codec::EncodeShare {
  public:
   MpiShare() : EncodeShare(world_rank(), world_size()) {}
 
-  // Each topology's counts: the longest length (a process that encoded none of its motions
-  // has none), then the sums: integers, the same in any order and at any process count.
-  void sum_counts(std::vector<codec::FixupSymbolCounts>& per_topology) override {
-    std::vector<std::uint64_t> length(per_topology.size());
-    for (std::size_t t = 0; t < per_topology.size(); ++t) length[t] = per_topology[t].counts.size();
-    std::vector<std::uint64_t> longest(length.size());
-    check(MPI_Allreduce(length.data(), longest.data(), static_cast<int>(length.size()), MPI_UINT64_T, MPI_MAX,
-                        MPI_COMM_WORLD),
-          "MPI_Allreduce");
-    std::vector<std::uint64_t> all;
-    for (std::size_t t = 0; t < per_topology.size(); ++t) {
-      std::vector<std::uint64_t>& c = per_topology[t].counts;
-      MOCAPZ_EXPECTS(c.empty() || c.size() == longest[t], "one topology's counts, one length");
-      c.resize(longest[t], 0);
-      all.insert(all.end(), c.begin(), c.end());
-    }
-    std::vector<std::uint64_t> sum(all.size());
-    for (std::size_t at = 0; at < all.size(); at += kPiece / 8) {
-      const int n = static_cast<int>(std::min(kPiece / 8, all.size() - at));
-      check(MPI_Allreduce(all.data() + at, sum.data() + at, n, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD), "MPI_Allreduce");
-    }
-    std::size_t at = 0;
-    for (codec::FixupSymbolCounts& s : per_topology) {
-      std::copy(sum.begin() + at, sum.begin() + at + s.counts.size(), s.counts.begin());
-      at += s.counts.size();
-    }
-  }
+  void sum(std::vector<std::uint64_t>& values) override { reduce(values, MPI_SUM); }
+  void max(std::vector<std::uint64_t>& values) override { reduce(values, MPI_MAX); }
 
   std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) override {
     const auto n = static_cast<std::uint64_t>(mine.size());
@@ -88,6 +63,14 @@ class MpiShare final : public codec::EncodeShare {
               "MPI_Recv");
     }
     return all;
+  }
+
+ private:
+  static void reduce(std::vector<std::uint64_t>& values, MPI_Op op) {
+    for (std::size_t at = 0; at < values.size(); at += kPiece / 8) {
+      const int n = static_cast<int>(std::min(kPiece / 8, values.size() - at));
+      check(MPI_Allreduce(MPI_IN_PLACE, values.data() + at, n, MPI_UINT64_T, op, MPI_COMM_WORLD), "MPI_Allreduce");
+    }
   }
 };
 

@@ -20,25 +20,21 @@ namespace {
 
 // What the processes exchange, and a barrier for each collective step.
 struct Exchange {
-  explicit Exchange(int n) : barrier(n), counts(n), bytes(n) {}
+  explicit Exchange(int n) : barrier(n), values(n), bytes(n) {}
   std::barrier<> barrier;
-  std::vector<std::vector<codec::FixupSymbolCounts>> counts;
+  std::vector<std::vector<std::uint64_t>> values;
   std::vector<std::vector<std::uint8_t>> bytes;
 };
 
 class ThreadShare final : public codec::EncodeShare {
  public:
   ThreadShare(int process, Exchange& exchange)
-      : EncodeShare(process, static_cast<int>(exchange.counts.size())), exchange_(exchange) {}
-  void sum_counts(std::vector<codec::FixupSymbolCounts>& per_topology) override {
-    exchange_.counts[process()] = per_topology;
-    exchange_.barrier.arrive_and_wait();
-    for (std::size_t t = 0; t < per_topology.size(); ++t) {
-      codec::FixupSymbolCounts sum;
-      for (const auto& from : exchange_.counts) sum.add(from[t]);
-      per_topology[t] = sum;
-    }
-    exchange_.barrier.arrive_and_wait();
+      : EncodeShare(process, static_cast<int>(exchange.values.size())), exchange_(exchange) {}
+  void sum(std::vector<std::uint64_t>& values) override {
+    reduce(values, [](std::uint64_t a, std::uint64_t b) { return a + b; });
+  }
+  void max(std::vector<std::uint64_t>& values) override {
+    reduce(values, [](std::uint64_t a, std::uint64_t b) { return std::max(a, b); });
   }
   std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) override {
     exchange_.bytes[process()] = std::move(mine);
@@ -50,6 +46,15 @@ class ThreadShare final : public codec::EncodeShare {
   }
 
  private:
+  template <typename Op>
+  void reduce(std::vector<std::uint64_t>& values, Op op) {
+    exchange_.values[process()] = values;
+    exchange_.barrier.arrive_and_wait();
+    for (int p = 0; p < processes(); ++p)
+      if (p != process())
+        for (std::size_t i = 0; i < values.size(); ++i) values[i] = op(values[i], exchange_.values[p].at(i));
+    exchange_.barrier.arrive_and_wait();
+  }
   Exchange& exchange_;
 };
 

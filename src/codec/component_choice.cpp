@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "codec/basis_coding.hpp"
+#include "codec/share.hpp"
 #include "codec/streams.hpp"
 #include "encode_steps.hpp"
 #include "entropy.hpp"
@@ -124,12 +125,11 @@ std::vector<Model> models_to_try(const ModelCandidates& candidates, const CodecS
 // Each model's estimate (its basis and means, and its sample's streams scaled to all the
 // topology's frames) into `choice`; returns the smallest's position (ties: the earlier).
 std::size_t keep_smallest(ComponentChoice& choice, const std::vector<Model>& models, const ModelCandidates& candidates,
-                          const Trial* trials) {
+                          const Trial* trials, const std::vector<std::uint64_t>& stream_bytes) {
   const double scale = static_cast<double>(choice.frames) / static_cast<double>(choice.sample_frames);
   std::size_t best = 0;
   for (std::size_t i = 0; i < models.size(); ++i) {
-    long long streams = 0;
-    for (long long b : trials[i].stream_bytes) streams += b;  // integers: the same sum in any order
+    const auto streams = static_cast<long long>(stream_bytes[i]);
     const Codebook& cb = trials[i].db.codebooks[0];
     const long long bytes = basis_bytes(cb) + mean_bytes(cb) + std::llround(static_cast<double>(streams) * scale);
     choice.models.push_back({candidates.clusters[models[i].candidate], models[i].none, bytes});
@@ -148,7 +148,7 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
                                       ModelCandidates& candidates, std::vector<int>& assignment, const ClipMatrix& matrix,
                                       const std::vector<std::size_t>& first_row, const std::vector<NamedMotion>& motions,
                                       const CodecSettings& settings, const MotionReloader& reload,
-                                      std::vector<Encoded>& done) {
+                                      std::vector<Encoded>& done, EncodeShare* share) {
   ComponentChoice choice;
   // The first candidate, fitted, unless the choice says otherwise.
   db.codebooks[t] = candidates.codebooks.front();
@@ -173,48 +173,62 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
     correct_motion(original, trial.db.codebooks[0], settings, trial.db.motions[s], trial.reports[s]);
     pack_fixups(trial.db.motions[s]);
   };
+  // The sample motions this process encodes: all, or in a shared encode those it owns (so the
+  // kept model's are ready where the fix-up stage needs them: share.hpp).
+  std::vector<std::size_t> mine;
+  for (std::size_t s = 0; s < sample.size(); ++s)
+    if (!share || share->owns(sample[s])) mine.push_back(s);
   std::vector<std::pair<std::size_t, std::size_t>> jobs;  // (trial, sample motion)
   for (std::size_t k = 0; k < trials.size(); ++k)
-    for (std::size_t s = 0; s < sample.size(); ++s) jobs.emplace_back(k, s);
+    for (const std::size_t s : mine) jobs.emplace_back(k, s);
   if (!matrix.in_scratch()) {
     // The sample's values read once, then every model's sample motions as one parallel loop
     // (a sample is a few motions: alone they would keep a core idle).
     std::vector<Motion> reloaded(sample.size());
     std::vector<const Motion*> originals(sample.size());
-    tbb::parallel_for(std::size_t(0), sample.size(),
-                      [&](std::size_t s) { originals[s] = &values_of(motions, sample[s], reload, reloaded[s]); });
+    tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t m) {
+      const std::size_t s = mine[m];
+      originals[s] = &values_of(motions, sample[s], reload, reloaded[s]);
+    });
     tbb::parallel_for(std::size_t(0), jobs.size(),
                       [&](std::size_t j) { encode(jobs[j].first, jobs[j].second, *originals[jobs[j].second]); });
   } else {
     // A memory bound (the clips in a scratch file): the sample is an eighth of the topology's
     // frames, so its values are read one motion at a time, each through every model.
-    tbb::parallel_for(std::size_t(0), sample.size(), [&](std::size_t s) {
+    tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t m) {
       Motion reloaded;
-      const Motion& original = values_of(motions, sample[s], reload, reloaded);
-      for (std::size_t k = 0; k < trials.size(); ++k) encode(k, s, original);
+      const Motion& original = values_of(motions, sample[mine[m]], reload, reloaded);
+      for (std::size_t k = 0; k < trials.size(); ++k) encode(k, mine[m], original);
     });
   }
   // Each model's streams are measured as the archive would code them: from fix-up priors
   // learnt on its own sample (even odds would tax the model with more fix-ups, and wrongly).
-  for (Trial& trial : trials) {
-    if (!settings.fixups) break;
-    FixupSymbolCounts counts;
-    for (const EncodedMotion& m : trial.db.motions) counts.add(count_fixup_symbols(m));
-    Codebook& cb = trial.db.codebooks[0];
-    cb.fixup_priors = counts.counts.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(*cb.reference, counts);
+  if (settings.fixups) {
+    std::vector<FixupSymbolCounts> counts(trials.size());
+    for (std::size_t k = 0; k < trials.size(); ++k)
+      for (const std::size_t s : mine) counts[k].add(count_fixup_symbols(trials[k].db.motions[s]));
+    if (share) share->sum_counts(counts);
+    for (std::size_t k = 0; k < trials.size(); ++k) {
+      Codebook& cb = trials[k].db.codebooks[0];
+      cb.fixup_priors = counts[k].counts.empty() ? std::vector<std::uint16_t>() : fixup_priors_from(*cb.reference, counts[k]);
+    }
   }
   tbb::parallel_for(std::size_t(0), jobs.size(), [&](std::size_t j) {
     const auto [k, s] = jobs[j];
     Trial& trial = trials[k];
     trial.stream_bytes[s] = static_cast<long long>(write_motion_stream(trial.db.motions[s], trial.db.codebooks[0]).size());
   });
-  const std::size_t best = keep_smallest(choice, models, candidates, trials.data());
+  std::vector<std::uint64_t> stream_bytes(trials.size(), 0);  // per model, over the sample
+  for (std::size_t k = 0; k < trials.size(); ++k)
+    for (const long long b : trials[k].stream_bytes) stream_bytes[k] += static_cast<std::uint64_t>(b);  // integers
+  if (share) share->sum(stream_bytes);
+  const std::size_t best = keep_smallest(choice, models, candidates, trials.data(), stream_bytes);
   Trial& kept = trials[best];
   db.codebooks[t] = kept.db.codebooks[0];
   assignment = candidates.assignments[models[best].candidate];
   // The kept model's sample is encoded already: its coefficients and fix-ups are what
   // encode_stages would compute (predictions only change how the stream codes them).
-  for (std::size_t s = 0; s < kept.db.motions.size(); ++s) {
+  for (const std::size_t s : mine) {
     Encoded& e = done[sample[s]];
     e.ready = true;
     e.motion = std::move(kept.db.motions[s]);

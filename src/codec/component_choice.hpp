@@ -35,12 +35,15 @@ struct ModelCandidates {
 // encodes and the sums do not depend on the thread count. Topologies are independent: calls
 // for different t may run at once (each reads and writes only topology t's codebook and
 // motions).
+// With a `share` (share.hpp), each process encodes the sample motions it owns and the byte
+// counts are summed over the processes (collective: topologies one after the other); `done`
+// receives only this process's.
 // "none" is not tried with fixed_components, fixups = 0 or components_by_bytes = 0; with
 // fixups = 0 nothing is tried (the first candidate, fitted, is kept).
 ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size_t>& members, EncodedDatabase& db,
                                       ModelCandidates& candidates, std::vector<int>& assignment, const ClipMatrix& matrix,
                                       const std::vector<std::size_t>& first_row, const std::vector<NamedMotion>& motions,
                                       const CodecSettings& settings, const MotionReloader& reload,
-                                      std::vector<Encoded>& done);
+                                      std::vector<Encoded>& done, EncodeShare* share = nullptr);
 
 }  // namespace mocapz::codec

@@ -327,13 +327,13 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
                      const std::vector<NamedMotion>& motions, const PreparedClips& prepared,
                      std::vector<ClipMatrix>* release, const CodecSettings& settings, const MotionReloader& reload,
                      SharedProgress& progress, EncodedDatabase& db, ComponentChoice& choice, std::vector<Encoded>& done,
-                     std::vector<EncodeReport>& local, const EncodeShare* share, FixupSymbolCounts& symbols,
+                     std::vector<EncodeReport>& local, EncodeShare* share, FixupSymbolCounts& symbols,
                      StageSeconds& seconds) {
   const ClipMatrix& matrix = prepared.matrices[t];
   auto start = std::chrono::steady_clock::now();
   std::vector<int> assignment;
   choice = choose_model_by_bytes(t, members, db, candidates, assignment, matrix, prepared.first_row, motions, settings,
-                                 reload, done);
+                                 reload, done, share);
   seconds.choice = seconds_since(start);
   start = std::chrono::steady_clock::now();
   const ClipRows rows = matrix.view();
@@ -394,11 +394,16 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     for (std::size_t t = 0; t < T; ++t) candidates[t] = fit_candidates(t, prepared, settings, db, true, seconds[t]);
     release_free_memory();
   }
-  tbb::parallel_for(std::size_t(0), T, [&](std::size_t t) {
+  const auto encode = [&](std::size_t t) {
     if (!bounded) candidates[t] = fit_candidates(t, prepared, settings, db, false, seconds[t]);
     encode_topology(t, candidates[t], members[t], motions, prepared, release, settings, reload, shared, db,
                     report.component_choice[t], done, local, share, symbols[t], seconds[t]);
-  });
+  };
+  if (share) {
+    for (std::size_t t = 0; t < T; ++t) encode(t);  // collective steps inside: in one order, on this thread
+  } else {
+    tbb::parallel_for(std::size_t(0), T, encode);
+  }
   // Stage 5: each topology's fix-up priors from all its motions' fix-ups.
   if (share) share->sum_counts(symbols);
   for (std::size_t t = 0; t < T; ++t)

@@ -14,6 +14,26 @@ EncodeShare::EncodeShare(int process, int processes) : process_(process), proces
 
 void EncodeShare::split(const std::vector<int>& frame_counts) { owner_ = split_by_frames(frame_counts, processes_); }
 
+void EncodeShare::sum_counts(std::vector<FixupSymbolCounts>& counts) {
+  std::vector<std::uint64_t> length(counts.size());
+  for (std::size_t t = 0; t < counts.size(); ++t) length[t] = counts[t].counts.size();
+  max(length);
+  std::vector<std::uint64_t> all;
+  for (std::size_t t = 0; t < counts.size(); ++t) {
+    std::vector<std::uint64_t>& c = counts[t].counts;
+    MOCAPZ_EXPECTS(c.empty() || c.size() == length[t], "one distribution's counts, one length");
+    c.resize(length[t], 0);
+    all.insert(all.end(), c.begin(), c.end());
+  }
+  sum(all);
+  std::size_t at = 0;
+  for (FixupSymbolCounts& c : counts) {
+    std::copy(all.begin() + static_cast<std::ptrdiff_t>(at), all.begin() + static_cast<std::ptrdiff_t>(at + c.counts.size()),
+              c.counts.begin());
+    at += c.counts.size();
+  }
+}
+
 std::vector<int> split_by_frames(const std::vector<int>& frame_counts, int processes) {
   long long total = 0;
   for (int f : frame_counts) total += f;

@@ -31,11 +31,19 @@ class EncodeShare {
   void split(const std::vector<int>& frame_counts);
   bool owns(std::size_t motion) const { return owner_.at(motion) == process_; }
 
-  // Collective: every process's counts summed, in place (each topology's on its own).
-  virtual void sum_counts(std::vector<FixupSymbolCounts>& per_topology) = 0;
-  // Collective: each process's bytes to the writer, which gets them by process (its own
-  // first); the others get nothing back.
+  // The collective steps: every process makes the same calls in the same order, from the
+  // thread that runs the encode (never from inside a parallel loop).
+  // Element-wise sums (or maxima) over the processes, in place; every process passes as many
+  // values. Integers: the same result in any order.
+  virtual void sum(std::vector<std::uint64_t>& values) = 0;
+  virtual void max(std::vector<std::uint64_t>& values) = 0;
+  // Each process's bytes to the writer, which gets them by process (its own first); the
+  // others get nothing back.
   virtual std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) = 0;
+
+  // Every process's fix-up symbol counts summed, in place (each distribution's on its own; a
+  // process that counted none of a distribution's motions passes it empty).
+  void sum_counts(std::vector<FixupSymbolCounts>& counts);
 
  private:
   int process_, processes_;
