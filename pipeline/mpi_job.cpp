@@ -65,6 +65,22 @@ class MpiShare final : public codec::EncodeShare {
     return all;
   }
 
+  std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine) override {
+    const auto n = static_cast<std::uint64_t>(mine.size());
+    std::vector<std::uint64_t> sizes(processes());
+    check(MPI_Allgather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD), "MPI_Allgather");
+    std::vector<std::vector<std::uint8_t>> all(processes());
+    // In turn, each process's bytes broadcast from it (in pieces: MPI counts are ints).
+    for (int p = 0; p < processes(); ++p) {
+      all[p] = p == process() ? std::move(mine) : std::vector<std::uint8_t>(sizes[p]);
+      for (std::size_t at = 0; at < all[p].size(); at += kPiece)
+        check(MPI_Bcast(all[p].data() + at, static_cast<int>(std::min(kPiece, all[p].size() - at)), MPI_BYTE, p,
+                        MPI_COMM_WORLD),
+              "MPI_Bcast");
+    }
+    return all;
+  }
+
  private:
   static void reduce(std::vector<std::uint64_t>& values, MPI_Op op) {
     for (std::size_t at = 0; at < values.size(); at += kPiece / 8) {

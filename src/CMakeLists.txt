@@ -47,6 +47,7 @@ add_library(mocapz_codec
   codec/decoder_tracked.cpp
   codec/clip_stage.cpp
   codec/encoder.cpp
+  codec/model_fit.cpp
   codec/component_choice.cpp
   codec/streams.cpp
   codec/basis_coding.cpp

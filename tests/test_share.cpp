@@ -40,7 +40,17 @@ class ThreadShare final : public codec::EncodeShare {
     exchange_.bytes[process()] = std::move(mine);
     exchange_.barrier.arrive_and_wait();
     std::vector<std::vector<std::uint8_t>> all;
-    if (writes()) all = std::move(exchange_.bytes);
+    if (writes()) {
+      all = std::move(exchange_.bytes);
+      exchange_.bytes.resize(all.size());  // for the next step
+    }
+    exchange_.barrier.arrive_and_wait();
+    return all;
+  }
+  std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine) override {
+    exchange_.bytes[process()] = std::move(mine);
+    exchange_.barrier.arrive_and_wait();
+    std::vector<std::vector<std::uint8_t>> all = exchange_.bytes;
     exchange_.barrier.arrive_and_wait();
     return all;
   }

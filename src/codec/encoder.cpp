@@ -23,105 +23,9 @@
 #include "codec/share.hpp"
 #include "codec/spill.hpp"
 #include "codec/streams.hpp"
-#include "kmeans.hpp"
-#include "pca.hpp"
+#include "model_fit.hpp"
 
 namespace mocapz::codec {
-namespace {
-
-std::vector<std::uint8_t> basis_shifts(const std::vector<double>& variance, int p, const CodecSettings& settings) {
-  std::vector<std::uint8_t> shifts(p, 0);
-  if (settings.basis_rms_fraction <= 0 || p == 0) return shifts;
-  const double H = settings.basis_rms_fraction * settings.tolerance_cm * std::sqrt(12.0 / p);
-  for (int j = 0; j < p; ++j) {
-    const double sigma = std::sqrt(std::max(variance[j], 0.0));
-    if (!(sigma > 0)) {
-      shifts[j] = static_cast<std::uint8_t>(settings.basis_bits - 2);
-      continue;
-    }
-    const double units = H / sigma * std::ldexp(1.0, settings.basis_bits - 1);  // h_j in basis units
-    int exponent = 0;
-    std::frexp(units, &exponent);  // units = m·2^exponent, m in [0.5, 1): floor(log2) exactly
-    const int shift = units >= 1 ? exponent - 1 : 0;
-    shifts[j] = static_cast<std::uint8_t>(std::clamp(shift, 0, settings.basis_bits - 2));
-  }
-  return shifts;
-}
-
-// The cluster counts a topology of `rows` clip rows of `dimension` tries: `clusters`, then
-// (clusters_by_bytes = R > 0) 2, 4, 8 and 16 times that while rows ≥ R × K × dimension.
-std::vector<int> cluster_candidates(const CodecSettings& settings, std::size_t rows, int dimension) {
-  std::vector<int> k{settings.clusters};
-  if (settings.clusters_by_bytes > 0)
-    for (long long next = 2LL * settings.clusters; next <= 16LL * settings.clusters; next *= 2) {
-      if (static_cast<double>(rows) < settings.clusters_by_bytes * static_cast<double>(next) * dimension) break;
-      k.push_back(static_cast<int>(next));
-    }
-  return k;
-}
-
-// Stage 2–3: clusters of one topology (K-means, then PCA per cluster, quantised; the clusters
-// in parallel, or one after the other when `one_at_a_time`: each holds a D × D covariance).
-std::vector<int> fit_codebook(const ClipMatrix& clips, const CodecSettings& settings, Codebook& codebook,
-                              EncodeReport& report, bool one_at_a_time) {
-  const int D = clips.dimension;
-  const std::size_t n = clips.row_count();
-  auto start = std::chrono::steady_clock::now();
-  KMeansSettings km;
-  km.k = settings.clusters;
-  km.seed = settings.seed;
-  const ClipRows rows = clips.view();
-  const KMeansResult clustering = kmeans(rows, km);
-  report.seconds_kmeans += seconds_since(start);
-
-  start = std::chrono::steady_clock::now();
-  std::vector<std::vector<std::size_t>> members(clustering.k);
-  for (std::size_t i = 0; i < n; ++i) members[clustering.assignment[i]].push_back(i);
-  codebook.clusters.assign(clustering.k, {});
-  codebook.coefficient_step_cm = settings.coefficient_step_fraction * settings.tolerance_cm;
-  const double target_rms = settings.pca_rms_fraction * settings.tolerance_cm;
-  const double basis_scale = std::ldexp(1.0, settings.basis_bits - 1);
-  const std::int32_t basis_limit = static_cast<std::int32_t>(basis_scale) - 1;
-  const auto fit = [&](int c) {
-    // The fewest components whose RMS reconstruction error per coordinate meets the target
-    // (or the fixed count), chosen from the whole spectrum before any eigenvector is made.
-    const PcaModel pca = fit_pca_choosing(rows, members[c], [&](const std::vector<double>& spectrum) {
-      const int rank = static_cast<int>(spectrum.size());
-      if (settings.fixed_components > 0) return std::min(settings.fixed_components, rank);
-      const std::vector<double> residual = residual_energy(spectrum, members[c].size());
-      const double rows_times_dims = static_cast<double>(members[c].size()) * D;
-      int p = 0;
-      while (p < rank && std::sqrt(residual[p] / rows_times_dims) > target_rms) ++p;
-      return p;
-    });
-    const int p = pca.rank;
-    ClusterModel& model = codebook.clusters[c];
-    model.components = p;
-    model.mean_q.resize(D);
-    for (int i = 0; i < D; ++i) model.mean_q[i] = quantize(pca.mean[i], settings.mean_step_cm);
-    model.basis_shift = basis_shifts(pca.variance, p, settings);
-    model.basis_q.resize(std::size_t(p) * D);
-    for (int j = 0; j < p; ++j) {
-      // Entries rounded to multiples of 2^shift (whole units when the shift is 0).
-      const double unit = std::ldexp(1.0, model.basis_shift[j]);
-      const std::int32_t limit = basis_limit >> model.basis_shift[j];
-      for (std::size_t i = std::size_t(j) * D; i < std::size_t(j + 1) * D; ++i)
-        model.basis_q[i] = std::clamp(static_cast<std::int32_t>(std::lround(pca.basis[i] * basis_scale / unit)), -limit,
-                                      limit) << model.basis_shift[j];
-    }
-    model.dequantize(settings.mean_step_cm, settings.basis_bits);
-  };
-  if (one_at_a_time) {
-    for (int c = 0; c < clustering.k; ++c) fit(c);
-  } else {
-    tbb::parallel_for(0, clustering.k, fit);
-  }
-  for (const ClusterModel& m : codebook.clusters) report.components.push_back(m.components);
-  report.seconds_pca += seconds_since(start);
-  return clustering.assignment;
-}
-
-}  // namespace
 
 // Stage 4a: coefficients of one motion's clips (its rows) against its clusters.
 void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded) {
@@ -287,39 +191,6 @@ void encode_motions(const std::vector<std::size_t>& members, const std::vector<N
   });
 }
 
-// How long one topology's stages took (they overlap other topologies').
-struct StageSeconds {
-  double kmeans = 0, pca = 0, choice = 0, encode = 0;
-};
-
-// Stages 2–3 for topology t: its candidate K fitted (K = clusters, then clusters_by_bytes'
-// larger ones; in parallel, or one after the other, and their clusters too, when
-// `one_at_a_time`: each fit holds K-means' state and a PCA covariance).
-ModelCandidates fit_candidates(std::size_t t, const PreparedClips& prepared, const CodecSettings& settings,
-                               const EncodedDatabase& db, bool one_at_a_time, StageSeconds& seconds) {
-  const ClipMatrix& matrix = prepared.matrices[t];
-  ModelCandidates candidates;
-  candidates.clusters = cluster_candidates(settings, matrix.row_count(), matrix.dimension);
-  candidates.codebooks.assign(candidates.clusters.size(), db.codebooks[t]);
-  candidates.assignments.resize(candidates.clusters.size());
-  std::vector<EncodeReport> fitted(candidates.clusters.size());
-  const auto start = std::chrono::steady_clock::now();
-  const auto fit = [&](std::size_t j) {
-    CodecSettings with_k = settings;
-    with_k.clusters = candidates.clusters[j];
-    candidates.assignments[j] = fit_codebook(matrix, with_k, candidates.codebooks[j], fitted[j], one_at_a_time);
-  };
-  if (one_at_a_time) {
-    for (std::size_t j = 0; j < candidates.clusters.size(); ++j) fit(j);
-  } else {
-    tbb::parallel_for(std::size_t(0), candidates.clusters.size(), fit);
-  }
-  // Wall time: the fits overlap; K-means the longest one's, PCA the rest.
-  for (const EncodeReport& r : fitted) seconds.kmeans = std::max(seconds.kmeans, r.seconds_kmeans);
-  seconds.pca = std::max(0.0, seconds_since(start) - seconds.kmeans);
-  return candidates;
-}
-
 // Stage 4 for topology t, from its fitted candidates: the model kept by bytes, coefficients,
 // predictions, fix-ups. With `release`, its clip vectors are freed as soon as every
 // coefficient exists (before the fix-up stage, the other big consumer of memory).
@@ -391,11 +262,11 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   const bool bounded = prepared.in_scratch();
   std::vector<ModelCandidates> candidates(T);
   if (bounded) {
-    for (std::size_t t = 0; t < T; ++t) candidates[t] = fit_candidates(t, prepared, settings, db, true, seconds[t]);
+    for (std::size_t t = 0; t < T; ++t) candidates[t] = fit_candidates(t, prepared, settings, db, true, share, seconds[t]);
     release_free_memory();
   }
   const auto encode = [&](std::size_t t) {
-    if (!bounded) candidates[t] = fit_candidates(t, prepared, settings, db, false, seconds[t]);
+    if (!bounded) candidates[t] = fit_candidates(t, prepared, settings, db, false, share, seconds[t]);
     encode_topology(t, candidates[t], members[t], motions, prepared, release, settings, reload, shared, db,
                     report.component_choice[t], done, local, share, symbols[t], seconds[t]);
   };

@@ -4,7 +4,11 @@
 #include <cblas.h>
 #include <lapacke.h>
 
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <mutex>
 #include <stdexcept>
@@ -16,10 +20,12 @@
 namespace mocapz::codec {
 namespace {
 
-// Rows converted to double and fed to one dsyrk. Fixed, so results never depend on anything
-// but the data.
+// The exact sums (pca.hpp): the listed rows in units of kUnitRows, each unit's covariance
+// accumulated in double by dsyrk over blocks of kBlockRows rows, then rounded to fixed point
+// and added exactly. Fixed: the units, and so every bit of the result, never depend on how
+// the units are split between threads or processes.
+constexpr std::size_t kUnitRows = 1024;
 constexpr std::size_t kBlockRows = 256;
-
 
 void check_p(const PcaModel& model, int p, const char* who) {
   if (p < 0 || p > model.rank)
@@ -52,20 +58,6 @@ ClipRows rows_in_memory(const float* data, int d, const std::vector<std::size_t>
   return ClipRows(data, *std::max_element(rows.begin(), rows.end()) + 1, d);
 }
 
-// The mean of the listed rows (a NaN or infinity anywhere in them reaches it: rejected).
-std::vector<double> row_mean(const ClipRows& data, std::size_t dd, const std::vector<std::size_t>& rows) {
-  std::vector<double> mean(dd, 0.0);
-  for (const std::size_t r : rows) {
-    const float* x = data.row(r);
-    for (std::size_t j = 0; j < dd; ++j) mean[j] += x[j];
-  }
-  for (double& v : mean) v /= static_cast<double>(rows.size());
-  for (std::size_t j = 0; j < dd; ++j)
-    if (!std::isfinite(mean[j]))
-      contract_violated("fit_pca", "finite values (value " + std::to_string(j) + " of some row is not)");
-  return mean;
-}
-
 // Rows [first, first + count) of `rows`, centred, as `count` contiguous double rows.
 void centred_rows(const ClipRows& data, std::size_t dd, const std::vector<std::size_t>& rows,
                   const std::vector<double>& mean, std::size_t first, std::size_t count, double* out) {
@@ -75,21 +67,126 @@ void centred_rows(const ClipRows& data, std::size_t dd, const std::vector<std::s
   }
 }
 
-// C = Σ (x − m)(x − m)ᵀ / n, upper triangle, column-major, over fixed blocks of rows: a block
-// of b centred rows, row-major b×d, is the column-major d×b matrix A, so C += A·Aᵀ.
-std::vector<double> covariance_upper(const ClipRows& data, int d, const std::vector<std::size_t>& rows,
-                                     const std::vector<double>& mean) {
-  const std::size_t dd = static_cast<std::size_t>(d), n = rows.size();
-  std::vector<double> c(dd * dd, 0.0), block(kBlockRows * dd);
-  for (std::size_t first = 0; first < n; first += kBlockRows) {
-    const std::size_t count = std::min(kBlockRows, n - first);
-    centred_rows(data, dd, rows, mean, first, count, block.data());
-    cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, d, static_cast<int>(count), 1.0, block.data(), d, 1.0,
-                c.data(), d);
+// The units of `units` that this part accumulates: a contiguous run (all without a share).
+std::pair<std::size_t, std::size_t> units_of(std::size_t units, const PcaShare* share) {
+  if (!share) return {0, units};
+  return {units * share->part / share->parts, units * (share->part + 1) / share->parts};
+}
+
+// F such that `count` values of magnitude <= largest, times 2^F, sum below 2^62 in magnitude:
+// an int64 sum that cannot overflow, whatever the order. Its resolution, largest · count ·
+// 2^-62, is far below what the fit resolves (docs/PIPELINE.md "Across machines").
+int fixed_point_exponent(double largest, std::size_t count) {
+  const double bound = largest * static_cast<double>(std::max<std::size_t>(count, 1));
+  if (!(bound > 0)) return 0;
+  return std::clamp(61 - std::ilogb(bound), -1000, 1000);
+}
+
+// The largest |value| over every part, from this part's (non-negative doubles order as their
+// bits, a NaN above infinity: the maximum of the bits is the maximum, or says there was a NaN).
+double largest_over_parts(std::uint64_t bits, const PcaShare* share, const char* what) {
+  if (share) {
+    std::vector<std::uint64_t> v{bits};
+    share->max(v);
+    bits = v[0];
   }
-  const double inv_n = 1.0 / static_cast<double>(n);
+  const double largest = std::bit_cast<double>(bits);
+  if (!std::isfinite(largest) || !std::isfinite(static_cast<double>(kUnitRows) * largest * largest))
+    contract_violated("fit_pca", std::string("finite ") + what + " below 1e150 (some value of a fitted row is not)");
+  return largest;
+}
+
+std::uint64_t magnitude_bits(double v) { return std::bit_cast<std::uint64_t>(std::fabs(v)); }
+
+// The mean of the listed rows: their values summed exactly in fixed point.
+std::vector<double> exact_mean(const ClipRows& data, const std::vector<std::size_t>& rows, const PcaShare* share) {
+  const std::size_t dd = static_cast<std::size_t>(data.dimension()), n = rows.size();
+  const auto [first, last] = units_of((n + kUnitRows - 1) / kUnitRows, share);
+  const std::size_t begin = first * kUnitRows, end = std::min(n, last * kUnitRows);
+  std::uint64_t bits = 0;
+  for (std::size_t r = begin; r < end; ++r) {
+    const float* x = data.row(rows[r]);
+    for (std::size_t j = 0; j < dd; ++j) bits = std::max(bits, magnitude_bits(x[j]));
+  }
+  const int exponent = fixed_point_exponent(largest_over_parts(bits, share, "values"), n);
+  const double scale = std::ldexp(1.0, exponent);
+  std::vector<ExactSum> sum(dd, 0);  // (hereafter integers: any order, any split)
+  for (std::size_t r = begin; r < end; ++r) {
+    const float* x = data.row(rows[r]);
+    for (std::size_t j = 0; j < dd; ++j) sum[j] += std::llrint(static_cast<double>(x[j]) * scale);
+  }
+  if (share) share->sum(sum);
+  std::vector<double> mean(dd);
+  const double unscale = std::ldexp(1.0, -exponent) / static_cast<double>(n);
+  for (std::size_t j = 0; j < dd; ++j) mean[j] = static_cast<double>(sum[j]) * unscale;
+  return mean;
+}
+
+// One thread's covariance work: a unit's double sums, its exact sums, a block of rows.
+struct CovarianceUnit {
+  std::vector<double> c, block;
+  std::vector<ExactSum> sum;  // the upper triangle, packed column after column
+};
+
+// C = Σ (x − m)(x − m)ᵀ / n, upper triangle, column-major. A block of b centred rows,
+// row-major b×d, is the column-major d×b matrix A, so a unit's sum is Σ A·Aᵀ over its blocks.
+std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std::size_t>& rows,
+                                     const std::vector<double>& mean, const PcaShare* share) {
+  const int d = data.dimension();
+  const std::size_t dd = static_cast<std::size_t>(d), n = rows.size(), packed = dd * (dd + 1) / 2;
+  const std::size_t units = (n + kUnitRows - 1) / kUnitRows;
+  const auto [first, last] = units_of(units, share);
+  std::uint64_t bits = 0;
+  for (std::size_t r = first * kUnitRows; r < std::min(n, last * kUnitRows); ++r) {
+    const float* x = data.row(rows[r]);
+    for (std::size_t j = 0; j < dd; ++j) bits = std::max(bits, magnitude_bits(x[j] - mean[j]));
+  }
+  const double largest = largest_over_parts(bits, share, "centred values");
+  // A unit's entries are at most kUnitRows · largest² in magnitude.
+  const int exponent = fixed_point_exponent(static_cast<double>(kUnitRows) * largest * largest, units);
+  const double scale = std::ldexp(1.0, exponent);
+  // Alone (a share fits clusters one after another) the units run in parallel; otherwise the
+  // caller's clusters do, each with one unit at a time (each thread's work holds a D × D).
+  tbb::enumerable_thread_specific<CovarianceUnit> work;
+  const auto unit = [&](std::size_t u) {
+    CovarianceUnit& w = work.local();
+    if (w.sum.empty()) {
+      w.c.resize(dd * dd);
+      w.block.resize(kBlockRows * dd);
+      w.sum.assign(packed, 0);
+    }
+    const std::size_t end = std::min(n, (u + 1) * kUnitRows);
+    for (std::size_t at = u * kUnitRows; at < end; at += kBlockRows) {
+      const std::size_t count = std::min(kBlockRows, end - at);
+      centred_rows(data, dd, rows, mean, at, count, w.block.data());
+      cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, d, static_cast<int>(count), 1.0, w.block.data(), d,
+                  at == u * kUnitRows ? 0.0 : 1.0, w.c.data(), d);
+    }
+    ExactSum* out = w.sum.data();
+    for (std::size_t col = 0; col < dd; ++col)
+      for (std::size_t i = 0; i <= col; ++i) *out++ += std::llrint(w.c[col * dd + i] * scale);
+  };
+  if (share) {
+    tbb::parallel_for(first, last, unit);
+  } else {
+    for (std::size_t u = first; u < last; ++u) unit(u);
+  }
+  std::vector<ExactSum> sum;
+  for (CovarianceUnit& w : work) {
+    if (sum.empty()) {
+      sum = std::move(w.sum);
+    } else {
+      for (std::size_t k = 0; k < packed; ++k) sum[k] += w.sum[k];  // integers: any order
+    }
+  }
+  work.clear();  // before C is made: one D × D at a time
+  sum.resize(packed, 0);  // (a part with no units has none)
+  if (share) share->sum(sum);
+  std::vector<double> c(dd * dd, 0.0);
+  const double unscale = std::ldexp(1.0, -exponent) / static_cast<double>(n);
+  std::size_t k = 0;
   for (std::size_t col = 0; col < dd; ++col)
-    for (std::size_t i = 0; i <= col; ++i) c[col * dd + i] *= inv_n;
+    for (std::size_t i = 0; i <= col; ++i) c[col * dd + i] = static_cast<double>(sum[k++]) * unscale;
   return c;
 }
 
@@ -115,14 +212,14 @@ PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int
   model.rank = static_cast<int>(max_components < 0 ? full
                                                    : std::min(full, static_cast<std::size_t>(max_components)));
   const int rank = model.rank;
-  model.mean = row_mean(data, dd, rows);
+  model.mean = exact_mean(data, rows, nullptr);
 
   const bool covariance =
       method == PcaMethod::covariance || (method == PcaMethod::automatic && n >= dd);
   model.basis.resize(dd * rank);
   model.variance.resize(rank);
   if (covariance) {
-    std::vector<double> c = covariance_upper(data, d, rows, model.mean);
+    std::vector<double> c = exact_covariance(data, rows, model.mean, nullptr);
     for (std::size_t j = 0; j < dd; ++j) model.total_variance += c[j * dd + j];
 
     // The top `rank` eigenpairs only (il..iu are 1-based, eigenvalues ascending).
@@ -181,13 +278,30 @@ PcaModel fit_pca_choosing(const ClipRows& data, const std::vector<std::size_t>& 
     model.basis.resize(static_cast<std::size_t>(p) * d);
     return model;
   }
+  return fit_pca_choosing(pca_moments(data, rows), choose);
+}
+
+PcaMoments pca_moments(const ClipRows& data, const std::vector<std::size_t>& rows, const PcaShare* share) {
+  check_arguments(data, rows);
   use_single_threaded_blas();
+  PcaMoments m;
+  m.dimension = data.dimension();
+  m.count = rows.size();
+  m.mean = exact_mean(data, rows, share);
+  m.covariance = exact_covariance(data, rows, m.mean, share);
+  return m;
+}
+
+PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const std::vector<double>&)>& choose) {
+  const int d = moments.dimension;
   const std::size_t dd = static_cast<std::size_t>(d);
+  MOCAPZ_EXPECTS(moments.count >= dd && moments.covariance.size() == dd * dd, "moments of n >= D rows");
+  use_single_threaded_blas();
   PcaModel model;
   model.dimension = d;
-  model.count = rows.size();
-  model.mean = row_mean(data, dd, rows);
-  std::vector<double> c = covariance_upper(data, d, rows, model.mean);
+  model.count = moments.count;
+  model.mean = std::move(moments.mean);
+  std::vector<double> c = std::move(moments.covariance);
   for (std::size_t j = 0; j < dd; ++j) model.total_variance += c[j * dd + j];
   std::vector<double> diag(dd), off(dd), tau(dd);
   lapack_int info = LAPACKE_dsytrd(LAPACK_COL_MAJOR, 'U', d, c.data(), d, diag.data(), off.data(), tau.data());

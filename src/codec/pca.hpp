@@ -13,6 +13,7 @@
 // (one cluster each) and gives the same bytes whatever the thread count.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -65,6 +66,35 @@ PcaModel fit_pca_choosing(const float* data, int d, const std::vector<std::size_
                           const std::function<int(const std::vector<double>&)>& choose);
 PcaModel fit_pca_choosing(const ClipRows& data, const std::vector<std::size_t>& rows,
                           const std::function<int(const std::vector<double>&)>& choose);
+
+// Sums that are exact, so that the rows can be split between threads and processes in any
+// way and the result is the same bits (docs/PIPELINE.md "Across machines"): integers of
+// fixed-point values, scaled so that no sum can overflow.
+using ExactSum = std::int64_t;
+
+// A fit whose rows are split between the `parts` processes of a job: each accumulates over its
+// share of fixed units of the listed rows, and the two collective calls combine them; every
+// process then holds the same moments, bit for bit, whatever `parts` is.
+struct PcaShare {
+  int part = 0, parts = 1;
+  std::function<void(std::vector<std::uint64_t>&)> max;  // element-wise maxima over the parts
+  std::function<void(std::vector<ExactSum>&)> sum;       // element-wise sums over the parts
+};
+
+// The listed rows' mean and covariance C = Σ (x − m)(x − m)ᵀ / n (upper triangle, column-major
+// D × D), accumulated exactly: the mean from the values in fixed point, C from double blocks of
+// 1,024 rows (dsyrk) each rounded to fixed point, every sum in ExactSum; with a share, the
+// units in parallel (oneTBB). fit_pca and
+// fit_pca_choosing compute theirs this way (so their results do not depend on a share).
+struct PcaMoments {
+  std::vector<double> mean;
+  std::vector<double> covariance;
+  std::size_t count = 0;
+  int dimension = 0;
+};
+PcaMoments pca_moments(const ClipRows& data, const std::vector<std::size_t>& rows, const PcaShare* share = nullptr);
+// fit_pca_choosing from moments of n >= D rows (the covariance is consumed).
+PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const std::vector<double>&)>& choose);
 
 // coeffs[j] = component_j · (x − mean) for j < p. x has D values. ContractViolation
 // unless 0 <= p <= model.rank.

@@ -1,12 +1,15 @@
 // An encode shared by several processes (an MPI job: docs/PIPELINE.md "Across machines").
 //
-// Every process runs the database-wide stages (K-means, PCA, the choice of components) on all
-// the clips, so every process holds the same model to the bit; the fix-up stage (decode, fix-ups,
-// errors: most of a large job's time) runs in each process only on the motions it owns —
-// contiguous runs in input order, about equal in frames. Then two collective steps: the fix-up
-// symbol counts (integers) are summed over the processes, and the writer (process 0) receives
-// every motion the others encoded, which it merges in input order. No number depends on which
-// process computed it, so the archive is the same bytes at any process count.
+// Every process reads every input and holds every clip vector. The database-wide stages are
+// shared: every process runs K-means (the same numbers); each cluster's PCA moments are summed
+// over the processes exactly (integers of fixed-point values: pca.hpp) and its eigenvectors
+// computed by one process, which sends the model to the others; the choice of components
+// encodes on each process the sample motions it owns and sums the byte counts. The fix-up
+// stage (decode, fix-ups, errors: most of a large job's time) runs in each process only on
+// the motions it owns — contiguous runs in input order, about equal in frames. Then the fix-up
+// symbol counts (integers) are summed, and the writer (process 0) receives every motion the
+// others encoded, which it merges in input order. No number depends on which process computed
+// it, so the archive is the same bytes at any process count.
 //
 // The codec knows nothing of MPI: a job gives the encode an EncodeShare whose two collective
 // steps are MPI's (pipeline/mpi_job.hpp).
@@ -40,6 +43,8 @@ class EncodeShare {
   // Each process's bytes to the writer, which gets them by process (its own first); the
   // others get nothing back.
   virtual std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) = 0;
+  // Every process's bytes to every process, by process (its own among them).
+  virtual std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine) = 0;
 
   // Every process's fix-up symbol counts summed, in place (each distribution's on its own; a
   // process that counted none of a distribution's motions passes it empty).
