@@ -1,5 +1,5 @@
 # The database job: a oneTBB flow graph over the codec's stages, then the archive writer.
-add_library(mocapz_pipeline database_job.cpp job_config.cpp sweep_plan.cpp sweep.cpp sweep_results.cpp svg_plot.cpp)
+add_library(mocapz_pipeline database_job.cpp input_exchange.cpp job_config.cpp sweep_plan.cpp sweep.cpp sweep_results.cpp svg_plot.cpp)
 target_include_directories(mocapz_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mocapz_pipeline PUBLIC mocapz_archive mocapz_codec TBB::tbb)
 mocapz_precompile_headers(mocapz_pipeline <nlohmann/json.hpp> <Eigen/Core> <Eigen/Geometry> <filesystem>)

@@ -28,6 +28,7 @@
 #include "mocap/fk.hpp"
 #include "mocap/text_reader.hpp"
 #include "pipeline/job_config.hpp"
+#include "input_exchange.hpp"
 
 namespace fs = std::filesystem;
 
@@ -36,18 +37,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-struct Parsed {
-  std::optional<Motion> motion;
-  std::string error;
-  std::uint64_t bytes = 0;
-  std::string sha256;
-  archive::Fingerprint fingerprint{};  // to know the file again (reload_motion)
-  std::string skeleton_text;  // ASF file text, or the BVH hierarchy
-  std::string skeleton_name;
-  std::string unit;           // a BVH's unit when it was guessed ("auto"), for the manifest
-  std::string note;           // what the user should know about the guess
-};
 
 // Markers a skeleton may have (bones + 2 per turning bone): 1,024 is 11x CMU's 89 and keeps
 // the codec's D x D covariance (D = 12 x markers at the default 4 Bezier rows) near 1 GB.
@@ -152,23 +141,31 @@ std::string default_scratch_folder() {
 }
 
 // Graph 1: parse every input in parallel (and, when asked, build its clip vectors and drop
-// its values); a serial node counts them in.
+// its values); a serial node counts them in. In an MPI job's process only the inputs it owns
+// (`owner`), then every process's results to every process (input_exchange.hpp).
 void parse_inputs(const Discovery& found, const JobOptions& options, bool build_clips_and_drop_values,
                   codec::ScratchFile* scratch, const Progress& progress, std::vector<Parsed>& parsed,
                   std::vector<codec::ClipBlock>& blocks) {
   const std::size_t n = found.sources.size();
   parsed.assign(n, {});
   blocks.assign(build_clips_and_drop_values ? n : 0, {});
+  codec::EncodeShare* share = build_clips_and_drop_values ? options.share : nullptr;
+  std::vector<int> owner;
+  if (share) {
+    check_same_inputs(found, *share);
+    owner = parse_owners(found, share->processes());
+  }
   SkeletonCache asfs;
   tbb::flow::graph g;
   std::size_t done = 0;
   long long frames = 0;
   tbb::flow::function_node<std::size_t, std::size_t> parse(g, tbb::flow::unlimited, [&](std::size_t i) {
+    if (share && owner[i] != share->process()) return i;
     parsed[i] = parse_source(found.sources[i], options.load, asfs);
     if (build_clips_and_drop_values && parsed[i].motion) {
       try {
         blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
-        if (scratch) blocks[i].store(*scratch);
+        if (scratch && !share) blocks[i].store(*scratch);  // (shared: after the exchange)
         std::vector<double>().swap(parsed[i].motion->values);
       } catch (const FormatLimitError& e) {  // a motion the archive cannot code: this input fails
         parsed[i].motion.reset();
@@ -184,6 +181,11 @@ void parse_inputs(const Discovery& found, const JobOptions& options, bool build_
   tbb::flow::make_edge(parse, gather);
   for (std::size_t i = 0; i < n; ++i) parse.try_put(i);
   g.wait_for_all();
+  if (!share) return;
+  exchange_parsed(parsed, blocks, owner, *share);
+  if (scratch)
+    for (std::size_t i = 0; i < n; ++i)
+      if (parsed[i].motion) blocks[i].store(*scratch);
 }
 
 // One parsed input into `result` (its manifest entry; if it parsed, its motion, record and
@@ -392,7 +394,6 @@ JobResult run_database_job(const JobOptions& options) {
   // needed again only when it is encoded: dropped as soon as its clips exist, read again then.
   // The clip vectors themselves are freed once every coefficient exists, before fix-ups.
   ParsedInputs inputs = read_inputs(options, true);
-  if (options.inputs_read) options.inputs_read(inputs);
   codec::PreparedClips clips =
       codec::assemble_clips(inputs.motions, std::move(inputs.clip_blocks), options.codec, std::move(inputs.scratch));
   return encode_with(inputs, options, [&](codec::EncodeReport& report, const codec::EncodeProgress& progress) {

@@ -9,9 +9,7 @@
 #include <cstdlib>
 #include <limits>
 
-#include "archive/sha256.hpp"
 #include "mocap/error.hpp"
-#include "pipeline/database_job.hpp"
 
 namespace mocapz::pipeline {
 namespace {
@@ -65,20 +63,14 @@ class MpiShare final : public codec::EncodeShare {
     return all;
   }
 
-  std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine) override {
-    const auto n = static_cast<std::uint64_t>(mine.size());
-    std::vector<std::uint64_t> sizes(processes());
-    check(MPI_Allgather(&n, 1, MPI_UINT64_T, sizes.data(), 1, MPI_UINT64_T, MPI_COMM_WORLD), "MPI_Allgather");
-    std::vector<std::vector<std::uint8_t>> all(processes());
-    // In turn, each process's bytes broadcast from it (in pieces: MPI counts are ints).
-    for (int p = 0; p < processes(); ++p) {
-      all[p] = p == process() ? std::move(mine) : std::vector<std::uint8_t>(sizes[p]);
-      for (std::size_t at = 0; at < all[p].size(); at += kPiece)
-        check(MPI_Bcast(all[p].data() + at, static_cast<int>(std::min(kPiece, all[p].size() - at)), MPI_BYTE, p,
-                        MPI_COMM_WORLD),
-              "MPI_Bcast");
-    }
-    return all;
+  void broadcast(std::vector<std::uint8_t>& bytes, int from) override {
+    auto n = static_cast<std::uint64_t>(bytes.size());
+    check(MPI_Bcast(&n, 1, MPI_UINT64_T, from, MPI_COMM_WORLD), "MPI_Bcast");
+    bytes.resize(n);
+    for (std::size_t at = 0; at < bytes.size(); at += kPiece)  // in pieces: MPI counts are ints
+      check(MPI_Bcast(bytes.data() + at, static_cast<int>(std::min(kPiece, bytes.size() - at)), MPI_BYTE, from,
+                      MPI_COMM_WORLD),
+            "MPI_Bcast");
   }
 
  private:
@@ -128,21 +120,6 @@ int MpiJob::writers(int code) {
 void MpiJob::abort(int code) {
   MPI_Abort(MPI_COMM_WORLD, code);
   std::_Exit(code);  // MPI_Abort does not return; if it did, this process still ends
-}
-
-void check_same_inputs(MpiJob& job, const ParsedInputs& inputs) {
-  // The manifest's list of inputs: each one's path, status and checksum.
-  const std::string mine = archive::sha256_hex(inputs.inputs.dump());
-  std::string writers = mine;
-  check(MPI_Bcast(writers.data(), static_cast<int>(writers.size()), MPI_CHAR, 0, MPI_COMM_WORLD), "MPI_Bcast");
-  const bool same = writers == mine;
-  if (!same)
-    std::fprintf(stderr, "mocapz: %s read other inputs than process 0 (%zu motions, %zu failed)\n", job.name().c_str(),
-                 inputs.motions.size(), inputs.failures.size());
-  if (job.worst(same ? 0 : 1) != 0)
-    throw InputError("the job's inputs", 0, 0,
-                     "its processes read different files: every process must see the same files (run it on a "
-                     "file system they share)");
 }
 
 }  // namespace mocapz::pipeline

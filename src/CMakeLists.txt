@@ -16,6 +16,7 @@ add_library(mocapz_mocap
   mocap/text_rounding.cpp
   mocap/channel_solver.cpp
   mocap/motion_io.cpp
+  mocap/motion_bytes.cpp
   mocap/convert.cpp
 )
 # Public headers under <lib>/include/<lib>/ (included as "mocap/fk.hpp"); a library's private

@@ -47,12 +47,11 @@ class ThreadShare final : public codec::EncodeShare {
     exchange_.barrier.arrive_and_wait();
     return all;
   }
-  std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine) override {
-    exchange_.bytes[process()] = std::move(mine);
+  void broadcast(std::vector<std::uint8_t>& bytes, int from) override {
+    if (process() == from) exchange_.bytes[from] = bytes;
     exchange_.barrier.arrive_and_wait();
-    std::vector<std::vector<std::uint8_t>> all = exchange_.bytes;
+    if (process() != from) bytes = exchange_.bytes[from];
     exchange_.barrier.arrive_and_wait();
-    return all;
   }
 
  private:

@@ -165,7 +165,6 @@ int run_compress_mpi(const CompressOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     pipeline::JobOptions job;
     job.share = &mpi.share();
-    job.inputs_read = [&](const pipeline::ParsedInputs& in) { pipeline::check_same_inputs(mpi, in); };
     const pipeline::JobResult result = run_job(o, config, job);
     if (mpi.writes()) code = write_and_report(o, config, result, start, abort_mpi_job);
   } catch (const std::exception&) {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "bytes.hpp"
+#include "mocap/bytes.hpp"
 #include "mocap/error.hpp"
 #include "mocap/fk.hpp"
 

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "bytes.hpp"
+#include "mocap/bytes.hpp"
 #include "codec/share.hpp"
 #include "encode_steps.hpp"
 #include "kmeans.hpp"

@@ -3,7 +3,7 @@
 
 #include <algorithm>
 
-#include "bytes.hpp"
+#include "mocap/bytes.hpp"
 #include "codec/spill.hpp"
 
 namespace mocapz::codec {
@@ -32,6 +32,30 @@ void EncodeShare::sum_counts(std::vector<FixupSymbolCounts>& counts) {
               c.counts.begin());
     at += c.counts.size();
   }
+}
+
+std::vector<std::vector<std::uint8_t>> EncodeShare::gather_to_all(std::vector<std::uint8_t>&& mine) {
+  std::vector<std::vector<std::uint8_t>> all(processes_);
+  all[process_] = std::move(mine);
+  for (int p = 0; p < processes_; ++p) broadcast(all[p], p);
+  return all;
+}
+
+void pack_clip_block(const ClipBlock& block, std::vector<std::uint8_t>& out) {
+  MOCAPZ_EXPECTS(block.stored_at == ClipBlock::kNotStored, "a clip block in memory");
+  bytes::put_sized(out, block.constants.fixed);
+  bytes::put_sized(out, block.constants.value);
+  bytes::put_sized(out, block.anchor_q);
+  bytes::put_sized(out, block.rows);
+}
+
+ClipBlock unpack_clip_block(const std::uint8_t*& in, const std::uint8_t* end) {
+  ClipBlock block;
+  bytes::take_sized(in, end, block.constants.fixed);
+  bytes::take_sized(in, end, block.constants.value);
+  bytes::take_sized(in, end, block.anchor_q);
+  bytes::take_sized(in, end, block.rows);
+  return block;
 }
 
 std::vector<int> split_by_frames(const std::vector<int>& frame_counts, int processes) {

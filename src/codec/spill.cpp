@@ -1,7 +1,7 @@
 // Encoded motions' arrays to and from the job's scratch file. See spill.hpp.
 #include "codec/spill.hpp"
 
-#include "bytes.hpp"
+#include "mocap/bytes.hpp"
 
 namespace mocapz::codec {
 using bytes::put;

@@ -25,8 +25,6 @@ struct JobProgress {
   long long frames_done = 0, frames_total = 0;
 };
 
-struct ParsedInputs;  // below
-
 struct JobOptions {
   std::vector<std::string> inputs;  // files and folders
   std::string asf_override;         // skeleton for every AMC (else found beside it)
@@ -40,13 +38,10 @@ struct JobOptions {
   // "A memory bound").
   std::size_t memory_mb = 0;
   std::string scratch_folder;
-  // Set in each process of an MPI job (pipeline/mpi_job.hpp): every process reads every input
-  // and fits the same model, encodes its share of the motions (codec/share.hpp), and only the
-  // writer's result has the archive's contents (`JobResult::writes`).
+  // Set in each process of an MPI job (pipeline/mpi_job.hpp): each process parses its share of
+  // the inputs and sends the results to the others, the stages are shared (codec/share.hpp),
+  // and only the writer's result has the archive's contents (`JobResult::writes`).
   codec::EncodeShare* share = nullptr;
-  // Called once every input is read, before the database-wide stages (an MPI job checks there
-  // that every process read the same inputs).
-  std::function<void(const ParsedInputs&)> inputs_read;
 };
 
 struct InputFailure {

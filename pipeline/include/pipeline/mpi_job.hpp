@@ -1,7 +1,8 @@
 // The database job across processes with MPI (a build with -DMOCAPZ_MPI=ON; docs/PIPELINE.md
-// "Across machines"): `mpirun -np N mocapz compress …` runs N processes that each read every
-// input and fit the same model, encode about 1/N of the motions' frames each (codec/share.hpp),
-// and send them to process 0, which writes the one archive: the same bytes as one process.
+// "Across machines"): `mpirun -np N mocapz compress …` runs N processes that each parse about
+// 1/N of the inputs' bytes and send the results to the others, share the model stages, encode
+// about 1/N of the motions' frames each (codec/share.hpp), and send them to process 0, which
+// writes the one archive: the same bytes as one process.
 #pragma once
 #include <cstdint>
 #include <memory>
@@ -38,11 +39,5 @@ class MpiJob {
  private:
   std::unique_ptr<codec::EncodeShare> share_;
 };
-
-struct ParsedInputs;
-
-// Collective: throws InputError in every process unless all read the same inputs as the
-// writer (every process must see the same files: a file system they share).
-void check_same_inputs(MpiJob& job, const ParsedInputs& inputs);
 
 }  // namespace mocapz::pipeline

@@ -43,8 +43,11 @@ class EncodeShare {
   // Each process's bytes to the writer, which gets them by process (its own first); the
   // others get nothing back.
   virtual std::vector<std::vector<std::uint8_t>> gather_to_writer(std::vector<std::uint8_t>&& mine) = 0;
+  // Process `from`'s bytes to every process (the others' `bytes` are replaced).
+  virtual void broadcast(std::vector<std::uint8_t>& bytes, int from) = 0;
+
   // Every process's bytes to every process, by process (its own among them).
-  virtual std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine) = 0;
+  std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine);
 
   // Every process's fix-up symbol counts summed, in place (each distribution's on its own; a
   // process that counted none of a distribution's motions passes it empty).
@@ -66,6 +69,10 @@ void pack_encoded(std::size_t motion, const EncodedMotion& encoded, const Encode
 // Reads one packed motion from [in, end) into db.motions[i] and reports[i]; returns i.
 std::size_t unpack_encoded(const std::uint8_t*& in, const std::uint8_t* end, EncodedDatabase& db,
                            std::vector<EncodeReport>& reports);
+
+// A motion's clip block (constants, anchors, rows: the rows in memory) as bytes and back.
+void pack_clip_block(const ClipBlock& block, std::vector<std::uint8_t>& out);
+ClipBlock unpack_clip_block(const std::uint8_t*& in, const std::uint8_t* end);
 
 // The encode's gather step: the motions this process owns to the writer, which unpacks every
 // other process's into `db` and `reports` (and, under a memory bound, moves their arrays to

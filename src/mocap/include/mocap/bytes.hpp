@@ -1,15 +1,17 @@
-// Plain values and arrays of trivially copyable values to and from a byte buffer, in this
-// machine's layout: for bytes the same build reads back (the scratch file of a memory bound,
-// an MPI job's messages between its processes), never for archives (docs/FORMAT.md fixes those).
+// Plain values, strings and arrays of trivially copyable values to and from a byte buffer, in
+// this machine's layout: for bytes the same build reads back (the scratch file of a memory
+// bound, an MPI job's messages between its processes), never for archives (docs/FORMAT.md
+// fixes those).
 #pragma once
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <type_traits>
 #include <vector>
 
 #include "mocap/error.hpp"
 
-namespace mocapz::codec::bytes {
+namespace mocapz::bytes {
 
 template <typename T>
 void put_array(std::vector<std::uint8_t>& out, const T* values, std::size_t count) {
@@ -31,6 +33,15 @@ template <typename T>
 void put_sized(std::vector<std::uint8_t>& out, const std::vector<T>& v) {
   put_value(out, static_cast<std::uint64_t>(v.size()));
   put(out, v);
+}
+
+inline void put_string(std::vector<std::uint8_t>& out, const std::string& s) {
+  put_value(out, static_cast<std::uint64_t>(s.size()));
+  put_array(out, s.data(), s.size());
+}
+inline void put_strings(std::vector<std::uint8_t>& out, const std::vector<std::string>& v) {
+  put_value(out, static_cast<std::uint64_t>(v.size()));
+  for (const std::string& s : v) put_string(out, s);
 }
 
 // Readers from [in, end): each checks there are enough bytes left (a short buffer is a bug).
@@ -56,4 +67,17 @@ void take_sized(const std::uint8_t*& in, const std::uint8_t* end, std::vector<T>
   take(in, end, take_value<std::uint64_t>(in, end), v);
 }
 
-}  // namespace mocapz::codec::bytes
+inline std::string take_string(const std::uint8_t*& in, const std::uint8_t* end) {
+  std::vector<char> chars;
+  take_sized(in, end, chars);
+  return std::string(chars.begin(), chars.end());
+}
+inline std::vector<std::string> take_strings(const std::uint8_t*& in, const std::uint8_t* end) {
+  const auto n = take_value<std::uint64_t>(in, end);
+  MOCAPZ_EXPECTS(n <= static_cast<std::uint64_t>(end - in) / sizeof(std::uint64_t), "a buffer holding the strings");
+  std::vector<std::string> v(n);
+  for (std::string& s : v) s = take_string(in, end);
+  return v;
+}
+
+}  // namespace mocapz::bytes
