@@ -31,8 +31,8 @@ std::size_t block_count(std::size_t n) { return (n + kBlockRows - 1) / kBlockRow
 // Runs body(block_index) for every block, in parallel; the simple_partitioner with grain 1
 // over block indices keeps the work units fixed.
 template <class Body>
-void for_each_block(std::size_t blocks, const Body& body) {
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, blocks, 1),
+void for_each_block(std::size_t blocks, const Body& body, std::size_t first = 0) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(first, blocks, 1),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t b = r.begin(); b != r.end(); ++b) body(b);
                     },
@@ -42,8 +42,8 @@ void for_each_block(std::size_t blocks, const Body& body) {
 // Runs body(c) for every cluster c < k, in parallel, one cluster per work unit: what each
 // cluster gets is computed by one thread, serially.
 template <class Body>
-void for_each_cluster(int k, const Body& body) {
-  tbb::parallel_for(tbb::blocked_range<int>(0, k, 1),
+void for_each_cluster(int k, const Body& body, int first = 0) {
+  tbb::parallel_for(tbb::blocked_range<int>(first, k, 1),
                     [&](const tbb::blocked_range<int>& r) {
                       for (int c = r.begin(); c != r.end(); ++c) body(c);
                     },
@@ -130,14 +130,16 @@ void block_distances(const float* x, const float* x_norm2, std::size_t rows, int
 }
 
 // Nearest centre (lowest index on ties) of `count` rows, row r = source(r); parallel over
-// fixed blocks, each row's answer independent of the others.
+// fixed blocks, each row's answer independent of the others (so with a share each process
+// does its run of blocks and the answers are copied to the others: work_share.hpp).
 template <class Source>
 void assign_rows(const Source& source, std::size_t count, int d, const std::vector<float>& shift,
-                 const GemmCentres& centres, int* assignment, float* distance) {
+                 const GemmCentres& centres, int* assignment, float* distance, const WorkShare* share = nullptr) {
+  const auto [first_block, last_block] = my_units(share, block_count(count));
   const int k = centres.k;
   // Per-thread scratch, reused across blocks (its contents never carry over).
   tbb::enumerable_thread_specific<std::vector<float>> scratch;
-  for_each_block(block_count(count), [&](std::size_t b) {
+  for_each_block(last_block, [&](std::size_t b) {
     const std::size_t first = b * kBlockRows;
     const std::size_t rows = std::min(kBlockRows, count - first);
     std::vector<float>& buffer = scratch.local();
@@ -155,7 +157,10 @@ void assign_rows(const Source& source, std::size_t count, int d, const std::vect
       assignment[first + r] = best;
       if (distance != nullptr) distance[first + r] = o[best];
     }
-  });
+  }, first_block);
+  if (!share) return;
+  share_units(*share, block_count(count), kBlockRows, count, assignment);
+  if (distance != nullptr) share_units(*share, block_count(count), kBlockRows, count, distance);
 }
 
 void check_finite(const ClipRows& rows) {
@@ -199,7 +204,7 @@ std::vector<std::size_t> sample_rows(std::size_t n, std::size_t m, Random& rando
 // given by sample(first, count, scratch) (held, or gathered again). Returns k sample indices.
 template <class Sample>
 std::vector<std::size_t> seed_centres(const Sample& sample, const std::vector<float>& norm2, std::size_t m, int d, int k,
-                                      int trials, Random& random) {
+                                      int trials, Random& random, const WorkShare* share) {
   std::vector<std::size_t> chosen;
   chosen.reserve(k);
   chosen.push_back(static_cast<std::size_t>(random.below(m)));
@@ -218,12 +223,14 @@ std::vector<std::size_t> seed_centres(const Sample& sample, const std::vector<fl
     }
     out.resize(m * centres.size());
     tbb::enumerable_thread_specific<std::vector<float>> scratch;
-    for_each_block(blocks, [&](std::size_t b) {
+    const auto [first_block, last_block] = my_units(share, blocks);
+    for_each_block(last_block, [&](std::size_t b) {
       const std::size_t first = b * kBlockRows;
       const std::size_t rows = std::min(kBlockRows, m - first);
       block_distances(sample(first, rows, scratch.local()), norm2.data() + first, rows, d, g,
                       out.data() + first * centres.size());
-    });
+    }, first_block);
+    if (share) share_units(*share, blocks, kBlockRows * centres.size(), out.size(), out.data());
   };
 
   std::vector<float> closest;  // per sample row: squared distance to the nearest seed
@@ -390,12 +397,12 @@ SeedingSample draw_sample(const DataRows& row, std::size_t n, std::size_t m, Ran
 
 // The k initial centres (k × d): the sample rows greedy k-means++ picks.
 std::vector<double> seeded_centres(const DataRows& row, const SeedingSample& sample, int k,
-                                   const KMeansSettings& settings, Random& random) {
+                                   const KMeansSettings& settings, Random& random, const WorkShare* share) {
   const std::size_t dd = row.d;
   const int trials =
       settings.seeding_trials > 0 ? settings.seeding_trials : 2 + static_cast<int>(std::log(k));
   const std::vector<std::size_t> seeds = seed_centres(ShiftedSample{sample, row}, sample.norm2, sample.index.size(),
-                                                      static_cast<int>(dd), k, trials, random);
+                                                      static_cast<int>(dd), k, trials, random, share);
   std::vector<double> centres(static_cast<std::size_t>(k) * dd);
   for (int c = 0; c < k; ++c) std::copy_n(row(sample.index[seeds[c]]), dd, centres.begin() + c * dd);
   return centres;
@@ -421,9 +428,10 @@ void group_by_cluster(const int* cluster, std::size_t count, const Item& item,
 // algorithm's result.
 void move_centres(const DataRows& row, const std::vector<std::size_t>& start,
                   const std::vector<std::size_t>& by_centre, std::vector<std::int64_t>& counts,
-                  std::vector<double>& centres, std::vector<double>& moved) {
-  const std::size_t dd = row.d;
-  for_each_cluster(static_cast<int>(moved.size()), [&](int c) {
+                  std::vector<double>& centres, std::vector<double>& moved, const WorkShare* share) {
+  const std::size_t dd = row.d, k = moved.size();
+  const auto [first, last] = my_units(share, k);
+  for_each_cluster(static_cast<int>(last), [&](int c) {
     std::vector<double> before(dd);
     double* centre = centres.data() + c * dd;
     std::copy_n(centre, dd, before.data());
@@ -435,14 +443,18 @@ void move_centres(const DataRows& row, const std::vector<std::size_t>& start,
     double s = 0.0;
     for (std::size_t j = 0; j < dd; ++j) s += (centre[j] - before[j]) * (centre[j] - before[j]);
     moved[c] = s;
-  });
+  }, static_cast<int>(first));
+  if (!share) return;
+  share_units(*share, k, dd, centres.size(), centres.data());
+  share_units(*share, k, 1, k, moved.data());
+  share_units(*share, k, 1, k, counts.data());
 }
 
 // Mini-batch steps (Sculley 2010): assign the batch to the step's centres in parallel, then
 // move the centres (move_centres), until they move less than the tolerance (relative to the
 // sample's spread). Returns the number of steps done.
 int minibatch_steps(const DataRows& row, std::size_t n, int k, const KMeansSettings& settings,
-                    const SeedingSample& sample, Random& random, std::vector<double>& centres) {
+                    const SeedingSample& sample, Random& random, std::vector<double>& centres, const WorkShare* share) {
   const int d = static_cast<int>(row.d);
   const bool whole = n <= static_cast<std::size_t>(settings.batch_size);
   const std::size_t batch = whole ? n : static_cast<std::size_t>(settings.batch_size);
@@ -456,10 +468,10 @@ int minibatch_steps(const DataRows& row, std::size_t n, int k, const KMeansSetti
       batch_rows[r] = whole ? r : static_cast<std::size_t>(random.below(n));
     const GemmCentres g = prepare_centres(centres.data(), k, d, sample.shift);
     assign_rows([&](std::size_t r) { return row(batch_rows[r]); }, batch, d, sample.shift, g,
-                batch_assignment.data(), nullptr);
+                batch_assignment.data(), nullptr, share);
     group_by_cluster(batch_assignment.data(), batch, [&](std::size_t r) { return batch_rows[r]; },
                      start, by_centre);
-    move_centres(row, start, by_centre, counts, centres, moved);
+    move_centres(row, start, by_centre, counts, centres, moved, share);
     iterations = step + 1;
     double moved2 = 0.0;
     for (const double v : moved) moved2 += v;
@@ -478,10 +490,12 @@ struct ClusterMembers {
 
 // Each centre the exact mean of its members, summed in row order: deterministic, and
 // parallel over clusters.
-void centre_on_means(const DataRows& row, const ClusterMembers& clusters, std::vector<double>& centres) {
+void centre_on_means(const DataRows& row, const ClusterMembers& clusters, std::vector<double>& centres,
+                     const WorkShare* share) {
   const std::size_t dd = row.d;
   const std::vector<std::size_t>& offset = clusters.start;
-  for_each_cluster(static_cast<int>(offset.size()) - 1, [&](int c) {
+  const auto [first, last] = my_units(share, offset.size() - 1);
+  for_each_cluster(static_cast<int>(last), [&](int c) {
     if (offset[c + 1] == offset[c]) return;  // only if k > n, which cannot happen
     double* centre = centres.data() + c * dd;
     std::fill_n(centre, dd, 0.0);
@@ -491,27 +505,28 @@ void centre_on_means(const DataRows& row, const ClusterMembers& clusters, std::v
     }
     const double count = static_cast<double>(offset[c + 1] - offset[c]);
     for (std::size_t j = 0; j < dd; ++j) centre[j] /= count;
-  });
+  }, static_cast<int>(first));
+  if (share) share_units(*share, offset.size() - 1, dd, centres.size(), centres.data());
 }
 
 // Full passes: assign every row, re-seed empty clusters, exact means. Sets the result's
 // assignment and cluster sizes; returns the last pass's members.
 ClusterMembers full_passes(const DataRows& row, std::size_t n, int k, int passes,
                            const std::vector<float>& shift, std::vector<double>& centres,
-                           KMeansResult& result) {
+                           KMeansResult& result, const WorkShare* share) {
   const int d = static_cast<int>(row.d);
   result.assignment.assign(n, 0);
   std::vector<float> distance(n);
   ClusterMembers clusters{std::vector<std::size_t>(k + 1), std::vector<std::size_t>(n)};
   for (int pass = 0; pass < passes; ++pass) {
     const GemmCentres g = prepare_centres(centres.data(), k, d, shift);
-    assign_rows(row, n, d, shift, g, result.assignment.data(), distance.data());
+    assign_rows(row, n, d, shift, g, result.assignment.data(), distance.data(), share);
     result.cluster_size.assign(k, 0);
     for (const int c : result.assignment) ++result.cluster_size[c];
     reseed_empty(result.assignment, distance, result.cluster_size);
     group_by_cluster(result.assignment.data(), n, [](std::size_t i) { return i; }, clusters.start,
                      clusters.members);
-    centre_on_means(row, clusters, centres);
+    centre_on_means(row, clusters, centres, share);
   }
   return clusters;
 }
@@ -570,7 +585,7 @@ KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSetting
   return kmeans(ClipRows(data, n, d), settings);
 }
 
-KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings) {
+KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings, const WorkShare* share) {
   const std::size_t n = rows.size();
   const int d = rows.dimension();
   MOCAPZ_EXPECTS(d >= 1, "a dimension >= 1");
@@ -591,10 +606,10 @@ KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings) {
 
   const std::size_t m = std::min(n, static_cast<std::size_t>(std::max(settings.seeding_sample, k)));
   SeedingSample sample = draw_sample(row, n, m, random);
-  std::vector<double> centres = seeded_centres(row, sample, k, settings, random);
+  std::vector<double> centres = seeded_centres(row, sample, k, settings, random, share);
   std::vector<float>().swap(sample.rows);  // freed (`= {}` keeps the capacity)
-  result.iterations = minibatch_steps(row, n, k, settings, sample, random, centres);
-  const ClusterMembers clusters = full_passes(row, n, k, settings.full_passes, sample.shift, centres, result);
+  result.iterations = minibatch_steps(row, n, k, settings, sample, random, centres, share);
+  const ClusterMembers clusters = full_passes(row, n, k, settings.full_passes, sample.shift, centres, result, share);
   set_centroids_and_inertia(row, clusters, centres, k, result);
   return result;
 }

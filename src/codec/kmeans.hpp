@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "codec/clip_rows.hpp"
+#include "codec/work_share.hpp"
 
 namespace mocapz::codec {
 
@@ -88,7 +89,10 @@ struct KMeansResult {
 // not finite.
 KMeansResult kmeans(const float* data, std::size_t n, int d, const KMeansSettings& settings);
 // The same over rows wherever they are (codec/clip_rows.hpp): the same result for the same rows.
-KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings);
+// With a `share` (collective: every process has every row), each process computes the
+// nearest centres of its run of row blocks and moves its run of centres, and copies them to
+// the others (work_share.hpp): the same result at any process count.
+KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings, const WorkShare* share = nullptr);
 
 // Nearest centroid (lowest index on ties) of every row: the same block-wise, deterministic
 // GEMM assignment the final pass uses. `centroids` is k×D row-major. Fills assignment (N)

@@ -95,11 +95,11 @@ ClusterModel fit_cluster(const ClipRows& rows, const std::vector<std::size_t>& m
 
 // Stage 2 for one candidate K: the clusters and their members (row indices, increasing).
 KMeansResult cluster_rows(const ClipRows& rows, int k, const CodecSettings& settings,
-                          std::vector<std::vector<std::size_t>>& members) {
+                          std::vector<std::vector<std::size_t>>& members, const WorkShare* share = nullptr) {
   KMeansSettings km;
   km.k = k;
   km.seed = settings.seed;
-  KMeansResult clustering = kmeans(rows, km);
+  KMeansResult clustering = kmeans(rows, km, share);
   members.assign(clustering.k, {});
   for (std::size_t i = 0; i < clustering.assignment.size(); ++i) members[clustering.assignment[i]].push_back(i);
   return clustering;
@@ -141,8 +141,8 @@ void pack_model(std::uint64_t candidate, std::uint64_t cluster, const ClusterMod
   bytes::put_sized(out, m.basis_shift);
 }
 
-// The shared fit (model_fit.hpp): every process clusters the rows of every candidate (the same
-// K-means: it depends only on the rows and the settings); each cluster of n >= D rows has its
+// The shared fit (model_fit.hpp): the processes cluster the rows of every candidate together
+// (kmeans.hpp: each the nearest centres of its run of row blocks); each cluster of n >= D rows has its
 // moments summed over the processes (pca.hpp PcaShare: exact, so the same bits at any process
 // count); cluster number i (over every candidate, in order) is fitted by process i mod N, which
 // sends its models to every other.
@@ -150,16 +150,7 @@ ModelCandidates fit_shared(const ClipMatrix& matrix, ModelCandidates candidates,
                            bool one_at_a_time, EncodeShare& share, StageSeconds& seconds) {
   const ClipRows rows = matrix.view();
   const int D = matrix.dimension;
-  PcaShare pca_share;
-  pca_share.part = share.process();
-  pca_share.parts = share.processes();
-  pca_share.max = [&](std::vector<std::uint64_t>& v) { share.max(v); };
-  pca_share.sum = [&](std::vector<ExactSum>& v) {  // two's complement: the unsigned sums are the same bits
-    std::vector<std::uint64_t> u(v.size());
-    if (!v.empty()) std::memcpy(u.data(), v.data(), v.size() * sizeof(ExactSum));
-    share.sum(u);
-    if (!v.empty()) std::memcpy(v.data(), u.data(), v.size() * sizeof(ExactSum));
-  };
+  const WorkShare work = share.work();
   struct Mine {
     std::size_t candidate;
     int cluster;
@@ -172,14 +163,14 @@ ModelCandidates fit_shared(const ClipMatrix& matrix, ModelCandidates candidates,
     auto start = std::chrono::steady_clock::now();
     CodecSettings with_k = settings;
     with_k.clusters = candidates.clusters[j];
-    candidates.assignments[j] = cluster_rows(rows, with_k.clusters, with_k, members[j]).assignment;
+    candidates.assignments[j] = cluster_rows(rows, with_k.clusters, with_k, members[j], &work).assignment;
     start_codebook(candidates.codebooks[j], static_cast<int>(members[j].size()), with_k);
     seconds.kmeans += seconds_since(start);
     start = std::chrono::steady_clock::now();
     for (int c = 0; c < static_cast<int>(members[j].size()); ++c) {
       const bool owned = next++ % share.processes() == share.process();
       PcaMoments moments;
-      if (members[j][c].size() >= static_cast<std::size_t>(D)) moments = pca_moments(rows, members[j][c], &pca_share);
+      if (members[j][c].size() >= static_cast<std::size_t>(D)) moments = pca_moments(rows, members[j][c], &work);
       if (owned) mine.push_back({j, c, std::move(moments)});
       if (owned && one_at_a_time) {  // a memory bound: one covariance at a time
         Mine& m = mine.back();

@@ -67,12 +67,6 @@ void centred_rows(const ClipRows& data, std::size_t dd, const std::vector<std::s
   }
 }
 
-// The units of `units` that this part accumulates: a contiguous run (all without a share).
-std::pair<std::size_t, std::size_t> units_of(std::size_t units, const PcaShare* share) {
-  if (!share) return {0, units};
-  return {units * share->part / share->parts, units * (share->part + 1) / share->parts};
-}
-
 // F such that `count` values of magnitude <= largest, times 2^F, sum below 2^62 in magnitude:
 // an int64 sum that cannot overflow, whatever the order. Its resolution, largest · count ·
 // 2^-62, is far below what the fit resolves (docs/PIPELINE.md "Across machines").
@@ -101,7 +95,7 @@ std::uint64_t magnitude_bits(double v) { return std::bit_cast<std::uint64_t>(std
 // The mean of the listed rows: their values summed exactly in fixed point.
 std::vector<double> exact_mean(const ClipRows& data, const std::vector<std::size_t>& rows, const PcaShare* share) {
   const std::size_t dd = static_cast<std::size_t>(data.dimension()), n = rows.size();
-  const auto [first, last] = units_of((n + kUnitRows - 1) / kUnitRows, share);
+  const auto [first, last] = my_units(share, (n + kUnitRows - 1) / kUnitRows);
   const std::size_t begin = first * kUnitRows, end = std::min(n, last * kUnitRows);
   std::uint64_t bits = 0;
   for (std::size_t r = begin; r < end; ++r) {
@@ -135,7 +129,7 @@ std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std
   const int d = data.dimension();
   const std::size_t dd = static_cast<std::size_t>(d), n = rows.size(), packed = dd * (dd + 1) / 2;
   const std::size_t units = (n + kUnitRows - 1) / kUnitRows;
-  const auto [first, last] = units_of(units, share);
+  const auto [first, last] = my_units(share, units);
   std::uint64_t bits = 0;
   for (std::size_t r = first * kUnitRows; r < std::min(n, last * kUnitRows); ++r) {
     const float* x = data.row(rows[r]);

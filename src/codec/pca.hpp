@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "codec/clip_rows.hpp"
+#include "codec/work_share.hpp"
 
 namespace mocapz::codec {
 
@@ -72,14 +73,10 @@ PcaModel fit_pca_choosing(const ClipRows& data, const std::vector<std::size_t>& 
 // fixed-point values, scaled so that no sum can overflow.
 using ExactSum = std::int64_t;
 
-// A fit whose rows are split between the `parts` processes of a job: each accumulates over its
-// share of fixed units of the listed rows, and the two collective calls combine them; every
-// process then holds the same moments, bit for bit, whatever `parts` is.
-struct PcaShare {
-  int part = 0, parts = 1;
-  std::function<void(std::vector<std::uint64_t>&)> max;  // element-wise maxima over the parts
-  std::function<void(std::vector<ExactSum>&)> sum;       // element-wise sums over the parts
-};
+// A fit whose rows are split between processes (work_share.hpp): each accumulates over its
+// run of fixed units of the listed rows and the collective sums combine them; every process
+// then holds the same moments, bit for bit, whatever the part count.
+using PcaShare = WorkShare;
 
 // The listed rows' mean and covariance C = Σ (x − m)(x − m)ᵀ / n (upper triangle, column-major
 // D × D), accumulated exactly: the mean from the values in fixed point, C from double blocks of

@@ -2,6 +2,7 @@
 #include "codec/share.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 #include "mocap/bytes.hpp"
 #include "codec/spill.hpp"
@@ -32,6 +33,21 @@ void EncodeShare::sum_counts(std::vector<FixupSymbolCounts>& counts) {
               c.counts.begin());
     at += c.counts.size();
   }
+}
+
+WorkShare EncodeShare::work() {
+  WorkShare w;
+  w.part = process_;
+  w.parts = processes_;
+  w.max = [this](std::vector<std::uint64_t>& v) { max(v); };
+  w.sum = [this](std::vector<std::int64_t>& v) {  // two's complement: the unsigned sums are the same bits
+    std::vector<std::uint64_t> u(v.size());
+    if (!v.empty()) std::memcpy(u.data(), v.data(), v.size() * sizeof(std::int64_t));
+    sum(u);
+    if (!v.empty()) std::memcpy(v.data(), u.data(), v.size() * sizeof(std::int64_t));
+  };
+  w.gather_to_all = [this](std::vector<std::uint8_t>&& mine) { return gather_to_all(std::move(mine)); };
+  return w;
 }
 
 std::vector<std::vector<std::uint8_t>> EncodeShare::gather_to_all(std::vector<std::uint8_t>&& mine) {

@@ -7,6 +7,7 @@ add_executable(mocapz_codec_tests
   test_clip_rows.cpp
   test_kmeans.cpp
   test_pca.cpp
+  test_work_share.cpp
 )
 target_link_libraries(mocapz_codec_tests PRIVATE mocapz_codec_core TBB::tbb GTest::gtest_main)
 target_include_directories(mocapz_codec_tests PRIVATE ${CMAKE_SOURCE_DIR}/src)  # "codec/kmeans.hpp": private

@@ -20,6 +20,7 @@
 
 #include "codec/encoder.hpp"
 #include "codec/streams.hpp"
+#include "codec/work_share.hpp"
 
 namespace mocapz::codec {
 
@@ -48,6 +49,9 @@ class EncodeShare {
 
   // Every process's bytes to every process, by process (its own among them).
   std::vector<std::vector<std::uint8_t>> gather_to_all(std::vector<std::uint8_t>&& mine);
+
+  // The core stages' view of the collective steps (work_share.hpp); valid while this lives.
+  WorkShare work();
 
   // Every process's fix-up symbol counts summed, in place (each distribution's on its own; a
   // process that counted none of a distribution's motions passes it empty).
