@@ -101,6 +101,16 @@ TEST(EncodeShare, SplitByFramesIsContiguousAndBalanced) {
   EXPECT_EQ(owner.back(), 2);
 }
 
+TEST(EncodeShare, EachTopologyIsSplitOnItsOwn) {
+  // Topologies are encoded one after the other: each is split between the processes, or one
+  // process would idle through another's topology.
+  Exchange exchange(2);
+  ThreadShare second(1, exchange);
+  second.split({100, 100, 100, 100, 50}, {0, 0, 1, 1, 1});
+  EXPECT_EQ((std::vector<bool>{second.owns(0), second.owns(1), second.owns(2), second.owns(3), second.owns(4)}),
+            (std::vector<bool>{false, true, false, true, true}));
+}
+
 TEST(EncodeShare, ThreeProcessesWriteTheOneProcessArchive) {
   // Two topologies from the shared data, three from fixtures, one input that fails; bounded
   // too (the writer moves the motions it receives to its scratch file).

@@ -250,9 +250,12 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
   std::vector<StageSeconds> seconds(T);
   std::vector<FixupSymbolCounts> symbols(T);
   if (share) {
-    std::vector<int> frames;
-    for (const EncodedMotion& m : db.motions) frames.push_back(m.frame_count);
-    share->split(frames);
+    std::vector<int> frames, topology;
+    for (const EncodedMotion& m : db.motions) {
+      frames.push_back(m.frame_count);
+      topology.push_back(m.codebook);
+    }
+    share->split(frames, topology);
   }
   report.component_choice.resize(T);
   SharedProgress shared(progress);
@@ -285,12 +288,14 @@ EncodedDatabase encode_stages(const std::vector<NamedMotion>& motions, const Pre
     gather_encoded(*share, db, local, prepared.scratch);
     if (!share->writes()) return db;  // its motions are the writer's now; nothing to report
   }
-  // Each stage's time: the longest topology's (the topologies' stages overlap).
+  // Each stage's time: the longest topology's (the topologies' stages overlap), or in a
+  // shared encode (one topology after the other) their sum.
+  const auto add = [&](double& total, double topology) { total = share ? total + topology : std::max(total, topology); };
   for (const StageSeconds& s : seconds) {
-    report.seconds_kmeans = std::max(report.seconds_kmeans, s.kmeans);
-    report.seconds_pca = std::max(report.seconds_pca, s.pca);
-    report.seconds_component_choice = std::max(report.seconds_component_choice, s.choice);
-    report.seconds_encode = std::max(report.seconds_encode, s.encode);
+    add(report.seconds_kmeans, s.kmeans);
+    add(report.seconds_pca, s.pca);
+    add(report.seconds_component_choice, s.choice);
+    add(report.seconds_encode, s.encode);
   }
   for (const Codebook& cb : db.codebooks)
     for (const ClusterModel& m : cb.clusters) report.components.push_back(m.components);

@@ -13,7 +13,22 @@ EncodeShare::EncodeShare(int process, int processes) : process_(process), proces
   MOCAPZ_EXPECTS(processes >= 1 && process >= 0 && process < processes, "a process among 1 or more");
 }
 
-void EncodeShare::split(const std::vector<int>& frame_counts) { owner_ = split_by_frames(frame_counts, processes_); }
+void EncodeShare::split(const std::vector<int>& frame_counts, const std::vector<int>& topology) {
+  MOCAPZ_EXPECTS(frame_counts.size() == topology.size(), "a topology per motion");
+  owner_.assign(frame_counts.size(), 0);
+  const int topologies = topology.empty() ? 0 : *std::max_element(topology.begin(), topology.end()) + 1;
+  for (int t = 0; t < topologies; ++t) {
+    std::vector<std::size_t> members;
+    std::vector<int> frames;
+    for (std::size_t i = 0; i < topology.size(); ++i)
+      if (topology[i] == t) {
+        members.push_back(i);
+        frames.push_back(frame_counts[i]);
+      }
+    const std::vector<int> owner = split_by_frames(frames, processes_);
+    for (std::size_t m = 0; m < members.size(); ++m) owner_[members[m]] = owner[m];
+  }
+}
 
 void EncodeShare::sum_counts(std::vector<FixupSymbolCounts>& counts) {
   std::vector<std::uint64_t> length(counts.size());

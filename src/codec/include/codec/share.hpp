@@ -6,7 +6,7 @@
 // computed by one process, which sends the model to the others; the choice of components
 // encodes on each process the sample motions it owns and sums the byte counts. The fix-up
 // stage (decode, fix-ups, errors: most of a large job's time) runs in each process only on
-// the motions it owns — contiguous runs in input order, about equal in frames. Then the fix-up
+// the motions it owns — of each topology, contiguous runs in input order, about equal in frames. Then the fix-up
 // symbol counts (integers) are summed, and the writer (process 0) receives every motion the
 // others encoded, which it merges in input order. No number depends on which process computed
 // it, so the archive is the same bytes at any process count.
@@ -31,8 +31,10 @@ class EncodeShare {
   int process() const { return process_; }
   int processes() const { return processes_; }
   bool writes() const { return process_ == 0; }  // the one process that gets every motion
-  // Which process encodes each motion (split_by_frames); the encode calls it first.
-  void split(const std::vector<int>& frame_counts);
+  // Which process encodes each motion: each topology's motions (`topology` per motion) split
+  // by split_by_frames, since the topologies' stages run one after the other. The encode
+  // calls it first.
+  void split(const std::vector<int>& frame_counts, const std::vector<int>& topology);
   bool owns(std::size_t motion) const { return owner_.at(motion) == process_; }
 
   // The collective steps: every process makes the same calls in the same order, from the
