@@ -91,6 +91,15 @@ bool launched_by_mpi() {
   return false;
 }
 
+std::string mpi_library_version() {
+  char text[MPI_MAX_LIBRARY_VERSION_STRING] = "";
+  int length = 0;
+  MPI_Get_library_version(text, &length);
+  std::string version(text, static_cast<std::size_t>(std::max(0, length)));
+  version = version.substr(0, version.find_first_of("\n,"));
+  return version;
+}
+
 MpiJob::MpiJob() {
   // The collective steps are made by the thread that runs the job (oneTBB's workers never call MPI).
   int provided = 0;

@@ -6,17 +6,7 @@
 set -u
 mocapz=$1 data=$2 fixtures=$3 work=$4 repeats=${5:-24}
 rm -rf "$work"; mkdir -p "$work"
-passed=0 failed=0
-check() {  # check NAME EXPECTED_CODE CMD...  (stdout+stderr in $work/out)
-  local name=$1 want=$2; shift 2
-  "$@" >"$work/out" 2>&1; local got=$?
-  if [ "$got" = "$want" ]; then passed=$((passed + 1)); else
-    failed=$((failed + 1)); echo "FAIL $name: exit $got, expected $want"; sed 's/^/    /' "$work/out" | head -20; fi
-}
-contains() {  # contains NAME TEXT: the last command's output has TEXT
-  if grep -qF -- "$2" "$work/out"; then passed=$((passed + 1)); else
-    failed=$((failed + 1)); echo "FAIL $1: output lacks '$2'"; sed 's/^/    /' "$work/out" | head -20; fi
-}
+source "$(dirname "$0")/checks.sh"
 
 if [ -d "$data/cmu" ]; then
   check "info on all shared data" 0 "$mocapz" info "$data"
@@ -127,6 +117,11 @@ if [ -d "$data/cmu" ]; then
   contains "memory bound range named" "memory_mb = '10': expected 0 (no bound) or a whole number of MB"
   check "scratch folder missing" 5 env TMPDIR="$work/no-such-folder" "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set memory_mb=64
   contains "scratch folder named" "$work/no-such-folder"
+  # Under mpirun, a build without MPI refuses instead of running the whole job in each process.
+  if ! "$mocapz" --version | grep -q '^MPI'; then
+    check "mpirun with a build without MPI" 2 env OMPI_COMM_WORLD_SIZE=2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5"
+    contains "mpirun without MPI explained" "built without MPI: build it with -DMOCAPZ_MPI=ON"
+  fi
   check "unknown setting" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set bogus=1
   contains "unknown setting named" "unknown setting 'bogus'"
   check "out of range setting" 2 "$mocapz" compress "$sub" -o "$work/x.mcz.h5" --set clip_frames=2

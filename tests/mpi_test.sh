@@ -8,23 +8,12 @@ mocapz=$1 data=$2 fixtures=$3 work=$4
 rm -rf "$work"; mkdir -p "$work"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1  # CI runs as root
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none  # containers
-passed=0 failed=0
-check() {  # check NAME EXPECTED_CODE CMD...  (stdout+stderr in $work/out)
-  local name=$1 want=$2; shift 2
-  "$@" >"$work/out" 2>&1; local got=$?
-  if [ "$got" = "$want" ]; then passed=$((passed + 1)); else
-    failed=$((failed + 1)); echo "FAIL $name: exit $got, expected $want"; sed 's/^/    /' "$work/out" | head -30; fi
-}
-contains() {  # contains NAME TEXT: the last command's output has TEXT
-  if grep -qF -- "$2" "$work/out"; then passed=$((passed + 1)); else
-    failed=$((failed + 1)); echo "FAIL $1: output lacks '$2'"; sed 's/^/    /' "$work/out" | head -30; fi
-}
+source "$(dirname "$0")/checks.sh"
 same() {  # same NAME A B: the two files are the same bytes
-  if cmp "$2" "$3"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL $1: $2 and $3 differ"; fi
+  if cmp "$2" "$3"; then ok; else bad "$1: $2 and $3 differ"; fi
 }
 nothing_left() {  # nothing_left NAME: no archive and no temporary file in $work/out_dir
-  if [ -z "$(ls -A "$work/out_dir")" ]; then passed=$((passed + 1)); else
-    failed=$((failed + 1)); echo "FAIL $1: left behind:"; ls -la "$work/out_dir"; fi
+  if [ -z "$(ls -A "$work/out_dir")" ]; then ok; else bad "$1: left behind: $(ls -A "$work/out_dir")"; fi
 }
 
 # Inputs: fixtures of other layouts, among them files that fail (unusual.bvh and bvh/bad/:
@@ -80,8 +69,7 @@ if [ -d "$data/cmu" ]; then
   sleep 0.5
   [ -n "$victim" ] && kill -9 "$victim"
   wait "$job"; got=$?
-  if [ -n "$victim" ] && [ "$got" != 0 ]; then passed=$((passed + 1)); else
-    failed=$((failed + 1)); echo "FAIL a killed process: exit $got (victim '$victim')"; sed 's/^/    /' "$work/out" | head; fi
+  if [ -n "$victim" ] && [ "$got" != 0 ]; then ok; else bad "a killed process: exit $got (victim '$victim')"; fi
   contains "a killed process named" "rank 2"
   nothing_left "a killed process"
 fi

@@ -12,17 +12,7 @@ python=/usr/bin/python3
 if ! "$python" -c "import h5py" 2>/dev/null; then echo "SKIPPED: no h5py for $python"; exit 0; fi
 rm -rf "$work"; mkdir -p "$work"
 base=$fixtures/archive/format1_two_motions.mcz.h5   # motions 02_01 (BVH) and 07_01 (AMC)
-passed=0 failed=0
-ok() { passed=$((passed + 1)); }
-bad() { failed=$((failed + 1)); echo "FAIL $1"; [ -f "$work/out" ] && sed 's/^/    /' "$work/out" | head -20; }
-check() {  # check NAME EXPECTED_CODE CMD...  (stdout+stderr in $work/out)
-  local name=$1 want=$2; shift 2
-  "$@" >"$work/out" 2>&1; local got=$?
-  if [ "$got" = "$want" ]; then ok; else bad "$name: exit $got, expected $want"; fi
-}
-contains() {  # contains NAME TEXT: the last command's output has TEXT
-  if grep -qF -- "$2" "$work/out"; then ok; else bad "$1: output lacks '$2'"; fi
-}
+source "$(dirname "$0")/checks.sh"
 
 # craft OUT NAME...: the base archive with /motions/name replaced (names as Python bytes
 # literals), as an editor with h5py would do it (HDF5 recomputes the checksums).

@@ -2,6 +2,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -130,10 +131,26 @@ int write_and_report(const CompressOptions& o, const pipeline::JobConfig& config
   return result.failures.empty() ? exit_code::kOk : exit_code::kPartial;
 }
 
-
 [[noreturn]] void exit_at_once(int code) { std::_Exit(code); }
 
+#ifndef MOCAPZ_MPI
+// Processes an MPI launcher started beside this one (1 when none did): Open MPI's and MPICH's.
+int launched_processes() {
+  for (const char* name : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"})
+    if (const char* n = std::getenv(name)) return std::max(1, std::atoi(n));
+  return 1;
+}
+#endif
+
 int run_compress(const CompressOptions& o) {
+#ifndef MOCAPZ_MPI
+  // Each process would run the whole job and write the same file: refused, not repeated.
+  if (const int n = launched_processes(); n > 1) {
+    std::fprintf(stderr, "mocapz: error: started as one of %d MPI processes, but this mocapz was built without MPI: "
+                 "build it with -DMOCAPZ_MPI=ON (docs/PIPELINE.md \"Across machines\"), or run it without mpirun\n", n);
+    return exit_code::kUsage;
+  }
+#endif
   pipeline::JobConfig config;
   if (const int code = check_before_work(o, config, true)) return code;
   const auto limit = limit_threads(o.threads);

@@ -9,6 +9,9 @@
 #include "archive/archive.hpp"
 #include "archive/version.hpp"
 #include "commands.hpp"
+#ifdef MOCAPZ_MPI
+#include "pipeline/mpi_job.hpp"
+#endif
 
 // OpenBLAS's own report of itself (cblas.h). Linked statically it is OpenBLAS (and a weak
 // reference would not pull the function out of libopenblas.a); linked shared, the BLAS
@@ -30,7 +33,11 @@ std::string version_text() {
   while (!blas.empty() && blas.front() == ' ') blas.erase(0, 1);
   while (!blas.empty() && blas.back() == ' ') blas.pop_back();
   return std::string("mocapz ") + kVersion + "\nHDF5 " + archive::hdf5_library_version() + " (" + linkage + ")\n" + "oneTBB " + TBB_runtime_version() + " (shared; built with " +
-         TBB_VERSION_STRING + ")\n" + "BLAS: " + blas + " (" + linkage + ")";
+         TBB_VERSION_STRING + ")\n" + "BLAS: " + blas + " (" + linkage + ")"
+#ifdef MOCAPZ_MPI
+         + "\nMPI: " + pipeline::mpi_library_version() + " (shared; compress under mpirun shares the job)"
+#endif
+      ;
 }
 
 }  // namespace mocapz::cli

@@ -14,15 +14,15 @@
 
 #include "codec/clips.hpp"
 #include "codec/decoder.hpp"
-#include "component_choice.hpp"
-#include "encode_steps.hpp"
-#include "mocap/error.hpp"
-#include "mocap/fk.hpp"
-#include "bezier.hpp"
-#include "fixups.hpp"
 #include "codec/share.hpp"
 #include "codec/spill.hpp"
 #include "codec/streams.hpp"
+#include "mocap/error.hpp"
+#include "mocap/fk.hpp"
+#include "bezier.hpp"
+#include "component_choice.hpp"
+#include "encode_steps.hpp"
+#include "fixups.hpp"
 #include "model_fit.hpp"
 
 namespace mocapz::codec {

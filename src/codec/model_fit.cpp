@@ -6,10 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 
-#include "mocap/bytes.hpp"
 #include "codec/share.hpp"
+#include "mocap/bytes.hpp"
 #include "encode_steps.hpp"
 #include "kmeans.hpp"
 #include "pca.hpp"
@@ -17,6 +16,8 @@
 namespace mocapz::codec {
 namespace {
 
+// Per component, the low bits its basis entries need not keep (docs/CODEC.md: a component of
+// small variance tolerates a coarser basis).
 std::vector<std::uint8_t> basis_shifts(const std::vector<double>& variance, int p, const CodecSettings& settings) {
   std::vector<std::uint8_t> shifts(p, 0);
   if (settings.basis_rms_fraction <= 0 || p == 0) return shifts;

@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include "mocap/bytes.hpp"
 #include "codec/spill.hpp"
+#include "mocap/bytes.hpp"
 
 namespace mocapz::codec {
 

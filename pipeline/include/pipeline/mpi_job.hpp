@@ -14,6 +14,8 @@ namespace mocapz::pipeline {
 
 // Whether an MPI launcher (mpirun, mpiexec, srun) started this process: its environment says so.
 bool launched_by_mpi();
+// The MPI library's own name and version (its first line), without starting MPI.
+std::string mpi_library_version();
 
 // MPI from construction (MPI_Init) to destruction (MPI_Finalize): one per process.
 class MpiJob {
