@@ -165,7 +165,7 @@ void parse_inputs(const Discovery& found, const JobOptions& options, bool build_
     if (build_clips_and_drop_values && parsed[i].motion) {
       try {
         blocks[i] = codec::build_clip_block(*parsed[i].motion, options.codec);
-        if (scratch && !share) blocks[i].store(*scratch);  // (shared: after the exchange)
+        if (scratch) blocks[i].store(*scratch);
         std::vector<double>().swap(parsed[i].motion->values);
       } catch (const FormatLimitError& e) {  // a motion the archive cannot code: this input fails
         parsed[i].motion.reset();
@@ -181,11 +181,7 @@ void parse_inputs(const Discovery& found, const JobOptions& options, bool build_
   tbb::flow::make_edge(parse, gather);
   for (std::size_t i = 0; i < n; ++i) parse.try_put(i);
   g.wait_for_all();
-  if (!share) return;
-  exchange_parsed(parsed, blocks, owner, *share);
-  if (scratch)
-    for (std::size_t i = 0; i < n; ++i)
-      if (parsed[i].motion) blocks[i].store(*scratch);
+  if (share) exchange_parsed(parsed, blocks, owner, *share, scratch);
 }
 
 // One parsed input into `result` (its manifest entry; if it parsed, its motion, record and

@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 namespace mocapz::pipeline {
 namespace {
 
-void put_parsed(std::vector<std::uint8_t>& out, const Parsed& p, const codec::ClipBlock& block) {
+void put_parsed(std::vector<std::uint8_t>& out, const Parsed& p, const codec::ClipBlock& block,
+                const codec::ScratchFile* scratch) {
   bytes::put_string(out, p.error);
   bytes::put_value(out, p.bytes);
   bytes::put_string(out, p.sha256);
@@ -28,7 +29,7 @@ void put_parsed(std::vector<std::uint8_t>& out, const Parsed& p, const codec::Cl
   if (!p.motion) return;
   put_skeleton(out, *p.motion->skeleton);
   put_motion_details(out, *p.motion);
-  codec::pack_clip_block(block, out);
+  codec::pack_clip_block(block, scratch, out);
 }
 
 // Skeletons received are made once per distinct skeleton (its bytes), as the parse shares
@@ -89,14 +90,17 @@ std::vector<int> parse_owners(const Discovery& found, int processes) {
 }
 
 void exchange_parsed(std::vector<Parsed>& parsed, std::vector<codec::ClipBlock>& blocks,
-                     const std::vector<int>& owner, codec::EncodeShare& share) {
+                     const std::vector<int>& owner, codec::EncodeShare& share, codec::ScratchFile* scratch) {
   Skeletons skeletons;
   std::vector<std::uint8_t> bytes;
   for (std::size_t i = 0; i < parsed.size(); ++i) {
     bytes.clear();
-    if (owner[i] == share.process()) put_parsed(bytes, parsed[i], blocks[i]);
+    const bool mine = owner[i] == share.process();
+    if (mine) put_parsed(bytes, parsed[i], blocks[i], scratch);
     share.broadcast(bytes, owner[i]);
-    if (owner[i] != share.process()) take_parsed(bytes.data(), bytes.data() + bytes.size(), parsed[i], blocks[i], skeletons);
+    if (mine) continue;
+    take_parsed(bytes.data(), bytes.data() + bytes.size(), parsed[i], blocks[i], skeletons);
+    if (scratch && parsed[i].motion) blocks[i].store(*scratch);
   }
 }
 

@@ -36,9 +36,10 @@ void check_same_inputs(const Discovery& found, codec::EncodeShare& share);
 // The process that parses each input: contiguous runs, about equal in file bytes.
 std::vector<int> parse_owners(const Discovery& found, int processes);
 
-// Collective, input by input in order: its owner's Parsed and clip block to every process
-// (a block's rows stay in memory: the caller stores them after).
+// Collective, input by input in order: its owner's Parsed and clip block to every process.
+// With a `scratch` file (a memory bound) the blocks' rows are there, the owner's and each one
+// received as soon as it arrives: one block in memory at a time.
 void exchange_parsed(std::vector<Parsed>& parsed, std::vector<codec::ClipBlock>& blocks,
-                     const std::vector<int>& owner, codec::EncodeShare& share);
+                     const std::vector<int>& owner, codec::EncodeShare& share, codec::ScratchFile* scratch);
 
 }  // namespace mocapz::pipeline

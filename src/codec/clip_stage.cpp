@@ -142,6 +142,7 @@ void release_free_memory() {
 
 void ClipBlock::store(ScratchFile& scratch) {
   stored_at = scratch.append(rows.data(), rows.size() * sizeof(float));
+  stored_floats = rows.size();
   std::vector<float>().swap(rows);
 }
 

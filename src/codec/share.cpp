@@ -72,12 +72,18 @@ std::vector<std::vector<std::uint8_t>> EncodeShare::gather_to_all(std::vector<st
   return all;
 }
 
-void pack_clip_block(const ClipBlock& block, std::vector<std::uint8_t>& out) {
-  MOCAPZ_EXPECTS(block.stored_at == ClipBlock::kNotStored, "a clip block in memory");
+void pack_clip_block(const ClipBlock& block, const ScratchFile* scratch, std::vector<std::uint8_t>& out) {
   bytes::put_sized(out, block.constants.fixed);
   bytes::put_sized(out, block.constants.value);
   bytes::put_sized(out, block.anchor_q);
-  bytes::put_sized(out, block.rows);
+  if (block.stored_at == ClipBlock::kNotStored) {
+    bytes::put_sized(out, block.rows);
+    return;
+  }
+  MOCAPZ_EXPECTS(scratch != nullptr, "the scratch file a clip block was stored in");
+  std::vector<float> rows(block.stored_floats);
+  scratch->read(block.stored_at, rows.data(), rows.size() * sizeof(float));
+  bytes::put_sized(out, rows);
 }
 
 ClipBlock unpack_clip_block(const std::uint8_t*& in, const std::uint8_t* end) {

@@ -96,6 +96,7 @@ struct ClipBlock {
   std::vector<std::int32_t> anchor_q;  // 3 per clip
   std::vector<float> rows;             // clips × D; or empty once stored in a scratch file:
   std::uint64_t stored_at = kNotStored;  // their offset there
+  std::size_t stored_floats = 0;         // and how many
   static constexpr std::uint64_t kNotStored = ~std::uint64_t(0);
   // Moves the rows into `scratch` (stored_at their offset; rows freed).
   void store(ScratchFile& scratch);

@@ -76,8 +76,9 @@ void pack_encoded(std::size_t motion, const EncodedMotion& encoded, const Encode
 std::size_t unpack_encoded(const std::uint8_t*& in, const std::uint8_t* end, EncodedDatabase& db,
                            std::vector<EncodeReport>& reports);
 
-// A motion's clip block (constants, anchors, rows: the rows in memory) as bytes and back.
-void pack_clip_block(const ClipBlock& block, std::vector<std::uint8_t>& out);
+// A motion's clip block (constants, anchors, rows — in memory, or read back from `scratch`
+// where they were stored) as bytes, and back (the rows in memory).
+void pack_clip_block(const ClipBlock& block, const ScratchFile* scratch, std::vector<std::uint8_t>& out);
 ClipBlock unpack_clip_block(const std::uint8_t*& in, const std::uint8_t* end);
 
 // The encode's gather step: the motions this process owns to the writer, which unpacks every
