@@ -52,13 +52,15 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
 // the previous clip's, when that clip has the same cluster) where that is cheaper over the
 // whole database, by the length of the codes (Exp-Golomb: 2·bit_width + 1 bits; integers, so
 // the choice is the same at any thread count).
-void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<std::size_t>& members) {
+void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<std::size_t>& members,
+                        EncodeShare* share) {
   std::vector<std::vector<long long>> plain(db.codebooks[t].clusters.size()), change(plain.size());
   for (std::size_t k = 0; k < plain.size(); ++k) {
     plain[k].assign(db.codebooks[t].clusters[k].components, 0);
     change[k] = plain[k];
   }
   for (const std::size_t i : members) {
+    if (share && !share->owns(i)) continue;  // its owner counts it: the sums are added below
     const EncodedMotion& m = db.motions[i];
     std::size_t cursor = 0;
     for (int c = 0; c < m.clip_count(); ++c) {
@@ -74,6 +76,19 @@ void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<st
       cursor += p;
     }
   }
+  if (share) {  // integers: the same sums in any order
+    std::vector<std::uint64_t> sums;
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+      sums.insert(sums.end(), plain[k].begin(), plain[k].end());
+      sums.insert(sums.end(), change[k].begin(), change[k].end());
+    }
+    share->sum(sums);
+    std::size_t at = 0;
+    for (std::size_t k = 0; k < plain.size(); ++k) {
+      for (long long& v : plain[k]) v = static_cast<long long>(sums[at++]);
+      for (long long& v : change[k]) v = static_cast<long long>(sums[at++]);
+    }
+  }
   for (std::size_t k = 0; k < plain.size(); ++k) {
     ClusterModel& model = db.codebooks[t].clusters[k];
     model.predicted.assign(model.components, 0);
@@ -84,7 +99,7 @@ void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<st
 void choose_predictions(EncodedDatabase& db) {
   std::vector<std::vector<std::size_t>> members(db.codebooks.size());
   for (std::size_t i = 0; i < db.motions.size(); ++i) members[db.motions[i].codebook].push_back(i);
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t) choose_predictions(db, t, members[t]);
+  for (std::size_t t = 0; t < db.codebooks.size(); ++t) choose_predictions(db, t, members[t], nullptr);
 }
 
 namespace {
@@ -211,6 +226,7 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
   tbb::enumerable_thread_specific<std::vector<float>> scratch;
   tbb::parallel_for(std::size_t(0), members.size(), [&](std::size_t m) {
     const std::size_t i = members[m];
+    if (share && !share->owns(i)) return;  // its owner projects it (and sends it to the writer)
     EncodedMotion& e = db.motions[i];
     const int* a = assignment.data() + prepared.first_row[i];
     e.cluster.assign(a, a + e.cluster.size());
@@ -220,7 +236,7 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
     std::vector<float>().swap((*release)[t].rows);
     (*release)[t].stored = {};
   }
-  choose_predictions(db, t, members);
+  choose_predictions(db, t, members, share);
   encode_motions(members, motions, settings, reload, progress, done, db, local, prepared.scratch, share, symbols);
   seconds.encode = seconds_since(start);
 }
