@@ -76,9 +76,11 @@ struct Trial {
   std::vector<EncodeReport> reports;    // per sample motion
 };
 
+// In a shared encode only the sample motions this process owns are projected (`owned`, by
+// sample position), and the predictions' counts summed over the processes.
 Trial make_trial(const Codebook& codebook, const EncodedDatabase& db, const std::vector<std::size_t>& sample,
                  const ClipMatrix& matrix, const std::vector<int>& assignment, const std::vector<std::size_t>& first_row,
-                 const CodecSettings& settings) {
+                 const CodecSettings& settings, EncodeShare* share, const std::function<bool(std::size_t)>& owned) {
   Trial trial;
   trial.db.settings = settings;
   trial.db.codebooks = {codebook};
@@ -89,11 +91,12 @@ Trial make_trial(const Codebook& codebook, const EncodedDatabase& db, const std:
     EncodedMotion& e = trial.db.motions[s];
     e = db.motions[sample[s]];
     e.codebook = 0;
+    if (share && !owned(s)) continue;
     const int* a = assignment.data() + first_row[sample[s]];
     e.cluster.assign(a, a + e.cluster.size());
     project_clips(codebook, rows.rows(first_row[sample[s]], e.cluster.size(), scratch), a, e);
   }
-  choose_predictions(trial.db);
+  choose_predictions(trial.db, share, owned);
   trial.stream_bytes.assign(sample.size(), 0);
   trial.reports.resize(sample.size());
   return trial;
@@ -160,11 +163,12 @@ ComponentChoice choose_model_by_bytes(std::size_t t, const std::vector<std::size
   if (choice.sample_frames == 0) return choice;  // no frames to try on (then no clips either): keep the first
   choice.tried = true;
   choice.sample_motions = static_cast<int>(sample.size());
+  const auto owned = [&](std::size_t s) { return share->owns(sample[s]); };
   std::vector<Trial> trials;  // its models in order
   for (const Model& m : models) {
     const Codebook& fitted = candidates.codebooks[m.candidate];
     trials.push_back(make_trial(m.none ? without_components(fitted) : fitted, db, sample, matrix,
-                                candidates.assignments[m.candidate], first_row, settings));
+                                candidates.assignments[m.candidate], first_row, settings, share, owned));
   }
   // A sample motion through one model (every model's sample is held until the choice: packed,
   // a few B a frame).

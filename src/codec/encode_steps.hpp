@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 
 #include "codec/encoder.hpp"
 
@@ -18,7 +19,10 @@ inline std::int32_t quantize(double value, double step) { return static_cast<std
 // Stage 4a: one motion's coefficients (its clip rows, their clusters) against the codebook.
 void project_clips(const Codebook& codebook, const float* rows, const int* assignment, EncodedMotion& encoded);
 // Stream 4's coding choice per component (predicted or not), over every motion of `db`.
-void choose_predictions(EncodedDatabase& db);
+// In a shared encode (share.hpp) each process counts the motions `owned` says are its own
+// (their coefficients exist only there) and the counts are summed over the processes.
+void choose_predictions(EncodedDatabase& db, EncodeShare* share = nullptr,
+                        const std::function<bool(std::size_t motion)>& owned = {});
 // Motion i's values: its own, or read again through `reload` when the job dropped them after
 // building its clips (then kept in `storage`).
 const Motion& values_of(const std::vector<NamedMotion>& motions, std::size_t i, const MotionReloader& reload,

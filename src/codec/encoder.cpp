@@ -53,14 +53,14 @@ void project_clips(const Codebook& codebook, const float* rows, const int* assig
 // whole database, by the length of the codes (Exp-Golomb: 2·bit_width + 1 bits; integers, so
 // the choice is the same at any thread count).
 void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<std::size_t>& members,
-                        EncodeShare* share) {
+                        EncodeShare* share, const std::function<bool(std::size_t)>& owned) {
   std::vector<std::vector<long long>> plain(db.codebooks[t].clusters.size()), change(plain.size());
   for (std::size_t k = 0; k < plain.size(); ++k) {
     plain[k].assign(db.codebooks[t].clusters[k].components, 0);
     change[k] = plain[k];
   }
   for (const std::size_t i : members) {
-    if (share && !share->owns(i)) continue;  // its owner counts it: the sums are added below
+    if (share && !owned(i)) continue;  // its owner counts it: the sums are added below
     const EncodedMotion& m = db.motions[i];
     std::size_t cursor = 0;
     for (int c = 0; c < m.clip_count(); ++c) {
@@ -96,10 +96,10 @@ void choose_predictions(EncodedDatabase& db, std::size_t t, const std::vector<st
   }
 }
 
-void choose_predictions(EncodedDatabase& db) {
+void choose_predictions(EncodedDatabase& db, EncodeShare* share, const std::function<bool(std::size_t)>& owned) {
   std::vector<std::vector<std::size_t>> members(db.codebooks.size());
   for (std::size_t i = 0; i < db.motions.size(); ++i) members[db.motions[i].codebook].push_back(i);
-  for (std::size_t t = 0; t < db.codebooks.size(); ++t) choose_predictions(db, t, members[t], nullptr);
+  for (std::size_t t = 0; t < db.codebooks.size(); ++t) choose_predictions(db, t, members[t], share, owned);
 }
 
 namespace {
@@ -236,7 +236,7 @@ void encode_topology(std::size_t t, ModelCandidates& candidates, const std::vect
     std::vector<float>().swap((*release)[t].rows);
     (*release)[t].stored = {};
   }
-  choose_predictions(db, t, members, share);
+  choose_predictions(db, t, members, share, [&](std::size_t i) { return share->owns(i); });
   encode_motions(members, motions, settings, reload, progress, done, db, local, prepared.scratch, share, symbols);
   seconds.encode = seconds_since(start);
 }
