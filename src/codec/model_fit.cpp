@@ -142,6 +142,26 @@ void pack_model(std::uint64_t candidate, std::uint64_t cluster, const ClusterMod
   bytes::put_sized(out, m.basis_shift);
 }
 
+// Every process's packed models into their candidates' codebooks (a process's own among them).
+void receive_models(const std::vector<std::vector<std::uint8_t>>& all, const CodecSettings& settings,
+                    ModelCandidates& candidates) {
+  for (const std::vector<std::uint8_t>& from : all) {
+    const std::uint8_t* in = from.data();
+    const std::uint8_t* end = in + from.size();
+    while (in < end) {
+      const auto j = static_cast<std::size_t>(bytes::take_value<std::uint64_t>(in, end));
+      const auto c = static_cast<std::size_t>(bytes::take_value<std::uint64_t>(in, end));
+      MOCAPZ_EXPECTS(j < candidates.codebooks.size() && c < candidates.codebooks[j].clusters.size(), "a cluster fitted");
+      ClusterModel& model = candidates.codebooks[j].clusters[c];
+      model.components = bytes::take_value<int>(in, end);
+      bytes::take_sized(in, end, model.mean_q);
+      bytes::take_sized(in, end, model.basis_q);
+      bytes::take_sized(in, end, model.basis_shift);
+      model.dequantize(settings.mean_step_cm, settings.basis_bits);
+    }
+  }
+}
+
 // The shared fit (model_fit.hpp): the processes cluster the rows of every candidate together
 // (kmeans.hpp: each the nearest centres of its run of row blocks); each cluster of n >= D rows has its
 // moments summed over the processes (pca.hpp PcaShare: exact, so the same bits at any process
@@ -159,6 +179,15 @@ ModelCandidates fit_shared(const ClipMatrix& matrix, ModelCandidates candidates,
   };
   std::vector<Mine> mine;
   std::vector<std::vector<std::vector<std::size_t>>> members(candidates.clusters.size());
+  // A cluster's model from its moments, or from its rows when it has fewer than D.
+  const auto fit = [&](Mine& m) {
+    const std::vector<std::size_t>& rows_of = members[m.candidate][m.cluster];
+    const auto choose = [&](const std::vector<double>& s) { return components_for(s, rows_of.size(), D, settings); };
+    candidates.codebooks[m.candidate].clusters[m.cluster] =
+        m.moments.count ? quantised_model(fit_pca_choosing(std::move(m.moments), choose), D, settings)
+                        : fit_cluster(rows, rows_of, settings);
+    m.moments = {};
+  };
   int next = 0;
   for (std::size_t j = 0; j < candidates.clusters.size(); ++j) {
     auto start = std::chrono::steady_clock::now();
@@ -172,48 +201,19 @@ ModelCandidates fit_shared(const ClipMatrix& matrix, ModelCandidates candidates,
       const bool owned = next++ % share.processes() == share.process();
       PcaMoments moments;
       if (members[j][c].size() >= static_cast<std::size_t>(D)) moments = pca_moments(rows, members[j][c], &work);
-      if (owned) mine.push_back({j, c, std::move(moments)});
-      if (owned && one_at_a_time) {  // a memory bound: one covariance at a time
-        Mine& m = mine.back();
-        const auto choose = [&](const std::vector<double>& s) { return components_for(s, members[j][c].size(), D, with_k); };
-        candidates.codebooks[j].clusters[c] =
-            m.moments.count ? quantised_model(fit_pca_choosing(std::move(m.moments), choose), D, with_k)
-                            : fit_cluster(rows, members[j][c], with_k);
-        m.moments = {};
-      }
+      if (!owned) continue;
+      mine.push_back({j, c, std::move(moments)});
+      if (one_at_a_time) fit(mine.back());  // a memory bound: one covariance at a time
     }
     seconds.pca += seconds_since(start);
   }
   const auto start = std::chrono::steady_clock::now();
-  if (!one_at_a_time)
-    tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t i) {
-      Mine& m = mine[i];
-      const std::vector<std::size_t>& rows_of = members[m.candidate][m.cluster];
-      CodecSettings with_k = settings;
-      with_k.clusters = candidates.clusters[m.candidate];
-      const auto choose = [&](const std::vector<double>& s) { return components_for(s, rows_of.size(), D, with_k); };
-      candidates.codebooks[m.candidate].clusters[m.cluster] =
-          m.moments.count ? quantised_model(fit_pca_choosing(std::move(m.moments), choose), D, with_k)
-                          : fit_cluster(rows, rows_of, with_k);
-    });
+  if (!one_at_a_time) tbb::parallel_for(std::size_t(0), mine.size(), [&](std::size_t i) { fit(mine[i]); });
   std::vector<std::uint8_t> out;
-  for (const Mine& m : mine) pack_model(m.candidate, static_cast<std::uint64_t>(m.cluster), candidates.codebooks[m.candidate].clusters[m.cluster], out);
+  for (const Mine& m : mine)
+    pack_model(m.candidate, static_cast<std::uint64_t>(m.cluster), candidates.codebooks[m.candidate].clusters[m.cluster], out);
   mine.clear();
-  for (const std::vector<std::uint8_t>& from : share.gather_to_all(std::move(out))) {
-    const std::uint8_t* in = from.data();
-    const std::uint8_t* end = in + from.size();
-    while (in < end) {
-      const auto j = static_cast<std::size_t>(bytes::take_value<std::uint64_t>(in, end));
-      const auto c = static_cast<std::size_t>(bytes::take_value<std::uint64_t>(in, end));
-      MOCAPZ_EXPECTS(j < candidates.codebooks.size() && c < candidates.codebooks[j].clusters.size(), "a cluster fitted");
-      ClusterModel& model = candidates.codebooks[j].clusters[c];
-      model.components = bytes::take_value<int>(in, end);
-      bytes::take_sized(in, end, model.mean_q);
-      bytes::take_sized(in, end, model.basis_q);
-      bytes::take_sized(in, end, model.basis_shift);
-      model.dequantize(settings.mean_step_cm, settings.basis_bits);
-    }
-  }
+  receive_models(share.gather_to_all(std::move(out)), settings, candidates);
   seconds.pca += seconds_since(start);
   return candidates;
 }
