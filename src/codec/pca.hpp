@@ -4,13 +4,15 @@
 //
 // Data: the rows of an N×D row-major float matrix (row i at data + i·D) listed in `rows`.
 // Everything is computed in double through LAPACK(E):
-//  - n >= D: covariance C = (X − m)ᵀ(X − m)/n accumulated with dsyrk over blocks of rows,
-//    then dsyevr for the top eigenpairs only;
+//  - the mean m summed exactly (fixed point: pca_moments below);
+//  - n >= D: covariance C = (X − m)ᵀ(X − m)/n, each unit of 1,024 rows by dsyrk, the units
+//    added exactly (pca_moments), then dsyevr for the top eigenpairs only;
 //  - n <  D: dgesdd (divide-and-conquer SVD) of the centred n×D data, whose right
 //    singular vectors are the components and σ²/n their variances.
-// The work is serial inside one call, with no global state besides switching OpenBLAS to
-// one thread (once, process-wide), so fit_pca may run concurrently from many TBB tasks
-// (one cluster each) and gives the same bytes whatever the thread count.
+// The work is serial inside one call (but pca_moments with a share), with no global state
+// besides switching OpenBLAS to one thread (once, process-wide), so fit_pca may run
+// concurrently from many TBB tasks (one cluster each) and gives the same bytes whatever the
+// thread or process count.
 #pragma once
 #include <cstddef>
 #include <cstdint>
