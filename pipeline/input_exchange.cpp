@@ -86,7 +86,7 @@ std::vector<int> parse_owners(const Discovery& found, int processes) {
     // In KB (an int per motion), at least 1: an empty file is still an input to parse.
     weight.push_back(static_cast<int>(std::min<std::uintmax_t>(e ? 1 : size / 1024 + 1, 1u << 30)));
   }
-  return codec::split_by_frames(weight, processes);
+  return codec::split_by_weight(weight, processes);
 }
 
 void exchange_parsed(std::vector<Parsed>& parsed, std::vector<codec::ClipBlock>& blocks,

@@ -87,16 +87,16 @@ pipeline::JobOptions small_database() {
 
 }  // namespace
 
-TEST(EncodeShare, SplitByFramesIsContiguousAndBalanced) {
-  EXPECT_EQ(codec::split_by_frames({100, 100, 100, 100}, 2), (std::vector<int>{0, 0, 1, 1}));
-  EXPECT_EQ(codec::split_by_frames({100, 100, 100, 100}, 1), (std::vector<int>{0, 0, 0, 0}));
+TEST(EncodeShare, SplitByWeightIsContiguousAndBalanced) {
+  EXPECT_EQ(codec::split_by_weight({100, 100, 100, 100}, 2), (std::vector<int>{0, 0, 1, 1}));
+  EXPECT_EQ(codec::split_by_weight({100, 100, 100, 100}, 1), (std::vector<int>{0, 0, 0, 0}));
   // A long motion is never split: it goes where its middle falls.
-  EXPECT_EQ(codec::split_by_frames({10, 1000, 10, 10}, 2), (std::vector<int>{0, 0, 1, 1}));
-  EXPECT_EQ(codec::split_by_frames({10, 10, 1000, 10}, 2), (std::vector<int>{0, 0, 1, 1}));
+  EXPECT_EQ(codec::split_by_weight({10, 1000, 10, 10}, 2), (std::vector<int>{0, 0, 1, 1}));
+  EXPECT_EQ(codec::split_by_weight({10, 10, 1000, 10}, 2), (std::vector<int>{0, 0, 1, 1}));
   // More processes than motions: some encode nothing.
-  EXPECT_EQ(codec::split_by_frames({5, 5}, 4), (std::vector<int>{1, 3}));
-  EXPECT_EQ(codec::split_by_frames({0, 0}, 3), (std::vector<int>{0, 0}));
-  const std::vector<int> owner = codec::split_by_frames({7, 300, 12, 45, 900, 3, 3, 120, 64}, 3);
+  EXPECT_EQ(codec::split_by_weight({5, 5}, 4), (std::vector<int>{1, 3}));
+  EXPECT_EQ(codec::split_by_weight({0, 0}, 3), (std::vector<int>{0, 0}));
+  const std::vector<int> owner = codec::split_by_weight({7, 300, 12, 45, 900, 3, 3, 120, 64}, 3);
   EXPECT_TRUE(std::is_sorted(owner.begin(), owner.end()));
   EXPECT_EQ(owner.back(), 2);
 }

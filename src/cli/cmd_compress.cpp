@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 
 #include "archive/archive.hpp"
 #include "codec/share.hpp"
@@ -67,10 +68,10 @@ pipeline::JobResult run_job(const CompressOptions& o, const pipeline::JobConfig&
   return pipeline::run_database_job(job);
 }
 
-// The archive and the summary; the exit code. `leave_now(code)` ends the process when the
-// library state is past saving (a failed HDF5 write).
+// The archive and the summary; the exit code. `leave_now(code)` ends the process (it must not
+// return) when the library state is past saving (a failed HDF5 write).
 int write_and_report(const CompressOptions& o, const pipeline::JobConfig& config, const pipeline::JobResult& result,
-                     std::chrono::steady_clock::time_point start, void (*leave_now)(int)) {
+                     std::chrono::steady_clock::time_point start, const std::function<void(int)>& leave_now) {
   for (const std::string& note : result.notes) std::fprintf(stderr, "mocapz: %s\n", note.c_str());
   for (const pipeline::InputFailure& f : result.failures) std::fprintf(stderr, "mocapz: failed: %s\n", f.message.c_str());
   const std::size_t motions = result.contents.database.motions.size();
@@ -104,6 +105,7 @@ int write_and_report(const CompressOptions& o, const pipeline::JobConfig& config
     // leave without running library exit handlers.
     std::fflush(nullptr);
     leave_now(exit_code::kOutput);
+    return exit_code::kOutput;  // (not reached)
   }
   const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - write_start).count();
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -131,8 +133,6 @@ int write_and_report(const CompressOptions& o, const pipeline::JobConfig& config
   return result.failures.empty() ? exit_code::kOk : exit_code::kPartial;
 }
 
-[[noreturn]] void exit_at_once(int code) { std::_Exit(code); }
-
 #ifndef MOCAPZ_MPI
 // Processes an MPI launcher started beside this one (1 when none did): Open MPI's and MPICH's.
 int launched_processes() {
@@ -158,20 +158,16 @@ int run_compress(const CompressOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   pipeline::JobOptions job;
   const pipeline::JobResult result = run_job(o, config, job);
-  return write_and_report(o, config, result, start, exit_at_once);
+  return write_and_report(o, config, result, start, [](int code) { std::_Exit(code); });
 }
 
 #ifdef MOCAPZ_MPI
-pipeline::MpiJob* the_mpi_job = nullptr;
-[[noreturn]] void abort_mpi_job(int code) { the_mpi_job->abort(code); }
-
 // One process of `mpirun -np N mocapz compress …` (pipeline/mpi_job.hpp). Each process checks
 // what it can before the work; any failure after that ends every process at once (MPI_Abort),
 // so no process waits for one that is gone, and no archive is written. At the end every
 // process leaves with the writer's exit code.
 int run_compress_mpi(const CompressOptions& o) {
   pipeline::MpiJob mpi;
-  the_mpi_job = &mpi;
   int code = 0;
   try {
     pipeline::JobConfig config;
@@ -183,7 +179,7 @@ int run_compress_mpi(const CompressOptions& o) {
     pipeline::JobOptions job;
     job.share = &mpi.share();
     const pipeline::JobResult result = run_job(o, config, job);
-    if (mpi.writes()) code = write_and_report(o, config, result, start, abort_mpi_job);
+    if (mpi.writes()) code = write_and_report(o, config, result, start, [&](int c) { mpi.abort(c); });
   } catch (const std::exception&) {
     std::fprintf(stderr, "mocapz: %s failed; the job stops, no archive is written\n", mpi.name().c_str());
     mpi.abort(report_error(std::current_exception()));

@@ -25,7 +25,7 @@ void EncodeShare::split(const std::vector<int>& frame_counts, const std::vector<
         members.push_back(i);
         frames.push_back(frame_counts[i]);
       }
-    const std::vector<int> owner = split_by_frames(frames, processes_);
+    const std::vector<int> owner = split_by_weight(frames, processes_);
     for (std::size_t m = 0; m < members.size(); ++m) owner_[members[m]] = owner[m];
   }
 }
@@ -95,17 +95,17 @@ ClipBlock unpack_clip_block(const std::uint8_t*& in, const std::uint8_t* end) {
   return block;
 }
 
-std::vector<int> split_by_frames(const std::vector<int>& frame_counts, int processes) {
+std::vector<int> split_by_weight(const std::vector<int>& weights, int processes) {
   long long total = 0;
-  for (int f : frame_counts) total += f;
-  std::vector<int> owner(frame_counts.size(), 0);
+  for (int w : weights) total += w;
+  std::vector<int> owner(weights.size(), 0);
   if (total == 0) return owner;
   long long before = 0;
-  for (std::size_t i = 0; i < frame_counts.size(); ++i) {
-    // Twice the frames before the motion's middle, against twice the total: integers only.
-    const long long middle2 = 2 * before + frame_counts[i];
+  for (std::size_t i = 0; i < weights.size(); ++i) {
+    // Twice the weight before the item's middle, against twice the total: integers only.
+    const long long middle2 = 2 * before + weights[i];
     owner[i] = static_cast<int>(std::min<long long>(processes - 1, middle2 * processes / (2 * total)));
-    before += frame_counts[i];
+    before += weights[i];
   }
   return owner;
 }

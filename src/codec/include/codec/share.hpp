@@ -1,18 +1,20 @@
 // An encode shared by several processes (an MPI job: docs/PIPELINE.md "Across machines").
 //
-// Every process reads every input and holds every clip vector. The database-wide stages are
-// shared: every process runs K-means (the same numbers); each cluster's PCA moments are summed
-// over the processes exactly (integers of fixed-point values: pca.hpp) and its eigenvectors
-// computed by one process, which sends the model to the others; the choice of components
-// encodes on each process the sample motions it owns and sums the byte counts. The fix-up
-// stage (decode, fix-ups, errors: most of a large job's time) runs in each process only on
-// the motions it owns — of each topology, contiguous runs in input order, about equal in frames. Then the fix-up
-// symbol counts (integers) are summed, and the writer (process 0) receives every motion the
-// others encoded, which it merges in input order. No number depends on which process computed
-// it, so the archive is the same bytes at any process count.
+// Each process parses its share of the inputs and sends the results to the others, so every
+// process holds every clip vector. The database-wide stages are shared: K-means' nearest
+// centres by row blocks and its centre updates by cluster (work_share.hpp); each cluster's PCA
+// moments summed over the processes exactly (integers of fixed-point values: pca.hpp) and its
+// eigenvectors computed by one process, which sends the model to the others; the choice of
+// components projects and encodes on each process the sample motions it owns and sums the
+// counts. The coefficients and the fix-up stage (decode, fix-ups, errors: most of a large
+// job's time) run in each process only on the motions it owns — of each topology, contiguous
+// runs in input order, about equal in frames. Then the fix-up symbol counts (integers) are
+// summed, and the writer (process 0) receives every motion the others encoded, which it
+// merges in input order. No number depends on which process computed it, so the archive is
+// the same bytes at any process count.
 //
-// The codec knows nothing of MPI: a job gives the encode an EncodeShare whose two collective
-// steps are MPI's (pipeline/mpi_job.hpp).
+// The codec knows nothing of MPI: a job gives the encode an EncodeShare whose four collective
+// primitives are MPI's (pipeline/mpi_job.hpp).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -32,8 +34,8 @@ class EncodeShare {
   int processes() const { return processes_; }
   bool writes() const { return process_ == 0; }  // the one process that gets every motion
   // Which process encodes each motion: each topology's motions (`topology` per motion) split
-  // by split_by_frames, since the topologies' stages run one after the other. The encode
-  // calls it first.
+  // by split_by_weight on their frames, since the topologies' stages run one after the other.
+  // The encode calls it first.
   void split(const std::vector<int>& frame_counts, const std::vector<int>& topology);
   bool owns(std::size_t motion) const { return owner_.at(motion) == process_; }
 
@@ -64,9 +66,10 @@ class EncodeShare {
   std::vector<int> owner_;
 };
 
-// Motion i goes to the process floor(N × (frames before its middle) / total frames): contiguous
-// runs in input order, each about a 1/N share of the frames (a motion is never split).
-std::vector<int> split_by_frames(const std::vector<int>& frame_counts, int processes);
+// Item i (a motion, of weight its frames or its file's KB) goes to the process floor(N × (weight
+// before its middle) / total weight): contiguous runs in order, each about a 1/N share of the
+// weight (an item is never split).
+std::vector<int> split_by_weight(const std::vector<int>& weights, int processes);
 
 // What the fix-up stage made of one motion (its arrays, packed fix-ups and report), as bytes
 // and back onto the writer's copy of the motion (which has everything else already).
