@@ -174,10 +174,11 @@ if [ -d "$data/cmu" ]; then
   if [ ! -e "$work/full.mcz.h5" ] && [ -z "$(ls -A "$work" | grep -F '.full.mcz.h5.tmp')" ]; then
     passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL file size limit left files: $(ls -a "$work" | grep full)"; fi
 
-  # Interrupted: no archive under the name, no temporary file left.
+  # Interrupted: no archive under the name, no temporary file left. (0.5 s in: the whole job
+  # takes 1.7 s on this machine in its fast phases, so 2 s could come after the end.)
   "$mocapz" compress "$data" -o "$work/k.mcz.h5" --threads 2 >/dev/null 2>&1 &
   pid=$!
-  sleep 2
+  sleep 0.5
   kill -INT $pid
   wait $pid; code=$?
   if [ "$code" = 130 ] && [ ! -e "$work/k.mcz.h5" ] && [ -z "$(ls -A "$work" | grep -F '.k.mcz.h5.tmp')" ]; then
