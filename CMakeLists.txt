@@ -62,8 +62,17 @@ if(MOCAPZ_STATIC_LIBS)
                HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread)
   find_library(LAPACKE_STATIC_LIBRARY NAMES liblapacke.a REQUIRED)
   set(LAPACKE_LIBRARY ${LAPACKE_STATIC_LIBRARY})
-  # The runtime itself (libgfortran5, which OpenBLAS depends on): no compiler package needed.
-  find_library(GFORTRAN_LIBRARY NAMES gfortran libgfortran.so.5 REQUIRED)
+  # The Fortran runtime OpenBLAS needs: GCC's static one where the compiler has it
+  # (libgfortran-NN-dev), else the shared runtime (libgfortran5; no compiler package needed).
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libgfortran.a OUTPUT_VARIABLE gfortran_static
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libquadmath.a OUTPUT_VARIABLE quadmath_static
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(IS_ABSOLUTE "${gfortran_static}" AND IS_ABSOLUTE "${quadmath_static}")
+    set(GFORTRAN_LIBRARY ${gfortran_static} ${quadmath_static})
+  else()
+    find_library(GFORTRAN_LIBRARY NAMES gfortran libgfortran.so.5 REQUIRED)
+  endif()
   set(BLAS_LIBRARIES ${OPENBLAS_STATIC_LIBRARY})
   set(LAPACK_LIBRARIES ${OPENBLAS_STATIC_LIBRARY} ${GFORTRAN_LIBRARY} pthread m)
 else()
@@ -72,6 +81,21 @@ else()
   find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 endif()
 set(MOCAPZ_HDF5_LINK ${HDF5_C_LIBRARIES})
+if(MOCAPZ_STATIC_LIBS)
+  # HDF5's zlib and szip (libaec) statically too: every shared library the program loads
+  # costs its start ≈ 0.1–0.3 ms on the VMs measured (docs/PIPELINE.md "Process start").
+  set(MOCAPZ_HDF5_LINK "")
+  foreach(lib IN LISTS HDF5_C_LIBRARIES)
+    string(REGEX REPLACE "\\.so$" ".a" lib_static "${lib}")
+    get_filename_component(lib_dir "${lib}" DIRECTORY)
+    if(lib MATCHES "/libz\\.so$" AND EXISTS "${lib_static}")
+      set(lib "${lib_static}")
+    elseif(lib MATCHES "/libsz\\.so$" AND EXISTS "${lib_static}" AND EXISTS "${lib_dir}/libaec.a")
+      set(lib "${lib_static};${lib_dir}/libaec.a")
+    endif()
+    list(APPEND MOCAPZ_HDF5_LINK ${lib})
+  endforeach()
+endif()
 set(MOCAPZ_LAPACK_LINK ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
 
 # Precompiled headers: the third-party headers most sources of a target include (Eigen,
