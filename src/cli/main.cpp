@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <cstdio>
 #include <exception>
 #include <ios>
@@ -11,6 +13,13 @@
 #include "heap.hpp"
 
 namespace {
+
+// Under AddressSanitizer the exit handlers are where it checks for leaks: kept.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kLeaveQuickly = false;
+#else
+constexpr bool kLeaveQuickly = true;
+#endif
 
 int failed(const std::exception& e, int code) {
   std::fprintf(stderr, code == mocapz::exit_code::kInternal ? "mocapz: internal error: %s\n" : "mocapz: error: %s\n",
@@ -49,18 +58,22 @@ int main(int argc, char** argv) {
   CLI::App app{"mocapz: compress whole motion-capture databases (ASF/AMC, BVH)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", mocapz::cli::version_text);
-  std::map<CLI::App*, mocapz::cli::Action> actions;
-  auto add = [&](const char* name, const char* help, mocapz::cli::Action (*make)(CLI::App&)) {
-    CLI::App* sub = app.add_subcommand(name, help);
-    actions[sub] = make(*sub);
+  struct Command {
+    mocapz::cli::Action action;
+    bool writes_archive;
   };
-  add("info", "Describe motion files, folders of them, or an archive", mocapz::cli::add_info);
-  add("convert", "Convert a motion between AMC, BVH and joint-position CSV", mocapz::cli::add_convert);
-  add("compress", "Compress every motion under folders/files into one archive", mocapz::cli::add_compress);
-  add("extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract);
-  add("verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify);
-  add("sweep", "Run a grid of settings and write a results table and a rate-distortion plot", mocapz::cli::add_sweep);
-  add("view", "Write a web page that plays a decoded motion, its joints coloured by their error", mocapz::cli::add_view);
+  std::map<CLI::App*, Command> commands;
+  auto add = [&](const char* name, const char* help, mocapz::cli::Action (*make)(CLI::App&), bool writes_archive) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    commands[sub] = {make(*sub), writes_archive};
+  };
+  add("info", "Describe motion files, folders of them, or an archive", mocapz::cli::add_info, false);
+  add("convert", "Convert a motion between AMC, BVH and joint-position CSV", mocapz::cli::add_convert, false);
+  add("compress", "Compress every motion under folders/files into one archive", mocapz::cli::add_compress, true);
+  add("extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract, false);
+  add("verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify, false);
+  add("sweep", "Run a grid of settings and write a results table and a rate-distortion plot", mocapz::cli::add_sweep, true);
+  add("view", "Write a web page that plays a decoded motion, its joints coloured by their error", mocapz::cli::add_view, false);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -68,8 +81,17 @@ int main(int argc, char** argv) {
     return code == 0 ? mocapz::exit_code::kOk : mocapz::exit_code::kUsage;
   }
   try {
-    for (auto& [sub, action] : actions)
-      if (sub->parsed()) return action();
+    for (auto& [sub, command] : commands) {
+      if (!sub->parsed()) continue;
+      const int code = command.action();
+      // A command that wrote no archive leaves without the exit handlers once its work is
+      // done: its files are written and closed (cli/output_folder.cpp), and the library
+      // shutdowns (HDF5's, TBB's) and destructors of the process's objects took ≈ 1 ms of a
+      // one-motion extract (docs/PIPELINE.md "Process start"). An archive writer's HDF5
+      // file is left to HDF5's own close.
+      if (kLeaveQuickly && !command.writes_archive && std::fflush(nullptr) == 0) _exit(code);
+      return code;
+    }
   } catch (const std::exception&) {
     return mocapz::cli::report_error(std::current_exception());
   }
