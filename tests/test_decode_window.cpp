@@ -3,8 +3,10 @@
 // is as accurate as portable_trig.hpp says.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -155,6 +157,42 @@ TEST(DecodeWindow, AWindowReadsOnlyItsFixupSegmentsAndDecodesTheSameBits) {
   }
 }
 
+TEST(DecodeWindow, CodedFixupsAddedAsReadAreTheRecordsBitForBit) {
+  // What the archive reader decodes with (FixupReading::Coded: each segment read and added to
+  // the channels at once, no records kept) against the records read and then applied: the
+  // same bits for the whole motion and for windows within, across and at the ends of the
+  // segments; a damaged segment is refused when it is applied.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
+  const auto& [motions, settings, db] = both;
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    const EncodedMotion& m = db.motions[i];
+    const Codebook& cb = db.codebooks[m.codebook];
+    ASSERT_GT(m.fixup_count(), 0u) << motions[i].name;
+    const std::vector<std::uint8_t> bytes = write_motion_stream(m, cb);
+    EncodedMotion records = m, coded = m;
+    read_motion_stream(bytes, cb, records);
+    read_motion_stream(bytes, cb, coded, kLatestStreamVersion, nullptr, FixupReading::Coded);
+    EXPECT_TRUE(coded.fixups.empty());
+    ASSERT_EQ(coded.coded_fixup_offset.size(), std::size_t((m.frame_count + kFixupSegmentFrames - 1) / kFixupSegmentFrames) + 1);
+    const int frames = m.frame_count, channels = m.skeleton->channel_count();
+    const FrameWindow windows[] = {{0, frames}, {0, 1}, {kFixupSegmentFrames - 50, 100}, {frames - 100, 100},
+                                   {frames / 2, 1}, {kFixupSegmentFrames, std::min(frames - kFixupSegmentFrames, 64)}};
+    for (FrameWindow w : windows) {
+      if (w.first < 0 || w.first + w.count > frames || w.count <= 0) continue;
+      const Motion a = decode_motion(settings, cb, records, w), b = decode_motion(settings, cb, coded, w);
+      ASSERT_EQ(a.values.size(), std::size_t(w.count) * channels);
+      ASSERT_EQ(b.values.size(), a.values.size());
+      EXPECT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)))
+          << motions[i].name << " frames " << w.first << "+" << w.count;
+    }
+    EncodedMotion damaged = coded;  // the first segment cut short
+    damaged.coded_fixups.resize(damaged.coded_fixup_offset[1] / 2);
+    for (std::size_t s = 1; s < damaged.coded_fixup_offset.size(); ++s) damaged.coded_fixup_offset[s] = damaged.coded_fixups.size();
+    EXPECT_THROW(decode_motion(settings, cb, damaged), CorruptStreamError) << motions[i].name;
+  }
+}
+
 TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
   // The basis product is exact integers (basis_product.hpp): forcing each target this machine
   // has must give the same decode, bit for bit, for an AMC and a BVH motion.
@@ -215,5 +253,24 @@ TEST(DecodeSimd, BasisProductIsExactOnEveryTargetIncludingWideSums) {
         }
       }
     }
+  }
+}
+
+// The reader's check on decoded values (archive_reader.cpp): every NaN and infinity counted,
+// no finite value (the largest, the smallest normal and subnormal, zeros of both signs).
+TEST(DecodeCheck, CountNonFiniteCountsEveryNanAndInfinityAndNoFiniteValue) {
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> finite = {0.0, -0.0, 1.0, -2.5, std::numeric_limits<double>::max(),
+                                      -std::numeric_limits<double>::max(), std::numeric_limits<double>::min(),
+                                      std::numeric_limits<double>::denorm_min(), 1e308, -1e-308};
+  EXPECT_EQ(codec::count_non_finite(finite), 0u);
+  std::vector<double> mixed = finite;
+  mixed.insert(mixed.begin() + 3, {inf, -inf, nan, -nan, std::numeric_limits<double>::signaling_NaN(),
+                                   std::bit_cast<double>(0x7ff0000000000001ULL), std::bit_cast<double>(0xfff8000000000000ULL)});
+  EXPECT_EQ(codec::count_non_finite(mixed), 7u);
+  for (std::size_t i = 0; i < 67; ++i) {  // one bad value anywhere in a vector of any length
+    std::vector<double> v(67, 1.0);
+    v[i] = nan;
+    EXPECT_EQ(codec::count_non_finite(v), 1u) << i;
   }
 }

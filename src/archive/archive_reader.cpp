@@ -344,6 +344,10 @@ codec::EncodedMotion ArchiveReader::read_motion(int i) {
 }
 
 codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window) {
+  return read_motion(i, window, codec::FixupReading::Records);
+}
+
+codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window, codec::FixupReading fixups) {
   MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
   MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
                  "a window within the motion");
@@ -386,7 +390,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   // At most one fix-up record per frame read and bone with dofs (within the memory just
   // checked): reserved once, so reading them never copies them to grow (a copy's fresh pages
   // were a tenth of `verify`: docs/PIPELINE.md "Format 6").
-  if (format_version_ >= 5 && window.count > 0) {
+  if (format_version_ >= 5 && window.count > 0 && (fixups == codec::FixupReading::Records || format_version_ < 6)) {
     const int segment = codec::kFixupSegmentFrames;
     const int first = window.first / segment * segment;
     const int end = std::min(m.frame_count, (window.first + window.count - 1) / segment * segment + segment);
@@ -398,7 +402,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
     const bool whole = window.first == 0 && window.count == m.frame_count;
-    codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_), whole ? nullptr : &window);
+    codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_), whole ? nullptr : &window, fixups);
   } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
   }
@@ -411,7 +415,8 @@ Motion ArchiveReader::decode_motion(int i) { return decode_motion(i, {0, frames(
 Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
   MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
                  "a window within the motion");
-  const codec::EncodedMotion m = read_motion(i, window);
+  // Format 6: the fix-ups added to the channels as each segment is read (no records kept).
+  const codec::EncodedMotion m = read_motion(i, window, codec::FixupReading::Coded);
   // Outside the lock: the clusters this motion uses were loaded by read_motion, and loading
   // others (another thread's read_motion) touches only theirs.
   const codec::Codebook& cb = codebook_of(i);
@@ -423,8 +428,7 @@ Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
   }
   // Damage the checks above cannot see (e.g. a skeleton scaled to nothing) can still give
   // NaN: reported, never written out as a motion.
-  for (double v : out.values)
-    if (!std::isfinite(v)) throw ArchiveError(path_ + ": motion " + m.name + ": decodes to non-finite values (corrupt?)");
+  if (codec::count_non_finite(out.values) != 0) throw ArchiveError(path_ + ": motion " + m.name + ": decodes to non-finite values (corrupt?)");
   return out;
 }
 

@@ -422,9 +422,14 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
   out.first_frame_number = motion.first_frame_number + window.first;
   out.significant_digits = motion.significant_digits;
   out.values = decode_channels(settings, codebook, motion, window);
-  std::vector<FixUp> unpacked;
-  apply_fixups(fixups_of(motion, unpacked), fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), out.channel_count(),
-               out.values.data(), motion.skeleton->channel_offsets(), window.first, window.count);
+  const std::vector<double> steps = fixup_steps(*motion.skeleton, settings, motion.fixup_refinement);
+  if (!motion.coded_fixup_offset.empty()) {
+    apply_coded_fixups(codebook, motion, steps, out.values.data(), window.first, window.count);
+  } else {
+    std::vector<FixUp> unpacked;
+    apply_fixups(fixups_of(motion, unpacked), steps, out.channel_count(), out.values.data(),
+                 motion.skeleton->channel_offsets(), window.first, window.count);
+  }
   return out;
 }
 

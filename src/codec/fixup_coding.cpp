@@ -239,9 +239,12 @@ std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skelet
 
 namespace {
 
-// code_frames' walk for reading, written for the decoder's hot loop: records are made in
-// place in `out` (a bone's prediction is its record of the frame before), no copies.
-void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, std::vector<FixUp>& out) {
+// code_frames' walk for reading, written for the decoder's hot loop: each fixed bone's
+// delta is made in place in what `sink` hands out (its prediction, the bone's delta of the
+// frame before, already there), no copies. The sink keeps records (RecordSink) or adds them to
+// decoded channels at once (ApplySink).
+template <typename Sink>
+void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, Sink& sink) {
   struct Bone {
     int bone, dofs, channel, groups;
     SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
@@ -259,12 +262,12 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
                      model.changes_of(offsets[k])});
   }
   const std::size_t n = bones.size();
+  sink.start(n);
   std::vector<std::uint8_t> symbol_before(3 * n, 0), symbol_now(3 * n, 0);
   // Each channel's context; a bone clears its own with one 8-byte store (≥ its dofs), which
   // may reach into the next bones' (written after it) and into 8 bytes of padding.
   std::vector<std::uint8_t> context_before(skeleton.channel_count() + 8, 0), context_now(context_before.size(), 0);
   auto clear = [](std::uint8_t* contexts) { std::memset(contexts, 0, 8); };
-  std::vector<std::size_t> record_before(n, 0), record_now(n, 0);  // index in `out` of the bone's last record
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
     const int any = r.in.symbol(model.frame(previous_any));
@@ -283,7 +286,7 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
       now[1] = now[2] = 0;
       for (int g = 1; g < bone.groups && first != 0; ++g) now[g] = static_cast<std::uint8_t>(r.in.symbol(bone.group[g][before[g]]));
     }
-    for (std::size_t b = 0; b < n; ++b) {  // the changes, each fixed bone's record made in place
+    for (std::size_t b = 0; b < n; ++b) {  // the changes, each fixed bone's delta made in place
       const Bone& bone = bones[b];
       const std::uint8_t* now = &symbol_now[3 * b];
       std::uint8_t* contexts = &context_now[bone.channel];
@@ -292,34 +295,78 @@ void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int beg
       int mask = now[0] - 1;
       for (int g = 1; g < bone.groups; ++g) mask |= now[g] << (3 * g);
       const bool had = symbol_before[3 * b] != 0;
-      record_now[b] = out.size();
-      FixUp& record = out.emplace_back();
-      record.frame = f;
-      record.bone = bone.bone;
-      record.delta.resize(static_cast<std::size_t>(bone.dofs));
-      if (had) record.delta = out[record_before[b]].delta;  // the prediction, then the changes added
+      FixUpDelta& delta = sink.delta(f, b, bone.bone, bone.dofs, had);  // the prediction, then the changes added
       for (unsigned left = static_cast<unsigned>(mask); left != 0; left &= left - 1) {  // the changing dofs only
         const int q = std::countr_zero(left);
         std::int64_t v = 0;
         code_change(r, bone.change[4 * q + (had ? 1 + context_before[bone.channel + q] : 0)], v);
         contexts[q] = change_context(v);
-        record.delta[q] = add_difference(record.delta[q], v);
+        delta[q] = add_difference(delta[q], v);
       }
+      sink.made(f, bone.channel, delta);
     }
     r.check();
+    sink.next_frame();
     std::swap(symbol_before, symbol_now);
     std::swap(context_before, context_now);
-    std::swap(record_before, record_now);
   }
   r.check();
 }
+
+// Keeps each delta as a record appended to `out` (a bone's prediction is its record of the
+// frame before).
+struct RecordSink {
+  std::vector<FixUp>& out;
+  std::vector<std::size_t> before{}, now{};  // per bone with dofs: index in `out` of its last record
+  void start(std::size_t bones) { before.assign(bones, 0), now.assign(bones, 0); }
+  FixUpDelta& delta(int frame, std::size_t b, int bone, int dofs, bool had) {
+    now[b] = out.size();
+    FixUp& record = out.emplace_back();
+    record.frame = frame;
+    record.bone = bone;
+    record.delta.resize(static_cast<std::size_t>(dofs));
+    if (had) record.delta = out[before[b]].delta;
+    return record.delta;
+  }
+  void made(int, int, const FixUpDelta&) {}
+  void next_frame() { std::swap(before, now); }
+};
+
+// Adds each delta to the decoded channels at once (apply_fixups' sums, in its order: frame by
+// frame, bone by bone), for the frames of the window; only the last delta of each bone is kept.
+struct ApplySink {
+  const FixupTarget& target;
+  std::vector<FixUpDelta> last{};  // per bone with dofs
+  void start(std::size_t bones) { last.assign(bones, FixUpDelta{}); }
+  FixUpDelta& delta(int, std::size_t b, int, int dofs, bool had) {
+    if (!had) last[b] = FixUpDelta(static_cast<std::size_t>(dofs));
+    return last[b];
+  }
+  void made(int frame, int channel, const FixUpDelta& d) {
+    const int row = frame - target.first_frame;
+    if (row < 0 || row >= target.frame_count) return;
+    double* v = target.values + std::size_t(row) * target.channel_count + channel;
+    const double* step = target.steps + channel;
+    for (std::size_t i = 0; i < d.size(); ++i) v[i] = v[i] + d[i] * step[i];
+  }
+  void next_frame() {}
+};
 
 }  // namespace
 
 void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
                  int end, std::vector<FixUp>& out) {
   Reader r{RansReader(data, size)};
-  read_frames(r, model, skeleton, begin, end, out);
+  RecordSink sink{out};
+  read_frames(r, model, skeleton, begin, end, sink);
+  if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
+}
+
+void apply_fixup_segment(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
+                         int end, const FixupTarget& target) {
+  Reader r{RansReader(data, size)};
+  ApplySink sink{target};
+  read_frames(r, model, skeleton, begin, end, sink);
   if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
 }
 
@@ -335,7 +382,8 @@ std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skele
 void unpack_segments(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int frames,
                      std::vector<FixUp>& out) {
   Reader r{RansReader(data, size)};
-  for_each_fixup_segment(frames, [&](int, int begin, int end) { read_frames(r, model, skeleton, begin, end, out); });
+  RecordSink sink{out};
+  for_each_fixup_segment(frames, [&](int, int begin, int end) { read_frames(r, model, skeleton, begin, end, sink); });
   MOCAPZ_EXPECTS(r.in.finished(), "a pack read back whole");
 }
 

@@ -100,6 +100,17 @@ std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skelet
 // The same frames read back, appended to `out`; CorruptStreamError on corrupt bytes.
 void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
                  int end, std::vector<FixUp>& out);
+// Where apply_fixup_segment adds the fix-ups: decoded channels of frames [first_frame,
+// first_frame + frame_count), `channel_count` a frame, each channel's fix-up step.
+struct FixupTarget {
+  double* values;
+  int channel_count, first_frame, frame_count;
+  const double* steps;
+};
+// The same frames read and added to `target` at once (apply_fixups' sums, the same bits),
+// with no record kept but each bone's last: a motion's records never exist all together.
+void apply_fixup_segment(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
+                         int end, const FixupTarget& target);
 // A motion's fix-ups, every segment's walk in one coder from `model` as it is (the encoder's
 // in-memory pack, streams.hpp pack_fixups), and read back (appended to `out`).
 std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skeleton, int frames,

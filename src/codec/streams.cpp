@@ -390,7 +390,7 @@ std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const
 }
 
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
-                        int stream_version, const FrameWindow* window) {
+                        int stream_version, const FrameWindow* window, FixupReading reading) {
   MOCAPZ_EXPECTS(stream_version >= 1 && stream_version <= kLatestStreamVersion, "a known stream version");
   motion.constants = {};
   motion.fixup_refinement = 0;
@@ -400,6 +400,8 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
   motion.fixups.clear();
   motion.packed_fixups.clear();
   motion.packed_fixup_count = 0;
+  motion.coded_fixups.clear();
+  motion.coded_fixup_offset.clear();
   motion.run_branches.clear();
   motion.stream_version = stream_version;
   if (stream_version <= 4) {
@@ -439,10 +441,32 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
     return;
   }
   FixupModel model(*motion.skeleton);  // start() refuses priors of another skeleton
+  if (reading == FixupReading::Coded) {
+    model.start(codebook.fixup_priors);  // checked now, as reading the records would
+    motion.coded_fixups.assign(bytes.begin() + static_cast<std::ptrdiff_t>(offset.front()), bytes.end());
+    for (const std::size_t o : offset) motion.coded_fixup_offset.push_back(o - offset.front());
+    return;
+  }
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
     if (!wanted(begin, end)) return;
     model.start(codebook.fixup_priors);
     read_fixups(bytes.data() + offset[s], offset[s + 1] - offset[s], model, *motion.skeleton, begin, end, motion.fixups);
+  });
+}
+
+void apply_coded_fixups(const Codebook& codebook, const EncodedMotion& motion, const std::vector<double>& steps,
+                        double* values, int first_frame, int frame_count) {
+  MOCAPZ_EXPECTS(motion.coded_fixup_offset.size() == std::size_t(fixup_segments(motion.frame_count)) + 1 &&
+                     steps.size() == std::size_t(motion.skeleton->channel_count()),
+                 "a motion read with FixupReading::Coded, and a step per channel");
+  FixupModel model(*motion.skeleton);
+  const FixupTarget target{values, motion.skeleton->channel_count(), first_frame, frame_count, steps.data()};
+  for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
+    if (end <= first_frame || begin >= first_frame + frame_count) return;
+    model.start(codebook.fixup_priors);
+    const std::size_t at = motion.coded_fixup_offset[s];
+    apply_fixup_segment(motion.coded_fixups.data() + at, motion.coded_fixup_offset[s + 1] - at, model, *motion.skeleton, begin,
+                        end, target);
   });
 }
 

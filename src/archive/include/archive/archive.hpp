@@ -13,6 +13,7 @@
 #include "codec/error_metric.hpp"
 #include "codec/model.hpp"
 #include "codec/decoder.hpp"
+#include "codec/streams.hpp"  // FixupReading
 #include "mocap/motion_io.hpp"
 
 namespace mocapz::archive {
@@ -129,6 +130,7 @@ class ArchiveReader {
   // Throws unless decoding motion `i` (its stream's records, fix-ups, markers and channels)
   // fits in the memory limit, estimated from its frame count and skeleton.
   void check_decode_memory(int i, const codec::EncodedMotion& m, const codec::Codebook& cb) const;
+  codec::EncodedMotion read_motion(int motion, codec::FrameWindow window, codec::FixupReading fixups);
   codec::CodecSettings settings_;
   std::int64_t format_version_ = kFormatVersion;
   std::vector<std::string> names_, sources_;

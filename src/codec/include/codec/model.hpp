@@ -131,6 +131,12 @@ struct EncodedMotion {
   // coded, a few % of their memory) until they are written; `fixups` is then empty.
   std::vector<std::uint8_t> packed_fixups;  // empty: not packed (a pack is never empty)
   std::size_t packed_fixup_count = 0;
+  // Stream 6 as the archive reader leaves a motion it decodes (streams.hpp FixupReading):
+  // the fix-up segments still coded, segment s at coded_fixups[coded_fixup_offset[s],
+  // coded_fixup_offset[s + 1]); decode_motion adds each to the channels as it reads it, so the
+  // records of a whole motion never exist (docs/PIPELINE.md).
+  std::vector<std::uint8_t> coded_fixups;
+  std::vector<std::size_t> coded_fixup_offset;  // empty: the fix-ups are in `fixups` (or packed)
   ConstantChannels constants;              // channels stored once (markers.hpp)
   int fixup_refinement = 0;                // fix-up steps halved this many times (fixups.hpp)
   int stream_version = kLatestStreamVersion;  // its layout and decode rules (above)

@@ -18,8 +18,17 @@ std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const
 // codebook must already be set. Throws std::runtime_error on a corrupt stream. With `window`
 // (streams 5–6), only the fix-up segments that hold frames of it are read: `fixups` then holds
 // theirs alone (a superset of the window's).
+// FixupReading::Coded (stream 6; others read records): the fix-up segments are checked and
+// kept as coded bytes (EncodedMotion::coded_fixups) for decode_motion to apply one at a time.
+enum class FixupReading { Records, Coded };
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
-                        int stream_version = kLatestStreamVersion, const FrameWindow* window = nullptr);
+                        int stream_version = kLatestStreamVersion, const FrameWindow* window = nullptr,
+                        FixupReading fixups = FixupReading::Records);
+// A motion's coded fix-ups (read with FixupReading::Coded) added to its decoded channels:
+// frames [first_frame, first_frame + frame_count) in `values`, `steps` per channel; only the
+// segments that hold them are read. CorruptStreamError on corrupt bytes.
+void apply_coded_fixups(const Codebook& codebook, const EncodedMotion& motion, const std::vector<double>& steps,
+                        double* values, int first_frame, int frame_count);
 
 // Streams 5 and 6: the fix-ups are coded in segments of kFixupSegmentFrames frames, each on
 // its own (its own range coder, probabilities starting from the codebook's priors, no
