@@ -319,21 +319,22 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
     codec::ClusterModel& m = cb.clusters[c];
     if (m.loaded()) continue;
     const std::vector<std::int32_t> mean = source_->read_range<std::int32_t>(group + "/mean_q", std::uint64_t(c) * D, D);
-    std::vector<std::int16_t> basis;
-    if (format_version_ >= 4) {
+    if (format_version_ >= 4) {  // decoded straight into the product's panels (the decoder of format 3 on)
       const std::vector<std::uint8_t> bytes =
           source_->read_range<std::uint8_t>(group + "/basis_stream", offsets[c], offsets[c + 1] - offsets[c]);
       try {
-        basis = codec::read_basis_stream(bytes.data(), bytes.size(), m.components, D, cb.rows_per_clip(),
-                                         m.basis_shift.data(), cb.basis_bits);
+        m.load_panels(mean.data(), D,
+                      codec::read_basis_panels(bytes.data(), bytes.size(), m.components, D, cb.rows_per_clip(),
+                                               m.basis_shift.data(), cb.basis_bits));
       } catch (const CorruptStreamError& e) {
         throw ArchiveError(path_ + ": /" + group + "/basis_stream, cluster " + std::to_string(c) + ": " + e.what());
       }
-    } else {
-      basis = source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);
-      for (const std::int16_t q : basis)
-        if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
+      continue;
     }
+    const std::vector<std::int16_t> basis =
+        source_->read_range<std::int16_t>(group + "/basis_q", offsets[c], offsets[c + 1] - offsets[c]);
+    for (const std::int16_t q : basis)
+      if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
     m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits, static_cast<int>(format_version_));
   }
 }

@@ -24,7 +24,8 @@ void write_motion_file(const Motion& motion, const OutputFolder& folder, const s
     write_positions_csv(motion, out);
     folder.write(relative, out.str());
   } else if (ext == ".bvh") {
-    folder.write(relative, write_bvh(is_amc ? amc_to_bvh(motion).motion : motion));
+    // (Not one expression: `is_amc ? converted : motion` would copy the motion.)
+    folder.write(relative, is_amc ? write_bvh(amc_to_bvh(motion).motion) : write_bvh(motion));
   } else if (ext == ".amc") {
     Motion amc = motion;
     if (!is_amc) {

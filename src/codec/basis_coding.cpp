@@ -218,8 +218,12 @@ std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dime
   return out.finish();
 }
 
-std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
-                                            int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
+namespace {
+
+// The stream's entries in order, each handed to store(component, index, value) once checked.
+template <typename Store>
+void read_entries(const std::uint8_t* bytes, std::size_t size, int components, int dimension, int rows_per_clip,
+                  const std::uint8_t* shifts, int basis_bits, Store&& store) {
   MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
   const int width = dimension / rows_per_clip;
   const std::int64_t limit = std::int64_t(1) << (basis_bits - 1);
@@ -251,7 +255,6 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
       for (std::uint32_t k = 0; k < (1u << free_bits); ++k) t[first + k] = what;
     }
   }
-  std::vector<std::int16_t> out(std::size_t(components) * dimension);
   // Per column: the previous row's value (unshifted) and the table of its context; both 0
   // on a component's first row (no prediction, context 0).
   std::vector<std::int64_t> row(width);
@@ -263,11 +266,10 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
   for (int j = 0; j < components; ++j) {
     const int shift = shifts[j];
     if (shift >= basis_bits - 1) throw CorruptStreamError("corrupt basis stream: shift out of range");
-    std::int16_t* b = out.data() + std::size_t(j) * dimension;
     std::fill(row.begin(), row.end(), 0);
     std::fill(row_table.begin(), row_table.end(), 0);
     for (int r = 0; r < rows_per_clip; ++r) {
-      std::int16_t* const b_row = b + std::size_t(r) * width;
+      const int row_start = r * width;
       for (int i = 0; i < width; ++i) {
         // ≥ 56 bits in view after a refill: two entries' codes (≤ 12 bits) and extra bits (≤ 16).
         if ((entry++ & 1) == 0) bits.refill();
@@ -286,11 +288,28 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
         if (value <= -limit || value >= limit) throw CorruptStreamError("corrupt basis stream: entry out of range");
         row[i] = v;
         row_table[i] = table_of_above[std::min<std::int64_t>(v < 0 ? -v : v, 128)];
-        b_row[i] = static_cast<std::int16_t>(value);
+        store(j, row_start + i, static_cast<std::int16_t>(value));
       }
     }
   }
+}
+
+}  // namespace
+
+std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
+                                            int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
+  std::vector<std::int16_t> out(std::size_t(components) * dimension);
+  read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits,
+               [&](int j, int d, std::int16_t v) { out[std::size_t(j) * dimension + d] = v; });
   return out;
+}
+
+BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
+                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
+  BasisPanels panels(dimension, components);
+  read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits,
+               [&](int j, int d, std::int16_t v) { panels.set(d, j, v); });
+  return panels;
 }
 
 }  // namespace mocapz::codec

@@ -50,17 +50,15 @@ std::vector<SimdTarget> available_simd_targets() {
   return out;
 }
 
-BasisPanels::BasisPanels(const std::int16_t* basis_q, int dimension, int components)
+BasisPanels::BasisPanels(int dimension, int components)
     : dimension_(dimension), components_(components), pairs_((components + 1) / 2) {
-  constexpr int R = kPanelRows;
-  const int panels = (dimension + R - 1) / R;
-  data_.assign(std::size_t(panels) * pairs_ * R * 2, 0);
+  const int panels = (dimension + kPanelRows - 1) / kPanelRows;
+  data_.assign(std::size_t(panels) * pairs_ * kPanelRows * 2, 0);
+}
+
+BasisPanels::BasisPanels(const std::int16_t* basis_q, int dimension, int components) : BasisPanels(dimension, components) {
   for (int j = 0; j < components; ++j)
-    for (int d = 0; d < dimension; ++d) {
-      const std::int16_t b = basis_q[std::size_t(j) * dimension + d];
-      largest_ = std::max(largest_, std::abs(int(b)));
-      data_[((std::size_t(d / R) * pairs_ + j / 2) * R + d % R) * 2 + j % 2] = b;
-    }
+    for (int d = 0; d < dimension; ++d) set(d, j, basis_q[std::size_t(j) * dimension + d]);
 }
 
 namespace {

@@ -44,6 +44,14 @@ void ClusterModel::load_dequantized(const std::int32_t* stored_mean, const std::
   scale_into(stored_basis, std::size_t(dimension) * components, std::ldexp(1.0, -(basis_bits - 1)), basis);
 }
 
+void ClusterModel::load_panels(const std::int32_t* stored_mean, int dimension, BasisPanels&& basis_panels) {
+  basis_q.clear();
+  mean.clear();
+  basis.clear();
+  mean_q.assign(stored_mean, stored_mean + dimension);
+  panels = std::move(basis_panels);
+}
+
 FixUpDelta::FixUpDelta(const std::vector<std::int32_t>& v) {
   resize(v.size());
   std::copy(v.begin(), v.end(), value_);

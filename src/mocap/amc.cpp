@@ -359,7 +359,6 @@ std::string write_amc(const Motion& motion) {
   const Skeleton& sk = *motion.skeleton;
   std::string out;
   const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
-  out.reserve(64 + motion.values.size() * 11 + std::size_t(motion.frame_count) * 16 * sk.bones.size());
 
   bool radians = false;
   if (motion.header_lines.empty()) {
@@ -389,6 +388,7 @@ std::string write_amc(const Motion& motion) {
   for (int bone : order)
     longest_frame += sk.bones[static_cast<std::size_t>(bone)].name.size() + 1 +
                      sk.bones[static_cast<std::size_t>(bone)].dofs.size() * (kNumberChars + 1);
+  reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
   for (int f = 0; f < motion.frame_count; ++f) {
     const std::size_t at = out.size();
     out.resize(at + longest_frame);

@@ -186,6 +186,7 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
     }
   }
   const int digits = motion.significant_digits;
+  reserve_lines(out, static_cast<std::size_t>(motion.frame_count), channels * (kNumberChars + 1) + 1);
   for (int f = 0; f < motion.frame_count; ++f) {
     const double* row = motion.frame(f);
     const std::size_t at = out.size();
@@ -222,9 +223,7 @@ std::string write_bvh(const Motion& motion) {
     contract_violated("write_bvh", "fps must be positive and finite");
   const JointTree tree = checked_tree(sk);
 
-  std::string out;
-  out.reserve(4096 + motion.values.size() * 12);
-  out += "HIERARCHY\n";
+  std::string out = "HIERARCHY\n";
   const std::vector<int> order = write_joints(out, sk, tree.children);
   if (static_cast<int>(order.size()) != static_cast<int>(tree.joints))
     contract_violated("write_bvh", "bones are not one tree");

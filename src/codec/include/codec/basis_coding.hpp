@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "codec/basis_product.hpp"
 #include "codec/model.hpp"
 
 namespace mocapz::codec {
@@ -24,5 +25,8 @@ std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dime
 std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components,
                                             int dimension, int rows_per_clip, const std::uint8_t* shifts,
                                             int basis_bits);
+// The same entries straight into the product's panels (the decoder's form: no D × p copy).
+BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
+                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits);
 
 }  // namespace mocapz::codec

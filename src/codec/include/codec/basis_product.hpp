@@ -4,6 +4,7 @@
 // float copy: half the memory a float basis takes), two components per multiply-add
 // (pmaddwd), in panels of kPanelRows rows.
 #pragma once
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -33,6 +34,12 @@ class BasisPanels {
   BasisPanels() = default;
   // `basis_q`: D × p int16 values, column after column.
   BasisPanels(const std::int16_t* basis_q, int dimension, int components);
+  // Every entry 0, then each given by set() (a reader filling them as it decodes).
+  BasisPanels(int dimension, int components);
+  void set(int d, int j, std::int16_t b) {
+    largest_ = std::max(largest_, b < 0 ? -int(b) : int(b));
+    data_[((std::size_t(d / kPanelRows) * pairs_ + j / 2) * kPanelRows + d % kPanelRows) * 2 + j % 2] = b;
+  }
   int dimension() const { return dimension_; }
   int components() const { return components_; }
   std::size_t bytes() const { return data_.size() * sizeof(std::int16_t); }

@@ -51,6 +51,8 @@ struct ClusterModel {
   // format 3 mean_q and the panels.
   void load_dequantized(const std::int32_t* mean_q, const std::int16_t* basis_q, int dimension, double mean_step_cm,
                         int basis_bits, int stream_version);
+  // Format 3 on, with the panels already made (a format-4 reader decodes the basis into them).
+  void load_panels(const std::int32_t* mean_q, int dimension, BasisPanels&& basis_panels);
 };
 
 struct Codebook {

@@ -80,6 +80,16 @@ void append_number(std::string& out, double v, int significant_digits);
 inline constexpr int kNumberChars = 32;
 char* write_number(char* p, double v, int significant_digits);
 
+// Makes room in `out` for `lines` more lines of at most `longest_line` characters, the
+// writers' frames: reserved at once (up to 256 MB; more grows as strings do), the string
+// never grows while they are written. Each growth copied what was written into fresh memory,
+// whose first touch is costly on the VMs measured (docs/PIPELINE.md "Process start"); the
+// reserve is address space until written.
+inline void reserve_lines(std::string& out, std::size_t lines, std::size_t longest_line) {
+  constexpr std::size_t kMostReserved = std::size_t(256) << 20;
+  if (longest_line != 0 && lines <= (kMostReserved - out.size()) / longest_line) out.reserve(out.size() + lines * longest_line);
+}
+
 // The most significant digits any number has in the last 64 KB of `text` (a motion file's
 // frames), or 0 when a number there has more than 17 (it cannot be an exact double's).
 int significant_digits_of(std::string_view text);
