@@ -1,6 +1,8 @@
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <ios>
 #include <map>
@@ -63,7 +65,15 @@ int main(int argc, char** argv) {
     bool writes_archive;
   };
   std::map<CLI::App*, Command> commands;
+  // `mocapz NAME …` with a known NAME sets up that subcommand alone (its options, checks and
+  // help are the same); anything else (--help, --version, a typo) sets up all seven. All of
+  // them took ≈ 0.3 ms of a one-motion extract (docs/PIPELINE.md "Process start").
+  static constexpr const char* kNames[] = {"info", "convert", "compress", "extract", "verify", "sweep", "view"};
+  const bool one = argc > 1 && std::find_if(std::begin(kNames), std::end(kNames), [&](const char* n) {
+                                 return std::strcmp(n, argv[1]) == 0;
+                               }) != std::end(kNames);
   auto add = [&](const char* name, const char* help, mocapz::cli::Action (*make)(CLI::App&), bool writes_archive) {
+    if (one && std::strcmp(name, argv[1]) != 0) return;
     CLI::App* sub = app.add_subcommand(name, help);
     commands[sub] = {make(*sub), writes_archive};
   };

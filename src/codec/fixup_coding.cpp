@@ -139,8 +139,11 @@ constexpr std::uint32_t kClassBase[kEscapeClass + 1] = {1, 2, 3, 5, 9, 17, 33, k
 constexpr int kClassBits[kEscapeClass + 1] = {0, 0, 1, 2, 3, 4, 5, 0};
 
 // One change v ≠ 0 of a channel (the mask said it changes); |v| < 2^32 (two int32s apart).
+// Always inlined: a call would take the coder's address, and the reader's rANS states would
+// then live in memory instead of registers (rans.hpp); read_frames' two sinks made GCC stop
+// inlining it, and reading took 1.4× as long.
 template <typename Coder>
-void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
+[[gnu::always_inline]] inline void code_change(Coder& code, SymbolCdf& cdf, std::int64_t& v) {
   std::uint64_t m = static_cast<std::uint64_t>(v < 0 ? -v : v);
   int symbol = Coder::kWriting ? 2 * class_of(m) + (v < 0 ? 1 : 0) : 0;
   code.symbol(cdf, symbol);
