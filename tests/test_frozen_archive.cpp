@@ -38,6 +38,12 @@
 // coefficients, so each frame is its cluster's mean clip solved once with the root solved again
 // under the clip's anchor (07_01's ASF root, the BVH's root), and the shared frames of clips
 // the later clip's; the fix-ups in segments starting from each codebook's fixup_priors.
+//
+// tests/fixtures/archive/format6_three_motions.mcz.h5: format_version 6, written and extracted
+// (`--precision exact`) on 2026-12-24 (issue 17) with `--set clusters=2 --set
+// components_by_bytes=0` from what format4_three_motions/ decodes to (extracted with its
+// skeletons): 07_01's topology keeps 6 and 4 components in its two clusters (an entropy-coded
+// basis stream per cluster), the fix-ups are format 6's symbols from learnt priors.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -144,4 +150,16 @@ TEST(FrozenArchive, FormatVersion5DecodesBitForBit) {
   archive::Handle f = archive::open_file(test::fixtures_dir() + "/archive/format5_no_components.mcz.h5");
   EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/fixup_priors").size(), 100u);
   expect_decodes_as_when_written("format5_no_components", 5, 0.0);
+}
+
+TEST(FrozenArchive, FormatVersion6DecodesBitForBit) {
+  const std::string path = test::fixtures_dir() + "/archive/format6_three_motions.mcz.h5";
+  archive::ArchiveReader reader(path);
+  ASSERT_EQ(reader.motion_count(), 3);
+  archive::Handle f = archive::open_file(path);
+  const std::vector<std::int32_t> components = archive::read_vector<std::int32_t>(f.get(), "codebooks/0/components");
+  EXPECT_EQ(components, (std::vector<std::int32_t>{6, 4}));
+  EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/basis_stream").size(), 100u);
+  EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/fixup_priors").size(), 100u);
+  expect_decodes_as_when_written("format6_three_motions", 6, 0.0);
 }
