@@ -307,8 +307,15 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
 BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
                               int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
   BasisPanels panels(dimension, components);
+  // Where each entry goes: its column's place plus its component's (an add per entry, not
+  // the panel arithmetic and a running maximum: 5.7 → 4.7 ns an entry on the ×5 archive's
+  // 156 × 1,716 basis).
+  std::vector<std::size_t> at(static_cast<std::size_t>(std::max(dimension, 0)));
+  for (int d = 0; d < dimension; ++d) at[d] = panels.offset(d, 0);
+  std::int16_t* const entries = panels.entries();
   read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits,
-               [&](int j, int d, std::int16_t v) { panels.set(d, j, v); });
+               [&](int j, int d, std::int16_t v) { entries[at[d] + panels.offset(0, j)] = v; });
+  panels.found_largest();
   return panels;
 }
 

@@ -56,6 +56,11 @@ BasisPanels::BasisPanels(int dimension, int components)
   data_.assign(std::size_t(panels) * pairs_ * kPanelRows * 2, 0);
 }
 
+void BasisPanels::found_largest() {
+  largest_ = 0;
+  for (const std::int16_t b : data_) largest_ = std::max(largest_, b < 0 ? -int(b) : int(b));
+}
+
 BasisPanels::BasisPanels(const std::int16_t* basis_q, int dimension, int components) : BasisPanels(dimension, components) {
   for (int j = 0; j < components; ++j)
     for (int d = 0; d < dimension; ++d) set(d, j, basis_q[std::size_t(j) * dimension + d]);

@@ -34,12 +34,18 @@ class BasisPanels {
   BasisPanels() = default;
   // `basis_q`: D × p int16 values, column after column.
   BasisPanels(const std::int16_t* basis_q, int dimension, int components);
-  // Every entry 0, then each given by set() (a reader filling them as it decodes).
+  // Every entry 0, then each given by set(), or written at entries()[offset(d, j)] and
+  // finished by found_largest() (a reader filling them as it decodes).
   BasisPanels(int dimension, int components);
+  std::size_t offset(int d, int j) const {
+    return ((std::size_t(d / kPanelRows) * pairs_ + j / 2) * kPanelRows + d % kPanelRows) * 2 + j % 2;
+  }
   void set(int d, int j, std::int16_t b) {
     largest_ = std::max(largest_, b < 0 ? -int(b) : int(b));
-    data_[((std::size_t(d / kPanelRows) * pairs_ + j / 2) * kPanelRows + d % kPanelRows) * 2 + j % 2] = b;
+    data_[offset(d, j)] = b;
   }
+  std::int16_t* entries() { return data_.data(); }
+  void found_largest();  // max |entry| of entries(), after writing there
   int dimension() const { return dimension_; }
   int components() const { return components_; }
   std::size_t bytes() const { return data_.size() * sizeof(std::int16_t); }
