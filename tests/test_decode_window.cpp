@@ -51,7 +51,19 @@ struct AmcAndBvh {
     }
     db = encode_database(motions, settings);
   }
+  // f(name, motion, its codebook) for each motion.
+  template <typename F>
+  void each(F&& f) const {
+    for (std::size_t i = 0; i < motions.size(); ++i) f(motions[i].name, db.motions[i], db.codebooks[db.motions[i].codebook]);
+  }
 };
+
+// CMU martial arts (AMC, 4,000 frames, fix-ups, turns through ±180°) and a CMU BVH, encoded
+// once for the tests that use them.
+const AmcAndBvh& martial_arts_and_bvh() {
+  static const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
+  return both;
+}
 
 }  // namespace
 
@@ -97,18 +109,15 @@ TEST(PortableTrig, SinCosOfDegreesWithin2e16AndExactAtQuarterTurns) {
 }
 
 TEST(DecodeWindow, AnyWindowIsTheWholeDecodesFramesBitForBit) {
-  // CMU martial arts (AMC, 4,000 frames, fix-ups, turns through ±180°) and a CMU BVH: windows inside one run, across run and clip
-  // boundaries, at both ends, single frames and the whole motion.
+  // Windows inside one run, across run and clip boundaries, at both ends, single frames and
+  // the whole motion.
   MOCAPZ_REQUIRE_SHARED_DATA();
-  const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
-  const auto& [motions, settings, db] = both;
-  for (std::size_t i = 0; i < motions.size(); ++i) {
-    const EncodedMotion& m = db.motions[i];
-    const Codebook& cb = db.codebooks[m.codebook];
+  const CodecSettings& settings = martial_arts_and_bvh().settings;
+  martial_arts_and_bvh().each([&](const std::string& name, const EncodedMotion& m, const Codebook& cb) {
     ASSERT_EQ(m.stream_version, kLatestStreamVersion);
     const Motion whole = decode_motion(settings, cb, m);
     const int frames = whole.frame_count, channels = whole.channel_count();
-    ASSERT_GT(frames, 3 * kDecodeRunFrames) << motions[i].name;
+    ASSERT_GT(frames, 3 * kDecodeRunFrames) << name;
     const FrameWindow windows[] = {{0, 1},       {0, frames},  {frames - 1, 1}, {5, 10},  {kDecodeRunFrames - 3, 7},
                                    {kDecodeRunFrames, 1}, {100, 100}, {frames - 70, 70}, {11, 12}, {22, 1}};
     for (const FrameWindow w : windows) {
@@ -118,17 +127,16 @@ TEST(DecodeWindow, AnyWindowIsTheWholeDecodesFramesBitForBit) {
       ASSERT_EQ(part.values.size(), std::size_t(w.count) * channels);
       EXPECT_EQ(0, std::memcmp(part.values.data(), whole.values.data() + std::size_t(w.first) * channels,
                                part.values.size() * sizeof(double)))
-          << motions[i].name << " frames " << w.first << "+" << w.count;
+          << name << " frames " << w.first << "+" << w.count;
     }
-  }
+  });
 }
 
 TEST(DecodeWindow, AWindowReadsOnlyItsFixupSegmentsAndDecodesTheSameBits) {
   // Format 5's stream: read with a window, only the fix-up segments (kFixupSegmentFrames) that
   // hold it are decoded, and the window's frames are the whole decode's, bit for bit.
   MOCAPZ_REQUIRE_SHARED_DATA();
-  const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
-  const auto& [motions, settings, db] = both;
+  const auto& [motions, settings, db] = martial_arts_and_bvh();
   const EncodedMotion& m = db.motions[0];  // the 4,000-frame AMC
   const Codebook& cb = db.codebooks[m.codebook];
   ASSERT_GT(m.frame_count, 3 * kFixupSegmentFrames);
@@ -163,12 +171,9 @@ TEST(DecodeWindow, CodedFixupsAddedAsReadAreTheRecordsBitForBit) {
   // same bits for the whole motion and for windows within, across and at the ends of the
   // segments; a damaged segment is refused when it is applied.
   MOCAPZ_REQUIRE_SHARED_DATA();
-  const AmcAndBvh both("135/135_06.amc", "02/02_01.bvh");
-  const auto& [motions, settings, db] = both;
-  for (std::size_t i = 0; i < motions.size(); ++i) {
-    const EncodedMotion& m = db.motions[i];
-    const Codebook& cb = db.codebooks[m.codebook];
-    ASSERT_GT(m.fixup_count(), 0u) << motions[i].name;
+  const CodecSettings& settings = martial_arts_and_bvh().settings;
+  martial_arts_and_bvh().each([&](const std::string& name, const EncodedMotion& m, const Codebook& cb) {
+    ASSERT_GT(m.fixup_count(), 0u) << name;
     const std::vector<std::uint8_t> bytes = write_motion_stream(m, cb);
     EncodedMotion records = m, coded = m;
     read_motion_stream(bytes, cb, records);
@@ -184,13 +189,13 @@ TEST(DecodeWindow, CodedFixupsAddedAsReadAreTheRecordsBitForBit) {
       ASSERT_EQ(a.values.size(), std::size_t(w.count) * channels);
       ASSERT_EQ(b.values.size(), a.values.size());
       EXPECT_EQ(0, std::memcmp(a.values.data(), b.values.data(), a.values.size() * sizeof(double)))
-          << motions[i].name << " frames " << w.first << "+" << w.count;
+          << name << " frames " << w.first << "+" << w.count;
     }
     EncodedMotion damaged = coded;  // the first segment cut short
     damaged.coded_fixups.resize(damaged.coded_fixup_offset[1] / 2);
     for (std::size_t s = 1; s < damaged.coded_fixup_offset.size(); ++s) damaged.coded_fixup_offset[s] = damaged.coded_fixups.size();
-    EXPECT_THROW(decode_motion(settings, cb, damaged), CorruptStreamError) << motions[i].name;
-  }
+    EXPECT_THROW(decode_motion(settings, cb, damaged), CorruptStreamError) << name;
+  });
 }
 
 TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
