@@ -77,10 +77,18 @@ std::string archive_bytes(const pipeline::JobResult& result, const std::string& 
 
 pipeline::JobOptions small_database() {
   pipeline::JobOptions job;
-  job.inputs = {test::shared_data_dir() + "/cmu/07", test::shared_data_dir() + "/cmu-bvh/02",
-                std::string(MOCAPZ_FIXTURES) + "/bvh/tiny.bvh", std::string(MOCAPZ_FIXTURES) + "/bvh/unusual.bvh",
-                std::string(MOCAPZ_FIXTURES) + "/bvh/stretching_abdomen.bvh",
+  // Under the sanitizers, two files of the BVH folder (test_support.hpp kDataStride: they
+  // check code paths, and the three-process test took 60 s of the sanitizer run).
+  const std::string bvh = test::shared_data_dir() + "/cmu-bvh/02";
+  job.inputs = {test::shared_data_dir() + "/cmu/07", std::string(MOCAPZ_FIXTURES) + "/bvh/tiny.bvh",
+                std::string(MOCAPZ_FIXTURES) + "/bvh/unusual.bvh", std::string(MOCAPZ_FIXTURES) + "/bvh/stretching_abdomen.bvh",
                 std::string(MOCAPZ_FIXTURES) + "/asf_amc/mini.amc"};
+  if (test::kDataStride > 1) {
+    job.inputs.push_back(bvh + "/02_01.bvh");
+    job.inputs.push_back(bvh + "/02_02.bvh");
+  } else {
+    job.inputs.push_back(bvh);
+  }
   job.codec.clusters = 3;
   return job;
 }
