@@ -60,6 +60,22 @@ int main(int argc, char** argv) {
   CLI::App app{"mocapz: compress whole motion-capture databases (ASF/AMC, BVH)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", mocapz::cli::version_text);
+  // The subcommands: name, help, what sets up its options, whether it writes an archive.
+  struct Subcommand {
+    const char* name;
+    const char* help;
+    mocapz::cli::Action (*make)(CLI::App&);
+    bool writes_archive;
+  };
+  static constexpr Subcommand kSubcommands[] = {
+      {"info", "Describe motion files, folders of them, or an archive", mocapz::cli::add_info, false},
+      {"convert", "Convert a motion between AMC, BVH and joint-position CSV", mocapz::cli::add_convert, false},
+      {"compress", "Compress every motion under folders/files into one archive", mocapz::cli::add_compress, true},
+      {"extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract, false},
+      {"verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify, false},
+      {"sweep", "Run a grid of settings and write a results table and a rate-distortion plot", mocapz::cli::add_sweep, true},
+      {"view", "Write a web page that plays a decoded motion, its joints coloured by their error", mocapz::cli::add_view, false},
+  };
   struct Command {
     mocapz::cli::Action action;
     bool writes_archive;
@@ -68,22 +84,13 @@ int main(int argc, char** argv) {
   // `mocapz NAME …` with a known NAME sets up that subcommand alone (its options, checks and
   // help are the same); anything else (--help, --version, a typo) sets up all seven. All of
   // them took ≈ 0.3 ms of a one-motion extract (docs/PIPELINE.md "Process start").
-  static constexpr const char* kNames[] = {"info", "convert", "compress", "extract", "verify", "sweep", "view"};
-  const bool one = argc > 1 && std::find_if(std::begin(kNames), std::end(kNames), [&](const char* n) {
-                                 return std::strcmp(n, argv[1]) == 0;
-                               }) != std::end(kNames);
-  auto add = [&](const char* name, const char* help, mocapz::cli::Action (*make)(CLI::App&), bool writes_archive) {
-    if (one && std::strcmp(name, argv[1]) != 0) return;
-    CLI::App* sub = app.add_subcommand(name, help);
-    commands[sub] = {make(*sub), writes_archive};
-  };
-  add("info", "Describe motion files, folders of them, or an archive", mocapz::cli::add_info, false);
-  add("convert", "Convert a motion between AMC, BVH and joint-position CSV", mocapz::cli::add_convert, false);
-  add("compress", "Compress every motion under folders/files into one archive", mocapz::cli::add_compress, true);
-  add("extract", "Decode motions from an archive to AMC, BVH or CSV", mocapz::cli::add_extract, false);
-  add("verify", "Check an archive (checksums, decoding; --against originals)", mocapz::cli::add_verify, false);
-  add("sweep", "Run a grid of settings and write a results table and a rate-distortion plot", mocapz::cli::add_sweep, true);
-  add("view", "Write a web page that plays a decoded motion, its joints coloured by their error", mocapz::cli::add_view, false);
+  const auto named = [&](const Subcommand& c) { return argc > 1 && std::strcmp(c.name, argv[1]) == 0; };
+  const bool one = std::any_of(std::begin(kSubcommands), std::end(kSubcommands), named);
+  for (const Subcommand& c : kSubcommands) {
+    if (one && !named(c)) continue;
+    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    commands[sub] = {c.make(*sub), c.writes_archive};
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -63,7 +63,8 @@ void BasisPanels::found_largest() {
 
 BasisPanels::BasisPanels(const std::int16_t* basis_q, int dimension, int components) : BasisPanels(dimension, components) {
   for (int j = 0; j < components; ++j)
-    for (int d = 0; d < dimension; ++d) set(d, j, basis_q[std::size_t(j) * dimension + d]);
+    for (int d = 0; d < dimension; ++d) data_[offset(d, j)] = basis_q[std::size_t(j) * dimension + d];
+  found_largest();
 }
 
 namespace {

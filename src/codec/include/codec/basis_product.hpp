@@ -4,7 +4,6 @@
 // float copy: half the memory a float basis takes), two components per multiply-add
 // (pmaddwd), in panels of kPanelRows rows.
 #pragma once
-#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -34,15 +33,12 @@ class BasisPanels {
   BasisPanels() = default;
   // `basis_q`: D × p int16 values, column after column.
   BasisPanels(const std::int16_t* basis_q, int dimension, int components);
-  // Every entry 0, then each given by set(), or written at entries()[offset(d, j)] and
-  // finished by found_largest() (a reader filling them as it decodes).
+  // Every entry 0, then entry (d, j) written at entries()[offset(d, j)] and the panels
+  // finished by found_largest() (a reader filling them as it decodes). The offset is the
+  // column's, offset(d, 0), plus the component's, offset(0, j).
   BasisPanels(int dimension, int components);
   std::size_t offset(int d, int j) const {
     return ((std::size_t(d / kPanelRows) * pairs_ + j / 2) * kPanelRows + d % kPanelRows) * 2 + j % 2;
-  }
-  void set(int d, int j, std::int16_t b) {
-    largest_ = std::max(largest_, b < 0 ? -int(b) : int(b));
-    data_[offset(d, j)] = b;
   }
   std::int16_t* entries() { return data_.data(); }
   void found_largest();  // max |entry| of entries(), after writing there

@@ -14,13 +14,14 @@ namespace mocapz::codec {
 // format_version names.
 
 std::vector<std::uint8_t> write_motion_stream(const EncodedMotion& motion, const Codebook& codebook);
+// How read_motion_stream leaves the fix-ups: as records (`fixups`), or (Coded, stream 6; other
+// streams read records) their segments checked and kept as coded bytes
+// (EncodedMotion::coded_fixups) for decode_motion to apply one at a time.
+enum class FixupReading { Records, Coded };
 // Fills constants, cluster, anchor_q, coefficients, run_branches, fixups and stream_version; frame_count, skeleton and
 // codebook must already be set. Throws std::runtime_error on a corrupt stream. With `window`
 // (streams 5–6), only the fix-up segments that hold frames of it are read: `fixups` then holds
 // theirs alone (a superset of the window's).
-// FixupReading::Coded (stream 6; others read records): the fix-up segments are checked and
-// kept as coded bytes (EncodedMotion::coded_fixups) for decode_motion to apply one at a time.
-enum class FixupReading { Records, Coded };
 void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& codebook, EncodedMotion& motion,
                         int stream_version = kLatestStreamVersion, const FrameWindow* window = nullptr,
                         FixupReading fixups = FixupReading::Records);

@@ -87,7 +87,8 @@ char* write_number(char* p, double v, int significant_digits);
 // reserve is address space until written.
 inline void reserve_lines(std::string& out, std::size_t lines, std::size_t longest_line) {
   constexpr std::size_t kMostReserved = std::size_t(256) << 20;
-  if (longest_line != 0 && lines <= (kMostReserved - out.size()) / longest_line) out.reserve(out.size() + lines * longest_line);
+  if (longest_line != 0 && out.size() < kMostReserved && lines <= (kMostReserved - out.size()) / longest_line)
+    out.reserve(out.size() + lines * longest_line);
 }
 
 // The most significant digits any number has in the last 64 KB of `text` (a motion file's
