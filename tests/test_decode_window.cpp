@@ -199,8 +199,9 @@ TEST(DecodeWindow, CodedFixupsAddedAsReadAreTheRecordsBitForBit) {
 }
 
 TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
-  // The basis product is exact integers (basis_product.hpp): forcing each target this machine
-  // has must give the same decode, bit for bit, for an AMC and a BVH motion.
+  // The basis product is exact integers (basis_product.hpp) and the fix-up reader's lanes are
+  // integers too (rans.hpp): forcing each target this machine has must give the same decode,
+  // bit for bit, for an AMC and a BVH motion, its fix-ups read from the stream both ways.
   MOCAPZ_REQUIRE_SHARED_DATA();
   const AmcAndBvh both("07/07_01.amc", "02/02_01.bvh");
   const auto& [motions, settings, db] = both;
@@ -208,10 +209,17 @@ TEST(DecodeSimd, EverySimdTargetDecodesTheSameBits) {
   ASSERT_GE(targets.size(), 1u);
   for (std::size_t i = 0; i < motions.size(); ++i) {
     const EncodedMotion& m = db.motions[i];
+    const Codebook& cb = db.codebooks[m.codebook];
+    ASSERT_GT(m.fixup_count(), 0u) << motions[i].name;
+    const std::vector<std::uint8_t> bytes = write_motion_stream(m, cb);
     std::vector<double> reference;
     for (const SimdTarget target : targets) {
       const ForcedSimdTarget forced(target);
-      const std::vector<double> v = decode_channels(settings, db.codebooks[m.codebook], m);
+      EncodedMotion records = m, coded = m;
+      read_motion_stream(bytes, cb, records);
+      read_motion_stream(bytes, cb, coded, kLatestStreamVersion, nullptr, FixupReading::Coded);
+      const std::vector<double> v = decode_motion(settings, cb, coded).values;
+      EXPECT_EQ(decode_motion(settings, cb, records).values, v) << motions[i].name << " on " << simd_target_name(target);
       if (reference.empty()) {
         reference = v;
         continue;

@@ -29,7 +29,7 @@ void expect_valid(const SymbolCdf& c) {
   ASSERT_EQ(c.edge[0], 0);
   ASSERT_EQ(c.edge[c.size], SymbolCdf::kTotal);
   for (int i = 0; i < c.size; ++i) ASSERT_GE(c.edge[i + 1] - c.edge[i], SymbolCdf::kMinFrequency) << i;
-  for (int i = c.size + 1; i <= SymbolCdf::kMaxSymbols; ++i) ASSERT_EQ(c.edge[i], 0xFFFF);
+  for (int i = c.size + 1; i <= SymbolCdf::kMaxSymbols; ++i) ASSERT_EQ(c.edge[i], c.padding(i));
 }
 
 struct Coded {

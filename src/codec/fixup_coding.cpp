@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "codec/basis_product.hpp"  // active_simd_target
+
 namespace mocapz::codec {
 
 FixupModel::FixupModel(const Skeleton& skeleton) {
@@ -116,10 +118,12 @@ struct Writer {
   void symbol(SymbolCdf& cdf, int& s) { out.symbol(cdf, s); }
   void bits(std::uint32_t& v, int count) { out.bits(v, count); }
 };
+template <typename Lanes>
 struct Reader {
   static constexpr bool kWriting = false;
   RansReader in;
-  void symbol(SymbolCdf& cdf, int& s) { s = in.symbol(cdf); }
+  int next(SymbolCdf& cdf) { return in.symbol<Lanes>(cdf); }
+  void symbol(SymbolCdf& cdf, int& s) { s = next(cdf); }
   void bits(std::uint32_t& v, int count) { v = in.bits(count); }
   // Reading past the end yields zeros (rans.hpp): checked once a frame, before its records are used.
   void check() {
@@ -242,135 +246,197 @@ std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skelet
 
 namespace {
 
-// code_frames' walk for reading, written for the decoder's hot loop: each fixed bone's
-// delta is made in place in what `sink` hands out (its prediction, the bone's delta of the
-// frame before, already there), no copies. The sink keeps records (RecordSink) or adds them to
-// decoded channels at once (ApplySink).
-template <typename Sink>
-void read_frames(Reader& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, Sink& sink) {
-  struct Bone {
-    int bone, dofs, channel, groups;
-    SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
-    SymbolCdf* change;    // its first channel's four
-  };
-  std::vector<Bone> bones;
+// code_frames' walk for reading, written for the decoder's hot loop. Which symbols follow a
+// bone's group symbol is data the branch predictor cannot guess, so a frame is read in flat
+// passes with fixed trip counts: the group symbols, bone by bone; then, channel by channel and
+// without a branch, the list of changing channels (each with its distribution) and every
+// channel's prediction (its delta a frame before if its bone was fixed then, else 0); then the
+// changes of that list; then the frame goes to `sink`: kept as records (RecordSink) or added
+// to decoded channels at once (ApplySink).
+struct WalkBone {
+  int bone, dofs, channel, groups;
+  SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
+};
+// What a sink gets of a frame: per bone of `bones` whether it is fixed, per channel the same
+// and the delta (only a fixed bone's is its record's).
+struct FrameFixups {
+  const std::vector<WalkBone>& bones;
+  const std::uint8_t* bone_fixed;
+  const std::uint8_t* channel_fixed;
+  const std::int32_t* delta;
+  int channels;
+};
+
+// A bone's symbols in one frame (group 0's: 0 not fixed, else 1 + the first dofs' mask).
+struct BoneSymbols {
+  std::uint8_t group[3];
+  std::uint8_t fixed;
+  std::uint16_t mask;  // its changing dofs
+};
+
+// read_frames' pass over the channels: each one's prediction (its delta a frame before if its
+// bone was fixed then, else 0) and whether it is fixed, and the list of the changing ones with
+// their distributions (4·channel + context), without a branch. Its own function so that the
+// compiler knows its arrays apart (__restrict): a byte store would make it reload them all.
+[[gnu::always_inline]] inline int list_changes(int channels, const std::uint16_t* __restrict bone_of,
+                                               const std::uint16_t* __restrict bit_of, const BoneSymbols* __restrict before,
+                                               const BoneSymbols* __restrict now, const std::uint8_t* __restrict context_before,
+                                               std::int32_t* __restrict delta, std::uint8_t* __restrict channel_fixed,
+                                               std::uint32_t* __restrict changing) {
+  int count = 0;
+  for (int c = 0; c < channels; ++c) {
+    const int b = bone_of[c];
+    const std::uint32_t had = before[b].fixed;
+    delta[c] &= -static_cast<std::int32_t>(had);
+    channel_fixed[c] = now[b].fixed;
+    changing[count] = 4 * std::uint32_t(c) + had * (1 + context_before[c]);
+    count += (now[b].mask & bit_of[c]) != 0;
+  }
+  return count;
+}
+
+template <typename Lanes, typename Sink>
+void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, Sink& sink) {
+  std::vector<WalkBone> bones;
   const std::vector<int> offsets = skeleton.channel_offsets();
+  const int channels = skeleton.channel_count();
+  std::vector<std::uint16_t> bone_of(channels), bit_of(channels);  // per channel: its bone in `bones`, its bit in the mask
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const int dofs = static_cast<int>(skeleton.bones[k].dofs.size()), bone = static_cast<int>(k);
     if (dofs == 0) continue;
     const int groups = FixupModel::group_count(dofs);
+    for (int q = 0; q < dofs; ++q) {
+      bone_of[offsets[k] + q] = static_cast<std::uint16_t>(bones.size());
+      bit_of[offsets[k] + q] = static_cast<std::uint16_t>(1 << q);
+    }
     bones.push_back({bone, dofs, offsets[k], groups,
                      {model.groups_of(bone, 0), groups > 1 ? model.groups_of(bone, 1) : nullptr,
-                      groups > 2 ? model.groups_of(bone, 2) : nullptr},
-                     model.changes_of(offsets[k])});
+                      groups > 2 ? model.groups_of(bone, 2) : nullptr}});
   }
   const std::size_t n = bones.size();
-  sink.start(n);
-  std::vector<std::uint8_t> symbol_before(3 * n, 0), symbol_now(3 * n, 0);
-  // Each channel's context; a bone clears its own with one 8-byte store (≥ its dofs), which
-  // may reach into the next bones' (written after it) and into 8 bytes of padding.
-  std::vector<std::uint8_t> context_before(skeleton.channel_count() + 8, 0), context_now(context_before.size(), 0);
-  auto clear = [](std::uint8_t* contexts) { std::memset(contexts, 0, 8); };
+  SymbolCdf* const changes = model.changes_of(0);  // channel c's four distributions from changes + 4c
+  std::vector<BoneSymbols> before(n, BoneSymbols{}), now(n, BoneSymbols{});
+  std::vector<std::uint8_t> context_before(channels, 0), context_now(channels, 0), channel_fixed(channels, 0), bone_fixed(n, 0);
+  std::vector<std::int32_t> delta(channels, 0);
+  std::vector<std::uint32_t> changing(channels);  // 4·channel + context, in channel order
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
-    const int any = r.in.symbol(model.frame(previous_any));
+    const int any = r.next(model.frame(previous_any));
     previous_any = any;
     if (!any) {
-      std::fill(symbol_before.begin(), symbol_before.end(), 0);
+      std::fill(before.begin(), before.end(), BoneSymbols{});
       std::fill(context_before.begin(), context_before.end(), 0);
       continue;
     }
     for (std::size_t b = 0; b < n; ++b) {  // the groups
-      const Bone& bone = bones[b];
-      const std::uint8_t* before = &symbol_before[3 * b];
-      std::uint8_t* now = &symbol_now[3 * b];
-      const int first = r.in.symbol(bone.group[0][before[0]]);
-      now[0] = static_cast<std::uint8_t>(first);
-      now[1] = now[2] = 0;
-      for (int g = 1; g < bone.groups && first != 0; ++g) now[g] = static_cast<std::uint8_t>(r.in.symbol(bone.group[g][before[g]]));
-    }
-    for (std::size_t b = 0; b < n; ++b) {  // the changes, each fixed bone's delta made in place
-      const Bone& bone = bones[b];
-      const std::uint8_t* now = &symbol_now[3 * b];
-      std::uint8_t* contexts = &context_now[bone.channel];
-      clear(contexts);
-      if (now[0] == 0) continue;
-      int mask = now[0] - 1;
-      for (int g = 1; g < bone.groups; ++g) mask |= now[g] << (3 * g);
-      const bool had = symbol_before[3 * b] != 0;
-      FixUpDelta& delta = sink.delta(f, b, bone.bone, bone.dofs, had);  // the prediction, then the changes added
-      for (unsigned left = static_cast<unsigned>(mask); left != 0; left &= left - 1) {  // the changing dofs only
-        const int q = std::countr_zero(left);
-        std::int64_t v = 0;
-        code_change(r, bone.change[4 * q + (had ? 1 + context_before[bone.channel + q] : 0)], v);
-        contexts[q] = change_context(v);
-        delta[q] = add_difference(delta[q], v);
+      const WalkBone& bone = bones[b];
+      const BoneSymbols was = before[b];
+      const int first = r.next(bone.group[0][was.group[0]]);
+      int second = 0, third = 0;
+      if (bone.groups > 1 && first != 0) {
+        second = r.next(bone.group[1][was.group[1]]);
+        if (bone.groups > 2) third = r.next(bone.group[2][was.group[2]]);
       }
-      sink.made(f, bone.channel, delta);
+      now[b] = {{static_cast<std::uint8_t>(first), static_cast<std::uint8_t>(second), static_cast<std::uint8_t>(third)},
+                static_cast<std::uint8_t>(first != 0),
+                static_cast<std::uint16_t>(first == 0 ? 0 : (first - 1) | second << 3 | third << 6)};
+    }
+    std::fill(context_now.begin(), context_now.end(), 0);
+    const int count = list_changes(channels, bone_of.data(), bit_of.data(), before.data(), now.data(), context_before.data(),
+                                   delta.data(), channel_fixed.data(), changing.data());
+    for (int i = 0; i < count; ++i) {  // the changes
+      const std::uint32_t code = changing[i], c = code >> 2;
+      std::int64_t v = 0;
+      code_change(r, changes[code], v);
+      context_now[c] = change_context(v);
+      delta[c] = add_difference(delta[c], v);
     }
     r.check();
-    sink.next_frame();
-    std::swap(symbol_before, symbol_now);
+    for (std::size_t b = 0; b < n; ++b) bone_fixed[b] = now[b].fixed;
+    sink.frame(f, FrameFixups{bones, bone_fixed.data(), channel_fixed.data(), delta.data(), channels});
+    std::swap(before, now);
     std::swap(context_before, context_now);
   }
   r.check();
 }
 
-// Keeps each delta as a record appended to `out` (a bone's prediction is its record of the
-// frame before).
+// Keeps each fixed bone's delta as a record appended to `out`.
 struct RecordSink {
   std::vector<FixUp>& out;
-  std::vector<std::size_t> before{}, now{};  // per bone with dofs: index in `out` of its last record
-  void start(std::size_t bones) { before.assign(bones, 0), now.assign(bones, 0); }
-  FixUpDelta& delta(int frame, std::size_t b, int bone, int dofs, bool had) {
-    now[b] = out.size();
-    FixUp& record = out.emplace_back();
-    record.frame = frame;
-    record.bone = bone;
-    record.delta.resize(static_cast<std::size_t>(dofs));
-    if (had) record.delta = out[before[b]].delta;
-    return record.delta;
+  void frame(int f, const FrameFixups& fixups) {
+    for (std::size_t b = 0; b < fixups.bones.size(); ++b) {
+      if (!fixups.bone_fixed[b]) continue;
+      const WalkBone& bone = fixups.bones[b];
+      FixUp& record = out.emplace_back();
+      record.frame = f;
+      record.bone = bone.bone;
+      record.delta.resize(static_cast<std::size_t>(bone.dofs));
+      for (int q = 0; q < bone.dofs; ++q) record.delta[q] = fixups.delta[bone.channel + q];
+    }
   }
-  void made(int, int, const FixUpDelta&) {}
-  void next_frame() { std::swap(before, now); }
 };
 
-// Adds each delta to the decoded channels at once (apply_fixups' sums, in its order: frame by
-// frame, bone by bone), for the frames of the window; only the last delta of each bone is kept.
+// Adds each fixed bone's delta to the decoded channels at once (apply_fixups' sums: one a
+// channel and frame), for the frames of the window. A channel of a bone not fixed keeps its
+// bits (a −0 stays −0).
 struct ApplySink {
   const FixupTarget& target;
-  std::vector<FixUpDelta> last{};  // per bone with dofs
-  void start(std::size_t bones) { last.assign(bones, FixUpDelta{}); }
-  FixUpDelta& delta(int, std::size_t b, int, int dofs, bool had) {
-    if (!had) last[b] = FixUpDelta(static_cast<std::size_t>(dofs));
-    return last[b];
-  }
-  void made(int frame, int channel, const FixUpDelta& d) {
-    const int row = frame - target.first_frame;
+  void frame(int f, const FrameFixups& fixups) {
+    const int row = f - target.first_frame;
     if (row < 0 || row >= target.frame_count) return;
-    double* v = target.values + std::size_t(row) * target.channel_count + channel;
-    const double* step = target.steps + channel;
-    for (std::size_t i = 0; i < d.size(); ++i) v[i] = v[i] + d[i] * step[i];
+    double* v = target.values + std::size_t(row) * target.channel_count;
+    const double* step = target.steps;
+    // Branch-free, so it vectorises: a channel not fixed adds −0, which leaves every value as it
+    // is (x + −0 = x, −0 included); a fixed one adds its delta times its step, as apply_fixups does.
+    constexpr std::uint64_t kMinusZero = std::uint64_t(1) << 63;
+    for (int c = 0; c < fixups.channels; ++c) {
+      const std::uint64_t keep = std::uint64_t(0) - fixups.channel_fixed[c];
+      const std::uint64_t term = (std::bit_cast<std::uint64_t>(fixups.delta[c] * step[c]) & keep) | (kMinusZero & ~keep);
+      v[c] = v[c] + std::bit_cast<double>(term);
+    }
   }
-  void next_frame() {}
 };
+
+// One segment read into `sink` with the lanes of the active SIMD target (rans.hpp: the same
+// symbols on each); the AVX2 walk is compiled for AVX2 with everything it calls inlined.
+template <typename Lanes, typename Sink>
+void read_segment_with(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
+                       int end, Sink& sink) {
+  Reader<Lanes> r{RansReader(data, size)};
+  read_frames(r, model, skeleton, begin, end, sink);
+  if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
+}
+#if defined(__x86_64__)
+template <typename Sink>
+[[gnu::target("avx2"), gnu::flatten]] void read_segment_avx2(const std::uint8_t* data, std::size_t size, FixupModel& model,
+                                                            const Skeleton& skeleton, int begin, int end, Sink& sink) {
+  read_segment_with<Avx2Lanes>(data, size, model, skeleton, begin, end, sink);
+}
+#endif
+template <typename Sink>
+void read_segment(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin, int end,
+                  Sink& sink) {
+  switch (active_simd_target()) {
+#if defined(__x86_64__)
+    case SimdTarget::Avx2: return read_segment_avx2(data, size, model, skeleton, begin, end, sink);
+#endif
+    case SimdTarget::Scalar: return read_segment_with<PortableLanes>(data, size, model, skeleton, begin, end, sink);
+    default: return read_segment_with<BuildLanes>(data, size, model, skeleton, begin, end, sink);
+  }
+}
 
 }  // namespace
 
 void read_fixups(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
                  int end, std::vector<FixUp>& out) {
-  Reader r{RansReader(data, size)};
   RecordSink sink{out};
-  read_frames(r, model, skeleton, begin, end, sink);
-  if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
+  read_segment(data, size, model, skeleton, begin, end, sink);
 }
 
 void apply_fixup_segment(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int begin,
                          int end, const FixupTarget& target) {
-  Reader r{RansReader(data, size)};
   ApplySink sink{target};
-  read_frames(r, model, skeleton, begin, end, sink);
-  if (!r.in.finished()) throw CorruptStreamError("corrupt stream: fix-up segment does not end where its coder does");
+  read_segment(data, size, model, skeleton, begin, end, sink);
 }
 
 std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skeleton, int frames,
@@ -384,7 +450,7 @@ std::vector<std::uint8_t> pack_segments(FixupModel& model, const Skeleton& skele
 
 void unpack_segments(const std::uint8_t* data, std::size_t size, FixupModel& model, const Skeleton& skeleton, int frames,
                      std::vector<FixUp>& out) {
-  Reader r{RansReader(data, size)};
+  Reader<BuildLanes> r{RansReader(data, size)};
   RecordSink sink{out};
   for_each_fixup_segment(frames, [&](int, int begin, int end) { read_frames(r, model, skeleton, begin, end, sink); });
   MOCAPZ_EXPECTS(r.in.finished(), "a pack read back whole");

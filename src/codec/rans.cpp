@@ -15,8 +15,7 @@ void SymbolCdf::reset(int symbols) {
   size = symbols;
   const int spread = kTotal - symbols * kMinFrequency;
   for (int i = 0; i <= kMaxSymbols; ++i)
-    edge[i] = i < symbols ? static_cast<std::uint16_t>(i * kMinFrequency + spread * i / symbols)
-                          : i == symbols ? static_cast<std::uint16_t>(kTotal) : 0xFFFF;
+    edge[i] = i < symbols ? static_cast<std::uint16_t>(i * kMinFrequency + spread * i / symbols) : padding(i);
 }
 
 bool SymbolCdf::valid_priors(int symbols, const std::uint16_t* priors) {
@@ -36,8 +35,7 @@ void SymbolCdf::reset_valid(int symbols, const std::uint16_t* priors) {
   edge[0] = 0;
   // The largest bound is (size − 1)·4 + 128·255 ≤ 32700: every symbol keeps ≥ 4 of 2^15.
   for (int i = 1; i < symbols; ++i) edge[i] = static_cast<std::uint16_t>(i * kMinFrequency + kPriorUnit * priors[i - 1]);
-  edge[symbols] = static_cast<std::uint16_t>(kTotal);
-  for (int i = symbols + 1; i <= kMaxSymbols; ++i) edge[i] = 0xFFFF;
+  for (int i = symbols; i <= kMaxSymbols; ++i) edge[i] = padding(i);
 }
 
 void SymbolCdf::adapt_portable(int symbol) {
@@ -82,14 +80,5 @@ std::vector<std::uint8_t> RansWriter::finish() {
   pending_.clear();
   return out;
 }
-
-RansReader::RansReader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {
-  for (std::uint32_t* x : {&x_, &y_}) {
-    const std::uint32_t low = next_word();
-    *x = low | next_word() << 16;
-  }
-}
-
-bool RansReader::finished() const { return !overrun_ && pos_ == size_ && x_ == kLow && y_ == kLow; }
 
 }  // namespace mocapz::codec

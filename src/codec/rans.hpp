@@ -14,16 +14,17 @@
 #include <cstddef>
 #include <cstdint>
 #include <vector>
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
 #endif
 
 namespace mocapz::codec {
 
 // An adaptive distribution over `size` symbols (2 to 16): symbol s has the bounds
 // [edge[s], edge[s + 1]) of 2^15, at least kMinFrequency wide; edge[size] = 2^15 and the
-// entries after it 0xFFFF, so a search over the first 16 never counts them. After each symbol
-// every inner bound moves 1/64 of the way towards where that symbol's certainty would put it.
+// entries after it padding (padding(i), ≥ 2^15), so a search over the first 16 never counts
+// them. After each symbol every inner bound moves 1/64 of the way towards where that symbol's
+// certainty would put it.
 struct SymbolCdf {
   static constexpr int kMaxSymbols = 16;
   static constexpr int kTotalBits = 15;
@@ -37,12 +38,22 @@ struct SymbolCdf {
   std::uint16_t edge[kMaxSymbols + 1] = {};
   int size = 0;
 
+  // Bound i > size: 2^15 + (i − size)·kMinFrequency, exactly where adapt() would move it (bound
+  // `size` and bound 0 are where it would move them too), so adapt() needs no mask of the inner
+  // bounds: every other bound's step is 0.
+  std::uint16_t padding(int i) const { return static_cast<std::uint16_t>(kTotal + (i - size) * kMinFrequency); }
+
   void reset(int symbols);                                   // even odds
   void reset(int symbols, const std::uint16_t* priors);      // symbols − 1 priors, checked
   void reset_valid(int symbols, const std::uint16_t* priors);  // the same, priors known valid
   // Whether `priors` are symbols − 1 non-decreasing steps of at most kPriorSteps.
   static bool valid_priors(int symbols, const std::uint16_t* priors);
-  // adapt() as a plain loop over the bounds (what the SSE2 form must equal).
+  // find() and adapt() as plain loops over the bounds (what the vector forms must equal).
+  int find_portable(std::uint32_t slot) const {
+    int s = -1;
+    for (int i = 0; i < kMaxSymbols; ++i) s += edge[i] <= slot ? 1 : 0;
+    return s;
+  }
   void adapt_portable(int symbol);
 
   // Inner bound i (1 ≤ i < size) moves towards i·kMinFrequency when symbol ≥ i, else towards
@@ -66,8 +77,10 @@ inline int SymbolCdf::find(std::uint32_t slot) const {
 }
 
 inline void SymbolCdf::adapt(int symbol) {
+  // In int16 lanes the targets wrap as the bounds at and above 2^15 do (padding()), so those
+  // lanes' steps are 0, as bound 0's is.
   alignas(16) static constexpr std::int16_t kIndex[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
-  const __m128i s = _mm_set1_epi16(static_cast<short>(symbol)), n = _mm_set1_epi16(static_cast<short>(size));
+  const __m128i s = _mm_set1_epi16(static_cast<short>(symbol));
   const __m128i above = _mm_set1_epi16(static_cast<short>(kTotal - size * kMinFrequency));
   for (int h = 0; h < 2; ++h) {
     const __m128i index = _mm_load_si128(reinterpret_cast<const __m128i*>(kIndex + 8 * h));
@@ -75,18 +88,43 @@ inline void SymbolCdf::adapt(int symbol) {
     const __m128i value = _mm_loadu_si128(e);
     const __m128i floor = _mm_slli_epi16(index, 2);  // i·kMinFrequency
     const __m128i target = _mm_add_epi16(floor, _mm_and_si128(_mm_cmpgt_epi16(index, s), above));
-    const __m128i step = _mm_srai_epi16(_mm_sub_epi16(target, value), kAdaptShift);
-    const __m128i inner = _mm_and_si128(_mm_cmpgt_epi16(index, _mm_setzero_si128()), _mm_cmpgt_epi16(n, index));
-    _mm_storeu_si128(e, _mm_add_epi16(value, _mm_and_si128(step, inner)));
+    _mm_storeu_si128(e, _mm_add_epi16(value, _mm_srai_epi16(_mm_sub_epi16(target, value), kAdaptShift)));
   }
 }
 #else
-inline int SymbolCdf::find(std::uint32_t slot) const {
-  int s = -1;
-  for (int i = 0; i < kMaxSymbols; ++i) s += edge[i] <= slot ? 1 : 0;
-  return s;
-}
+inline int SymbolCdf::find(std::uint32_t slot) const { return find_portable(slot); }
 inline void SymbolCdf::adapt(int symbol) { adapt_portable(symbol); }
+#endif
+
+// How a reader searches and adapts a distribution (RansReader::symbol<Lanes>), one per SIMD
+// target: the plain loops, the build's own (SSE2 on x86-64), or all 16 bounds in one AVX2
+// register, for code compiled for AVX2 (fixup_coding.cpp). Integers only: the same symbols.
+struct PortableLanes {
+  static int find(const SymbolCdf& c, std::uint32_t slot) { return c.find_portable(slot); }
+  static void adapt(SymbolCdf& c, int symbol) { c.adapt_portable(symbol); }
+};
+struct BuildLanes {
+  static int find(const SymbolCdf& c, std::uint32_t slot) { return c.find(slot); }
+  static void adapt(SymbolCdf& c, int symbol) { c.adapt(symbol); }
+};
+#if defined(__x86_64__)
+struct Avx2Lanes {
+  [[gnu::target("avx2")]] static int find(const SymbolCdf& c, std::uint32_t slot) {
+    const __m256i le = _mm256_cmpeq_epi16(
+        _mm256_subs_epu16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.edge)), _mm256_set1_epi16(static_cast<short>(slot))),
+        _mm256_setzero_si256());
+    return std::countr_one(static_cast<unsigned>(_mm256_movemask_epi8(le))) / 2 - 1;  // two mask bits a bound
+  }
+  [[gnu::target("avx2")]] static void adapt(SymbolCdf& c, int symbol) {
+    const __m256i index = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+    const __m256i above = _mm256_set1_epi16(static_cast<short>(SymbolCdf::kTotal - c.size * SymbolCdf::kMinFrequency));
+    __m256i* e = reinterpret_cast<__m256i*>(c.edge);
+    const __m256i value = _mm256_loadu_si256(e);
+    const __m256i target = _mm256_add_epi16(_mm256_slli_epi16(index, 2),
+                                            _mm256_and_si256(_mm256_cmpgt_epi16(index, _mm256_set1_epi16(static_cast<short>(symbol))), above));
+    _mm256_storeu_si256(e, _mm256_add_epi16(value, _mm256_srai_epi16(_mm256_sub_epi16(target, value), SymbolCdf::kAdaptShift)));
+  }
+};
 #endif
 
 class RansWriter {
@@ -107,19 +145,27 @@ class RansWriter {
 
 class RansReader {
  public:
-  RansReader(const std::uint8_t* data, std::size_t size);
+  // Inline, as everything the reader does: an out-of-line member would take its address,
+  // and its states would then live in memory for the whole walk, not in registers.
+  RansReader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {
+    x_ = next_word();
+    x_ |= next_word() << 16;
+    y_ = next_word();
+    y_ |= next_word() << 16;
+  }
+  template <typename Lanes = BuildLanes>
   int symbol(SymbolCdf& cdf) {
     // The state due is always x_; after its symbol the two trade places (no indexed state:
     // both stay in registers).
     std::uint32_t x = x_;
     x_ = y_;
     const std::uint32_t slot = x & (SymbolCdf::kTotal - 1);
-    const int s = cdf.find(slot);
+    const int s = Lanes::find(cdf, slot);
     const std::uint32_t start = cdf.edge[s];
     x = static_cast<std::uint32_t>(cdf.edge[s + 1] - start) * (x >> SymbolCdf::kTotalBits) + slot - start;
     renormalize(x);
     y_ = x;
-    cdf.adapt(s);
+    Lanes::adapt(cdf, s);
     return s;
   }
   // Inline, as symbol() is: a call that takes the reader's address would keep its states in
@@ -133,22 +179,22 @@ class RansReader {
     }
     return value;
   }
-  bool overrun() const { return overrun_; }
+  bool overrun() const { return pos_ > size_; }
   // Whether the stream ended where it should: every word read and both states back at the
   // start (a corrupt or truncated stream almost never is).
-  bool finished() const;
+  bool finished() const { return pos_ == size_ && x_ == kLow && y_ == kLow; }
 
  private:
   static constexpr std::uint32_t kLow = 1u << 16;  // states live in [2^16, 2^32)
   // Branch-free (whether a word is due is a coin flip the predictor would lose): the next
-  // word is read either way and taken only when due.
+  // word is read either way and taken only when due. Past the end the words are 0 and the
+  // place still moves on, so pos_ > size_ says the stream ran out (overrun()).
+  // (As masks: GCC turns a plain `due ? … : x` into that losing branch.)
   void renormalize(std::uint32_t& x) {
-    const bool due = x < kLow;
-    const bool inside = pos_ + 2 <= size_;
-    const std::uint32_t w = inside ? data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8 : 0;
-    overrun_ |= due && !inside;
-    x = due ? (x << 16) | w : x;
-    pos_ += due && inside ? 2 : 0;
+    const std::uint32_t due = 0u - static_cast<std::uint32_t>(x < kLow);  // all ones or 0
+    const std::uint32_t w = pos_ + 2 <= size_ ? data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8 : 0;
+    x = (x & ~due) | (((x << 16) | w) & due);
+    pos_ += due & 2;
   }
   std::uint32_t uniform(int count) {  // count ≤ 15: a symbol of 2^count equal intervals
     std::uint32_t x = x_;
@@ -161,18 +207,13 @@ class RansReader {
     return slot >> shift;
   }
   std::uint32_t next_word() {
-    if (pos_ + 2 > size_) {
-      overrun_ = true;
-      return 0;
-    }
-    const std::uint32_t w = data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8;
+    const std::uint32_t w = pos_ + 2 <= size_ ? data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8 : 0;
     pos_ += 2;
     return w;
   }
   const std::uint8_t* data_;
   std::size_t size_, pos_ = 0;
   std::uint32_t x_ = 0, y_ = 0;  // the state due next, then the other
-  bool overrun_ = false;
 };
 
 }  // namespace mocapz::codec
