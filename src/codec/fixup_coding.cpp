@@ -42,6 +42,7 @@ void FixupModel::start(const std::vector<std::uint16_t>& priors) {
       cdf_[i].reset_valid(cdf_[i].size, priors.data() + prior_offset_[i]);
     }
   }
+  started_ = cdf_;
 }
 
 namespace {
@@ -247,68 +248,46 @@ std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skelet
 namespace {
 
 // code_frames' walk for reading, written for the decoder's hot loop. Which symbols follow a
-// bone's group symbol is data the branch predictor cannot guess, so a frame is read in flat
-// passes with fixed trip counts: the group symbols, bone by bone; then, channel by channel and
-// without a branch, the list of changing channels (each with its distribution) and every
-// channel's prediction (its delta a frame before if its bone was fixed then, else 0); then the
-// changes of that list; then the frame goes to `sink`: kept as records (RecordSink) or added
-// to decoded channels at once (ApplySink).
+// bone's group symbol is data the branch predictor cannot guess, so nothing branches on it:
+// per bone, its group symbols are read, then its changing channels appended to a list (each
+// group of three dofs through a table of its mask's set bits, three stores whichever they
+// are) and its channels marked fixed or not; then the changes of that list are read; then the
+// frame goes to `sink`, kept as records (RecordSink) or added to decoded channels at once
+// (ApplySink).
 struct WalkBone {
   int bone, dofs, channel, groups;
   SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
 };
-// What a sink gets of a frame: per bone of `bones` whether it is fixed, per channel the same
-// and the delta (only a fixed bone's is its record's).
+// A bone's group symbols in one frame (the first: 0 not fixed, else 1 + its first dofs' mask).
+struct BoneSymbols {
+  std::uint8_t group[3];
+};
+// What a sink gets of a frame: per bone of `bones` its symbols (fixed when the first is not
+// 0), per channel whether its bone is fixed and the delta (only a fixed bone's is its record's).
 struct FrameFixups {
   const std::vector<WalkBone>& bones;
-  const std::uint8_t* bone_fixed;
+  const BoneSymbols* symbols;
   const std::uint8_t* channel_fixed;
   const std::int32_t* delta;
   int channels;
 };
 
-// A bone's symbols in one frame (group 0's: 0 not fixed, else 1 + the first dofs' mask).
-struct BoneSymbols {
-  std::uint8_t group[3];
-  std::uint8_t fixed;
-  std::uint16_t mask;  // its changing dofs
+// Per mask of three dofs: its set bits' places, lowest first (the rest 0), and how many.
+struct SetBits {
+  std::uint8_t place[3], count;
 };
-
-// read_frames' pass over the channels: each one's prediction (its delta a frame before if its
-// bone was fixed then, else 0) and whether it is fixed, and the list of the changing ones with
-// their distributions (4·channel + context), without a branch. Its own function so that the
-// compiler knows its arrays apart (__restrict): a byte store would make it reload them all.
-[[gnu::always_inline]] inline int list_changes(int channels, const std::uint16_t* __restrict bone_of,
-                                               const std::uint16_t* __restrict bit_of, const BoneSymbols* __restrict before,
-                                               const BoneSymbols* __restrict now, const std::uint8_t* __restrict context_before,
-                                               std::int32_t* __restrict delta, std::uint8_t* __restrict channel_fixed,
-                                               std::uint32_t* __restrict changing) {
-  int count = 0;
-  for (int c = 0; c < channels; ++c) {
-    const int b = bone_of[c];
-    const std::uint32_t had = before[b].fixed;
-    delta[c] &= -static_cast<std::int32_t>(had);
-    channel_fixed[c] = now[b].fixed;
-    changing[count] = 4 * std::uint32_t(c) + had * (1 + context_before[c]);
-    count += (now[b].mask & bit_of[c]) != 0;
-  }
-  return count;
-}
+constexpr std::array<SetBits, 8> kSetBits = {{{{0, 0, 0}, 0}, {{0, 0, 0}, 1}, {{1, 0, 0}, 1}, {{0, 1, 0}, 2},
+                                               {{2, 0, 0}, 1}, {{0, 2, 0}, 2}, {{1, 2, 0}, 2}, {{0, 1, 2}, 3}}};
 
 template <typename Lanes, typename Sink>
 void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, Sink& sink) {
   std::vector<WalkBone> bones;
   const std::vector<int> offsets = skeleton.channel_offsets();
   const int channels = skeleton.channel_count();
-  std::vector<std::uint16_t> bone_of(channels), bit_of(channels);  // per channel: its bone in `bones`, its bit in the mask
   for (std::size_t k = 0; k < skeleton.bones.size(); ++k) {
     const int dofs = static_cast<int>(skeleton.bones[k].dofs.size()), bone = static_cast<int>(k);
     if (dofs == 0) continue;
     const int groups = FixupModel::group_count(dofs);
-    for (int q = 0; q < dofs; ++q) {
-      bone_of[offsets[k] + q] = static_cast<std::uint16_t>(bones.size());
-      bit_of[offsets[k] + q] = static_cast<std::uint16_t>(1 << q);
-    }
     bones.push_back({bone, dofs, offsets[k], groups,
                      {model.groups_of(bone, 0), groups > 1 ? model.groups_of(bone, 1) : nullptr,
                       groups > 2 ? model.groups_of(bone, 2) : nullptr}});
@@ -316,9 +295,13 @@ void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, 
   const std::size_t n = bones.size();
   SymbolCdf* const changes = model.changes_of(0);  // channel c's four distributions from changes + 4c
   std::vector<BoneSymbols> before(n, BoneSymbols{}), now(n, BoneSymbols{});
-  std::vector<std::uint8_t> context_before(channels, 0), context_now(channels, 0), channel_fixed(channels, 0), bone_fixed(n, 0);
+  // Each channel's context and whether it is fixed; a bone writes its marks with one 8-byte
+  // store (≥ its dofs), which may reach into the next bones' (written after it) and into 8
+  // bytes of padding. The list of changes (2·channel + whether its bone was fixed a frame
+  // before) takes three entries a group: 2 of padding.
+  std::vector<std::uint8_t> context_before(channels, 0), context_now(channels, 0), channel_fixed(channels + 8, 0);
   std::vector<std::int32_t> delta(channels, 0);
-  std::vector<std::uint32_t> changing(channels);  // 4·channel + context, in channel order
+  std::vector<std::uint32_t> changing(channels + 2);
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
     const int any = r.next(model.frame(previous_any));
@@ -328,7 +311,9 @@ void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, 
       std::fill(context_before.begin(), context_before.end(), 0);
       continue;
     }
-    for (std::size_t b = 0; b < n; ++b) {  // the groups
+    std::uint32_t* const list = changing.data();
+    int count = 0;
+    for (std::size_t b = 0; b < n; ++b) {  // the groups, and the list of changing channels
       const WalkBone& bone = bones[b];
       const BoneSymbols was = before[b];
       const int first = r.next(bone.group[0][was.group[0]]);
@@ -337,23 +322,32 @@ void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, 
         second = r.next(bone.group[1][was.group[1]]);
         if (bone.groups > 2) third = r.next(bone.group[2][was.group[2]]);
       }
-      now[b] = {{static_cast<std::uint8_t>(first), static_cast<std::uint8_t>(second), static_cast<std::uint8_t>(third)},
-                static_cast<std::uint8_t>(first != 0),
-                static_cast<std::uint16_t>(first == 0 ? 0 : (first - 1) | second << 3 | third << 6)};
+      now[b] = {{static_cast<std::uint8_t>(first), static_cast<std::uint8_t>(second), static_cast<std::uint8_t>(third)}};
+      const std::uint32_t had = was.group[0] != 0, fixed = first != 0;
+      const std::uint64_t marks = fixed * std::uint64_t(0x0101010101010101);
+      std::memcpy(channel_fixed.data() + bone.channel, &marks, 8);
+      if (fixed && !had) [[unlikely]]  // its prediction is 0
+        std::fill_n(delta.data() + bone.channel, bone.dofs, 0);
+      const int masks[3] = {first == 0 ? 0 : first - 1, second, third};
+      for (int g = 0; g < bone.groups; ++g) {
+        const SetBits& set = kSetBits[masks[g]];
+        const std::uint32_t base = 2 * std::uint32_t(bone.channel + 3 * g) + had;
+        list[count] = base + 2 * set.place[0];
+        list[count + 1] = base + 2 * set.place[1];
+        list[count + 2] = base + 2 * set.place[2];
+        count += set.count;
+      }
     }
     std::fill(context_now.begin(), context_now.end(), 0);
-    const int count = list_changes(channels, bone_of.data(), bit_of.data(), before.data(), now.data(), context_before.data(),
-                                   delta.data(), channel_fixed.data(), changing.data());
     for (int i = 0; i < count; ++i) {  // the changes
-      const std::uint32_t code = changing[i], c = code >> 2;
+      const std::uint32_t c = list[i] >> 1, had = list[i] & 1;
       std::int64_t v = 0;
-      code_change(r, changes[code], v);
+      code_change(r, changes[4 * c + had * (1 + context_before[c])], v);
       context_now[c] = change_context(v);
       delta[c] = add_difference(delta[c], v);
     }
     r.check();
-    for (std::size_t b = 0; b < n; ++b) bone_fixed[b] = now[b].fixed;
-    sink.frame(f, FrameFixups{bones, bone_fixed.data(), channel_fixed.data(), delta.data(), channels});
+    sink.frame(f, FrameFixups{bones, now.data(), channel_fixed.data(), delta.data(), channels});
     std::swap(before, now);
     std::swap(context_before, context_now);
   }
@@ -365,7 +359,7 @@ struct RecordSink {
   std::vector<FixUp>& out;
   void frame(int f, const FrameFixups& fixups) {
     for (std::size_t b = 0; b < fixups.bones.size(); ++b) {
-      if (!fixups.bone_fixed[b]) continue;
+      if (fixups.symbols[b].group[0] == 0) continue;
       const WalkBone& bone = fixups.bones[b];
       FixUp& record = out.emplace_back();
       record.frame = f;

@@ -41,6 +41,9 @@ class FixupModel {
   // Every distribution from `priors` (prior_count() of them; empty: even odds): each segment
   // starts so. CorruptStreamError unless they are valid_priors.
   void start(const std::vector<std::uint16_t>& priors);
+  // Every distribution back where the last start() put it, without checking the priors again
+  // (the next segment of a motion). start() must have been called.
+  void restart() { std::copy(started_.begin(), started_.end(), cdf_.begin()); }
 
   // Priors from per-symbol counts (symbol_count() of them): per distribution its cumulative
   // shares in kPriorSteps steps (a distribution never used: even odds).
@@ -69,7 +72,7 @@ class FixupModel {
   static int group_symbols(int dofs, int g) { return (g == 0 ? 1 : 0) + (1 << group_dofs(dofs, g)); }
 
  private:
-  std::vector<SymbolCdf> cdf_;
+  std::vector<SymbolCdf> cdf_, started_;  // now, and as start() left them
   std::vector<std::array<std::size_t, 3>> group_base_;  // per bone, per group (7 dofs: 3 groups)
   std::vector<std::size_t> prior_offset_, symbol_offset_;  // per distribution, then the total
   std::size_t change_base_ = 0;

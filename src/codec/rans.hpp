@@ -147,7 +147,8 @@ class RansReader {
  public:
   // Inline, as everything the reader does: an out-of-line member would take its address,
   // and its states would then live in memory for the whole walk, not in registers.
-  RansReader(const std::uint8_t* data, std::size_t size) : data_(data), size_(size) {
+  RansReader(const std::uint8_t* data, std::size_t size)
+      : at_(reinterpret_cast<std::uintptr_t>(data)), end_(at_ + size) {
     x_ = next_word();
     x_ |= next_word() << 16;
     y_ = next_word();
@@ -179,22 +180,22 @@ class RansReader {
     }
     return value;
   }
-  bool overrun() const { return pos_ > size_; }
+  bool overrun() const { return at_ > end_; }
   // Whether the stream ended where it should: every word read and both states back at the
   // start (a corrupt or truncated stream almost never is).
-  bool finished() const { return pos_ == size_ && x_ == kLow && y_ == kLow; }
+  bool finished() const { return at_ == end_ && x_ == kLow && y_ == kLow; }
 
  private:
   static constexpr std::uint32_t kLow = 1u << 16;  // states live in [2^16, 2^32)
   // Branch-free (whether a word is due is a coin flip the predictor would lose): the next
   // word is read either way and taken only when due. Past the end the words are 0 and the
-  // place still moves on, so pos_ > size_ says the stream ran out (overrun()).
+  // place still moves on, so a place past the end says the stream ran out (overrun()).
   // (As masks: GCC turns a plain `due ? … : x` into that losing branch.)
   void renormalize(std::uint32_t& x) {
     const std::uint32_t due = 0u - static_cast<std::uint32_t>(x < kLow);  // all ones or 0
-    const std::uint32_t w = pos_ + 2 <= size_ ? data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8 : 0;
+    const std::uint32_t w = word();
     x = (x & ~due) | (((x << 16) | w) & due);
-    pos_ += due & 2;
+    at_ += due & 2;
   }
   std::uint32_t uniform(int count) {  // count ≤ 15: a symbol of 2^count equal intervals
     std::uint32_t x = x_;
@@ -207,12 +208,17 @@ class RansReader {
     return slot >> shift;
   }
   std::uint32_t next_word() {
-    const std::uint32_t w = pos_ + 2 <= size_ ? data_[pos_] | std::uint32_t(data_[pos_ + 1]) << 8 : 0;
-    pos_ += 2;
+    const std::uint32_t w = word();
+    at_ += 2;
     return w;
   }
-  const std::uint8_t* data_;
-  std::size_t size_, pos_ = 0;
+  std::uint32_t word() const {  // the 16 bits at the place, 0 past the end
+    const auto* p = reinterpret_cast<const std::uint8_t*>(at_);
+    return at_ + 2 <= end_ ? p[0] | std::uint32_t(p[1]) << 8 : 0;
+  }
+  // The place of the next word and the end, as addresses (integers, so a place past the end
+  // is no invalid pointer): two registers for the walk, not three.
+  std::uintptr_t at_, end_;
   std::uint32_t x_ = 0, y_ = 0;  // the state due next, then the other
 };
 

@@ -342,8 +342,9 @@ std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion&
   std::vector<FixUp> unpacked;
   const std::vector<FixUp>& fixups = fixups_of(motion, unpacked);
   std::vector<std::vector<std::uint8_t>> segments;
-  for_each_fixup_segment(motion.frame_count, [&](int, int begin, int end) {
-    model.start(codebook.fixup_priors);
+  model.start(codebook.fixup_priors);
+  for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
+    if (s > 0) model.restart();
     segments.push_back(write_fixups(model, *motion.skeleton, begin, end, fixups_in(fixups, begin, end)));
   });
   return segments;
@@ -447,9 +448,11 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
     for (const std::size_t o : offset) motion.coded_fixup_offset.push_back(o - offset.front());
     return;
   }
+  bool started = false;  // then each segment restarts the model, no second check of the priors
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
     if (!wanted(begin, end)) return;
-    model.start(codebook.fixup_priors);
+    started ? model.restart() : model.start(codebook.fixup_priors);
+    started = true;
     read_fixups(bytes.data() + offset[s], offset[s + 1] - offset[s], model, *motion.skeleton, begin, end, motion.fixups);
   });
 }
@@ -461,9 +464,11 @@ void apply_coded_fixups(const Codebook& codebook, const EncodedMotion& motion, c
                  "a motion read with FixupReading::Coded, and a step per channel");
   FixupModel model(*motion.skeleton);
   const FixupTarget target{values, motion.skeleton->channel_count(), first_frame, frame_count, steps.data()};
+  bool started = false;
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
     if (end <= first_frame || begin >= first_frame + frame_count) return;
-    model.start(codebook.fixup_priors);
+    started ? model.restart() : model.start(codebook.fixup_priors);
+    started = true;
     const std::size_t at = motion.coded_fixup_offset[s];
     apply_fixup_segment(motion.coded_fixups.data() + at, motion.coded_fixup_offset[s + 1] - at, model, *motion.skeleton, begin,
                         end, target);
