@@ -201,9 +201,8 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
   const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
   const int n = last_clip - first_clip + 1;
   s.sums.resize(std::size_t(n) * D);
-  for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster; a mean-only clip's sums are 0
+  for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster; a mean-only clip has none
     if (shape.mean_only[first_clip + i]) {
-      std::fill_n(s.sums.data() + std::size_t(i) * D, D, 0);
       ++i;
       continue;
     }
@@ -235,7 +234,12 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     const ClusterModel& cl = codebook.clusters[motion.cluster[c]];
     const std::int64_t* sum = s.sums.data() + std::size_t(i) * D;
     s.vector.resize(D);
-    for (int e = 0; e < D; ++e) s.vector[e] = double(cl.mean_q[e]) * codebook.mean_step_cm + double(sum[e]) * scale;
+    if (shape.mean_only[c]) {  // its sums are 0: the same sum as for any other clip, without them
+      const double zero = 0.0 * scale;
+      for (int e = 0; e < D; ++e) s.vector[e] = double(cl.mean_q[e]) * codebook.mean_step_cm + zero;
+    } else {
+      for (int e = 0; e < D; ++e) s.vector[e] = double(cl.mean_q[e]) * codebook.mean_step_cm + double(sum[e]) * scale;
+    }
     const ClipAnchor anchor = clip_anchor(settings, motion, c);
     const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);  // from_anchor
     const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);

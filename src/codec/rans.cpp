@@ -13,6 +13,7 @@ constexpr int kChunkBits = SymbolCdf::kTotalBits;  // equiprobable bits go kChun
 void SymbolCdf::reset(int symbols) {
   MOCAPZ_EXPECTS(symbols >= 2 && symbols <= kMaxSymbols, "2 to 16 symbols");
   size = symbols;
+  above = static_cast<std::int16_t>(kTotal - symbols * kMinFrequency);
   const int spread = kTotal - symbols * kMinFrequency;
   for (int i = 0; i <= kMaxSymbols; ++i)
     edge[i] = i < symbols ? static_cast<std::uint16_t>(i * kMinFrequency + spread * i / symbols) : padding(i);
@@ -32,6 +33,7 @@ void SymbolCdf::reset(int symbols, const std::uint16_t* priors) {
 
 void SymbolCdf::reset_valid(int symbols, const std::uint16_t* priors) {
   size = symbols;
+  above = static_cast<std::int16_t>(kTotal - symbols * kMinFrequency);
   edge[0] = 0;
   // The largest bound is (size − 1)·4 + 128·255 ≤ 32700: every symbol keeps ≥ 4 of 2^15.
   for (int i = 1; i < symbols; ++i) edge[i] = static_cast<std::uint16_t>(i * kMinFrequency + kPriorUnit * priors[i - 1]);

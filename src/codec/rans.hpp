@@ -13,6 +13,7 @@
 #include <bit>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 #if defined(__x86_64__)
 #include <immintrin.h>
@@ -36,6 +37,7 @@ struct SymbolCdf {
   static constexpr int kPriorUnit = 128, kPriorSteps = 255;
 
   std::uint16_t edge[kMaxSymbols + 1] = {};
+  std::int16_t above = 0;  // kTotal − size·kMinFrequency, adapt()'s pull above the symbol (set by reset)
   int size = 0;
 
   // Bound i > size: 2^15 + (i − size)·kMinFrequency, exactly where adapt() would move it (bound
@@ -73,7 +75,8 @@ inline int SymbolCdf::find(std::uint32_t slot) const {
   const __m128i lo = _mm_cmpeq_epi16(_mm_subs_epu16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(edge)), v), zero);
   const __m128i hi = _mm_cmpeq_epi16(_mm_subs_epu16(_mm_loadu_si128(reinterpret_cast<const __m128i*>(edge + 8)), v), zero);
   // The bounds increase, so the lanes at or below are a run from lane 0 (edge[0] = 0 is one).
-  return std::countr_one(static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lo, hi)))) - 1;
+  // (Counted in 64 bits: the complement is never 0, so no branch for that case.)
+  return std::countr_zero(~std::uint64_t(static_cast<unsigned>(_mm_movemask_epi8(_mm_packs_epi16(lo, hi))))) - 1;
 }
 
 inline void SymbolCdf::adapt(int symbol) {
@@ -81,7 +84,7 @@ inline void SymbolCdf::adapt(int symbol) {
   // lanes' steps are 0, as bound 0's is.
   alignas(16) static constexpr std::int16_t kIndex[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
   const __m128i s = _mm_set1_epi16(static_cast<short>(symbol));
-  const __m128i above = _mm_set1_epi16(static_cast<short>(kTotal - size * kMinFrequency));
+  const __m128i above = _mm_set1_epi16(this->above);
   for (int h = 0; h < 2; ++h) {
     const __m128i index = _mm_load_si128(reinterpret_cast<const __m128i*>(kIndex + 8 * h));
     __m128i* e = reinterpret_cast<__m128i*>(edge + 8 * h);
@@ -113,11 +116,12 @@ struct Avx2Lanes {
     const __m256i le = _mm256_cmpeq_epi16(
         _mm256_subs_epu16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(c.edge)), _mm256_set1_epi16(static_cast<short>(slot))),
         _mm256_setzero_si256());
-    return std::countr_one(static_cast<unsigned>(_mm256_movemask_epi8(le))) / 2 - 1;  // two mask bits a bound
+    // Two mask bits a bound; counted in 64 bits, so no branch for all 16 at or below.
+    return std::countr_zero(~std::uint64_t(static_cast<unsigned>(_mm256_movemask_epi8(le)))) / 2 - 1;
   }
   [[gnu::target("avx2")]] static void adapt(SymbolCdf& c, int symbol) {
     const __m256i index = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-    const __m256i above = _mm256_set1_epi16(static_cast<short>(SymbolCdf::kTotal - c.size * SymbolCdf::kMinFrequency));
+    const __m256i above = _mm256_set1_epi16(c.above);
     __m256i* e = reinterpret_cast<__m256i*>(c.edge);
     const __m256i value = _mm256_loadu_si256(e);
     const __m256i target = _mm256_add_epi16(_mm256_slli_epi16(index, 2),
@@ -213,8 +217,10 @@ class RansReader {
     return w;
   }
   std::uint32_t word() const {  // the 16 bits at the place, 0 past the end
-    const auto* p = reinterpret_cast<const std::uint8_t*>(at_);
-    return at_ + 2 <= end_ ? p[0] | std::uint32_t(p[1]) << 8 : 0;
+    std::uint16_t w = 0;  // two little-endian bytes, as one 16-bit load
+    if (at_ + 2 <= end_) std::memcpy(&w, reinterpret_cast<const void*>(at_), 2);
+    if constexpr (std::endian::native == std::endian::big) w = static_cast<std::uint16_t>(w >> 8 | w << 8);
+    return w;
   }
   // The place of the next word and the end, as addresses (integers, so a place past the end
   // is no invalid pointer): two registers for the walk, not three.
