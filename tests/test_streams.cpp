@@ -254,6 +254,20 @@ TEST(Streams, FixupsOfEverySizeReadBackExactlyFromTheirPriors) {
   Codebook other = s.codebook;
   other.fixup_priors.pop_back();
   EXPECT_THROW(read_motion_stream(bytes, other, back), CorruptStreamError);
+  // The model each thread keeps (thread_fixup_model) follows the codebook: even odds, then
+  // the learnt priors again, each stream reads back exactly; the refusal above kept nothing.
+  Codebook even = s.codebook;
+  even.fixup_priors.clear();
+  const std::vector<std::uint8_t> even_bytes = write_motion_stream(m, even);
+  ASSERT_NE(even_bytes, bytes);
+  for (const auto& [codebook, stream] : {std::pair{&even, &even_bytes}, std::pair{&s.codebook, &bytes}, std::pair{&even, &even_bytes}}) {
+    EncodedMotion again;
+    again.skeleton = m.skeleton;
+    again.frame_count = m.frame_count;
+    read_motion_stream(*stream, *codebook, again);
+    ASSERT_EQ(again.fixups.size(), m.fixups.size());
+    for (std::size_t i = 0; i < m.fixups.size(); ++i) ASSERT_EQ(again.fixups[i].delta, m.fixups[i].delta) << i;
+  }
 }
 
 // Format 6 stores each prior as its step up from the one before (docs/FORMAT.md): the steps

@@ -3,6 +3,7 @@
 #include <bit>
 #include <cstdlib>
 #include <cstring>
+#include <optional>
 
 #include "codec/basis_product.hpp"  // active_simd_target
 
@@ -43,6 +44,28 @@ void FixupModel::start(const std::vector<std::uint16_t>& priors) {
     }
   }
   started_ = cdf_;
+}
+
+FixupModel& thread_fixup_model(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors) {
+  struct Kept {
+    std::vector<std::uint8_t> dofs;  // per bone
+    std::vector<std::uint16_t> priors;
+    std::optional<FixupModel> model;
+  };
+  thread_local Kept kept;
+  bool same = kept.model && kept.priors == priors && kept.dofs.size() == skeleton.bones.size();
+  for (std::size_t k = 0; same && k < skeleton.bones.size(); ++k) same = kept.dofs[k] == skeleton.bones[k].dofs.size();
+  if (same) {
+    kept.model->restart();
+    return *kept.model;
+  }
+  FixupModel model(skeleton);
+  model.start(priors);  // throws before anything is kept
+  kept.model = std::move(model);
+  kept.priors = priors;
+  kept.dofs.clear();
+  for (const Bone& b : skeleton.bones) kept.dofs.push_back(static_cast<std::uint8_t>(b.dofs.size()));
+  return *kept.model;
 }
 
 namespace {

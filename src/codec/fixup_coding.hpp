@@ -78,6 +78,12 @@ class FixupModel {
   std::size_t change_base_ = 0;
 };
 
+// A model of `skeleton`'s structure started from `priors` (start()'s check included), kept per
+// thread: the next call with the same dofs and priors (a motion after another of its
+// codebook) only restarts it, instead of building it and checking the priors again (a tenth
+// of a short motion's decode). Valid until this thread's next call.
+FixupModel& thread_fixup_model(const Skeleton& skeleton, const std::vector<std::uint16_t>& priors);
+
 inline int fixup_segments(int frames) { return (frames + kFixupSegmentFrames - 1) / kFixupSegmentFrames; }
 
 // body(s, begin, end) for each fix-up segment s of a motion (streams 5–6): frames [begin, end).

@@ -338,13 +338,12 @@ struct Reader {
 
 // The fix-up segments (stream 6), each its own range-coded bytes.
 std::vector<std::vector<std::uint8_t>> write_fixup_segments(const EncodedMotion& motion, const Codebook& codebook) {
-  FixupModel model(*motion.skeleton);
+  FixupModel& model = thread_fixup_model(*motion.skeleton, codebook.fixup_priors);
   std::vector<FixUp> unpacked;
   const std::vector<FixUp>& fixups = fixups_of(motion, unpacked);
   std::vector<std::vector<std::uint8_t>> segments;
-  model.start(codebook.fixup_priors);
-  for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
-    if (s > 0) model.restart();
+  for_each_fixup_segment(motion.frame_count, [&](int, int begin, int end) {
+    model.restart();
     segments.push_back(write_fixups(model, *motion.skeleton, begin, end, fixups_in(fixups, begin, end)));
   });
   return segments;
@@ -441,18 +440,16 @@ void read_motion_stream(const std::vector<std::uint8_t>& bytes, const Codebook& 
     });
     return;
   }
-  FixupModel model(*motion.skeleton);  // start() refuses priors of another skeleton
-  if (reading == FixupReading::Coded) {
-    model.start(codebook.fixup_priors);  // checked now, as reading the records would
+  // (Refuses priors of another skeleton, as start() does.)
+  FixupModel& model = thread_fixup_model(*motion.skeleton, codebook.fixup_priors);
+  if (reading == FixupReading::Coded) {  // the priors checked now, as reading the records would
     motion.coded_fixups.assign(bytes.begin() + static_cast<std::ptrdiff_t>(offset.front()), bytes.end());
     for (const std::size_t o : offset) motion.coded_fixup_offset.push_back(o - offset.front());
     return;
   }
-  bool started = false;  // then each segment restarts the model, no second check of the priors
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
     if (!wanted(begin, end)) return;
-    started ? model.restart() : model.start(codebook.fixup_priors);
-    started = true;
+    model.restart();
     read_fixups(bytes.data() + offset[s], offset[s + 1] - offset[s], model, *motion.skeleton, begin, end, motion.fixups);
   });
 }
@@ -462,13 +459,11 @@ void apply_coded_fixups(const Codebook& codebook, const EncodedMotion& motion, c
   MOCAPZ_EXPECTS(motion.coded_fixup_offset.size() == std::size_t(fixup_segments(motion.frame_count)) + 1 &&
                      steps.size() == std::size_t(motion.skeleton->channel_count()),
                  "a motion read with FixupReading::Coded, and a step per channel");
-  FixupModel model(*motion.skeleton);
+  FixupModel& model = thread_fixup_model(*motion.skeleton, codebook.fixup_priors);
   const FixupTarget target{values, motion.skeleton->channel_count(), first_frame, frame_count, steps.data()};
-  bool started = false;
   for_each_fixup_segment(motion.frame_count, [&](int s, int begin, int end) {
     if (end <= first_frame || begin >= first_frame + frame_count) return;
-    started ? model.restart() : model.start(codebook.fixup_priors);
-    started = true;
+    model.restart();
     const std::size_t at = motion.coded_fixup_offset[s];
     apply_fixup_segment(motion.coded_fixups.data() + at, motion.coded_fixup_offset[s + 1] - at, model, *motion.skeleton, begin,
                         end, target);
