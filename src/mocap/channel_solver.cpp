@@ -171,56 +171,79 @@ void ChannelSolver::nearest_branches(const double* reference, const double* fram
 
 namespace {
 
-// One bone's N rotation channels (at `slot`) made continuous over `count` frames. N is a
-// template argument so that the hint lives in registers: with a loop bound known only at
-// run time it lived in memory, and every frame waited on the last one's stores.
+// One bone's N rotation channels (at `slot`) of frame `v` made continuous with the frame
+// before, `previous` (as it stands: made continuous itself). N is a template argument so that
+// the angles live in registers.
 template <std::size_t N>
-void continue_bone(double* frames, int count, std::size_t stride, const int* slot, const bool* held, bool three) {
-  double hint[N];
-  for (std::size_t q = 0; q < N; ++q) hint[q] = frames[slot[q]];
-  for (int f = 1; f < count; ++f) {
-    double* v = frames + std::size_t(f) * stride;
-    double angles[N];
-    for (std::size_t q = 0; q < N; ++q) angles[q] = v[slot[q]];
-    // Most frames: every angle within 90° in all of the hint, so no whole turn, and the
-    // other branch (two angles 180° off) is at least 270° away: euler_continuation would
-    // change nothing, and is skipped (the same numbers).
-    double near = 0;
-    for (std::size_t q = 0; q < N; ++q) near += std::abs(hint[q] - angles[q]);
-    if (near < 90.0) {
-      for (std::size_t q = 0; q < N; ++q) hint[q] = angles[q];
-      continue;
-    }
-    EulerContinuation c = euler_continuation(std::span<const double>(angles, N), std::span<const double>(hint, N), three);
-    for (std::size_t q = 0; q < N; ++q)
-      if (held[q]) c.turns[q] = 0;
-    if (c.flip || c.turns[0] != 0 || c.turns[1] != 0 || c.turns[2] != 0) {
-      apply_continuation(c, std::span<double>(angles, N));
-      for (std::size_t q = 0; q < N; ++q) v[slot[q]] = angles[q];
-    }
-    for (std::size_t q = 0; q < N; ++q) hint[q] = angles[q];
+void continue_bone(double* v, const double* previous, const int* slot, const bool* held, bool three) {
+  double angles[N], hint[N];
+  for (std::size_t q = 0; q < N; ++q) angles[q] = v[slot[q]], hint[q] = previous[slot[q]];
+  // Most frames: every angle within 90° in all of the hint, so no whole turn, and the
+  // other branch (two angles 180° off) is at least 270° away: euler_continuation would
+  // change nothing, and is skipped (the same numbers).
+  double near = 0;
+  for (std::size_t q = 0; q < N; ++q) near += std::abs(hint[q] - angles[q]);
+  if (near < 90.0) return;
+  EulerContinuation c = euler_continuation(std::span<const double>(angles, N), std::span<const double>(hint, N), three);
+  for (std::size_t q = 0; q < N; ++q)
+    if (held[q]) c.turns[q] = 0;
+  if (c.flip || c.turns[0] != 0 || c.turns[1] != 0 || c.turns[2] != 0) {
+    apply_continuation(c, std::span<double>(angles, N));
+    for (std::size_t q = 0; q < N; ++q) v[slot[q]] = angles[q];
   }
 }
+
+// A bone's rotation channels as continue_bone takes them.
+struct ContinuedBone {
+  std::size_t n;
+  int slot[3];
+  bool held[3];
+  bool three;
+};
 
 }  // namespace
 
 void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_t* fixed) const {
+  std::vector<ContinuedBone> bones;
+  bones.reserve(bones_.size());
+  // Per channel 1 if it is a bone's rotation, else 0: a frame whose rotations moved by less
+  // than 90° in all from the frame before is one where every bone's sum (continue_bone's
+  // `near`) is below 90° too, so no bone changes it. (Bounded a little below 90°: the sums,
+  // taken in another order, round differently.)
+  std::vector<double> rotation(std::size_t(channel_count_), 0.0);
   for (const BoneSolve& b : bones_) {
     const std::size_t n = b.matrix_axes.size();
     if (n == 0) continue;
     const std::vector<int>& axes = b.matrix_axes;
-    int slot[3];
-    bool any_fixed = false, held[3] = {false, false, false};
+    ContinuedBone c{n, {0, 0, 0}, {false, false, false}, false};
+    bool any_fixed = false;
     for (std::size_t q = 0; q < n; ++q) {
-      slot[q] = b.first_value + b.rotation_slots[q];
-      held[q] = fixed && fixed[slot[q]];
-      any_fixed = any_fixed || held[q];
+      c.slot[q] = b.first_value + b.rotation_slots[q];
+      c.held[q] = fixed && fixed[c.slot[q]];
+      any_fixed = any_fixed || c.held[q];
+      rotation[c.slot[q]] = 1.0;
     }
-    const bool three = !any_fixed && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
-    const std::size_t stride = static_cast<std::size_t>(channel_count_);
-    if (n == 3) continue_bone<3>(frames, count, stride, slot, held, three);
-    else if (n == 2) continue_bone<2>(frames, count, stride, slot, held, three);
-    else continue_bone<1>(frames, count, stride, slot, held, three);
+    c.three = !any_fixed && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
+    bones.push_back(c);
+  }
+  constexpr double kStill = 90.0 * (1 - 1e-9);
+  const std::size_t stride = static_cast<std::size_t>(channel_count_);
+  for (int f = 1; f < count; ++f) {
+    double* v = frames + std::size_t(f) * stride;
+    const double* previous = v - stride;
+    // In four sums, so that the adds do not wait on each other. NaN if any value is: then
+    // every bone looks for itself.
+    double sum[4] = {0, 0, 0, 0};
+    std::size_t c = 0;
+    for (; c + 4 <= stride; c += 4)
+      for (std::size_t k = 0; k < 4; ++k) sum[k] += rotation[c + k] * std::abs(v[c + k] - previous[c + k]);
+    for (; c < stride; ++c) sum[0] += rotation[c] * std::abs(v[c] - previous[c]);
+    if ((sum[0] + sum[1]) + (sum[2] + sum[3]) < kStill) continue;
+    for (const ContinuedBone& b : bones) {
+      if (b.n == 3) continue_bone<3>(v, previous, b.slot, b.held, b.three);
+      else if (b.n == 2) continue_bone<2>(v, previous, b.slot, b.held, b.three);
+      else continue_bone<1>(v, previous, b.slot, b.held, b.three);
+    }
   }
 }
 
