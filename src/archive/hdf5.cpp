@@ -332,19 +332,23 @@ Handle fixed_string_type(std::size_t size) {
   return t;
 }
 
-// Opens a 1-D fixed-length string dataset; returns its element size.
-std::size_t open_strings(hid_t parent, const std::string& name, Handle& ds, Handle& space, hsize_t& n) {
-  ds = open_dataset(parent, name);
-  Handle file_type(check(H5Dget_type(ds.get()), "type of " + name));
+// Opens a 1-D fixed-length string dataset and checks it as read_strings needs.
+StoredStrings open_strings(hid_t parent, const std::string& name) {
+  StoredStrings d;
+  d.dataset = open_dataset(parent, name);
+  Handle file_type(check(H5Dget_type(d.dataset.get()), "type of " + name));
   if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) != 0)
     throw ArchiveError("dataset '" + name + "': expected fixed-length strings");
-  space = Handle(check(H5Dget_space(ds.get()), "dataspace of " + name));
-  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
-  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
-  const std::size_t size = H5Tget_size(file_type.get());
-  if (size == 0 || size > (1u << 20)) throw ArchiveError("dataset '" + name + "': implausible string size");
-  check_stored(ds.get(), n, name);
-  return size;
+  d.space = Handle(check(H5Dget_space(d.dataset.get()), "dataspace of " + name));
+  if (H5Sget_simple_extent_ndims(d.space.get()) != 1) throw ArchiveError("dataset '" + name + "': expected one dimension");
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(d.space.get(), &n, nullptr);
+  d.length = n;
+  d.size = H5Tget_size(file_type.get());
+  if (d.size == 0 || d.size > (1u << 20)) throw ArchiveError("dataset '" + name + "': implausible string size");
+  check_stored(d.dataset.get(), n, name);
+  d.type = fixed_string_type(d.size);
+  return d;
 }
 }  // namespace
 
@@ -373,11 +377,12 @@ std::string fixed_string_value(const char* p, std::size_t size) {
   return std::string(p, size);
 }
 
-std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count,
-                                      std::uint64_t max_bytes) {
-  Handle ds, space;
-  hsize_t n = 0;
-  const std::size_t size = open_strings(parent, name, ds, space, n);
+StoredStrings open_stored_strings(hid_t parent, const std::string& name) { return open_strings(parent, name); }
+
+std::vector<std::string> read_strings(const StoredStrings& stored, const std::string& name, std::uint64_t first,
+                                      std::uint64_t count, std::uint64_t max_bytes) {
+  const std::uint64_t n = stored.length;
+  const std::size_t size = stored.size;
   if (first > n || count > n - first)
     throw ArchiveError("dataset '" + name + "': strings [" + std::to_string(first) + ", " + std::to_string(first + count) +
                        ") are outside its " + std::to_string(n));
@@ -387,18 +392,22 @@ std::vector<std::string> read_strings(hid_t parent, const std::string& name, std
                        " bytes are more than the memory limit of " + std::to_string(max_bytes) + " bytes (--max-memory)");
   std::vector<std::string> out;
   if (count == 0) return out;
-  Handle type = fixed_string_type(size);
   const hsize_t start = first, size_n = count;
-  check_status(H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &start, nullptr, &size_n, nullptr), "selection");
+  check_status(H5Sselect_hyperslab(stored.space.get(), H5S_SELECT_SET, &start, nullptr, &size_n, nullptr), "selection");
   Handle memory(check(H5Screate_simple(1, &size_n, nullptr), "dataspace"));
   std::string buffer(size * count, '\0');
-  check_status(H5Dread(ds.get(), type.get(), memory.get(), space.get(), H5P_DEFAULT, buffer.data()),
+  check_status(H5Dread(stored.dataset.get(), stored.type.get(), memory.get(), stored.space.get(), H5P_DEFAULT, buffer.data()),
                "cannot read dataset '" + name + "' (corrupt?)");
   out.reserve(count);
   for (hsize_t i = 0; i < count; ++i) {
     out.push_back(fixed_string_value(buffer.data() + i * size, size));
   }
   return out;
+}
+
+std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count,
+                                      std::uint64_t max_bytes) {
+  return read_strings(open_strings(parent, name), name, first, count, max_bytes);
 }
 
 std::vector<std::string> read_strings(hid_t parent, const std::string& name) {

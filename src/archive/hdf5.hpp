@@ -80,6 +80,15 @@ std::vector<std::string> read_strings(hid_t parent, const std::string& name);
 // `max_bytes` bounds the read buffer (count x the element size); a larger read is an error.
 std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count,
                                       std::uint64_t max_bytes = UINT64_MAX);
+// A string dataset opened and checked once, for many reads of it (a reader's per-motion texts).
+struct StoredStrings {
+  Handle dataset, space, type;  // the type: its elements' in memory
+  std::uint64_t length = 0;
+  std::size_t size = 0;         // bytes an element
+};
+StoredStrings open_stored_strings(hid_t parent, const std::string& name);
+std::vector<std::string> read_strings(const StoredStrings& stored, const std::string& name, std::uint64_t first,
+                                      std::uint64_t count, std::uint64_t max_bytes = UINT64_MAX);
 // One fixed-length element as read: the padding is the trailing NULs only. A NUL inside the
 // value stays in it (h5py reads it so too), for the checks to see, not cut the value short.
 std::string fixed_string_value(const char* p, std::size_t size);

@@ -28,7 +28,9 @@ class Hdf5Source final : public ArchiveSource {
     read_range_into(stored(dataset), dataset, native, first, count, out);
   }
   std::vector<std::string> read_strings(const std::string& dataset, std::uint64_t first, std::uint64_t count) override {
-    return archive::read_strings(file_.get(), dataset, first, count, memory_limit());
+    auto it = strings_.find(dataset);
+    if (it == strings_.end()) it = strings_.emplace(dataset, open_stored_strings(file_.get(), dataset)).first;
+    return archive::read_strings(it->second, dataset, first, count, memory_limit());
   }
 
   std::string string_attribute(const std::string& object, const std::string& name) override {
@@ -43,7 +45,8 @@ class Hdf5Source final : public ArchiveSource {
 
  private:
   // Each dataset opened (and its storage checked) once: the reader asks for a dataset's
-  // length, then reads it, often several ranges of it.
+  // length, then reads it, often several ranges of it (a string dataset too: a motion's
+  // layout is one of them, read per motion).
   const StoredDataset& stored(const std::string& dataset) {
     auto it = open_.find(dataset);
     if (it == open_.end()) it = open_.emplace(dataset, open_stored_dataset(file_.get(), dataset)).first;
@@ -63,6 +66,7 @@ class Hdf5Source final : public ArchiveSource {
   std::string path_;
   Handle file_;
   std::map<std::string, StoredDataset> open_;  // closed before file_ (declared after it)
+  std::map<std::string, StoredStrings> strings_;
 };
 
 }  // namespace
