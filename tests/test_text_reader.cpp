@@ -112,3 +112,26 @@ TEST(TextReader, NumbersWithSignificantDigitsAreToCharsText) {
       ASSERT_NO_FATAL_FAILURE(expect_same(v, digits));
 }
 
+TEST(TextReader, NumbersFitTheRoomTheWritersGiveThem) {
+  // number_chars(digits) is what the AMC and BVH writers leave a number: the longest texts
+  // (negative, "-0.000…", the largest exponents, subnormals, infinities) fit, for every count.
+  std::mt19937_64 random(5);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-330, 308);
+  for (int digits = 0; digits <= 17; ++digits) {
+    int longest = 0;
+    auto measure = [&](double v) {
+      char buf[kNumberChars + 16];
+      longest = std::max(longest, static_cast<int>(write_number(buf, v, digits) - buf));
+    };
+    for (double v : {-1.2345678901234567e-308, -4.9406564584124654e-324, -1.7976931348623157e308, -0.00012345678901234567,
+                     -0.0, -HUGE_VAL, std::nan(""), -1e-5, -123456789012345678.0})
+      measure(v);
+    for (int i = 0; i < 20000; ++i) measure(unit(random) * std::pow(10.0, exponent(random)));
+    EXPECT_LE(longest, number_chars(digits)) << digits << " digits";
+    if (digits > 0) {
+      EXPECT_GE(longest, number_chars(digits) - 2) << digits << " digits: the bound is near";
+    }
+  }
+}
+

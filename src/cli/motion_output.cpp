@@ -27,21 +27,21 @@ void write_motion_file(const Motion& motion, const OutputFolder& folder, const s
     // (Not one expression: `is_amc ? converted : motion` would copy the motion.)
     folder.write(relative, is_amc ? write_bvh(amc_to_bvh(motion).motion) : write_bvh(motion));
   } else if (ext == ".amc") {
-    Motion amc = motion;
-    if (!is_amc) {
-      // ASF translates only its root: a BVH joint whose position channels change cannot be
-      // written as AMC. Said, not written off by centimetres.
-      Conversion c = bvh_to_amc(motion);
-      const ConversionError e = conversion_error(motion, c);
-      if (e.max_cm > 1e-3)
-        throw FormatLimitError(folder.path() + "/" + relative + ": as AMC, joint " + motion.skeleton->bones[e.bone].name +
-                               " would move by up to " + std::to_string(e.max_cm) +
-                               " cm (its position channels change; ASF translates only its root): write it as .bvh");
-      amc = std::move(c.motion);
-    }
-    const std::string asf_relative = relative.substr(0, relative.size() - ext.size()) + ".asf";
-    folder.write(asf_relative, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
-    folder.write(relative, write_amc(amc));
+    auto write_as_amc = [&](const Motion& amc) {  // (an AMC motion as it is: no copy of it)
+      const std::string asf_relative = relative.substr(0, relative.size() - ext.size()) + ".asf";
+      folder.write(asf_relative, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
+      folder.write(relative, write_amc(amc));
+    };
+    if (is_amc) return write_as_amc(motion);
+    // ASF translates only its root: a BVH joint whose position channels change cannot be
+    // written as AMC. Said, not written off by centimetres.
+    const Conversion c = bvh_to_amc(motion);
+    const ConversionError e = conversion_error(motion, c);
+    if (e.max_cm > 1e-3)
+      throw FormatLimitError(folder.path() + "/" + relative + ": as AMC, joint " + motion.skeleton->bones[e.bone].name +
+                             " would move by up to " + std::to_string(e.max_cm) +
+                             " cm (its position channels change; ASF translates only its root): write it as .bvh");
+    write_as_amc(c.motion);
   } else {
     throw UsageError(folder.path() + "/" + relative + ": expected a .amc, .bvh or .csv name");
   }

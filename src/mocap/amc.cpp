@@ -387,7 +387,7 @@ std::string write_amc(const Motion& motion) {
   std::size_t longest_frame = 32;  // its number and newline
   for (int bone : order)
     longest_frame += sk.bones[static_cast<std::size_t>(bone)].name.size() + 1 +
-                     sk.bones[static_cast<std::size_t>(bone)].dofs.size() * (kNumberChars + 1);
+                     sk.bones[static_cast<std::size_t>(bone)].dofs.size() * (number_chars(motion.significant_digits) + 1);
   reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
   for (int f = 0; f < motion.frame_count; ++f) {
     const std::size_t at = out.size();

@@ -186,11 +186,12 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
     }
   }
   const int digits = motion.significant_digits;
-  reserve_lines(out, static_cast<std::size_t>(motion.frame_count), channels * (kNumberChars + 1) + 1);
+  const std::size_t longest_frame = channels * (number_chars(digits) + 1) + 1;
+  reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
   for (int f = 0; f < motion.frame_count; ++f) {
     const double* row = motion.frame(f);
     const std::size_t at = out.size();
-    out.resize(at + channels * (kNumberChars + 1) + 1);
+    out.resize(at + longest_frame);
     char* const begin = out.data() + at;
     char* p = begin;
     auto put = [&](double v) {

@@ -79,6 +79,12 @@ void append_number(std::string& out, double v, int significant_digits);
 // rows: one append a row, not one a number).
 inline constexpr int kNumberChars = 32;
 char* write_number(char* p, double v, int significant_digits);
+// The most characters write_number writes with `significant_digits` of 1 to 17 (%g's: a sign,
+// "0.000" or an exponent of up to "e-308" around the digits), else kNumberChars: a writer's
+// row needs no more, and what it reserves for a motion is then near its size.
+constexpr int number_chars(int significant_digits) {
+  return significant_digits >= 1 && significant_digits <= 17 ? significant_digits + 8 : kNumberChars;
+}
 
 // Makes room in `out` for `lines` more lines of at most `longest_line` characters, the
 // writers' frames: reserved at once (up to 256 MB; more grows as strings do), the string
