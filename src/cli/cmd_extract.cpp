@@ -83,7 +83,8 @@ int run_extract(const ExtractOptions& o) {
   const auto limit = limit_threads(o.threads);
   const auto start = std::chrono::steady_clock::now();
   // An ArchiveError, output error or format limit leaves through main (exit 6, 5, 2).
-  archive::ArchiveReader reader(o.archive, o.max_memory);
+  auto owned = std::make_shared<archive::ArchiveReader>(o.archive, o.max_memory);
+  archive::ArchiveReader& reader = *owned;
   // Into a folder, each motion under its stored name (checked by the reader: a relative
   // path with no way out); else the one file the user named.
   const bool into_folder = fs::is_directory(o.output);
@@ -153,6 +154,7 @@ int run_extract(const ExtractOptions& o) {
   progress.update({"extract", wanted.size(), wanted.size(), frames_total, frames_total});
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::fprintf(stderr, "mocapz: extracted %zu motion(s) in %.1f ms\n", wanted.size(), ms);
+  keep_until_exit(std::move(owned));
   return exit_code::kOk;
 }
 

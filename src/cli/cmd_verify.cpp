@@ -42,7 +42,8 @@ int run_verify(const VerifyOptions& o) {
   const auto limit = limit_threads(o.threads);
   int problems = 0;
   // An ArchiveError leaves through main (exit 6).
-  archive::ArchiveReader reader(o.archive, o.max_memory);
+  auto owned = std::make_shared<archive::ArchiveReader>(o.archive, o.max_memory);
+  archive::ArchiveReader& reader = *owned;
   reader.check_all_datasets();
   reader.manifest();
   const double tolerance = reader.settings().tolerance_cm;
@@ -133,6 +134,7 @@ int run_verify(const VerifyOptions& o) {
   }
   std::printf("verify: %d motions, %d problem(s); checksums and structure %s; tolerance %.3g cm\n", n, problems,
               "ok", tolerance);
+  keep_until_exit(std::move(owned));
   return problems == 0 ? exit_code::kOk : exit_code::kCorrupt;
 }
 

@@ -29,6 +29,12 @@ void add_max_memory_option(CLI::App& app, std::uint64_t& bytes);
 // `mocapz --version`: the program and its libraries' versions, as linked (version.cpp).
 std::string version_text();
 
+// Keeps `object` (an archive reader: its open HDF5 file, caches, bases) to the process's end, for
+// a command that reads archives: it leaves with _exit once its work is done (main.cpp), so
+// taking the object apart would be work for nothing (≈ 0.4 ms of a one-motion extract).
+// Destroyed normally where the process ends normally (under AddressSanitizer).
+void keep_until_exit(std::shared_ptr<void> object);
+
 // The error that left a command, on stderr; its exit code (docs/STRUCTURE.md "Errors"; main.cpp).
 int report_error(const std::exception_ptr& error);
 

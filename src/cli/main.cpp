@@ -6,6 +6,8 @@
 #include <exception>
 #include <ios>
 #include <map>
+#include <memory>
+#include <vector>
 
 #include "archive/archive_error.hpp"
 #include "mocap/error.hpp"
@@ -23,6 +25,11 @@ constexpr bool kLeaveQuickly = false;
 constexpr bool kLeaveQuickly = true;
 #endif
 
+std::vector<std::shared_ptr<void>>& kept_until_exit() {
+  static std::vector<std::shared_ptr<void>> kept;
+  return kept;
+}
+
 int failed(const std::exception& e, int code) {
   std::fprintf(stderr, code == mocapz::exit_code::kInternal ? "mocapz: internal error: %s\n" : "mocapz: error: %s\n",
                e.what());
@@ -30,6 +37,8 @@ int failed(const std::exception& e, int code) {
 }
 
 }  // namespace
+
+void mocapz::cli::keep_until_exit(std::shared_ptr<void> object) { kept_until_exit().push_back(std::move(object)); }
 
 // docs/STRUCTURE.md "Errors": each error type that leaves a command, and its exit code.
 int mocapz::cli::report_error(const std::exception_ptr& error) {
@@ -107,6 +116,7 @@ int main(int argc, char** argv) {
       // one-motion extract (docs/PIPELINE.md "Process start"). An archive writer's HDF5
       // file is left to HDF5's own close.
       if (kLeaveQuickly && !command.writes_archive && std::fflush(nullptr) == 0) _exit(code);
+      kept_until_exit().clear();  // (before the libraries' exit handlers: HDF5's closes its files)
       return code;
     }
   } catch (const std::exception&) {
