@@ -271,12 +271,12 @@ std::vector<std::uint8_t> write_fixups(FixupModel& model, const Skeleton& skelet
 namespace {
 
 // code_frames' walk for reading, written for the decoder's hot loop. Which symbols follow a
-// bone's group symbol is data the branch predictor cannot guess, so nothing branches on it:
-// per bone, its group symbols are read, then its changing channels appended to a list (each
-// group of three dofs through a table of its mask's set bits, three stores whichever they
-// are) and its channels marked fixed or not; then the changes of that list are read; then the
-// frame goes to `sink`, kept as records (RecordSink) or added to decoded channels at once
-// (ApplySink).
+// bone's group symbol is data the branch predictor cannot guess, so the walk branches on it
+// only where a bone of more than three dofs has more groups: per bone, its group symbols are
+// read, then its changing channels appended to a list (each group of three dofs through a
+// table of its mask's set bits, three stores whichever they are) and its channels marked
+// fixed or not; then the changes of that list are read; then the frame goes to `sink`, kept
+// as records (RecordSink) or added to decoded channels at once (ApplySink).
 struct WalkBone {
   int bone, dofs, channel, groups;
   SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
