@@ -15,8 +15,11 @@
 #include <cstdint>
 #include <cstring>
 #include <vector>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #if defined(__x86_64__)
-#include <immintrin.h>
+#include <immintrin.h>  // Avx2Lanes
 #endif
 
 namespace mocapz::codec {
