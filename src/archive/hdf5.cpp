@@ -331,9 +331,10 @@ Handle fixed_string_type(std::size_t size) {
   check_status(H5Tset_cset(t.get(), H5T_CSET_UTF8), "string type");
   return t;
 }
+}  // namespace
 
-// Opens a 1-D fixed-length string dataset and checks it as read_strings needs.
-StoredStrings open_strings(hid_t parent, const std::string& name) {
+// A 1-D fixed-length string dataset, checked as read_strings needs.
+StoredStrings open_stored_strings(hid_t parent, const std::string& name) {
   StoredStrings d;
   d.dataset = open_dataset(parent, name);
   Handle file_type(check(H5Dget_type(d.dataset.get()), "type of " + name));
@@ -350,7 +351,6 @@ StoredStrings open_strings(hid_t parent, const std::string& name) {
   d.type = fixed_string_type(d.size);
   return d;
 }
-}  // namespace
 
 void write_strings(hid_t parent, const std::string& name, const std::vector<std::string>& texts) {
   std::size_t size = 1;
@@ -376,8 +376,6 @@ std::string fixed_string_value(const char* p, std::size_t size) {
   while (size > 0 && p[size - 1] == '\0') --size;
   return std::string(p, size);
 }
-
-StoredStrings open_stored_strings(hid_t parent, const std::string& name) { return open_strings(parent, name); }
 
 std::vector<std::string> read_strings(const StoredStrings& stored, const std::string& name, std::uint64_t first,
                                       std::uint64_t count, std::uint64_t max_bytes) {
@@ -407,7 +405,7 @@ std::vector<std::string> read_strings(const StoredStrings& stored, const std::st
 
 std::vector<std::string> read_strings(hid_t parent, const std::string& name, std::uint64_t first, std::uint64_t count,
                                       std::uint64_t max_bytes) {
-  return read_strings(open_strings(parent, name), name, first, count, max_bytes);
+  return read_strings(open_stored_strings(parent, name), name, first, count, max_bytes);
 }
 
 std::vector<std::string> read_strings(hid_t parent, const std::string& name) {

@@ -27,6 +27,10 @@ ChannelSolver::ChannelSolver(const Skeleton& skeleton, AngleMath math)
       if (is_length(b.dofs[i])) s.length_slot = static_cast<int>(i);
     bones_.push_back(std::move(s));
   }
+  rotation_weight_.assign(std::size_t(channel_count_), 0.0);
+  for (const BoneSolve& b : bones_)
+    if (!b.matrix_axes.empty())
+      for (const int slot : b.rotation_slots) rotation_weight_[std::size_t(b.first_value + slot)] = 1.0;
 }
 
 namespace {
@@ -206,11 +210,6 @@ struct ContinuedBone {
 void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_t* fixed) const {
   std::vector<ContinuedBone> bones;
   bones.reserve(bones_.size());
-  // Per channel 1 if it is a bone's rotation, else 0: a frame whose rotations moved by less
-  // than 90° in all from the frame before is one where every bone's sum (continue_bone's
-  // `near`) is below 90° too, so no bone changes it. (Bounded a little below 90°: the sums,
-  // taken in another order, round differently.)
-  std::vector<double> rotation(std::size_t(channel_count_), 0.0);
   for (const BoneSolve& b : bones_) {
     const std::size_t n = b.matrix_axes.size();
     if (n == 0) continue;
@@ -221,11 +220,14 @@ void ChannelSolver::make_continuous(double* frames, int count, const std::uint8_
       c.slot[q] = b.first_value + b.rotation_slots[q];
       c.held[q] = fixed && fixed[c.slot[q]];
       any_fixed = any_fixed || c.held[q];
-      rotation[c.slot[q]] = 1.0;
     }
     c.three = !any_fixed && n == 3 && axes[0] != axes[1] && axes[1] != axes[2] && axes[0] != axes[2];
     bones.push_back(c);
   }
+  // A frame whose rotations moved by less than 90° in all from the frame before is one where
+  // every bone's sum (continue_bone's `near`) is below 90° too, so no bone changes it. (Bounded
+  // a little below 90°: the sums, taken in another order, round differently.)
+  const std::vector<double>& rotation = rotation_weight_;
   constexpr double kStill = 90.0 * (1 - 1e-9);
   const std::size_t stride = static_cast<std::size_t>(channel_count_);
   for (int f = 1; f < count; ++f) {

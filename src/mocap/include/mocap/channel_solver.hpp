@@ -85,6 +85,7 @@ class ChannelSolver {
   int channel_count_;
   double cm_per_unit_;
   std::vector<BoneSolve> bones_;
+  std::vector<double> rotation_weight_;  // per channel: 1 if a bone's rotation (make_continuous), else 0
 };
 
 }  // namespace mocapz
