@@ -23,6 +23,12 @@ constexpr int kClasses = 17;      // |v| < 2^17: class n = bit_width(|v|), 1..17
 constexpr int kSymbols = 1 + 2 * kClasses;  // 0; +class 1..17; −class 1..17
 constexpr int kMaxCodeLength = 12;          // the decoder's table: 2^12 entries
 constexpr int kHeaderBytes = (kSymbols + 1) / 2;  // code lengths, a nibble each
+// The fast table's window: codes with their extra bits within 10 bits are 96 % of a real
+// basis's entries (the ×5 database's 156-component one), and its 9 × 2 KiB stay in the L1
+// cache, where an entry's lookup is the step its successor waits on (12 bits: 1.20 ms for
+// that basis, 10: 1.01, 9: 1.09).
+constexpr int kFastBits = 10;
+static_assert(kFastBits <= 11, "a fast entry's change (< 2^(kFastBits − 1)) times 16 fits its int16");
 
 int symbol_of(std::int64_t v, int& extra_bits, std::uint32_t& extra) {
   if (v == 0) return extra_bits = 0, 0;
@@ -111,12 +117,13 @@ class BitWriter {
 };
 
 // Reads MSB-first bits through one unaligned 64-bit load per entry (the bytes are copied
-// with 16 zero bytes after them, so neither its load nor BitBuffer's, up to 7 bytes ahead of
-// the position, leaves the buffer): ≥ 57 bits in view.
+// with zero bytes after them, at least 16, so neither its load nor BitBuffer's, up to 7 bytes
+// ahead of the position, leaves the buffer): ≥ 57 bits in view.
 class BitReader {
  public:
-  BitReader(const std::uint8_t* data, std::size_t size) : bytes_(data, data + size), size_bits_(8 * std::uint64_t(size)) {
-    bytes_.resize(size + 16, 0);
+  BitReader(const std::uint8_t* data, std::size_t size, std::size_t padding = 16)
+      : bytes_(data, data + size), size_bits_(8 * std::uint64_t(size)) {
+    bytes_.resize(size + padding, 0);
   }
   // The next bits, left-aligned (zeros past the end); valid while !overrun().
   std::uint64_t window() const {
@@ -220,19 +227,26 @@ std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dime
 
 namespace {
 
-// The stream's entries in order, each handed to store(component, index, value) once checked.
+// The stream's entries in order, each handed to store(component, index, value); a row's
+// values are checked once the row is read (a corrupt stream throws before the store's
+// caller sees any of it).
 template <typename Store>
 void read_entries(const std::uint8_t* bytes, std::size_t size, int components, int dimension, int rows_per_clip,
                   const std::uint8_t* shifts, int basis_bits, Store&& store) {
   MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
   const int width = dimension / rows_per_clip;
-  const std::int64_t limit = std::int64_t(1) << (basis_bits - 1);
-  BitReader in(bytes, size);
+  // A row is read before its end is checked: its entries take at most 28 bits each
+  // (kMaxCodeLength + 16 extra bits), so that many zero bytes follow the copy.
+  BitReader in(bytes, size, 4 * std::size_t(width) + 32);
   // Per context: for every 12-bit window, what the code that starts it says — its length
   // (bits 0–3; 0: no code does, a corrupt stream if met), its extra bits e (4–8), sign (9)
   // whether the value is not 0 (10) and the bits it takes in all (11–15) — so an entry
-  // decodes without a branch on its value.
+  // decodes without a branch on its value. And the fast table, by the first kFastBits bits:
+  // where a code and its extra bits lie within them, the change itself and the bits it takes
+  // ((change << 4) | bits: one load an entry, no arithmetic on the class); 0 where they do
+  // not (the first table then says).
   std::vector<std::uint16_t> table(std::size_t(kRowContexts) << kMaxCodeLength, 0);
+  std::vector<std::int16_t> fast(std::size_t(kRowContexts) << kFastBits, 0);
   for (int c = 0; c < kRowContexts; ++c) {
     std::array<std::uint8_t, kSymbols> lengths{};
     for (int s = 0; s < 2 * kHeaderBytes; ++s) {
@@ -244,6 +258,7 @@ void read_entries(const std::uint8_t* bytes, std::size_t size, int components, i
     std::array<std::uint32_t, kSymbols> codes{};
     if (!canonical_codes(lengths, codes)) throw CorruptStreamError("corrupt basis stream: not a prefix code");
     std::uint16_t* t = table.data() + (std::size_t(c) << kMaxCodeLength);
+    std::int16_t* f = fast.data() + (std::size_t(c) << kFastBits);
     for (int s = 0; s < kSymbols; ++s) {
       if (lengths[s] == 0) continue;
       const int n = s > kClasses ? s - kClasses : s;  // class; 0 for the value 0
@@ -253,14 +268,21 @@ void read_entries(const std::uint8_t* bytes, std::size_t size, int components, i
       const int free_bits = kMaxCodeLength - lengths[s];
       const std::uint32_t first = codes[s] << free_bits;
       for (std::uint32_t k = 0; k < (1u << free_bits); ++k) t[first + k] = what;
+      if (lengths[s] + extra_bits > kFastBits) continue;
+      const int fast_free = kFastBits - lengths[s];
+      for (std::uint32_t k = 0; k < (1u << fast_free); ++k) {
+        const std::int32_t m = n > 0 ? static_cast<std::int32_t>((1u << extra_bits) | k >> (fast_free - extra_bits)) : 0;
+        const std::int32_t change = s > kClasses ? -m : m;
+        f[(codes[s] << fast_free) + k] = static_cast<std::int16_t>(change * 16 + lengths[s] + extra_bits);
+      }
     }
   }
   // Per column: the previous row's value (unshifted) and the table of its context; both 0
   // on a component's first row (no prediction, context 0).
   std::vector<std::int64_t> row(width);
   std::vector<std::uint32_t> row_table(width);
-  std::array<std::uint32_t, 129> table_of_above{};  // context_of(1, v) << 12 by min(|v|, 128)
-  for (int v = 0; v <= 128; ++v) table_of_above[v] = static_cast<std::uint32_t>(context_of(1, v)) << kMaxCodeLength;
+  std::array<std::uint32_t, 129> table_of_above{};  // context_of(1, v) << kFastBits by min(|v|, 128)
+  for (int v = 0; v <= 128; ++v) table_of_above[v] = static_cast<std::uint32_t>(context_of(1, v)) << kFastBits;
   BitBuffer bits(in);
   std::uint64_t entry = 0;
   for (int j = 0; j < components; ++j) {
@@ -270,26 +292,36 @@ void read_entries(const std::uint8_t* bytes, std::size_t size, int components, i
     std::fill(row_table.begin(), row_table.end(), 0);
     for (int r = 0; r < rows_per_clip; ++r) {
       const int row_start = r * width;
+      std::uint64_t magnitudes = 0;  // the row's |values| OR-ed: each < 2^k iff this is
       for (int i = 0; i < width; ++i) {
         // ≥ 56 bits in view after a refill: two entries' codes (≤ 12 bits) and extra bits (≤ 16).
         if ((entry++ & 1) == 0) bits.refill();
         const std::uint64_t w = bits.peek();
-        const std::uint16_t what = table[row_table[i] + (w >> (64 - kMaxCodeLength))];
-        const int length = what & 15, e = (what >> 4) & 31;
-        if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
-        const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
-        const std::int64_t m =
-            static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
-        const std::int64_t negative = (what >> 9) & 1;
-        bits.consume(what >> 11);
-        if (bits.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
-        const std::int64_t v = row[i] + ((m ^ -negative) + negative);  // |d| < 2^17 and |row| < 2^15: no overflow
-        const std::int64_t value = v * (std::int64_t(1) << shift);
-        if (value <= -limit || value >= limit) throw CorruptStreamError("corrupt basis stream: entry out of range");
+        const std::uint32_t at = row_table[i] + static_cast<std::uint32_t>(w >> (64 - kFastBits));
+        std::int64_t change = fast[at] >> 4;
+        int used = fast[at] & 15;
+        if (used == 0) [[unlikely]] {  // a long code or many extra bits (a large change)
+          const std::uint16_t what = table[(row_table[i] >> kFastBits << kMaxCodeLength) + (w >> (64 - kMaxCodeLength))];
+          const int length = what & 15, e = (what >> 4) & 31;
+          if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
+          const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
+          const std::int64_t m =
+              static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
+          const std::int64_t negative = (what >> 9) & 1;
+          change = (m ^ -negative) + negative;
+          used = what >> 11;
+        }
+        bits.consume(used);
+        const std::int64_t v = row[i] + change;  // |change| < 2^17 and |row| < 2^15 (the row above checked)
+        const std::uint64_t magnitude = static_cast<std::uint64_t>(v < 0 ? -v : v);
+        magnitudes |= magnitude;
         row[i] = v;
-        row_table[i] = table_of_above[std::min<std::int64_t>(v < 0 ? -v : v, 128)];
-        store(j, row_start + i, static_cast<std::int16_t>(value));
+        row_table[i] = table_of_above[std::min<std::uint64_t>(magnitude, 128)];
+        store(j, row_start + i, static_cast<std::int16_t>(v * (std::int64_t(1) << shift)));
       }
+      if (bits.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
+      // |v · 2^shift| < 2^(basis_bits − 1), the basis range, iff |v| < 2^(basis_bits − 1 − shift).
+      if (magnitudes >> (basis_bits - 1 - shift) != 0) throw CorruptStreamError("corrupt basis stream: entry out of range");
     }
   }
 }
