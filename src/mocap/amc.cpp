@@ -384,7 +384,7 @@ std::string write_amc(const Motion& motion) {
     for (std::size_t i = 0; i < sk.bones[b].dofs.size(); ++i)
       rotation[static_cast<std::size_t>(offsets[b]) + i] = is_rotation(sk.bones[b].dofs[i]);
 
-  std::size_t longest_frame = 32;  // its number and newline
+  std::size_t longest_frame = 32 + kNumberChars;  // its number and newline, write_number's slack
   for (int bone : order)
     longest_frame += sk.bones[static_cast<std::size_t>(bone)].name.size() + 1 +
                      sk.bones[static_cast<std::size_t>(bone)].dofs.size() * (number_chars(motion.significant_digits) + 1);

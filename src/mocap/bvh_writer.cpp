@@ -186,7 +186,7 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
     }
   }
   const int digits = motion.significant_digits;
-  const std::size_t longest_frame = channels * (number_chars(digits) + 1) + 1;
+  const std::size_t longest_frame = channels * (number_chars(digits) + 1) + 1 + kNumberChars;  // + write_number's slack
   reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
   for (int f = 0; f < motion.frame_count; ++f) {
     const double* row = motion.frame(f);

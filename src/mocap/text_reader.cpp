@@ -194,8 +194,10 @@ char* general_digits(char* buf, double v, int digits) {
   if (std::abs(fraction - 0.5) <= x * 0x1p-52) return nullptr;
   m += fraction > 0.5;
   if (static_cast<double>(m) >= high) m /= 10, ++e;  // 9.9999996 → 10.0000
-  // The digits two at a time (m < 10^15); up to 8 as two independent halves of 4.
-  char digit_buffer[16];
+  // The digits two at a time (m < 10^15); up to 8 as two independent halves of 4. '0's
+  // after them: the fixed-width copies below read past the digits kept.
+  char digit_buffer[32];
+  std::memset(digit_buffer + 8, '0', 24);
   const char* digit_text = digit_buffer;
   int kept = digits;  // trailing zeros go (to_chars' general form without '#')
   if (digits <= 8) {
@@ -222,21 +224,21 @@ char* general_digits(char* buf, double v, int digits) {
   char* p = buf;
   *p = '-';
   p += v < 0;
-  if (e >= -4 && e < digits) {  // fixed
-    if (e < 0) {
-      std::memcpy(p, "0.0000", static_cast<std::size_t>(1 - e));  // "0." and −e−1 zeros
-      p += 1 - e;
-      std::memcpy(p, digit_text, static_cast<std::size_t>(kept));
-      return p + kept;
-    }
-    std::memcpy(p, digit_text, static_cast<std::size_t>(e + 1));
-    p += e + 1;
-    if (kept > e + 1) {
-      *p++ = '.';
-      std::memcpy(p, digit_text + e + 1, static_cast<std::size_t>(kept - e - 1));
-      p += kept - e - 1;
-    }
-    return p;
+  // Fixed form in copies of one width (16 bytes, past the end within kNumberChars): the
+  // lengths of a number's parts vary from number to number, and copies of their own length
+  // branched on each (a 546-frame BVH motion's 72,072 numbers: 1.35 → 1.13 ms).
+  if (e >= -4 && e < 0) {  // "0.", −e−1 zeros, the digits
+    std::memcpy(p, "0.00000000000000", 16);
+    p += 1 - e;
+    std::memcpy(p, digit_text, 16);
+    return p + kept;
+  }
+  if (e >= 0 && e < digits) {  // the integer digits, then '.' and the rest when any are kept
+    std::memcpy(p, digit_text, 16);
+    p[e + 1] = '.';
+    std::memcpy(p + e + 2, digit_text + e + 1, 16);
+    const int fraction = kept - e - 1;
+    return p + e + 1 + (fraction > 0 ? fraction + 1 : 0);
   }
   *p++ = digit_text[0];  // scientific
   if (kept > 1) {

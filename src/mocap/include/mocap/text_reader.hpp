@@ -76,14 +76,16 @@ void append_number(std::string& out, double v);
 // ("9.37216", "6.33626e-15"); 0: the shortest exact text, as above.
 void append_number(std::string& out, double v, int significant_digits);
 // The same text written at `p`, which has room for kNumberChars; returns its end (the writers'
-// rows: one append a row, not one a number).
-inline constexpr int kNumberChars = 32;
+// rows: one append a row, not one a number). What lies past the end within those
+// kNumberChars may be written too (fixed-width copies): a writer gives its row that slack.
+inline constexpr int kNumberChars = 48;
 char* write_number(char* p, double v, int significant_digits);
 // The most characters write_number writes with `significant_digits` of 1 to 17 (%g's: a sign,
-// "0.000" or an exponent of up to "e-308" around the digits), else kNumberChars: a writer's
-// row needs no more, and what it reserves for a motion is then near its size.
+// "0.000" or an exponent of up to "e-308" around the digits), else 32 (the shortest exact
+// form has at most 24): a writer's row needs no more, and what it reserves for a motion is
+// then near its size.
 constexpr int number_chars(int significant_digits) {
-  return significant_digits >= 1 && significant_digits <= 17 ? significant_digits + 8 : kNumberChars;
+  return significant_digits >= 1 && significant_digits <= 17 ? significant_digits + 8 : 32;
 }
 
 // Makes room in `out` for `lines` more lines of at most `longest_line` characters, the
