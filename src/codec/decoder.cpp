@@ -180,6 +180,16 @@ MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& m
 }
 
 // Scratch space of one task, reused from run to run: no allocation per frame or clip.
+// Grows `v` to at least n elements (a thread's scratch: shrinking and growing it again would
+// zero the difference each time).
+template <typename T>
+void at_least(std::vector<T>& v, std::size_t n) {
+  if (v.size() < n) v.resize(n);
+}
+
+// A thread's (decode_runs): kept from motion to motion, so its buffers are grown, never
+// allocated, zeroed and given back again (fresh scratch per range of runs: every motion of
+// the shared data decoded in process 93.7 → 89.7 ms, best of 5).
 struct RunScratch {
   std::vector<std::int64_t> sums;       // per covering clip: Σ basis_q · coefficient_q, exact
   std::vector<std::int32_t> packed;     // BasisPanels::multiply's
@@ -200,7 +210,7 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
   const int D = rows * 3 * markers;
   const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
   const int n = last_clip - first_clip + 1;
-  s.sums.resize(std::size_t(n) * D);
+  at_least(s.sums, std::size_t(n) * D);
   for (int i = 0; i < n;) {  // batches of consecutive clips of one cluster; a mean-only clip has none
     if (shape.mean_only[first_clip + i]) {
       ++i;
@@ -219,7 +229,7 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     cl.panels.multiply(q, count, out, s.packed);
     i += count;
   }
-  s.sum.resize(std::size_t(end - begin) * markers);  // zeroed below for the frames solved
+  at_least(s.sum, std::size_t(end - begin) * markers);  // zeroed below for the frames solved
   for (int f = begin; f < end; ++f)
     if (!s.reused[f - begin]) std::fill_n(s.sum.data() + std::size_t(f - begin) * markers, markers, Eigen::Vector3d::Zero());
   const double scale = std::ldexp(1.0, -(codebook.basis_bits - 1)) * codebook.coefficient_step_cm;
@@ -233,7 +243,7 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     // Bezier), each marker after marker (x, y, z): element e is mean + scale · sum.
     const ClusterModel& cl = codebook.clusters[motion.cluster[c]];
     const std::int64_t* sum = s.sums.data() + std::size_t(i) * D;
-    s.vector.resize(D);
+    at_least(s.vector, D);
     if (shape.mean_only[c]) {  // its sums are 0: the same sum as for any other clip, without them
       const double zero = 0.0 * scale;
       for (int e = 0; e < D; ++e) s.vector[e] = double(cl.mean_q[e]) * codebook.mean_step_cm + zero;
@@ -243,7 +253,7 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
     const ClipAnchor anchor = clip_anchor(settings, motion, c);
     const Eigen::Matrix3d turn = axis_rotation(1, anchor.yaw_deg, AngleMath::Portable);  // from_anchor
     const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
-    s.sample.resize(stride);
+    at_least(s.sample, stride);
     for (int t = t_begin; t < t_end; ++t) {
       // Not needed: a reused frame, or a join that is the later clip's alone.
       if (s.reused[first + t - begin]) continue;
@@ -306,7 +316,7 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
   reuse_mean_clips(settings, codebook, motion, shape, mean, begin, end, s, out);
   const ChannelSolver& solver = shape.layout.solver();
   const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
-  s.lane_markers.resize(markers);
+  at_least(s.lane_markers, markers);
   s.spare.assign(channels, 0.0);
   const int solved = static_cast<int>(s.solved.size());
   for (int i0 = 0; i0 < solved; i0 += kLanes) {  // frames are solved on their own: kLanes at once
@@ -338,7 +348,7 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
   const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bezier, frame_cover(shape, first_frame, L).clip,
                                                frame_cover(shape, last_frame, L).clip);
   auto runs = [&](const tbb::blocked_range<int>& r) {
-    RunScratch scratch;
+    thread_local RunScratch scratch;  // (decode_run waits on no task: never in use twice on a thread)
     for (int run = r.begin(); run < r.end(); ++run)
       decode_run(settings, codebook, motion, shape, bezier, mean, run,
                  values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
