@@ -270,20 +270,25 @@ TEST(DecodeSimd, BasisProductIsExactOnEveryTargetIncludingWideSums) {
 }
 
 // The reader's check on decoded values (archive_reader.cpp): every NaN and infinity counted,
-// no finite value (the largest, the smallest normal and subnormal, zeros of both signs).
+// no finite value (the largest, the smallest normal and subnormal, zeros of both signs), on
+// every SIMD target this machine has.
 TEST(DecodeCheck, CountNonFiniteCountsEveryNanAndInfinityAndNoFiniteValue) {
-  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
-  const std::vector<double> finite = {0.0, -0.0, 1.0, -2.5, std::numeric_limits<double>::max(),
-                                      -std::numeric_limits<double>::max(), std::numeric_limits<double>::min(),
-                                      std::numeric_limits<double>::denorm_min(), 1e308, -1e-308};
-  EXPECT_EQ(codec::count_non_finite(finite), 0u);
-  std::vector<double> mixed = finite;
-  mixed.insert(mixed.begin() + 3, {inf, -inf, nan, -nan, std::numeric_limits<double>::signaling_NaN(),
-                                   std::bit_cast<double>(0x7ff0000000000001ULL), std::bit_cast<double>(0xfff8000000000000ULL)});
-  EXPECT_EQ(codec::count_non_finite(mixed), 7u);
-  for (std::size_t i = 0; i < 67; ++i) {  // one bad value anywhere in a vector of any length
-    std::vector<double> v(67, 1.0);
-    v[i] = nan;
-    EXPECT_EQ(codec::count_non_finite(v), 1u) << i;
+  for (const codec::SimdTarget target : codec::available_simd_targets()) {
+    SCOPED_TRACE(codec::simd_target_name(target));
+    const codec::ForcedSimdTarget forced(target);
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<double> finite = {0.0, -0.0, 1.0, -2.5, std::numeric_limits<double>::max(),
+                                        -std::numeric_limits<double>::max(), std::numeric_limits<double>::min(),
+                                        std::numeric_limits<double>::denorm_min(), 1e308, -1e-308};
+    EXPECT_EQ(codec::count_non_finite(finite), 0u);
+    std::vector<double> mixed = finite;
+    mixed.insert(mixed.begin() + 3, {inf, -inf, nan, -nan, std::numeric_limits<double>::signaling_NaN(),
+                                     std::bit_cast<double>(0x7ff0000000000001ULL), std::bit_cast<double>(0xfff8000000000000ULL)});
+    EXPECT_EQ(codec::count_non_finite(mixed), 7u);
+    for (std::size_t i = 0; i < 67; ++i) {  // one bad value anywhere in a vector of any length
+      std::vector<double> v(67, 1.0);
+      v[i] = nan;
+      EXPECT_EQ(codec::count_non_finite(v), 1u) << i;
+    }
   }
 }

@@ -3,7 +3,6 @@
 // subject's own skeleton (ChannelSolver: local rotations, Euler angles in each bone's dof
 // order, fewer dofs projected) → fix-ups. Needs only its codebook and its own record.
 #pragma once
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -29,15 +28,8 @@ struct FrameWindow {
 };
 
 // How many of `values` are NaN or ±infinity (damage the stream checks cannot see, e.g. a
-// skeleton scaled to nothing, can decode to them). An exponent of all ones carries into the
-// top bit when 1 is added to it: counted with 64-bit adds and shifts, so the loop vectorises
-// with SSE2 (a branch per value was 2 % of `verify`).
-inline std::size_t count_non_finite(const std::vector<double>& values) {
-  constexpr std::uint64_t kExponent = 0x7ffULL << 52, kExponentOne = 1ULL << 52;
-  std::uint64_t count = 0;
-  for (const double v : values) count += ((std::bit_cast<std::uint64_t>(v) & kExponent) + kExponentOne) >> 63;
-  return static_cast<std::size_t>(count);
-}
+// skeleton scaled to nothing, can decode to them).
+std::size_t count_non_finite(const std::vector<double>& values);
 
 // Channel values (frame_count × channels) before fix-ups: what the encoder corrects.
 std::vector<double> decode_channels(const CodecSettings& settings, const Codebook& codebook,
