@@ -281,9 +281,11 @@ struct WalkBone {
   int bone, dofs, channel, groups;
   SymbolCdf* group[3];  // each group's distributions, by the symbol a frame before
 };
-// A bone's group symbols in one frame (the first: 0 not fixed, else 1 + its first dofs' mask).
+// A bone's group symbols in one frame (the first: 0 not fixed, else 1 + its first dofs' mask),
+// a byte each in one word: one load and one store a bone.
 struct BoneSymbols {
-  std::uint8_t group[3];
+  std::uint32_t packed = 0;
+  int group(int g) const { return static_cast<int>((packed >> (8 * g)) & 0xff); }
 };
 // What a sink gets of a frame: per bone of `bones` its symbols (fixed when the first is not
 // 0), per channel whether its bone is fixed and the delta (only a fixed bone's is its record's).
@@ -295,12 +297,22 @@ struct FrameFixups {
   int channels;
 };
 
-// Per mask of three dofs: its set bits' places, lowest first (the rest 0), and how many.
+// Per mask of three dofs: its set bits' list entries, lowest first (2 · place: the rest 0),
+// and in the fourth lane how many — four lanes, so a group's entries are one vector add and
+// store (the fourth entry lands past the group's, where the next group writes or nothing reads).
 struct SetBits {
-  std::uint8_t place[3], count;
+  std::uint32_t lane[4];
 };
-constexpr std::array<SetBits, 8> kSetBits = {{{{0, 0, 0}, 0}, {{0, 0, 0}, 1}, {{1, 0, 0}, 1}, {{0, 1, 0}, 2},
-                                               {{2, 0, 0}, 1}, {{0, 2, 0}, 2}, {{1, 2, 0}, 2}, {{0, 1, 2}, 3}}};
+constexpr std::array<SetBits, 8> kSetBits = {{{{0, 0, 0, 0}}, {{0, 0, 0, 1}}, {{2, 0, 0, 1}}, {{0, 2, 0, 2}},
+                                               {{4, 0, 0, 1}}, {{0, 4, 0, 2}}, {{2, 4, 0, 2}}, {{0, 2, 4, 3}}}};
+// The same by a bone's first group symbol (0: not fixed, no changes; else 1 + its mask).
+constexpr std::array<SetBits, 9> kFirstGroupBits = {kSetBits[0], kSetBits[0], kSetBits[1], kSetBits[2], kSetBits[3],
+                                                    kSetBits[4], kSetBits[5], kSetBits[6], kSetBits[7]};
+// A group's list entries at `list`: base + each set bit's entry; returns how many.
+inline int append_changes(std::uint32_t* list, std::uint32_t base, const SetBits& set) {
+  for (int k = 0; k < 4; ++k) list[k] = base + set.lane[k];
+  return static_cast<int>(set.lane[3]);
+}
 
 template <typename Lanes, typename Sink>
 void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, int begin, int end, Sink& sink) {
@@ -321,10 +333,10 @@ void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, 
   // Each channel's context and whether it is fixed; a bone writes its marks with one 8-byte
   // store (≥ its dofs), which may reach into the next bones' (written after it) and into 8
   // bytes of padding. The list of changes (2·channel + whether its bone was fixed a frame
-  // before) takes three entries a group: 2 of padding.
+  // before) takes four entries a group (append_changes): 3 of padding.
   std::vector<std::uint8_t> context_before(channels, 0), context_now(channels, 0), channel_fixed(channels + 8, 0);
   std::vector<std::int32_t> delta(channels, 0);
-  std::vector<std::uint32_t> changing(channels + 2);
+  std::vector<std::uint32_t> changing(channels + 3);
   int previous_any = 0;
   for (int f = begin; f < end; ++f) {
     const int any = r.next(model.frame(previous_any));
@@ -339,27 +351,23 @@ void read_frames(Reader<Lanes>& r, FixupModel& model, const Skeleton& skeleton, 
     for (std::size_t b = 0; b < n; ++b) {  // the groups, and the list of changing channels
       const WalkBone& bone = bones[b];
       const BoneSymbols was = before[b];
-      const int first = r.next(bone.group[0][was.group[0]]);
-      int second = 0, third = 0;
-      if (bone.groups > 1 && first != 0) {
-        second = r.next(bone.group[1][was.group[1]]);
-        if (bone.groups > 2) third = r.next(bone.group[2][was.group[2]]);
-      }
-      now[b] = {{static_cast<std::uint8_t>(first), static_cast<std::uint8_t>(second), static_cast<std::uint8_t>(third)}};
-      const std::uint32_t had = was.group[0] != 0, fixed = first != 0;
+      const int first = r.next(bone.group[0][was.group(0)]);
+      const std::uint32_t had = was.group(0) != 0, fixed = first != 0;
       const std::uint64_t marks = fixed * std::uint64_t(0x0101010101010101);
       std::memcpy(channel_fixed.data() + bone.channel, &marks, 8);
       if (fixed && !had) [[unlikely]]  // its prediction is 0
         std::fill_n(delta.data() + bone.channel, bone.dofs, 0);
-      const int masks[3] = {first == 0 ? 0 : first - 1, second, third};
-      for (int g = 0; g < bone.groups; ++g) {
-        const SetBits& set = kSetBits[masks[g]];
-        const std::uint32_t base = 2 * std::uint32_t(bone.channel + 3 * g) + had;
-        list[count] = base + 2 * set.place[0];
-        list[count + 1] = base + 2 * set.place[1];
-        list[count + 2] = base + 2 * set.place[2];
-        count += set.count;
+      const std::uint32_t base = 2 * std::uint32_t(bone.channel) + had;
+      count += append_changes(list + count, base, kFirstGroupBits[first]);
+      BoneSymbols symbols{static_cast<std::uint32_t>(first)};
+      if (bone.groups > 1 && first != 0) [[unlikely]] {  // a bone of more than three dofs (a root)
+        for (int g = 1; g < bone.groups; ++g) {
+          const int mask = r.next(bone.group[g][was.group(g)]);
+          symbols.packed |= static_cast<std::uint32_t>(mask) << (8 * g);
+          count += append_changes(list + count, base + 6 * std::uint32_t(g), kSetBits[mask]);
+        }
       }
+      now[b] = symbols;
     }
     std::fill(context_now.begin(), context_now.end(), 0);
     for (int i = 0; i < count; ++i) {  // the changes
@@ -382,7 +390,7 @@ struct RecordSink {
   std::vector<FixUp>& out;
   void frame(int f, const FrameFixups& fixups) {
     for (std::size_t b = 0; b < fixups.bones.size(); ++b) {
-      if (fixups.symbols[b].group[0] == 0) continue;
+      if (fixups.symbols[b].group(0) == 0) continue;
       const WalkBone& bone = fixups.bones[b];
       FixUp& record = out.emplace_back();
       record.frame = f;
