@@ -86,6 +86,12 @@ if [ -d "$data/cmu" ]; then
   if cmp -s "$work/ex/07_01.asf" "$sub/cmu/07/07.asf"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL extracted ASF is not the original"; fi
   check "extract at one thread" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_01 -o "$work/07_01_t1.amc" --threads 1
   if cmp -s "$work/07_01_t1.amc" "$work/ex/07_01.amc"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL extract --threads 1 differs"; fi
+  # Over an existing file, longer and shorter than the motion: the same bytes as a new file.
+  head -c 2000000 /dev/urandom > "$work/over.amc"; printf 'old' > "$work/under.amc"
+  check "extract over a longer file" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_01 -o "$work/over.amc"
+  check "extract over a shorter file" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_01 -o "$work/under.amc"
+  check "over a longer file: the new file's bytes" 0 cmp "$work/over.amc" "$work/ex/07_01.amc"
+  check "over a shorter file: the new file's bytes" 0 cmp "$work/under.amc" "$work/ex/07_01.amc"
   check "verify at one thread" 0 "$mocapz" verify "$work/a1.mcz.h5" --threads 1
   check "extract bvh of a bvh motion" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion bvh/02/02_01 -o "$work/ex/02_01.bvh"
   check "extracted bvh re-reads" 0 "$mocapz" info "$work/ex/02_01.bvh"
