@@ -124,6 +124,29 @@ __attribute__((target("avx2"))) void panel_avx2(const std::int16_t* panel, int p
   }
   for (int c = 0; c < count; ++c) _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[c]), a[c]);
 }
+
+// Two consecutive panels at once (`next` = `panel` + one panel): each clip's pair broadcast
+// once for both, the loop's work shared (a 546-frame BVH motion of the ×5 archive, 156
+// components: its decode 2.95 → 2.72 ms). The same integer sums in the same order per row.
+__attribute__((target("avx2"))) void two_panels_avx2(const std::int16_t* panel, const std::int16_t* next, int pairs,
+                                                     const std::int32_t* const* packed, int count, std::int32_t (*acc)[R],
+                                                     std::int32_t (*acc_next)[R]) {
+  __m256i a[4], n[4];
+  for (int c = 0; c < 4; ++c) a[c] = n[c] = _mm256_setzero_si256();
+  for (int k = 0; k < pairs; ++k) {
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(panel + std::size_t(k) * R * 2));
+    const __m256i bn = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(next + std::size_t(k) * R * 2));
+    for (int c = 0; c < count; ++c) {
+      const __m256i w = _mm256_set1_epi32(packed[c][k]);
+      a[c] = _mm256_add_epi32(a[c], _mm256_madd_epi16(b, w));
+      n[c] = _mm256_add_epi32(n[c], _mm256_madd_epi16(bn, w));
+    }
+  }
+  for (int c = 0; c < count; ++c) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[c]), a[c]);
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc_next[c]), n[c]);
+  }
+}
 #endif
 
 }  // namespace
@@ -162,7 +185,23 @@ void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, s
     return;
   }
   std::int32_t acc[4][R];
-  for (int d0 = 0; d0 < dimension_; d0 += R) {
+  auto store = [&](int d0, const std::int32_t (*sums)[R]) {
+    for (int c = 0; c < count; ++c)
+      for (int i = 0; i < R && d0 + i < dimension_; ++i) out[c][d0 + i] = sums[c][i];
+  };
+  int d0 = 0;
+#ifdef MOCAPZ_X86
+  if (target == SimdTarget::Avx2) {
+    std::int32_t acc_next[4][R];
+    for (; d0 + R < dimension_; d0 += 2 * R) {  // two panels while there are two
+      const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * pairs_ * R * 2;
+      two_panels_avx2(panel, panel + std::size_t(pairs_) * R * 2, pairs_, packed, count, acc, acc_next);
+      store(d0, acc);
+      store(d0 + R, acc_next);
+    }
+  }
+#endif
+  for (; d0 < dimension_; d0 += R) {
     const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * pairs_ * R * 2;
     switch (target) {
 #ifdef MOCAPZ_X86
@@ -171,8 +210,7 @@ void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, s
 #endif
       default: panel_scalar(panel, pairs_, packed, count, acc); break;
     }
-    for (int c = 0; c < count; ++c)
-      for (int i = 0; i < R && d0 + i < dimension_; ++i) out[c][d0 + i] = acc[c][i];
+    store(d0, acc);
   }
 }
 
