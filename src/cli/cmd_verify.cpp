@@ -109,8 +109,8 @@ int run_verify(const VerifyOptions& o) {
       failure[i] = e.what();
     }
   };
-  tbb::parallel_for(0, n, [&](int i) {
-    if (o.against.empty()) return;
+  // (Without --against nothing is compared: TBB is not started for nothing.)
+  if (!o.against.empty()) tbb::parallel_for(0, n, [&](int i) {
     compare(i);
     progress.update({"compare", ++compared, std::size_t(n), frames_compared += reader.frames(i), frames_total});
   });

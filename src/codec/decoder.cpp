@@ -7,6 +7,7 @@
 #include "codec/decoder.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -356,10 +357,12 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
                  values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
   };
   // A few runs decode on the calling thread: a one-motion `extract` then starts no worker
-  // thread (≈ 0.5 ms on the VMs measured, more than those runs take). The runs are the same
-  // either way, so are the numbers.
+  // thread (≈ 0.5 ms on the VMs measured, more than those runs take); so do all runs when
+  // one thread is allowed (`--threads 1`: TBB's tasks, and its start, for nothing). The runs
+  // are the same either way, so are the numbers.
   constexpr int kSerialRuns = 16;
-  if (end_run - first_run <= kSerialRuns)
+  if (end_run - first_run <= kSerialRuns ||
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) <= 1)
     runs(tbb::blocked_range<int>(first_run, end_run));
   else
     tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
