@@ -114,38 +114,28 @@ void panel_sse2(const std::int16_t* panel, int pairs, const std::int32_t* const*
   }
 }
 
-__attribute__((target("avx2"))) void panel_avx2(const std::int16_t* panel, int pairs,
-                                                const std::int32_t* const* packed, int count, std::int32_t (*acc)[R]) {
-  __m256i a[4];
-  for (int c = 0; c < 4; ++c) a[c] = _mm256_setzero_si256();
+// `Panels` consecutive panels at once (each `panel_size` entries after the one before): each
+// clip's pair broadcast once for all of them, the loop shared — two while there are two (a
+// 546-frame BVH motion of the ×5 archive, 156 components: its decode 2.95 → 2.72 ms against
+// one a pass). The same integer sums in the same order per row.
+template <int Panels>
+__attribute__((target("avx2"))) void panels_avx2(const std::int16_t* panel, std::size_t panel_size, int pairs,
+                                                 const std::int32_t* const* packed, int count,
+                                                 std::int32_t (*acc)[4][R]) {
+  __m256i a[Panels][4];
+  for (int p = 0; p < Panels; ++p)
+    for (int c = 0; c < 4; ++c) a[p][c] = _mm256_setzero_si256();
   for (int k = 0; k < pairs; ++k) {
-    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(panel + std::size_t(k) * R * 2));
-    for (int c = 0; c < count; ++c) a[c] = _mm256_add_epi32(a[c], _mm256_madd_epi16(b, _mm256_set1_epi32(packed[c][k])));
-  }
-  for (int c = 0; c < count; ++c) _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[c]), a[c]);
-}
-
-// Two consecutive panels at once (`next` = `panel` + one panel): each clip's pair broadcast
-// once for both, the loop's work shared (a 546-frame BVH motion of the ×5 archive, 156
-// components: its decode 2.95 → 2.72 ms). The same integer sums in the same order per row.
-__attribute__((target("avx2"))) void two_panels_avx2(const std::int16_t* panel, const std::int16_t* next, int pairs,
-                                                     const std::int32_t* const* packed, int count, std::int32_t (*acc)[R],
-                                                     std::int32_t (*acc_next)[R]) {
-  __m256i a[4], n[4];
-  for (int c = 0; c < 4; ++c) a[c] = n[c] = _mm256_setzero_si256();
-  for (int k = 0; k < pairs; ++k) {
-    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(panel + std::size_t(k) * R * 2));
-    const __m256i bn = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(next + std::size_t(k) * R * 2));
+    __m256i b[Panels];
+    for (int p = 0; p < Panels; ++p)
+      b[p] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(panel + p * panel_size + std::size_t(k) * R * 2));
     for (int c = 0; c < count; ++c) {
       const __m256i w = _mm256_set1_epi32(packed[c][k]);
-      a[c] = _mm256_add_epi32(a[c], _mm256_madd_epi16(b, w));
-      n[c] = _mm256_add_epi32(n[c], _mm256_madd_epi16(bn, w));
+      for (int p = 0; p < Panels; ++p) a[p][c] = _mm256_add_epi32(a[p][c], _mm256_madd_epi16(b[p], w));
     }
   }
-  for (int c = 0; c < count; ++c) {
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[c]), a[c]);
-    _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc_next[c]), n[c]);
-  }
+  for (int p = 0; p < Panels; ++p)
+    for (int c = 0; c < count; ++c) _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[p][c]), a[p][c]);
 }
 #endif
 
@@ -184,33 +174,32 @@ void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, s
       }
     return;
   }
-  std::int32_t acc[4][R];
+  std::int32_t acc[2][4][R];
   auto store = [&](int d0, const std::int32_t (*sums)[R]) {
     for (int c = 0; c < count; ++c)
       for (int i = 0; i < R && d0 + i < dimension_; ++i) out[c][d0 + i] = sums[c][i];
   };
+  const std::size_t panel_size = std::size_t(pairs_) * R * 2;
   int d0 = 0;
 #ifdef MOCAPZ_X86
   if (target == SimdTarget::Avx2) {
-    std::int32_t acc_next[4][R];
     for (; d0 + R < dimension_; d0 += 2 * R) {  // two panels while there are two
-      const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * pairs_ * R * 2;
-      two_panels_avx2(panel, panel + std::size_t(pairs_) * R * 2, pairs_, packed, count, acc, acc_next);
-      store(d0, acc);
-      store(d0 + R, acc_next);
+      panels_avx2<2>(data_.data() + std::size_t(d0 / R) * panel_size, panel_size, pairs_, packed, count, acc);
+      store(d0, acc[0]);
+      store(d0 + R, acc[1]);
     }
   }
 #endif
   for (; d0 < dimension_; d0 += R) {
-    const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * pairs_ * R * 2;
+    const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * panel_size;
     switch (target) {
 #ifdef MOCAPZ_X86
-      case SimdTarget::Avx2: panel_avx2(panel, pairs_, packed, count, acc); break;
-      case SimdTarget::Sse2: panel_sse2(panel, pairs_, packed, count, acc); break;
+      case SimdTarget::Avx2: panels_avx2<1>(panel, panel_size, pairs_, packed, count, acc); break;
+      case SimdTarget::Sse2: panel_sse2(panel, pairs_, packed, count, acc[0]); break;
 #endif
-      default: panel_scalar(panel, pairs_, packed, count, acc); break;
+      default: panel_scalar(panel, pairs_, packed, count, acc[0]); break;
     }
-    store(d0, acc);
+    store(d0, acc[0]);
   }
 }
 
