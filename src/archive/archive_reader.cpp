@@ -96,7 +96,6 @@ void ArchiveReader::read_index() {
         throw ArchiveError("/motions/name[" + std::to_string(i) + "] '" + printable_name(names_[i]) +
                            "': not a safe motion name: " + why +
                            " (a name must be a relative path inside the output folder)");
-    sources_ = f.read_all_strings("motions/source");
     skeleton_ = f.read_vector<std::int32_t>("motions/skeleton");
     codebook_ = f.read_vector<std::int32_t>("motions/codebook");
     frames_ = f.read_vector<std::int32_t>("motions/frames");
@@ -105,7 +104,7 @@ void ArchiveReader::read_index() {
     fps_ = f.read_vector<double>("motions/fps");
     stream_offset_ = f.read_vector<std::uint64_t>("motions/stream_offset");
     const std::size_t n = names_.size();
-    if (sources_.size() != n || skeleton_.size() != n || codebook_.size() != n || frames_.size() != n ||
+    if (skeleton_.size() != n || codebook_.size() != n || frames_.size() != n ||
         format_.size() != n || first_frame_.size() != n || fps_.size() != n || stream_offset_.size() != n + 1)
       throw ArchiveError("/motions: its datasets disagree on the number of motions");
     const std::uint64_t stream_length = f.length("motions/stream");
@@ -147,6 +146,26 @@ int ArchiveReader::find(const std::string& name) const {
     }
   }
   return found;
+}
+
+const std::string& ArchiveReader::source_path(int motion) {
+  const Hdf5Lock lock(hdf5_mutex());
+  if (sources_.empty()) {  // only `info`, `view` and the Python module ask: not read at open
+    std::vector<std::string> sources = source_->read_all_strings("motions/source");
+    if (sources.size() != names_.size()) throw ArchiveError(path_ + ": /motions/source does not have one path per motion");
+    sources_ = std::move(sources);
+  }
+  return sources_.at(motion);
+}
+
+double ArchiveReader::stored_max_error(int motion) {
+  const Hdf5Lock lock(hdf5_mutex());
+  if (max_errors_.empty()) {
+    std::vector<double> max = source_->read_vector<double>("motions/error_max_cm");
+    if (max.size() != names_.size()) throw ArchiveError(path_ + ": /motions/error_max_cm does not have one value per motion");
+    max_errors_ = std::move(max);
+  }
+  return max_errors_.at(motion);
 }
 
 codec::ErrorStats ArchiveReader::stored_error(int motion) {

@@ -66,10 +66,14 @@ void check_hard_links(hid_t parent, const std::string& path) {
   }
 }
 
+}  // namespace
+
 Handle open_dataset(hid_t parent, const std::string& name) {
   check_hard_links(parent, name);
   return Handle(check(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), "cannot open dataset '" + name + "'"));
 }
+
+namespace {
 
 // The length of a dataset's 1-D dataspace (any other rank is an error).
 hsize_t one_dimension(hid_t space, const std::string& name) {
@@ -255,7 +259,11 @@ std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name) {
 }
 
 StoredDataset open_stored_dataset(hid_t parent, const std::string& name) {
-  StoredDataset d{open_dataset(parent, name), 0};
+  return open_stored_dataset(open_dataset(parent, name), name);
+}
+
+StoredDataset open_stored_dataset(Handle dataset, const std::string& name) {
+  StoredDataset d{std::move(dataset), 0};
   Handle space(check(H5Dget_space(d.dataset.get()), "dataspace of " + name));
   d.length = one_dimension(space.get(), name);
   check_stored(d.dataset.get(), d.length, name);
@@ -334,9 +342,18 @@ Handle fixed_string_type(std::size_t size) {
 }  // namespace
 
 // A 1-D fixed-length string dataset, checked as read_strings needs.
+bool stores_strings(hid_t dataset, const std::string& name) {
+  Handle file_type(check(H5Dget_type(dataset), "type of " + name));
+  return H5Tget_class(file_type.get()) == H5T_STRING;
+}
+
 StoredStrings open_stored_strings(hid_t parent, const std::string& name) {
+  return open_stored_strings(open_dataset(parent, name), name);
+}
+
+StoredStrings open_stored_strings(Handle dataset, const std::string& name) {
   StoredStrings d;
-  d.dataset = open_dataset(parent, name);
+  d.dataset = std::move(dataset);
   Handle file_type(check(H5Dget_type(d.dataset.get()), "type of " + name));
   if (H5Tget_class(file_type.get()) != H5T_STRING || H5Tis_variable_str(file_type.get()) != 0)
     throw ArchiveError("dataset '" + name + "': expected fixed-length strings");

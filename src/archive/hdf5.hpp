@@ -44,6 +44,7 @@ Handle create_file(const std::string& path);  // truncates
 Handle open_file(const std::string& path);     // read-only
 Handle create_group(hid_t parent, const std::string& name);
 Handle open_group(hid_t parent, const std::string& name);
+Handle open_dataset(hid_t parent, const std::string& name);  // through hard links only (docs/SECURITY.md)
 bool exists(hid_t parent, const std::string& path);
 
 // 1-D datasets of a native type: uint8, int16, int32, uint64, double.
@@ -68,6 +69,7 @@ struct StoredDataset {
   std::uint64_t length = 0;
 };
 StoredDataset open_stored_dataset(hid_t parent, const std::string& name);
+StoredDataset open_stored_dataset(Handle dataset, const std::string& name);  // one already open
 void read_range_into(const StoredDataset& stored, const std::string& name, hid_t native, std::uint64_t first,
                      std::uint64_t count, void* out);
 std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
@@ -87,6 +89,8 @@ struct StoredStrings {
   std::size_t size = 0;         // bytes an element
 };
 StoredStrings open_stored_strings(hid_t parent, const std::string& name);
+StoredStrings open_stored_strings(Handle dataset, const std::string& name);  // one already open
+bool stores_strings(hid_t dataset, const std::string& name);  // its elements are strings (of any kind)
 std::vector<std::string> read_strings(const StoredStrings& stored, const std::string& name, std::uint64_t first,
                                       std::uint64_t count, std::uint64_t max_bytes = UINT64_MAX);
 // One fixed-length element as read: the padding is the trailing NULs only. A NUL inside the

@@ -13,7 +13,11 @@ class Hdf5Source final : public ArchiveSource {
   explicit Hdf5Source(const std::string& path) : path_(path), file_(open_file(path)) {}
 
   bool exists(const std::string& path) override { return archive::exists(file_.get(), path); }
-  std::uint64_t length(const std::string& dataset) override { return stored(dataset).length; }
+  std::uint64_t length(const std::string& dataset) override {
+    open(dataset);
+    const auto it = strings_.find(dataset);
+    return it != strings_.end() ? it->second.length : open_.at(dataset).length;
+  }
   std::uint64_t storage_bytes(const std::string& dataset) override {
     return dataset_storage_bytes(file_.get(), dataset);
   }
@@ -25,12 +29,10 @@ class Hdf5Source final : public ArchiveSource {
                          : type == Element::I32 ? H5T_NATIVE_INT32
                          : type == Element::U64 ? H5T_NATIVE_UINT64
                                                 : H5T_NATIVE_DOUBLE;
-    read_range_into(stored(dataset), dataset, native, first, count, out);
+    read_range_into(numbers(dataset), dataset, native, first, count, out);
   }
   std::vector<std::string> read_strings(const std::string& dataset, std::uint64_t first, std::uint64_t count) override {
-    auto it = strings_.find(dataset);
-    if (it == strings_.end()) it = strings_.emplace(dataset, open_stored_strings(file_.get(), dataset)).first;
-    return archive::read_strings(it->second, dataset, first, count, memory_limit());
+    return archive::read_strings(strings(dataset), dataset, first, count, memory_limit());
   }
 
   std::string string_attribute(const std::string& object, const std::string& name) override {
@@ -44,12 +46,27 @@ class Hdf5Source final : public ArchiveSource {
   }
 
  private:
-  // Each dataset opened (and its storage checked) once: the reader asks for a dataset's
-  // length, then reads it, often several ranges of it (a string dataset too: a motion's
-  // layout is one of them, read per motion).
-  const StoredDataset& stored(const std::string& dataset) {
-    auto it = open_.find(dataset);
-    if (it == open_.end()) it = open_.emplace(dataset, open_stored_dataset(file_.get(), dataset)).first;
+  // Each dataset opened (and its storage checked) once, as numbers or as strings by its
+  // stored type: the reader asks for a dataset's length, then reads it, often several ranges
+  // of it (a string dataset too: a motion's layout is one of them, read per motion).
+  void open(const std::string& dataset) {
+    if (open_.contains(dataset) || strings_.contains(dataset)) return;
+    Handle ds = open_dataset(file_.get(), dataset);
+    if (stores_strings(ds.get(), dataset))
+      strings_.emplace(dataset, open_stored_strings(std::move(ds), dataset));
+    else
+      open_.emplace(dataset, open_stored_dataset(std::move(ds), dataset));
+  }
+  const StoredDataset& numbers(const std::string& dataset) {
+    open(dataset);
+    const auto it = open_.find(dataset);
+    if (it == open_.end()) throw ArchiveError("dataset '" + dataset + "': unexpected element type (strings)");
+    return it->second;
+  }
+  const StoredStrings& strings(const std::string& dataset) {
+    open(dataset);
+    const auto it = strings_.find(dataset);
+    if (it == strings_.end()) throw ArchiveError("dataset '" + dataset + "': expected fixed-length strings");
     return it->second;
   }
 

@@ -137,7 +137,7 @@ int run_extract(const ExtractOptions& o) {
         std::fprintf(stderr, "mocapz: %s: written with exact numbers (its ASF is in radians: the source's digits would round "
                      "other numbers than the decoded ones)\n", reader.names()[i].c_str());
         motion.significant_digits = 0;
-      } else if (const double stored = reader.stored_error(i).max_cm;
+      } else if (const double stored = reader.stored_max_error(i);
                  stored + rounding_bound_cm(motion, motion.significant_digits) > tolerance &&
                  stored + rounding_error_cm(motion, motion.significant_digits) > tolerance) {
         std::fprintf(stderr, "mocapz: %s: written with exact numbers (%d significant digits could take a joint past the %.6g cm "

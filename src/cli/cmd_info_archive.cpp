@@ -53,7 +53,7 @@ int run_archive_info(const std::string& path, bool json, std::uint64_t max_memor
   for (int i = 0; i < reader.motion_count(); ++i) {
     frames += reader.frames(i);
     seconds += reader.frames(i) / reader.fps(i);
-    worst = std::max(worst, reader.stored_error(i).max_cm);
+    worst = std::max(worst, reader.stored_max_error(i));
   }
   if (json) {
     nlohmann::json out = {{"archive", path},
@@ -81,7 +81,7 @@ int run_archive_info(const std::string& path, bool json, std::uint64_t max_memor
   std::printf("%-28s %-6s %7s %6s %10s\n", "motion", "format", "frames", "fps", "max cm");
   for (int i = 0; i < reader.motion_count(); ++i)
     std::printf("%-28s %-6s %7d %6.1f %10.4f\n", reader.names()[i].c_str(), format_name(reader.format(i)), reader.frames(i),
-                reader.fps(i), reader.stored_error(i).max_cm);
+                reader.fps(i), reader.stored_max_error(i));
   return exit_code::kOk;
 }
 

@@ -98,8 +98,10 @@ class ArchiveReader {
   int frames(int motion) const { return frames_.at(motion); }
   double fps(int motion) const { return fps_.at(motion); }
   MotionFormat format(int motion) const { return static_cast<MotionFormat>(format_.at(motion)); }
-  const std::string& source_path(int motion) const { return sources_.at(motion); }
+  // Where the motion was read from when compressed (read at the first call).
+  const std::string& source_path(int motion);
   codec::ErrorStats stored_error(int motion);  // what the encoder measured (read once)
+  double stored_max_error(int motion);         // its max alone (what extract and info need)
   // The original text of the motion's skeleton (the ASF file, or the BVH hierarchy).
   std::string skeleton_text(int motion) const;
   // The motion's skeleton, parsed (once, then shared).
@@ -138,6 +140,7 @@ class ArchiveReader {
   std::vector<double> fps_;
   std::vector<std::uint64_t> stream_offset_;
   std::vector<codec::ErrorStats> errors_;  // read at the first stored_error()
+  std::vector<double> max_errors_;         // read at the first stored_max_error()
   std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
   void read_index();
