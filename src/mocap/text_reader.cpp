@@ -258,6 +258,14 @@ char* general_digits(char* buf, double v, int digits) {
 }  // namespace
 
 char* write_number(char* p, double v, int significant_digits) {
+  // ±0, as to_chars writes it in either form ("0", "-0"): 5,460 of a 546-frame BVH motion's
+  // 72,072 numbers, each a to_chars call (≈ 180 instructions) that general_digits declines.
+  if (v == 0) {
+    *p = '-';
+    p += std::signbit(v);
+    *p = '0';
+    return p + 1;
+  }
   if (significant_digits <= 0) return std::to_chars(p, p + kNumberChars, v).ptr;
   if (char* end = general_digits(p, v, significant_digits)) return end;
   return std::to_chars(p, p + kNumberChars, v, std::chars_format::general, significant_digits).ptr;
