@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1 to 6, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1 to 7, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
@@ -40,7 +40,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mcz_rans  # noqa: E402  (format 6's fix-ups, beside this file)
 
-KNOWN_VERSIONS = (1, 2, 3, 4, 5, 6)
+KNOWN_VERSIONS = (1, 2, 3, 4, 5, 6, 7)
 DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
 FIXUP_SEGMENT_FRAMES = 1024  # streams.hpp kFixupSegmentFrames (formats 5–6)
 MASK32 = 0xFFFFFFFF
@@ -134,8 +134,9 @@ def read_codebook(f, t):
         offsets, stream = g["basis_stream_offset"][:].astype(int), g["basis_stream"][:]
         rows = 4 if cb["bezier"] else cb["clip_frames"]
         cb["predicted"] = [predicted[first[c]:first[c + 1]] for c in range(len(comps))]
+        streams = 2 if int(f.attrs["format_version"]) >= 7 else 1  # format 7: 2 interleaved streams
         cb["bases"] = [(_read_basis(stream[offsets[c]:offsets[c + 1]], comps[c], D, rows,
-                                    shifts[first[c]:first[c + 1]]) * scale).astype(np.float32)
+                                    shifts[first[c]:first[c + 1]], streams) * scale).astype(np.float32)
                        for c in range(len(comps))]
         return cb
     basis = (g["basis_q"][:] * scale).astype(np.float32)
@@ -155,20 +156,33 @@ def _basis_context(row, above):
     return 0 if row == 0 else 1 + min(7, int(abs(int(above))).bit_length())
 
 
-def _read_basis(data, p, D, rows, shifts):
-    """src/codec/basis_coding.cpp read_basis_stream: a static prefix code, MSB first. Header:
-    per context (BASIS_ROW_CONTEXTS) the code length of each symbol, a nibble each (18 bytes);
-    canonical codes (shorter first, then by symbol). Then per component, per row, per entry:
-    a symbol (0, or ±class n) and n−1 extra bits below the leading one; row 0's value is the
-    coded one, a later row's the row above plus it; entries are the values times 2^shift."""
+def _bit_windows(data):
+    """window(w)[i] = the w bits of `data` from bit i (MSB first, zeros past the end), as integers."""
     bits = np.unpackbits(np.frombuffer(bytes(data), dtype=np.uint8))
     bits = np.concatenate([bits, np.zeros(64, dtype=np.uint8)])
-    def window(width):  # window(w)[i] = the w bits from bit i, as an integer
+    def window(width):
         out = np.zeros(len(bits) - 32, dtype=np.int64)
         for k in range(width):
             out = (out << 1) | bits[k:k + len(out)]
         return out
-    w4, w12, w16 = window(4), window(BASIS_MAX_CODE), window(16)
+    return window
+
+
+def _read_basis(data, p, D, rows, shifts, streams):
+    """src/codec/basis_coding.cpp read_basis_stream: a static prefix code, MSB first. Header:
+    per context (BASIS_ROW_CONTEXTS) the code length of each symbol, a nibble each (18 bytes);
+    canonical codes (shorter first, then by symbol). Then the entries in `streams` streams
+    (format 7: 2, the first one's byte length as uint32 after the header; formats 4–6: one):
+    component j in stream j mod streams, per row, per entry a symbol (0, or ±class n) and n−1
+    extra bits below the leading one; row 0's value is the coded one, a later row's the row
+    above plus it; entries are the values times 2^shift. Format 7 stores no bytes at all for a
+    cluster without components."""
+    if p == 0 and streams > 1:
+        if len(data):
+            raise ValueError("corrupt basis stream: bytes for a cluster without components")
+        return np.zeros((0, D), dtype=np.int64)
+    header = BASIS_ROW_CONTEXTS * ((BASIS_SYMBOLS + 1) // 2)
+    w4 = _bit_windows(data[:header])(4)
     pos, tables = 0, []
     for _ in range(BASIS_ROW_CONTEXTS):
         lengths = []
@@ -186,27 +200,36 @@ def _read_basis(data, p, D, rows, shifts):
                     code += 1
             code <<= 1
         tables.append(table)
+    at = header + 4 * (streams - 1)
+    sizes = [int.from_bytes(bytes(data[header + 4 * k:header + 4 * k + 4]), "little") for k in range(streams - 1)]
+    sizes.append(len(data) - at - sum(sizes))
+    if min(sizes) < 0:
+        raise ValueError("corrupt basis stream: a stream longer than the bytes")
     out = np.zeros((p, D), dtype=np.int64)
     width = D // rows
-    for j in range(p):
-        above = [0] * width
-        for r in range(rows):
-            row = []
-            for i in range(width):
-                entry = tables[_basis_context(r, above[i])][int(w12[pos])]
-                if entry is None:
-                    raise ValueError("corrupt basis stream: no such code")
-                sym, length = entry
-                pos += length
-                value = 0
-                if sym:
-                    n = sym - BASIS_CLASSES if sym > BASIS_CLASSES else sym
-                    m = (1 << (n - 1)) | (int(w16[pos]) >> (17 - n) if n > 1 else 0)
-                    pos += n - 1
-                    value = -m if sym > BASIS_CLASSES else m
-                row.append((above[i] if r else 0) + value)
-            out[j, r * width:(r + 1) * width] = np.array(row, dtype=np.int64) << int(shifts[j])
-            above = row
+    for s, size in enumerate(sizes):
+        window = _bit_windows(data[at:at + size])
+        at += size
+        w12, w16, pos = window(BASIS_MAX_CODE), window(16), 0
+        for j in range(s, p, streams):
+            above = [0] * width
+            for r in range(rows):
+                row = []
+                for i in range(width):
+                    entry = tables[_basis_context(r, above[i])][int(w12[pos])]
+                    if entry is None:
+                        raise ValueError("corrupt basis stream: no such code")
+                    sym, length = entry
+                    pos += length
+                    value = 0
+                    if sym:
+                        n = sym - BASIS_CLASSES if sym > BASIS_CLASSES else sym
+                        m = (1 << (n - 1)) | (int(w16[pos]) >> (17 - n) if n > 1 else 0)
+                        pos += n - 1
+                        value = -m if sym > BASIS_CLASSES else m
+                    row.append((above[i] if r else 0) + value)
+                out[j, r * width:(r + 1) * width] = np.array(row, dtype=np.int64) << int(shifts[j])
+                above = row
     return out
 
 

@@ -76,9 +76,10 @@ add_subdirectory(codec)
 add_subdirectory(layering)  # the include rules (docs/STRUCTURE.md)
 
 # The h5py reader (scripts/mcz_read.py) against mocapz extract; skips without python3-h5py.
+# Components kept whatever their bytes (components_by_bytes=0): the reader decodes bases too.
 add_test(NAME python_reader.archive
   COMMAND $<TARGET_FILE:mocapz> compress ${MOCAPZ_SHARED_DATA}/cmu/07 ${MOCAPZ_SHARED_DATA}/cmu-bvh/02/02_01.bvh
-          -o ${CMAKE_CURRENT_BINARY_DIR}/python_reader.mcz.h5)
+          --set components_by_bytes=0 -o ${CMAKE_CURRENT_BINARY_DIR}/python_reader.mcz.h5)
 set_tests_properties(python_reader.archive PROPERTIES FIXTURES_SETUP python_reader_archive)
 add_test(NAME python_reader.decode
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_reader_test.sh ${CMAKE_CURRENT_BINARY_DIR}/python_reader.mcz.h5

@@ -44,21 +44,50 @@ ClusterModel random_basis(int p, int rows, int width, int bits, std::uint32_t se
 }
 
 std::vector<std::int16_t> read_back(const std::vector<std::uint8_t>& bytes, const ClusterModel& m, int D, int rows,
-                                    int bits) {
-  return read_basis_stream(bytes.data(), bytes.size(), m.components, D, rows, m.basis_shift.data(), bits);
+                                    int bits, int streams = kBasisStreams) {
+  return read_basis_stream(bytes.data(), bytes.size(), m.components, D, rows, m.basis_shift.data(), bits, streams);
 }
 
 }  // namespace
 
 TEST(BasisCoding, EveryShiftAndLayoutReadsBackExactly) {
-  for (const int bits : {6, 12, 16})
-    for (const int rows : {4, 12}) {
-      const int width = 3 * 5;
-      const ClusterModel m = random_basis(bits + 3, rows, width, bits, 7u * bits + rows);
-      const std::vector<std::int16_t> back = read_back(write_basis_stream(m, rows * width, rows), m, rows * width, rows, bits);
-      ASSERT_EQ(back.size(), m.basis_q.size());
-      for (std::size_t i = 0; i < back.size(); ++i) ASSERT_EQ(back[i], m.basis_q[i]) << "bits " << bits << " entry " << i;
-    }
+  // Formats 4–6 (one stream) and 7 (kBasisStreams), with component counts that leave every
+  // size of last group of streams.
+  for (const int streams : {1, kBasisStreams})
+    for (const int bits : {6, 12, 16})
+      for (const int rows : {4, 12})
+        for (const int extra : {0, 1, 2, 3, 4}) {
+          const int width = 3 * 5;
+          const ClusterModel m = random_basis(bits + extra, rows, width, bits, 7u * bits + rows + 101u * extra);
+          const std::vector<std::uint8_t> bytes = write_basis_stream(m, rows * width, rows, streams);
+          const std::vector<std::int16_t> back = read_back(bytes, m, rows * width, rows, bits, streams);
+          ASSERT_EQ(back.size(), m.basis_q.size());
+          for (std::size_t i = 0; i < back.size(); ++i)
+            ASSERT_EQ(back[i], m.basis_q[i]) << "streams " << streams << " bits " << bits << " entry " << i;
+        }
+}
+
+TEST(BasisCoding, AClusterWithoutComponentsStoresNothingInFormat7) {
+  ClusterModel none;
+  none.components = 0;
+  EXPECT_TRUE(write_basis_stream(none, 48, 4).empty());
+  EXPECT_EQ(write_basis_stream(none, 48, 4, 1).size(), 9u * 18);  // formats 4–6: the header alone
+  EXPECT_TRUE(read_back({}, none, 48, 4, 12).empty());
+  EXPECT_THROW(read_back({0}, none, 48, 4, 12), CorruptStreamError);
+}
+
+TEST(BasisCoding, OneStreamIsFormat4sLayout) {
+  // Format 7's streams hold the same codes as format 4's one stream, regrouped: the same
+  // header, and the entries' bits only moved (their total within the streams' byte padding
+  // and lengths).
+  const int rows = 4, width = 21, bits = 12;
+  const ClusterModel m = random_basis(9, rows, width, bits, 5);
+  const std::vector<std::uint8_t> one = write_basis_stream(m, rows * width, rows, 1);
+  const std::vector<std::uint8_t> four = write_basis_stream(m, rows * width, rows, kBasisStreams);
+  const std::size_t header = 9 * 18;
+  EXPECT_TRUE(std::equal(one.begin(), one.begin() + header, four.begin()));
+  EXPECT_LE(four.size(), one.size() + 4 * (kBasisStreams - 1) + kBasisStreams);
+  EXPECT_GE(four.size(), one.size() + 4 * (kBasisStreams - 1) - 1);
 }
 
 TEST(BasisCoding, SmoothRowsCostLessThanRoughOnes) {
@@ -82,6 +111,19 @@ TEST(BasisCoding, TruncatedOrOutOfRangeIsCorruptNeverTrusted) {
   const std::vector<std::uint8_t> bytes = write_basis_stream(m, rows * width, rows);
   const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + bytes.size() / 2);
   EXPECT_THROW(read_back(cut, m, rows * width, rows, bits), CorruptStreamError);
+  const std::vector<std::uint8_t> one = write_basis_stream(m, rows * width, rows, 1);
+  EXPECT_THROW(read_back(std::vector<std::uint8_t>(one.begin(), one.begin() + one.size() / 2), m, rows * width, rows, bits, 1),
+               CorruptStreamError);
+  // Format 7: a stream's length past the bytes there, or one that leaves the next streams short.
+  const std::size_t lengths = 9 * 18;
+  std::vector<std::uint8_t> too_long = bytes;
+  too_long[lengths + 3] = 0x7f;
+  EXPECT_THROW(read_back(too_long, m, rows * width, rows, bits), CorruptStreamError);
+  std::vector<std::uint8_t> shifted = bytes;
+  shifted[lengths] = static_cast<std::uint8_t>(shifted[lengths] + 6);
+  EXPECT_THROW(read_back(shifted, m, rows * width, rows, bits), CorruptStreamError);
+  EXPECT_THROW(read_back(std::vector<std::uint8_t>(bytes.begin(), bytes.begin() + lengths + 5), m, rows * width, rows, bits),
+               CorruptStreamError);
   // Code lengths that are no prefix code (four codes of one bit), or a code that none is.
   std::vector<std::uint8_t> not_prefix = bytes;
   not_prefix[0] = not_prefix[1] = 0x11;
@@ -191,7 +233,7 @@ TEST(Encoder, ChoosesShiftsAndPredictionsTheFormatCarries) {
       // What the archive stores reads back as the encoder's basis.
       const std::vector<std::int16_t> back = read_basis_stream(
           write_basis_stream(m, D, cb.rows_per_clip()).data(), write_basis_stream(m, D, cb.rows_per_clip()).size(),
-          m.components, D, cb.rows_per_clip(), m.basis_shift.data(), cb.basis_bits);
+          m.components, D, cb.rows_per_clip(), m.basis_shift.data(), cb.basis_bits, kBasisStreams);
       ASSERT_TRUE(std::equal(back.begin(), back.end(), m.basis_q.begin()));
     }
   // Real bases: the small components lose bits, the leading ones' coefficients are predicted

@@ -44,6 +44,13 @@
 // components_by_bytes=0` from what format4_three_motions/ decodes to (extracted with its
 // skeletons): 07_01's topology keeps 6 and 4 components in its two clusters (an entropy-coded
 // basis stream per cluster), the fix-ups are format 6's symbols from learnt priors.
+//
+// tests/fixtures/archive/format7_three_motions.mcz.h5: format_version 7, written and extracted
+// (`--precision exact`) on 2026-12-25 (issue 17) with `--set clusters=2 --set
+// components_by_bytes=0` from what format4_three_motions.mcz.h5 decodes to (`extract --all
+// --precision exact`): format 6's archive with each basis in two interleaved streams (6 and 4
+// components) and no bytes for the two codebooks without components; it decodes to the same
+// files as format6_three_motions/.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -162,4 +169,15 @@ TEST(FrozenArchive, FormatVersion6DecodesBitForBit) {
   EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/basis_stream").size(), 100u);
   EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/fixup_priors").size(), 100u);
   expect_decodes_as_when_written("format6_three_motions", 6, 0.0);
+}
+
+TEST(FrozenArchive, FormatVersion7DecodesBitForBit) {
+  const std::string path = test::fixtures_dir() + "/archive/format7_three_motions.mcz.h5";
+  archive::ArchiveReader reader(path);
+  ASSERT_EQ(reader.motion_count(), 3);
+  archive::Handle f = archive::open_file(path);
+  EXPECT_EQ(archive::read_vector<std::int32_t>(f.get(), "codebooks/0/components"), (std::vector<std::int32_t>{6, 4}));
+  EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/basis_stream").size(), 100u);
+  EXPECT_TRUE(archive::read_vector<std::uint8_t>(f.get(), "codebooks/1/basis_stream").empty());
+  expect_decodes_as_when_written("format7_three_motions", 7, 0.0);
 }

@@ -19,6 +19,12 @@
 namespace mocapz::archive {
 namespace {
 
+// The motion streams' layout of a format_version: its own number up to 6; format 7 changed the
+// bases only (docs/FORMAT.md "Versions").
+int stream_version(std::int64_t format_version) {
+  return static_cast<int>(std::min<std::int64_t>(format_version, codec::kLatestStreamVersion));
+}
+
 // Frame counts and numbers are int in the codec and the writers (clip starts, AMC frame
 // numbers = first + index): anything past 2^30 (103 days at 120 fps) is damage, refused
 // before it can overflow.
@@ -344,7 +350,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
       try {
         m.load_panels(mean.data(), D,
                       codec::read_basis_panels(bytes.data(), bytes.size(), m.components, D, cb.rows_per_clip(),
-                                               m.basis_shift.data(), cb.basis_bits));
+                                               m.basis_shift.data(), cb.basis_bits, codec::basis_streams(format_version_)));
       } catch (const CorruptStreamError& e) {
         throw ArchiveError(path_ + ": /" + group + "/basis_stream, cluster " + std::to_string(c) + ": " + e.what());
       }
@@ -422,7 +428,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
       source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
   try {
     const bool whole = window.first == 0 && window.count == m.frame_count;
-    codec::read_motion_stream(bytes, cb, m, static_cast<int>(format_version_), whole ? nullptr : &window, fixups);
+    codec::read_motion_stream(bytes, cb, m, stream_version(format_version_), whole ? nullptr : &window, fixups);
   } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
   }

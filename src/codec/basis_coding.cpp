@@ -154,34 +154,36 @@ class BitReader {
 // BitReader's load and byte swap per entry (a 156-component basis of the ×5 database).
 class BitBuffer {
  public:
+  BitBuffer() = default;
   explicit BitBuffer(const BitReader& from)
-      : data_(from.data()), size_bits_(from.size_bits()), next_(from.position() >> 3) {
+      : data_(from.data()), next_(from.data() + (from.position() >> 3)), size_bits_(from.size_bits()) {
     refill();
     consume(static_cast<int>(from.position() & 7));
   }
   void refill() {
     std::uint64_t v;
-    std::memcpy(&v, data_ + next_, sizeof v);  // next_ ≤ size + 7 while !overrun(): in the padding
+    std::memcpy(&v, next_, sizeof v);  // next_ ≤ size + 7 while !overrun(): in the padding
     window_ |= __builtin_bswap64(v) >> held_;
     next_ += (63 - held_) >> 3;
     held_ |= 56;
   }
   std::uint64_t peek() const { return window_; }  // the next bits, left-aligned
   void consume(int count) { window_ <<= count, held_ -= count; }
-  bool overrun() const { return 8 * next_ - held_ > size_bits_; }
+  bool overrun() const { return 8 * std::uint64_t(next_ - data_) - held_ > size_bits_; }
 
  private:
-  const std::uint8_t* data_;
-  std::uint64_t size_bits_, next_;
+  const std::uint8_t* data_ = nullptr;
+  const std::uint8_t* next_ = nullptr;
+  std::uint64_t size_bits_ = 0;
   std::uint64_t window_ = 0;
   int held_ = 0;  // bits of window_ counted as read ahead
 };
 
 // The value an entry is coded as: the row's value, or its change from the row above.
 template <typename Visit>
-void walk_entries(const ClusterModel& m, int dimension, int rows, Visit&& visit) {
+void walk_entries(const ClusterModel& m, int dimension, int rows, int first, int step, Visit&& visit) {
   const int width = dimension / rows;
-  for (int j = 0; j < m.components; ++j) {
+  for (int j = first; j < m.components; j += step) {
     const int shift = m.basis_shift[j];
     const std::int32_t* b = m.basis_q.data() + std::size_t(j) * dimension;
     for (int r = 0; r < rows; ++r)
@@ -196,57 +198,64 @@ void walk_entries(const ClusterModel& m, int dimension, int rows, Visit&& visit)
 
 }  // namespace
 
-std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip) {
+std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip, int streams) {
   MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
   MOCAPZ_EXPECTS(model.basis_q.size() == std::size_t(model.components) * dimension &&
                      model.basis_shift.size() == std::size_t(model.components),
                  "a basis and a shift per component");
+  MOCAPZ_EXPECTS(streams == 1 || streams == kBasisStreams, "one stream (formats 4-6) or format 7's");
+  if (model.components == 0 && streams > 1) return {};  // format 7: no header for no entries
   std::array<std::array<std::uint64_t, kSymbols>, kRowContexts> counts{};
-  walk_entries(model, dimension, rows_per_clip, [&](int ctx, std::int64_t v) {
+  walk_entries(model, dimension, rows_per_clip, 0, 1, [&](int ctx, std::int64_t v) {
     int extra_bits = 0;
     std::uint32_t extra = 0;
     ++counts[ctx][symbol_of(v, extra_bits, extra)];
   });
   std::array<std::array<std::uint8_t, kSymbols>, kRowContexts> lengths;
   std::array<std::array<std::uint32_t, kSymbols>, kRowContexts> codes{};
-  BitWriter out;
+  BitWriter header;
   for (int c = 0; c < kRowContexts; ++c) {
     lengths[c] = code_lengths(counts[c]);
     canonical_codes(lengths[c], codes[c]);
-    for (int s = 0; s < 2 * kHeaderBytes; ++s) out.put(s < kSymbols ? lengths[c][s] : 0, 4);
+    for (int s = 0; s < 2 * kHeaderBytes; ++s) header.put(s < kSymbols ? lengths[c][s] : 0, 4);
   }
-  walk_entries(model, dimension, rows_per_clip, [&](int ctx, std::int64_t v) {
-    int extra_bits = 0;
-    std::uint32_t extra = 0;
-    const int s = symbol_of(v, extra_bits, extra);
-    out.put(codes[ctx][s], lengths[ctx][s]);
-    out.put(extra, extra_bits);
-  });
-  return out.finish();
+  std::vector<std::uint8_t> out = header.finish();
+  // Stream s: components s, s + streams, …, each byte-aligned after the one before; all but
+  // the last stream's byte length first (format 7).
+  std::vector<std::vector<std::uint8_t>> coded;
+  for (int first = 0; first < streams; ++first) {
+    BitWriter bits;
+    walk_entries(model, dimension, rows_per_clip, first, streams, [&](int ctx, std::int64_t v) {
+      int extra_bits = 0;
+      std::uint32_t extra = 0;
+      const int s = symbol_of(v, extra_bits, extra);
+      bits.put(codes[ctx][s], lengths[ctx][s]);
+      bits.put(extra, extra_bits);
+    });
+    coded.push_back(bits.finish());
+  }
+  for (int k = 0; k + 1 < streams; ++k)
+    for (int b = 0; b < 4; ++b) out.push_back(static_cast<std::uint8_t>(coded[k].size() >> (8 * b)));
+  for (const std::vector<std::uint8_t>& c : coded) out.insert(out.end(), c.begin(), c.end());
+  return out;
 }
 
 namespace {
 
-// The stream's entries in order, each handed to store(component, index, value); a row's
-// values are checked once the row is read (a corrupt stream throws before the store's
-// caller sees any of it).
-template <typename Store>
-void read_entries(const std::uint8_t* bytes, std::size_t size, int components, int dimension, int rows_per_clip,
-                  const std::uint8_t* shifts, int basis_bits, Store&& store) {
-  MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
-  const int width = dimension / rows_per_clip;
-  // A row is read before its end is checked: its entries take at most 28 bits each
-  // (kMaxCodeLength + 16 extra bits), so that many zero bytes follow the copy.
-  BitReader in(bytes, size, 4 * std::size_t(width) + 32);
-  // Per context: for every 12-bit window, what the code that starts it says — its length
-  // (bits 0–3; 0: no code does, a corrupt stream if met), its extra bits e (4–8), sign (9)
-  // whether the value is not 0 (10) and the bits it takes in all (11–15) — so an entry
-  // decodes without a branch on its value. And the fast table, by the first kFastBits bits:
-  // where a code and its extra bits lie within them, the change itself and the bits it takes
-  // ((change << 4) | bits: one load an entry, no arithmetic on the class); 0 where they do
-  // not (the first table then says).
-  std::vector<std::uint16_t> table(std::size_t(kRowContexts) << kMaxCodeLength, 0);
-  std::vector<std::int16_t> fast(std::size_t(kRowContexts) << kFastBits, 0);
+// A header's decoding tables. Per context: for every 12-bit window, what the code that starts
+// it says — its length (bits 0–3; 0: no code does, a corrupt stream if met), its extra bits e
+// (4–8), sign (9), whether the value is not 0 (10) and the bits it takes in all (11–15) — so
+// an entry decodes without a branch on its value. And the fast table, by the first kFastBits
+// bits: where a code and its extra bits lie within them, the change itself and the bits it
+// takes ((change << 4) | bits: one load an entry, no arithmetic on the class); 0 where they do
+// not (the first table then says).
+struct CodeTables {
+  std::vector<std::uint16_t> table = std::vector<std::uint16_t>(std::size_t(kRowContexts) << kMaxCodeLength, 0);
+  std::vector<std::int16_t> fast = std::vector<std::int16_t>(std::size_t(kRowContexts) << kFastBits, 0);
+};
+
+CodeTables read_code_tables(BitReader& in) {
+  CodeTables tables;
   for (int c = 0; c < kRowContexts; ++c) {
     std::array<std::uint8_t, kSymbols> lengths{};
     for (int s = 0; s < 2 * kHeaderBytes; ++s) {
@@ -257,8 +266,8 @@ void read_entries(const std::uint8_t* bytes, std::size_t size, int components, i
     }
     std::array<std::uint32_t, kSymbols> codes{};
     if (!canonical_codes(lengths, codes)) throw CorruptStreamError("corrupt basis stream: not a prefix code");
-    std::uint16_t* t = table.data() + (std::size_t(c) << kMaxCodeLength);
-    std::int16_t* f = fast.data() + (std::size_t(c) << kFastBits);
+    std::uint16_t* t = tables.table.data() + (std::size_t(c) << kMaxCodeLength);
+    std::int16_t* f = tables.fast.data() + (std::size_t(c) << kFastBits);
     for (int s = 0; s < kSymbols; ++s) {
       if (lengths[s] == 0) continue;
       const int n = s > kClasses ? s - kClasses : s;  // class; 0 for the value 0
@@ -277,67 +286,148 @@ void read_entries(const std::uint8_t* bytes, std::size_t size, int components, i
       }
     }
   }
-  // Per column: the previous row's value (unshifted) and the table of its context; both 0
-  // on a component's first row (no prediction, context 0).
-  std::vector<std::int64_t> row(width);
-  std::vector<std::uint32_t> row_table(width);
-  std::array<std::uint32_t, 129> table_of_above{};  // context_of(1, v) << kFastBits by min(|v|, 128)
-  for (int v = 0; v <= 128; ++v) table_of_above[v] = static_cast<std::uint32_t>(context_of(1, v)) << kFastBits;
-  BitBuffer bits(in);
+  return tables;
+}
+
+// The next entry's change from the value above; `context` is its context << kFastBits.
+inline std::int64_t next_change(BitBuffer& bits, const CodeTables& t, std::uint32_t context) {
+  const std::uint64_t w = bits.peek();
+  const std::int16_t fast = t.fast[context + static_cast<std::uint32_t>(w >> (64 - kFastBits))];
+  std::int64_t change = fast >> 4;
+  int used = fast & 15;
+  if (used == 0) [[unlikely]] {  // a long code or many extra bits (a large change)
+    const std::uint16_t what = t.table[(context >> kFastBits << kMaxCodeLength) + (w >> (64 - kMaxCodeLength))];
+    const int length = what & 15, e = (what >> 4) & 31;
+    if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
+    const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
+    const std::int64_t m = static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
+    const std::int64_t negative = (what >> 9) & 1;
+    change = (m ^ -negative) + negative;
+    used = what >> 11;
+  }
+  bits.consume(used);
+  return change;
+}
+
+// Per column of the N components being read: the previous row's value (unshifted) and the
+// context it gives the entry below (<< kFastBits); both 0 on a component's first row.
+struct Columns {
+  std::vector<std::int64_t> value;
+  std::vector<std::uint32_t> context;
+};
+
+// Components first, first + 1, …, first + N − 1, each from its own stream `bits[k]`, read
+// entry by entry in lockstep: N independent chains of dependent lookups, not one (format 7:
+// docs/FORMAT.md). Each handed to store(component, index, value); a row's values are checked
+// once the row is read (a corrupt stream throws before the store's caller sees any of it).
+template <int N, typename Store>
+int read_components(BitBuffer* streams, const CodeTables& t, int first, int rows, int width, const std::uint8_t* shifts,
+                    int basis_bits, Columns& columns, Store& store) {
+  // context_of(1, v) << kFastBits by min(|v|, 128)
+  static const std::array<std::uint32_t, 129> context_of_above = [] {
+    std::array<std::uint32_t, 129> c{};
+    for (int v = 0; v <= 128; ++v) c[v] = static_cast<std::uint32_t>(context_of(1, v)) << kFastBits;
+    return c;
+  }();
+  BitBuffer bits[N];
+  int shift[N];
+  for (int k = 0; k < N; ++k) {
+    bits[k] = streams[k];
+    shift[k] = shifts[first + k];
+    if (shift[k] >= basis_bits - 1) throw CorruptStreamError("corrupt basis stream: shift out of range");
+  }
+  columns.value.assign(std::size_t(N) * width, 0);
+  columns.context.assign(std::size_t(N) * width, 0);
+  std::int64_t* const value = columns.value.data();
+  std::uint32_t* const context = columns.context.data();
   std::uint64_t entry = 0;
-  for (int j = 0; j < components; ++j) {
-    const int shift = shifts[j];
-    if (shift >= basis_bits - 1) throw CorruptStreamError("corrupt basis stream: shift out of range");
-    std::fill(row.begin(), row.end(), 0);
-    std::fill(row_table.begin(), row_table.end(), 0);
-    for (int r = 0; r < rows_per_clip; ++r) {
-      const int row_start = r * width;
-      std::uint64_t magnitudes = 0;  // the row's |values| OR-ed: each < 2^k iff this is
-      for (int i = 0; i < width; ++i) {
-        // ≥ 56 bits in view after a refill: two entries' codes (≤ 12 bits) and extra bits (≤ 16).
-        if ((entry++ & 1) == 0) bits.refill();
-        const std::uint64_t w = bits.peek();
-        const std::uint32_t at = row_table[i] + static_cast<std::uint32_t>(w >> (64 - kFastBits));
-        std::int64_t change = fast[at] >> 4;
-        int used = fast[at] & 15;
-        if (used == 0) [[unlikely]] {  // a long code or many extra bits (a large change)
-          const std::uint16_t what = table[(row_table[i] >> kFastBits << kMaxCodeLength) + (w >> (64 - kMaxCodeLength))];
-          const int length = what & 15, e = (what >> 4) & 31;
-          if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
-          const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
-          const std::int64_t m =
-              static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
-          const std::int64_t negative = (what >> 9) & 1;
-          change = (m ^ -negative) + negative;
-          used = what >> 11;
-        }
-        bits.consume(used);
-        const std::int64_t v = row[i] + change;  // |change| < 2^17 and |row| < 2^15 (the row above checked)
+  int largest = 0;
+  for (int r = 0; r < rows; ++r) {
+    std::uint64_t magnitudes[N] = {};  // the row's largest |value|
+    for (int i = 0; i < width; ++i) {
+      // ≥ 56 bits in view after a refill: two entries' codes (≤ 12 bits) and extra bits (≤ 16).
+      const bool refill = (entry++ & 1) == 0;
+      for (int k = 0; k < N; ++k) {
+        if (refill) bits[k].refill();
+        const std::size_t at = std::size_t(k) * width + i;
+        const std::int64_t v = value[at] + next_change(bits[k], t, context[at]);  // |change| < 2^17, |value| < 2^15
         const std::uint64_t magnitude = static_cast<std::uint64_t>(v < 0 ? -v : v);
-        magnitudes |= magnitude;
-        row[i] = v;
-        row_table[i] = table_of_above[std::min<std::uint64_t>(magnitude, 128)];
-        store(j, row_start + i, static_cast<std::int16_t>(v * (std::int64_t(1) << shift)));
+        magnitudes[k] = std::max(magnitudes[k], magnitude);
+        value[at] = v;
+        context[at] = context_of_above[std::min<std::uint64_t>(magnitude, 128)];
+        store(first + k, r * width + i, static_cast<std::int16_t>(v * (std::int64_t(1) << shift[k])));
       }
-      if (bits.overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
+    }
+    for (int k = 0; k < N; ++k) {
+      if (bits[k].overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
       // |v · 2^shift| < 2^(basis_bits − 1), the basis range, iff |v| < 2^(basis_bits − 1 − shift).
-      if (magnitudes >> (basis_bits - 1 - shift) != 0) throw CorruptStreamError("corrupt basis stream: entry out of range");
+      if (magnitudes[k] >> (basis_bits - 1 - shift[k]) != 0)
+        throw CorruptStreamError("corrupt basis stream: entry out of range");
+      largest = std::max(largest, static_cast<int>(magnitudes[k] << shift[k]));
     }
   }
+  for (int k = 0; k < N; ++k) streams[k] = bits[k];
+  return largest;
+}
+
+// The stream's entries, component after component (in `streams` interleaved streams: format
+// 7 has kBasisStreams, formats 4–6 one), each handed to store(component, index, value);
+// returns the largest |entry|. Format 7 stores nothing for a cluster without components.
+template <typename Store>
+int read_entries(const std::uint8_t* bytes, std::size_t size, int components, int dimension, int rows_per_clip,
+                 const std::uint8_t* shifts, int basis_bits, int streams, Store&& store) {
+  MOCAPZ_EXPECTS(rows_per_clip > 0 && dimension % rows_per_clip == 0, "a dimension of whole rows");
+  MOCAPZ_EXPECTS(streams == 1 || streams == kBasisStreams, "one stream (formats 4-6) or format 7's");
+  if (components == 0 && streams > 1) {
+    if (size != 0) throw CorruptStreamError("corrupt basis stream: bytes for a cluster without components");
+    return 0;
+  }
+  const int width = dimension / rows_per_clip;
+  BitReader header(bytes, std::min<std::size_t>(size, kRowContexts * kHeaderBytes));
+  const CodeTables tables = read_code_tables(header);
+  // Where each stream's bytes lie: after the header, the lengths of all but the last (uint32,
+  // little-endian), checked against what is there.
+  std::size_t at = kRowContexts * kHeaderBytes + 4 * std::size_t(streams - 1);
+  if (size < at) throw CorruptStreamError("corrupt basis stream: truncated");
+  std::vector<BitReader> readers;
+  for (int k = 0; k < streams; ++k) {
+    std::size_t length = size - at;
+    if (k + 1 < streams) {
+      const std::uint8_t* l = bytes + kRowContexts * kHeaderBytes + 4 * k;
+      length = std::size_t(l[0]) | std::size_t(l[1]) << 8 | std::size_t(l[2]) << 16 | std::size_t(l[3]) << 24;
+      if (length > size - at) throw CorruptStreamError("corrupt basis stream: a stream longer than the bytes");
+    }
+    // A row is read before its end is checked: its entries take at most 28 bits each
+    // (kMaxCodeLength + 16 extra bits), so that many zero bytes follow each copy.
+    readers.emplace_back(bytes + at, length, 4 * std::size_t(width) + 32);
+    at += length;
+  }
+  std::vector<BitBuffer> bits(readers.begin(), readers.end());
+  Columns columns;
+  int largest = 0;
+  static_assert(kBasisStreams == 2, "read_components<1> and <kBasisStreams> are all a group can need");
+  for (int first = 0; first < components; first += streams) {
+    const int n = std::min(streams, components - first);
+    largest = std::max(largest, n == 1 ? read_components<1>(bits.data(), tables, first, rows_per_clip, width, shifts,
+                                                            basis_bits, columns, store)
+                                       : read_components<kBasisStreams>(bits.data(), tables, first, rows_per_clip, width,
+                                                                        shifts, basis_bits, columns, store));
+  }
+  return largest;
 }
 
 }  // namespace
 
 std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
-                                            int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
+                                            int rows_per_clip, const std::uint8_t* shifts, int basis_bits, int streams) {
   std::vector<std::int16_t> out(std::size_t(components) * dimension);
-  read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits,
+  read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams,
                [&](int j, int d, std::int16_t v) { out[std::size_t(j) * dimension + d] = v; });
   return out;
 }
 
 BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
-                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits) {
+                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits, int streams) {
   BasisPanels panels(dimension, components);
   // Where each entry goes: its column's place plus its component's (an add per entry, not
   // the panel arithmetic and a running maximum: 5.7 → 4.7 ns an entry on the ×5 archive's
@@ -345,9 +435,8 @@ BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int c
   std::vector<std::size_t> at(static_cast<std::size_t>(std::max(dimension, 0)));
   for (int d = 0; d < dimension; ++d) at[d] = panels.offset(d, 0);
   std::int16_t* const entries = panels.entries();
-  read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits,
-               [&](int j, int d, std::int16_t v) { entries[at[d] + panels.offset(0, j)] = v; });
-  panels.found_largest();
+  panels.set_largest(read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams,
+                                  [&](int j, int d, std::int16_t v) { entries[at[d] + panels.offset(0, j)] = v; }));
   return panels;
 }
 

@@ -102,7 +102,8 @@ std::shared_ptr<codec::Codebook> load_codebook(hid_t file, int index, std::share
       first += m.components;
       const std::vector<std::int16_t> b =
           codec::read_basis_stream(stream.data() + offsets[c], offsets[c + 1] - offsets[c], m.components,
-                                   static_cast<int>(D), cb->rows_per_clip(), m.basis_shift.data(), cb->basis_bits);
+                                   static_cast<int>(D), cb->rows_per_clip(), m.basis_shift.data(), cb->basis_bits,
+                                   codec::basis_streams(archive::get_integer_attribute(file, "format_version")));
       m.basis_q.assign(b.begin(), b.end());
     } else {
       m.basis_q.assign(basis.begin() + at, basis.begin() + at + std::size_t(m.components) * D);

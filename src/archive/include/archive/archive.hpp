@@ -23,9 +23,10 @@ namespace mocapz::archive {
 // that are not UTF-8 kept as bytes (docs/FORMAT.md); 3: the portable decoder and run branches;
 // 4: range-coded bases with per-component shifts, coefficients predicted across clips; 5: frames of
 // clips without coefficients decoded from their cluster's mean clip solved once; 6: fix-ups coded
-// as symbols of adaptive distributions, their priors cumulative steps. A reader reads every
-// version up to it.
-constexpr std::int64_t kFormatVersion = 6;
+// as symbols of adaptive distributions, their priors cumulative steps; 7: each basis in two
+// interleaved streams, none for a cluster without components. A reader reads every version up
+// to it.
+constexpr std::int64_t kFormatVersion = 7;
 constexpr const char* kFormatName = "mocapz";
 
 struct SkeletonRecord {

@@ -16,17 +16,27 @@
 
 namespace mocapz::codec {
 
-// The cluster's basis_q (component after component) with its basis_shift; ContractViolation
-// when an entry is not a multiple of its component's 2^shift.
-std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip);
+// Format 7 codes component j in stream j mod kBasisStreams, so a reader decodes two entries
+// at once, two independent chains of table lookups (formats 4–6: one stream, component after
+// component). Two, not four: four streams' bit buffers spill out of the registers, no faster
+// than two (the ×5 database's 156-component basis: one stream 1.07 ms, two 0.89;
+// docs/PIPELINE.md).
+inline constexpr int kBasisStreams = 2;
+// Streams a basis of `format_version` has (a reader's argument below).
+inline constexpr int basis_streams(std::int64_t format_version) { return format_version >= 7 ? kBasisStreams : 1; }
+
+// The cluster's basis_q (component after component) with its basis_shift, in `streams`
+// streams; ContractViolation when an entry is not a multiple of its component's 2^shift.
+std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dimension, int rows_per_clip,
+                                             int streams = kBasisStreams);
 
 // The entries back (basis_q's layout, in units of 2^-(basis_bits-1)), each checked to lie
 // strictly within ±2^(basis_bits-1); CorruptStreamError on a truncated or corrupt stream.
 std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size_t size, int components,
                                             int dimension, int rows_per_clip, const std::uint8_t* shifts,
-                                            int basis_bits);
+                                            int basis_bits, int streams);
 // The same entries straight into the product's panels (the decoder's form: no D × p copy).
 BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
-                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits);
+                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits, int streams);
 
 }  // namespace mocapz::codec

@@ -34,14 +34,15 @@ class BasisPanels {
   // `basis_q`: D × p int16 values, column after column.
   BasisPanels(const std::int16_t* basis_q, int dimension, int components);
   // Every entry 0, then entry (d, j) written at entries()[offset(d, j)] and the panels
-  // finished by found_largest() (a reader filling them as it decodes). The offset is the
-  // column's, offset(d, 0), plus the component's, offset(0, j).
+  // finished by found_largest(), or set_largest() by a reader that saw every entry as it
+  // decoded them. The offset is the column's, offset(d, 0), plus the component's, offset(0, j).
   BasisPanels(int dimension, int components);
   std::size_t offset(int d, int j) const {
     return ((std::size_t(d / kPanelRows) * pairs_ + j / 2) * kPanelRows + d % kPanelRows) * 2 + j % 2;
   }
   std::int16_t* entries() { return data_.data(); }
   void found_largest();  // max |entry| of entries(), after writing there
+  void set_largest(int largest) { largest_ = largest; }  // the same, known
   int dimension() const { return dimension_; }
   int components() const { return components_; }
   std::size_t bytes() const { return data_.size() * sizeof(std::int16_t); }
