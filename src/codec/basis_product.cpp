@@ -14,7 +14,12 @@ namespace mocapz::codec {
 
 SimdTarget best_simd_target() {
 #ifdef MOCAPZ_X86
-  static const SimdTarget best = __builtin_cpu_supports("avx2") ? SimdTarget::Avx2 : SimdTarget::Sse2;
+  static const SimdTarget best = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                                         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
+                                         __builtin_cpu_supports("avx512vnni")
+                                     ? SimdTarget::Avx512
+                                 : __builtin_cpu_supports("avx2") ? SimdTarget::Avx2
+                                                                  : SimdTarget::Sse2;
   return best;
 #else
   return SimdTarget::Scalar;
@@ -35,6 +40,7 @@ ForcedSimdTarget::~ForcedSimdTarget() { forced_target.store(-1); }
 
 const char* simd_target_name(SimdTarget target) {
   switch (target) {
+    case SimdTarget::Avx512: return "avx512";
     case SimdTarget::Avx2: return "avx2";
     case SimdTarget::Sse2: return "sse2";
     default: return "scalar";
@@ -45,7 +51,8 @@ std::vector<SimdTarget> available_simd_targets() {
   std::vector<SimdTarget> out{SimdTarget::Scalar};
 #ifdef MOCAPZ_X86
   out.push_back(SimdTarget::Sse2);
-  if (best_simd_target() == SimdTarget::Avx2) out.push_back(SimdTarget::Avx2);
+  if (has_avx2(best_simd_target())) out.push_back(SimdTarget::Avx2);
+  if (best_simd_target() == SimdTarget::Avx512) out.push_back(SimdTarget::Avx512);
 #endif
   return out;
 }
@@ -114,14 +121,30 @@ void panel_sse2(const std::int16_t* panel, int pairs, const std::int32_t* const*
   }
 }
 
+// The pair's multiply-add and its sum in the accumulator: pmaddwd then paddd, or (AVX-512
+// VNNI) one vpdpwssd — the same int32 sums (neither saturates). The VNNI instruction as
+// assembly: an intrinsic needs its target on the shared kernel below, which would let the
+// compiler put AVX-512 instructions in the AVX2 kernel too.
+struct MaddAdd {
+  [[gnu::target("avx2"), gnu::always_inline]] static inline __m256i step(__m256i acc, __m256i b, __m256i w) {
+    return _mm256_add_epi32(acc, _mm256_madd_epi16(b, w));
+  }
+};
+struct FusedMaddAdd {
+  [[gnu::target("avx2"), gnu::always_inline]] static inline __m256i step(__m256i acc, __m256i b, __m256i w) {
+    asm("vpdpwssd %2, %1, %0" : "+v"(acc) : "v"(b), "v"(w));
+    return acc;
+  }
+};
+
 // `Panels` consecutive panels at once (each `panel_size` entries after the one before): each
 // clip's pair broadcast once for all of them, the loop shared — two while there are two (a
 // 546-frame BVH motion of the ×5 archive, 156 components: its decode 2.95 → 2.72 ms against
 // one a pass). The same integer sums in the same order per row.
-template <int Panels>
-__attribute__((target("avx2"))) void panels_avx2(const std::int16_t* panel, std::size_t panel_size, int pairs,
-                                                 const std::int32_t* const* packed, int count,
-                                                 std::int32_t (*acc)[4][R]) {
+template <int Panels, typename Step>
+[[gnu::target("avx2"), gnu::always_inline]] inline void panels_simd(const std::int16_t* panel, std::size_t panel_size,
+                                                                    int pairs, const std::int32_t* const* packed,
+                                                                    int count, std::int32_t (*acc)[4][R]) {
   __m256i a[Panels][4];
   for (int p = 0; p < Panels; ++p)
     for (int c = 0; c < 4; ++c) a[p][c] = _mm256_setzero_si256();
@@ -131,11 +154,23 @@ __attribute__((target("avx2"))) void panels_avx2(const std::int16_t* panel, std:
       b[p] = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(panel + p * panel_size + std::size_t(k) * R * 2));
     for (int c = 0; c < count; ++c) {
       const __m256i w = _mm256_set1_epi32(packed[c][k]);
-      for (int p = 0; p < Panels; ++p) a[p][c] = _mm256_add_epi32(a[p][c], _mm256_madd_epi16(b[p], w));
+      for (int p = 0; p < Panels; ++p) a[p][c] = Step::step(a[p][c], b[p], w);
     }
   }
   for (int p = 0; p < Panels; ++p)
     for (int c = 0; c < count; ++c) _mm256_storeu_si256(reinterpret_cast<__m256i*>(acc[p][c]), a[p][c]);
+}
+
+template <int Panels>
+[[gnu::target("avx2")]] void panels_avx2(const std::int16_t* panel, std::size_t panel_size, int pairs,
+                                         const std::int32_t* const* packed, int count, std::int32_t (*acc)[4][R]) {
+  panels_simd<Panels, MaddAdd>(panel, panel_size, pairs, packed, count, acc);
+}
+template <int Panels>
+[[gnu::target("avx2,avx512f,avx512vl,avx512vnni")]] void panels_avx512(const std::int16_t* panel, std::size_t panel_size,
+                                                                        int pairs, const std::int32_t* const* packed,
+                                                                        int count, std::int32_t (*acc)[4][R]) {
+  panels_simd<Panels, FusedMaddAdd>(panel, panel_size, pairs, packed, count, acc);
 }
 #endif
 
@@ -182,9 +217,13 @@ void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, s
   const std::size_t panel_size = std::size_t(pairs_) * R * 2;
   int d0 = 0;
 #ifdef MOCAPZ_X86
-  if (target == SimdTarget::Avx2) {
+  if (has_avx2(target)) {
     for (; d0 + R < dimension_; d0 += 2 * R) {  // two panels while there are two
-      panels_avx2<2>(data_.data() + std::size_t(d0 / R) * panel_size, panel_size, pairs_, packed, count, acc);
+      const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * panel_size;
+      if (target == SimdTarget::Avx512)
+        panels_avx512<2>(panel, panel_size, pairs_, packed, count, acc);
+      else
+        panels_avx2<2>(panel, panel_size, pairs_, packed, count, acc);
       store(d0, acc[0]);
       store(d0 + R, acc[1]);
     }
@@ -194,6 +233,7 @@ void BasisPanels::multiply(const std::int32_t* const* coefficients, int count, s
     const std::int16_t* panel = data_.data() + std::size_t(d0 / R) * panel_size;
     switch (target) {
 #ifdef MOCAPZ_X86
+      case SimdTarget::Avx512: panels_avx512<1>(panel, panel_size, pairs_, packed, count, acc); break;
       case SimdTarget::Avx2: panels_avx2<1>(panel, panel_size, pairs_, packed, count, acc); break;
       case SimdTarget::Sse2: panel_sse2(panel, pairs_, packed, count, acc[0]); break;
 #endif

@@ -393,7 +393,7 @@ namespace {
 
 std::size_t count_non_finite(const std::vector<double>& values) {
 #if defined(__x86_64__)
-  if (active_simd_target() == SimdTarget::Avx2) return count_non_finite_avx2(values.data(), values.size());
+  if (has_avx2(active_simd_target())) return count_non_finite_avx2(values.data(), values.size());
 #endif
   return count_non_finite_in(values.data(), values.size());
 }

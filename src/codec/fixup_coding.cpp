@@ -443,6 +443,7 @@ void read_segment(const std::uint8_t* data, std::size_t size, FixupModel& model,
                   Sink& sink) {
   switch (active_simd_target()) {
 #if defined(__x86_64__)
+    case SimdTarget::Avx512:
     case SimdTarget::Avx2: return read_segment_avx2(data, size, model, skeleton, begin, end, sink);
 #endif
     case SimdTarget::Scalar: return read_segment_with<PortableLanes>(data, size, model, skeleton, begin, end, sink);

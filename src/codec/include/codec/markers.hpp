@@ -139,6 +139,7 @@ class MarkerLayout {
   void solve_lanes(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
   void solve_lanes_sse2(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
   void solve_lanes_avx2(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
+  void solve_lanes_avx512(const LaneVector* markers, double* const* frames, LaneScratch& scratch) const;
 
   std::shared_ptr<const Skeleton> skeleton_;
   double offset_cm_;
