@@ -4,7 +4,7 @@
 // (mocap/lane_math.hpp, mocap/portable_trig.hpp), so each lane holds exactly the bits the
 // scalar decoder computes for its frame; a lane meeting a case the lanes do not handle (a
 // degenerate axis frame, a Newton step that fails, constant rotation channels, repeated
-// axes) is handed to the scalar functions for that bone. The body is compiled twice, for
+// axes) is handed to the scalar functions for that bone. The body is compiled three times, for
 // SSE2, AVX2 and AVX-512 (flatten: everything it calls is inlined and compiled for that target).
 #include <Eigen/Geometry>
 
