@@ -341,12 +341,12 @@ Handle fixed_string_type(std::size_t size) {
 }
 }  // namespace
 
-// A 1-D fixed-length string dataset, checked as read_strings needs.
 bool stores_strings(hid_t dataset, const std::string& name) {
   Handle file_type(check(H5Dget_type(dataset), "type of " + name));
   return H5Tget_class(file_type.get()) == H5T_STRING;
 }
 
+// A 1-D fixed-length string dataset, checked as read_strings needs.
 StoredStrings open_stored_strings(hid_t parent, const std::string& name) {
   return open_stored_strings(open_dataset(parent, name), name);
 }

@@ -234,8 +234,10 @@ std::vector<std::uint8_t> write_basis_stream(const ClusterModel& model, int dime
     });
     coded.push_back(bits.finish());
   }
-  for (int k = 0; k + 1 < streams; ++k)
+  for (int k = 0; k + 1 < streams; ++k) {
+    MOCAPZ_EXPECTS(coded[k].size() <= UINT32_MAX, "a stream whose length fits its uint32");
     for (int b = 0; b < 4; ++b) out.push_back(static_cast<std::uint8_t>(coded[k].size() >> (8 * b)));
+  }
   for (const std::vector<std::uint8_t>& c : coded) out.insert(out.end(), c.begin(), c.end());
   return out;
 }
