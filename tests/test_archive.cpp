@@ -352,7 +352,9 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
       {"line-order-8.26e101", "not a bone index"}, {"line-order-2.5", "not a bone index"},
       {"line-order-4294967297", "not a bone index"}, {"line-order-{}", "not a bone index"},
       {"line-order-as-object", "not an array"},
-      {"clip-frames-2^32+12", "clip_frames = 4294967308 is outside [4, 64]"}};
+      {"clip-frames-2^32+12", "clip_frames = 4294967308 is outside [4, 64]"},
+      {"layout-index-past-the-layouts", "is not a row of /motions/layout"},
+      {"layout-index-negative", "is not a row of /motions/layout"}};
   for (const auto& [what, message] : cases) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
@@ -400,6 +402,9 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
         H5Adelete(g.get(), "clip_frames");
         archive::set_attribute(g.get(), "clip_frames", (std::int64_t(1) << 32) + 12);
       }
+      if (what == "layout-index-past-the-layouts")  // format 7: a layout per distinct one, indexed
+        set_element(id, "motions/layout_index", 0, 1 << 20, H5T_NATIVE_INT);
+      if (what == "layout-index-negative") set_element(id, "motions/layout_index", 0, -1, H5T_NATIVE_INT);
       if (what == "manifest-is-an-array") {  // `info` took a type_error from manifest.value(...)
         H5Ldelete(id, "manifest", H5P_DEFAULT);
         archive::write_string(id, "manifest", "[]");

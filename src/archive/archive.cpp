@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 #include "archive/version.hpp"
@@ -122,7 +123,8 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
   std::vector<std::uint8_t> stream;
   std::vector<std::uint64_t> offset{0};
   std::vector<std::string> names, sources, layouts;
-  std::vector<std::int32_t> format, skeleton, codebook, frames, first_frame;
+  std::map<std::string, std::int32_t> layout_ids;  // format 7: each distinct layout stored once
+  std::vector<std::int32_t> format, skeleton, codebook, frames, first_frame, layout_index;
   std::vector<double> fps, rms, p99, max;
   // Each motion's stream on its own (in parallel), laid end to end in motion order.
   std::vector<std::vector<std::uint8_t>> streams(db.motions.size());
@@ -142,7 +144,9 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
     for (const std::string& line : m.header_lines) header.push_back(json_text(line));
     nlohmann::json layout{{"header", header}, {"line_order", m.amc_line_order}};
     if (m.significant_digits > 0) layout["significant_digits"] = m.significant_digits;
-    layouts.push_back(layout.dump());
+    const auto [it, added] = layout_ids.emplace(layout.dump(), static_cast<std::int32_t>(layouts.size()));
+    if (added) layouts.push_back(it->first);
+    layout_index.push_back(it->second);
     format.push_back(static_cast<std::int32_t>(r.format));
     skeleton.push_back(r.skeleton);
     codebook.push_back(m.codebook);
@@ -158,6 +162,7 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
   write_strings(g.get(), "name", names);
   write_strings(g.get(), "source", sources);
   write_strings(g.get(), "layout", layouts);
+  write_vector(g.get(), "layout_index", layout_index);
   write_vector(g.get(), "format", format);
   write_vector(g.get(), "skeleton", skeleton);
   write_vector(g.get(), "codebook", codebook);
@@ -172,7 +177,9 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
   describe(g.get(), "name", "motion name: its path relative to the input folder, without extension");
   describe(g.get(), "source", "the input file it came from");
   describe(g.get(), "layout",
-           "JSON: AMC header lines (a line that is not UTF-8 as {\"bytes_hex\": ...}) and the order of bone lines per frame");
+           "JSON: AMC header lines (a line that is not UTF-8 as {\"bytes_hex\": ...}) and the order of bone lines per frame; "
+           "each distinct one once");
+  describe(g.get(), "layout_index", "motion i's layout is layout[layout_index[i]]");
   describe(g.get(), "format", "0 = AMC, 1 = BVH");
   describe(g.get(), "skeleton", "row of /skeletons");
   describe(g.get(), "codebook", "group of /codebooks");

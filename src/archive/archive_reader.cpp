@@ -386,7 +386,16 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   m.frame_count = frames_[i];
   m.first_frame_number = first_frame_[i];
   try {
-    const nlohmann::json layout = nlohmann::json::parse(source_->read_string_at("motions/layout", i));
+    // Format 7 stores each distinct layout once (6 for the ×5 database's 500 motions: a
+    // one-motion read then inflates their chunk, not 64 KB of the motions' copies).
+    std::uint64_t row = static_cast<std::uint64_t>(i);
+    if (format_version_ >= 7) {
+      const std::int32_t at = source_->read_range<std::int32_t>("motions/layout_index", row, 1)[0];
+      if (at < 0 || static_cast<std::uint64_t>(at) >= source_->length("motions/layout"))
+        throw ArchiveError("layout_index " + std::to_string(at) + " is not a row of /motions/layout");
+      row = static_cast<std::uint64_t>(at);
+    }
+    const nlohmann::json layout = nlohmann::json::parse(source_->read_string_at("motions/layout", row));
     for (const nlohmann::json& line : layout.at("header")) m.header_lines.push_back(text_from_json(line));
     // Each a bone index, checked as JSON: get<int>() would cast 8e101 or 2.5 (UB, truncation).
     const std::int64_t bones = static_cast<std::int64_t>(m.skeleton->bones.size());
@@ -489,6 +498,7 @@ PartSizes ArchiveReader::part_sizes() {
   for (const char* d : {"stream_offset", "name", "source", "layout", "format", "skeleton", "codebook", "frames",
                         "first_frame_number", "fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})
     s.index += f.storage_bytes(std::string("motions/") + d);
+  if (format_version_ >= 7) s.index += f.storage_bytes("motions/layout_index");
   for (const char* d : {"name", "text", "text_offset", "format", "cm_per_unit"})
     s.skeletons += f.storage_bytes(std::string("skeletons/") + d);
   s.manifest = f.storage_bytes("manifest");
@@ -503,6 +513,8 @@ void ArchiveReader::check_all_datasets() {
   f.read_vector<std::uint8_t>("motions/stream");
   for (const char* d : {"error_rms_cm", "error_p99_cm", "error_max_cm"}) f.read_vector<double>(std::string("motions/") + d);
   for (const char* d : {"motions/layout", "motions/name", "motions/source", "skeletons/name"}) f.read_all_strings(d);
+  if (format_version_ >= 7 && f.read_vector<std::int32_t>("motions/layout_index").size() != names_.size())
+    throw ArchiveError(path_ + ": /motions/layout_index does not have one row per motion");
   f.read_vector<std::uint8_t>("skeletons/text");
   for (int i = 0; f.exists("codebooks/" + std::to_string(i)); ++i) {
     std::vector<std::int32_t> every(codebook(i).clusters.size());
