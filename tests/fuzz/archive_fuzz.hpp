@@ -314,7 +314,11 @@ inline void use_archive(const std::function<std::unique_ptr<archive::ArchiveRead
     (void)reader->frames(i);
     (void)reader->fps(i);
     (void)reader->format(i);
-    (void)reader->source_path(i);
+    try {  // read at the first call (info, view, Python)
+      (void)reader->source_path(i);
+    } catch (const archive::ArchiveError& e) {
+      note("source_path", e.what());
+    }
     const int found = reader->find(reader->names()[i]);
     FUZZ_CHECK(found >= 0 && found < n && reader->names()[found] == reader->names()[i],
                "find('" + reader->names()[i] + "') gives " + std::to_string(found));
@@ -322,6 +326,11 @@ inline void use_archive(const std::function<std::unique_ptr<archive::ArchiveRead
       (void)reader->stored_error(i);
     } catch (const archive::ArchiveError& e) {
       note("stored_error", e.what());
+    }
+    try {  // extract's and info's: error_max_cm alone
+      (void)reader->stored_max_error(i);
+    } catch (const archive::ArchiveError& e) {
+      note("stored_max_error", e.what());
     }
     try {
       (void)reader->skeleton_text(i);
