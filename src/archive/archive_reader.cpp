@@ -19,8 +19,8 @@
 namespace mocapz::archive {
 namespace {
 
-// The motion streams' layout of a format_version: its own number up to 6; format 7 changed the
-// bases only (docs/FORMAT.md "Versions").
+// The motion streams' layout of a format_version: its own number up to 6; format 7 changed how
+// the bases and the motions' layouts are stored, not the streams (docs/FORMAT.md "Versions").
 int stream_version(std::int64_t format_version) {
   return static_cast<int>(std::min<std::int64_t>(format_version, codec::kLatestStreamVersion));
 }
