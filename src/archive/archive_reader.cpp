@@ -164,6 +164,21 @@ const std::string& ArchiveReader::source_path(int motion) {
   return sources_.at(motion);
 }
 
+// Format 7: every motion's row of /motions/layout, all read at once (one chunk, where a read
+// per motion cost `extract --all` and `verify` one HDF5 read a motion), each checked.
+const std::vector<std::int32_t>& ArchiveReader::layout_rows() {
+  if (layout_rows_.empty() && !names_.empty()) {
+    std::vector<std::int32_t> rows = source_->read_vector<std::int32_t>("motions/layout_index");
+    if (rows.size() != names_.size()) throw ArchiveError("/motions/layout_index does not have one row per motion");
+    const std::uint64_t layouts = source_->length("motions/layout");
+    for (const std::int32_t at : rows)
+      if (at < 0 || static_cast<std::uint64_t>(at) >= layouts)
+        throw ArchiveError("layout_index " + std::to_string(at) + " is not a row of /motions/layout");
+    layout_rows_ = std::move(rows);
+  }
+  return layout_rows_;
+}
+
 double ArchiveReader::stored_max_error(int motion) {
   const Hdf5Lock lock(hdf5_mutex());
   if (max_errors_.empty()) {
@@ -388,13 +403,7 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   try {
     // Format 7 stores each distinct layout once (6 for the ×5 database's 500 motions: a
     // one-motion read then inflates their chunk, not 64 KB of the motions' copies).
-    std::uint64_t row = static_cast<std::uint64_t>(i);
-    if (format_version_ >= 7) {
-      const std::int32_t at = source_->read_range<std::int32_t>("motions/layout_index", row, 1)[0];
-      if (at < 0 || static_cast<std::uint64_t>(at) >= source_->length("motions/layout"))
-        throw ArchiveError("layout_index " + std::to_string(at) + " is not a row of /motions/layout");
-      row = static_cast<std::uint64_t>(at);
-    }
+    const std::uint64_t row = format_version_ >= 7 ? static_cast<std::uint64_t>(layout_rows()[i]) : std::uint64_t(i);
     const nlohmann::json layout = nlohmann::json::parse(source_->read_string_at("motions/layout", row));
     for (const nlohmann::json& line : layout.at("header")) m.header_lines.push_back(text_from_json(line));
     // Each a bone index, checked as JSON: get<int>() would cast 8e101 or 2.5 (UB, truncation).
@@ -513,8 +522,13 @@ void ArchiveReader::check_all_datasets() {
   f.read_vector<std::uint8_t>("motions/stream");
   for (const char* d : {"error_rms_cm", "error_p99_cm", "error_max_cm"}) f.read_vector<double>(std::string("motions/") + d);
   for (const char* d : {"motions/layout", "motions/name", "motions/source", "skeletons/name"}) f.read_all_strings(d);
-  if (format_version_ >= 7 && f.read_vector<std::int32_t>("motions/layout_index").size() != names_.size())
-    throw ArchiveError(path_ + ": /motions/layout_index does not have one row per motion");
+  if (format_version_ >= 7) {
+    try {
+      layout_rows();
+    } catch (const ArchiveError& e) {
+      throw ArchiveError(path_ + ": " + e.what());
+    }
+  }
   f.read_vector<std::uint8_t>("skeletons/text");
   for (int i = 0; f.exists("codebooks/" + std::to_string(i)); ++i) {
     std::vector<std::int32_t> every(codebook(i).clusters.size());

@@ -142,6 +142,8 @@ class ArchiveReader {
   std::vector<std::uint64_t> stream_offset_;
   std::vector<codec::ErrorStats> errors_;  // read at the first stored_error()
   std::vector<double> max_errors_;         // read at the first stored_max_error()
+  std::vector<std::int32_t> layout_rows_;  // format 7: read at the first layout read, checked
+  const std::vector<std::int32_t>& layout_rows();
   std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
   void read_index();
