@@ -291,46 +291,46 @@ CodeTables read_code_tables(BitReader& in) {
   return tables;
 }
 
-// The next entry's change from the value above; `context` is its context << kFastBits.
-inline std::int64_t next_change(BitBuffer& bits, const CodeTables& t, std::uint32_t context) {
+// The next entry's change from the value above; `context` is its context << kFastBits. A
+// code no table holds sets `bad` (and takes no bits): the caller throws after the row, so
+// the entry loop has no call in it (one kept its bit buffers out of the registers).
+inline std::int32_t next_change(BitBuffer& bits, const CodeTables& t, std::uint32_t context, bool& bad) {
   const std::uint64_t w = bits.peek();
   const std::int16_t fast = t.fast[context + static_cast<std::uint32_t>(w >> (64 - kFastBits))];
-  std::int64_t change = fast >> 4;
+  std::int32_t change = fast >> 4;
   int used = fast & 15;
   if (used == 0) [[unlikely]] {  // a long code or many extra bits (a large change)
     const std::uint16_t what = t.table[(context >> kFastBits << kMaxCodeLength) + (w >> (64 - kMaxCodeLength))];
     const int length = what & 15, e = (what >> 4) & 31;
-    if (length == 0) throw CorruptStreamError("corrupt basis stream: no such code");
+    bad |= length == 0;
     const std::uint64_t above_extra = (w << length) >> 32;  // the next 32 bits
     const std::int64_t m = static_cast<std::int64_t>((std::uint64_t((what >> 10) & 1) << e) | above_extra >> (32 - e));
     const std::int64_t negative = (what >> 9) & 1;
-    change = (m ^ -negative) + negative;
+    change = static_cast<std::int32_t>((m ^ -negative) + negative);  // |change| < 2^17
     used = what >> 11;
   }
   bits.consume(used);
   return change;
 }
 
-// Per column of the N components being read: the previous row's value (unshifted) and the
-// context it gives the entry below (<< kFastBits); both 0 on a component's first row.
+// Per column of the N components being read: the previous row's value (unshifted), the
+// context it gives the entry below (<< kFastBits; both 0 on a component's first row), and
+// the row's changes as read.
 struct Columns {
-  std::vector<std::int64_t> value;
+  std::vector<std::int32_t> value;
   std::vector<std::uint32_t> context;
+  std::vector<std::int32_t> change;
 };
 
-// Components first, first + 1, …, first + N − 1, each from its own stream `bits[k]`, read
-// entry by entry in lockstep: N independent chains of dependent lookups, not one (format 7:
-// docs/FORMAT.md). Each handed to store(component, index, value); a row's values are checked
-// once the row is read (a corrupt stream throws before the store's caller sees any of it).
+// Components first, first + 1, …, first + N − 1, each from its own stream `bits[k]`, read in
+// lockstep: N independent chains of dependent lookups, not one (format 7: docs/FORMAT.md).
+// A row's codes are read first (the chains and nothing else), then its values, ranges and
+// contexts in loops of their own (vectorised: 55 → 48 instructions an entry in all, the
+// chains alone ≈ 24), then each entry handed to store(component, index, value) once its
+// row is checked: a corrupt stream throws before the store's caller sees any of it.
 template <int N, typename Store>
 int read_components(BitBuffer* streams, const CodeTables& t, int first, int rows, int width, const std::uint8_t* shifts,
                     int basis_bits, Columns& columns, Store& store) {
-  // context_of(1, v) << kFastBits by min(|v|, 128)
-  static const std::array<std::uint32_t, 129> context_of_above = [] {
-    std::array<std::uint32_t, 129> c{};
-    for (int v = 0; v <= 128; ++v) c[v] = static_cast<std::uint32_t>(context_of(1, v)) << kFastBits;
-    return c;
-  }();
   BitBuffer bits[N];
   int shift[N];
   for (int k = 0; k < N; ++k) {
@@ -338,35 +338,45 @@ int read_components(BitBuffer* streams, const CodeTables& t, int first, int rows
     shift[k] = shifts[first + k];
     if (shift[k] >= basis_bits - 1) throw CorruptStreamError("corrupt basis stream: shift out of range");
   }
-  columns.value.assign(std::size_t(N) * width, 0);
-  columns.context.assign(std::size_t(N) * width, 0);
-  std::int64_t* const value = columns.value.data();
+  const std::size_t n = std::size_t(N) * width;
+  columns.value.assign(n, 0);
+  columns.context.assign(n, 0);
+  columns.change.resize(n);
+  std::int32_t* const value = columns.value.data();
   std::uint32_t* const context = columns.context.data();
-  std::uint64_t entry = 0;
+  std::int32_t* const change = columns.change.data();
   int largest = 0;
   for (int r = 0; r < rows; ++r) {
-    std::uint64_t magnitudes[N] = {};  // the row's largest |value|
+    bool bad = false;
     for (int i = 0; i < width; ++i) {
       // ≥ 56 bits in view after a refill: two entries' codes (≤ 12 bits) and extra bits (≤ 16).
-      const bool refill = (entry++ & 1) == 0;
-      for (int k = 0; k < N; ++k) {
-        if (refill) bits[k].refill();
-        const std::size_t at = std::size_t(k) * width + i;
-        const std::int64_t v = value[at] + next_change(bits[k], t, context[at]);  // |change| < 2^17, |value| < 2^15
-        const std::uint64_t magnitude = static_cast<std::uint64_t>(v < 0 ? -v : v);
-        magnitudes[k] = std::max(magnitudes[k], magnitude);
-        value[at] = v;
-        context[at] = context_of_above[std::min<std::uint64_t>(magnitude, 128)];
-        store(first + k, r * width + i, static_cast<std::int16_t>(v * (std::int64_t(1) << shift[k])));
-      }
+      if ((i & 1) == 0)
+        for (int k = 0; k < N; ++k) bits[k].refill();
+      for (int k = 0; k < N; ++k) change[k * width + i] = next_change(bits[k], t, context[k * width + i], bad);
     }
+    if (bad) throw CorruptStreamError("corrupt basis stream: no such code");
     for (int k = 0; k < N; ++k) {
       if (bits[k].overrun()) throw CorruptStreamError("corrupt basis stream: truncated");
+      std::int32_t* const v = value + k * width;
+      const std::int32_t* const d = change + k * width;
+      std::uint32_t* const c = context + k * width;
+      std::uint32_t top = 0;  // the row's largest |value|: |change| < 2^17 and |value above| < 2^15
+      for (int i = 0; i < width; ++i) {
+        v[i] += d[i];
+        const std::uint32_t magnitude = static_cast<std::uint32_t>(v[i] < 0 ? -v[i] : v[i]);
+        top = std::max(top, magnitude);
+        // context_of(1, v): 1 + min(7, bit_width(|v|)), counted without a branch or a table
+        const std::uint32_t width_to_7 = (magnitude >= 1) + (magnitude >= 2) + (magnitude >= 4) + (magnitude >= 8) +
+                                         (magnitude >= 16) + (magnitude >= 32) + (magnitude >= 64);
+        c[i] = (1 + width_to_7) << kFastBits;
+      }
       // |v · 2^shift| < 2^(basis_bits − 1), the basis range, iff |v| < 2^(basis_bits − 1 − shift).
-      if (magnitudes[k] >> (basis_bits - 1 - shift[k]) != 0)
-        throw CorruptStreamError("corrupt basis stream: entry out of range");
-      largest = std::max(largest, static_cast<int>(magnitudes[k] << shift[k]));
+      if (top >> (basis_bits - 1 - shift[k]) != 0) throw CorruptStreamError("corrupt basis stream: entry out of range");
+      largest = std::max(largest, static_cast<int>(top << shift[k]));
     }
+    for (int k = 0; k < N; ++k)
+      for (int i = 0; i < width; ++i)
+        store(first + k, r * width + i, static_cast<std::int16_t>(value[k * width + i] * (std::int32_t(1) << shift[k])));
   }
   for (int k = 0; k < N; ++k) streams[k] = bits[k];
   return largest;
