@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <cstdio>
 
+#include "mocap/cpu_features.hpp"
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -83,11 +85,7 @@ __attribute__((target("sha,sse4.1"))) void compress_sha_ni(std::array<std::uint3
 }
 
 bool has_sha_extensions() {
-  static const bool has = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("sha") && __builtin_cpu_supports("sse4.1");
-  }();
-  return has;
+  return cpu_features().sha && cpu_features().sse41;
 }
 #endif
 

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include "mocap/cpu_features.hpp"
+
 #if defined(__x86_64__) || defined(_M_X64)
 #include <immintrin.h>
 #define MOCAPZ_X86 1
@@ -14,13 +16,8 @@ namespace mocapz::codec {
 
 SimdTarget best_simd_target() {
 #ifdef MOCAPZ_X86
-  static const SimdTarget best = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
-                                         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw") &&
-                                         __builtin_cpu_supports("avx512vnni")
-                                     ? SimdTarget::Avx512
-                                 : __builtin_cpu_supports("avx2") ? SimdTarget::Avx2
-                                                                  : SimdTarget::Sse2;
-  return best;
+  const CpuFeatures& cpu = cpu_features();
+  return cpu.avx512vnni ? SimdTarget::Avx512 : cpu.avx2 ? SimdTarget::Avx2 : SimdTarget::Sse2;
 #else
   return SimdTarget::Scalar;
 #endif

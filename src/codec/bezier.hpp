@@ -6,6 +6,9 @@
 
 namespace mocapz::codec {
 
+// B: frames × 4 Bernstein values at t_i = i/(frames−1) (frames >= 4): all a decoder needs.
+Eigen::MatrixXd bernstein_matrix(int frames);
+
 class BezierFit {
  public:
   explicit BezierFit(int frames);  // frames >= 4 (a cubic needs four samples)

@@ -134,7 +134,7 @@ void realised_bone(const DecodeShape& shape, int bone, const double* frame, Eige
 }
 
 MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& motion, const DecodeShape& shape,
-                                const BezierFit& bezier, int first_clip, int last_clip) {
+                                const Eigen::MatrixXd& bernstein, int first_clip, int last_clip) {
   MeanClipSolves m;
   if (!shape.reuses_mean_clips()) return m;
   m.slot.assign(codebook.clusters.size(), -1);
@@ -160,7 +160,7 @@ MeanClipSolves solve_mean_clips(const Codebook& codebook, const EncodedMotion& m
       double* rows[kLanes];
       for (int l = 0; l < kLanes; ++l) {
         const int t = std::min(t0 + l, L - 1);  // lanes past the end repeat the last frame
-        sample_clip_frame(codebook, bezier.basis(), vector.data(), t, stride, sample.data());
+        sample_clip_frame(codebook, bernstein, vector.data(), t, stride, sample.data());
         for (int k = 0; k < shape.markers; ++k) {
           lanes[k].x.set(l, sample[3 * k]);
           lanes[k].y.set(l, sample[3 * k + 1]);
@@ -208,7 +208,7 @@ struct RunScratch {
 // The marker sums of the run's frames [begin, end) from the clips that cover them, but for the
 // frames flagged in s.reused.
 void run_markers(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                 const DecodeShape& shape, const BezierFit& bezier, int begin, int end, RunScratch& s) {
+                 const DecodeShape& shape, const Eigen::MatrixXd& bernstein, int begin, int end, RunScratch& s) {
   const int L = codebook.clip_frames, rows = codebook.rows_per_clip(), markers = shape.markers;
   const int D = rows * 3 * markers;
   const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
@@ -264,7 +264,7 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
         const FrameCover join = frame_cover(shape, first + t, L);
         if (join.clip != c && join.covering == 1) continue;
       }
-      sample_clip_frame(codebook, bezier.basis(), s.vector.data(), t, stride, s.sample.data());
+      sample_clip_frame(codebook, bernstein, s.vector.data(), t, stride, s.sample.data());
       Eigen::Vector3d* out = s.sum.data() + std::size_t(first + t - begin) * markers;
       for (int m = 0; m < markers; ++m) {
         const Eigen::Vector3d p(s.sample[3 * m], s.sample[3 * m + 1], s.sample[3 * m + 2]);
@@ -304,7 +304,7 @@ void reuse_mean_clips(const CodecSettings& settings, const Codebook& codebook, c
 
 // Run `run`'s channels into `out` ((end − begin) frames × channels), before fix-ups.
 void decode_run(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                const DecodeShape& shape, const BezierFit& bezier, const MeanClipSolves& mean, int run, double* out,
+                const DecodeShape& shape, const Eigen::MatrixXd& bernstein, const MeanClipSolves& mean, int run, double* out,
                 RunScratch& s) {
   const int L = codebook.clip_frames, markers = shape.markers, channels = shape.channels;
   const int begin = run * kDecodeRunFrames, end = std::min(shape.frames, begin + kDecodeRunFrames);
@@ -315,7 +315,7 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
     s.reused[f - begin] = shape.reuses_mean_clips() && cover.covering == 1 && shape.mean_only[cover.clip];
     if (!s.reused[f - begin]) s.solved.push_back(f);
   }
-  run_markers(settings, codebook, motion, shape, bezier, begin, end, s);
+  run_markers(settings, codebook, motion, shape, bernstein, begin, end, s);
   reuse_mean_clips(settings, codebook, motion, shape, mean, begin, end, s, out);
   const ChannelSolver& solver = shape.layout.solver();
   const std::uint8_t* fixed = motion.constants.any() ? motion.constants.fixed.data() : nullptr;
@@ -345,15 +345,17 @@ void decode_run(const CodecSettings& settings, const Codebook& codebook, const E
 // Runs [first_run, end_run) into `values` (from frame first_run · kDecodeRunFrames on).
 void decode_runs(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
                  const DecodeShape& shape, int first_run, int end_run, double* values) {
-  const BezierFit bezier(codebook.clip_frames);
+  // The Bernstein matrix alone: BezierFit's pseudo-inverse (an Eigen product, whose first
+  // use queries the cache sizes by cpuid, ≈ 6 µs each in the VMs measured) is the encoder's.
+  const Eigen::MatrixXd bernstein = bernstein_matrix(codebook.clip_frames);
   const int L = codebook.clip_frames;
   const int first_frame = first_run * kDecodeRunFrames, last_frame = std::min(shape.frames, end_run * kDecodeRunFrames) - 1;
-  const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bezier, frame_cover(shape, first_frame, L).clip,
+  const MeanClipSolves mean = solve_mean_clips(codebook, motion, shape, bernstein, frame_cover(shape, first_frame, L).clip,
                                                frame_cover(shape, last_frame, L).clip);
   auto runs = [&](const tbb::blocked_range<int>& r) {
     thread_local RunScratch scratch;  // (decode_run waits on no task: never in use twice on a thread)
     for (int run = r.begin(); run < r.end(); ++run)
-      decode_run(settings, codebook, motion, shape, bezier, mean, run,
+      decode_run(settings, codebook, motion, shape, bernstein, mean, run,
                  values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
   };
   // A few runs decode on the calling thread: a one-motion `extract` then starts no worker
