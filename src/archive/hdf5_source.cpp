@@ -51,7 +51,7 @@ class Hdf5Source final : public ArchiveSource {
   // of it (a string dataset too: a motion's layout is one of them, read per motion).
   void open(const std::string& dataset) {
     if (open_.contains(dataset) || strings_.contains(dataset)) return;
-    Handle ds = open_dataset(file_.get(), dataset);
+    Handle ds = open_in_group(dataset);
     if (stores_strings(ds.get(), dataset))
       strings_.emplace(dataset, open_stored_strings(std::move(ds), dataset));
     else
@@ -70,20 +70,52 @@ class Hdf5Source final : public ArchiveSource {
     return it->second;
   }
 
-  Handle open_object(const std::string& object) {
+  // A dataset from its group's handle (the group opened and its links checked once): one
+  // link resolved and checked a dataset, not each of its path's (a one-motion extract
+  // checked 55 links for its 24 datasets). Anything unexpected goes the whole path's way
+  // (open_dataset), which says what is wrong in the same words as before.
+  Handle open_in_group(const std::string& dataset) {
+    const std::size_t slash = dataset.rfind('/');
+    if (slash == std::string::npos) return open_dataset(file_.get(), dataset);
+    const hid_t group = group_handle(dataset.substr(0, slash));
+    const std::string leaf = dataset.substr(slash + 1);
+    H5L_info_t info{};
+    if (group >= 0 && H5Lget_info(group, leaf.c_str(), &info, H5P_DEFAULT) >= 0 && info.type == H5L_TYPE_HARD) {
+      Handle ds(H5Dopen2(group, leaf.c_str(), H5P_DEFAULT));
+      if (ds) return ds;
+    }
+    H5Eclear2(H5E_DEFAULT);
+    return open_dataset(file_.get(), dataset);
+  }
+  // The group at `path` (every link on the way a hard one), or -1.
+  hid_t group_handle(const std::string& path) {
+    auto it = groups_.find(path);
+    if (it == groups_.end()) {
+      Handle g;
+      if (archive::exists(file_.get(), path)) g = Handle(H5Gopen2(file_.get(), path.c_str(), H5P_DEFAULT));
+      H5Eclear2(H5E_DEFAULT);
+      it = groups_.emplace(path, std::move(g)).first;
+    }
+    return it->second ? it->second.get() : -1;
+  }
+  // The object whose attributes are read, opened once.
+  const Handle& open_object(const std::string& object) {
+    if (const auto it = objects_.find(object); it != objects_.end()) return it->second;
     if (object != "." && !archive::exists(file_.get(), object)) throw ArchiveError("missing '" + object + "'");
     Handle h(H5Oopen(file_.get(), object.c_str(), H5P_DEFAULT));
     if (!h) {
       H5Eclear2(H5E_DEFAULT);
       throw ArchiveError("cannot open '" + object + "'");
     }
-    return h;
+    return objects_.emplace(object, std::move(h)).first->second;
   }
 
   std::string path_;
   Handle file_;
   std::map<std::string, StoredDataset> open_;  // closed before file_ (declared after it)
   std::map<std::string, StoredStrings> strings_;
+  std::map<std::string, Handle> groups_;   // (a handle of none: not a group reached by hard links)
+  std::map<std::string, Handle> objects_;
 };
 
 }  // namespace
