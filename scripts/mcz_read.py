@@ -1,20 +1,21 @@
 #!/usr/bin/python3
-"""Read a mocapz archive (format_version 1 to 7, docs/FORMAT.md) with h5py and numpy alone.
+"""Read a mocapz archive (format_version 1 to 8, docs/FORMAT.md) with h5py and numpy alone.
 
 The raw arrays need no mocapz code at all:
 
     import json, h5py
     f = h5py.File("db.mcz.h5", "r")
     print(f.attrs["format"], f.attrs["format_version"], json.loads(f["manifest"][:].tobytes())["totals"])
-    m = f["motions"]
-    for name, frames, fps in zip(m["name"][:], m["frames"][:], m["fps"][:]):
+    m, t = f["motions"], f["motions"]["table"][:]     # format 8: one table row per motion
+    for name, frames, fps in zip(m["name"][:], t["frames"], t["fps"]):
         print(name.decode(), frames, fps)
     i = 0                                              # the first motion
-    off = m["stream_offset"][:].astype(int)
+    off = list(t["stream_offset"].astype(int)) + [len(m["stream"])]
     stream = m["stream"][off[i]:off[i + 1]]            # its range-coded clips and fix-ups
-    cb = f["codebooks"][str(m["codebook"][i])]          # its codebook (one per skeleton topology)
+    cb = f["codebooks"][str(t["codebook"][i])]          # its codebook (one per skeleton topology)
     mean = cb["mean_q"][:].reshape(len(cb["components"]), -1) * cb.attrs["mean_step_cm"]  # C × D, cm
-    # formats 1–3: cb["basis_q"][:] * 2.0 ** -(cb.attrs["basis_bits"] - 1), each cluster's p_c × D;
+    # formats 1–7: each column a dataset of its own (m["frames"], …; m["stream_offset"] one
+    # longer, the last motion's end); formats 1–3: cb["basis_q"][:] * 2.0 ** -(cb.attrs["basis_bits"] - 1), each cluster's p_c × D;
     # format 4 range-codes them (basis_stream): read_codebook below decodes them
 
 Decoding the stream (the range coder of src/codec/entropy.cpp and the walk of
@@ -40,7 +41,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import mcz_rans  # noqa: E402  (format 6's fix-ups, beside this file)
 
-KNOWN_VERSIONS = (1, 2, 3, 4, 5, 6, 7)
+KNOWN_VERSIONS = (1, 2, 3, 4, 5, 6, 7, 8)
 DECODE_RUN_FRAMES = 64  # decoder.hpp kDecodeRunFrames
 FIXUP_SEGMENT_FRAMES = 1024  # streams.hpp kFixupSegmentFrames (formats 5–6)
 MASK32 = 0xFFFFFFFF
@@ -87,10 +88,24 @@ def read_manifest(f):
     return json.loads(f["manifest"][:].tobytes().decode())
 
 
+def motion_columns(f, names):
+    """{name: array} of /motions' per-motion columns: format 8 keeps them in /motions/table,
+    formats 1–7 each in a dataset of its own. stream_offset has one more entry, the end."""
+    m = f["motions"]
+    if int(f.attrs["format_version"]) < 8:
+        return {k: m[k][:] for k in names}
+    table = m["table"][:]
+    cols = {k: table[k] for k in names if k != "name"}
+    if "name" in names:
+        cols["name"] = m["name"][:]
+    if "stream_offset" in names:
+        cols["stream_offset"] = np.append(cols["stream_offset"], len(m["stream"]))
+    return cols
+
+
 def list_motions(f):
     """One dict per motion row: index, name, frames, fps, format, codebook, stored max error."""
-    m = f["motions"]
-    cols = {k: m[k][:] for k in ("name", "frames", "fps", "format", "codebook", "error_max_cm")}
+    cols = motion_columns(f, ("name", "frames", "fps", "format", "codebook", "error_max_cm"))
     return [{"index": i, "name": _text(cols["name"][i]), "frames": int(cols["frames"][i]),
              "fps": float(cols["fps"][i]), "format": ("AMC", "BVH")[int(cols["format"][i])],
              "codebook": int(cols["codebook"][i]), "max_error_cm": float(cols["error_max_cm"][i])}
@@ -379,7 +394,7 @@ def read_motion(f, name, codebook=None):
     row = _find(f, name)
     settings = read_settings(f)
     cb = codebook or read_codebook(f, row["codebook"])
-    off = f["motions"]["stream_offset"][row["index"]:row["index"] + 2].astype(int)
+    off = motion_columns(f, ("stream_offset",))["stream_offset"][row["index"]:row["index"] + 2].astype(int)
     stream = f["motions"]["stream"][off[0]:off[1]].tobytes()
     fmt = int(f.attrs["format_version"])
     head_start, head_end = 0, len(stream)

@@ -189,19 +189,34 @@ TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
   MOCAPZ_REQUIRE_SHARED_DATA();
   const Built& b = built();
   const std::string damaged = b.path + ".damaged.h5";
-  for (const char* what : {"delete-offsets", "short-offsets", "delete-basis", "delete-basis-offsets", "delete-shifts",
+  for (const char* what : {"delete-table", "short-table", "table-without-stream-offset", "frames-as-double",
+                           "delete-skeleton-table", "delete-basis", "delete-basis-offsets", "delete-shifts",
                            "short-predicted"}) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
       archive::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
       ASSERT_TRUE(f);
       const std::string w = what;
-      if (w == "delete-offsets") H5Ldelete(f.get(), "motions/stream_offset", H5P_DEFAULT);
-      if (w == "short-offsets") {
-        H5Ldelete(f.get(), "motions/stream_offset", H5P_DEFAULT);
+      const std::size_t motions = archive::dataset_length(f.get(), "motions/name");
+      if (w == "delete-table" || w == "short-table" || w == "table-without-stream-offset" || w == "frames-as-double") {
+        // Format 8's table of motions, rebuilt with one thing wrong (the values matter not: it fails first).
+        H5Ldelete(f.get(), "motions/table", H5P_DEFAULT);
+        const std::size_t rows = w == "short-table" ? 1 : motions;
+        const std::vector<std::int32_t> ints(rows, 0);
+        const std::vector<double> reals(rows, 120.0);
+        const std::vector<std::uint64_t> offsets(rows, 0);
+        std::vector<archive::TableColumn> columns;
+        for (const char* c : {"skeleton", "codebook", "format", "frames", "first_frame_number", "layout_index"})
+          columns.push_back({c, w == "frames-as-double" && std::string(c) == "frames" ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT32,
+                             w == "frames-as-double" && std::string(c) == "frames" ? static_cast<const void*>(reals.data())
+                                                                                   : ints.data()});
+        for (const char* c : {"fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})
+          columns.push_back({c, H5T_NATIVE_DOUBLE, reals.data()});
+        if (w != "table-without-stream-offset") columns.push_back({"stream_offset", H5T_NATIVE_UINT64, offsets.data()});
         archive::Handle g(H5Gopen2(f.get(), "motions", H5P_DEFAULT));
-        archive::write_vector<std::uint64_t>(g.get(), "stream_offset", {0, 10});
+        if (w != "delete-table") archive::write_table(g.get(), "table", rows, columns);
       }
+      if (w == "delete-skeleton-table") H5Ldelete(f.get(), "skeletons/table", H5P_DEFAULT);
       if (w == "delete-basis") H5Ldelete(f.get(), "codebooks/0/basis_stream", H5P_DEFAULT);
       if (w == "delete-basis-offsets") H5Ldelete(f.get(), "codebooks/0/basis_stream_offset", H5P_DEFAULT);
       if (w == "delete-shifts") H5Ldelete(f.get(), "codebooks/0/basis_shift", H5P_DEFAULT);
@@ -318,12 +333,18 @@ namespace {
 // Element `index` of a 1-D dataset set to `value` (converted by HDF5 to the dataset's type).
 template <typename T>
 void set_element(hid_t file, const char* dataset, hsize_t index, T value, hid_t type) {
-  archive::Handle ds(H5Dopen2(file, dataset, H5P_DEFAULT));
+  // "motions/table.frames": the member of a format-8 table (written alone: HDF5 keeps the others)
+  const std::string path = dataset;
+  const std::size_t dot = path.find('.', path.rfind('/') + 1);
+  archive::Handle ds(H5Dopen2(file, path.substr(0, dot).c_str(), H5P_DEFAULT));
+  archive::Handle member(H5Tcreate(H5T_COMPOUND, H5Tget_size(type)));
+  if (dot != std::string::npos) H5Tinsert(member.get(), path.substr(dot + 1).c_str(), 0, type);
   archive::Handle space(H5Dget_space(ds.get()));
   const hsize_t one = 1;
   H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, &index, nullptr, &one, nullptr);
   archive::Handle memory(H5Screate_simple(1, &one, nullptr));
-  ASSERT_GE(H5Dwrite(ds.get(), type, memory.get(), space.get(), H5P_DEFAULT, &value), 0) << dataset;
+  ASSERT_GE(H5Dwrite(ds.get(), dot != std::string::npos ? member.get() : type, memory.get(), space.get(), H5P_DEFAULT,
+                     &value), 0) << dataset;
 }
 }  // namespace
 
@@ -339,8 +360,9 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
       if (r.format(i) == MotionFormat::Bvh) bvh_motion = i;
     ASSERT_GE(bvh_motion, 0);
     archive::Handle f = archive::open_file(b.path);
-    archive::Handle g = archive::open_group(f.get(), "motions");
-    bvh_skeleton = archive::read_vector<std::int32_t>(g.get(), "skeleton")[bvh_motion];
+    const archive::StoredDataset table = archive::open_stored_dataset(f.get(), "motions/table");
+    archive::read_column_into(archive::read_stored_table(table, "motions/table"), "motions/table", "skeleton",
+                              H5T_NATIVE_INT32, bvh_motion, 1, &bvh_skeleton);
   }
   const std::string damaged = b.path + ".fuzzed.h5";
   const std::pair<std::string, std::string> cases[] = {
@@ -361,26 +383,31 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
       archive::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
       ASSERT_TRUE(f);
       const hid_t id = f.get();
-      if (what == "fps-denormal") set_element(id, "motions/fps", 0, 5e-324, H5T_NATIVE_DOUBLE);  // 1/fps = inf
-      if (what == "frames-past-2^30") set_element(id, "motions/frames", 0, (1 << 30) + 1, H5T_NATIVE_INT);
+      if (what == "fps-denormal") set_element(id, "motions/table.fps", 0, 5e-324, H5T_NATIVE_DOUBLE);  // 1/fps = inf
+      if (what == "frames-past-2^30") set_element(id, "motions/table.frames", 0, (1 << 30) + 1, H5T_NATIVE_INT);
       if (what == "first-frame-at-int-max")  // AMC frame numbers first + i overflowed in write_amc
-        set_element(id, "motions/first_frame_number", 0, std::numeric_limits<int>::max(), H5T_NATIVE_INT);
-      if (what == "frames-not-stored") {  // 2^31 elements claimed, one chunk written: was an 8 GB allocation
-        H5Ldelete(id, "motions/frames", H5P_DEFAULT);
+        set_element(id, "motions/table.first_frame_number", 0, std::numeric_limits<int>::max(), H5T_NATIVE_INT);
+      if (what == "frames-not-stored") {  // 2^31 rows claimed, one chunk written: was an 8 GB allocation
+        archive::Handle row_type;
+        {
+          archive::Handle old(H5Dopen2(id, "motions/table", H5P_DEFAULT));
+          row_type = archive::Handle(H5Dget_type(old.get()));
+        }
+        H5Ldelete(id, "motions/table", H5P_DEFAULT);
         const hsize_t n = hsize_t(1) << 31, unlimited = H5S_UNLIMITED, chunk = 1024;
         archive::Handle space(H5Screate_simple(1, &n, &unlimited));
         archive::Handle dcpl(H5Pcreate(H5P_DATASET_CREATE));
         H5Pset_chunk(dcpl.get(), 1, &chunk);
-        archive::Handle ds(H5Dcreate2(id, "motions/frames", H5T_NATIVE_INT, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
+        archive::Handle ds(H5Dcreate2(id, "motions/table", row_type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT));
         ASSERT_TRUE(ds);
-        set_element(id, "motions/frames", 0, 100, H5T_NATIVE_INT);
+        set_element(id, "motions/table.frames", 0, 100, H5T_NATIVE_INT);
       }
       if (what == "bvh-cm-per-unit-nan")  // was std::invalid_argument from parse_bvh's options
-        set_element(id, "skeletons/cm_per_unit", hsize_t(bvh_skeleton), std::nan(""), H5T_NATIVE_DOUBLE);
+        set_element(id, "skeletons/table.cm_per_unit", hsize_t(bvh_skeleton), std::nan(""), H5T_NATIVE_DOUBLE);
       if (what == "bvh-cm-per-unit-denormal")  // a skeleton scaled to nothing decoded to NaN
-        set_element(id, "skeletons/cm_per_unit", hsize_t(bvh_skeleton), 1e-321, H5T_NATIVE_DOUBLE);
+        set_element(id, "skeletons/table.cm_per_unit", hsize_t(bvh_skeleton), 1e-321, H5T_NATIVE_DOUBLE);
       if (what == "skeleton-format-7")  // was read as BVH
-        set_element(id, "skeletons/format", hsize_t(bvh_skeleton), 7, H5T_NATIVE_INT);
+        set_element(id, "skeletons/table.format", hsize_t(bvh_skeleton), 7, H5T_NATIVE_INT);
       if (what == "format-version-two-values") {  // H5Aread wrote 16 bytes into an int64 on the stack
         H5Adelete(id, "format_version");
         const hsize_t two = 2;
@@ -403,8 +430,8 @@ TEST(Archive, DamageFoundByFuzzingIsAnArchiveError) {
         archive::set_attribute(g.get(), "clip_frames", (std::int64_t(1) << 32) + 12);
       }
       if (what == "layout-index-past-the-layouts")  // format 7: a layout per distinct one, indexed
-        set_element(id, "motions/layout_index", 0, 1 << 20, H5T_NATIVE_INT);
-      if (what == "layout-index-negative") set_element(id, "motions/layout_index", 0, -1, H5T_NATIVE_INT);
+        set_element(id, "motions/table.layout_index", 0, 1 << 20, H5T_NATIVE_INT);
+      if (what == "layout-index-negative") set_element(id, "motions/table.layout_index", 0, -1, H5T_NATIVE_INT);
       if (what == "manifest-is-an-array") {  // `info` took a type_error from manifest.value(...)
         H5Ldelete(id, "manifest", H5P_DEFAULT);
         archive::write_string(id, "manifest", "[]");

@@ -51,6 +51,11 @@
 // --precision exact`): format 6's archive with each basis in two interleaved streams (6 and 4
 // components) and no bytes for the two codebooks without components; it decodes to the same
 // files as format6_three_motions/.
+//
+// tests/fixtures/archive/format8_three_motions.mcz.h5: format_version 8, written on 2026-12-25
+// (issue 17) the same way from the same files: format 7's archive with the per-motion and
+// per-skeleton columns as the members of /motions/table and /skeletons/table (41,577 →
+// 38,774 bytes); it decodes to the same files as format7_three_motions/.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -76,9 +81,11 @@ double max_difference(const Motion& a, const Motion& b) {
 }
 
 // Every motion of a frozen archive decodes to the values extract wrote from it then.
-void expect_decodes_as_when_written(const std::string& name, std::int64_t version, double tolerance = 1e-9) {
+// `files`: the folder of what it decoded to (by default the archive's own name).
+void expect_decodes_as_when_written(const std::string& name, std::int64_t version, double tolerance = 1e-9,
+                                    const std::string& files = "") {
   const std::string path = test::fixtures_dir() + "/archive/" + name + ".mcz.h5";
-  const std::string expected_dir = test::fixtures_dir() + "/archive/" + name + "/";
+  const std::string expected_dir = test::fixtures_dir() + "/archive/" + (files.empty() ? name : files) + "/";
   {
     archive::Handle f = archive::open_file(path);
     ASSERT_EQ(archive::get_integer_attribute(f.get(), "format_version"), version);
@@ -180,4 +187,19 @@ TEST(FrozenArchive, FormatVersion7DecodesBitForBit) {
   EXPECT_GT(archive::read_vector<std::uint8_t>(f.get(), "codebooks/0/basis_stream").size(), 100u);
   EXPECT_TRUE(archive::read_vector<std::uint8_t>(f.get(), "codebooks/1/basis_stream").empty());
   expect_decodes_as_when_written("format7_three_motions", 7, 0.0);
+}
+
+TEST(FrozenArchive, FormatVersion8DecodesBitForBit) {
+  const std::string path = test::fixtures_dir() + "/archive/format8_three_motions.mcz.h5";
+  archive::ArchiveReader reader(path);
+  ASSERT_EQ(reader.motion_count(), 3);
+  {
+    archive::Handle f = archive::open_file(path);
+    EXPECT_FALSE(archive::exists(f.get(), "motions/frames"));  // a member of /motions/table now
+    EXPECT_TRUE(archive::exists(f.get(), "motions/table"));
+    EXPECT_TRUE(archive::exists(f.get(), "skeletons/table"));
+  }
+  for (int i = 0; i < reader.motion_count(); ++i) EXPECT_GT(reader.frames(i), 0);
+  EXPECT_GT(reader.stored_max_error(0), 0.0);
+  expect_decodes_as_when_written("format8_three_motions", 8, 0.0, "format7_three_motions");
 }

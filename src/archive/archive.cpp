@@ -47,19 +47,21 @@ void write_skeletons(hid_t file, const std::vector<SkeletonRecord>& skeletons) {
   }
   write_strings(g.get(), "name", names);
   std::string all;
-  std::vector<std::uint64_t> offset{0};
+  std::vector<std::uint64_t> offset;  // where each text starts (format 8: the next one's start ends it)
   for (const std::string& t : texts) {
-    all += t;
     offset.push_back(all.size());
+    all += t;
   }
   write_string(g.get(), "text", all);
-  write_vector(g.get(), "text_offset", offset);
   describe(g.get(), "text", "every skeleton's original text, concatenated (its bytes as read)");
-  describe(g.get(), "text_offset", "skeleton i is text[text_offset[i]:text_offset[i+1]]");
-  write_vector(g.get(), "format", formats);
-  write_vector(g.get(), "cm_per_unit", units);
-  describe(g.get(), "format", "0 = ASF (Acclaim skeleton), 1 = BVH hierarchy");
-  describe(g.get(), "cm_per_unit", "centimetres per length unit of the skeleton text (ASF: from its :units)");
+  write_table(g.get(), "table", skeletons.size(),
+              {{"format", H5T_NATIVE_INT32, formats.data()},
+               {"cm_per_unit", H5T_NATIVE_DOUBLE, units.data()},
+               {"text_offset", H5T_NATIVE_UINT64, offset.data()}});
+  describe(g.get(), "table",
+           "one row per skeleton: format (0 = ASF (Acclaim skeleton), 1 = BVH hierarchy), cm_per_unit (centimetres per "
+           "length unit of the skeleton text; ASF: from its :units), text_offset (skeleton i is text[text_offset[i]:"
+           "text_offset[i+1]], the last up to the end of text)");
 }
 
 void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::vector<int>& reference_skeleton) {
@@ -119,7 +121,7 @@ void write_codebooks(hid_t file, const codec::EncodedDatabase& db, const std::ve
 void write_motions(hid_t file, const ArchiveContents& contents) {
   const codec::EncodedDatabase& db = contents.database;
   Handle g = create_group(file, "motions");
-  set_attribute(g.get(), "description", std::string("one row per motion; its clips and fix-ups are stream[stream_offset[i]:stream_offset[i+1]]"));
+  set_attribute(g.get(), "description", std::string("every motion: its row of table, name, source, layout and stream bytes"));
   std::vector<std::uint8_t> stream;
   std::vector<std::uint64_t> offset{0};
   std::vector<std::string> names, sources, layouts;
@@ -157,33 +159,35 @@ void write_motions(hid_t file, const ArchiveContents& contents) {
     p99.push_back(r.error.p99_cm);
     max.push_back(r.error.max_cm);
   }
+  offset.pop_back();  // format 8: each motion's first byte (the next one's ends it; the last's, the stream)
   write_vector(g.get(), "stream", stream, Storage{false, 16384});
-  write_vector(g.get(), "stream_offset", offset);
   write_strings(g.get(), "name", names);
   write_strings(g.get(), "source", sources);
   write_strings(g.get(), "layout", layouts);
-  write_vector(g.get(), "layout_index", layout_index);
-  write_vector(g.get(), "format", format);
-  write_vector(g.get(), "skeleton", skeleton);
-  write_vector(g.get(), "codebook", codebook);
-  write_vector(g.get(), "frames", frames);
-  write_vector(g.get(), "first_frame_number", first_frame);
-  write_vector(g.get(), "fps", fps);
-  write_vector(g.get(), "error_rms_cm", rms);
-  write_vector(g.get(), "error_p99_cm", p99);
-  write_vector(g.get(), "error_max_cm", max);
+  write_table(g.get(), "table", db.motions.size(),
+              {{"skeleton", H5T_NATIVE_INT32, skeleton.data()},
+               {"codebook", H5T_NATIVE_INT32, codebook.data()},
+               {"format", H5T_NATIVE_INT32, format.data()},
+               {"frames", H5T_NATIVE_INT32, frames.data()},
+               {"first_frame_number", H5T_NATIVE_INT32, first_frame.data()},
+               {"layout_index", H5T_NATIVE_INT32, layout_index.data()},
+               {"fps", H5T_NATIVE_DOUBLE, fps.data()},
+               {"error_rms_cm", H5T_NATIVE_DOUBLE, rms.data()},
+               {"error_p99_cm", H5T_NATIVE_DOUBLE, p99.data()},
+               {"error_max_cm", H5T_NATIVE_DOUBLE, max.data()},
+               {"stream_offset", H5T_NATIVE_UINT64, offset.data()}});
   describe(g.get(), "stream", "range-coded clips (cluster ids, anchors, PCA coefficients) and fix-ups of every motion");
-  describe(g.get(), "stream_offset", "motion i's bytes are stream[stream_offset[i]:stream_offset[i+1]]");
   describe(g.get(), "name", "motion name: its path relative to the input folder, without extension");
   describe(g.get(), "source", "the input file it came from");
   describe(g.get(), "layout",
            "JSON: AMC header lines (a line that is not UTF-8 as {\"bytes_hex\": ...}) and the order of bone lines per frame; "
            "each distinct one once");
-  describe(g.get(), "layout_index", "motion i's layout is layout[layout_index[i]]");
-  describe(g.get(), "format", "0 = AMC, 1 = BVH");
-  describe(g.get(), "skeleton", "row of /skeletons");
-  describe(g.get(), "codebook", "group of /codebooks");
-  describe(g.get(), "error_max_cm", "max joint-position error of the decoded motion, cm (FK on its own skeleton)");
+  describe(g.get(), "table",
+           "one row per motion: skeleton (row of /skeletons/table), codebook (group of /codebooks), format (0 = AMC, "
+           "1 = BVH), frames, first_frame_number, layout_index (its layout is layout[layout_index]), fps, "
+           "error_rms_cm / error_p99_cm / error_max_cm (joint-position error of the decoded motion, cm, FK on its own "
+           "skeleton), stream_offset (its bytes are stream[stream_offset[i]:stream_offset[i+1]], the last up to the end "
+           "of stream)");
 }
 
 }  // namespace

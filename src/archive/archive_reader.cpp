@@ -102,13 +102,13 @@ void ArchiveReader::read_index() {
         throw ArchiveError("/motions/name[" + std::to_string(i) + "] '" + printable_name(names_[i]) +
                            "': not a safe motion name: " + why +
                            " (a name must be a relative path inside the output folder)");
-    skeleton_ = f.read_vector<std::int32_t>("motions/skeleton");
-    codebook_ = f.read_vector<std::int32_t>("motions/codebook");
-    frames_ = f.read_vector<std::int32_t>("motions/frames");
-    format_ = f.read_vector<std::int32_t>("motions/format");
-    first_frame_ = f.read_vector<std::int32_t>("motions/first_frame_number");
-    fps_ = f.read_vector<double>("motions/fps");
-    stream_offset_ = f.read_vector<std::uint64_t>("motions/stream_offset");
+    skeleton_ = f.read_vector<std::int32_t>(column("motions", "skeleton"));
+    codebook_ = f.read_vector<std::int32_t>(column("motions", "codebook"));
+    frames_ = f.read_vector<std::int32_t>(column("motions", "frames"));
+    format_ = f.read_vector<std::int32_t>(column("motions", "format"));
+    first_frame_ = f.read_vector<std::int32_t>(column("motions", "first_frame_number"));
+    fps_ = f.read_vector<double>(column("motions", "fps"));
+    stream_offset_ = offsets("motions", "stream_offset", "motions/stream");
     const std::size_t n = names_.size();
     if (skeleton_.size() != n || codebook_.size() != n || frames_.size() != n ||
         format_.size() != n || first_frame_.size() != n || fps_.size() != n || stream_offset_.size() != n + 1)
@@ -168,7 +168,7 @@ const std::string& ArchiveReader::source_path(int motion) {
 // per motion cost `extract --all` and `verify` one HDF5 read a motion), each checked.
 const std::vector<std::int32_t>& ArchiveReader::layout_rows() {
   if (layout_rows_.empty() && !names_.empty()) {
-    std::vector<std::int32_t> rows = source_->read_vector<std::int32_t>("motions/layout_index");
+    std::vector<std::int32_t> rows = source_->read_vector<std::int32_t>(column("motions", "layout_index"));
     if (rows.size() != names_.size()) throw ArchiveError("/motions/layout_index does not have one row per motion");
     const std::uint64_t layouts = source_->length("motions/layout");
     for (const std::int32_t at : rows)
@@ -182,7 +182,7 @@ const std::vector<std::int32_t>& ArchiveReader::layout_rows() {
 double ArchiveReader::stored_max_error(int motion) {
   const Hdf5Lock lock(hdf5_mutex());
   if (max_errors_.empty()) {
-    std::vector<double> max = source_->read_vector<double>("motions/error_max_cm");
+    std::vector<double> max = source_->read_vector<double>(column("motions", "error_max_cm"));
     if (max.size() != names_.size()) throw ArchiveError(path_ + ": /motions/error_max_cm does not have one value per motion");
     max_errors_ = std::move(max);
   }
@@ -192,9 +192,9 @@ double ArchiveReader::stored_max_error(int motion) {
 codec::ErrorStats ArchiveReader::stored_error(int motion) {
   const Hdf5Lock lock(hdf5_mutex());
   if (errors_.empty()) {  // all at once: a few bytes per motion, and `info` lists them all
-    const std::vector<double> rms = source_->read_vector<double>("motions/error_rms_cm");
-    const std::vector<double> p99 = source_->read_vector<double>("motions/error_p99_cm");
-    const std::vector<double> max = source_->read_vector<double>("motions/error_max_cm");
+    const std::vector<double> rms = source_->read_vector<double>(column("motions", "error_rms_cm"));
+    const std::vector<double> p99 = source_->read_vector<double>(column("motions", "error_p99_cm"));
+    const std::vector<double> max = source_->read_vector<double>(column("motions", "error_max_cm"));
     if (rms.size() != names_.size() || p99.size() != names_.size() || max.size() != names_.size())
       throw ArchiveError(path_ + ": /motions/error_*_cm do not have one value per motion");
     for (std::size_t i = 0; i < rms.size(); ++i) errors_.push_back({rms[i], p99[i], max[i]});
@@ -217,11 +217,21 @@ const codec::Codebook& ArchiveReader::codebook_of(int motion) {
   return codebook(codebook_.at(motion));
 }
 
+std::vector<std::uint64_t> ArchiveReader::offsets(const char* group, const char* name, const std::string& data) const {
+  std::vector<std::uint64_t> at = source_->read_vector<std::uint64_t>(column(group, name));
+  if (format_version_ >= 8) at.push_back(source_->length(data));
+  return at;
+}
+
 std::string ArchiveReader::skeleton_text_of(int index) const {
-  const std::uint64_t count = source_->length("skeletons/text_offset");
+  // Format 8 stores each text's start (the last one's end is the text's), formats 1–7 the end too.
+  const std::string starts = column("skeletons", "text_offset");
+  const std::uint64_t ends = format_version_ >= 8 ? 1 : 0, count = source_->length(starts) + ends;
   if (index < 0 || static_cast<std::uint64_t>(index) + 1 >= count)
     throw ArchiveError(path_ + ": skeleton " + std::to_string(index) + " is not in /skeletons");
-  const std::vector<std::uint64_t> range = source_->read_range<std::uint64_t>("skeletons/text_offset", index, 2);
+  const bool last = ends == 1 && static_cast<std::uint64_t>(index) + 2 == count;
+  std::vector<std::uint64_t> range = source_->read_range<std::uint64_t>(starts, index, last ? 1 : 2);
+  if (last) range.push_back(source_->length("skeletons/text"));
   if (range[1] < range[0]) throw ArchiveError(path_ + ": /skeletons/text_offset is not increasing");
   const std::vector<std::uint8_t> bytes = source_->read_range<std::uint8_t>("skeletons/text", range[0], range[1] - range[0]);
   return std::string(bytes.begin(), bytes.end());
@@ -232,8 +242,8 @@ std::shared_ptr<const Skeleton> ArchiveReader::skeleton(int index) {
   if (it != skeletons_.end()) return it->second;
   const std::string text = skeleton_text_of(index);
   const std::string name = source_->read_string_at("skeletons/name", index);
-  const auto format = source_->read_range<std::int32_t>("skeletons/format", index, 1)[0];
-  const double cm = source_->read_range<double>("skeletons/cm_per_unit", index, 1)[0];
+  const auto format = source_->read_range<std::int32_t>(column("skeletons", "format"), index, 1)[0];
+  const double cm = source_->read_range<double>(column("skeletons", "cm_per_unit"), index, 1)[0];
   const std::string where = path_ + ":/skeletons/text[" + std::to_string(index) + "]";
   std::shared_ptr<Skeleton> s;
   if (format != 0 && format != 1)
@@ -504,12 +514,18 @@ PartSizes ArchiveReader::part_sizes() {
       if (f.exists("codebooks/" + std::to_string(i) + "/" + d))  // formats 1–3 or 4
         s.codebooks += f.storage_bytes("codebooks/" + std::to_string(i) + "/" + d);
   s.motion_streams = f.storage_bytes("motions/stream");
-  for (const char* d : {"stream_offset", "name", "source", "layout", "format", "skeleton", "codebook", "frames",
-                        "first_frame_number", "fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})
-    s.index += f.storage_bytes(std::string("motions/") + d);
-  if (format_version_ >= 7) s.index += f.storage_bytes("motions/layout_index");
-  for (const char* d : {"name", "text", "text_offset", "format", "cm_per_unit"})
-    s.skeletons += f.storage_bytes(std::string("skeletons/") + d);
+  for (const char* d : {"name", "source", "layout"}) s.index += f.storage_bytes(std::string("motions/") + d);
+  for (const char* d : {"name", "text"}) s.skeletons += f.storage_bytes(std::string("skeletons/") + d);
+  if (format_version_ >= 8) {
+    s.index += f.storage_bytes("motions/table");
+    s.skeletons += f.storage_bytes("skeletons/table");
+  } else {
+    for (const char* d : {"stream_offset", "format", "skeleton", "codebook", "frames", "first_frame_number", "fps",
+                          "error_rms_cm", "error_p99_cm", "error_max_cm"})
+      s.index += f.storage_bytes(std::string("motions/") + d);
+    if (format_version_ >= 7) s.index += f.storage_bytes("motions/layout_index");
+    for (const char* d : {"text_offset", "format", "cm_per_unit"}) s.skeletons += f.storage_bytes(std::string("skeletons/") + d);
+  }
   s.manifest = f.storage_bytes("manifest");
   s.file = f.file_bytes();
   return s;
@@ -520,7 +536,7 @@ void ArchiveReader::check_all_datasets() {
   ArchiveSource& f = *source_;
   f.read_text("manifest");
   f.read_vector<std::uint8_t>("motions/stream");
-  for (const char* d : {"error_rms_cm", "error_p99_cm", "error_max_cm"}) f.read_vector<double>(std::string("motions/") + d);
+  for (const char* d : {"error_rms_cm", "error_p99_cm", "error_max_cm"}) f.read_vector<double>(column("motions", d));
   for (const char* d : {"motions/layout", "motions/name", "motions/source", "skeletons/name"}) f.read_all_strings(d);
   if (format_version_ >= 7) {
     try {

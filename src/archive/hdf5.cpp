@@ -246,6 +246,78 @@ void write_vector(hid_t parent, const std::string& name, const std::vector<T>& v
   if (n > 0) check_status(H5Dwrite(ds.get(), native_type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), "cannot write " + name);
 }
 
+void write_table(hid_t parent, const std::string& name, std::size_t rows, const std::vector<TableColumn>& columns) {
+  std::size_t row_bytes = 0;
+  for (const TableColumn& c : columns) row_bytes += H5Tget_size(c.type);
+  Handle type(check(H5Tcreate(H5T_COMPOUND, row_bytes), "table type"));
+  std::vector<unsigned char> bytes(rows * row_bytes);
+  std::size_t at = 0;
+  for (const TableColumn& c : columns) {
+    const std::size_t size = H5Tget_size(c.type);
+    check_status(H5Tinsert(type.get(), c.name.c_str(), at, c.type), "table column " + c.name);
+    for (std::size_t r = 0; r < rows; ++r)
+      std::memcpy(bytes.data() + r * row_bytes + at, static_cast<const unsigned char*>(c.values) + r * size, size);
+    at += size;
+  }
+  const hsize_t n = rows;
+  Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"));
+  Handle dcpl = creation_properties(H5P_DATASET_CREATE);
+  if (n > 0) {  // as write_vector: shuffled (by byte of the row), deflated, checksummed
+    const hsize_t chunk = std::min<hsize_t>(n, 65536);
+    check_status(H5Pset_chunk(dcpl.get(), 1, &chunk), "chunking");
+    check_status(H5Pset_shuffle(dcpl.get()), "shuffle filter");
+    check_status(H5Pset_deflate(dcpl.get(), 6), "deflate filter");
+    check_status(H5Pset_fletcher32(dcpl.get()), "checksum filter");
+  }
+  Handle ds(check(H5Dcreate2(parent, name.c_str(), type.get(), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                  "cannot create dataset " + name));
+  if (n > 0) check_status(H5Dwrite(ds.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()), "cannot write " + name);
+}
+
+StoredTable read_stored_table(const StoredDataset& table, const std::string& name) {
+  const hid_t ds = table.dataset.get();
+  Handle type(check(H5Dget_type(ds), "type of " + name));
+  if (H5Tget_class(type.get()) != H5T_COMPOUND) throw ArchiveError("dataset '" + name + "': expected a table (compound rows)");
+  // Read as stored, no conversion (a native compound type, aligned, made HDF5 convert every
+  // member of every row: 2.8 M instructions for 500); read_column_into converts one member.
+  StoredTable t;
+  t.row_type = std::move(type);
+  t.length = table.length;
+  t.rows.resize(table.length * H5Tget_size(t.row_type.get()));  // (the caller checked it against the memory limit)
+  // A checksum mismatch (Fletcher-32) makes this read fail: corruption is never silent.
+  if (table.length > 0)
+    check_status(H5Dread(ds, t.row_type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, t.rows.data()),
+                 "cannot read dataset '" + name + "' (corrupt?)");
+  return t;
+}
+
+void read_column_into(const StoredTable& table, const std::string& name, const std::string& column, hid_t native,
+                      std::uint64_t first, std::uint64_t count, void* out) {
+  const std::string shown = "dataset '" + name + "', column '" + column + "'";
+  if (first > table.length || count > table.length - first)
+    throw ArchiveError(shown + ": range [" + std::to_string(first) + ", " + std::to_string(first + count) +
+                       ") is outside its " + std::to_string(table.length) + " rows");
+  const int index = H5Tget_member_index(table.row_type.get(), column.c_str());
+  if (index < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw ArchiveError(shown + ": missing");
+  }
+  const auto member_index = static_cast<unsigned>(index);
+  Handle member(check(H5Tget_member_type(table.row_type.get(), member_index), "type of " + shown));
+  if (H5Tget_class(member.get()) != H5Tget_class(native)) throw ArchiveError(shown + ": unexpected element type");
+  if (count == 0) return;
+  // The member's values side by side, then converted in place by HDF5 (a no-op when the
+  // types agree), as a dataset's elements are when read.
+  const std::size_t from = H5Tget_size(member.get()), to = H5Tget_size(native);
+  const std::size_t row = H5Tget_size(table.row_type.get()), at = H5Tget_member_offset(table.row_type.get(), member_index);
+  if (from == 0 || at > row || from > row - at) throw ArchiveError(shown + ": outside its row (corrupt?)");
+  std::vector<unsigned char> values(count * std::max(from, to));
+  for (std::uint64_t i = 0; i < count; ++i)
+    std::memcpy(values.data() + i * from, table.rows.data() + (first + i) * row + at, from);
+  check_status(H5Tconvert(member.get(), native, count, values.data(), nullptr, H5P_DEFAULT), "cannot convert " + shown);
+  std::memcpy(out, values.data(), count * to);
+}
+
 std::uint64_t dataset_length(hid_t parent, const std::string& name) {
   Handle ds = open_dataset(parent, name);
   Handle space(check(H5Dget_space(ds.get()), "dataspace of " + name));

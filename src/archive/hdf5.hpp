@@ -74,6 +74,28 @@ void read_range_into(const StoredDataset& stored, const std::string& name, hid_t
                      std::uint64_t count, void* out);
 std::uint64_t dataset_storage_bytes(hid_t parent, const std::string& name);
 
+// Format 8's tables: one 1-D dataset of compound rows, a member per column (what formats
+// 1–7 stored as a dataset each: one object to open and read instead of ten).
+struct TableColumn {
+  std::string name;
+  hid_t type;          // the values' native type (H5T_NATIVE_INT32, H5T_NATIVE_DOUBLE, …)
+  const void* values;  // one a row
+};
+void write_table(hid_t parent, const std::string& name, std::size_t rows, const std::vector<TableColumn>& columns);
+// A table's rows read once, as the file stores them: HDF5 converting a member at a time
+// converted every row of the compound each time (2 M instructions a column of 500 rows).
+struct StoredTable {
+  Handle row_type;  // the compound type of the rows, as stored
+  std::uint64_t length = 0;
+  std::vector<unsigned char> rows;
+};
+StoredTable read_stored_table(const StoredDataset& table, const std::string& name);
+// Rows [first, first + count) of the table's member `column` into `out` as `native`, converted
+// as read_range_into converts a dataset's elements (a missing member, or one of another class,
+// is an error).
+void read_column_into(const StoredTable& table, const std::string& name, const std::string& column, hid_t native,
+                      std::uint64_t first, std::uint64_t count, void* out);
+
 // Text: a long one as a (deflated, checksummed) byte dataset; short ones as a 1-D dataset of
 // fixed-length NUL-padded UTF-8 strings (chunked and checksummed too).
 void write_string(hid_t parent, const std::string& name, const std::string& text);

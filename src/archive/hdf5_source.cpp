@@ -14,6 +14,7 @@ class Hdf5Source final : public ArchiveSource {
 
   bool exists(const std::string& path) override { return archive::exists(file_.get(), path); }
   std::uint64_t length(const std::string& dataset) override {
+    if (const auto [table, column] = table_column(dataset); !column.empty()) return numbers(table).length;
     open(dataset);
     const auto it = strings_.find(dataset);
     return it != strings_.end() ? it->second.length : open_.at(dataset).length;
@@ -29,6 +30,8 @@ class Hdf5Source final : public ArchiveSource {
                          : type == Element::I32 ? H5T_NATIVE_INT32
                          : type == Element::U64 ? H5T_NATIVE_UINT64
                                                 : H5T_NATIVE_DOUBLE;
+    if (const auto [table, column] = table_column(dataset); !column.empty())
+      return read_column_into(rows_of(table), table, column, native, first, count, out);
     read_range_into(numbers(dataset), dataset, native, first, count, out);
   }
   std::vector<std::string> read_strings(const std::string& dataset, std::uint64_t first, std::uint64_t count) override {
@@ -46,6 +49,21 @@ class Hdf5Source final : public ArchiveSource {
   }
 
  private:
+  // "motions/table.frames": the member `frames` of the table (compound) dataset
+  // "motions/table" (format 8); {name, ""} for a dataset of its own.
+  static std::pair<std::string, std::string> table_column(const std::string& dataset) {
+    const std::size_t dot = dataset.find('.', dataset.rfind('/') + 1);
+    if (dot == std::string::npos) return {dataset, ""};
+    return {dataset.substr(0, dot), dataset.substr(dot + 1)};
+  }
+  // A table's rows, read at its first column's read.
+  const StoredTable& rows_of(const std::string& table) {
+    if (const auto it = tables_.find(table); it != tables_.end()) return it->second;
+    const StoredDataset& stored = numbers(table);
+    Handle type(H5Dget_type(stored.dataset.get()));
+    check_allocation(table, stored.length, type ? H5Tget_size(type.get()) : 1);
+    return tables_.emplace(table, read_stored_table(stored, table)).first->second;
+  }
   // Each dataset opened (and its storage checked) once, as numbers or as strings by its
   // stored type: the reader asks for a dataset's length, then reads it, often several ranges
   // of it (a string dataset too: a motion's layout is one of them, read per motion).
@@ -116,6 +134,7 @@ class Hdf5Source final : public ArchiveSource {
   std::map<std::string, StoredStrings> strings_;
   std::map<std::string, Handle> groups_;   // (a handle of none: not a group reached by hard links)
   std::map<std::string, Handle> objects_;
+  std::map<std::string, StoredTable> tables_;
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 // What ArchiveReader reads an archive through: 1-D datasets and scalar attributes named by
-// their path from the root ("motions/frames"; "." is the root itself). The HDF5 file is one
+// their path from the root ("motions/frames"; "." is the root itself), and the columns of a
+// table (format 8) as 1-D datasets named TABLE.COLUMN ("motions/table.frames"). The HDF5 file is one
 // source (open_hdf5_source); the archive fuzz target serves arbitrary contents from memory
 // through the same interface, so every value the reader checks can be fuzzed without an
 // HDF5 round trip per input. Every failure is an ArchiveError.

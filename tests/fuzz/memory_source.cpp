@@ -142,23 +142,33 @@ Stored stored_type(hid_t type) {
   std::exit(1);
 }
 
-void load_numbers(hid_t ds, hid_t type, Stored t, std::size_t n, std::vector<long double>& out) {
+// A numeric dataset's elements, or (`member` given) one member of a table's rows.
+void load_numbers(hid_t ds, Stored t, std::size_t n, std::vector<long double>& out, const char* member = nullptr) {
   out.resize(n);
   if (n == 0) return;
+  auto read = [&](hid_t native, void* into) {
+    hid_t wanted = native;
+    if (member) {  // the member alone, as `native`
+      wanted = H5Tcreate(H5T_COMPOUND, H5Tget_size(native));
+      H5Tinsert(wanted, member, 0, native);
+    }
+    const herr_t r = H5Dread(ds, wanted, H5S_ALL, H5S_ALL, H5P_DEFAULT, into);
+    if (member) H5Tclose(wanted);
+    if (r < 0) cannot_load("a numeric dataset");
+  };
   if (is_float(t)) {
     std::vector<double> v(n);
-    if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) cannot_load("a float dataset");
+    read(H5T_NATIVE_DOUBLE, v.data());
     std::copy(v.begin(), v.end(), out.begin());
   } else if (t == Stored::U64) {
     std::vector<std::uint64_t> v(n);
-    if (H5Dread(ds, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) cannot_load("a uint64 dataset");
+    read(H5T_NATIVE_UINT64, v.data());
     std::copy(v.begin(), v.end(), out.begin());
   } else {
     std::vector<std::int64_t> v(n);
-    if (H5Dread(ds, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) < 0) cannot_load("an integer dataset");
+    read(H5T_NATIVE_INT64, v.data());
     std::copy(v.begin(), v.end(), out.begin());
   }
-  (void)type;
 }
 
 herr_t load_attribute(hid_t object, const char* name, const H5A_info_t*, void* data) {
@@ -195,6 +205,39 @@ herr_t load_object(hid_t file, const char* name, const H5O_info_t* info, void* d
   const hid_t object = H5Oopen(file, name, H5P_DEFAULT);
   if (object < 0) cannot_load(path);
   H5Aiterate2(object, H5_INDEX_NAME, H5_ITER_INC, nullptr, load_attribute, &node);
+  bool table = false;
+  if (node.dataset) {
+    const hid_t t = H5Dget_type(object);
+    table = H5Tget_class(t) == H5T_COMPOUND;
+    H5Tclose(t);
+  }
+  if (table) {
+    // Format 8's tables: each member a dataset of its own, "motions/table.frames" (as the
+    // reader names them, ArchiveSource): mutated like any dataset.
+    const hid_t type = H5Dget_type(object), space = H5Dget_space(object);
+    const std::size_t n = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space));
+    for (int i = 0; i < H5Tget_nmembers(type); ++i) {
+      char* name = H5Tget_member_name(type, static_cast<unsigned>(i));
+      const hid_t member = H5Tget_member_type(type, static_cast<unsigned>(i));
+      MemoryNode column;
+      column.dataset = true;
+      column.data.type = stored_type(member);
+      column.data.rank = H5Sget_simple_extent_ndims(space);
+      if (is_string(column.data.type)) cannot_load(path + "." + name + ": a string column");
+      load_numbers(object, column.data.type, n, column.data.numbers, name);
+      column.data.length = n;
+      const std::string column_path = path + "." + name;
+      archive.datasets.push_back(column_path);
+      archive.objects.push_back(column_path);
+      archive.nodes[column_path] = std::move(column);
+      H5Tclose(member);
+      H5free_memory(name);
+    }
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Oclose(object);
+    return 0;
+  }
   if (node.dataset) {
     const hid_t type = H5Dget_type(object), space = H5Dget_space(object);
     MemoryDataset& d = node.data;
@@ -209,7 +252,7 @@ herr_t load_object(hid_t file, const char* name, const H5O_info_t* info, void* d
     } else if (d.type == Stored::VariableString) {
       cannot_load(path + ": variable-length strings");
     } else {
-      load_numbers(object, type, d.type, n, d.numbers);
+      load_numbers(object, d.type, n, d.numbers);
     }
     d.length = n;
     H5Sclose(space);
@@ -481,6 +524,13 @@ std::uint64_t MemorySource::length(const std::string& path) {
 }
 
 std::uint64_t MemorySource::storage_bytes(const std::string& path) {
+  if (!archive_->nodes.count(path)) {  // a format-8 table: its columns, as loaded ("path.column")
+    std::uint64_t total = 0;
+    bool any = false;
+    for (auto it = archive_->nodes.lower_bound(path + "."); it != archive_->nodes.end() && it->first.rfind(path + ".", 0) == 0; ++it)
+      if (it->second.dataset) total += storage_bytes(it->first), any = true;
+    if (any) return total;
+  }
   const MemoryDataset& d = dataset(path);
   return d.stored() * (is_string(d.type) ? d.string_size : element_size(d.type));
 }

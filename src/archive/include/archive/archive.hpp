@@ -24,9 +24,9 @@ namespace mocapz::archive {
 // 4: range-coded bases with per-component shifts, coefficients predicted across clips; 5: frames of
 // clips without coefficients decoded from their cluster's mean clip solved once; 6: fix-ups coded
 // as symbols of adaptive distributions, their priors cumulative steps; 7: each basis in two
-// interleaved streams, none for a cluster without components. A reader reads every version up
-// to it.
-constexpr std::int64_t kFormatVersion = 7;
+// interleaved streams, none for a cluster without components; 8: the per-motion and
+// per-skeleton columns as the members of one table each. A reader reads every version up to it.
+constexpr std::int64_t kFormatVersion = 8;
 constexpr const char* kFormatName = "mocapz";
 
 struct SkeletonRecord {
@@ -147,6 +147,13 @@ class ArchiveReader {
   std::map<int, std::shared_ptr<const Skeleton>> skeletons_;
   std::map<int, std::shared_ptr<codec::Codebook>> codebooks_;
   void read_index();
+  // Where a column of /motions or /skeletons is: a dataset of its own (formats 1–7) or a
+  // member of the group's table (format 8).
+  std::string column(const char* group, const char* name) const {
+    return std::string(group) + (format_version_ >= 8 ? "/table." : "/") + name;
+  }
+  // Its offsets, [0, …, end]: formats 1–7 store them all, format 8 each row's start.
+  std::vector<std::uint64_t> offsets(const char* group, const char* name, const std::string& data) const;
   std::shared_ptr<const Skeleton> skeleton(int index);
   std::string skeleton_text_of(int index) const;
   const codec::Codebook& codebook(int index);  // component counts; clusters load on demand
