@@ -190,7 +190,7 @@ TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
   const Built& b = built();
   const std::string damaged = b.path + ".damaged.h5";
   for (const char* what : {"delete-table", "short-table", "table-without-stream-offset", "frames-as-double",
-                           "delete-skeleton-table", "delete-basis", "delete-basis-offsets", "delete-shifts",
+                           "a-string-column", "delete-skeleton-table", "delete-basis", "delete-basis-offsets", "delete-shifts",
                            "short-predicted"}) {
     fs::copy_file(b.path, damaged, fs::copy_options::overwrite_existing);
     {
@@ -198,7 +198,8 @@ TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
       ASSERT_TRUE(f);
       const std::string w = what;
       const std::size_t motions = archive::dataset_length(f.get(), "motions/name");
-      if (w == "delete-table" || w == "short-table" || w == "table-without-stream-offset" || w == "frames-as-double") {
+      if (w == "delete-table" || w == "short-table" || w == "table-without-stream-offset" || w == "frames-as-double" ||
+          w == "a-string-column") {
         // Format 8's table of motions, rebuilt with one thing wrong (the values matter not: it fails first).
         H5Ldelete(f.get(), "motions/table", H5P_DEFAULT);
         const std::size_t rows = w == "short-table" ? 1 : motions;
@@ -213,6 +214,10 @@ TEST(Archive, MissingDatasetOrWrongLengthsAreErrors) {
         for (const char* c : {"fps", "error_rms_cm", "error_p99_cm", "error_max_cm"})
           columns.push_back({c, H5T_NATIVE_DOUBLE, reals.data()});
         if (w != "table-without-stream-offset") columns.push_back({"stream_offset", H5T_NATIVE_UINT64, offsets.data()});
+        archive::Handle text(H5Tcopy(H5T_C_S1));  // a member no reader asks for, but not numbers
+        H5Tset_size(text.get(), 8);
+        const std::vector<char> notes(rows * 8, 'x');
+        if (w == "a-string-column") columns.push_back({"note", text.get(), notes.data()});
         archive::Handle g(H5Gopen2(f.get(), "motions", H5P_DEFAULT));
         if (w != "delete-table") archive::write_table(g.get(), "table", rows, columns);
       }

@@ -278,6 +278,11 @@ StoredTable read_stored_table(const StoredDataset& table, const std::string& nam
   const hid_t ds = table.dataset.get();
   Handle type(check(H5Dget_type(ds), "type of " + name));
   if (H5Tget_class(type.get()) != H5T_COMPOUND) throw ArchiveError("dataset '" + name + "': expected a table (compound rows)");
+  // Numbers only: a member of variable length would have HDF5 allocate memory into the rows.
+  for (int i = 0; i < H5Tget_nmembers(type.get()); ++i) {
+    const H5T_class_t c = H5Tget_member_class(type.get(), static_cast<unsigned>(i));
+    if (c != H5T_INTEGER && c != H5T_FLOAT) throw ArchiveError("dataset '" + name + "': a column that is not numbers (corrupt?)");
+  }
   // Read as stored, no conversion (a native compound type, aligned, made HDF5 convert every
   // member of every row: 2.8 M instructions for 500); read_column_into converts one member.
   StoredTable t;
