@@ -224,16 +224,11 @@ std::vector<std::uint64_t> ArchiveReader::offsets(const char* group, const char*
 }
 
 std::string ArchiveReader::skeleton_text_of(int index) const {
-  // Format 8 stores each text's start (the last one's end is the text's), formats 1–7 the end too.
-  const std::string starts = column("skeletons", "text_offset");
-  const std::uint64_t ends = format_version_ >= 8 ? 1 : 0, count = source_->length(starts) + ends;
-  if (index < 0 || static_cast<std::uint64_t>(index) + 1 >= count)
+  const std::vector<std::uint64_t> at = offsets("skeletons", "text_offset", "skeletons/text");  // a few per skeleton
+  if (index < 0 || static_cast<std::uint64_t>(index) + 1 >= at.size())
     throw ArchiveError(path_ + ": skeleton " + std::to_string(index) + " is not in /skeletons");
-  const bool last = ends == 1 && static_cast<std::uint64_t>(index) + 2 == count;
-  std::vector<std::uint64_t> range = source_->read_range<std::uint64_t>(starts, index, last ? 1 : 2);
-  if (last) range.push_back(source_->length("skeletons/text"));
-  if (range[1] < range[0]) throw ArchiveError(path_ + ": /skeletons/text_offset is not increasing");
-  const std::vector<std::uint8_t> bytes = source_->read_range<std::uint8_t>("skeletons/text", range[0], range[1] - range[0]);
+  if (at[index + 1] < at[index]) throw ArchiveError(path_ + ": /skeletons/text_offset is not increasing");
+  const std::vector<std::uint8_t> bytes = source_->read_range<std::uint8_t>("skeletons/text", at[index], at[index + 1] - at[index]);
   return std::string(bytes.begin(), bytes.end());
 }
 
