@@ -4,6 +4,8 @@
 add_library(mocapz_mocap
   mocap/error.cpp
   mocap/text_reader.cpp
+  mocap/number_writer.cpp
+  mocap/simd_target.cpp
   mocap/skeleton.cpp
   mocap/rotation.cpp
   mocap/asf.cpp

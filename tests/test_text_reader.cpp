@@ -2,12 +2,14 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "mocap/error.hpp"
+#include "mocap/simd_target.hpp"
 #include "mocap/text_reader.hpp"
 
 using namespace mocapz;
@@ -135,3 +137,62 @@ TEST(TextReader, NumbersFitTheRoomTheWritersGiveThem) {
   }
 }
 
+
+// write_numbers (eight at a time on AVX2) writes what write_number writes, each followed by
+// its separator, and reports each number's end: on every SIMD target, for every digit count,
+// over rows of every length around the vector width — random values over the exponents the
+// fixed forms take and past them, random bit patterns (subnormals, infinities, NaN), short
+// decimals and their neighbours (ties), and the edges (±0, 10^k and beside it, 9.99…9).
+TEST(TextReader, RowsOfNumbersAreWriteNumberText) {
+  std::mt19937_64 random(17);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-9, 10), short_digits(1, 8), length(0, 40);
+  std::uniform_int_distribution<std::uint64_t> bits;
+  std::vector<double> edges = {0.0, -0.0, HUGE_VAL, -HUGE_VAL, std::nan(""), 5e-324, -2.2250738585072014e-308,
+                               1.7976931348623157e308, 9.9999996, -0.00099999996, 999999.5, 0.5, -2.5, 99999999.5};
+  for (int k = -7; k <= 9; ++k)
+    for (double v : {std::pow(10.0, k), -std::pow(10.0, k)})
+      for (double w : {v, std::nextafter(v, 0.0), std::nextafter(v, HUGE_VAL), std::nextafter(v, -HUGE_VAL)})
+        edges.push_back(w);
+  auto row_of = [&](int n) {
+    std::vector<double> row(static_cast<std::size_t>(n));
+    for (double& v : row) {
+      switch (random() % 4) {
+        case 0: v = unit(random) * std::pow(10.0, exponent(random)); break;
+        case 1: {
+          const std::uint64_t b = bits(random);
+          std::memcpy(&v, &b, sizeof v);
+          break;
+        }
+        case 2: {  // a short decimal, a tie or a near-tie at `digits`
+          const double decimal = std::round(unit(random) * std::pow(10.0, short_digits(random))) * std::pow(10.0, exponent(random) / 3);
+          const int which = static_cast<int>(random() % 3);
+          v = which == 0 ? decimal : std::nextafter(decimal, which == 1 ? 0.0 : HUGE_VAL);
+          break;
+        }
+        default: v = edges[random() % edges.size()];
+      }
+    }
+    return row;
+  };
+  for (SimdTarget target : available_simd_targets()) {
+    const ForcedSimdTarget forced(target);
+    for (int digits = 0; digits <= 17; ++digits)
+      for (int round = 0; round < 400; ++round) {
+        const std::vector<double> row = row_of(round < 40 ? round : length(random));
+        std::string expected;
+        std::vector<std::uint32_t> expected_ends;
+        for (double v : row) {
+          append_number(expected, v, digits);
+          expected_ends.push_back(static_cast<std::uint32_t>(expected.size()));
+          expected += ',';
+        }
+        std::vector<char> out(row.size() * (number_chars(digits) + 1) + kNumberChars);
+        std::vector<std::uint32_t> ends(row.size());
+        const char* end = write_numbers(out.data(), row.data(), row.size(), digits, ',', ends.data());
+        ASSERT_EQ(std::string(static_cast<const char*>(out.data()), end), expected) << simd_target_name(target) << ", " << digits << " digits";
+        ASSERT_EQ(ends, expected_ends) << simd_target_name(target) << ", " << digits << " digits";
+        ASSERT_EQ(write_numbers(out.data(), row.data(), row.size(), digits, ','), end);  // the same without ends
+      }
+  }
+}

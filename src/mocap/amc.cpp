@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <cmath>
 #include <stdexcept>
 #include <unordered_map>
@@ -385,25 +386,43 @@ std::string write_amc(const Motion& motion) {
       rotation[static_cast<std::size_t>(offsets[b]) + i] = is_rotation(sk.bones[b].dofs[i]);
 
   std::size_t longest_frame = 32 + kNumberChars;  // its number and newline, write_number's slack
-  for (int bone : order)
-    longest_frame += sk.bones[static_cast<std::size_t>(bone)].name.size() + 1 +
-                     sk.bones[static_cast<std::size_t>(bone)].dofs.size() * (number_chars(motion.significant_digits) + 1);
+  std::size_t numbers = 0;                         // a frame's
+  for (int bone : order) {
+    const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
+    longest_frame += b.name.size() + 1 + b.dofs.size() * (number_chars(motion.significant_digits) + 1);
+    numbers += b.dofs.size();
+  }
   reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
+  // A frame's numbers in line order are written at once (write_numbers: eight at a time), then
+  // copied after each line's bone name.
+  std::vector<double> values(numbers);
+  std::vector<std::uint32_t> ends(numbers);
+  std::string text(numbers * (number_chars(motion.significant_digits) + 1) + kNumberChars, '\0');
   for (int f = 0; f < motion.frame_count; ++f) {
+    const double* row = motion.frame(f);
+    std::size_t k = 0;
+    for (int bone : order) {
+      const std::size_t off = static_cast<std::size_t>(offsets[static_cast<std::size_t>(bone)]);
+      for (std::size_t i = 0; i < sk.bones[static_cast<std::size_t>(bone)].dofs.size(); ++i, ++k)
+        values[k] = radians && rotation[off + i] ? deg_to_rad_exact(row[off + i]) : row[off + i];
+    }
+    write_numbers(text.data(), values.data(), numbers, motion.significant_digits, ' ', ends.data());
     const std::size_t at = out.size();
     out.resize(at + longest_frame);
     char* const begin = out.data() + at;
     char* p = std::to_chars(begin, begin + 32, motion.first_frame_number + f).ptr;
     *p++ = '\n';
-    const double* row = motion.frame(f);
+    std::size_t first = 0, start = 0;  // the line's first number, where its text starts
     for (int bone : order) {
       const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
       p = std::copy(b.name.begin(), b.name.end(), p);
-      const std::size_t off = static_cast<std::size_t>(offsets[static_cast<std::size_t>(bone)]);
-      for (std::size_t i = 0; i < b.dofs.size(); ++i) {
+      if (!b.dofs.empty()) {  // ' ', then its numbers with the spaces between them
         *p++ = ' ';
-        const double v = row[off + i];
-        p = write_number(p, radians && rotation[off + i] ? deg_to_rad_exact(v) : v, motion.significant_digits);
+        const std::size_t end = ends[first + b.dofs.size() - 1];
+        std::memcpy(p, text.data() + start, end - start);
+        p += end - start;
+        first += b.dofs.size();
+        start = end + 1;
       }
       *p++ = '\n';
     }

@@ -178,32 +178,28 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
 
   const std::vector<int> offsets = sk.channel_offsets();
   bool identity = true;  // model order == write order: copy rows straight
-  {
-    int next = 0;
-    for (int i : order) {
-      if (offsets[i] != next) identity = false;
-      next += static_cast<int>(sk.bones[i].dofs.size());
-    }
+  std::size_t next = 0;
+  for (int i : order) {
+    if (static_cast<std::size_t>(offsets[i]) != next) identity = false;
+    next += sk.bones[i].dofs.size();
   }
+  const std::size_t written = identity ? channels : next;  // numbers a frame
   const int digits = motion.significant_digits;
   const std::size_t longest_frame = channels * (number_chars(digits) + 1) + 1 + kNumberChars;  // + write_number's slack
   reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
+  std::vector<double> ordered(identity ? 0 : written);  // a frame's values in write order
   for (int f = 0; f < motion.frame_count; ++f) {
     const double* row = motion.frame(f);
+    if (!identity) {
+      double* o = ordered.data();
+      for (int i : order)
+        for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) *o++ = row[offsets[i] + d];
+      row = ordered.data();
+    }
     const std::size_t at = out.size();
     out.resize(at + longest_frame);
     char* const begin = out.data() + at;
-    char* p = begin;
-    auto put = [&](double v) {
-      if (p != begin) *p++ = ' ';
-      p = write_number(p, v, digits);
-    };
-    if (identity) {
-      for (std::size_t c = 0; c < channels; ++c) put(row[c]);
-    } else {
-      for (int i : order)
-        for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) put(row[offsets[i] + d]);
-    }
+    char* p = write_numbers(begin, row, written, digits, ' ') - (written > 0);  // (over the last ' ')
     *p++ = '\n';
     out.resize(at + static_cast<std::size_t>(p - begin));
   }

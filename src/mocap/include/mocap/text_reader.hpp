@@ -2,6 +2,8 @@
 // It accepts LF and CRLF, tracks line and column for error messages, and parses numbers
 // with std::from_chars (locale-free, no allocation: the AMC reader's hot path).
 #pragma once
+#include <cstddef>
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -80,6 +82,12 @@ void append_number(std::string& out, double v, int significant_digits);
 // kNumberChars may be written too (fixed-width copies): a writer gives its row that slack.
 inline constexpr int kNumberChars = 48;
 char* write_number(char* p, double v, int significant_digits);
+// The n numbers v[0..n), each written as write_number writes it and followed by `separator`
+// (a row's writer replaces the last); with `ends`, each number's end (before its separator)
+// as an offset from p. The same slack past the end. Eight at a time where the CPU has AVX2
+// and 1 <= significant_digits <= 8: the same text on every CPU.
+char* write_numbers(char* p, const double* v, std::size_t n, int significant_digits, char separator,
+                    std::uint32_t* ends = nullptr);
 // The most characters write_number writes with `significant_digits` of 1 to 17 (%g's: a sign,
 // "0.000" or an exponent of up to "e-308" around the digits), else 32 (the shortest exact
 // form has at most 24): a writer's row needs no more, and what it reserves for a motion is
