@@ -83,7 +83,11 @@ void asf_rows(const std::string& asf_path, const std::string& amc_path, const fs
 int main(int argc, char** argv) {
   std::vector<std::string> inputs(argv + 1, argv + argc);
   if (inputs.empty()) inputs = {"../shared/data/cmu-bvh/01/01_01.bvh", "../shared/data/cmu-bvh/02/02_01.bvh"};
-  const fs::path dir = fs::temp_directory_path() / ("bench_layouts_" + std::to_string(::getpid()));
+  // A name of one length whatever the process id: the archive stores each motion's path, and
+  // a path a character longer moved HDF5's allocation of a one-motion archive by 1,865 B.
+  char folder[32];
+  std::snprintf(folder, sizeof folder, "bench_layouts_%010d", static_cast<int>(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / folder;
   std::printf("| source | layout | channels | archive bytes | bytes/s of motion | vs plain | fix-ups | max cm |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& input : inputs) {
