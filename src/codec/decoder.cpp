@@ -86,8 +86,8 @@ FrameCover frame_cover(const DecodeShape& shape, int f, int clip_frames) {
 
 // Frame t of a clip vector x (mean + basis · coefficients): its markers (3 × markers values,
 // `stride`), through the Bernstein matrix, or frame t itself without Bezier.
-void sample_clip_frame(const Codebook& codebook, const Eigen::MatrixXd& bernstein, const double* x, int t, int stride,
-                       double* sample) {
+[[gnu::always_inline]] inline void sample_clip_frame(const Codebook& codebook, const Eigen::MatrixXd& bernstein,
+                                                    const double* x, int t, int stride, double* sample) {
   if (!codebook.bezier) {
     std::copy_n(x + t * stride, stride, sample);
     return;
@@ -206,9 +206,12 @@ struct RunScratch {
 };
 
 // The marker sums of the run's frames [begin, end) from the clips that cover them, but for the
-// frames flagged in s.reused.
-void run_markers(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                 const DecodeShape& shape, const Eigen::MatrixXd& bernstein, int begin, int end, RunScratch& s) {
+// frames flagged in s.reused. Compiled for each SIMD target below: the same C++ operations in
+// the same order, so the same bits on each (nothing here may reorder or fuse them: no
+// -ffast-math, -ffp-contract=off), only wider.
+[[gnu::always_inline]] inline void run_markers_body(const CodecSettings& settings, const Codebook& codebook,
+                                                   const EncodedMotion& motion, const DecodeShape& shape,
+                                                   const Eigen::MatrixXd& bernstein, int begin, int end, RunScratch& s) {
   const int L = codebook.clip_frames, rows = codebook.rows_per_clip(), markers = shape.markers;
   const int D = rows * 3 * markers;
   const int first_clip = begin > 0 ? (begin - 1) / (L - 1) : 0, last_clip = std::min(shape.clips - 1, (end - 1) / (L - 1));
@@ -272,6 +275,29 @@ void run_markers(const CodecSettings& settings, const Codebook& codebook, const 
       }
     }
   }
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+[[gnu::target("avx2")]] void run_markers_avx2(const CodecSettings& settings, const Codebook& codebook,
+                                              const EncodedMotion& motion, const DecodeShape& shape,
+                                              const Eigen::MatrixXd& bernstein, int begin, int end, RunScratch& s) {
+  run_markers_body(settings, codebook, motion, shape, bernstein, begin, end, s);
+}
+[[gnu::target("avx2,avx512f,avx512vl,avx512dq,avx512bw")]] void run_markers_avx512(
+    const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion, const DecodeShape& shape,
+    const Eigen::MatrixXd& bernstein, int begin, int end, RunScratch& s) {
+  run_markers_body(settings, codebook, motion, shape, bernstein, begin, end, s);
+}
+#endif
+
+void run_markers(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                 const DecodeShape& shape, const Eigen::MatrixXd& bernstein, int begin, int end, RunScratch& s) {
+#if defined(__x86_64__) || defined(__i386__)
+  const SimdTarget target = active_simd_target();
+  if (target == SimdTarget::Avx512) return run_markers_avx512(settings, codebook, motion, shape, bernstein, begin, end, s);
+  if (target == SimdTarget::Avx2) return run_markers_avx2(settings, codebook, motion, shape, bernstein, begin, end, s);
+#endif
+  run_markers_body(settings, codebook, motion, shape, bernstein, begin, end, s);
 }
 
 // The reused frames of a run (RunScratch::reused) from `mean`, their cluster's solved mean clip
