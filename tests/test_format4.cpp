@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <cstring>
 #include <random>
 #include <stdexcept>
 
 #include "codec/basis_coding.hpp"
+#include "codec/basis_product.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "codec/model.hpp"
@@ -65,6 +67,29 @@ TEST(BasisCoding, EveryShiftAndLayoutReadsBackExactly) {
           for (std::size_t i = 0; i < back.size(); ++i)
             ASSERT_EQ(back[i], m.basis_q[i]) << "streams " << streams << " bits " << bits << " entry " << i;
         }
+}
+
+// read_basis_panels, compiled for each SIMD target, puts every entry where the product's
+// panels want it (the panels a basis_q makes) and refuses a truncated stream, on every target.
+TEST(BasisCoding, PanelsReadTheSameOnEveryTarget) {
+  for (const int streams : {1, kBasisStreams})
+    for (const int components : {1, 2, 5, 16}) {
+      const int rows = 4, width = 3 * 7, bits = 12, D = rows * width;
+      const ClusterModel m = random_basis(components, rows, width, bits, 31u * components + streams);
+      const std::vector<std::uint8_t> bytes = write_basis_stream(m, D, rows, streams);
+      const std::vector<std::int16_t> basis(m.basis_q.begin(), m.basis_q.end());
+      BasisPanels want(basis.data(), D, components);
+      for (const SimdTarget target : available_simd_targets()) {
+        const ForcedSimdTarget forced(target);
+        BasisPanels got = read_basis_panels(bytes.data(), bytes.size(), components, D, rows, m.basis_shift.data(), bits, streams);
+        ASSERT_EQ(got.bytes(), want.bytes());
+        EXPECT_EQ(0, std::memcmp(got.entries(), want.entries(), want.bytes()))
+            << simd_target_name(target) << ", " << components << " components, " << streams << " streams";
+        EXPECT_THROW(read_basis_panels(bytes.data(), bytes.size() / 2, components, D, rows, m.basis_shift.data(), bits, streams),
+                     CorruptStreamError)
+            << simd_target_name(target);
+      }
+    }
 }
 
 TEST(BasisCoding, AClusterWithoutComponentsStoresNothingInFormat7) {

@@ -438,8 +438,14 @@ std::vector<std::int16_t> read_basis_stream(const std::uint8_t* bytes, std::size
   return out;
 }
 
-BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
-                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits, int streams) {
+namespace {
+
+// read_basis_panels, compiled for each SIMD target below (flatten: everything it calls with
+// it): the integer steps of each row's values, ranges and contexts in wider vectors, the same
+// integers on each.
+[[gnu::always_inline]] inline BasisPanels read_basis_panels_body(const std::uint8_t* bytes, std::size_t size,
+                                                                int components, int dimension, int rows_per_clip,
+                                                                const std::uint8_t* shifts, int basis_bits, int streams) {
   BasisPanels panels(dimension, components);
   // Where each entry goes: its column's place plus its component's (an add per entry, not
   // the panel arithmetic and a running maximum: 5.7 → 4.7 ns an entry on the ×5 archive's
@@ -450,6 +456,34 @@ BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int c
   panels.set_largest(read_entries(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams,
                                   [&](int j, int d, std::int16_t v) { entries[at[d] + panels.offset(0, j)] = v; }));
   return panels;
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+[[gnu::target("avx2"), gnu::flatten]] BasisPanels read_basis_panels_avx2(const std::uint8_t* bytes, std::size_t size,
+                                                                        int components, int dimension, int rows_per_clip,
+                                                                        const std::uint8_t* shifts, int basis_bits,
+                                                                        int streams) {
+  return read_basis_panels_body(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams);
+}
+[[gnu::target("avx2,avx512f,avx512vl,avx512dq,avx512bw"), gnu::flatten]] BasisPanels read_basis_panels_avx512(
+    const std::uint8_t* bytes, std::size_t size, int components, int dimension, int rows_per_clip,
+    const std::uint8_t* shifts, int basis_bits, int streams) {
+  return read_basis_panels_body(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams);
+}
+#endif
+
+}  // namespace
+
+BasisPanels read_basis_panels(const std::uint8_t* bytes, std::size_t size, int components, int dimension,
+                              int rows_per_clip, const std::uint8_t* shifts, int basis_bits, int streams) {
+#if defined(__x86_64__) || defined(__i386__)
+  const SimdTarget target = active_simd_target();
+  if (target == SimdTarget::Avx512)
+    return read_basis_panels_avx512(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams);
+  if (target == SimdTarget::Avx2)
+    return read_basis_panels_avx2(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams);
+#endif
+  return read_basis_panels_body(bytes, size, components, dimension, rows_per_clip, shifts, basis_bits, streams);
 }
 
 }  // namespace mocapz::codec
