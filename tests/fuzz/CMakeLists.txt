@@ -47,6 +47,8 @@ set(MOCAPZ_INCLUDE_ROOTS ${MOCAPZ_SRC}/mocap/include ${MOCAPZ_SRC}/codec/include
 set(MOCAPZ_TEXT_SOURCES  # the readers and writers of ASF, AMC and BVH text
     ${MOCAPZ_SRC}/mocap/error.cpp
     ${MOCAPZ_SRC}/mocap/text_reader.cpp
+    ${MOCAPZ_SRC}/mocap/number_writer.cpp
+    ${MOCAPZ_SRC}/mocap/simd_target.cpp
     ${MOCAPZ_SRC}/mocap/skeleton.cpp
     ${MOCAPZ_SRC}/mocap/asf.cpp
     ${MOCAPZ_SRC}/mocap/asf_tokens.cpp
