@@ -1,6 +1,6 @@
 // The writers' numbers (AMC, BVH, CSV): each with a motion's significant digits as %g writes
-// them, or the shortest exact text; and a row of them at once, four numbers a vector
-// (write_numbers), the same text.
+// them, or the shortest exact text; and a row of them at once, eight at a time in AVX2 lanes
+// (write_numbers), the same text (docs/PIPELINE.md "The writers' numbers eight at a time").
 #include "mocap/text_reader.hpp"
 
 #include <bit>
@@ -148,7 +148,6 @@ void append_number(std::string& out, double v, int significant_digits) {
   char buf[kNumberChars];
   out.append(buf, write_number(buf, v, significant_digits));
 }
-
 
 namespace {
 
