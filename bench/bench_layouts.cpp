@@ -39,10 +39,15 @@ Row compress_one(const std::vector<std::pair<std::string, std::string>>& files, 
   fs::remove_all(dir);
   fs::create_directories(dir);
   for (const auto& [name, text] : files) std::ofstream(dir / name, std::ios::binary) << text;
+  // The input named relative to the folder (the job run from it): the archive stores each
+  // motion's path as given, so the rows do not depend on where the folder is.
   pipeline::JobOptions job;
-  job.inputs = {(dir / files.front().first).string()};
+  job.inputs = {files.front().first};
   job.load.bvh_cm_per_unit = cm_per_unit;
+  const fs::path from = fs::current_path();
+  fs::current_path(dir);
   const pipeline::JobResult result = pipeline::run_database_job(job);
+  fs::current_path(from);
   if (!result.failures.empty()) throw std::runtime_error(result.failures.front().message);
   const std::string path = (dir / "a.mcz.h5").string();
   archive::write_archive(path, result.contents);
@@ -83,11 +88,7 @@ void asf_rows(const std::string& asf_path, const std::string& amc_path, const fs
 int main(int argc, char** argv) {
   std::vector<std::string> inputs(argv + 1, argv + argc);
   if (inputs.empty()) inputs = {"../shared/data/cmu-bvh/01/01_01.bvh", "../shared/data/cmu-bvh/02/02_01.bvh"};
-  // A name of one length whatever the process id: the archive stores each motion's path, and
-  // a path a character longer moved HDF5's allocation of a one-motion archive by 1,865 B.
-  char folder[32];
-  std::snprintf(folder, sizeof folder, "bench_layouts_%010d", static_cast<int>(::getpid()));
-  const fs::path dir = fs::temp_directory_path() / folder;
+  const fs::path dir = fs::temp_directory_path() / ("bench_layouts_" + std::to_string(::getpid()));
   std::printf("| source | layout | channels | archive bytes | bytes/s of motion | vs plain | fix-ups | max cm |\n");
   std::printf("|---|---|---:|---:|---:|---:|---:|---:|\n");
   for (const std::string& input : inputs) {
