@@ -385,7 +385,7 @@ std::string write_amc(const Motion& motion) {
     for (std::size_t i = 0; i < sk.bones[b].dofs.size(); ++i)
       rotation[static_cast<std::size_t>(offsets[b]) + i] = is_rotation(sk.bones[b].dofs[i]);
 
-  std::size_t longest_frame = 32 + kNumberChars;  // its number and newline, write_number's slack
+  std::size_t longest_frame = 32;  // its number and newline (the numbers are copied at their length)
   std::size_t numbers = 0;                         // a frame's
   for (int bone : order) {
     const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
