@@ -38,12 +38,11 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
-# HDF5 and OpenBLAS + LAPACKE linked statically: Debian's shared libhdf5 pulls in curl, TLS,
-# Kerberos and LDAP (for its S3 and HDFS drivers) and OpenBLAS its Fortran LAPACK, ≈ 20 ms of
-# loading and relocation at every start (measured: `mocapz --help` 30 → 16 ms for HDF5
-# alone) — more than a one-clip `mocapz extract` needs for its work. --as-needed drops the
-# libraries FindHDF5 lists for those drivers, which the archive never uses.
-option(MOCAPZ_STATIC_LIBS "Link HDF5, OpenBLAS and LAPACKE statically (faster start)" ON)
+# HDF5 linked statically: Debian's shared libhdf5 pulls in curl, TLS, Kerberos and LDAP (for
+# its S3 and HDFS drivers), ≈ 20 ms of loading and relocation at every start (measured:
+# `mocapz --help` 30 → 16 ms) — more than a one-clip `mocapz extract` needs for its work.
+# --as-needed drops the libraries FindHDF5 lists for those drivers, which the archive never uses.
+option(MOCAPZ_STATIC_LIBS "Link HDF5 (and its zlib and szip) statically (faster start)" ON)
 if(MOCAPZ_STATIC_LIBS)
   set(HDF5_USE_STATIC_LIBRARIES ON)
   add_link_options(-Wl,--as-needed)
@@ -51,35 +50,13 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_path(LAPACKE_INCLUDE_DIR lapacke.h PATH_SUFFIXES openblas REQUIRED)
-if(MOCAPZ_STATIC_LIBS)
-  # OpenBLAS's static library holds BLAS and LAPACK (compiled from Fortran: its runtime
-  # comes along); LAPACKE is the C interface on top.
-  # The pthread build: calls from several threads at once are safe (the serial build's are
-  # not: archives differed in 12 of 120 runs at 2 threads). codec/blas_threads.cpp keeps it
-  # at one thread from load time on.
-  find_library(OPENBLAS_STATIC_LIBRARY NAMES libopenblas.a REQUIRED
-               HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread)
-  find_library(LAPACKE_STATIC_LIBRARY NAMES liblapacke.a REQUIRED)
-  set(LAPACKE_LIBRARY ${LAPACKE_STATIC_LIBRARY})
-  # The Fortran runtime OpenBLAS needs: GCC's static one where the compiler has it
-  # (libgfortran-NN-dev), else the shared runtime (libgfortran5; no compiler package needed).
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libgfortran.a OUTPUT_VARIABLE gfortran_static
-                  OUTPUT_STRIP_TRAILING_WHITESPACE)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libquadmath.a OUTPUT_VARIABLE quadmath_static
-                  OUTPUT_STRIP_TRAILING_WHITESPACE)
-  if(IS_ABSOLUTE "${gfortran_static}" AND IS_ABSOLUTE "${quadmath_static}")
-    set(GFORTRAN_LIBRARY ${gfortran_static} ${quadmath_static})
-  else()
-    find_library(GFORTRAN_LIBRARY NAMES gfortran libgfortran.so.5 REQUIRED)
-  endif()
-  set(BLAS_LIBRARIES ${OPENBLAS_STATIC_LIBRARY})
-  set(LAPACK_LIBRARIES ${OPENBLAS_STATIC_LIBRARY} ${GFORTRAN_LIBRARY} pthread m)
-else()
-  find_package(BLAS REQUIRED)
-  find_package(LAPACK REQUIRED)
-  find_library(LAPACKE_LIBRARY lapacke REQUIRED)
-endif()
+# OpenBLAS (BLAS and LAPACK) is not linked: the codec opens this shared library the first
+# time the encoder needs it, so commands that only decode never load it (src/codec/openblas.cpp).
+# The pthread build: calls from several threads at once are safe (the serial build's are not:
+# archives differed in 12 of 120 runs at 2 threads). Its runtime package (libopenblas0-pthread)
+# is what a machine running mocapz compress needs.
+find_library(OPENBLAS_RUNTIME_LIBRARY NAMES libopenblas.so.0 REQUIRED
+             HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread NO_DEFAULT_PATH)
 set(MOCAPZ_HDF5_LINK ${HDF5_C_LIBRARIES})
 if(MOCAPZ_STATIC_LIBS)
   # HDF5's zlib and szip (libaec) statically too: every shared library the program loads
@@ -96,7 +73,6 @@ if(MOCAPZ_STATIC_LIBS)
     list(APPEND MOCAPZ_HDF5_LINK ${lib})
   endforeach()
 endif()
-set(MOCAPZ_LAPACK_LINK ${LAPACKE_LIBRARY} ${LAPACK_LIBRARIES} ${BLAS_LIBRARIES})
 
 # Precompiled headers: the third-party headers most sources of a target include (Eigen,
 # nlohmann-json, GoogleTest, HDF5) parsed once per target instead of once per source, with
@@ -131,18 +107,13 @@ if(MOCAPZ_PYTHON AND NOT MOCAPZ_SANITIZE)
     add_compile_options(-fno-semantic-interposition)
     if(MOCAPZ_STATIC_LIBS)
       # Debian's libhdf5.a is not position-independent: a target with the property
-      # MOCAPZ_SHARED_DEPS (the module) links the shared HDF5, OpenBLAS and LAPACKE instead.
+      # MOCAPZ_SHARED_DEPS (the module) links the shared HDF5 instead.
       list(GET HDF5_C_LIBRARIES 0 hdf5_static)
       get_filename_component(hdf5_dir "${hdf5_static}" DIRECTORY)
       find_library(HDF5_SHARED_LIBRARY NAMES libhdf5.so HINTS ${hdf5_dir} NO_DEFAULT_PATH REQUIRED)
-      find_library(OPENBLAS_SHARED_LIBRARY NAMES libopenblas.so REQUIRED
-                   HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-pthread)
-      find_library(LAPACKE_SHARED_LIBRARY NAMES liblapacke.so REQUIRED)
       set(shared "$<BOOL:$<TARGET_PROPERTY:MOCAPZ_SHARED_DEPS>>")
       string(REPLACE ";" "$<SEMICOLON>" hdf5_static "${MOCAPZ_HDF5_LINK}")
-      string(REPLACE ";" "$<SEMICOLON>" lapack_static "${MOCAPZ_LAPACK_LINK}")
       set(MOCAPZ_HDF5_LINK "$<IF:${shared},${HDF5_SHARED_LIBRARY},${hdf5_static}>")
-      set(MOCAPZ_LAPACK_LINK "$<IF:${shared},${LAPACKE_SHARED_LIBRARY}$<SEMICOLON>${OPENBLAS_SHARED_LIBRARY},${lapack_static}>")
     endif()
   else()
     message(WARNING "pybind11 or Python development files not found: the Python module is not built")

@@ -20,6 +20,7 @@
 #include "codec/encoder.hpp"
 #include "codec/error_metric.hpp"
 #include "codec/markers.hpp"
+#include "codec/openblas.hpp"
 #include "codec/share.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
@@ -234,6 +235,9 @@ ParsedInputs read_inputs(const JobOptions& options, bool build_clips_and_drop_va
   const Progress progress = [&](const JobProgress& p) {
     if (options.progress) options.progress(p);
   };
+  // The encoder's library, opened before any input is read: a machine without it fails the
+  // job at once, not after parsing (both callers encode).
+  codec::openblas::load();
   auto t = Clock::now();
   const Discovery found = discover_inputs(options, result);
   result.times.discover = since(t);

@@ -8,7 +8,7 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
   libeigen3-dev libtbb-dev libhdf5-dev zlib1g-dev \
-  libopenblas-dev libopenblas-pthread-dev liblapacke-dev \
+  libopenblas0-pthread \
   libgtest-dev libgmock-dev nlohmann-json3-dev libcli11-dev \
   clang libclang-rt-14-dev \
   xz-utils zstd gzip python3 python3-h5py python3-numpy \

@@ -2,7 +2,6 @@
 // See kmeans.hpp for the contract; the comments here explain how determinism is kept.
 #include "kmeans.hpp"
 
-#include <cblas.h>
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -17,7 +16,6 @@
 #include <string>
 
 #include "mocap/error.hpp"
-#include "blas_threads.hpp"
 #include "kmeans_blocks.hpp"
 
 namespace mocapz::codec {
@@ -461,7 +459,6 @@ void assign_nearest(const float* data, std::size_t n, int d, const float* centro
                     int* assignment, float* distance) {
   MOCAPZ_EXPECTS(d >= 1 && k >= 1, "d >= 1 and k >= 1");
   if (n == 0) return;
-  use_single_threaded_blas();
   // Shift by the centroids' mean: distances are translation invariant, cancellation is not.
   std::vector<double> centres(static_cast<std::size_t>(k) * d);
   std::vector<double> mean(d, 0.0);
@@ -489,7 +486,6 @@ KMeansResult kmeans(const ClipRows& rows, const KMeansSettings& settings, const 
   KMeansResult result;
   if (n == 0) return result;
   check_finite(rows);
-  use_single_threaded_blas();
 
   const int k = static_cast<int>(std::min<std::size_t>(n, static_cast<std::size_t>(settings.k)));
   result.k = k;

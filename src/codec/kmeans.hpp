@@ -14,8 +14,8 @@
 // reduction and every centre update is done serially in a fixed order.
 //
 // Threads: parallel over row blocks with oneTBB (limit it with tbb::global_control or a
-// task_arena). Distances go through cblas_sgemm; OpenBLAS is switched to one thread
-// (openblas_set_num_threads(1), process-wide) so it never competes with TBB.
+// task_arena). Distances go through OpenBLAS's sgemm, kept to one thread
+// (codec/openblas.hpp) so it never competes with TBB.
 #pragma once
 #include <cstddef>
 #include <cstdint>

@@ -1,7 +1,6 @@
 // K-means' building blocks (kmeans.cpp): fixed row blocks and their parallel loops, the random
 // numbers, and the GEMM distances from a block of rows to the centres. Private to src/codec/.
 #pragma once
-#include <cblas.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
@@ -10,6 +9,8 @@
 #include <cstdint>
 #include <random>
 #include <vector>
+
+#include "codec/openblas.hpp"
 
 namespace mocapz::codec::kmeans_blocks {
 
@@ -109,7 +110,7 @@ void gather_shifted(const Source& source, std::size_t rows, int d, const std::ve
 inline void block_distances(const float* x, const float* x_norm2, std::size_t rows, int d,
                      const GemmCentres& centres, float* out) {
   const int k = centres.k;
-  cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasTrans, static_cast<int>(rows), k, d, 1.0f, x, d,
+  openblas::sgemm(openblas::kRowMajor, openblas::kNoTrans, openblas::kTrans, static_cast<int>(rows), k, d, 1.0f, x, d,
               centres.shifted.data(), d, 0.0f, out, k);
   for (std::size_t r = 0; r < rows; ++r) {
     float* o = out + r * k;

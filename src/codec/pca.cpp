@@ -1,8 +1,5 @@
-// Per-cluster PCA through LAPACKE (dsyrk + dsyevr, or dgesdd). See pca.hpp.
+// Per-cluster PCA through LAPACK (dsyrk + dsyevr, or dgesdd; codec/openblas.hpp). See pca.hpp.
 #include "pca.hpp"
-
-#include <cblas.h>
-#include <lapacke.h>
 
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -15,7 +12,7 @@
 #include <string>
 
 #include "mocap/error.hpp"
-#include "blas_threads.hpp"
+#include "codec/openblas.hpp"
 
 namespace mocapz::codec {
 namespace {
@@ -153,7 +150,7 @@ std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std
     for (std::size_t at = u * kUnitRows; at < end; at += kBlockRows) {
       const std::size_t count = std::min(kBlockRows, end - at);
       centred_rows(data, dd, rows, mean, at, count, w.block.data());
-      cblas_dsyrk(CblasColMajor, CblasUpper, CblasNoTrans, d, static_cast<int>(count), 1.0, w.block.data(), d,
+      openblas::dsyrk(openblas::kColMajor, openblas::kUpper, openblas::kNoTrans, d, static_cast<int>(count), 1.0, w.block.data(), d,
                   at == u * kUnitRows ? 0.0 : 1.0, w.c.data(), d);
     }
     ExactSum* out = w.sum.data();
@@ -195,7 +192,6 @@ PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int
   check_arguments(data, rows);
   const int d = data.dimension();
   MOCAPZ_EXPECTS(max_components != 0, "max_components < 0 (all) or >= 1");
-  use_single_threaded_blas();
 
   const std::size_t n = rows.size();
   const std::size_t dd = static_cast<std::size_t>(d);
@@ -218,13 +214,13 @@ PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int
 
     // The top `rank` eigenpairs only (il..iu are 1-based, eigenvalues ascending).
     std::vector<double> w(dd), z(dd * rank);
-    std::vector<lapack_int> support(2 * static_cast<std::size_t>(rank));
-    lapack_int found = 0;
-    const lapack_int info = LAPACKE_dsyevr(LAPACK_COL_MAJOR, 'V', 'I', 'U', d, c.data(), d, 0.0, 0.0,
-                                           d - rank + 1, d, LAPACKE_dlamch('S'), &found, w.data(),
+    std::vector<int> support(2 * static_cast<std::size_t>(rank));
+    int found = 0;
+    const int info = openblas::dsyevr('V', 'I', 'U', d, c.data(), d, 0.0, 0.0,
+                                           d - rank + 1, d, openblas::dlamch('S'), &found, w.data(),
                                            z.data(), d, support.data());
     if (info != 0 || found != rank)
-      throw std::runtime_error("fit_pca: LAPACKE_dsyevr failed (info " + std::to_string(info) +
+      throw std::runtime_error("fit_pca: LAPACK's dsyevr failed (info " + std::to_string(info) +
                                ", " + std::to_string(found) + " of " + std::to_string(rank) +
                                " eigenpairs)");
     for (int j = 0; j < rank; ++j) {
@@ -241,11 +237,11 @@ PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int
     model.total_variance /= static_cast<double>(n);
     const std::size_t s = full;
     std::vector<double> sigma(s), u(dd * s), vt(s * n);
-    const lapack_int info =
-        LAPACKE_dgesdd(LAPACK_COL_MAJOR, 'S', d, static_cast<lapack_int>(n), a.data(), d,
-                       sigma.data(), u.data(), d, vt.data(), static_cast<lapack_int>(s));
+    const int info =
+        openblas::dgesdd('S', d, static_cast<int>(n), a.data(), d,
+                       sigma.data(), u.data(), d, vt.data(), static_cast<int>(s));
     if (info != 0)
-      throw std::runtime_error("fit_pca: LAPACKE_dgesdd failed (info " + std::to_string(info) + ")");
+      throw std::runtime_error("fit_pca: LAPACK's dgesdd failed (info " + std::to_string(info) + ")");
     for (int j = 0; j < rank; ++j) model.variance[j] = sigma[j] * sigma[j] / static_cast<double>(n);
     std::copy_n(u.data(), dd * rank, model.basis.data());
   }
@@ -277,7 +273,6 @@ PcaModel fit_pca_choosing(const ClipRows& data, const std::vector<std::size_t>& 
 
 PcaMoments pca_moments(const ClipRows& data, const std::vector<std::size_t>& rows, const PcaShare* share) {
   check_arguments(data, rows);
-  use_single_threaded_blas();
   PcaMoments m;
   m.dimension = data.dimension();
   m.count = rows.size();
@@ -290,7 +285,6 @@ PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const st
   const int d = moments.dimension;
   const std::size_t dd = static_cast<std::size_t>(d);
   MOCAPZ_EXPECTS(moments.count >= dd && moments.covariance.size() == dd * dd, "moments of n >= D rows");
-  use_single_threaded_blas();
   PcaModel model;
   model.dimension = d;
   model.count = moments.count;
@@ -298,12 +292,12 @@ PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const st
   std::vector<double> c = std::move(moments.covariance);
   for (std::size_t j = 0; j < dd; ++j) model.total_variance += c[j * dd + j];
   std::vector<double> diag(dd), off(dd), tau(dd);
-  lapack_int info = LAPACKE_dsytrd(LAPACK_COL_MAJOR, 'U', d, c.data(), d, diag.data(), off.data(), tau.data());
-  if (info != 0) throw std::runtime_error("fit_pca: LAPACKE_dsytrd failed (info " + std::to_string(info) + ")");
+  int info = openblas::dsytrd('U', d, c.data(), d, diag.data(), off.data(), tau.data());
+  if (info != 0) throw std::runtime_error("fit_pca: LAPACK's dsytrd failed (info " + std::to_string(info) + ")");
   // Every eigenvalue (dsterf works in place: on copies).
   std::vector<double> values(diag), scratch(off);
-  info = LAPACKE_dsterf(d, values.data(), scratch.data());
-  if (info != 0) throw std::runtime_error("fit_pca: LAPACKE_dsterf failed (info " + std::to_string(info) + ")");
+  info = openblas::dsterf(d, values.data(), scratch.data());
+  if (info != 0) throw std::runtime_error("fit_pca: LAPACK's dsterf failed (info " + std::to_string(info) + ")");
   std::vector<double> decreasing(values.rbegin(), values.rend());
   for (double& v : decreasing) v = std::max(0.0, v);
   const int p = choose(decreasing);
@@ -315,17 +309,17 @@ PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const st
   if (p > 0) {
     // The top p eigenvectors of the tridiagonal matrix, then back to C's basis: Q·Z.
     std::vector<double> w(dd), z(dd * p);
-    std::vector<lapack_int> support(2 * static_cast<std::size_t>(p));
-    lapack_int found = 0;
-    lapack_logical tryrac = 1;
+    std::vector<int> support(2 * static_cast<std::size_t>(p));
+    int found = 0;
+    int tryrac = 1;
     off[dd - 1] = 0.0;  // dstemr reads e with n entries
-    info = LAPACKE_dstemr(LAPACK_COL_MAJOR, 'V', 'I', d, diag.data(), off.data(), 0.0, 0.0, d - p + 1, d, &found,
+    info = openblas::dstemr('V', 'I', d, diag.data(), off.data(), 0.0, 0.0, d - p + 1, d, &found,
                           w.data(), z.data(), d, p, support.data(), &tryrac);
     if (info != 0 || found != p)
-      throw std::runtime_error("fit_pca: LAPACKE_dstemr failed (info " + std::to_string(info) + ", " +
+      throw std::runtime_error("fit_pca: LAPACK's dstemr failed (info " + std::to_string(info) + ", " +
                                std::to_string(found) + " of " + std::to_string(p) + " eigenvectors)");
-    info = LAPACKE_dormtr(LAPACK_COL_MAJOR, 'L', 'U', 'N', d, p, c.data(), d, tau.data(), z.data(), d);
-    if (info != 0) throw std::runtime_error("fit_pca: LAPACKE_dormtr failed (info " + std::to_string(info) + ")");
+    info = openblas::dormtr('L', 'U', 'N', d, p, c.data(), d, tau.data(), z.data(), d);
+    if (info != 0) throw std::runtime_error("fit_pca: LAPACK's dormtr failed (info " + std::to_string(info) + ")");
     for (int j = 0; j < p; ++j)  // decreasing order
       std::copy_n(z.data() + static_cast<std::size_t>(p - 1 - j) * dd, dd, model.basis.data() + j * dd);
     fix_signs(model.basis, d, p);
@@ -336,11 +330,10 @@ PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const st
 void project(const PcaModel& model, const float* x, int p, double* coeffs) {
   check_p(model, p, "project");
   if (p == 0) return;
-  use_single_threaded_blas();
   const int d = model.dimension;
   std::vector<double> centred(d);
   for (int i = 0; i < d; ++i) centred[i] = x[i] - model.mean[i];
-  cblas_dgemv(CblasColMajor, CblasTrans, d, p, 1.0, model.basis.data(), d, centred.data(), 1, 0.0,
+  openblas::dgemv(openblas::kColMajor, openblas::kTrans, d, p, 1.0, model.basis.data(), d, centred.data(), 1, 0.0,
               coeffs, 1);
 }
 
@@ -349,8 +342,7 @@ void reconstruct(const PcaModel& model, const double* coeffs, int p, double* x) 
   const int d = model.dimension;
   std::copy_n(model.mean.data(), d, x);
   if (p == 0) return;
-  use_single_threaded_blas();
-  cblas_dgemv(CblasColMajor, CblasNoTrans, d, p, 1.0, model.basis.data(), d, coeffs, 1, 1.0, x, 1);
+  openblas::dgemv(openblas::kColMajor, openblas::kNoTrans, d, p, 1.0, model.basis.data(), d, coeffs, 1, 1.0, x, 1);
 }
 
 std::vector<double> residual_energy(const PcaModel& model) {
