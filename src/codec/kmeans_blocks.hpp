@@ -111,7 +111,7 @@ inline void block_distances(const float* x, const float* x_norm2, std::size_t ro
                      const GemmCentres& centres, float* out) {
   const int k = centres.k;
   openblas::sgemm(openblas::kRowMajor, openblas::kNoTrans, openblas::kTrans, static_cast<int>(rows), k, d, 1.0f, x, d,
-              centres.shifted.data(), d, 0.0f, out, k);
+                  centres.shifted.data(), d, 0.0f, out, k);
   for (std::size_t r = 0; r < rows; ++r) {
     float* o = out + r * k;
     for (int c = 0; c < k; ++c) {

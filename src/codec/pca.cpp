@@ -11,8 +11,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "mocap/error.hpp"
 #include "codec/openblas.hpp"
+#include "mocap/error.hpp"
 
 namespace mocapz::codec {
 namespace {
@@ -150,8 +150,8 @@ std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std
     for (std::size_t at = u * kUnitRows; at < end; at += kBlockRows) {
       const std::size_t count = std::min(kBlockRows, end - at);
       centred_rows(data, dd, rows, mean, at, count, w.block.data());
-      openblas::dsyrk(openblas::kColMajor, openblas::kUpper, openblas::kNoTrans, d, static_cast<int>(count), 1.0, w.block.data(), d,
-                  at == u * kUnitRows ? 0.0 : 1.0, w.c.data(), d);
+      openblas::dsyrk(openblas::kColMajor, openblas::kUpper, openblas::kNoTrans, d, static_cast<int>(count), 1.0,
+                      w.block.data(), d, at == u * kUnitRows ? 0.0 : 1.0, w.c.data(), d);
     }
     ExactSum* out = w.sum.data();
     for (std::size_t col = 0; col < dd; ++col)
@@ -216,13 +216,11 @@ PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int
     std::vector<double> w(dd), z(dd * rank);
     std::vector<int> support(2 * static_cast<std::size_t>(rank));
     int found = 0;
-    const int info = openblas::dsyevr('V', 'I', 'U', d, c.data(), d, 0.0, 0.0,
-                                           d - rank + 1, d, openblas::dlamch('S'), &found, w.data(),
-                                           z.data(), d, support.data());
+    const int info = openblas::dsyevr('V', 'I', 'U', d, c.data(), d, 0.0, 0.0, d - rank + 1, d, openblas::dlamch('S'),
+                                      &found, w.data(), z.data(), d, support.data());
     if (info != 0 || found != rank)
-      throw std::runtime_error("fit_pca: LAPACK's dsyevr failed (info " + std::to_string(info) +
-                               ", " + std::to_string(found) + " of " + std::to_string(rank) +
-                               " eigenpairs)");
+      throw std::runtime_error("fit_pca: LAPACK's dsyevr failed (info " + std::to_string(info) + ", " +
+                               std::to_string(found) + " of " + std::to_string(rank) + " eigenpairs)");
     for (int j = 0; j < rank; ++j) {
       const int from = rank - 1 - j;  // decreasing order
       model.variance[j] = std::max(0.0, w[from]);
@@ -237,11 +235,9 @@ PcaModel fit_pca(const ClipRows& data, const std::vector<std::size_t>& rows, int
     model.total_variance /= static_cast<double>(n);
     const std::size_t s = full;
     std::vector<double> sigma(s), u(dd * s), vt(s * n);
-    const int info =
-        openblas::dgesdd('S', d, static_cast<int>(n), a.data(), d,
-                       sigma.data(), u.data(), d, vt.data(), static_cast<int>(s));
-    if (info != 0)
-      throw std::runtime_error("fit_pca: LAPACK's dgesdd failed (info " + std::to_string(info) + ")");
+    const int info = openblas::dgesdd('S', d, static_cast<int>(n), a.data(), d, sigma.data(), u.data(), d, vt.data(),
+                                      static_cast<int>(s));
+    if (info != 0) throw std::runtime_error("fit_pca: LAPACK's dgesdd failed (info " + std::to_string(info) + ")");
     for (int j = 0; j < rank; ++j) model.variance[j] = sigma[j] * sigma[j] / static_cast<double>(n);
     std::copy_n(u.data(), dd * rank, model.basis.data());
   }
@@ -313,8 +309,8 @@ PcaModel fit_pca_choosing(PcaMoments&& moments, const std::function<int(const st
     int found = 0;
     int tryrac = 1;
     off[dd - 1] = 0.0;  // dstemr reads e with n entries
-    info = openblas::dstemr('V', 'I', d, diag.data(), off.data(), 0.0, 0.0, d - p + 1, d, &found,
-                          w.data(), z.data(), d, p, support.data(), &tryrac);
+    info = openblas::dstemr('V', 'I', d, diag.data(), off.data(), 0.0, 0.0, d - p + 1, d, &found, w.data(), z.data(), d,
+                            p, support.data(), &tryrac);
     if (info != 0 || found != p)
       throw std::runtime_error("fit_pca: LAPACK's dstemr failed (info " + std::to_string(info) + ", " +
                                std::to_string(found) + " of " + std::to_string(p) + " eigenvectors)");
@@ -334,7 +330,7 @@ void project(const PcaModel& model, const float* x, int p, double* coeffs) {
   std::vector<double> centred(d);
   for (int i = 0; i < d; ++i) centred[i] = x[i] - model.mean[i];
   openblas::dgemv(openblas::kColMajor, openblas::kTrans, d, p, 1.0, model.basis.data(), d, centred.data(), 1, 0.0,
-              coeffs, 1);
+                  coeffs, 1);
 }
 
 void reconstruct(const PcaModel& model, const double* coeffs, int p, double* x) {
