@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 folder=$(cd "${1:-../shared/data}" && pwd)
 ks=${2:-"1 2 4 8"}
 tolerance=${3:-1}
-mocapz=build/src/mocapz
+mocapz=$PWD/build/src/mocapz
 [ -x "$mocapz" ] || { echo "build first: cmake --build build" >&2; exit 2; }
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 
@@ -46,7 +46,9 @@ machine="$(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | s
     # topology has 0.5 × K × dimension clip rows (the default gate, 4, fits K = 1 alone here).
     for k in $ks chosen; do
       if [ "$k" = chosen ]; then set_k=(--set clusters=1 --set clusters_by_bytes=0.5); else set_k=(--set clusters="$k" --set clusters_by_bytes=0); fi
-      "$mocapz" compress "$work/$subset" -o "$work/a.mcz.h5" -q "${set_k[@]}" --set tolerance_cm="$tolerance" \
+      # From inside $work, the subset named relatively: the archive stores each input's path as
+      # given, and mktemp's random folder name would change the deflated manifest by a few bytes.
+      (cd "$work" && "$mocapz" compress "$subset" -o a.mcz.h5 -q "${set_k[@]}" --set tolerance_cm="$tolerance") \
         > "$work/summary"
       # The K per topology (the codebooks lines of info), for the chosen row.
       [ "$k" = chosen ] && k="chosen: $("$mocapz" info "$work/a.mcz.h5" | sed -n 's/^  [0-9]*: \([0-9]*\) cluster(s).*/\1/p' | paste -sd/ -)"
