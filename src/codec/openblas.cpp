@@ -5,7 +5,6 @@
 #include <dlfcn.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cstddef>
 #include <cstdlib>
 #include <stdexcept>
@@ -46,8 +45,6 @@ struct Library {
   double (*dlamch)(const char*, size_t);
 };
 
-std::atomic<bool> opened{false};
-
 template <class F>
 void resolve(void* handle, const char* name, F& function) {
   function = reinterpret_cast<F>(dlsym(handle, name));
@@ -78,7 +75,6 @@ Library open_library() {
   resolve(handle, "dormtr_", l.dormtr);
   resolve(handle, "dlamch_", l.dlamch);
   l.set_num_threads(1);
-  opened = true;
   return l;
 }
 
@@ -107,7 +103,6 @@ int with_workspace(const Call& call) {
 }  // namespace
 
 void load() { library(); }
-bool loaded() { return opened; }
 const char* config() { return library().get_config(); }
 const char* path() { return MOCAPZ_OPENBLAS_LIBRARY; }
 

@@ -21,8 +21,6 @@ namespace mocapz::codec::openblas {
 // std::runtime_error naming the library and the loader's message if it cannot. The jobs that
 // encode call it before reading any input, so a machine without it fails at once.
 void load();
-// Whether this process has loaded it (a test checks that decoding does not).
-bool loaded();
 // OpenBLAS's own description of its build (loads it).
 const char* config();
 // The library's path (the one the build found).
