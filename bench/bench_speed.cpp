@@ -3,9 +3,13 @@
 // on one core, and the latency and bytes read to extract one motion (warm page cache, and
 // cold when this process may drop the cache, i.e. runs as root; and from a reader kept open,
 // whose codebook bases are then read once); given the mocapz binary, also
-// the wall time of the whole `mocapz extract` command a user runs (process start included).
+// the wall time of the whole `mocapz extract` command a user runs (process start included),
+// with what the machine charged for starting a process and for a fresh page just before and
+// after those commands (on a shared VM both change by the hour: docs/PIPELINE.md "OpenBLAS
+// loaded at first use").
 //   bench_speed [folder=../shared/data] [threads=2] [path/to/mocapz]
 #include <spawn.h>
+#include <sys/mman.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <tbb/global_control.h>
@@ -64,6 +68,33 @@ double run_ms(const std::vector<std::string>& args) {
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
+}
+
+// What the machine charges a command apart from its own work, now: `/bin/true` spawned and
+// waited for (ms, median of 30), and the first touch of a fresh 4 KiB page (µs, median of 5
+// rounds of 1,000 pages). A command faults in a few hundred pages, so the second moves its time
+// by milliseconds between phases of the same day.
+struct MachineState {
+  double spawn_ms = 0, page_us = 0;
+};
+MachineState machine_state() {
+  MachineState m;
+  std::vector<double> spawns, pages;
+  for (int i = 0; i < 30; ++i) spawns.push_back(run_ms({"/bin/true"}));
+  constexpr std::size_t kPages = 1000, kPage = 4096;
+  for (int round = 0; round < 5; ++round) {
+    void* p = mmap(nullptr, kPages * kPage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) break;
+    madvise(p, kPages * kPage, MADV_NOHUGEPAGE);  // 4 KiB pages, as most of a command's
+    auto* bytes = static_cast<volatile char*>(p);
+    const auto t = Clock::now();
+    for (std::size_t i = 0; i < kPages; ++i) bytes[i * kPage] = 1;
+    pages.push_back(since(t) * 1e6 / kPages);
+    munmap(p, kPages * kPage);
+  }
+  m.spawn_ms = median(spawns);
+  m.page_us = median(pages);
+  return m;
 }
 }  // namespace
 
@@ -149,7 +180,9 @@ int main(int argc, char** argv) {
   }
   // The command: `mocapz extract ARCHIVE --motion NAME -o motion.amc|bvh`, warm.
   std::vector<double> cli_ms;
+  MachineState before, after;
   if (!cli.empty()) {
+    before = machine_state();
     const std::string out_dir = (std::filesystem::temp_directory_path() / "bench_speed_extract").string();
     std::filesystem::create_directories(out_dir);
     for (int repeat = 0; repeat < 3; ++repeat)
@@ -164,6 +197,7 @@ int main(int argc, char** argv) {
         cli_ms.push_back(ms);
       }
     std::filesystem::remove_all(out_dir);
+    after = machine_state();
   }
   const double file = static_cast<double>(std::filesystem::file_size(path));
   std::printf("| input | motions | frames | input MB | threads | compress s | MB/s | frames/s | peak MB | decode frames/s (1 core) | extract warm ms (median) | from an open reader ms | extract cold ms (median) | `mocapz extract` command ms (median) | bytes read per extract | of archive |\n");
@@ -182,6 +216,9 @@ int main(int argc, char** argv) {
       std::printf(" %s (%d frames) %.1f%s", result.contents.database.motions[sample[k]].name.c_str(),
                   result.contents.database.motions[sample[k]].frame_count, median(runs), k + 1 < sample.size() ? "," : "\n");
     }
+    std::printf("\nThe machine around those commands (before | after): `/bin/true` spawned and waited for %.2f | %.2f ms, "
+                "a fresh 4 KiB page %.1f | %.1f µs.\n",
+                before.spawn_ms, after.spawn_ms, before.page_us, after.page_us);
   }
   std::printf("\ncompress stages (s): parse %.2f, clips %.2f, k-means %.2f, pca %.2f, components by bytes %.2f, "
               "encode+fix-ups+errors %.2f\n",
