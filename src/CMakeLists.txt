@@ -15,6 +15,7 @@ add_library(mocapz_mocap
   mocap/bvh.cpp
   mocap/bvh_writer.cpp
   mocap/fk.cpp
+  mocap/fk_lanes.cpp
   mocap/text_rounding.cpp
   mocap/channel_solver.cpp
   mocap/motion_io.cpp

@@ -6,6 +6,7 @@ add_executable(mocapz_tests
   test_text_reader.cpp
   test_rotation.cpp
   test_fk.cpp
+  test_fk_lanes.cpp
   test_asf_amc.cpp
   test_bvh.cpp
   test_malformed_asf_amc.cpp

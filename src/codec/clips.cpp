@@ -15,12 +15,9 @@ int clip_count(int frames, int clip_frames) {
 std::vector<Eigen::Vector3d> motion_markers(const Motion& motion, const MarkerLayout& layout) {
   const int m = layout.marker_count();
   std::vector<Eigen::Vector3d> out(std::size_t(motion.frame_count) * m);
-  ForwardKinematics fk(*motion.skeleton);
-  Pose pose;
-  for (int f = 0; f < motion.frame_count; ++f) {
-    fk.compute(motion.frame(f), pose);
-    layout.markers_from_pose(pose, out.data() + std::size_t(f) * m);
-  }
+  const ForwardKinematics fk(*motion.skeleton);
+  FramePoses poses(fk, motion.values.data(), motion.frame_count, motion.channel_count(), false);
+  for (int f = 0; f < motion.frame_count; ++f) layout.markers_from_pose(poses.at(f).pose, out.data() + std::size_t(f) * m);
   return out;
 }
 

@@ -108,24 +108,27 @@ long long fix_motion(const Motion& motion, const CodecSettings& settings, const 
                      EncodedMotion& encoded, int refinement, ErrorAccumulator& error) {
   std::vector<double> values = decoded;
   FixUpFinder finder(*motion.skeleton, settings, &encoded.constants, refinement);
-  ForwardKinematics fk(*motion.skeleton);
-  Pose original;
+  const ForwardKinematics fk(*motion.skeleton);
   const int channels = motion.channel_count();
+  // Both poses of every frame kLanes frames at a time (fk.hpp): a frame's fix-ups change only
+  // its own values, so the decoded frames ahead of it are still as decoded.
+  FramePoses originals(fk, motion.values.data(), motion.frame_count, channels, false);
+  FramePoses decoded_poses(fk, values.data(), motion.frame_count, channels, true);
   encoded.fixups.clear();
   encoded.fixup_refinement = refinement;
   error = {};
   long long over = 0;
   std::vector<double> point_error;
   for (int f = 0; f < motion.frame_count; ++f) {
-    fk.compute(motion.frame(f), original);
+    const Pose& original = originals.at(f).pose;
+    const ForwardKinematics::Placed& placed = decoded_poses.at(f);
     double* frame = values.data() + std::size_t(f) * channels;
-    if (settings.fixups == 0) {
-      Pose out;  // no corrections: only measure
-      fk.compute(frame, out);
-      point_error.resize(out.position.size());
-      for (std::size_t b = 0; b < point_error.size(); ++b) point_error[b] = (out.position[b] - original.position[b]).norm();
+    if (settings.fixups == 0) {  // no corrections: only measure
+      point_error.resize(placed.pose.position.size());
+      for (std::size_t b = 0; b < point_error.size(); ++b)
+        point_error[b] = (placed.pose.position[b] - original.position[b]).norm();
       over += *std::max_element(point_error.begin(), point_error.end()) > settings.tolerance_cm;
-    } else if (!finder.fix_frame(f, original, frame, encoded.fixups, &point_error, motion.frame(f))) {
+    } else if (!finder.fix_frame(f, original, placed, frame, encoded.fixups, &point_error, motion.frame(f))) {
       ++over;
     }
     for (std::size_t b = 0; b < point_error.size(); ++b) error.add_error(point_error[b], f, static_cast<int>(b));

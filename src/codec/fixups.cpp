@@ -7,6 +7,8 @@
 
 #include <Eigen/Geometry>
 
+#include "mocap/error.hpp"
+
 namespace mocapz::codec {
 namespace {
 
@@ -198,6 +200,10 @@ void FixUpFinder::place(int k) {
   if (stale_[k]) fk_.local(k, values_, locals_[k]);
   stale_[k] = dirty_[k] = 0;
   fk_.place(k, locals_[k], pose_);
+  measure(k);
+}
+
+void FixUpFinder::measure(int k) {
   errors_[k] = (pose_.position[k] - original_->position[k]).norm();
   if (const int s = start_point_[k]; s >= 0) errors_[s] = (pose_.position[s] - original_->position[s]).norm();
 }
@@ -321,14 +327,34 @@ void FixUpFinder::step_search(const double* base, double* values, std::vector<st
 
 bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
                             std::vector<double>* final_errors, const double* original_values) {
+  values_ = decoded;
+  original_ = &original;
+  mark_all_stale();  // new values
+  return fix_placed_frame(frame, decoded, out, final_errors, original_values);
+}
+
+bool FixUpFinder::fix_frame(int frame, const Pose& original, const ForwardKinematics::Placed& placed, double* decoded,
+                            std::vector<FixUp>& out, std::vector<double>* final_errors, const double* original_values) {
+  MOCAPZ_EXPECTS(placed.locals.size() == locals_.size(), "the decoded frame's FK with every bone's local transform");
+  values_ = decoded;
+  original_ = &original;
+  pose_.rotation = placed.pose.rotation;
+  pose_.position = placed.pose.position;
+  locals_ = placed.locals;
+  std::fill(stale_.begin(), stale_.end(), 0);
+  std::fill(dirty_.begin(), dirty_.end(), 0);
+  for (int k = 0; k < fk_.bone_count(); ++k) measure(k);
+  return fix_placed_frame(frame, decoded, out, final_errors, original_values);
+}
+
+bool FixUpFinder::fix_placed_frame(int frame, double* decoded, std::vector<FixUp>& out,
+                                   std::vector<double>* final_errors, const double* original_values) {
+  const Pose& original = *original_;
   const std::vector<double>& errors = errors_;
   const auto finish = [&](bool ok) {
     if (final_errors) *final_errors = errors_;
     return ok;
   };
-  values_ = decoded;
-  original_ = &original;
-  mark_all_stale();  // new values
   if (worst_error() <= trigger_cm_) return finish(true);
   const int n = static_cast<int>(skeleton_.bones.size());
   const std::vector<double> base(decoded, decoded + skeleton_.channel_count());

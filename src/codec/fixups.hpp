@@ -42,6 +42,10 @@ class FixUpFinder {
   // the original pose still leaves a joint over, the channels themselves are coded.
   bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
                  std::vector<double>* final_errors = nullptr, const double* original_values = nullptr);
+  // The same with `decoded`'s FK given (ForwardKinematics::compute_lanes, with locals).
+  bool fix_frame(int frame, const Pose& original, const ForwardKinematics::Placed& placed, double* decoded,
+                 std::vector<FixUp>& out, std::vector<double>* final_errors = nullptr,
+                 const double* original_values = nullptr);
   const std::vector<double>& steps() const { return steps_; }
 
  private:
@@ -50,6 +54,10 @@ class FixUpFinder {
   void mark_changed(int bone);  // its channels changed: its subtree is out of date
   void mark_all_stale();
   void place(int bone);          // its parent placed already
+  void measure(int bone);        // its points' errors, from pose_
+  // fix_frame once values_, original_ and the FK state are the frame's.
+  bool fix_placed_frame(int frame, double* decoded, std::vector<FixUp>& out, std::vector<double>* final_errors,
+                        const double* original_values);
   void ensure_placed(int bone);  // and its ancestors, as needed
   double point_error(int point);  // cm, up to date
   double worst_error();           // every point brought up to date

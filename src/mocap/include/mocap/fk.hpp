@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "mocap/lanes.hpp"
 #include "mocap/skeleton.hpp"
 
 namespace mocapz {
@@ -75,6 +76,15 @@ class ForwardKinematics {
   void local(int bone, const double* frame, Local& out) const;
   void place(int bone, const Local& local, Pose& pose) const;
   void resize(Pose& pose) const;
+  // A frame's pose and, when asked for, the Local of every bone it was placed from.
+  struct Placed {
+    Pose pose;
+    std::vector<Local> locals;  // per bone, or empty
+  };
+  // compute() for kLanes frames at once, a frame per lane of a vector register
+  // (src/mocap/fk_lanes.cpp): out[l] gets exactly the bits compute(frames[l]) gives (and
+  // local()'s, with `with_locals`). Repeat a pointer to fill the lanes of a short batch.
+  void compute_lanes(const double* const* frames, Placed* out, bool with_locals) const;
   int bone_count() const { return static_cast<int>(bones_.size()); }
   int point_count() const { return point_count_; }
 
@@ -83,10 +93,31 @@ class ForwardKinematics {
     bool translates_start = false;  // ASF below the root: has tx ty tz
     bool stretches = false;         // ASF: has `l`
   };
+  void compute_lanes_body(const double* const* frames, Placed* out, bool with_locals) const;
+  void compute_lanes_sse2(const double* const* frames, Placed* out, bool with_locals) const;
+  void compute_lanes_avx2(const double* const* frames, Placed* out, bool with_locals) const;
+  void compute_lanes_avx512(const double* const* frames, Placed* out, bool with_locals) const;
   SkeletonFormat format_;
   double cm_per_unit_;
   int point_count_ = 0;
   std::vector<BoneFk> bones_;
+};
+
+// The poses of a motion's frames asked for in increasing order, computed kLanes frames at a
+// time by compute_lanes (the encoder reads every frame's FK once: markers, errors, fix-ups).
+class FramePoses {
+ public:
+  // `values`: frame_count × the skeleton's channels, alive while this is.
+  FramePoses(const ForwardKinematics& fk, const double* values, int frame_count, int channels, bool with_locals);
+  const ForwardKinematics::Placed& at(int frame);
+
+ private:
+  const ForwardKinematics& fk_;
+  const double* values_;
+  int frame_count_, channels_;
+  bool with_locals_;
+  int first_ = -1;  // the batch's first frame
+  ForwardKinematics::Placed batch_[kLanes];
 };
 
 bool has_translation(const Bone& bone);  // tx ty tz (Xposition ...)
