@@ -150,6 +150,7 @@ FixUpFinder::FixUpFinder(const Skeleton& skeleton, const CodecSettings& settings
       solver_(skeleton),
       steps_(fixup_steps(skeleton, settings, refinement)),
       offsets_(skeleton.channel_offsets()),
+      channels_(skeleton.channel_count()),
       fixed_(constants && constants->any() ? constants->fixed : std::vector<std::uint8_t>(skeleton.channel_count(), 0)),
       any_fixed_(constants && constants->any()),
       responsible_(responsible_bones(skeleton, fixed_.data())),
@@ -229,7 +230,8 @@ void FixUpFinder::correct_bone(int k, const Pose& original, const double* base, 
                                std::vector<std::int32_t>& delta, const Eigen::Matrix3d& target) {
   const Bone& bone = skeleton_.bones[k];
   if (bone.parent >= 0) ensure_placed(bone.parent);  // all the solve reads of the pose
-  std::vector<double> trial(values, values + skeleton_.channel_count());
+  std::vector<double>& trial = trial_;
+  trial.assign(values, values + channels_);
   const Eigen::Matrix3d parent = bone.parent < 0 ? Eigen::Matrix3d::Identity() : pose_.rotation[bone.parent];
   // Without constants the solver takes its unconstrained path (the common case, per call).
   const Eigen::Matrix3d turned =
@@ -262,7 +264,7 @@ void FixUpFinder::aim_at_bad_points(const Pose& original, const double* base, do
   // is turned by the smallest rotation that puts the point onto the original's from where
   // the bone's pivot is now. Kept only when the worst error improves.
   const double before = worst_error();
-  const std::vector<double> kept(values, values + skeleton_.channel_count());
+  const std::vector<double> kept(values, values + channels_);
   const std::vector<std::vector<std::int32_t>> kept_delta = delta;
   for (int b = 0; b < static_cast<int>(errors_.size()); ++b) {
     // A bone with fewer than three rotation dofs may not turn the way needed (CMU's wrists
@@ -357,11 +359,16 @@ bool FixUpFinder::fix_placed_frame(int frame, double* decoded, std::vector<FixUp
   };
   if (worst_error() <= trigger_cm_) return finish(true);
   const int n = static_cast<int>(skeleton_.bones.size());
-  const std::vector<double> base(decoded, decoded + skeleton_.channel_count());
-  std::vector<std::vector<std::int32_t>> delta(n);
+  // The frame's working arrays are members, so a frame allocates nothing once warm.
+  std::vector<double>& base = base_;
+  base.assign(decoded, decoded + channels_);
+  std::vector<std::vector<std::int32_t>>& delta = delta_;
+  delta.resize(n);
+  for (std::vector<std::int32_t>& d : delta) d.clear();
   // Passes widen the net: first the bones that move a bad point, then also their ancestors.
   for (int pass = 0; pass < 4; ++pass) {
-    std::vector<char> marked(n, 0);
+    std::vector<char>& marked = marked_;
+    marked.assign(n, 0);
     bool any = false;
     for (int b = 0; b < static_cast<int>(errors.size()); ++b) {
       if (errors[b] <= trigger_cm_) continue;
@@ -400,7 +407,7 @@ bool FixUpFinder::fix_placed_frame(int frame, double* decoded, std::vector<FixUp
   // Then the original channels, quantised to the fix-up steps (FK-checked below like all),
   // when that is better.
   if (original_values && *std::max_element(errors.begin(), errors.end()) > tolerance_cm_) {
-    const std::vector<double> corrected(decoded, decoded + skeleton_.channel_count());
+    const std::vector<double> corrected(decoded, decoded + channels_);
     const std::vector<std::vector<std::int32_t>> corrected_delta = delta;
     const double corrected_worst = *std::max_element(errors.begin(), errors.end());
     for (int k = 0; k < n; ++k) {

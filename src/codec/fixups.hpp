@@ -74,6 +74,7 @@ class FixUpFinder {
   ChannelSolver solver_;
   std::vector<double> steps_;
   std::vector<int> offsets_;
+  int channels_;
   std::vector<std::uint8_t> fixed_;  // per channel: constant over the motion
   bool any_fixed_;
   std::vector<int> responsible_;  // per joint point: the bone with dofs whose channels move it
@@ -93,6 +94,12 @@ class FixUpFinder {
   std::vector<int> turner_;          // per joint point: the nearest bone whose rotation turns it
   std::vector<int> pivot_;           // per bone: the point it turns about
   std::vector<double> errors_;       // per joint point: distance to the original, cm
+  // fix_frame's scratch: the frame as decoded, its steps per bone, the bones a pass corrects,
+  // a bone's solved channels.
+  std::vector<double> base_;
+  std::vector<std::vector<std::int32_t>> delta_;
+  std::vector<char> marked_;
+  std::vector<double> trial_;
 };
 
 }  // namespace mocapz::codec
