@@ -163,9 +163,11 @@ std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std
     for (std::size_t u = first; u < last; ++u) unit(u);
   }
   std::vector<ExactSum> sum;
+  std::vector<double> c;  // a unit's D × D, its pages faulted in already, becomes C
   for (CovarianceUnit& w : work) {
     if (sum.empty()) {
       sum = std::move(w.sum);
+      c = std::move(w.c);
     } else {
       for (std::size_t k = 0; k < packed; ++k) sum[k] += w.sum[k];  // integers: any order
     }
@@ -173,7 +175,7 @@ std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std
   work.clear();  // before C is made: one D × D at a time
   sum.resize(packed, 0);  // (a part with no units has none)
   if (share) share->sum(sum);
-  std::vector<double> c(dd * dd, 0.0);
+  c.assign(dd * dd, 0.0);
   const double unscale = std::ldexp(1.0, -exponent) / static_cast<double>(n);
   std::size_t k = 0;
   for (std::size_t col = 0; col < dd; ++col)

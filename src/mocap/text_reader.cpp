@@ -5,21 +5,40 @@
 #include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
-#include <sstream>
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "mocap/error.hpp"
 
 namespace mocapz {
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, 0, 0, "cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path, 0, 0, "read error");
-  return std::move(buffer).str();
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw InputError(path, 0, 0, std::string("cannot open file for reading (") + std::strerror(errno) + ")");
+  // Read into a string of the file's size (one byte more, to see the end in the same pass):
+  // a stream copy grew its buffer by doubling, copying and faulting in each size on the way.
+  struct stat st {};
+  const bool regular = ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode);
+  std::string text(regular ? static_cast<std::size_t>(st.st_size) + 1 : std::size_t(1) << 16, '\0');
+  std::size_t used = 0;
+  for (;;) {
+    if (used == text.size()) text.resize(2 * text.size());  // it grew since fstat, or not a file
+    const ssize_t got = ::read(fd, text.data() + used, text.size() - used);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      throw InputError(path, 0, 0, "read error (" + why + ")");
+    }
+    if (got == 0) break;
+    used += static_cast<std::size_t>(got);
+  }
+  ::close(fd);
+  text.resize(used);
+  return text;
 }
 
 std::string describe_token(std::string_view token) {
