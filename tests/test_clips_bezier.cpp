@@ -88,8 +88,10 @@ TEST(Clips, RealMotionIsHeadingInvariantAndWellFitByBezier) {
     fk.compute(m.frame(clip_first_frame(c, 8)), pose);
     const ClipAnchor a = anchor_of(pose.position[0], pose.rotation[0]);
     const ClipAnchor b = anchor_of(turn * pose.position[0] + shift, turn * pose.rotation[0]);
-    const Eigen::MatrixXd x = clip_samples(world, markers, m.frame_count, c, 8, a);
-    const Eigen::MatrixXd y = clip_samples(moved, markers, m.frame_count, c, 8, b);
+    const std::size_t first = std::size_t(clip_first_frame(c, 8)) * markers;
+    const int frames = m.frame_count - clip_first_frame(c, 8);
+    const Eigen::MatrixXd x = clip_samples(world.data() + first, markers, frames, 8, a);
+    const Eigen::MatrixXd y = clip_samples(moved.data() + first, markers, frames, 8, b);
     ASSERT_LT((x - y).cwiseAbs().maxCoeff(), 1e-9) << "clip " << c;
     // The root starts at the anchor, facing +z.
     EXPECT_NEAR(x(0, 0), 0.0, 1e-9);

@@ -45,18 +45,22 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
   encoded.constants = find_constant_channels(motion);
   const MarkerLayout layout(motion.skeleton, codebook.marker_offset_cm, &encoded.constants);
   const int markers = layout.marker_count();
-  const std::vector<Eigen::Vector3d> world = motion_markers(motion, layout);
   const std::vector<char> unread = layout.unread_markers();
   const int clips = clip_count(motion.frame_count, L);
   const BezierFit bezier(L);
-  ForwardKinematics fk(*motion.skeleton);
-  Pose pose;
+  const ForwardKinematics fk(*motion.skeleton);
+  // Each clip's frames' poses and markers in turn (clips share their end frames: asked for
+  // in order), so a motion's markers are never held whole.
+  FramePoses poses(fk, motion.values.data(), motion.frame_count, motion.channel_count(), false);
+  std::vector<Eigen::Vector3d> world(std::size_t(L) * markers);
   const int anchor_bone = body_root(*motion.skeleton, encoded.constants);
   encoded.anchor_q.assign(3 * std::size_t(clips), 0);
   double previous_yaw = 0;
   for (int c = 0; c < clips; ++c) {
-    fk.compute(motion.frame(clip_first_frame(c, L)), pose);
-    ClipAnchor a = anchor_of(pose.position[anchor_bone], pose.rotation[anchor_bone]);
+    const int first = clip_first_frame(c, L), frames = std::min(L, motion.frame_count - first);
+    const Pose& start = poses.at(first).pose;  // (valid until the next frame is asked for)
+    ClipAnchor a = anchor_of(start.position[anchor_bone], start.rotation[anchor_bone]);
+    for (int i = 0; i < frames; ++i) layout.markers_from_pose(poses.at(first + i).pose, world.data() + std::size_t(i) * markers);
     // Unwrap the heading so consecutive anchors differ by small steps (cheap to code).
     a.yaw_deg += 360.0 * std::round((previous_yaw - a.yaw_deg) / 360.0);
     previous_yaw = a.yaw_deg;
@@ -75,7 +79,7 @@ void build_clips(const Motion& motion, const Codebook& codebook, const CodecSett
     // Closed loop: the clip is expressed against the anchor the decoder will see.
     const ClipAnchor decoded{q[0] * settings.anchor_step_cm, q[1] * settings.anchor_step_cm,
                              q[2] * settings.anchor_yaw_step_deg};
-    Eigen::MatrixXd samples = clip_samples(world, markers, motion.frame_count, c, L, decoded);
+    Eigen::MatrixXd samples = clip_samples(world.data(), markers, frames, L, decoded);
     // A dummy root's markers (unread: its channels never change) sit where the body is.
     for (int k = motion.skeleton->bones[anchor_bone].parent; k >= 0; k = motion.skeleton->bones[k].parent) {
       if (unread[k]) samples.middleCols(3 * k, 3) = samples.middleCols(3 * anchor_bone, 3);

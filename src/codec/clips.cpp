@@ -42,15 +42,14 @@ Eigen::Vector3d from_anchor(const ClipAnchor& a, const Eigen::Vector3d& local) {
   return yaw_rotation(a.yaw_deg) * local + Eigen::Vector3d(a.x_cm, 0, a.z_cm);
 }
 
-Eigen::MatrixXd clip_samples(const std::vector<Eigen::Vector3d>& world_markers, int marker_count,
-                             int frame_count, int clip, int clip_frames, const ClipAnchor& anchor) {
+Eigen::MatrixXd clip_samples(const Eigen::Vector3d* world_markers, int marker_count, int frames, int clip_frames,
+                             const ClipAnchor& anchor) {
   Eigen::MatrixXd samples(clip_frames, 3 * marker_count);
   const Eigen::Matrix3d unturn = yaw_rotation(anchor.yaw_deg).transpose();
   const Eigen::Vector3d origin(anchor.x_cm, 0, anchor.z_cm);
-  const int first = clip_first_frame(clip, clip_frames);
   for (int i = 0; i < clip_frames; ++i) {
-    const int f = std::min(first + i, frame_count - 1);  // padding repeats the last frame
-    const Eigen::Vector3d* row = world_markers.data() + std::size_t(f) * marker_count;
+    const int f = std::min(i, frames - 1);  // padding repeats the last frame
+    const Eigen::Vector3d* row = world_markers + std::size_t(f) * marker_count;
     for (int m = 0; m < marker_count; ++m) samples.block<1, 3>(i, 3 * m) = (unturn * (row[m] - origin)).transpose();
   }
   return samples;

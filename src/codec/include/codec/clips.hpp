@@ -34,8 +34,10 @@ Eigen::Vector3d to_anchor(const ClipAnchor& a, const Eigen::Vector3d& world);
 Eigen::Vector3d from_anchor(const ClipAnchor& a, const Eigen::Vector3d& local);
 Eigen::Matrix3d yaw_rotation(double yaw_deg);
 
-// The clip's samples relative to `anchor`: clip_frames × (3·markers), padded at the end.
-Eigen::MatrixXd clip_samples(const std::vector<Eigen::Vector3d>& world_markers, int marker_count,
-                             int frame_count, int clip, int clip_frames, const ClipAnchor& anchor);
+// A clip's samples relative to `anchor`: clip_frames × (3·markers), from the world markers of
+// its frames (`frames` rows of marker_count points, the clip's first frame first; past them
+// the last row repeats: the padding at a motion's end).
+Eigen::MatrixXd clip_samples(const Eigen::Vector3d* world_markers, int marker_count, int frames, int clip_frames,
+                             const ClipAnchor& anchor);
 
 }  // namespace mocapz::codec
