@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <new>
 #include <thread>
 
 namespace mocapz::cli {
@@ -26,6 +27,12 @@ constexpr int kMmapThreshold = 32 << 20;     // blocks below this come from the 
 constexpr int kTrimThreshold = 128 << 20;    // free space kept at the top before returning it
 
 void* volatile below_huge_pages = nullptr;  // see the end of back_heap_with_huge_pages (volatile: see `grow`)
+
+// Blocks of this size or more (compress's clip matrices and D × D covariances, tens of MB,
+// made in worker threads whose arenas have 4 KiB pages) are placed in whole huge pages by
+// operator new below, once the heap set-up has run.
+constexpr std::size_t kLargeBlock = std::size_t{4} << 20;
+bool large_blocks_in_huge_pages = false;  // set in main() before any thread starts
 
 }  // namespace
 
@@ -56,6 +63,30 @@ void back_heap_with_huge_pages() {
   // process fills the 4 KiB-page part below `first` (address space only: it is never touched
   // beyond its header), so what the program allocates next lands in huge pages.
   below_huge_pages = std::malloc(first - start - 64);
+  large_blocks_in_huge_pages = true;
 }
 
 }  // namespace mocapz::cli
+
+// The program's operator new (the standard's replaceable one: every other form and every
+// delete reach it or free(), which takes these blocks too): a large block aligned to 2 MiB,
+// whole pages of it advised as huge pages before anything touches it. Not defined under
+// AddressSanitizer, whose own operator new pairs its allocations with its delete.
+#if !defined(__SANITIZE_ADDRESS__)
+void* operator new(std::size_t size) {
+  using namespace mocapz::cli;
+  if (size >= kLargeBlock && large_blocks_in_huge_pages) {
+    const std::size_t rounded = (size + kHugePage - 1) & ~(kHugePage - 1);
+    if (void* p = std::aligned_alloc(kHugePage, rounded)) {
+      madvise(p, rounded, MADV_HUGEPAGE);  // a hint: if refused, 4 KiB pages
+      return p;
+    }
+  }
+  for (;;) {
+    if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+    const std::new_handler handler = std::get_new_handler();
+    if (!handler) throw std::bad_alloc();
+    handler();
+  }
+}
+#endif
