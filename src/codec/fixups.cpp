@@ -327,31 +327,18 @@ void FixUpFinder::step_search(const double* base, double* values, std::vector<st
   worst_error();
 }
 
-bool FixUpFinder::fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
-                            std::vector<double>* final_errors, const double* original_values) {
-  values_ = decoded;
-  original_ = &original;
-  mark_all_stale();  // new values
-  return fix_placed_frame(frame, decoded, out, final_errors, original_values);
-}
-
 bool FixUpFinder::fix_frame(int frame, const Pose& original, const ForwardKinematics::Placed& placed, double* decoded,
                             std::vector<FixUp>& out, std::vector<double>* final_errors, const double* original_values) {
   MOCAPZ_EXPECTS(placed.locals.size() == locals_.size(), "the decoded frame's FK with every bone's local transform");
   values_ = decoded;
   original_ = &original;
+  // The frame as placed: every bone up to date, its errors measured.
   pose_.rotation = placed.pose.rotation;
   pose_.position = placed.pose.position;
   locals_ = placed.locals;
   std::fill(stale_.begin(), stale_.end(), 0);
   std::fill(dirty_.begin(), dirty_.end(), 0);
   for (int k = 0; k < fk_.bone_count(); ++k) measure(k);
-  return fix_placed_frame(frame, decoded, out, final_errors, original_values);
-}
-
-bool FixUpFinder::fix_placed_frame(int frame, double* decoded, std::vector<FixUp>& out,
-                                   std::vector<double>* final_errors, const double* original_values) {
-  const Pose& original = *original_;
   const std::vector<double>& errors = errors_;
   const auto finish = [&](bool ok) {
     if (final_errors) *final_errors = errors_;

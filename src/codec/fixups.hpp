@@ -40,9 +40,7 @@ class FixUpFinder {
   // `final_errors` (optional) receives each joint point's final error, cm. `original_values`
   // (the frame's channels, optional) is the last resort: when correcting every bone against
   // the original pose still leaves a joint over, the channels themselves are coded.
-  bool fix_frame(int frame, const Pose& original, double* decoded, std::vector<FixUp>& out,
-                 std::vector<double>* final_errors = nullptr, const double* original_values = nullptr);
-  // The same with `decoded`'s FK given (ForwardKinematics::compute_lanes, with locals).
+  // `placed` is `decoded`'s FK with every bone's local transform (ForwardKinematics::compute_lanes).
   bool fix_frame(int frame, const Pose& original, const ForwardKinematics::Placed& placed, double* decoded,
                  std::vector<FixUp>& out, std::vector<double>* final_errors = nullptr,
                  const double* original_values = nullptr);
@@ -55,9 +53,6 @@ class FixUpFinder {
   void mark_all_stale();
   void place(int bone);          // its parent placed already
   void measure(int bone);        // its points' errors, from pose_
-  // fix_frame once values_, original_ and the FK state are the frame's.
-  bool fix_placed_frame(int frame, double* decoded, std::vector<FixUp>& out, std::vector<double>* final_errors,
-                        const double* original_values);
   void ensure_placed(int bone);  // and its ancestors, as needed
   double point_error(int point);  // cm, up to date
   double worst_error();           // every point brought up to date

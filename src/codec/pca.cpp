@@ -172,7 +172,7 @@ std::vector<double> exact_covariance(const ClipRows& data, const std::vector<std
       for (std::size_t k = 0; k < packed; ++k) sum[k] += w.sum[k];  // integers: any order
     }
   }
-  work.clear();  // before C is made: one D × D at a time
+  work.clear();  // the other units' D × D freed before C is filled: one at a time
   sum.resize(packed, 0);  // (a part with no units has none)
   if (share) share->sum(sum);
   c.assign(dd * dd, 0.0);
