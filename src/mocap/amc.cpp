@@ -386,7 +386,7 @@ std::string write_amc(const Motion& motion) {
       rotation[static_cast<std::size_t>(offsets[b]) + i] = is_rotation(sk.bones[b].dofs[i]);
 
   std::size_t longest_frame = 32;  // its number and newline (the numbers are copied at their length)
-  std::size_t numbers = 0;                         // a frame's
+  std::size_t numbers = 0;         // a frame's
   for (int bone : order) {
     const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
     longest_frame += b.name.size() + 1 + b.dofs.size() * (number_chars(motion.significant_digits) + 1);

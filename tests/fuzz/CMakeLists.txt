@@ -59,6 +59,7 @@ set(MOCAPZ_TEXT_SOURCES  # the readers and writers of ASF, AMC and BVH text
 set(MOCAPZ_GEOMETRY_SOURCES  # per-frame geometry: Eigen code that branches on no file data
     ${MOCAPZ_SRC}/mocap/rotation.cpp
     ${MOCAPZ_SRC}/mocap/fk.cpp
+    ${MOCAPZ_SRC}/mocap/fk_lanes.cpp
     ${MOCAPZ_SRC}/mocap/channel_solver.cpp
     ${MOCAPZ_SRC}/mocap/convert.cpp
     ${MOCAPZ_SRC}/codec/markers.cpp
