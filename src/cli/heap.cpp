@@ -23,15 +23,16 @@ namespace {
 
 constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
 constexpr int kHeapReserve = 64 << 20;       // bytes the heap grows by, up front
-constexpr int kMmapThreshold = 32 << 20;     // blocks below this come from the heap (glibc's maximum)
+constexpr int kMmapThreshold = 4 << 20;      // blocks below this come from the heap, larger ones are mapped
 constexpr int kTrimThreshold = 128 << 20;    // free space kept at the top before returning it
 
 void* volatile below_huge_pages = nullptr;  // see the end of back_heap_with_huge_pages (volatile: see `grow`)
 
-// Blocks of this size or more (compress's clip matrices and D × D covariances, tens of MB,
-// made in worker threads whose arenas have 4 KiB pages) are placed in whole huge pages by
-// operator new below, once the heap set-up has run.
-constexpr std::size_t kLargeBlock = std::size_t{4} << 20;
+// Blocks of kMmapThreshold or more (compress's clip matrices and D × D covariances, tens of
+// MB, made in worker threads whose arenas have 4 KiB pages) are mappings of their own, given
+// back when freed; operator new below advises them as huge pages before they are touched.
+// (Made from an arena and advised there, the freed ones stayed resident: the ×5 database's
+// compress peaked 36 MB higher.)
 bool large_blocks_in_huge_pages = false;  // set in main() before any thread starts
 
 }  // namespace
@@ -68,14 +69,16 @@ void back_heap_with_huge_pages() {
 
 }  // namespace mocapz::cli
 
-// The program's operator new (the standard's replaceable one: every other form and every
-// delete reach it or free(), which takes these blocks too): a large block aligned to 2 MiB,
-// whole pages of it advised as huge pages before anything touches it. Not defined under
-// AddressSanitizer, whose own operator new pairs its allocations with its delete.
+// The program's operator new (the standard's replaceable one: every other form reaches it, and
+// every delete is free()): a large block's whole 2 MiB pages advised as huge pages before
+// anything touches them. Not defined under AddressSanitizer, whose own operator new pairs its
+// allocations with its delete.
 #if !defined(__SANITIZE_ADDRESS__)
 void* operator new(std::size_t size) {
   using namespace mocapz::cli;
-  if (size >= kLargeBlock && large_blocks_in_huge_pages) {
+  if (size >= std::size_t{kMmapThreshold} && large_blocks_in_huge_pages) {
+    // A fresh mapping, the block at a 2 MiB boundary in it (malloc's header in the untouched
+    // page before), so every page of the block can be a huge one.
     const std::size_t rounded = (size + kHugePage - 1) & ~(kHugePage - 1);
     if (void* p = std::aligned_alloc(kHugePage, rounded)) {
       madvise(p, rounded, MADV_HUGEPAGE);  // a hint: if refused, 4 KiB pages
