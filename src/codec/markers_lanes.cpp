@@ -11,6 +11,7 @@
 #include "codec/basis_product.hpp"
 #include "codec/markers.hpp"
 #include "mocap/error.hpp"
+#include "mocap/lane_eigen.hpp"
 #include "mocap/portable_trig.hpp"
 #include "mocap/refine_rotation.hpp"
 #include "mocap/rotation.hpp"
@@ -24,26 +25,10 @@ using lane_math::Vec3;
 using LV = Vec3<Lanes>;
 using LM = Mat3<Lanes>;
 
-Eigen::Vector3d lane_of(const LV& v, int l) { return {v.x[l], v.y[l], v.z[l]}; }
-Eigen::Matrix3d lane_of(const LM& m, int l) {
-  Eigen::Matrix3d e;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) e(r, c) = m.m[r][c][l];
-  return e;
-}
-void set_lane(LV& v, int l, const Eigen::Vector3d& e) { v.x.set(l, e.x()), v.y.set(l, e.y()), v.z.set(l, e.z()); }
-void set_lane(LM& m, int l, const Eigen::Matrix3d& e) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m.m[r][c].set(l, e(r, c));
-}
-LV broadcast(const Eigen::Vector3d& e) { return {e.x(), e.y(), e.z()}; }
-LM broadcast(const Eigen::Matrix3d& e) {
-  LM m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m.m[r][c] = e(r, c);
-  return m;
-}
-LM identity() { return broadcast(Eigen::Matrix3d(Eigen::Matrix3d::Identity())); }
+using lane_math::broadcast;
+using lane_math::lane_of;
+using lane_math::set_lane;
+LM identity() { return lane_math::lane_identity(); }
 Lanes gather(double* const* frames, int channel) {
   Lanes v;
   for (int l = 0; l < kLanes; ++l) v.set(l, frames[l][channel]);

@@ -9,7 +9,7 @@
 
 #include <algorithm>
 
-#include "mocap/lane_math.hpp"
+#include "mocap/lane_eigen.hpp"
 #include "mocap/portable_trig.hpp"
 #include "mocap/simd_target.hpp"
 
@@ -19,18 +19,8 @@ namespace {
 using LV = lane_math::Vec3<Lanes>;
 using LM = lane_math::Mat3<Lanes>;
 
-LV broadcast(const Eigen::Vector3d& e) { return {e.x(), e.y(), e.z()}; }
-LM broadcast(const Eigen::Matrix3d& e) {
-  LM m;
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) m.m[r][c] = e(r, c);
-  return m;
-}
-void store(const LV& v, int l, Eigen::Vector3d& e) { e = {v.x[l], v.y[l], v.z[l]}; }
-void store(const LM& m, int l, Eigen::Matrix3d& e) {
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c) e(r, c) = m.m[r][c][l];
-}
+using lane_math::broadcast;
+using lane_math::lane_of;
 
 struct LaneLocal {
   LM rotation;
@@ -41,8 +31,7 @@ struct LaneLocal {
 // fk.cpp's apply_channels, lane by lane.
 LaneLocal lane_channels(bool fixed_axes, const std::vector<Channel>& dofs, const double* const* frames, int first,
                         double cm_per_unit) {
-  LaneLocal out{broadcast(Eigen::Matrix3d(Eigen::Matrix3d::Identity())), broadcast(Eigen::Vector3d(Eigen::Vector3d::Zero())),
-                Lanes(0.0)};
+  LaneLocal out{lane_math::lane_identity(), broadcast(Eigen::Vector3d(Eigen::Vector3d::Zero())), Lanes(0.0)};
   for (std::size_t i = 0; i < dofs.size(); ++i) {
     Lanes v;
     for (int l = 0; l < kLanes; ++l) v.set(l, frames[l][first + static_cast<int>(i)]);
@@ -86,7 +75,7 @@ void ForwardKinematics::compute_lanes_body(const double* const* frames, Placed* 
     resize(out[l].pose);
     out[l].locals.resize(with_locals ? n : 0);
   }
-  const LM identity = broadcast(Eigen::Matrix3d(Eigen::Matrix3d::Identity()));
+  const LM identity = lane_math::lane_identity();
   const LV zero = broadcast(Eigen::Vector3d(Eigen::Vector3d::Zero()));
   for (std::size_t k = 0; k < n; ++k) {
     const BoneFk& b = bones_[k];
@@ -101,7 +90,7 @@ void ForwardKinematics::compute_lanes_body(const double* const* frames, Placed* 
         LV start = parent_position;
         if (b.translates_start) {
           start = parent_position + parent_rotation * (broadcast(b.pre) * local.translation);
-          for (int l = 0; l < kLanes; ++l) store(start, l, out[l].pose.position[b.start_point]);
+          for (int l = 0; l < kLanes; ++l) out[l].pose.position[b.start_point] = lane_of(start, l);
         }
         position[k] = b.stretches ? start + rotation[k] * (broadcast(b.vector_cm) + local.stretch * broadcast(b.length_dir_cm))
                                   : start + rotation[k] * broadcast(b.vector_cm);
@@ -111,12 +100,12 @@ void ForwardKinematics::compute_lanes_body(const double* const* frames, Placed* 
       position[k] = parent_position + parent_rotation * (broadcast(b.base_cm) + local.translation);
     }
     for (int l = 0; l < kLanes; ++l) {
-      store(rotation[k], l, out[l].pose.rotation[k]);
-      store(position[k], l, out[l].pose.position[k]);
+      out[l].pose.rotation[k] = lane_of(rotation[k], l);
+      out[l].pose.position[k] = lane_of(position[k], l);
       if (!with_locals) continue;
       Local& o = out[l].locals[k];
-      store(local.rotation, l, o.rotation);
-      store(local.translation, l, o.translation);
+      o.rotation = lane_of(local.rotation, l);
+      o.translation = lane_of(local.translation, l);
       o.stretch = local.stretch[l];
     }
   }
