@@ -4,7 +4,8 @@
 // transparent huge pages takes one fault per 2 MiB instead. glibc can do this itself
 // (GLIBC_TUNABLES=glibc.malloc.hugetlb=1), but only when told before the process starts, so
 // the same is done here by hand: the main heap grown once by kHeapReserve and advised as
-// huge-page memory; big buffers come from it instead of a fresh mmap each.
+// huge-page memory, blocks below kMmapThreshold from it instead of a fresh mmap each; larger
+// blocks are mappings of their own, advised the same way (operator new, at the end).
 // Memory beyond what the program touches is reserved address space, not used memory.
 #include "heap.hpp"
 

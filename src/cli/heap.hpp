@@ -3,8 +3,8 @@
 
 namespace mocapz::cli {
 
-// Backs the main malloc heap by transparent huge pages (fewer page faults for a short-lived
-// command), one arena per hardware thread. Call first thing in main(), before any thread starts. Harmless where
+// Backs the main malloc heap and blocks of 4 MiB or more by transparent huge pages (fewer page
+// faults), one arena per hardware thread. Call first thing in main(), before any thread starts. Harmless where
 // huge pages are off or malloc is not glibc's (sanitizer builds): then it changes nothing.
 void back_heap_with_huge_pages();
 
