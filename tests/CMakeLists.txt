@@ -56,6 +56,14 @@ mocapz_precompile_headers(mocapz_tests <gtest/gtest.h> <Eigen/Core> <Eigen/Geome
 mocapz_no_precompiled_headers(random_motion.cpp asf_layouts.cpp test_layouts.cpp layout_motions.cpp)
 gtest_discover_tests(mocapz_tests DISCOVERY_TIMEOUT 60)
 
+# The program's operator new (src/cli/heap.cpp) on its own: it replaces every allocation of
+# the binary it is linked into, so not into mocapz_tests.
+add_executable(mocapz_heap_test test_heap.cpp ${CMAKE_SOURCE_DIR}/src/cli/heap.cpp)
+target_include_directories(mocapz_heap_test PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(mocapz_heap_test PRIVATE GTest::gtest GTest::gtest_main)
+target_compile_definitions(mocapz_heap_test PRIVATE MOCAPZ_SANITIZED=$<BOOL:${MOCAPZ_SANITIZE}>)
+gtest_discover_tests(mocapz_heap_test DISCOVERY_TIMEOUT 60)
+
 # The CLI end to end: exit codes and messages as a user sees them. The determinism check
 # repeats 24 compressions, 4 under the sanitizers (they are 5-10x slower and find no races).
 if(MOCAPZ_SANITIZE)

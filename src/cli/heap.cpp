@@ -77,7 +77,8 @@ void back_heap_with_huge_pages() {
 #if !defined(__SANITIZE_ADDRESS__)
 void* operator new(std::size_t size) {
   using namespace mocapz::cli;
-  if (size >= std::size_t{kMmapThreshold} && large_blocks_in_huge_pages) {
+  // (A size within 2 MiB of the largest would wrap when rounded up: malloc refuses it below.)
+  if (size >= std::size_t{kMmapThreshold} && size <= SIZE_MAX - kHugePage && large_blocks_in_huge_pages) {
     // A fresh mapping, the block at a 2 MiB boundary in it (malloc's header in the untouched
     // page before), so every page of the block can be a huge one.
     const std::size_t rounded = (size + kHugePage - 1) & ~(kHugePage - 1);
