@@ -28,12 +28,7 @@ using LM = Mat3<Lanes>;
 using lane_math::broadcast;
 using lane_math::lane_of;
 using lane_math::set_lane;
-LM identity() { return lane_math::lane_identity(); }
-Lanes gather(double* const* frames, int channel) {
-  Lanes v;
-  for (int l = 0; l < kLanes; ++l) v.set(l, frames[l][channel]);
-  return v;
-}
+using lane_math::lane_identity;
 void scatter(double* const* frames, int channel, Lanes v) {
   for (int l = 0; l < kLanes; ++l) frames[l][channel] = v[l];
 }
@@ -147,7 +142,7 @@ struct LaneSteps {
   // realised_rotation.
   LM realised_rotation(int k, const LM& parent) const {
     const ChannelSolver::BoneSolve& b = solver.bone(k);
-    LM e = identity();
+    LM e = lane_identity();
     for (std::size_t q = 0; q < b.matrix_axes.size(); ++q)
       e = e * axis_rotation_lanes(b.matrix_axes[q], gather(frames, b.first_value + b.rotation_slots[q]));
     return ((parent * broadcast(b.pre)) * e) * broadcast(b.post);
@@ -215,7 +210,7 @@ void MarkerLayout::solve_lanes(const LaneVector* markers, double* const* frames,
   for (std::size_t c = 0; c < constants_.fixed.size(); ++c)
     if (constants_.fixed[c]) scatter(frames, static_cast<int>(c), constants_.value[c]);
   const LaneSteps steps{solver_, frames, constants_.fixed.empty() ? nullptr : constants_.fixed.data()};
-  const LM root_parent = identity();
+  const LM root_parent = lane_identity();
   for (int k = 0; k < bone_count(); ++k) {  // channels_from_markers's steps, in its order
     const Bone& b = s.bones[k];
     const LM& parent = b.parent < 0 ? root_parent : rotation[b.parent];  // a reference: 288 bytes

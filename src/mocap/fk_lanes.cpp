@@ -33,8 +33,7 @@ LaneLocal lane_channels(bool fixed_axes, const std::vector<Channel>& dofs, const
                         double cm_per_unit) {
   LaneLocal out{lane_math::lane_identity(), broadcast(Eigen::Vector3d(Eigen::Vector3d::Zero())), Lanes(0.0)};
   for (std::size_t i = 0; i < dofs.size(); ++i) {
-    Lanes v;
-    for (int l = 0; l < kLanes; ++l) v.set(l, frames[l][first + static_cast<int>(i)]);
+    const Lanes v = gather(frames, first + static_cast<int>(i));
     const Channel c = dofs[i];
     if (is_length(c)) {
       out.stretch = v;

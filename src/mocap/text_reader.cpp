@@ -18,6 +18,10 @@ namespace mocapz {
 std::string read_file(const std::string& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) throw InputError(path, 0, 0, std::string("cannot open file for reading (") + std::strerror(errno) + ")");
+  const struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};  // also when an allocation below throws
   // Read into a string of the file's size (one byte more, to see the end in the same pass):
   // a stream copy grew its buffer by doubling, copying and faulting in each size on the way.
   struct stat st {};
@@ -28,15 +32,10 @@ std::string read_file(const std::string& path) {
     if (used == text.size()) text.resize(2 * text.size());  // it grew since fstat, or not a file
     const ssize_t got = ::read(fd, text.data() + used, text.size() - used);
     if (got < 0 && errno == EINTR) continue;
-    if (got < 0) {
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      throw InputError(path, 0, 0, "read error (" + why + ")");
-    }
+    if (got < 0) throw InputError(path, 0, 0, std::string("read error (") + std::strerror(errno) + ")");
     if (got == 0) break;
     used += static_cast<std::size_t>(got);
   }
-  ::close(fd);
   text.resize(used);
   return text;
 }

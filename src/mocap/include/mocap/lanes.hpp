@@ -93,4 +93,11 @@ inline Lanes floor(Lanes x) {
 }
 inline double floor(double x) { return std::floor(x); }
 
+// Column `column` of kLanes rows (a channel of kLanes frames), lane l from rows[l].
+inline Lanes gather(const double* const* rows, int column) {
+  Lanes v;
+  for (int l = 0; l < kLanes; ++l) v.set(l, rows[l][column]);
+  return v;
+}
+
 }  // namespace mocapz
