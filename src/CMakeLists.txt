@@ -48,6 +48,7 @@ add_library(mocapz_codec
   codec/fixups.cpp
   codec/basis_product.cpp
   codec/decoder.cpp
+  codec/side_threads.cpp
   codec/decoder_tracked.cpp
   codec/clip_stage.cpp
   codec/encoder.cpp

@@ -19,6 +19,7 @@ add_executable(mocapz_tests
   test_rans.cpp
   test_codec.cpp
   test_decode_window.cpp
+  test_side_threads.cpp
   test_mean_clips.cpp
   test_lane_math.cpp
   test_archive.cpp

@@ -15,6 +15,7 @@
 #include "mocap/text_rounding.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
+#include "heap.hpp"
 #include "motion_output.hpp"
 #include "progress.hpp"
 
@@ -81,6 +82,7 @@ int run_extract(const ExtractOptions& o) {
       throw std::ios_base::failure(o.output + ": cannot create the folder" + (error ? ": " + error.message() : ""));
   }
   const auto limit = limit_threads(o.threads);
+  share_main_heap();  // a long motion's runs decode on side threads too (cli/heap.hpp)
   const auto start = std::chrono::steady_clock::now();
   // An ArchiveError, output error or format limit leaves through main (exit 6, 5, 2).
   auto owned = std::make_shared<archive::ArchiveReader>(o.archive, o.max_memory);

@@ -10,6 +10,7 @@
 #include "mocap/motion_io.hpp"
 #include "commands.hpp"
 #include "exit_codes.hpp"
+#include "heap.hpp"
 #include "output_folder.hpp"
 #include "view_page.hpp"
 
@@ -50,6 +51,7 @@ int run_view(const ViewOptions& o) {
   if (ext != ".html" && ext != ".json") throw UsageError(o.output + ": expected a .html (the page) or .json (its data) name");
   if (ext == ".html" && !has_view_page())
     throw UsageError("this mocapz was built without the viewer page (-DMOCAPZ_VIEWER=OFF, or no node and npm when it was built); -o x.json writes its data");
+  share_main_heap();  // its runs decode on side threads too (cli/heap.hpp)
   archive::ArchiveReader reader(o.archive, o.max_memory);
   const int i = reader.find(o.motion);
   if (i < 0) {

@@ -68,6 +68,8 @@ void back_heap_with_huge_pages() {
   large_blocks_in_huge_pages = true;
 }
 
+void share_main_heap() { mallopt(M_ARENA_MAX, 1); }
+
 }  // namespace mocapz::cli
 
 // The program's operator new (the standard's replaceable one: every other form reaches it, and

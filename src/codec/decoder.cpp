@@ -9,6 +9,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <bit>
@@ -21,6 +22,7 @@
 #include "bezier.hpp"
 #include "decode_shape.hpp"
 #include "fixups.hpp"
+#include "side_threads.hpp"
 
 namespace mocapz::codec {
 
@@ -384,16 +386,25 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
       decode_run(settings, codebook, motion, shape, bernstein, mean, run,
                  values + std::size_t(run - first_run) * kDecodeRunFrames * shape.channels, scratch);
   };
-  // A few runs decode on the calling thread: a one-motion `extract` then starts no worker
-  // thread (≈ 0.5 ms on the VMs measured, more than those runs take); so do all runs when
-  // one thread is allowed (`--threads 1`: TBB's tasks, and its start, for nothing). The runs
-  // are the same either way, so are the numbers.
-  constexpr int kSerialRuns = 16;
-  if (end_run - first_run <= kSerialRuns ||
-      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) <= 1)
-    runs(tbb::blocked_range<int>(first_run, end_run));
-  else
-    tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
+  // The runs are the same however they are shared out, so are the numbers. One thread
+  // allowed (`--threads 1`): all on this one. Within TBB's work (verify, the encoder: motions
+  // decode side by side already) a long motion's runs are TBB tasks, a short one's run here.
+  // Outside it (a one-motion `extract`, the Python module) TBB has not started, and its first
+  // loop costs more than 16 runs take: the runs are cut into a part per CPU, at least
+  // kPartRuns each, the parts run on side threads (docs/PIPELINE.md "The extract command on
+  // two cores").
+  constexpr int kSerialRuns = 16, kPartRuns = 2;
+  const int count = end_run - first_run;
+  const int allowed = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  if (count < 2 * kPartRuns || allowed <= 1) return runs(tbb::blocked_range<int>(first_run, end_run));
+  if (tbb::this_task_arena::current_thread_index() != tbb::task_arena::not_initialized) {
+    if (count > kSerialRuns) return tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
+    return runs(tbb::blocked_range<int>(first_run, end_run));
+  }
+  const int parts = std::min({allowed, usable_cpus(), count / kPartRuns});
+  run_beside(parts, [&](int p) {
+    runs(tbb::blocked_range<int>(first_run + count * p / parts, first_run + count * (p + 1) / parts));
+  });
 }
 
 SolveRules rules_of(const EncodedMotion& motion) {

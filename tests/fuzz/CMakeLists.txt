@@ -131,6 +131,7 @@ target_compile_options(mocapz_archive_fuzz PRIVATE
     -fno-sanitize-recover=undefined)
 # The decoder: format 3's (decoder.cpp with its integer basis product) and formats 1–2's.
 set(MOCAPZ_DECODER_SOURCES ${MOCAPZ_SRC}/codec/decoder.cpp ${MOCAPZ_SRC}/codec/decoder_tracked.cpp
+    ${MOCAPZ_SRC}/codec/side_threads.cpp
     ${MOCAPZ_SRC}/codec/basis_product.cpp)
 add_library(mocapz_archive_math_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES} ${MOCAPZ_DECODER_SOURCES})
 target_compile_options(mocapz_archive_math_fuzz PRIVATE

@@ -1,0 +1,112 @@
+// codec/side_threads.hpp: every part runs once, side parts off the caller's CPU, the first
+// failing part's exception comes back; and a motion's runs decoded on side threads (a thread
+// that has never run TBB work, as in a one-motion `extract`) are the serial decode's bits.
+#include <gtest/gtest.h>
+#include <sched.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+
+#include "../src/codec/side_threads.hpp"
+#include "codec/decoder.hpp"
+#include "codec/encoder.hpp"
+#include "mocap/motion_io.hpp"
+#include "test_support.hpp"
+
+using namespace mocapz;
+using namespace mocapz::codec;
+
+namespace {
+
+int affinity_count() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  return sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set) : -1;
+}
+
+}  // namespace
+
+TEST(SideThreads, EachPartRunsOnceAndSidePartsAvoidTheCallersCpu) {
+  const int cpus = usable_cpus();
+  ASSERT_GE(cpus, 1);
+  EXPECT_EQ(cpus, affinity_count());
+  for (int parts = 0; parts <= 5; ++parts) {
+    std::atomic<int> runs[5] = {};
+    std::atomic<int> mask[5] = {};
+    std::thread::id ran_on[5];
+    run_beside(parts, [&](int p) {
+      runs[p]++;
+      mask[p] = affinity_count();
+      ran_on[p] = std::this_thread::get_id();
+    });
+    for (int p = 0; p < 5; ++p) EXPECT_EQ(runs[p].load(), p < parts ? 1 : 0) << parts << " parts, part " << p;
+    if (parts >= 1) {
+      EXPECT_EQ(ran_on[0], std::this_thread::get_id()) << "part 0 runs on the caller";
+    }
+    for (int p = 1; p < parts; ++p) {
+      EXPECT_NE(ran_on[p], std::this_thread::get_id()) << parts << " parts, part " << p;
+      EXPECT_EQ(mask[p].load(), cpus > 1 ? cpus - 1 : 1) << "a side part may run on every CPU but the caller's";
+    }
+  }
+  EXPECT_EQ(affinity_count(), cpus) << "the caller's own CPUs are left as they were";
+}
+
+TEST(SideThreads, TheFirstFailingPartsExceptionComesBackAfterAllRan) {
+  for (const int first_failing : {0, 1, 2}) {
+    std::atomic<int> ran{0};
+    try {
+      run_beside(4, [&](int p) {
+        ++ran;
+        if (p >= first_failing && p != 3) throw std::runtime_error("part " + std::to_string(p));
+      });
+      ADD_FAILURE() << "no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), "part " + std::to_string(first_failing));
+    }
+    EXPECT_EQ(ran.load(), 4);
+  }
+}
+
+TEST(SideThreads, RunsDecodedBesideAreTheSerialDecodeBitForBit) {
+  // A CMU BVH of 6 runs and a CMU ASF/AMC motion of 63: whole, and windows of 4 and more runs
+  // (cut into parts) — decoded from a thread that never ran TBB work (side threads), with one
+  // thread allowed (serial) and inside a TBB arena (its tasks).
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  std::vector<NamedMotion> motions;
+  SkeletonCache cache;
+  for (const char* file : {"/cmu-bvh/02/02_01.bvh", "/cmu/135/135_06.amc"}) {
+    const Discovery d = discover_motions({test::shared_data_dir() + file});
+    ASSERT_EQ(d.sources.size(), 1u);
+    motions.push_back({d.sources[0].name, load_motion(d.sources[0], {}, cache)});
+  }
+  CodecSettings settings;
+  settings.components_by_bytes = 0;  // clips with coefficients: their frames solved, not reused
+  const EncodedDatabase db = encode_database(motions, settings);
+  for (const EncodedMotion& m : db.motions) {
+    const Codebook& cb = db.codebooks[m.codebook];
+    ASSERT_GE(m.frame_count, 5 * kDecodeRunFrames) << m.name;
+    for (const FrameWindow w : {FrameWindow{0, m.frame_count}, FrameWindow{kDecodeRunFrames + 5, 4 * kDecodeRunFrames},
+                                FrameWindow{3, m.frame_count - 40}}) {
+      std::vector<double> serial, beside, tasks;
+      {
+        const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+        serial = decode_motion(settings, cb, m, w).values;
+      }
+      std::thread fresh([&] {
+        ASSERT_EQ(tbb::this_task_arena::current_thread_index(), int{tbb::task_arena::not_initialized});
+        beside = decode_motion(settings, cb, m, w).values;
+      });
+      fresh.join();
+      tbb::task_arena(2).execute([&] { tasks = decode_motion(settings, cb, m, w).values; });
+      ASSERT_EQ(serial.size(), std::size_t(w.count) * m.skeleton->channel_count()) << m.name;
+      ASSERT_EQ(beside.size(), serial.size());
+      ASSERT_EQ(tasks.size(), serial.size());
+      EXPECT_EQ(0, std::memcmp(beside.data(), serial.data(), serial.size() * sizeof(double))) << m.name << " " << w.first;
+      EXPECT_EQ(0, std::memcmp(tasks.data(), serial.data(), serial.size() * sizeof(double))) << m.name << " " << w.first;
+    }
+  }
+}
