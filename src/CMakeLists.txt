@@ -21,6 +21,7 @@ add_library(mocapz_mocap
   mocap/motion_io.cpp
   mocap/motion_bytes.cpp
   mocap/convert.cpp
+  mocap/side_threads.cpp
 )
 # Public headers under <lib>/include/<lib>/ (included as "mocap/fk.hpp"); a library's private
 # headers sit beside its sources and are included by bare name, so no other library can reach
@@ -48,7 +49,6 @@ add_library(mocapz_codec
   codec/fixups.cpp
   codec/basis_product.cpp
   codec/decoder.cpp
-  codec/side_threads.cpp
   codec/decoder_tracked.cpp
   codec/clip_stage.cpp
   codec/encoder.cpp

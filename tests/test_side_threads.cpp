@@ -1,6 +1,7 @@
-// codec/side_threads.hpp: every part runs once, side parts off the caller's CPU, the first
-// failing part's exception comes back; and a motion's runs decoded on side threads (a thread
-// that has never run TBB work, as in a one-motion `extract`) are the serial decode's bits.
+// mocap/side_threads.hpp: every part runs once, side parts off the caller's CPU, the first
+// failing part's exception comes back; a motion's runs decoded on side threads (from a thread
+// that has never run TBB work, as in a one-motion `extract`) are the serial decode's bits, and
+// text written in parts is the one-thread text.
 #include <gtest/gtest.h>
 #include <sched.h>
 #include <tbb/global_control.h>
@@ -11,10 +12,12 @@
 #include <stdexcept>
 #include <thread>
 
-#include "../src/codec/side_threads.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
+#include "mocap/amc.hpp"
+#include "mocap/bvh.hpp"
 #include "mocap/motion_io.hpp"
+#include "mocap/side_threads.hpp"
 #include "test_support.hpp"
 
 using namespace mocapz;
@@ -109,4 +112,32 @@ TEST(SideThreads, RunsDecodedBesideAreTheSerialDecodeBitForBit) {
       EXPECT_EQ(0, std::memcmp(tasks.data(), serial.data(), serial.size() * sizeof(double))) << m.name << " " << w.first;
     }
   }
+}
+
+TEST(SideThreads, TextWrittenInPartsIsTheOneThreadText) {
+  // The writers' frames cut into 2–5 parts on side threads (mocap/side_threads.hpp
+  // append_in_parts) give the one-thread text byte for byte: an ASF/AMC motion (its own
+  // line order), a CMU BVH, and counts that leave parts of one frame and parts of none.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  SkeletonCache cache;
+  for (const char* file : {"/cmu/07/07_01.amc", "/cmu-bvh/02/02_01.bvh"}) {
+    const Discovery d = discover_motions({test::shared_data_dir() + file});
+    ASSERT_EQ(d.sources.size(), 1u);
+    const Motion motion = load_motion(d.sources[0], {}, cache);
+    const bool amc = motion.skeleton->format == SkeletonFormat::Asf;
+    const auto write = [&](const Motion& m, int threads) { return amc ? write_amc(m, threads) : write_bvh(m, threads); };
+    const std::string one = write(motion, 1);
+    for (int threads = 2; threads <= 5; ++threads) EXPECT_EQ(write(motion, threads), one) << file << " on " << threads;
+    for (const int frames : {1, 2, 3}) {  // fewer frames than parts: one part
+      Motion few = motion;
+      few.frame_count = frames;
+      few.values.resize(std::size_t(frames) * motion.channel_count());
+      EXPECT_EQ(write(few, 4), write(few, 1)) << file << ", " << frames << " frames";
+    }
+  }
+  std::string out = "head ";
+  append_in_parts(out, 7, 3, [](std::string& text, int from, int to) {
+    for (int i = from; i < to; ++i) text += std::to_string(i);
+  });
+  EXPECT_EQ(out, "head 0123456");
 }

@@ -1,5 +1,8 @@
 #include "motion_output.hpp"
 
+#include <tbb/global_control.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
@@ -10,11 +13,24 @@
 #include "mocap/convert.hpp"
 #include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
+#include "mocap/side_threads.hpp"
 #include "exit_codes.hpp"
 
 namespace fs = std::filesystem;
 
 namespace mocapz::cli {
+namespace {
+
+// Threads to format a motion's frames on: one per 256 frames (≈ 0.3 ms of text here; a side
+// thread starts in ≈ 0.1 ms), within the CPUs and `--threads`.
+int text_threads(const Motion& motion) {
+  constexpr int kFramesPerThread = 256;
+  const auto allowed = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+  return side_parts(motion.frame_count, kFramesPerThread, static_cast<int>(std::min<std::size_t>(allowed, 1024)));
+}
+
+}  // namespace
+
 void write_motion_file(const Motion& motion, const OutputFolder& folder, const std::string& relative,
                        const std::string& original_asf_text) {
   const std::string ext = lower_extension(relative);
@@ -25,12 +41,13 @@ void write_motion_file(const Motion& motion, const OutputFolder& folder, const s
     folder.write(relative, out.str());
   } else if (ext == ".bvh") {
     // (Not one expression: `is_amc ? converted : motion` would copy the motion.)
-    folder.write(relative, is_amc ? write_bvh(amc_to_bvh(motion).motion) : write_bvh(motion));
+    folder.write(relative, is_amc ? write_bvh(amc_to_bvh(motion).motion, text_threads(motion))
+                                  : write_bvh(motion, text_threads(motion)));
   } else if (ext == ".amc") {
     auto write_as_amc = [&](const Motion& amc) {  // (an AMC motion as it is: no copy of it)
       const std::string asf_relative = relative.substr(0, relative.size() - ext.size()) + ".asf";
       folder.write(asf_relative, is_amc && !original_asf_text.empty() ? original_asf_text : write_asf(*amc.skeleton));
-      folder.write(relative, write_amc(amc));
+      folder.write(relative, write_amc(amc, text_threads(amc)));
     };
     if (is_amc) return write_as_amc(motion);
     // ASF translates only its root: a BVH joint whose position channels change cannot be

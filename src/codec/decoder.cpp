@@ -19,10 +19,10 @@
 #include "codec/clips.hpp"
 #include "codec/streams.hpp"
 #include "mocap/error.hpp"
+#include "mocap/side_threads.hpp"
 #include "bezier.hpp"
 #include "decode_shape.hpp"
 #include "fixups.hpp"
-#include "side_threads.hpp"
 
 namespace mocapz::codec {
 
@@ -401,7 +401,7 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
     if (count > kSerialRuns) return tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
     return runs(tbb::blocked_range<int>(first_run, end_run));
   }
-  const int parts = std::min({allowed, usable_cpus(), count / kPartRuns});
+  const int parts = side_parts(count, kPartRuns, allowed);
   run_beside(parts, [&](int p) {
     runs(tbb::blocked_range<int>(first_run + count * p / parts, first_run + count * (p + 1) / parts));
   });

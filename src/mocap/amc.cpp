@@ -12,6 +12,7 @@
 
 #include "mocap/error.hpp"
 #include "mocap/rotation.hpp"
+#include "mocap/side_threads.hpp"
 #include "mocap/text_reader.hpp"
 
 namespace mocapz {
@@ -355,7 +356,7 @@ Motion read_amc(const std::string& path, std::shared_ptr<const Skeleton> skeleto
   return parse_amc(read_file(path), path, std::move(skeleton), fps);
 }
 
-std::string write_amc(const Motion& motion) {
+std::string write_amc(const Motion& motion, int threads) {
   MOCAPZ_EXPECTS(motion.skeleton != nullptr, "a motion with a skeleton");
   const Skeleton& sk = *motion.skeleton;
   std::string out;
@@ -392,42 +393,46 @@ std::string write_amc(const Motion& motion) {
     longest_frame += b.name.size() + 1 + b.dofs.size() * (number_chars(motion.significant_digits) + 1);
     numbers += b.dofs.size();
   }
-  reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
-  // A frame's numbers in line order are written at once (write_numbers: eight at a time), then
-  // copied after each line's bone name.
-  std::vector<double> values(numbers);
-  std::vector<std::uint32_t> ends(numbers);
-  std::string text(numbers * (number_chars(motion.significant_digits) + 1) + kNumberChars, '\0');
-  for (int f = 0; f < motion.frame_count; ++f) {
-    const double* row = motion.frame(f);
-    std::size_t k = 0;
-    for (int bone : order) {
-      const std::size_t off = static_cast<std::size_t>(offsets[static_cast<std::size_t>(bone)]);
-      for (std::size_t i = 0; i < sk.bones[static_cast<std::size_t>(bone)].dofs.size(); ++i, ++k)
-        values[k] = radians && rotation[off + i] ? deg_to_rad_exact(row[off + i]) : row[off + i];
-    }
-    write_numbers(text.data(), values.data(), numbers, motion.significant_digits, ' ', ends.data());
-    const std::size_t at = out.size();
-    out.resize(at + longest_frame);
-    char* const begin = out.data() + at;
-    char* p = std::to_chars(begin, begin + 32, motion.first_frame_number + f).ptr;
-    *p++ = '\n';
-    std::size_t first = 0, start = 0;  // the line's first number, where its text starts
-    for (int bone : order) {
-      const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
-      p = std::copy(b.name.begin(), b.name.end(), p);
-      if (!b.dofs.empty()) {  // ' ', then its numbers with the spaces between them
-        *p++ = ' ';
-        const std::size_t end = ends[first + b.dofs.size() - 1];
-        std::memcpy(p, text.data() + start, end - start);
-        p += end - start;
-        first += b.dofs.size();
-        start = end + 1;
+  // Frames [from, to) appended to `lines`.
+  auto frames = [&](std::string& lines, int from, int to) {
+    reserve_lines(lines, static_cast<std::size_t>(to - from), longest_frame);
+    // A frame's numbers in line order are written at once (write_numbers: eight at a time), then
+    // copied after each line's bone name.
+    std::vector<double> values(numbers);
+    std::vector<std::uint32_t> ends(numbers);
+    std::string text(numbers * (number_chars(motion.significant_digits) + 1) + kNumberChars, '\0');
+    for (int f = from; f < to; ++f) {
+      const double* row = motion.frame(f);
+      std::size_t k = 0;
+      for (int bone : order) {
+        const std::size_t off = static_cast<std::size_t>(offsets[static_cast<std::size_t>(bone)]);
+        for (std::size_t i = 0; i < sk.bones[static_cast<std::size_t>(bone)].dofs.size(); ++i, ++k)
+          values[k] = radians && rotation[off + i] ? deg_to_rad_exact(row[off + i]) : row[off + i];
       }
+      write_numbers(text.data(), values.data(), numbers, motion.significant_digits, ' ', ends.data());
+      const std::size_t at = lines.size();
+      lines.resize(at + longest_frame);
+      char* const begin = lines.data() + at;
+      char* p = std::to_chars(begin, begin + 32, motion.first_frame_number + f).ptr;
       *p++ = '\n';
+      std::size_t first = 0, start = 0;  // the line's first number, where its text starts
+      for (int bone : order) {
+        const Bone& b = sk.bones[static_cast<std::size_t>(bone)];
+        p = std::copy(b.name.begin(), b.name.end(), p);
+        if (!b.dofs.empty()) {  // ' ', then its numbers with the spaces between them
+          *p++ = ' ';
+          const std::size_t end = ends[first + b.dofs.size() - 1];
+          std::memcpy(p, text.data() + start, end - start);
+          p += end - start;
+          first += b.dofs.size();
+          start = end + 1;
+        }
+        *p++ = '\n';
+      }
+      lines.resize(at + static_cast<std::size_t>(p - begin));
     }
-    out.resize(at + static_cast<std::size_t>(p - begin));
-  }
+  };
+  append_in_parts(out, motion.frame_count, threads, frames);
   return out;
 }
 

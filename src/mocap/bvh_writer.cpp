@@ -9,6 +9,7 @@
 
 #include "mocap/bvh.hpp"
 #include "mocap/error.hpp"
+#include "mocap/side_threads.hpp"
 #include "mocap/text_reader.hpp"
 
 namespace mocapz {
@@ -167,7 +168,7 @@ std::vector<int> write_joints(std::string& out, const Skeleton& sk,
 
 // The MOTION section: the frame count, the Frame Time and one line of values per frame, the
 // joints in `order`.
-void write_motion(std::string& out, const Motion& motion, const std::vector<int>& order) {
+void write_motion(std::string& out, const Motion& motion, const std::vector<int>& order, int threads) {
   const Skeleton& sk = *motion.skeleton;
   const std::size_t channels = static_cast<std::size_t>(sk.channel_count());
   out += "MOTION\nFrames: ";
@@ -186,28 +187,32 @@ void write_motion(std::string& out, const Motion& motion, const std::vector<int>
   const std::size_t written = identity ? channels : next;  // numbers a frame
   const int digits = motion.significant_digits;
   const std::size_t longest_frame = channels * (number_chars(digits) + 1) + 1 + kNumberChars;  // + write_number's slack
-  reserve_lines(out, static_cast<std::size_t>(motion.frame_count), longest_frame);
-  std::vector<double> ordered(identity ? 0 : written);  // a frame's values in write order
-  for (int f = 0; f < motion.frame_count; ++f) {
-    const double* row = motion.frame(f);
-    if (!identity) {
-      double* o = ordered.data();
-      for (int i : order)
-        for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) *o++ = row[offsets[i] + d];
-      row = ordered.data();
+  // Frames [from, to) appended to `lines`.
+  auto frames = [&](std::string& lines, int from, int to) {
+    reserve_lines(lines, static_cast<std::size_t>(to - from), longest_frame);
+    std::vector<double> ordered(identity ? 0 : written);  // a frame's values in write order
+    for (int f = from; f < to; ++f) {
+      const double* row = motion.frame(f);
+      if (!identity) {
+        double* o = ordered.data();
+        for (int i : order)
+          for (std::size_t d = 0; d < sk.bones[i].dofs.size(); ++d) *o++ = row[offsets[i] + d];
+        row = ordered.data();
+      }
+      const std::size_t at = lines.size();
+      lines.resize(at + longest_frame);
+      char* const begin = lines.data() + at;
+      char* p = write_numbers(begin, row, written, digits, ' ') - (written > 0);  // (over the last ' ')
+      *p++ = '\n';
+      lines.resize(at + static_cast<std::size_t>(p - begin));
     }
-    const std::size_t at = out.size();
-    out.resize(at + longest_frame);
-    char* const begin = out.data() + at;
-    char* p = write_numbers(begin, row, written, digits, ' ') - (written > 0);  // (over the last ' ')
-    *p++ = '\n';
-    out.resize(at + static_cast<std::size_t>(p - begin));
-  }
+  };
+  append_in_parts(out, motion.frame_count, threads, frames);
 }
 
 }  // namespace
 
-std::string write_bvh(const Motion& motion) {
+std::string write_bvh(const Motion& motion, int threads) {
   if (!motion.skeleton || motion.skeleton->bones.empty())
     contract_violated("write_bvh", "the motion has no skeleton");
   const Skeleton& sk = *motion.skeleton;
@@ -224,7 +229,7 @@ std::string write_bvh(const Motion& motion) {
   const std::vector<int> order = write_joints(out, sk, tree.children);
   if (static_cast<int>(order.size()) != static_cast<int>(tree.joints))
     contract_violated("write_bvh", "bones are not one tree");
-  write_motion(out, motion, order);
+  write_motion(out, motion, order, threads);
   return out;
 }
 

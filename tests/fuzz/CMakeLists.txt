@@ -55,7 +55,8 @@ set(MOCAPZ_TEXT_SOURCES  # the readers and writers of ASF, AMC and BVH text
     ${MOCAPZ_SRC}/mocap/asf_writer.cpp
     ${MOCAPZ_SRC}/mocap/amc.cpp
     ${MOCAPZ_SRC}/mocap/bvh.cpp
-    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp)
+    ${MOCAPZ_SRC}/mocap/bvh_writer.cpp
+    ${MOCAPZ_SRC}/mocap/side_threads.cpp)
 set(MOCAPZ_GEOMETRY_SOURCES  # per-frame geometry: Eigen code that branches on no file data
     ${MOCAPZ_SRC}/mocap/rotation.cpp
     ${MOCAPZ_SRC}/mocap/fk.cpp
@@ -131,7 +132,6 @@ target_compile_options(mocapz_archive_fuzz PRIVATE
     -fno-sanitize-recover=undefined)
 # The decoder: format 3's (decoder.cpp with its integer basis product) and formats 1–2's.
 set(MOCAPZ_DECODER_SOURCES ${MOCAPZ_SRC}/codec/decoder.cpp ${MOCAPZ_SRC}/codec/decoder_tracked.cpp
-    ${MOCAPZ_SRC}/codec/side_threads.cpp
     ${MOCAPZ_SRC}/codec/basis_product.cpp)
 add_library(mocapz_archive_math_fuzz OBJECT ${MOCAPZ_GEOMETRY_SOURCES} ${MOCAPZ_DECODER_SOURCES})
 target_compile_options(mocapz_archive_math_fuzz PRIVATE

@@ -16,7 +16,8 @@ Motion parse_amc(std::string_view text, const std::string& path,
                  std::shared_ptr<const Skeleton> skeleton, double fps);
 Motion read_amc(const std::string& path, std::shared_ptr<const Skeleton> skeleton, double fps);
 
-// Writes AMC text (header lines, then frames in the motion's line order).
-std::string write_amc(const Motion& motion);
+// Writes AMC text (header lines, then frames in the motion's line order); `threads` as for
+// write_bvh (mocap/bvh.hpp).
+std::string write_amc(const Motion& motion, int threads = 1);
 
 }  // namespace mocapz

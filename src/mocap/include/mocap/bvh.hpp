@@ -59,8 +59,10 @@ Motion read_bvh(const std::string& path, const BvhOptions& options = {});
 // rates always do; a rate like 29.97 may come back 1 ulp off, as not every double is 1/t).
 // FormatLimitError for names BVH cannot hold (empty, unwritable or duplicate) and more than
 // 6 channels; ContractViolation for a model that is not one (no channels, several roots,
-// children or channels on an End Site, values size mismatch).
-std::string write_bvh(const Motion& motion);
+// children or channels on an End Site, values size mismatch). `threads`: how many threads may
+// format the frames (the caller's and side threads: mocap/side_threads.hpp); the same text
+// at any count.
+std::string write_bvh(const Motion& motion, int threads = 1);
 
 // The frame rate of a BVH `Frame Time`: 1 / frame_time, snapped to the nearest integer
 // when within 1e-4 relative of it (0.00833333 s -> 120 exactly), so the usual rates compare

@@ -1,12 +1,13 @@
-#include "side_threads.hpp"
+#include "mocap/side_threads.hpp"
 
 #include <pthread.h>
 #include <sched.h>
 
+#include <algorithm>
 #include <exception>
 #include <vector>
 
-namespace mocapz::codec {
+namespace mocapz {
 namespace {
 
 struct SidePart {
@@ -34,6 +35,12 @@ int usable_cpus() {
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) != 0) return 1;
   return CPU_COUNT(&set) > 0 ? CPU_COUNT(&set) : 1;
+}
+
+int side_parts(long long units, long long per_part, int allowed) {
+  const long long by_work = per_part > 0 ? units / per_part : 1;
+  const long long parts = std::min<long long>({by_work, static_cast<long long>(allowed), static_cast<long long>(usable_cpus())});
+  return parts > 1 ? static_cast<int>(parts) : 1;
 }
 
 void run_beside(int parts, const std::function<void(int)>& part) {
@@ -70,4 +77,4 @@ void run_beside(int parts, const std::function<void(int)>& part) {
     if (side.failure) std::rethrow_exception(side.failure);
 }
 
-}  // namespace mocapz::codec
+}  // namespace mocapz
