@@ -103,8 +103,14 @@ add_executable(mocapz
   cli/output_folder.cpp
   cli/version.cpp
   cli/threads.cpp
+  cli/tbb_on_demand.cpp
 )
 target_link_libraries(mocapz PRIVATE mocapz_pipeline mocapz_archive mocapz_mocap CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
+# TBB opened at first use (cli/tbb_on_demand.cpp defines the entry points the program calls):
+# with --as-needed the linker leaves libtbb out of the libraries every start loads. The
+# library's path as the loader would find it (its soname in its folder), opened as it is.
+target_link_options(mocapz PRIVATE LINKER:--as-needed)
+target_compile_definitions(mocapz PRIVATE MOCAPZ_TBB_LIBRARY="$<TARGET_SONAME_FILE:TBB::tbb>")
 if(MOCAPZ_MPI)
   target_link_libraries(mocapz PRIVATE mocapz_mpi)
 endif()

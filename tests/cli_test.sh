@@ -96,14 +96,21 @@ if [ -d "$data/cmu" ]; then
   check "extract bvh of a bvh motion" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion bvh/02/02_01 -o "$work/ex/02_01.bvh"
   check "extracted bvh re-reads" 0 "$mocapz" info "$work/ex/02_01.bvh"
   contains "extracted bvh frames" " 344 "
-  # OpenBLAS is opened by the encoder alone (codec/openblas.hpp): the loader's log of the
-  # files it maps names it for compress, never for a command that only decodes.
+  # OpenBLAS is opened by the encoder alone (codec/openblas.hpp), TBB by the commands that
+  # run TBB work (cli/tbb_on_demand.cpp): the loader's log of the files it maps names both
+  # for compress, OpenBLAS never for a command that only decodes, TBB not for extract (its
+  # runs on side threads) or info.
   check "compress with the loader's log" 0 env LD_DEBUG=files "$mocapz" compress "$sub/cmu/07" -o "$work/ld.mcz.h5"
   contains "compress opens OpenBLAS" "libopenblas"
+  contains "compress opens TBB" "libtbb"
   for command in "extract $work/a1.mcz.h5 --motion bvh/02/02_01 -o $work/ld.bvh" "verify $work/a1.mcz.h5" "info $work/a1.mcz.h5"; do
     # shellcheck disable=SC2086  # the command's words
     check "${command%% *} with the loader's log" 0 env LD_DEBUG=files "$mocapz" $command
     if grep -q "libopenblas" "$work/out"; then bad "${command%% *} opened OpenBLAS"; else ok; fi
+    case "$command" in
+      verify*) ;;
+      *) if grep -q "libtbb" "$work/out"; then bad "${command%% *} opened TBB"; else ok; fi ;;
+    esac
   done
   check "extract frame range" 0 "$mocapz" extract "$work/a1.mcz.h5" --motion 07_02 --frames 10:30 -o "$work/ex/07_02.csv"
   if [ "$(wc -l < "$work/ex/07_02.csv")" = "$((20 * 31 + 1))" ]; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL --frames 10:30 rows"; fi

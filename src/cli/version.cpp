@@ -34,7 +34,8 @@ std::string blas_text() {
 std::string version_text() {
   const char* linkage = MOCAPZ_STATIC_LIBS ? "static" : "shared";
   return std::string("mocapz ") + kVersion + "\nHDF5 " + archive::hdf5_library_version() + " (" + linkage + ")\n" +
-         "oneTBB " + TBB_runtime_version() + " (shared; built with " + TBB_VERSION_STRING + ")\n" +
+         "oneTBB " + TBB_runtime_version() + " (shared, opened by the commands that run TBB work: " + MOCAPZ_TBB_LIBRARY +
+         "; built with " + TBB_VERSION_STRING + ")\n" +
          "BLAS: " + blas_text()
 #ifdef MOCAPZ_MPI
          + "\nMPI: " + pipeline::mpi_library_version() + " (shared; compress under mpirun shares the job)"
