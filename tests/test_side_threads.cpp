@@ -7,17 +7,24 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <unistd.h>
+
 #include <atomic>
+#include <filesystem>
+#include <optional>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
 
+#include "archive/archive.hpp"
+#include "archive/hdf5.hpp"
 #include "codec/decoder.hpp"
 #include "codec/encoder.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/motion_io.hpp"
 #include "mocap/side_threads.hpp"
+#include "pipeline/database_job.hpp"
 #include "test_support.hpp"
 
 using namespace mocapz;
@@ -140,4 +147,72 @@ TEST(SideThreads, TextWrittenInPartsIsTheOneThreadText) {
     for (int i = from; i < to; ++i) text += std::to_string(i);
   });
   EXPECT_EQ(out, "head 0123456");
+}
+
+TEST(SideThreads, ALoneClustersBasisReadBesideTheStreamDecodesTheSame) {
+  // A codebook of one cluster with components (K = 1): a fresh reader's first motion, read
+  // from a thread that never ran TBB work, decodes its basis on a side thread while the
+  // stream is read (archive_reader.cpp). The numbers are a one-thread reader's; a damaged
+  // basis is the same ArchiveError either way, and a damaged stream is still reported first.
+  MOCAPZ_REQUIRE_SHARED_DATA();
+  pipeline::JobOptions job;
+  job.inputs = {test::shared_data_dir() + "/cmu-bvh/02"};
+  job.codec.components_by_bytes = 0;
+  const pipeline::JobResult result = pipeline::run_database_job(job);
+  ASSERT_EQ(result.contents.database.codebooks.size(), 1u);
+  ASSERT_EQ(result.contents.database.codebooks[0].clusters.size(), 1u);
+  const codec::Codebook& cb = result.contents.database.codebooks[0];
+  ASSERT_GE(cb.clusters[0].components * cb.dimension(), 100'000) << "enough basis to be read beside";
+  const std::string path = (std::filesystem::temp_directory_path() / ("side_basis_" + std::to_string(::getpid()) + ".mcz.h5")).string();
+  archive::write_archive(path, result.contents);
+  const auto decode_first = [&](const std::string& file, bool one_thread) {
+    std::vector<double> values;
+    std::string error;
+    std::thread fresh([&] {
+      std::optional<tbb::global_control> one;
+      if (one_thread) one.emplace(tbb::global_control::max_allowed_parallelism, 1);
+      try {
+        archive::ArchiveReader reader(file);
+        values = reader.decode_motion(0).values;
+      } catch (const archive::ArchiveError& e) {
+        error = e.what();
+      }
+    });
+    fresh.join();
+    return std::pair{values, error};
+  };
+  const auto [serial, serial_error] = decode_first(path, true);
+  const auto [beside, beside_error] = decode_first(path, false);
+  ASSERT_EQ(serial_error, "");
+  ASSERT_EQ(beside_error, "");
+  ASSERT_FALSE(serial.empty());
+  ASSERT_EQ(beside.size(), serial.size());
+  EXPECT_EQ(0, std::memcmp(beside.data(), serial.data(), serial.size() * sizeof(double)));
+  // Damage: the basis's first bytes (a code table no stream has), then also the motion's stream.
+  const std::string damaged = path + ".damaged.h5";
+  for (const bool stream_too : {false, true}) {
+    std::filesystem::copy_file(path, damaged, std::filesystem::copy_options::overwrite_existing);
+    {
+      archive::Handle f(H5Fopen(damaged.c_str(), H5F_ACC_RDWR, H5P_DEFAULT));
+      ASSERT_TRUE(f);
+      const auto overwrite = [&](const char* name, std::size_t count) {
+        std::vector<std::uint8_t> bytes = archive::read_vector<std::uint8_t>(f.get(), name);
+        ASSERT_GT(bytes.size(), count);
+        for (std::size_t k = 0; k < count; ++k) bytes[k] = 0xff;
+        H5Ldelete(f.get(), name, H5P_DEFAULT);
+        const std::string n = name;
+        archive::Handle g(H5Gopen2(f.get(), n.substr(0, n.rfind('/')).c_str(), H5P_DEFAULT));
+        archive::write_vector<std::uint8_t>(g.get(), n.substr(n.rfind('/') + 1), bytes);
+      };
+      overwrite("codebooks/0/basis_stream", 64);
+      if (stream_too) overwrite("motions/stream", 16);
+    }
+    const auto [a, serial_damage] = decode_first(damaged, true);
+    const auto [b, beside_damage] = decode_first(damaged, false);
+    EXPECT_NE(serial_damage, "") << "damage not found";
+    EXPECT_EQ(beside_damage, serial_damage);
+    EXPECT_EQ(serial_damage.find(stream_too ? "motion " : "basis_stream") != std::string::npos, true) << serial_damage;
+  }
+  std::filesystem::remove(damaged);
+  std::filesystem::remove(path);
 }

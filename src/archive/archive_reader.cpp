@@ -13,6 +13,7 @@
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/error.hpp"
+#include "mocap/side_threads.hpp"
 #include "json_text.hpp"
 #include "source.hpp"
 
@@ -365,15 +366,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
     if (m.loaded()) continue;
     const std::vector<std::int32_t> mean = source_->read_range<std::int32_t>(group + "/mean_q", std::uint64_t(c) * D, D);
     if (format_version_ >= 4) {  // decoded straight into the product's panels (the decoder of format 3 on)
-      const std::vector<std::uint8_t> bytes =
-          source_->read_range<std::uint8_t>(group + "/basis_stream", offsets[c], offsets[c + 1] - offsets[c]);
-      try {
-        m.load_panels(mean.data(), D,
-                      codec::read_basis_panels(bytes.data(), bytes.size(), m.components, D, cb.rows_per_clip(),
-                                               m.basis_shift.data(), cb.basis_bits, codec::basis_streams(format_version_)));
-      } catch (const CorruptStreamError& e) {
-        throw ArchiveError(path_ + ": /" + group + "/basis_stream, cluster " + std::to_string(c) + ": " + e.what());
-      }
+      m.load_panels(mean.data(), D, decode_basis(index, c, basis_bytes(index, c)));
       continue;
     }
     const std::vector<std::int16_t> basis =
@@ -381,6 +374,24 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
     for (const std::int16_t q : basis)
       if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
     m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits, static_cast<int>(format_version_));
+  }
+}
+
+std::vector<std::uint8_t> ArchiveReader::basis_bytes(int index, int cluster) const {
+  const std::vector<std::uint64_t>& offsets = basis_offset_.at(index);
+  return source_->read_range<std::uint8_t>("codebooks/" + std::to_string(index) + "/basis_stream", offsets.at(cluster),
+                                           offsets.at(cluster + 1) - offsets.at(cluster));
+}
+
+codec::BasisPanels ArchiveReader::decode_basis(int index, int cluster, const std::vector<std::uint8_t>& bytes) const {
+  const codec::Codebook& cb = *codebooks_.at(index);
+  const codec::ClusterModel& m = cb.clusters.at(cluster);
+  try {
+    return codec::read_basis_panels(bytes.data(), bytes.size(), m.components, dimension_.at(index), cb.rows_per_clip(),
+                                    m.basis_shift.data(), cb.basis_bits, codec::basis_streams(format_version_));
+  } catch (const CorruptStreamError& e) {
+    throw ArchiveError(path_ + ": /codebooks/" + std::to_string(index) + "/basis_stream, cluster " +
+                       std::to_string(cluster) + ": " + e.what());
   }
 }
 
@@ -447,13 +458,39 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
                                       [](const Bone& b) { return !b.dofs.empty(); });
     m.fixups.reserve(static_cast<std::size_t>(end - first) * static_cast<std::size_t>(moving));
   }
-  const std::vector<std::uint8_t> bytes =
-      source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
-  try {
-    const bool whole = window.first == 0 && window.count == m.frame_count;
-    codec::read_motion_stream(bytes, cb, m, stream_version(format_version_), whole ? nullptr : &window, fixups);
-  } catch (const CorruptStreamError& e) {
-    throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
+  const auto read_stream = [&] {
+    const std::vector<std::uint8_t> bytes =
+        source_->read_range<std::uint8_t>("motions/stream", stream_offset_[i], stream_offset_[i + 1] - stream_offset_[i]);
+    try {
+      const bool whole = window.first == 0 && window.count == m.frame_count;
+      codec::read_motion_stream(bytes, cb, m, stream_version(format_version_), whole ? nullptr : &window, fixups);
+    } catch (const CorruptStreamError& e) {
+      throw ArchiveError(path_ + ": motion " + m.name + ": " + e.what());
+    }
+  };
+  // A codebook of one cluster (K = 1, the default) is every one of its motions' cluster: a
+  // first read decodes its basis (156 × 1,716 entries for the ×5 archive's BVH, ≈ 1.1 ms) on a
+  // side thread while this one reads the motion's stream (docs/PIPELINE.md "The basis beside
+  // the stream"). Its bytes are read here first (HDF5 is this thread's); a stream error
+  // comes first, as when the basis was read after it.
+  const codec::ClusterModel* lone = cb.clusters.size() == 1 ? &cb.clusters[0] : nullptr;
+  constexpr long long kEntriesBeside = 100'000;  // ≈ 0.5 ms: a side thread starts in ≈ 0.1
+  if (format_version_ >= 4 && lone && !lone->loaded() &&
+      static_cast<long long>(lone->components) * dimension_.at(m.codebook) >= kEntriesBeside &&
+      codec::parts_outside_tbb(2, 1) == 2) {  // (a second thread may run)
+    const std::vector<std::uint8_t> basis = basis_bytes(m.codebook, 0);
+    codec::BasisPanels panels;
+    run_beside(2, [&](int part) {
+      if (part == 0)
+        read_stream();
+      else
+        panels = decode_basis(m.codebook, 0, basis);
+    });
+    const std::vector<std::int32_t> mean =
+        source_->read_range<std::int32_t>("codebooks/" + std::to_string(m.codebook) + "/mean_q", 0, dimension_.at(m.codebook));
+    codebooks_.at(m.codebook)->clusters[0].load_panels(mean.data(), dimension_.at(m.codebook), std::move(panels));
+  } else {
+    read_stream();
   }
   load_clusters(m.codebook, m.cluster);  // the bases of the clusters this motion uses, only
   return m;

@@ -1,19 +1,16 @@
 #include "motion_output.hpp"
 
-#include <tbb/global_control.h>
-
-#include <algorithm>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
 
+#include "codec/decoder.hpp"
 #include "mocap/amc.hpp"
 #include "mocap/asf.hpp"
 #include "mocap/bvh.hpp"
 #include "mocap/convert.hpp"
 #include "mocap/error.hpp"
 #include "mocap/motion_io.hpp"
-#include "mocap/side_threads.hpp"
 #include "exit_codes.hpp"
 
 namespace fs = std::filesystem;
@@ -23,11 +20,7 @@ namespace {
 
 // Threads to format a motion's frames on: one per 256 frames (≈ 0.3 ms of text here; a side
 // thread starts in ≈ 0.1 ms), within the CPUs and `--threads`.
-int text_threads(const Motion& motion) {
-  constexpr int kFramesPerThread = 256;
-  const auto allowed = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
-  return side_parts(motion.frame_count, kFramesPerThread, static_cast<int>(std::min<std::size_t>(allowed, 1024)));
-}
+int text_threads(const Motion& motion) { return codec::parts_outside_tbb(motion.frame_count, 256); }
 
 }  // namespace
 

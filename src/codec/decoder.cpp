@@ -330,6 +330,13 @@ void reuse_mean_clips(const CodecSettings& settings, const Codebook& codebook, c
   }
 }
 
+int allowed_threads() {
+  const std::size_t allowed = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+  return static_cast<int>(std::min<std::size_t>(allowed, 1 << 16));
+}
+
+bool inside_tbb_work() { return tbb::this_task_arena::current_thread_index() != tbb::task_arena::not_initialized; }
+
 // Run `run`'s channels into `out` ((end − begin) frames × channels), before fix-ups.
 void decode_run(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
                 const DecodeShape& shape, const Eigen::MatrixXd& bernstein, const MeanClipSolves& mean, int run, double* out,
@@ -395,13 +402,12 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
   // two cores").
   constexpr int kSerialRuns = 16, kPartRuns = 2;
   const int count = end_run - first_run;
-  const int allowed = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-  if (count < 2 * kPartRuns || allowed <= 1) return runs(tbb::blocked_range<int>(first_run, end_run));
-  if (tbb::this_task_arena::current_thread_index() != tbb::task_arena::not_initialized) {
+  if (count < 2 * kPartRuns || allowed_threads() <= 1) return runs(tbb::blocked_range<int>(first_run, end_run));
+  if (inside_tbb_work()) {
     if (count > kSerialRuns) return tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
     return runs(tbb::blocked_range<int>(first_run, end_run));
   }
-  const int parts = side_parts(count, kPartRuns, allowed);
+  const int parts = side_parts(count, kPartRuns, allowed_threads());
   run_beside(parts, [&](int p) {
     runs(tbb::blocked_range<int>(first_run + count * p / parts, first_run + count * (p + 1) / parts));
   });
@@ -429,6 +435,11 @@ namespace {
 }
 #endif
 }  // namespace
+
+int parts_outside_tbb(long long units, long long per_part) {
+  if (allowed_threads() <= 1 || inside_tbb_work()) return 1;
+  return side_parts(units, per_part, allowed_threads());
+}
 
 std::size_t count_non_finite(const std::vector<double>& values) {
 #if defined(__x86_64__)

@@ -158,6 +158,10 @@ class ArchiveReader {
   std::string skeleton_text_of(int index) const;
   const codec::Codebook& codebook(int index);  // component counts; clusters load on demand
   void load_clusters(int index, const std::vector<std::int32_t>& clusters);
+  // Format 4 on: a cluster's basis, decoded from its bytes into the product's panels (pure
+  // computing, no HDF5: a side thread may run it), errors named as the archive's.
+  codec::BasisPanels decode_basis(int index, int cluster, const std::vector<std::uint8_t>& bytes) const;
+  std::vector<std::uint8_t> basis_bytes(int index, int cluster) const;
   void read_component_flags(const std::string& group, codec::Codebook& cb, std::uint64_t total);
   // Per codebook, per cluster: where its basis starts (formats 1–3 the first value in basis_q,
   // format 4 the first byte in basis_stream), and one past the last cluster's.

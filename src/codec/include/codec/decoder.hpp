@@ -27,6 +27,11 @@ struct FrameWindow {
   int count = 0;
 };
 
+// How many threads `units` of work outside TBB's should run on (at least `per_part` units
+// each: mocap/side_threads.hpp side_parts): 1 inside TBB's work (a TBB task, or a thread that
+// has run TBB work: there the parallelism comes from TBB) or when `--threads 1` allows one.
+int parts_outside_tbb(long long units, long long per_part);
+
 // How many of `values` are NaN or ±infinity (damage the stream checks cannot see, e.g. a
 // skeleton scaled to nothing, can decode to them).
 std::size_t count_non_finite(const std::vector<double>& values);
