@@ -152,8 +152,9 @@ TEST(SideThreads, TextWrittenInPartsIsTheOneThreadText) {
 TEST(SideThreads, ALoneClustersBasisReadBesideTheStreamDecodesTheSame) {
   // A codebook of one cluster with components (K = 1): a fresh reader's first motion, read
   // from a thread that never ran TBB work, decodes its basis on a side thread while the
-  // stream is read (archive_reader.cpp). The numbers are a one-thread reader's; a damaged
-  // basis is the same ArchiveError either way, and a damaged stream is still reported first.
+  // stream and the fix-ups (as terms) are read (archive_reader.cpp). The numbers are a
+  // one-thread reader's, whole and in windows; a damaged basis is the same ArchiveError either
+  // way, and a damaged stream is still reported first.
   MOCAPZ_REQUIRE_SHARED_DATA();
   pipeline::JobOptions job;
   job.inputs = {test::shared_data_dir() + "/cmu-bvh/02"};
@@ -165,7 +166,7 @@ TEST(SideThreads, ALoneClustersBasisReadBesideTheStreamDecodesTheSame) {
   ASSERT_GE(cb.clusters[0].components * cb.dimension(), 100'000) << "enough basis to be read beside";
   const std::string path = (std::filesystem::temp_directory_path() / ("side_basis_" + std::to_string(::getpid()) + ".mcz.h5")).string();
   archive::write_archive(path, result.contents);
-  const auto decode_first = [&](const std::string& file, bool one_thread) {
+  const auto decode_first = [&](const std::string& file, bool one_thread, codec::FrameWindow window = {0, 0}) {
     std::vector<double> values;
     std::string error;
     std::thread fresh([&] {
@@ -173,7 +174,7 @@ TEST(SideThreads, ALoneClustersBasisReadBesideTheStreamDecodesTheSame) {
       if (one_thread) one.emplace(tbb::global_control::max_allowed_parallelism, 1);
       try {
         archive::ArchiveReader reader(file);
-        values = reader.decode_motion(0).values;
+        values = (window.count > 0 ? reader.decode_motion(0, window) : reader.decode_motion(0)).values;
       } catch (const archive::ArchiveError& e) {
         error = e.what();
       }
@@ -188,6 +189,13 @@ TEST(SideThreads, ALoneClustersBasisReadBesideTheStreamDecodesTheSame) {
   ASSERT_FALSE(serial.empty());
   ASSERT_EQ(beside.size(), serial.size());
   EXPECT_EQ(0, std::memcmp(beside.data(), serial.data(), serial.size() * sizeof(double)));
+  for (const codec::FrameWindow w : {codec::FrameWindow{30, 300}, codec::FrameWindow{0, 256}}) {  // windows beside too
+    const auto [one, one_error] = decode_first(path, true, w);
+    const auto [two, two_error] = decode_first(path, false, w);
+    ASSERT_EQ(one.size(), std::size_t(w.count) * serial.size() / result.contents.database.motions[0].frame_count);
+    ASSERT_EQ(two.size(), one.size());
+    EXPECT_EQ(0, std::memcmp(one.data(), two.data(), one.size() * sizeof(double))) << w.first;
+  }
   // Damage: the basis's first bytes (a code table no stream has), then also the motion's stream.
   const std::string damaged = path + ".damaged.h5";
   for (const bool stream_too : {false, true}) {

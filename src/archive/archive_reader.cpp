@@ -404,18 +404,8 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   return read_motion(i, window, codec::FixupReading::Records);
 }
 
-codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window, codec::FixupReading fixups) {
-  MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
-  MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
-                 "a window within the motion");
-  const Hdf5Lock lock(hdf5_mutex());
-  codec::EncodedMotion m;
-  m.name = names_[i];
-  m.skeleton = skeleton(skeleton_[i]);
-  m.codebook = codebook_[i];
-  m.fps = fps_[i];
-  m.frame_count = frames_[i];
-  m.first_frame_number = first_frame_[i];
+// Motion i's layout row: its header lines, AMC line order and significant digits.
+void ArchiveReader::read_layout(int i, codec::EncodedMotion& m) {
   try {
     // Format 7 stores each distinct layout once (6 for the ×5 database's 500 motions: a
     // one-motion read then inflates their chunk, not 64 KB of the motions' copies).
@@ -443,6 +433,22 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   } catch (const ArchiveError& e) {
     throw ArchiveError(path_ + ": /motions/layout[" + std::to_string(i) + "]: " + e.what());
   }
+}
+
+codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window, codec::FixupReading fixups,
+                                                FixupTerms* fixup_terms) {
+  MOCAPZ_EXPECTS(i >= 0 && i < motion_count(), "a motion index of the archive");
+  MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
+                 "a window within the motion");
+  const Hdf5Lock lock(hdf5_mutex());
+  codec::EncodedMotion m;
+  m.name = names_[i];
+  m.skeleton = skeleton(skeleton_[i]);
+  m.codebook = codebook_[i];
+  m.fps = fps_[i];
+  m.frame_count = frames_[i];
+  m.first_frame_number = first_frame_[i];
+  read_layout(i, m);
   const codec::Codebook& cb = codebook(m.codebook);
   if (codec::topology_key(*m.skeleton) != cb.topology)
     throw ArchiveError(path_ + ": motion " + m.name + ": its skeleton does not match its codebook's topology");
@@ -470,21 +476,32 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
   };
   // A codebook of one cluster (K = 1, the default) is every one of its motions' cluster: a
   // first read decodes its basis (156 × 1,716 entries for the ×5 archive's BVH, ≈ 1.1 ms) on a
-  // side thread while this one reads the motion's stream (docs/PIPELINE.md "The basis beside
-  // the stream"). Its bytes are read here first (HDF5 is this thread's); a stream error
-  // comes first, as when the basis was read after it.
+  // side thread while this one reads the motion's stream and, for decode_motion, its fix-ups
+  // as terms (docs/PIPELINE.md "The basis beside the stream"). Its bytes are read here first
+  // (HDF5 is this thread's). Errors keep their order: the stream's, the basis's, then the
+  // decode's and the fix-ups' (decode_motion).
   const codec::ClusterModel* lone = cb.clusters.size() == 1 ? &cb.clusters[0] : nullptr;
-  constexpr long long kEntriesBeside = 100'000;  // ≈ 0.5 ms: a side thread starts in ≈ 0.1
-  if (format_version_ >= 4 && lone && !lone->loaded() &&
+  // Worth a side thread (≈ 0.25 ms to start and join here): a basis of ≈ 0.5 ms or more, and
+  // a window whose stream and fix-ups take as long (≈ 1.1 µs a frame; 149 frames measured
+  // 0.25 ms slower beside, 818 frames 0.46 ms faster before the fix-ups were read beside too).
+  constexpr long long kEntriesBeside = 100'000;
+  constexpr int kFramesBeside = 256;
+  if (format_version_ >= 4 && lone && !lone->loaded() && window.count >= kFramesBeside &&
       static_cast<long long>(lone->components) * dimension_.at(m.codebook) >= kEntriesBeside &&
       codec::parts_outside_tbb(2, 1) == 2) {  // (a second thread may run)
     const std::vector<std::uint8_t> basis = basis_bytes(m.codebook, 0);
     codec::BasisPanels panels;
     run_beside(2, [&](int part) {
-      if (part == 0)
-        read_stream();
-      else
+      if (part == 1) {
         panels = decode_basis(m.codebook, 0, basis);
+        return;
+      }
+      read_stream();
+      if (fixup_terms && !m.coded_fixup_offset.empty() && window.count > 0) try {
+          fixup_terms->terms = codec::coded_fixup_terms(settings_, cb, m, window);
+        } catch (...) {
+          fixup_terms->failure = std::current_exception();
+        }
     });
     const std::vector<std::int32_t> mean =
         source_->read_range<std::int32_t>("codebooks/" + std::to_string(m.codebook) + "/mean_q", 0, dimension_.at(m.codebook));
@@ -501,14 +518,21 @@ Motion ArchiveReader::decode_motion(int i) { return decode_motion(i, {0, frames(
 Motion ArchiveReader::decode_motion(int i, codec::FrameWindow window) {
   MOCAPZ_EXPECTS(window.first >= 0 && window.count >= 0 && window.first + window.count <= frames(i),
                  "a window within the motion");
-  // Format 6: the fix-ups added to the channels as each segment is read (no records kept).
-  const codec::EncodedMotion m = read_motion(i, window, codec::FixupReading::Coded);
+  // Format 6: the fix-ups added to the channels as each segment is read (no records kept), or
+  // read beside the basis as terms to add.
+  FixupTerms fixups;
+  const codec::EncodedMotion m = read_motion(i, window, codec::FixupReading::Coded, &fixups);
   // Outside the lock: the clusters this motion uses were loaded by read_motion, and loading
   // others (another thread's read_motion) touches only theirs.
   const codec::Codebook& cb = codebook_of(i);
   Motion out;
   try {
-    out = codec::decode_motion(settings_, cb, m, window);
+    if (fixups.failure) {  // after the decode's own errors, as when the fix-ups were read after it
+      codec::decode_channels(settings_, cb, m, window);
+      std::rethrow_exception(fixups.failure);
+    }
+    out = fixups.terms.empty() ? codec::decode_motion(settings_, cb, m, window)
+                               : codec::decode_motion(settings_, cb, m, window, fixups.terms);
   } catch (const CorruptStreamError& e) {
     throw ArchiveError(path_ + ": motion " + m.name + ": cannot decode: " + e.what());
   }

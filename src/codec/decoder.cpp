@@ -504,8 +504,11 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
   return decode_motion(settings, codebook, motion, {0, motion.frame_count});
 }
 
-Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
-                     FrameWindow window) {
+namespace {
+
+// The window's channels as a Motion, before its fix-ups.
+Motion decoded_channels(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                        FrameWindow window) {
   Motion out;
   out.skeleton = motion.skeleton;
   out.fps = motion.fps;
@@ -515,6 +518,14 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
   out.first_frame_number = motion.first_frame_number + window.first;
   out.significant_digits = motion.significant_digits;
   out.values = decode_channels(settings, codebook, motion, window);
+  return out;
+}
+
+}  // namespace
+
+Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                     FrameWindow window) {
+  Motion out = decoded_channels(settings, codebook, motion, window);
   const std::vector<double> steps = fixup_steps(*motion.skeleton, settings, motion.fixup_refinement);
   if (!motion.coded_fixup_offset.empty()) {
     apply_coded_fixups(codebook, motion, steps, out.values.data(), window.first, window.count);
@@ -523,6 +534,23 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
     apply_fixups(fixups_of(motion, unpacked), steps, out.channel_count(), out.values.data(),
                  motion.skeleton->channel_offsets(), window.first, window.count);
   }
+  return out;
+}
+
+std::vector<double> coded_fixup_terms(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                                      FrameWindow window) {
+  MOCAPZ_EXPECTS(!motion.coded_fixup_offset.empty(), "a motion read with coded fix-ups");
+  std::vector<double> terms(std::size_t(window.count) * motion.skeleton->channel_count(), -0.0);
+  apply_coded_fixups(codebook, motion, fixup_steps(*motion.skeleton, settings, motion.fixup_refinement), terms.data(),
+                     window.first, window.count);
+  return terms;
+}
+
+Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                     FrameWindow window, const std::vector<double>& fixup_terms) {
+  Motion out = decoded_channels(settings, codebook, motion, window);
+  MOCAPZ_EXPECTS(fixup_terms.size() == out.values.size(), "a term for every value of the window");
+  for (std::size_t i = 0; i < out.values.size(); ++i) out.values[i] = out.values[i] + fixup_terms[i];
   return out;
 }
 

@@ -3,6 +3,7 @@
 // stream and index row, and a JSON manifest. Random access: a motion is one slice of
 // /motions/stream plus its codebook and skeleton, read by hyperslab and cached.
 #pragma once
+#include <exception>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -133,7 +134,15 @@ class ArchiveReader {
   // Throws unless decoding motion `i` (its stream's records, fix-ups, markers and channels)
   // fits in the memory limit, estimated from its frame count and skeleton.
   void check_decode_memory(int i, const codec::EncodedMotion& m, const codec::Codebook& cb) const;
-  codec::EncodedMotion read_motion(int motion, codec::FrameWindow window, codec::FixupReading fixups);
+  // The fix-ups as terms to add (codec::coded_fixup_terms), when read beside a basis: the
+  // terms, or why they could not be read (reported as decode_motion reports fix-up errors).
+  struct FixupTerms {
+    std::vector<double> terms;
+    std::exception_ptr failure;
+  };
+  codec::EncodedMotion read_motion(int motion, codec::FrameWindow window, codec::FixupReading fixups,
+                                   FixupTerms* fixup_terms = nullptr);
+  void read_layout(int motion, codec::EncodedMotion& m);
   codec::CodecSettings settings_;
   std::int64_t format_version_ = kFormatVersion;
   std::vector<std::string> names_, sources_;

@@ -56,6 +56,16 @@ Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, co
 Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
                      FrameWindow window);
 
+// A window's coded fix-ups (formats 6 on: motion read with FixupReading::Coded) as terms to
+// add, window.count × channels: values[i] + terms[i] is the value decode_motion's fix-ups make
+// of values[i], bit for bit (its reader adds each channel's term — its delta × step, or −0 —
+// once a frame, and −0 + term is that term exactly). For reading them beside other work.
+std::vector<double> coded_fixup_terms(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                                      FrameWindow window);
+// decode_motion with the fix-ups given as those terms.
+Motion decode_motion(const CodecSettings& settings, const Codebook& codebook, const EncodedMotion& motion,
+                     FrameWindow window, const std::vector<double>& fixup_terms);
+
 // The dequantised anchor of clip c.
 ClipAnchor clip_anchor(const CodecSettings& settings, const EncodedMotion& motion, int clip);
 
