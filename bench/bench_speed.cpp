@@ -189,6 +189,11 @@ int main(int argc, char** argv) {
       for (int i : sample) {
         const codec::EncodedMotion& m = result.contents.database.motions[i];
         const bool bvh = result.contents.motions[i].format == MotionFormat::Bvh;
+        // Each command writes a new file, as a user extracting clips to their own names does
+        // (untimed removal): written over the previous motion's file, the shortest motion,
+        // sampled right after the longest, paid for truncating its 2.5 MB (14.8 ms against
+        // 9.6 for a motion of 149 frames; docs/PIPELINE.md "The extract command on two cores").
+        for (const char* name : {"/m.bvh", "/m.amc", "/m.asf"}) std::filesystem::remove(out_dir + name);
         const double ms = run_ms({cli, "extract", path, "--motion", m.name, "-o", out_dir + (bvh ? "/m.bvh" : "/m.amc")});
         if (ms < 0) {
           std::fprintf(stderr, "bench_speed: %s extract failed\n", cli.c_str());
