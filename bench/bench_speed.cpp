@@ -192,7 +192,7 @@ int main(int argc, char** argv) {
         // Each command writes a new file, as a user extracting clips to their own names does
         // (untimed removal): written over the previous motion's file, the shortest motion,
         // sampled right after the longest, paid for truncating its 2.5 MB (14.8 ms against
-        // 9.6 for a motion of 149 frames; docs/PIPELINE.md "The extract command on two cores").
+        // 9.6 for a motion of 149 frames; docs/PIPELINE.md "The basis beside the stream").
         for (const char* name : {"/m.bvh", "/m.amc", "/m.asf"}) std::filesystem::remove(out_dir + name);
         const double ms = run_ms({cli, "extract", path, "--motion", m.name, "-o", out_dir + (bvh ? "/m.bvh" : "/m.amc")});
         if (ms < 0) {
