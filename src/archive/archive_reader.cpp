@@ -54,11 +54,12 @@ ArchiveReader::ArchiveReader(std::unique_ptr<ArchiveSource> source, const std::s
 }
 
 void ArchiveReader::check_decode_memory(int i, const codec::EncodedMotion& m, const codec::Codebook& cb) const {
-  // Per frame: the marker sums (3 doubles per marker), the channels (a double each, twice:
-  // the decode and what the writers copy) and, at worst, a fix-up record per bone (~80 bytes).
+  // Per frame: the marker sums (3 doubles per marker), the channels (a double each, three
+  // times: the decode, the fix-ups read beside the basis as terms, and what the writers copy)
+  // and, at worst, a fix-up record per bone (~80 bytes).
   const long double frames = frames_[i];
   const long double markers = dimension_.at(m.codebook) / (3.0L * cb.rows_per_clip());
-  const long double per_frame = 24.0L * markers + 16.0L * m.skeleton->channel_count() +
+  const long double per_frame = 24.0L * markers + 24.0L * m.skeleton->channel_count() +
                                 80.0L * static_cast<long double>(m.skeleton->bones.size());
   const long double need = frames * per_frame;
   if (need > static_cast<long double>(memory_limit_))

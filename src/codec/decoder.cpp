@@ -408,9 +408,8 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
     return runs(tbb::blocked_range<int>(first_run, end_run));
   }
   const int parts = side_parts(count, kPartRuns, allowed_threads());
-  run_beside(parts, [&](int p) {
-    runs(tbb::blocked_range<int>(first_run + count * p / parts, first_run + count * (p + 1) / parts));
-  });
+  const auto bound = [&](int p) { return first_run + static_cast<int>(static_cast<long long>(count) * p / parts); };
+  run_beside(parts, [&](int p) { runs(tbb::blocked_range<int>(bound(p), bound(p + 1))); });
 }
 
 SolveRules rules_of(const EncodedMotion& motion) {
