@@ -72,6 +72,7 @@ add_library(mocapz_archive
   archive/hdf5.cpp
   archive/archive.cpp
   archive/archive_reader.cpp
+  archive/reader_codebook.cpp
   archive/hdf5_source.cpp
   archive/json_text.cpp
   archive/sha256.cpp

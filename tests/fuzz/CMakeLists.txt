@@ -122,6 +122,7 @@ add_library(mocapz_archive_fuzz OBJECT ${MOCAPZ_TEXT_SOURCES}
     ${MOCAPZ_SRC}/archive/hdf5.cpp
     ${MOCAPZ_SRC}/archive/archive.cpp
     ${MOCAPZ_SRC}/archive/archive_reader.cpp
+    ${MOCAPZ_SRC}/archive/reader_codebook.cpp
     ${MOCAPZ_SRC}/archive/hdf5_source.cpp
     ${MOCAPZ_SRC}/archive/json_text.cpp
     ${MOCAPZ_SRC}/archive/stored_name.cpp
