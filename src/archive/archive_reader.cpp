@@ -371,9 +371,8 @@ codec::EncodedMotion ArchiveReader::read_motion(int i, codec::FrameWindow window
           fixup_terms->failure = std::current_exception();
         }
     });
-    const std::vector<std::int32_t> mean =
-        source_->read_range<std::int32_t>("codebooks/" + std::to_string(m.codebook) + "/mean_q", 0, dimension_.at(m.codebook));
-    codebooks_.at(m.codebook)->clusters[0].load_panels(mean.data(), dimension_.at(m.codebook), std::move(panels));
+    codebooks_.at(m.codebook)->clusters[0].load_panels(cluster_mean(m.codebook, 0).data(), dimension_.at(m.codebook),
+                                                       std::move(panels));
   } else {
     read_stream();
   }

@@ -112,7 +112,7 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
     if (c < 0 || c >= static_cast<int>(cb.clusters.size())) throw ArchiveError(path_ + ": cluster id out of range");
     codec::ClusterModel& m = cb.clusters[c];
     if (m.loaded()) continue;
-    const std::vector<std::int32_t> mean = source_->read_range<std::int32_t>(group + "/mean_q", std::uint64_t(c) * D, D);
+    const std::vector<std::int32_t> mean = cluster_mean(index, c);
     if (format_version_ >= 4) {  // decoded straight into the product's panels (the decoder of format 3 on)
       m.load_panels(mean.data(), D, decode_basis(index, c, basis_bytes(index, c)));
       continue;
@@ -123,6 +123,11 @@ void ArchiveReader::load_clusters(int index, const std::vector<std::int32_t>& cl
       if (q <= -basis_limit || q >= basis_limit) throw ArchiveError(path_ + ": /" + group + "/basis_q: value out of range");
     m.load_dequantized(mean.data(), basis.data(), D, cb.mean_step_cm, cb.basis_bits, static_cast<int>(format_version_));
   }
+}
+
+std::vector<std::int32_t> ArchiveReader::cluster_mean(int index, int cluster) const {
+  const int D = dimension_.at(index);
+  return source_->read_range<std::int32_t>("codebooks/" + std::to_string(index) + "/mean_q", std::uint64_t(cluster) * D, D);
 }
 
 std::vector<std::uint8_t> ArchiveReader::basis_bytes(int index, int cluster) const {

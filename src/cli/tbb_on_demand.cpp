@@ -5,8 +5,8 @@
 // is called and calls its own. Loading it cost every command ≈ 0.4 ms (its relocations and
 // its constructor's table), while extract, info, convert and view run no TBB work. A function
 // the program comes to call that is not defined here is bound to libtbb by the linker as
-// before, which brings the library back into every start: tests/cli/tbb_loaded_on_demand.cmake
-// fails then.
+// before, which brings the library back into every start: tests/cli_test.sh (the loader's
+// log of extract and info) fails then.
 #include <dlfcn.h>
 #include <oneapi/tbb/detail/_exception.h>
 #include <oneapi/tbb/detail/_small_object_pool.h>
@@ -32,7 +32,6 @@ namespace {
 
 namespace d0 = tbb::detail::d0;
 namespace d1 = tbb::detail::d1;
-namespace r1 = tbb::detail::r1;
 
 // The entry points, by their symbol names in libtbb (the names of the declarations below).
 enum Entry {

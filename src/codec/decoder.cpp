@@ -402,12 +402,9 @@ void decode_runs(const CodecSettings& settings, const Codebook& codebook, const 
   // two cores").
   constexpr int kSerialRuns = 16, kPartRuns = 2;
   const int count = end_run - first_run;
-  if (count < 2 * kPartRuns || allowed_threads() <= 1) return runs(tbb::blocked_range<int>(first_run, end_run));
-  if (inside_tbb_work()) {
-    if (count > kSerialRuns) return tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
-    return runs(tbb::blocked_range<int>(first_run, end_run));
-  }
-  const int parts = side_parts(count, kPartRuns, allowed_threads());
+  if (count > kSerialRuns && inside_tbb_work() && allowed_threads() > 1)
+    return tbb::parallel_for(tbb::blocked_range<int>(first_run, end_run), runs);
+  const int parts = parts_outside_tbb(count, kPartRuns);  // 1: all on this thread
   const auto bound = [&](int p) { return first_run + static_cast<int>(static_cast<long long>(count) * p / parts); };
   run_beside(parts, [&](int p) { runs(tbb::blocked_range<int>(bound(p), bound(p + 1))); });
 }

@@ -171,6 +171,7 @@ class ArchiveReader {
   // computing, no HDF5: a side thread may run it), errors named as the archive's.
   codec::BasisPanels decode_basis(int index, int cluster, const std::vector<std::uint8_t>& bytes) const;
   std::vector<std::uint8_t> basis_bytes(int index, int cluster) const;
+  std::vector<std::int32_t> cluster_mean(int index, int cluster) const;
   void read_component_flags(const std::string& group, codec::Codebook& cb, std::uint64_t total);
   // Per codebook, per cluster: where its basis starts (formats 1–3 the first value in basis_q,
   // format 4 the first byte in basis_stream), and one past the last cluster's.
